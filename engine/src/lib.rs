@@ -1,0 +1,9 @@
+//! `lucent-engine`: Lucent's physics and rendering. It knows GPUs, not file syntax (that is
+//! `lucent-formats`).
+//!
+//! - [`world`]: the hecs world a scene file spawns; [`extract`]: plain per-frame data from it;
+//! - [`tonemap`]: the one tone curve every image goes through.
+
+pub mod extract;
+pub mod tonemap;
+pub mod world;

@@ -1,0 +1,271 @@
+//! The ECS world: loading a scene file spawns one entity per object, light and camera, with
+//! plain-data components. Systems (camera control, reload, toggles) change components; the
+//! renderers never see the world, only what [`crate::extract`] copies out of it.
+
+use glam::{EulerRot, Mat4, Quat, Vec3};
+use lucent_formats::material::{Medium, Resolved};
+use lucent_formats::mesh::{Mesh, Topology};
+use lucent_formats::scene::{self, Light, SceneFile, Settings};
+use std::path::Path;
+use std::sync::Arc;
+
+/// Index of a mesh in [`Assets::meshes`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct MeshHandle(pub usize);
+
+/// Display name of an object.
+#[derive(Debug, Clone)]
+pub struct Name(pub String);
+
+/// Object-to-world placement: uniform scale, rotation, translation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Transform {
+    pub translation: Vec3,
+    pub rotation: Quat,
+    pub scale: f32,
+}
+
+impl Transform {
+    pub fn matrix(&self) -> Mat4 {
+        Mat4::from_scale_rotation_translation(Vec3::splat(self.scale), self.rotation, self.translation)
+    }
+}
+
+/// A translucent material with coefficients already converted to scene units (per unit length).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Translucent {
+    /// Coefficients per scene unit: per-mm values times the scene's `unit_mm`.
+    pub medium: Medium,
+    /// GGX roughness of the specular reflection.
+    pub roughness: f32,
+}
+
+/// An opaque Lambertian material.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Opaque {
+    pub albedo: Vec3,
+}
+
+/// Radiance-map camera directions of a translucent object (unit vectors, world space; the
+/// maps look along `-direction`, i.e. the camera sits on the `direction` side).
+#[derive(Debug, Clone, PartialEq)]
+pub struct RadianceDirections(pub Vec<Vec3>);
+
+/// A distant light; `direction` is the unit vector towards the light.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DirectionalLight {
+    pub direction: Vec3,
+    /// Irradiance on a surface perpendicular to the light (linear RGB).
+    pub irradiance: Vec3,
+}
+
+/// An isotropic point light.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PointLight {
+    pub position: Vec3,
+    /// Radiant intensity per steradian (linear RGB).
+    pub intensity: Vec3,
+}
+
+/// An environment: its directional lights (already multiplied by the scale) and background map.
+#[derive(Debug, Clone)]
+pub struct EnvironmentLight {
+    pub lights: Vec<DirectionalLight>,
+    pub background: Option<Arc<lucent_formats::image::HdrImage>>,
+}
+
+/// Whether a light contributes (the player toggles it).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Enabled(pub bool);
+
+/// The camera.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Camera {
+    pub eye: Vec3,
+    pub target: Vec3,
+    pub up: Vec3,
+    pub fov_y_deg: f32,
+}
+
+/// Loaded meshes, shared by entities.
+#[derive(Debug, Default)]
+pub struct Assets {
+    pub meshes: Vec<Arc<Mesh>>,
+    /// Per mesh, its edge statistics (for warnings).
+    pub topology: Vec<Topology>,
+}
+
+/// A loaded scene: the world plus what is global to it.
+pub struct Scene {
+    pub world: hecs::World,
+    pub assets: Assets,
+    pub settings: Settings,
+    pub unit_mm: f32,
+    pub file: SceneFile,
+    /// Human-readable warnings found while loading (open translucent meshes, ...).
+    pub warnings: Vec<String>,
+}
+
+impl Scene {
+    /// Loads and validates a scene file and everything it references.
+    pub fn load(path: &Path) -> lucent_formats::Result<Scene> {
+        Scene::from_file(scene::load(path)?)
+    }
+
+    /// Spawns the world of an already validated scene file (meshes and maps are loaded here).
+    pub fn from_file(file: SceneFile) -> lucent_formats::Result<Scene> {
+        let mut world = hecs::World::new();
+        let mut assets = Assets::default();
+        let mut warnings = Vec::new();
+        let mut loaded: std::collections::HashMap<&Path, usize> = Default::default();
+        let s = &file.scene;
+        for (i, object) in s.objects.iter().enumerate() {
+            let path = &file.mesh_paths[i];
+            let handle = match loaded.get(path.as_path()) {
+                Some(&h) => h,
+                None => {
+                    let mesh = lucent_formats::mesh::load(path)?;
+                    assets.topology.push(mesh.topology());
+                    assets.meshes.push(Arc::new(mesh));
+                    loaded.insert(path, assets.meshes.len() - 1);
+                    assets.meshes.len() - 1
+                }
+            };
+            let t = &object.transform;
+            let r = t.rotation_deg.map(f32::to_radians);
+            let transform = Transform {
+                translation: Vec3::from(t.translation),
+                rotation: Quat::from_euler(EulerRot::ZYX, r[2], r[1], r[0]),
+                scale: t.scale,
+            };
+            let name = Name(file.object_name(i));
+            let entity = world.spawn((name.clone(), MeshHandle(handle), transform));
+            match file.materials[i] {
+                Resolved::Translucent { medium, roughness } => {
+                    let topo = assets.topology[handle];
+                    if !topo.is_closed() {
+                        warnings.push(format!(
+                            "object \"{}\": mesh {} is not closed ({} boundary, {} non-manifold edges); subsurface light may leak at those edges",
+                            name.0,
+                            path.display(),
+                            topo.boundary_edges,
+                            topo.non_manifold_edges
+                        ));
+                    }
+                    let dirs = object
+                        .directions
+                        .vectors()
+                        .into_iter()
+                        .map(Vec3::from)
+                        .collect();
+                    world
+                        .insert(
+                            entity,
+                            (
+                                Translucent {
+                                    medium: medium.scaled(s.unit_mm),
+                                    roughness,
+                                },
+                                RadianceDirections(dirs),
+                            ),
+                        )
+                        .expect("entity was just spawned");
+                }
+                Resolved::Opaque { albedo } => {
+                    world
+                        .insert_one(
+                            entity,
+                            Opaque {
+                                albedo: Vec3::from(albedo),
+                            },
+                        )
+                        .expect("entity was just spawned");
+                }
+            }
+        }
+        for (i, light) in s.lights.iter().enumerate() {
+            let enabled = Enabled(light.enabled());
+            match light {
+                Light::Directional {
+                    direction,
+                    color,
+                    irradiance,
+                    ..
+                } => {
+                    world.spawn((
+                        DirectionalLight {
+                            direction: Vec3::from(*direction).normalize(),
+                            irradiance: Vec3::from(*color) * *irradiance,
+                        },
+                        enabled,
+                    ));
+                }
+                Light::Point {
+                    position,
+                    color,
+                    intensity,
+                    ..
+                } => {
+                    world.spawn((
+                        PointLight {
+                            position: Vec3::from(*position),
+                            intensity: Vec3::from(*color) * *intensity,
+                        },
+                        enabled,
+                    ));
+                }
+                Light::Environment {
+                    background, scale, ..
+                } => {
+                    let env = file.environments[i]
+                        .as_ref()
+                        .expect("validation loads every environment light list");
+                    let background = match background {
+                        Some(bg) => Some(Arc::new(lucent_formats::image::read_exr(
+                            &file.resolve(bg),
+                        )?)),
+                        None => None,
+                    };
+                    let lights = env
+                        .lights
+                        .iter()
+                        .map(|l| DirectionalLight {
+                            direction: Vec3::from(l.direction).normalize(),
+                            irradiance: Vec3::from(l.irradiance) * *scale,
+                        })
+                        .collect();
+                    world.spawn((EnvironmentLight { lights, background }, enabled));
+                }
+            }
+        }
+        let c = &s.camera;
+        world.spawn((Camera {
+            eye: Vec3::from(c.eye),
+            target: Vec3::from(c.target),
+            up: Vec3::from(c.up),
+            fov_y_deg: c.fov_y_deg,
+        },));
+        Ok(Scene {
+            world,
+            assets,
+            settings: s.settings.clone(),
+            unit_mm: s.unit_mm,
+            file,
+            warnings,
+        })
+    }
+
+    /// The camera component (every scene has exactly one).
+    pub fn camera_mut(&mut self) -> hecs::RefMut<'_, Camera> {
+        let entity = self
+            .world
+            .query::<(hecs::Entity, &Camera)>()
+            .iter()
+            .map(|(e, _)| e)
+            .next()
+            .expect("every loaded scene spawns a camera");
+        self.world
+            .get::<&mut Camera>(entity)
+            .expect("the entity has a camera")
+    }
+}

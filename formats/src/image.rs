@@ -1,0 +1,226 @@
+//! HDR and LDR images: EXR reading (RGB, RGBA or one channel; half, float or uint) and writing,
+//! PNG reading and writing. Pixels are stored row by row from the top. Every write is atomic.
+
+use crate::atomic;
+use crate::error::Result;
+use std::path::Path;
+
+/// A linear RGB float image.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HdrImage {
+    pub width: usize,
+    pub height: usize,
+    pub pixels: Vec<[f32; 3]>,
+    /// Text attributes stored with the image (for example the spp of a reference render).
+    pub metadata: Vec<(String, String)>,
+}
+
+impl HdrImage {
+    pub fn new(width: usize, height: usize) -> HdrImage {
+        HdrImage {
+            width,
+            height,
+            pixels: vec![[0.0; 3]; width * height],
+            metadata: Vec::new(),
+        }
+    }
+
+    pub fn get(&self, x: usize, y: usize) -> [f32; 3] {
+        self.pixels[y * self.width + x]
+    }
+
+    /// The value of a metadata key, if present.
+    pub fn meta(&self, key: &str) -> Option<&str> {
+        self.metadata
+            .iter()
+            .find(|(k, _)| k == key)
+            .map(|(_, v)| v.as_str())
+    }
+}
+
+/// An 8-bit RGB image (sRGB-encoded display values).
+#[derive(Debug, Clone, PartialEq)]
+pub struct LdrImage {
+    pub width: usize,
+    pub height: usize,
+    pub pixels: Vec<[u8; 3]>,
+}
+
+/// Reads the first layer of an EXR file. R, G, B channels are used where present (A is
+/// ignored); a file with one channel (for example Y) is read as grey.
+pub fn read_exr(path: &Path) -> Result<HdrImage> {
+    use exr::prelude::*;
+    if !path.is_file() {
+        return Err(crate::Error::io(
+            path,
+            std::io::Error::new(std::io::ErrorKind::NotFound, "file not found"),
+        ));
+    }
+    let image = read()
+        .no_deep_data()
+        .largest_resolution_level()
+        .all_channels()
+        .first_valid_layer()
+        .all_attributes()
+        .from_file(path)
+        .map_err(|e| crate::Error::image(path, format!("not a readable EXR file: {e}")))?;
+    let layer = &image.layer_data;
+    let size = layer.size;
+    let (width, height) = (size.width(), size.height());
+    let channels = &layer.channel_data.list;
+    let find = |name: &str| {
+        channels.iter().position(|c| {
+            let n = c.name.to_string();
+            n == name || n.ends_with(&format!(".{name}"))
+        })
+    };
+    let picks: [usize; 3] = match (find("R"), find("G"), find("B")) {
+        (Some(r), Some(g), Some(b)) => [r, g, b],
+        _ => {
+            let colour: Vec<usize> = (0..channels.len())
+                .filter(|&i| {
+                    let n = channels[i].name.to_string();
+                    !(n == "A" || n.ends_with(".A"))
+                })
+                .collect();
+            if colour.len() == 1 {
+                [colour[0]; 3]
+            } else {
+                let names: Vec<String> = channels.iter().map(|c| c.name.to_string()).collect();
+                return Err(crate::Error::image(
+                    path,
+                    format!("expected R, G, B channels or a single channel, found {names:?}"),
+                ));
+            }
+        }
+    };
+    let planes: Vec<Vec<f32>> = picks
+        .iter()
+        .map(|&i| channels[i].sample_data.values_as_f32().collect())
+        .collect();
+    let pixels = (0..width * height)
+        .map(|i| [planes[0][i], planes[1][i], planes[2][i]])
+        .collect();
+    let metadata = layer
+        .attributes
+        .other
+        .iter()
+        .chain(image.attributes.other.iter())
+        .filter_map(|(k, v)| match v {
+            AttributeValue::Text(t) => Some((k.to_string(), t.to_string())),
+            _ => None,
+        })
+        .collect();
+    Ok(HdrImage {
+        width,
+        height,
+        pixels,
+        metadata,
+    })
+}
+
+/// Writes a float RGB EXR (lossless ZIP compression) with the image's metadata, atomically.
+pub fn write_exr(path: &Path, image: &HdrImage) -> Result<()> {
+    use exr::prelude::*;
+    let w = image.width;
+    let mut attributes = LayerAttributes::default();
+    for (k, v) in &image.metadata {
+        attributes
+            .other
+            .insert(Text::from(k.as_str()), AttributeValue::Text(Text::from(v.as_str())));
+    }
+    let layer = Layer::new(
+        (image.width, image.height),
+        attributes,
+        Encoding::SMALL_LOSSLESS,
+        SpecificChannels::rgb(|pos: Vec2<usize>| {
+            let p = image.pixels[pos.y() * w + pos.x()];
+            (p[0], p[1], p[2])
+        }),
+    );
+    atomic::write_with(path, |tmp| {
+        Image::from_layer(layer)
+            .write()
+            .to_file(tmp)
+            .map_err(|e| crate::Error::image(path, format!("EXR write failed: {e}")))
+    })
+}
+
+/// Writes an 8-bit RGB PNG atomically.
+pub fn write_png(path: &Path, image: &LdrImage) -> Result<()> {
+    let bytes: Vec<u8> = image.pixels.iter().flatten().copied().collect();
+    let buffer = image::RgbImage::from_raw(image.width as u32, image.height as u32, bytes)
+        .expect("LdrImage pixel count matches its size");
+    atomic::write_with(path, |tmp| {
+        buffer
+            .save_with_format(tmp, image::ImageFormat::Png)
+            .map_err(|e| crate::Error::image(path, format!("PNG write failed: {e}")))
+    })
+}
+
+/// Reads a PNG (any bit depth or colour type, converted to 8-bit RGB).
+pub fn read_png(path: &Path) -> Result<LdrImage> {
+    if !path.is_file() {
+        return Err(crate::Error::io(
+            path,
+            std::io::Error::new(std::io::ErrorKind::NotFound, "file not found"),
+        ));
+    }
+    let img = image::open(path)
+        .map_err(|e| crate::Error::image(path, format!("not a readable PNG: {e}")))?
+        .to_rgb8();
+    let (w, h) = img.dimensions();
+    Ok(LdrImage {
+        width: w as usize,
+        height: h as usize,
+        pixels: img.pixels().map(|p| p.0).collect(),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn exr_write_then_read_is_exact() {
+        let dir = std::env::temp_dir().join(format!("lucent-exr-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let mut img = HdrImage::new(7, 5);
+        for (i, p) in img.pixels.iter_mut().enumerate() {
+            *p = [i as f32 * 0.37, -1.5 + i as f32, 1e-7 * i as f32];
+        }
+        img.metadata.push(("lucent.spp".into(), "64".into()));
+        let path = dir.join("a.exr");
+        write_exr(&path, &img).unwrap();
+        let back = read_exr(&path).unwrap();
+        assert_eq!(back.pixels, img.pixels);
+        assert_eq!(back.meta("lucent.spp"), Some("64"));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn png_write_then_read_is_exact() {
+        let dir = std::env::temp_dir().join(format!("lucent-png-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let img = LdrImage {
+            width: 3,
+            height: 2,
+            pixels: vec![[0, 1, 2], [255, 128, 7], [9, 9, 9], [1, 2, 3], [4, 5, 6], [7, 8, 9]],
+        };
+        let path = dir.join("a.png");
+        write_png(&path, &img).unwrap();
+        assert_eq!(read_png(&path).unwrap(), img);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn non_exr_is_a_clear_error() {
+        let dir = std::env::temp_dir().join(format!("lucent-badexr-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("fake.exr");
+        std::fs::write(&path, b"this is not an exr").unwrap();
+        let e = read_exr(&path).unwrap_err().to_string();
+        assert!(e.contains("fake.exr") && e.contains("not a readable EXR"), "{e}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}

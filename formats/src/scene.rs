@@ -1,0 +1,651 @@
+//! The RON scene format: camera, render settings, objects with meshes and materials, lights.
+//!
+//! Every struct rejects unknown fields, so a misspelt key is an error that lists the valid ones
+//! rather than a silently ignored setting. Paths inside a scene are relative to the scene file.
+//! Directions are in scene coordinates (right-handed, +y up by convention).
+
+use crate::envlights::EnvironmentLights;
+use crate::error::{Error, Result};
+use crate::material::{Material, Resolved, Rgb};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// A whole scene file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scene {
+    /// Millimetres per scene unit. Material coefficients are per millimetre, so they are
+    /// multiplied by this once at load time.
+    pub unit_mm: f32,
+    pub camera: Camera,
+    #[serde(default)]
+    pub settings: Settings,
+    pub objects: Vec<Object>,
+    pub lights: Vec<Light>,
+}
+
+/// A pinhole camera.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Camera {
+    pub eye: [f32; 3],
+    pub target: [f32; 3],
+    #[serde(default = "y_up")]
+    pub up: [f32; 3],
+    /// Vertical field of view in degrees.
+    #[serde(default = "default_fov")]
+    pub fov_y_deg: f32,
+}
+
+fn y_up() -> [f32; 3] {
+    [0.0, 1.0, 0.0]
+}
+
+fn default_fov() -> f32 {
+    35.0
+}
+
+/// Render settings; every field has a default (the seed thesis's, where it gives one).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Settings {
+    /// Output image size in pixels (width, height).
+    pub size: (u32, u32),
+    /// N: BSSRDF samples per radiance-map texel, per light, per frame.
+    pub samples: u32,
+    /// W_s: radiance-map size in texels (square, one layer per direction).
+    pub radiance_size: u32,
+    /// W_l: light-map size in texels (square, one per directional or point light).
+    pub light_size: u32,
+    /// Frames accumulated by `lucent render` (progressive refinement).
+    pub frames: u32,
+    /// Linear scale applied before tone mapping.
+    pub exposure: f32,
+    pub tone_map: ToneMap,
+    /// Seed of every random choice (sample pattern rotations), for reproducible images.
+    pub seed: u64,
+    pub model: BssrdfModel,
+    /// M: number of precomputed disk sample points.
+    pub disk_points: u32,
+    /// Depth bias of the radiance-map visibility test, in scene units.
+    pub depth_bias: f32,
+    /// Background colour (linear RGB) where no object or environment is seen.
+    pub background: Rgb,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Settings {
+            size: (512, 512),
+            samples: 32,
+            radiance_size: 512,
+            light_size: 512,
+            frames: 100,
+            exposure: 1.0,
+            tone_map: ToneMap::default(),
+            seed: 1,
+            model: BssrdfModel::Directional,
+            disk_points: 1000,
+            depth_bias: 0.0024,
+            background: [0.0; 3],
+        }
+    }
+}
+
+/// Mapping from linear radiance to display values.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum ToneMap {
+    /// The seed's `1 - exp(-x)` followed by a display gamma (1.8 in the thesis).
+    Exponential { gamma: f32 },
+    /// Clamp to [0, 1] and encode with the sRGB transfer function.
+    Srgb,
+}
+
+impl Default for ToneMap {
+    fn default() -> Self {
+        ToneMap::Exponential { gamma: 1.8 }
+    }
+}
+
+/// Which diffusion BSSRDF integrates light under the surface.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum BssrdfModel {
+    /// Frisvad et al. 2014.
+    #[default]
+    Directional,
+    /// Jensen et al. 2001, for comparison.
+    Standard,
+}
+
+/// A mesh instance with a material.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Object {
+    /// A name for messages and the player; defaults to the mesh's file stem.
+    #[serde(default)]
+    pub name: Option<String>,
+    /// OBJ, glTF or GLB file, relative to the scene file.
+    pub mesh: PathBuf,
+    #[serde(default)]
+    pub transform: Transform,
+    pub material: Material,
+    /// Radiance-map camera directions (translucent objects only).
+    #[serde(default)]
+    pub directions: Directions,
+}
+
+/// Object-to-world transform: scale, then rotation (Euler angles in degrees about x, then y,
+/// then z), then translation.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Transform {
+    pub translation: [f32; 3],
+    pub rotation_deg: [f32; 3],
+    /// Uniform scale (uniform so that normals and distances stay consistent).
+    pub scale: f32,
+}
+
+impl Default for Transform {
+    fn default() -> Self {
+        Transform {
+            translation: [0.0; 3],
+            rotation_deg: [0.0; 3],
+            scale: 1.0,
+        }
+    }
+}
+
+/// The K directions from which a translucent object's radiance maps are rendered.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum Directions {
+    /// An explicit list of view directions (need not be normalised).
+    Authored(Vec<[f32; 3]>),
+    /// K points of a spherical Fibonacci lattice: nearly uniform.
+    Fibonacci(u32),
+    /// K points from the 2-3 Halton sequence mapped to the sphere.
+    Halton(u32),
+}
+
+impl Default for Directions {
+    fn default() -> Self {
+        Directions::Fibonacci(16)
+    }
+}
+
+impl Directions {
+    /// Number of directions K.
+    pub fn count(&self) -> usize {
+        match self {
+            Directions::Authored(v) => v.len(),
+            Directions::Fibonacci(k) | Directions::Halton(k) => *k as usize,
+        }
+    }
+
+    /// The unit direction vectors.
+    pub fn vectors(&self) -> Vec<[f32; 3]> {
+        match self {
+            Directions::Authored(v) => v.iter().map(|d| normalize(*d)).collect(),
+            Directions::Fibonacci(k) => {
+                let k = *k as usize;
+                let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
+                (0..k)
+                    .map(|i| {
+                        let y = 1.0 - (2.0 * i as f64 + 1.0) / k as f64;
+                        let phi = golden * i as f64;
+                        sphere_point(y, phi)
+                    })
+                    .collect()
+            }
+            Directions::Halton(k) => (0..*k as usize)
+                .map(|i| {
+                    let y = 1.0 - 2.0 * radical_inverse(i + 1, 2);
+                    let phi = 2.0 * std::f64::consts::PI * radical_inverse(i + 1, 3);
+                    sphere_point(y, phi)
+                })
+                .collect(),
+        }
+    }
+}
+
+fn sphere_point(y: f64, phi: f64) -> [f32; 3] {
+    let r = (1.0 - y * y).max(0.0).sqrt();
+    [(r * phi.cos()) as f32, y as f32, (r * phi.sin()) as f32]
+}
+
+fn radical_inverse(mut i: usize, base: usize) -> f64 {
+    let mut inv = 1.0 / base as f64;
+    let mut result = 0.0;
+    while i > 0 {
+        result += (i % base) as f64 * inv;
+        i /= base;
+        inv /= base as f64;
+    }
+    result
+}
+
+fn normalize(v: [f32; 3]) -> [f32; 3] {
+    let len = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+    [v[0] / len, v[1] / len, v[2] / len]
+}
+
+/// A light source. Radiometric values are linear RGB; `color` multiplies the scalar strength.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum Light {
+    /// A distant light. `direction` points from the scene towards the light (w_l in METHOD.md);
+    /// `irradiance` is measured on a surface perpendicular to it.
+    Directional {
+        direction: [f32; 3],
+        #[serde(default = "white")]
+        color: Rgb,
+        irradiance: f32,
+        #[serde(default = "yes")]
+        enabled: bool,
+    },
+    /// An isotropic point light of radiant intensity `intensity` (per steradian).
+    Point {
+        position: [f32; 3],
+        #[serde(default = "white")]
+        color: Rgb,
+        intensity: f32,
+        #[serde(default = "yes")]
+        enabled: bool,
+    },
+    /// An environment, as the directional lights `lucent import-env` wrote, with an optional
+    /// equirectangular EXR drawn as background.
+    Environment {
+        lights: PathBuf,
+        #[serde(default)]
+        background: Option<PathBuf>,
+        #[serde(default = "one")]
+        scale: f32,
+        #[serde(default = "yes")]
+        enabled: bool,
+    },
+}
+
+fn white() -> Rgb {
+    [1.0; 3]
+}
+
+fn yes() -> bool {
+    true
+}
+
+fn one() -> f32 {
+    1.0
+}
+
+impl Light {
+    pub fn enabled(&self) -> bool {
+        match self {
+            Light::Directional { enabled, .. }
+            | Light::Point { enabled, .. }
+            | Light::Environment { enabled, .. } => *enabled,
+        }
+    }
+}
+
+/// RON options used for every Lucent file: `Some(..)` may be omitted around optional values.
+pub(crate) fn ron_options() -> ron::Options {
+    ron::Options::default().with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME)
+}
+
+/// Parses scene text; `path` is only used in error messages.
+pub fn parse(text: &str, path: &Path) -> Result<Scene> {
+    ron_options()
+        .from_str::<Scene>(text)
+        .map_err(|e| Error::ron(path, e))
+}
+
+/// Serialises a scene to pretty RON that [`parse`] reads back to an equal scene.
+pub fn to_ron(scene: &Scene) -> String {
+    let pretty = ron::ser::PrettyConfig::new()
+        .struct_names(true)
+        .depth_limit(4);
+    ron_options()
+        .to_string_pretty(scene, pretty)
+        .expect("a Scene always serialises: it has no maps with non-string keys")
+}
+
+/// A parsed and validated scene together with where it came from.
+#[derive(Debug, Clone)]
+pub struct SceneFile {
+    pub path: PathBuf,
+    pub scene: Scene,
+    /// Per object, the resolved material (same order as `scene.objects`).
+    pub materials: Vec<Resolved>,
+    /// Per object, the resolved mesh path.
+    pub mesh_paths: Vec<PathBuf>,
+    /// Per light, the environment lights it references (None for other kinds).
+    pub environments: Vec<Option<EnvironmentLights>>,
+}
+
+impl SceneFile {
+    /// Resolves a path written in the scene file against the scene's folder.
+    pub fn resolve(&self, written: &Path) -> PathBuf {
+        resolve_relative(&self.path, written)
+    }
+
+    /// The display name of object `i`.
+    pub fn object_name(&self, i: usize) -> String {
+        object_name(&self.scene.objects[i], i)
+    }
+}
+
+fn object_name(o: &Object, i: usize) -> String {
+    o.name.clone().unwrap_or_else(|| {
+        o.mesh
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_else(|| format!("object {i}"))
+    })
+}
+
+fn resolve_relative(referrer: &Path, written: &Path) -> PathBuf {
+    if written.is_absolute() {
+        return written.to_path_buf();
+    }
+    referrer
+        .parent()
+        .unwrap_or_else(|| Path::new("."))
+        .join(written)
+}
+
+/// Reads, parses and validates a scene file: values are checked, presets are looked up, and
+/// every file the scene references must exist (environment light lists are loaded too).
+pub fn load(path: &Path) -> Result<SceneFile> {
+    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let scene = parse(&text, path)?;
+    validate(path, scene)
+}
+
+/// Validates an already parsed scene as [`load`] does; `path` locates relative files.
+pub fn validate(path: &Path, scene: Scene) -> Result<SceneFile> {
+    let bad = |m: String| Error::invalid(path, m);
+    if !(scene.unit_mm.is_finite() && scene.unit_mm > 0.0) {
+        return Err(bad(format!(
+            "unit_mm = {} is invalid (expected millimetres per scene unit, > 0)",
+            scene.unit_mm
+        )));
+    }
+    check_camera(&scene.camera).map_err(bad)?;
+    check_settings(&scene.settings).map_err(bad)?;
+    if scene.objects.is_empty() {
+        return Err(bad("the scene has no objects".into()));
+    }
+    let mut materials = Vec::new();
+    let mut mesh_paths = Vec::new();
+    for (i, o) in scene.objects.iter().enumerate() {
+        let what = format!("object \"{}\"", object_name(o, i));
+        let m = o
+            .material
+            .resolve(&format!("{what} material"))
+            .map_err(bad)?;
+        let t = &o.transform;
+        if !(t.scale.is_finite() && t.scale > 0.0)
+            || !all_finite(&t.translation)
+            || !all_finite(&t.rotation_deg)
+        {
+            return Err(bad(format!(
+                "{what} transform: values must be finite and scale > 0"
+            )));
+        }
+        if matches!(m, Resolved::Translucent { .. }) {
+            let k = o.directions.count();
+            if k == 0 || k > 64 {
+                return Err(bad(format!(
+                    "{what} directions: K = {k} (expected 1 to 64 radiance-map directions)"
+                )));
+            }
+            if let Directions::Authored(v) = &o.directions {
+                if let Some(d) = v.iter().find(|d| !all_finite(d) || len(d) < 1e-6) {
+                    return Err(bad(format!(
+                        "{what} directions: {d:?} is not a direction (expected a non-zero vector)"
+                    )));
+                }
+            }
+        }
+        mesh_paths.push(existing(path, "mesh", &o.mesh)?);
+        materials.push(m);
+    }
+    let mut environments = Vec::new();
+    for (i, l) in scene.lights.iter().enumerate() {
+        environments.push(check_light(path, i, l)?);
+    }
+    Ok(SceneFile {
+        path: path.to_path_buf(),
+        scene,
+        materials,
+        mesh_paths,
+        environments,
+    })
+}
+
+fn existing(referrer: &Path, what: &'static str, written: &Path) -> Result<PathBuf> {
+    let resolved = resolve_relative(referrer, written);
+    if resolved.is_file() {
+        Ok(resolved)
+    } else {
+        Err(Error::MissingFile {
+            referrer: referrer.to_path_buf(),
+            what,
+            written: written.display().to_string(),
+            resolved,
+        })
+    }
+}
+
+fn check_light(path: &Path, i: usize, l: &Light) -> Result<Option<EnvironmentLights>> {
+    let bad = |m: String| Error::invalid(path, format!("light {i}: {m}"));
+    let check_color = |c: &Rgb| {
+        if c.iter().all(|v| v.is_finite() && *v >= 0.0) {
+            Ok(())
+        } else {
+            Err(bad(format!("color {c:?} must be finite and >= 0")))
+        }
+    };
+    match l {
+        Light::Directional {
+            direction,
+            color,
+            irradiance,
+            ..
+        } => {
+            if !all_finite(direction) || len(direction) < 1e-6 {
+                return Err(bad(format!(
+                    "direction {direction:?} is not a direction (expected a non-zero vector towards the light)"
+                )));
+            }
+            check_color(color)?;
+            if !(irradiance.is_finite() && *irradiance >= 0.0) {
+                return Err(bad(format!("irradiance = {irradiance} must be >= 0")));
+            }
+            Ok(None)
+        }
+        Light::Point {
+            position,
+            color,
+            intensity,
+            ..
+        } => {
+            if !all_finite(position) {
+                return Err(bad(format!("position {position:?} must be finite")));
+            }
+            check_color(color)?;
+            if !(intensity.is_finite() && *intensity >= 0.0) {
+                return Err(bad(format!("intensity = {intensity} must be >= 0")));
+            }
+            Ok(None)
+        }
+        Light::Environment {
+            lights,
+            background,
+            scale,
+            ..
+        } => {
+            if !(scale.is_finite() && *scale >= 0.0) {
+                return Err(bad(format!("scale = {scale} must be >= 0")));
+            }
+            let lights_path = existing(path, "environment lights", lights)?;
+            if let Some(bg) = background {
+                existing(path, "environment background", bg)?;
+            }
+            Ok(Some(crate::envlights::load(&lights_path)?))
+        }
+    }
+}
+
+fn check_camera(c: &Camera) -> std::result::Result<(), String> {
+    if !all_finite(&c.eye) || !all_finite(&c.target) || !all_finite(&c.up) {
+        return Err("camera: eye, target and up must be finite".into());
+    }
+    let view = [
+        c.target[0] - c.eye[0],
+        c.target[1] - c.eye[1],
+        c.target[2] - c.eye[2],
+    ];
+    if len(&view) < 1e-9 {
+        return Err("camera: eye and target coincide".into());
+    }
+    if !(c.fov_y_deg > 0.0 && c.fov_y_deg < 180.0) {
+        return Err(format!(
+            "camera: fov_y_deg = {} (expected 0 < fov < 180 degrees)",
+            c.fov_y_deg
+        ));
+    }
+    Ok(())
+}
+
+fn check_settings(s: &Settings) -> std::result::Result<(), String> {
+    let (w, h) = s.size;
+    if w == 0 || h == 0 || w > 16384 || h > 16384 {
+        return Err(format!(
+            "settings: size = ({w}, {h}) (expected 1 to 16384 pixels each)"
+        ));
+    }
+    for (name, v, max) in [
+        ("radiance_size", s.radiance_size, 4096),
+        ("light_size", s.light_size, 8192),
+    ] {
+        if v < 8 || v > max {
+            return Err(format!(
+                "settings: {name} = {v} (expected 8 to {max} texels)"
+            ));
+        }
+    }
+    if s.samples == 0 || s.samples > 4096 {
+        return Err(format!(
+            "settings: samples = {} (expected 1 to 4096 per texel per frame)",
+            s.samples
+        ));
+    }
+    if s.frames == 0 {
+        return Err("settings: frames must be at least 1".into());
+    }
+    if s.disk_points == 0 || s.disk_points > 65536 {
+        return Err(format!(
+            "settings: disk_points = {} (expected 1 to 65536)",
+            s.disk_points
+        ));
+    }
+    if !(s.exposure.is_finite() && s.exposure > 0.0) {
+        return Err(format!("settings: exposure = {} must be > 0", s.exposure));
+    }
+    if !(s.depth_bias.is_finite() && s.depth_bias >= 0.0) {
+        return Err(format!(
+            "settings: depth_bias = {} must be >= 0",
+            s.depth_bias
+        ));
+    }
+    if let ToneMap::Exponential { gamma } = s.tone_map {
+        if !(gamma.is_finite() && gamma > 0.0) {
+            return Err(format!("settings: tone_map gamma = {gamma} must be > 0"));
+        }
+    }
+    Ok(())
+}
+
+fn all_finite(v: &[f32; 3]) -> bool {
+    v.iter().all(|x| x.is_finite())
+}
+
+fn len(v: &[f32; 3]) -> f32 {
+    (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const MINIMAL: &str = r#"
+Scene(
+    unit_mm: 10.0,
+    camera: (eye: (0, 0, 5), target: (0, 0, 0)),
+    objects: [
+        (mesh: "sphere.obj", material: Preset(name: "potato")),
+    ],
+    lights: [
+        Directional(direction: (0, 1, 0), irradiance: 1.0),
+    ],
+)"#;
+
+    #[test]
+    fn minimal_scene_takes_defaults() {
+        let s = parse(MINIMAL, Path::new("m.ron")).unwrap();
+        assert_eq!(s.settings, Settings::default());
+        assert_eq!(s.objects[0].directions, Directions::Fibonacci(16));
+        assert_eq!(s.camera.up, [0.0, 1.0, 0.0]);
+    }
+
+    #[test]
+    fn round_trip_is_equal() {
+        let mut s = parse(MINIMAL, Path::new("m.ron")).unwrap();
+        s.objects[0].directions = Directions::Authored(vec![[1.0, 0.0, 0.0], [0.0, 0.5, 0.5]]);
+        s.lights.push(Light::Environment {
+            lights: "env.ron".into(),
+            background: Some("env.exr".into()),
+            scale: 2.0,
+            enabled: false,
+        });
+        let text = to_ron(&s);
+        let again = parse(&text, Path::new("again.ron")).unwrap();
+        assert_eq!(s, again, "{text}");
+    }
+
+    #[test]
+    fn syntax_error_names_line_and_column() {
+        let text = "Scene(\n    unit_mm: 10.0,\n    camera: (eye: (0, 0, 5) target: (0, 0, 0)),\n";
+        let err = parse(text, Path::new("broken.ron")).unwrap_err().to_string();
+        assert!(err.starts_with("broken.ron:3:"), "{err}");
+    }
+
+    #[test]
+    fn misspelt_field_lists_valid_ones() {
+        let text = MINIMAL.replace("unit_mm", "units_mm");
+        let err = parse(&text, Path::new("s.ron")).unwrap_err().to_string();
+        assert!(err.contains("units_mm"), "{err}");
+        assert!(err.contains("unit_mm") && err.contains("camera"), "{err}");
+    }
+
+    #[test]
+    fn missing_field_is_named() {
+        let text = MINIMAL.replace("mesh: \"sphere.obj\", ", "");
+        let err = parse(&text, Path::new("s.ron")).unwrap_err().to_string();
+        assert!(err.contains("mesh"), "{err}");
+    }
+
+    #[test]
+    fn fibonacci_and_halton_are_unit_and_spread() {
+        for d in [Directions::Fibonacci(16), Directions::Halton(16)] {
+            let v = d.vectors();
+            assert_eq!(v.len(), 16);
+            for a in &v {
+                assert!((len(a) - 1.0).abs() < 1e-5);
+            }
+            let mean: [f32; 3] = std::array::from_fn(|c| v.iter().map(|a| a[c]).sum::<f32>() / 16.0);
+            assert!(len(&mean) < 0.2, "{d:?} directions are lopsided: mean {mean:?}");
+        }
+    }
+}

@@ -1,0 +1,4 @@
+//! One module per `lucent` subcommand.
+
+pub mod check;
+pub mod materials;

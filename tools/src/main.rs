@@ -1,0 +1,42 @@
+//! `lucent`: the command line over Lucent's formats and engine. Each subcommand lives in its own
+//! module under `cmd/`; this file only parses arguments and reports errors.
+
+mod cmd;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+/// Lucent: real-time rendering of translucent materials with the directional dipole BSSRDF.
+#[derive(Parser)]
+#[command(name = "lucent", version, about, long_about = None, propagate_version = true)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Load and validate scenes and everything they reference, and print a summary.
+    Check(cmd::check::Args),
+    /// List the measured material presets with their coefficients.
+    Materials(cmd::materials::Args),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Check(args) => cmd::check::run(args),
+        Command::Materials(args) => cmd::materials::run(args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            // One line per cause, no backtrace: these are user errors.
+            eprintln!("error: {e}");
+            for cause in e.chain().skip(1) {
+                eprintln!("  caused by: {cause}");
+            }
+            ExitCode::FAILURE
+        }
+    }
+}
