@@ -5,5 +5,7 @@
 //! - [`tonemap`]: the one tone curve every image goes through.
 
 pub mod extract;
+pub mod gpu;
+pub mod imagediff;
 pub mod tonemap;
 pub mod world;

@@ -1,0 +1,3 @@
+//! The wgpu real-time renderer.
+
+pub mod context;
