@@ -20,6 +20,8 @@ enum Command {
     Check(cmd::check::Args),
     /// List the measured material presets with their coefficients.
     Materials(cmd::materials::Args),
+    /// Compare two images: FLIP for PNG; RMSE, relative MSE, PSNR and tone-mapped FLIP for EXR.
+    Diff(cmd::diff::Args),
 }
 
 fn main() -> ExitCode {
@@ -27,6 +29,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Check(args) => cmd::check::run(args),
         Command::Materials(args) => cmd::materials::run(args),
+        Command::Diff(args) => cmd::diff::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

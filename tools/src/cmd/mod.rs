@@ -1,4 +1,5 @@
 //! One module per `lucent` subcommand.
 
 pub mod check;
+pub mod diff;
 pub mod materials;

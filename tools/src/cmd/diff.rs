@@ -1,0 +1,239 @@
+//! `lucent diff`: measures how far a rendered image is from an expected one, with NVIDIA FLIP for
+//! display images and RMSE, relative MSE and PSNR (plus FLIP after tone mapping) for EXR, and
+//! optionally fails when a threshold is exceeded so that scripts and CI can gate on it.
+
+use anyhow::{Context, bail};
+use lucent_engine::imagediff::{self, FlipResult};
+use lucent_formats::image::{read_exr, read_png, write_png};
+use lucent_formats::scene::ToneMap;
+use std::path::{Path, PathBuf};
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// The expected image (the reference), PNG or EXR.
+    pub expected: PathBuf,
+    /// The image to judge, in the same format and size as the expected one.
+    pub actual: PathBuf,
+    /// Write the FLIP error heat map here (PNG, magma colours: black = no visible difference).
+    #[arg(long, value_name = "PNG")]
+    pub out: Option<PathBuf>,
+    /// Fail (exit status 1) when the FLIP mean error exceeds this value (0 to 1).
+    #[arg(long, value_name = "F")]
+    pub max_mean: Option<f32>,
+    /// Fail (exit status 1) when the 99th percentile of the FLIP error exceeds this value.
+    #[arg(long, value_name = "F")]
+    pub max_p99: Option<f32>,
+    /// EXR only: linear scale applied to both images before tone mapping for FLIP.
+    #[arg(long, default_value_t = 1.0)]
+    pub exposure: f32,
+    /// EXR only: tone curve applied before FLIP: `exp:GAMMA` (1 - exp(-x), then display gamma)
+    /// or `srgb` (clamp, sRGB encoding). The default is the scenes' default, `exp:1.8`.
+    #[arg(long, default_value = "exp:1.8", value_parser = parse_tone_map)]
+    pub tone_map: ToneMap,
+}
+
+#[derive(Clone, Copy, PartialEq, Debug)]
+enum Format {
+    Png,
+    Exr,
+}
+
+impl std::fmt::Display for Format {
+    fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        f.write_str(match self {
+            Format::Png => "a PNG image",
+            Format::Exr => "an EXR image",
+        })
+    }
+}
+
+/// Parses `exp`, `exp:GAMMA` or `srgb` (case-insensitive) into a [`ToneMap`].
+pub fn parse_tone_map(text: &str) -> Result<ToneMap, String> {
+    let lower = text.to_ascii_lowercase();
+    let (kind, arg) = match lower.split_once(':') {
+        Some((k, a)) => (k, Some(a)),
+        None => (lower.as_str(), None),
+    };
+    match (kind, arg) {
+        ("srgb", None) => Ok(ToneMap::Srgb),
+        ("exp" | "exponential", None) => Ok(ToneMap::default()),
+        ("exp" | "exponential", Some(g)) => match g.parse::<f32>() {
+            Ok(gamma) if gamma.is_finite() && gamma > 0.0 => Ok(ToneMap::Exponential { gamma }),
+            _ => Err(format!(
+                "gamma `{g}` must be a number > 0 (for example exp:1.8)"
+            )),
+        },
+        _ => Err(format!(
+            "unknown tone map `{text}` (expected `exp:GAMMA`, for example exp:1.8, or `srgb`)"
+        )),
+    }
+}
+
+/// The `--tone-map` spelling of a tone curve, for messages.
+pub fn tone_map_name(t: ToneMap) -> String {
+    match t {
+        ToneMap::Exponential { gamma } => format!("exp:{gamma}"),
+        ToneMap::Srgb => "srgb".into(),
+    }
+}
+
+fn format_of(path: &Path) -> anyhow::Result<Format> {
+    let ext = path
+        .extension()
+        .map(|e| e.to_string_lossy().to_ascii_lowercase());
+    match ext.as_deref() {
+        Some("png") => Ok(Format::Png),
+        Some("exr") => Ok(Format::Exr),
+        _ => bail!(
+            "{}: unsupported image type (expected a .png or .exr file)",
+            path.display()
+        ),
+    }
+}
+
+pub fn run(args: Args) -> anyhow::Result<()> {
+    if !(args.exposure.is_finite() && args.exposure > 0.0) {
+        bail!("--exposure {} must be > 0", args.exposure);
+    }
+    for (flag, v) in [("--max-mean", args.max_mean), ("--max-p99", args.max_p99)] {
+        if let Some(v) = v {
+            if !(0.0..=1.0).contains(&v) {
+                bail!("{flag} {v} is outside FLIP's range 0 to 1");
+            }
+        }
+    }
+    let (fe, fa) = (format_of(&args.expected)?, format_of(&args.actual)?);
+    if fe != fa {
+        bail!(
+            "{} is {} but {} is {}: compare images of the same format (tone map the EXR with `lucent render` first)",
+            args.expected.display(),
+            fe,
+            args.actual.display(),
+            fa
+        );
+    }
+    let pair = || {
+        format!(
+            "comparing {} with {}",
+            args.expected.display(),
+            args.actual.display()
+        )
+    };
+    let flip = match fe {
+        Format::Png => {
+            let expected = read_png(&args.expected)?;
+            let actual = read_png(&args.actual)?;
+            imagediff::flip_ldr(&expected, &actual)
+                .map_err(anyhow::Error::msg)
+                .with_context(pair)?
+        }
+        Format::Exr => {
+            let expected = read_exr(&args.expected)?;
+            let actual = read_exr(&args.actual)?;
+            let m = imagediff::hdr_metrics(&expected, &actual)
+                .map_err(anyhow::Error::msg)
+                .with_context(pair)?;
+            println!("RMSE     {:.6}", m.rmse);
+            println!("relMSE   {:.6}", m.rel_mse);
+            println!("PSNR     {:.2} dB", m.psnr);
+            println!(
+                "mean value {:.6} expected, {:.6} actual",
+                imagediff::mean_value(&expected),
+                imagediff::mean_value(&actual)
+            );
+            println!(
+                "FLIP after tone map {}, exposure {}:",
+                tone_map_name(args.tone_map),
+                args.exposure
+            );
+            imagediff::flip_hdr(&expected, &actual, args.exposure, args.tone_map)
+                .map_err(anyhow::Error::msg)
+                .with_context(pair)?
+        }
+    };
+    print_flip(&flip);
+    if let Some(out) = &args.out {
+        write_png(out, &flip.heat_map)?;
+        println!("heat map written to {}", out.display());
+    }
+    check_thresholds(&flip, args.max_mean, args.max_p99)
+}
+
+fn print_flip(f: &FlipResult) {
+    println!("FLIP mean   {:.6}", f.mean);
+    println!("FLIP median {:.6}", f.median);
+    println!("FLIP p95    {:.6}", f.p95);
+    println!("FLIP p99    {:.6}", f.p99);
+    println!("FLIP max    {:.6}", f.max);
+}
+
+fn check_thresholds(
+    f: &FlipResult,
+    max_mean: Option<f32>,
+    max_p99: Option<f32>,
+) -> anyhow::Result<()> {
+    let mut failed = Vec::new();
+    if let Some(t) = max_mean {
+        if f.mean > t {
+            failed.push(format!("FLIP mean {:.6} exceeds --max-mean {t}", f.mean));
+        }
+    }
+    if let Some(t) = max_p99 {
+        if f.p99 > t {
+            failed.push(format!("FLIP p99 {:.6} exceeds --max-p99 {t}", f.p99));
+        }
+    }
+    if failed.is_empty() {
+        Ok(())
+    } else {
+        bail!("{}", failed.join("; "))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tone_map_flag_parses_both_curves_and_rejects_nonsense() {
+        assert_eq!(parse_tone_map("srgb"), Ok(ToneMap::Srgb));
+        assert_eq!(
+            parse_tone_map("EXP:2.2"),
+            Ok(ToneMap::Exponential { gamma: 2.2 })
+        );
+        assert_eq!(parse_tone_map("exp"), Ok(ToneMap::default()));
+        assert!(parse_tone_map("exp:-1").unwrap_err().contains("> 0"));
+        assert!(parse_tone_map("aces").unwrap_err().contains("expected"));
+    }
+
+    #[test]
+    fn thresholds_name_the_one_that_failed() {
+        let f = FlipResult {
+            mean: 0.1,
+            median: 0.05,
+            p95: 0.3,
+            p99: 0.5,
+            max: 0.9,
+            heat_map: lucent_formats::image::LdrImage {
+                width: 0,
+                height: 0,
+                pixels: Vec::new(),
+            },
+        };
+        assert!(check_thresholds(&f, Some(0.2), Some(0.6)).is_ok());
+        let e = check_thresholds(&f, Some(0.2), Some(0.4))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("--max-p99") && !e.contains("--max-mean"), "{e}");
+        let e = check_thresholds(&f, Some(0.05), None)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("--max-mean"), "{e}");
+    }
+
+    #[test]
+    fn unknown_extension_is_an_error_naming_the_file() {
+        let e = format_of(Path::new("shot.jpg")).unwrap_err().to_string();
+        assert!(e.contains("shot.jpg") && e.contains(".png or .exr"), "{e}");
+    }
+}
