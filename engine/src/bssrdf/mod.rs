@@ -1,0 +1,146 @@
+//! The BSSRDF diffusion term `S_d`: the directional dipole (Frisvad et al. 2014) and the standard
+//! dipole (Jensen et al. 2001), exactly as in METHOD.md sections 3 and 4.
+//!
+//! A material's per-channel constants are computed once into [`MaterialRaw`], a plain struct that
+//! is also the GPU layout of `struct MaterialRaw` in `shaders/wgsl/inc/bssrdf.wgsl`, so the CPU and
+//! the GPU read the same numbers. The WGSL functions have the same names and the same order of
+//! operations as the ones here; a test evaluates both on the same cases.
+//!
+//! Conventions: `w_i` points from `x_i` towards the light; normals are outward unit vectors;
+//! lengths are in whatever unit the medium's coefficients were converted to (mm for presets).
+//! Fresnel factors at entry and exit are excluded (`S = T(eta, w_i) S_d T(eta, w_o)`).
+
+mod directional;
+mod fresnel;
+pub mod montecarlo;
+mod standard;
+
+pub use directional::sd_directional;
+pub use fresnel::{c_e, c_phi, fresnel_r, fresnel_t, hemispherical_transmittance, three_c2, two_c1};
+pub use standard::{sd_standard, standard_fdr, standard_r_total};
+
+use glam::Vec3;
+use lucent_formats::material::Medium;
+use lucent_formats::scene::BssrdfModel;
+
+/// Smallest reduced extinction allowed, in the medium's length unit: keeps `D = 1 / (3 sigma_t')`
+/// finite for a medium that hardly interacts (resolved materials are already checked > 0).
+const MIN_SIGMA_T: f32 = 1e-6;
+/// Smallest reduced albedo used in `de = 2.131 D / sqrt(alpha')`: merlot's green channel has
+/// `sigma_s' = 0`, which would make the extrapolation distance infinite.
+const MIN_ALPHA: f32 = 1e-8;
+
+/// Per-material, per-channel constants of both dipoles, in the GPU layout (every field a vec4;
+/// xyz = RGB where the field is per channel).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct MaterialRaw {
+    /// Effective transport coefficient `sigma_tr = sqrt(3 sigma_a sigma_t')` (xyz).
+    pub sigma_tr: [f32; 4],
+    /// Diffusion coefficient `D = 1 / (3 sigma_t')` (xyz).
+    pub d: [f32; 4],
+    /// Directional dipole extrapolation distance `de = 2.131 D / sqrt(alpha')` (xyz).
+    pub de: [f32; 4],
+    /// Extinction `sigma_t = sigma_a + sigma_s` (not reduced; the back-lit distance uses it) (xyz).
+    pub sigma_t: [f32; 4],
+    /// Reduced albedo `alpha' = sigma_s' / sigma_t'` (xyz).
+    pub alpha_p: [f32; 4],
+    /// Standard dipole real source depth `z_r = 1 / sigma_t'` (xyz).
+    pub z_r: [f32; 4],
+    /// Standard dipole virtual source height `z_v = z_r + 4 A D` (xyz).
+    pub z_v: [f32; 4],
+    /// (eta, C_phi(eta), C_E(eta), A = (1 - C_E(eta)) / (2 C_phi(eta))).
+    pub fresnel: [f32; 4],
+    /// (norm = 1 / (4 C_phi(1 / eta)), r_min, sampling sigma, 0): `r_min` is the shortest
+    /// distance the dipole formulas are evaluated at (a ten-thousandth of the shortest mean free
+    /// path), so `r -> 0` and grazing configurations stay finite.
+    pub misc: [f32; 4],
+}
+
+impl MaterialRaw {
+    /// Precomputes the constants of `medium` (coefficients in the length unit of the positions
+    /// that will be passed to the `sd_*` functions).
+    pub fn new(medium: &Medium) -> MaterialRaw {
+        let eta = medium.eta;
+        let sp = medium.sigma_s_prime();
+        let mut raw = MaterialRaw::zeroed_raw();
+        // Standard dipole boundary term (Jensen et al. 2001; METHOD.md section 4).
+        let a_std = {
+            let f_dr = standard_fdr(eta);
+            (1.0 + f_dr) / (1.0 - f_dr)
+        };
+        let mut shortest_mfp = f32::INFINITY;
+        let mut longest_range_sigma = f32::INFINITY;
+        let mut min_sigma_t_p = f32::INFINITY;
+        for c in 0..3 {
+            let sigma_a = medium.sigma_a[c].max(0.0);
+            let sigma_s_p = sp[c].max(0.0);
+            let sigma_t_p = (sigma_a + sigma_s_p).max(MIN_SIGMA_T);
+            let alpha_p = sigma_s_p / sigma_t_p;
+            let d = 1.0 / (3.0 * sigma_t_p);
+            let sigma_tr = (sigma_a / d).sqrt();
+            raw.sigma_tr[c] = sigma_tr;
+            raw.d[c] = d;
+            raw.de[c] = 2.131 * d / alpha_p.max(MIN_ALPHA).sqrt();
+            raw.sigma_t[c] = (sigma_a + medium.sigma_s[c].max(0.0)).max(MIN_SIGMA_T);
+            raw.alpha_p[c] = alpha_p;
+            raw.z_r[c] = 1.0 / sigma_t_p;
+            raw.z_v[c] = raw.z_r[c] + 4.0 * a_std * d;
+            shortest_mfp = shortest_mfp.min(1.0 / sigma_t_p);
+            longest_range_sigma = longest_range_sigma.min(sigma_tr);
+            min_sigma_t_p = min_sigma_t_p.min(sigma_t_p);
+        }
+        let c_phi_eta = c_phi(eta);
+        let c_e_eta = c_e(eta);
+        raw.fresnel = [
+            eta,
+            c_phi_eta,
+            c_e_eta,
+            (1.0 - c_e_eta) / (2.0 * c_phi_eta),
+        ];
+        // Sampling range: the longest sigma_tr range, but never infinite (sigma_a = 0 gives
+        // sigma_tr = 0): at least a hundredth of the smallest reduced extinction.
+        let sampling = longest_range_sigma.max(0.01 * min_sigma_t_p);
+        raw.misc = [
+            1.0 / (4.0 * c_phi(1.0 / eta)),
+            1e-4 * shortest_mfp,
+            sampling,
+            0.0,
+        ];
+        raw
+    }
+
+    fn zeroed_raw() -> MaterialRaw {
+        bytemuck::Zeroable::zeroed()
+    }
+
+    /// The relative index of refraction.
+    pub fn eta(&self) -> f32 {
+        self.fresnel[0]
+    }
+}
+
+/// `S_d` of the chosen model (`w_i`, `n_o` are ignored by the standard dipole).
+pub fn sd(
+    model: BssrdfModel,
+    m: &MaterialRaw,
+    xi: Vec3,
+    ni: Vec3,
+    wi: Vec3,
+    xo: Vec3,
+    no: Vec3,
+) -> Vec3 {
+    match model {
+        BssrdfModel::Directional => sd_directional(m, xi, ni, wi, xo, no),
+        BssrdfModel::Standard => sd_standard(m, xi, xo),
+    }
+}
+
+/// The `sigma` of the exponential disk-sampling pdf (METHOD.md section 5): the smallest
+/// `sigma_tr` over the channels (the longest range), clamped above zero.
+pub fn sampling_sigma(m: &MaterialRaw) -> f32 {
+    m.misc[2]
+}
+
+#[cfg(test)]
+mod tests;
