@@ -4,6 +4,7 @@
 //! - [`world`]: the hecs world a scene file spawns; [`extract`]: plain per-frame data from it;
 //! - [`tonemap`]: the one tone curve every image goes through.
 
+pub mod bssrdf;
 pub mod extract;
 pub mod gpu;
 pub mod imagediff;
