@@ -5,8 +5,10 @@
 //! - [`tonemap`]: the one tone curve every image goes through.
 
 pub mod bssrdf;
+pub mod envimport;
 pub mod extract;
 pub mod gpu;
 pub mod imagediff;
+pub mod sampling;
 pub mod tonemap;
 pub mod world;

@@ -1,0 +1,419 @@
+//! Precomputed disk sample patterns for the radiance-accumulation pass (METHOD.md section 5).
+//!
+//! The pass integrates `T S_d` over a disk of radius `R` around the light-map projection of each
+//! radiance-map texel, with N samples per texel per light per frame, drawn with the radial pdf
+//! `sigma e^(-sigma r)` (truncated at `R`) and a uniform angle. Instead of drawing fresh random
+//! numbers on the GPU, a pattern of M points is computed once here and uploaded.
+//!
+//! # The form the shader consumes
+//!
+//! [`disk_pattern`] returns M points `(u1, u2)` in `[0, 1)^2`, the *unwarped* sample space. For
+//! texel `t` in frame `f` the shader:
+//!
+//! 1. takes N consecutive points `pattern[(start + j) % M]`, `j = 0..N`, with `start` any integer
+//!    (for example hashed from `t` and `f`);
+//! 2. shifts them toroidally by a random `(d1, d2)` in `[0, 1)^2` hashed from `t` and `f`:
+//!    `u = fract(p + d)` (a Cranley-Patterson rotation; `d2` is the classic rotation of the disk,
+//!    `d1` makes the radii random too, which is what makes the estimator unbiased for any pattern:
+//!    every shifted point is uniform in `[0, 1)^2`);
+//! 3. warps each point with [`warp`]: `c = 1 - e^(-sigma R)`, `r = -ln(1 - u1 c) / sigma`,
+//!    `phi = 2 pi u2`, weight `2 pi r c e^(sigma r) / sigma` (the inverse area pdf), and sums
+//!    `weight * f(r, phi) / N`.
+//!
+//! [`estimate`] is the CPU twin of those three steps; the measurements and tests use it.
+//!
+//! # Patterns
+//!
+//! - [`PatternKind::Random`]: independent uniform points.
+//! - [`PatternKind::Halton`]: the 2-D Halton sequence (bases 2 and 3); consecutive runs of it are
+//!   well spread, which is what step 1 uses.
+//! - [`PatternKind::BlueNoise`]: points relaxed with Lloyd's algorithm on the torus `[0, 1)^2`
+//!   (so the toroidal shift keeps their spacing), with exact Voronoi cells from spade's Delaunay
+//!   triangulation. Uniform spacing in the unwarped square is spacing under the exponential
+//!   density on the disk, because the warp carries the uniform measure to that density. Each
+//!   coordinate is then snapped to the centre of its rank's stratum (even 1-D projections), and
+//!   the points are ordered so that runs of consecutive ones are spread: position `p` takes the
+//!   nearest not yet placed point to the `p`-th Halton point.
+//!
+//! # Which is the default (measured)
+//!
+//! Per-frame variance of [`estimate`] relative to plain random points, 6000 random frame offsets,
+//! on integrands with closed-form integrals (`cargo test -p lucent-tests --test sampling --
+//! --nocapture`): standard dipole `R_d` (potato red) / `e^(-2 sigma r)` / `e^(-sigma r)
+//! (1 + 0.9 cos phi)`:
+//!
+//! | M, N | Halton | blue noise |
+//! |---|---|---|
+//! | 1000, 32 (thesis defaults) | 0.007 / 0.002 / 0.18 | 0.055 / 0.022 / 0.24 |
+//! | 1000, 8 | 0.15 / 0.035 / 0.43 | 0.19 / 0.061 / 0.45 |
+//! | 32, 32 (whole pattern per frame) | 0.005 / 0.002 / 0.29 | 0.001 / 0.0003 / 0.18 |
+//!
+//! Windows of N out of a larger M are what the settings ask for (`disk_points` M = 1000,
+//! `samples` N = 32), and there Halton wins, so it is the default. A pass that uses the whole
+//! pattern every frame (M = N) does better with [`PatternKind::BlueNoise`].
+
+use spade::{DelaunayTriangulation, HasPosition, Point2, Triangulation};
+use std::f64::consts::PI;
+
+/// How the M disk points are placed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum PatternKind {
+    /// Independent uniform points (the baseline).
+    Random,
+    /// The Halton sequence in bases 2 and 3 (the seed does not change it).
+    Halton,
+    /// Lloyd-relaxed points on the torus, ordered for windows (see the module header).
+    BlueNoise,
+}
+
+impl Default for PatternKind {
+    /// The pattern with the lowest measured per-frame variance for windows of N out of M points
+    /// (module header).
+    fn default() -> Self {
+        PatternKind::Halton
+    }
+}
+
+impl PatternKind {
+    pub const ALL: [PatternKind; 3] = [
+        PatternKind::Random,
+        PatternKind::Halton,
+        PatternKind::BlueNoise,
+    ];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            PatternKind::Random => "random",
+            PatternKind::Halton => "halton",
+            PatternKind::BlueNoise => "blue-noise",
+        }
+    }
+}
+
+/// Lloyd iterations of the blue-noise pattern; the spacing stops improving visibly after ~30.
+const LLOYD_ITERATIONS: usize = 40;
+
+/// M points `(u1, u2)` in `[0, 1)^2` (see the module header for how the shader uses them).
+/// `m = 0` gives an empty pattern.
+pub fn disk_pattern(kind: PatternKind, m: usize, seed: u64) -> Vec<[f32; 2]> {
+    let points: Vec<[f64; 2]> = match kind {
+        PatternKind::Random => {
+            let mut rng = SplitMix64::new(seed);
+            (0..m).map(|_| [rng.next_f64(), rng.next_f64()]).collect()
+        }
+        PatternKind::Halton => (1..=m as u64)
+            .map(|i| [radical_inverse(i, 2), radical_inverse(i, 3)])
+            .collect(),
+        PatternKind::BlueNoise => {
+            let mut rng = SplitMix64::new(seed);
+            let mut p: Vec<[f64; 2]> = (0..m).map(|_| [rng.next_f64(), rng.next_f64()]).collect();
+            for _ in 0..LLOYD_ITERATIONS {
+                p = lloyd_step_torus(&p);
+            }
+            order_for_windows(stratify_projections(p))
+        }
+    };
+    points
+        .into_iter()
+        .map(|[a, b]| [to_unit_f32(a), to_unit_f32(b)])
+        .collect()
+}
+
+/// Rounds to f32 while staying in `[0, 1)` (a value just below 1 would round to 1.0).
+fn to_unit_f32(x: f64) -> f32 {
+    let v = x.rem_euclid(1.0) as f32;
+    if v >= 1.0 { 0.0 } else { v }
+}
+
+/// Van der Corput radical inverse of `i` in `base`.
+fn radical_inverse(mut i: u64, base: u64) -> f64 {
+    let inv = 1.0 / base as f64;
+    let mut f = inv;
+    let mut x = 0.0;
+    while i > 0 {
+        x += (i % base) as f64 * f;
+        i /= base;
+        f *= inv;
+    }
+    x
+}
+
+/// A site of the periodic triangulation (an original point or one of its translated copies).
+struct Site {
+    p: Point2<f64>,
+}
+
+impl HasPosition for Site {
+    type Scalar = f64;
+    fn position(&self) -> Point2<f64> {
+        self.p
+    }
+}
+
+/// One Lloyd step on the unit torus: every point moves to the centroid of its Voronoi cell.
+/// The torus is made by surrounding the points with their 8 translated copies; the cells of the
+/// originals (inserted first, so vertex `i` is point `i`) are then bounded and exact.
+fn lloyd_step_torus(points: &[[f64; 2]]) -> Vec<[f64; 2]> {
+    if points.len() < 3 {
+        return points.to_vec();
+    }
+    let mut sites = Vec::with_capacity(points.len() * 9);
+    for (dx, dy) in std::iter::once((0.0, 0.0)).chain(
+        [-1.0, 0.0, 1.0]
+            .into_iter()
+            .flat_map(|dx| [-1.0, 0.0, 1.0].map(|dy| (dx, dy)))
+            .filter(|&d| d != (0.0, 0.0)),
+    ) {
+        sites.extend(points.iter().map(|[x, y]| Site {
+            p: Point2::new(x + dx, y + dy),
+        }));
+    }
+    let dt =
+        DelaunayTriangulation::<Site>::bulk_load_stable(sites).expect("pattern points are finite");
+    if dt.num_vertices() != points.len() * 9 {
+        // Coincident points were merged, so indices no longer match: leave the set unchanged
+        // (random f64 points coincide with probability zero).
+        return points.to_vec();
+    }
+    dt.vertices()
+        .take(points.len())
+        .map(|v| {
+            let corners: Vec<Point2<f64>> = v
+                .as_voronoi_face()
+                .adjacent_edges()
+                .filter_map(|e| e.from().position())
+                .collect();
+            let c = polygon_centroid(&corners).unwrap_or(v.position());
+            [c.x.rem_euclid(1.0), c.y.rem_euclid(1.0)]
+        })
+        .collect()
+}
+
+/// Centroid of a simple polygon (either orientation); `None` if it is degenerate.
+fn polygon_centroid(corners: &[Point2<f64>]) -> Option<Point2<f64>> {
+    let n = corners.len();
+    if n < 3 {
+        return None;
+    }
+    let (mut a, mut cx, mut cy) = (0.0, 0.0, 0.0);
+    for i in 0..n {
+        let p = corners[i];
+        let q = corners[(i + 1) % n];
+        let cross = p.x * q.y - q.x * p.y;
+        a += cross;
+        cx += (p.x + q.x) * cross;
+        cy += (p.y + q.y) * cross;
+    }
+    if a.abs() < 1e-300 {
+        return None;
+    }
+    Some(Point2::new(cx / (3.0 * a), cy / (3.0 * a)))
+}
+
+/// Replaces each coordinate by the centre of its rank's stratum, `(rank + 0.5) / M`: the points
+/// keep their 2-D arrangement (they move by less than their spacing) and gain perfectly even 1-D
+/// projections, which the mostly radial BSSRDF integrand rewards.
+fn stratify_projections(mut points: Vec<[f64; 2]>) -> Vec<[f64; 2]> {
+    let m = points.len();
+    for axis in 0..2 {
+        let mut order: Vec<usize> = (0..m).collect();
+        order.sort_by(|&a, &b| points[a][axis].total_cmp(&points[b][axis]));
+        for (rank, i) in order.into_iter().enumerate() {
+            points[i][axis] = (rank as f64 + 0.5) / m as f64;
+        }
+    }
+    points
+}
+
+/// Orders points so that every run of consecutive ones is spread over the square: position `p`
+/// takes the not yet placed point nearest (on the torus) to the `p`-th Halton point, so windows
+/// inherit the Halton sequence's even spread of consecutive runs while keeping the relaxed
+/// spacing of the whole set.
+fn order_for_windows(points: Vec<[f64; 2]>) -> Vec<[f64; 2]> {
+    let m = points.len();
+    let mut placed = vec![false; m];
+    let mut out = Vec::with_capacity(m);
+    for p in 1..=m as u64 {
+        let h = [radical_inverse(p, 2), radical_inverse(p, 3)];
+        let (best, _) = points
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| !placed[*i])
+            .map(|(i, q)| (i, torus_dist2(h, *q)))
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .expect("one point is left for each position");
+        placed[best] = true;
+        out.push(points[best]);
+    }
+    out
+}
+
+fn torus_dist2(a: [f64; 2], b: [f64; 2]) -> f64 {
+    let d = |x: f64, y: f64| {
+        let t = (x - y).abs();
+        t.min(1.0 - t)
+    };
+    d(a[0], b[0]).powi(2) + d(a[1], b[1]).powi(2)
+}
+
+/// A warped disk sample.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DiskSample {
+    /// Distance from the disk centre, in `[0, R)`.
+    pub r: f32,
+    /// Angle in radians, in `[0, 2 pi)`.
+    pub phi: f32,
+    /// Inverse of the area pdf at the sample: `2 pi r c e^(sigma r) / sigma`, `c = 1 - e^(-sigma R)`
+    /// (METHOD.md section 5, truncated form). Divide by N for the estimator weight `w_j`.
+    pub weight: f32,
+}
+
+/// Maps `(u1, u2)` in `[0, 1)^2` to the disk of radius `radius` with radial pdf
+/// `sigma e^(-sigma r) / (1 - e^(-sigma R))` and a uniform angle (METHOD.md section 5).
+/// `sigma` must be positive (callers use `bssrdf::sampling_sigma`, which clamps it).
+pub fn warp(u: [f32; 2], sigma: f32, radius: f32) -> DiskSample {
+    let c = 1.0 - (-sigma * radius).exp();
+    let r = -(1.0 - u[0] * c).ln() / sigma;
+    DiskSample {
+        r,
+        phi: std::f32::consts::TAU * u[1],
+        weight: std::f32::consts::TAU * r * c * (sigma * r).exp() / sigma,
+    }
+}
+
+/// The per-texel, per-frame choice of step 1 and 2 of the module header.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FrameOffset {
+    /// Index of the first of the N consecutive points.
+    pub start: usize,
+    /// Toroidal shift added to every point.
+    pub shift: [f32; 2],
+}
+
+impl FrameOffset {
+    /// A uniformly random offset (the shader hashes texel and frame instead).
+    pub fn random(rng: &mut SplitMix64, m: usize) -> FrameOffset {
+        FrameOffset {
+            start: (rng.next_u64() % m.max(1) as u64) as usize,
+            shift: [rng.next_f64() as f32, rng.next_f64() as f32],
+        }
+    }
+}
+
+/// One frame's disk estimate of `Integral over the disk f(r, phi) dA` with `n` points of
+/// `pattern` (the CPU twin of the accumulation shader's loop). An empty pattern or `n = 0`
+/// gives 0.
+pub fn estimate(
+    pattern: &[[f32; 2]],
+    n: usize,
+    offset: FrameOffset,
+    sigma: f32,
+    radius: f32,
+    f: impl Fn(f32, f32) -> f32,
+) -> f32 {
+    let m = pattern.len();
+    if m == 0 || n == 0 {
+        return 0.0;
+    }
+    let mut sum = 0.0;
+    for j in 0..n {
+        let p = pattern[(offset.start + j) % m];
+        let u = [
+            to_unit_f32((p[0] + offset.shift[0]) as f64),
+            to_unit_f32((p[1] + offset.shift[1]) as f64),
+        ];
+        let s = warp(u, sigma, radius);
+        sum += s.weight * f(s.r, s.phi);
+    }
+    sum / n as f32
+}
+
+/// Closed form of `Integral over the disk of radius R of e^(-a r) dA
+/// = 2 pi / a^2 (1 - e^(-a R) (1 + a R))` (integration by parts of `2 pi r e^(-a r)`).
+pub fn exp_disk_integral(a: f64, radius: f64) -> f64 {
+    2.0 * PI / (a * a) * (1.0 - (-a * radius).exp() * (1.0 + a * radius))
+}
+
+/// SplitMix64: a small, fast, well-mixed generator for reproducible patterns and tests.
+#[derive(Debug, Clone)]
+pub struct SplitMix64(u64);
+
+impl SplitMix64 {
+    pub fn new(seed: u64) -> SplitMix64 {
+        SplitMix64(seed)
+    }
+
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+
+    /// Uniform in `[0, 1)` with 53 random bits.
+    pub fn next_f64(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn patterns_are_in_the_unit_square_and_sized() {
+        for kind in PatternKind::ALL {
+            let p = disk_pattern(kind, 200, 7);
+            assert_eq!(p.len(), 200, "{kind:?}");
+            assert!(
+                p.iter().flatten().all(|&v| (0.0..1.0).contains(&v)),
+                "{kind:?}"
+            );
+        }
+        assert!(disk_pattern(PatternKind::BlueNoise, 0, 1).is_empty());
+        assert_eq!(disk_pattern(PatternKind::BlueNoise, 2, 1).len(), 2);
+    }
+
+    /// Lloyd relaxation must spread the points: the smallest toroidal distance between two
+    /// points of a relaxed set is far above that of random points (for 256 uniform random points
+    /// it is typically ~0.003; an ideal hexagonal packing gives ~0.067).
+    #[test]
+    fn blue_noise_spreads_points() {
+        let min_dist = |p: &[[f32; 2]]| {
+            let mut best = f32::MAX;
+            for i in 0..p.len() {
+                for j in i + 1..p.len() {
+                    let d = |a: f32, b: f32| {
+                        let t = (a - b).abs();
+                        t.min(1.0 - t)
+                    };
+                    let dx = d(p[i][0], p[j][0]);
+                    let dy = d(p[i][1], p[j][1]);
+                    best = best.min((dx * dx + dy * dy).sqrt());
+                }
+            }
+            best
+        };
+        let blue = min_dist(&disk_pattern(PatternKind::BlueNoise, 256, 3));
+        let random = min_dist(&disk_pattern(PatternKind::Random, 256, 3));
+        assert!(blue > 0.04, "relaxed minimum distance {blue}");
+        assert!(blue > 5.0 * random, "relaxed {blue} vs random {random}");
+    }
+
+    #[test]
+    fn warp_reaches_the_truncation_radius_and_inverts_the_pdf() {
+        let (sigma, radius) = (2.0, 3.0);
+        let s = warp([0.999_999, 0.25], sigma, radius);
+        assert!(s.r < radius && s.r > 0.99 * radius);
+        assert!((s.phi - std::f32::consts::FRAC_PI_2).abs() < 1e-6);
+        // Area pdf from its definition, independent of `warp`'s weight formula.
+        let r = 0.7;
+        let c = 1.0 - (-sigma * radius).exp();
+        let u1 = (1.0 - (-sigma * r).exp()) / c;
+        let pdf = sigma * (-sigma * r).exp() / c / (std::f32::consts::TAU * r);
+        let w = warp([u1, 0.0], sigma, radius);
+        assert!((w.r - r).abs() < 1e-5);
+        assert!((w.weight * pdf - 1.0).abs() < 1e-4);
+    }
+}
