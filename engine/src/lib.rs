@@ -6,6 +6,7 @@
 
 pub mod bssrdf;
 pub mod envimport;
+pub mod envimport;
 pub mod extract;
 pub mod gpu;
 pub mod imagediff;

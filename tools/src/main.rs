@@ -22,6 +22,8 @@ enum Command {
     Materials(cmd::materials::Args),
     /// Compare two images: FLIP for PNG; RMSE, relative MSE, PSNR and tone-mapped FLIP for EXR.
     Diff(cmd::diff::Args),
+    /// Turn an equirectangular EXR environment map into directional lights (RON) for scenes.
+    ImportEnv(cmd::import_env::Args),
 }
 
 fn main() -> ExitCode {
@@ -30,6 +32,7 @@ fn main() -> ExitCode {
         Command::Check(args) => cmd::check::run(args),
         Command::Materials(args) => cmd::materials::run(args),
         Command::Diff(args) => cmd::diff::run(args),
+        Command::ImportEnv(args) => cmd::import_env::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -2,4 +2,5 @@
 
 pub mod check;
 pub mod diff;
+pub mod import_env;
 pub mod materials;

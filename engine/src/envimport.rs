@@ -1,0 +1,880 @@
+//! Environment import (METHOD.md section 7): turns an equirectangular environment map into a
+//! few directional lights that reproduce its irradiance, for `lucent import-env`.
+//!
+//! Directions are drawn with density proportional to luminance times texel solid angle (the
+//! `Y sin(theta)` density of METHOD.md section 7: a texel's exact solid angle
+//! `(2 pi / W) (cos theta_0 - cos theta_1) = (2 pi / W) 2 sin(theta_c) sin(pi / 2H)` is exactly
+//! proportional to the sine at its centre row) through a marginal (rows) and conditional
+//! (columns) CDF, fed with a digitally shifted Sobol' (0, 2)-sequence so that the result is
+//! deterministic for a seed and evenly spread. Two weightings are offered ([`Method`]):
+//! importance weights `L / (count pdf)` and Voronoi weights (each light receives the radiant
+//! power of the texels nearer to it than to any other light, optionally after a few Lloyd
+//! relaxation steps that move each light to the power-weighted centre of its region).
+//!
+//! The orientation convention is the one of [`lucent_formats::envlights`] (+y up, the map's
+//! centre looks along +z), shared with the renderers' background lookup.
+
+use glam::{DVec3, Vec3};
+use lucent_formats::envlights::{EnvLight, EnvironmentLights, IrradianceError, Method};
+use lucent_formats::image::{HdrImage, LdrImage};
+use rayon::prelude::*;
+use std::f64::consts::PI;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
+
+/// Rec. 709 luminance weights (METHOD.md section 7).
+pub const LUMA: [f64; 3] = [0.2126, 0.7152, 0.0722];
+
+/// Largest `--count` accepted: more lights than this is a mistake, not an environment.
+pub const MAX_COUNT: usize = 4096;
+
+/// Luminance of a linear RGB value.
+pub fn luminance(rgb: [f64; 3]) -> f64 {
+    LUMA[0] * rgb[0] + LUMA[1] * rgb[1] + LUMA[2] * rgb[2]
+}
+
+/// How the lights are chosen.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Options {
+    /// Number of directions drawn; lights landing in the same texel are merged, so the result
+    /// may hold fewer.
+    pub count: usize,
+    /// Seed of the digital shift applied to the low-discrepancy points.
+    pub seed: u64,
+    pub method: Method,
+    /// Lloyd relaxation steps for [`Method::Voronoi`] (ignored by importance weights).
+    pub relax: u32,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options {
+            count: 16,
+            seed: 1,
+            method: DEFAULT_METHOD,
+            relax: DEFAULT_RELAX,
+        }
+    }
+}
+
+/// The default weighting: Voronoi had the lower irradiance error on every shipped map
+/// (docs/ENVIRONMENT.md has the measured table).
+pub const DEFAULT_METHOD: Method = Method::Voronoi;
+
+/// Default Lloyd steps for Voronoi weights: on the shipped maps 8 steps cut the irradiance
+/// error to about a quarter of plain Voronoi's, and more steps gain little (docs/ENVIRONMENT.md).
+pub const DEFAULT_RELAX: u32 = 8;
+
+/// What went wrong with an import; every message names the file or value at fault.
+#[derive(Debug, thiserror::Error)]
+pub enum ImportError {
+    #[error(transparent)]
+    File(#[from] lucent_formats::Error),
+    #[error(
+        "{}: the map is {width} x {height} pixels; an equirectangular map must be exactly twice as wide as it is tall (pass --allow-aspect to import it anyway)",
+        path.display()
+    )]
+    Aspect {
+        path: PathBuf,
+        width: usize,
+        height: usize,
+    },
+    #[error("{}: the map has no pixels", path.display())]
+    Empty { path: PathBuf },
+    #[error(
+        "{}: the map is black everywhere ({invalid} pixels were NaN, infinite or negative and read as zero): there is no light to import",
+        path.display()
+    )]
+    Black { path: PathBuf, invalid: u64 },
+    #[error("--count must be between 1 and {MAX_COUNT}, got {0}")]
+    Count(usize),
+    #[error("{}: refusing to overwrite the input map", path.display())]
+    OverwritesInput { path: PathBuf },
+}
+
+/// An equirectangular map with every pixel finite and non-negative.
+#[derive(Debug, Clone)]
+pub struct EnvMap {
+    /// Where the map came from (used in error messages and the output's `source`).
+    pub source: PathBuf,
+    pub width: usize,
+    pub height: usize,
+    pub pixels: Vec<[f32; 3]>,
+    /// Pixels that held a NaN, infinite or negative value.
+    pub invalid_pixels: u64,
+}
+
+impl EnvMap {
+    /// Takes an image over, sanitising it: a pixel with a NaN or infinite channel becomes black
+    /// (nothing in it can be trusted), a negative channel becomes zero (lossy compression rings
+    /// slightly below zero; the pixel's other channels are kept). Both are counted.
+    pub fn new(source: impl Into<PathBuf>, image: HdrImage) -> EnvMap {
+        let HdrImage {
+            width,
+            height,
+            mut pixels,
+            ..
+        } = image;
+        let invalid = AtomicU64::new(0);
+        pixels.par_chunks_mut(width.max(1)).for_each(|row| {
+            let mut bad = 0;
+            for p in row.iter_mut() {
+                if p.iter().any(|c| !c.is_finite()) {
+                    *p = [0.0; 3];
+                    bad += 1;
+                } else if p.iter().any(|&c| c < 0.0) {
+                    *p = p.map(|c| c.max(0.0));
+                    bad += 1;
+                }
+            }
+            invalid.fetch_add(bad, Ordering::Relaxed);
+        });
+        EnvMap {
+            source: source.into(),
+            width,
+            height,
+            pixels,
+            invalid_pixels: invalid.into_inner(),
+        }
+    }
+
+    /// Checks the 2:1 aspect ratio of an equirectangular map.
+    pub fn check_aspect(&self) -> Result<(), ImportError> {
+        if self.width != 2 * self.height {
+            return Err(ImportError::Aspect {
+                path: self.source.clone(),
+                width: self.width,
+                height: self.height,
+            });
+        }
+        Ok(())
+    }
+}
+
+/// Per-row and per-column trigonometry of a map's texel centres, and each row's texel solid angle.
+struct Grid {
+    width: usize,
+    /// cos(theta) at the top edge of each row and one past the last (the nadir).
+    cos_edge: Vec<f64>,
+    cos_c: Vec<f64>,
+    sin_c: Vec<f64>,
+    /// Solid angle of one texel of each row: (2 pi / W) (cos theta_top - cos theta_bottom).
+    omega: Vec<f64>,
+    sin_phi: Vec<f64>,
+    cos_phi: Vec<f64>,
+}
+
+impl Grid {
+    fn new(width: usize, height: usize) -> Grid {
+        let cos_edge: Vec<f64> = (0..=height)
+            .map(|j| (PI * j as f64 / height as f64).cos())
+            .collect();
+        let theta_c = |j: usize| PI * (j as f64 + 0.5) / height as f64;
+        let phi_c = |i: usize| 2.0 * PI * (i as f64 + 0.5) / width as f64;
+        Grid {
+            width,
+            omega: (0..height)
+                .map(|j| 2.0 * PI / width as f64 * (cos_edge[j] - cos_edge[j + 1]))
+                .collect(),
+            cos_edge,
+            cos_c: (0..height).map(|j| theta_c(j).cos()).collect(),
+            sin_c: (0..height).map(|j| theta_c(j).sin()).collect(),
+            sin_phi: (0..width).map(|i| phi_c(i).sin()).collect(),
+            cos_phi: (0..width).map(|i| phi_c(i).cos()).collect(),
+        }
+    }
+
+    /// Direction of a texel's centre (the [`lucent_formats::envlights::uv_to_direction`] convention).
+    fn centre(&self, i: usize, j: usize) -> DVec3 {
+        let s = self.sin_c[j];
+        DVec3::new(s * self.sin_phi[i], self.cos_c[j], -s * self.cos_phi[i])
+    }
+}
+
+/// The 26 normals the irradiance error is measured over: the 6 axis directions, the 12 edge and
+/// the 8 corner diagonals of a cube.
+pub fn cube_normals() -> Vec<Vec3> {
+    let mut out = Vec::with_capacity(26);
+    for x in -1..=1 {
+        for y in -1..=1 {
+            for z in -1..=1 {
+                if (x, y, z) != (0, 0, 0) {
+                    out.push(Vec3::new(x as f32, y as f32, z as f32).normalize());
+                }
+            }
+        }
+    }
+    out
+}
+
+/// Reports progress as (stage, done, total); called from worker threads.
+pub type Progress<'a> = &'a (dyn Fn(&'static str, u64, u64) + Sync);
+
+/// Runs `f` over the rows in parallel, in row order, reporting progress for `stage`.
+fn per_row<T: Send>(
+    height: usize,
+    stage: &'static str,
+    progress: Progress,
+    f: impl Fn(usize) -> T + Sync + Send,
+) -> Vec<T> {
+    let done = AtomicU64::new(0);
+    let total = height as u64;
+    progress(stage, 0, total);
+    (0..height)
+        .into_par_iter()
+        .map(|j| {
+            let r = f(j);
+            let d = done.fetch_add(1, Ordering::Relaxed) + 1;
+            // Throttle: a bar redrawn per row of an 8k map costs more than the row.
+            if d % 64 == 0 || d == total {
+                progress(stage, d, total);
+            }
+            r
+        })
+        .collect()
+}
+
+/// The map's irradiance luminance `E(n) = integral L(w) max(0, n . w) dw` for each normal,
+/// summed over texel centres with each texel's exact solid angle.
+pub fn map_irradiance(map: &EnvMap, normals: &[Vec3], progress: Progress) -> Vec<f64> {
+    let grid = Grid::new(map.width, map.height);
+    let normals: Vec<DVec3> = normals.iter().map(|n| n.as_dvec3()).collect();
+    let rows = per_row(map.height, "irradiance", progress, |j| {
+        let mut e = vec![0.0f64; normals.len()];
+        let row = &map.pixels[j * map.width..(j + 1) * map.width];
+        for (i, p) in row.iter().enumerate() {
+            let y = luminance(p.map(f64::from));
+            if y == 0.0 {
+                continue;
+            }
+            let w = grid.centre(i, j);
+            for (e, n) in e.iter_mut().zip(&normals) {
+                *e += y * n.dot(w).max(0.0);
+            }
+        }
+        e.iter().map(|v| v * grid.omega[j]).collect::<Vec<f64>>()
+    });
+    // Summed serially in row order so the result does not depend on thread scheduling.
+    let mut e = vec![0.0f64; normals.len()];
+    for r in rows {
+        for (a, b) in e.iter_mut().zip(r) {
+            *a += b;
+        }
+    }
+    e
+}
+
+/// Irradiance luminance of a set of lights on a surface with normal `n`.
+pub fn lights_irradiance(lights: &[EnvLight], n: Vec3) -> f64 {
+    lights
+        .iter()
+        .map(|l| {
+            let cos = f64::from(n.dot(Vec3::from(l.direction))).max(0.0);
+            luminance(l.irradiance.map(f64::from)) * cos
+        })
+        .sum()
+}
+
+/// Error figures of the lights against the map's irradiance `truth` over the cube normals.
+/// Normals receiving under 1e-4 of the largest E(n) (a map black below the horizon) are left
+/// out of the relative figures, where a relative error means nothing; the RMS figure, normalised
+/// by the mean E(n), covers all of them.
+pub fn irradiance_error(truth: &[f64], lights: &[EnvLight]) -> IrradianceError {
+    let normals = cube_normals();
+    let mean = truth.iter().sum::<f64>() / truth.len() as f64;
+    let largest = truth.iter().cloned().fold(0.0, f64::max);
+    let (mut sum_rel, mut max_rel, mut counted, mut sum_sq) = (0.0f64, 0.0f64, 0, 0.0f64);
+    for (n, &e) in normals.iter().zip(truth) {
+        let el = lights_irradiance(lights, *n);
+        if e > 1e-4 * largest {
+            let rel = (el - e).abs() / e;
+            sum_rel += rel;
+            max_rel = max_rel.max(rel);
+            counted += 1;
+        }
+        sum_sq += ((el - e) / mean).powi(2);
+    }
+    IrradianceError {
+        mean_relative: (sum_rel / counted.max(1) as f64) as f32,
+        max_relative: max_rel as f32,
+        rms_normalised: (sum_sq / truth.len() as f64).sqrt() as f32,
+    }
+}
+
+/// SplitMix64: turns the user's seed into well-mixed scramble masks.
+fn splitmix64(state: &mut u64) -> u64 {
+    *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    let mut z = *state;
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// Second dimension of the Sobol' sequence (generator matrix: Pascal's triangle mod 2).
+fn sobol2(mut i: u32) -> u32 {
+    let mut v = 1u32 << 31;
+    let mut r = 0;
+    while i != 0 {
+        if i & 1 != 0 {
+            r ^= v;
+        }
+        i >>= 1;
+        v ^= v >> 1;
+    }
+    r
+}
+
+/// `count` points of the 2D Sobol' (0, 2)-sequence in [0, 1)^2 with a digital (XOR) shift
+/// from `seed`. The shift keeps the net property: the first 2^m points put exactly one point in
+/// every elementary box of area 2^-m, whatever the seed.
+pub fn sobol_points(count: usize, seed: u64) -> Vec<[f64; 2]> {
+    let mut state = seed;
+    let m1 = splitmix64(&mut state) as u32;
+    let m2 = splitmix64(&mut state) as u32;
+    let scale = 1.0 / 4_294_967_296.0;
+    (0..count as u32)
+        .map(|i| {
+            [
+                f64::from(i.reverse_bits() ^ m1) * scale,
+                f64::from(sobol2(i) ^ m2) * scale,
+            ]
+        })
+        .collect()
+}
+
+/// The discrete sampling density over texels: luminance times texel solid angle.
+struct Density {
+    /// Per row: sum over the row of Y * omega.
+    row_weight: Vec<f64>,
+    /// Marginal CDF over rows, normalised (last entry 1).
+    row_cdf: Vec<f64>,
+    /// Integral of luminance over the sphere (sum of Y * omega).
+    total_luminance: f64,
+}
+
+impl Density {
+    fn new(map: &EnvMap, grid: &Grid, progress: Progress) -> Density {
+        let row_weight = per_row(map.height, "density", progress, |j| {
+            let row = &map.pixels[j * map.width..(j + 1) * map.width];
+            row.iter().map(|p| luminance(p.map(f64::from))).sum::<f64>() * grid.omega[j]
+        });
+        let total_luminance: f64 = row_weight.iter().sum();
+        let mut acc = 0.0;
+        let row_cdf = row_weight
+            .iter()
+            .map(|w| {
+                acc += w;
+                acc / total_luminance
+            })
+            .collect();
+        Density {
+            row_weight,
+            row_cdf,
+            total_luminance,
+        }
+    }
+
+    /// Inverts the marginal then the conditional CDF: the texel (i, j) holding `xi` and the
+    /// point's direction, uniformly distributed in solid angle within that texel (the density is
+    /// piecewise constant per texel, so its solid-angle pdf is exactly P_ij / omega_j).
+    fn sample(&self, map: &EnvMap, grid: &Grid, xi: [f64; 2]) -> (usize, usize, DVec3) {
+        let last = self
+            .row_weight
+            .iter()
+            .rposition(|&w| w > 0.0)
+            .expect("a map with positive total luminance has a lit row");
+        let j = self.row_cdf.partition_point(|&c| c <= xi[0]).min(last);
+        let below = if j == 0 { 0.0 } else { self.row_cdf[j - 1] };
+        let fv = ((xi[0] - below) / (self.row_cdf[j] - below)).clamp(0.0, 1.0);
+        // The conditional CDF is only needed for the few rows that are sampled.
+        let row = &map.pixels[j * map.width..(j + 1) * map.width];
+        let ys: Vec<f64> = row.iter().map(|p| luminance(p.map(f64::from))).collect();
+        let sum: f64 = ys.iter().sum();
+        let target = xi[1] * sum;
+        let mut acc = 0.0;
+        let mut i = ys
+            .iter()
+            .rposition(|&y| y > 0.0)
+            .expect("a sampled row has a lit texel");
+        let mut fu = 0.5;
+        for (k, &y) in ys.iter().enumerate() {
+            if y > 0.0 && acc + y > target {
+                i = k;
+                fu = ((target - acc) / y).clamp(0.0, 1.0);
+                break;
+            }
+            acc += y;
+        }
+        let cos_t = grid.cos_edge[j] + fv * (grid.cos_edge[j + 1] - grid.cos_edge[j]);
+        let sin_t = (1.0 - cos_t * cos_t).max(0.0).sqrt();
+        let phi = 2.0 * PI * (i as f64 + fu) / grid.width as f64;
+        (
+            i,
+            j,
+            DVec3::new(sin_t * phi.sin(), cos_t, -sin_t * phi.cos()),
+        )
+    }
+}
+
+/// Result of an import, before it is written.
+#[derive(Debug, Clone)]
+pub struct Import {
+    pub lights: Vec<EnvLight>,
+    /// Integral of the map's radiance over the sphere (RGB).
+    pub total: [f64; 3],
+    /// Luminance irradiance of the map on the [`cube_normals`].
+    pub truth: Vec<f64>,
+    pub error: IrradianceError,
+}
+
+impl Import {
+    /// Sum of the lights' irradiances (RGB).
+    pub fn lights_total(&self) -> [f64; 3] {
+        let mut t = [0.0; 3];
+        for l in &self.lights {
+            for (a, b) in t.iter_mut().zip(l.irradiance) {
+                *a += f64::from(b);
+            }
+        }
+        t
+    }
+
+    /// The output file's contents.
+    pub fn to_file(&self, map: &EnvMap, opts: &Options) -> EnvironmentLights {
+        EnvironmentLights {
+            source: map.source.clone(),
+            method: opts.method,
+            seed: opts.seed,
+            total: self.total.map(|v| v as f32),
+            lights_total: self.lights_total().map(|v| v as f32),
+            invalid_pixels: map.invalid_pixels,
+            error: self.error.clone(),
+            lights: self.lights.clone(),
+        }
+    }
+}
+
+/// Draws the lights from a map (any aspect ratio; [`EnvMap::check_aspect`] is the caller's).
+pub fn import(map: &EnvMap, opts: &Options, progress: Progress) -> Result<Import, ImportError> {
+    if opts.count == 0 || opts.count > MAX_COUNT {
+        return Err(ImportError::Count(opts.count));
+    }
+    if map.width == 0 || map.height == 0 || map.pixels.len() != map.width * map.height {
+        return Err(ImportError::Empty {
+            path: map.source.clone(),
+        });
+    }
+    let grid = Grid::new(map.width, map.height);
+    let density = Density::new(map, &grid, progress);
+    if density.total_luminance <= 0.0 {
+        return Err(ImportError::Black {
+            path: map.source.clone(),
+            invalid: map.invalid_pixels,
+        });
+    }
+    // Draw, merging draws that land in the same texel (a small sun catches several).
+    let mut drawn: Vec<((usize, usize), DVec3, f64)> = Vec::new();
+    for xi in sobol_points(opts.count, opts.seed) {
+        let (i, j, w) = density.sample(map, &grid, xi);
+        match drawn.iter_mut().find(|(t, _, _)| *t == (i, j)) {
+            Some((_, sum, n)) => {
+                *sum += w;
+                *n += 1.0;
+            }
+            None => drawn.push(((i, j), w, 1.0)),
+        }
+    }
+    let (lights, total) = match opts.method {
+        Method::Importance => {
+            let total = radiant_total(map, &grid, progress);
+            // E = L / (count pdf_w) with pdf_w = Y omega / (S omega) = Y / S per unit solid
+            // angle, i.e. L S / (count Y): every draw carries luminance S / count.
+            let lights = drawn
+                .iter()
+                .map(|&((i, j), sum, n)| {
+                    let l = map.pixels[j * map.width + i].map(f64::from);
+                    let k = n * density.total_luminance / (opts.count as f64 * luminance(l));
+                    (sum.normalize(), l.map(|c| c * k))
+                })
+                .collect::<Vec<_>>();
+            (lights, total)
+        }
+        Method::Voronoi => {
+            let mut dirs: Vec<DVec3> = drawn.iter().map(|(_, s, _)| s.normalize()).collect();
+            for _ in 0..opts.relax {
+                let cells = voronoi(map, &grid, &dirs, progress);
+                // Lloyd step: each light moves to the luminance-weighted mean direction of its cell.
+                dirs = cells
+                    .iter()
+                    .zip(&dirs)
+                    .map(|(c, d)| c.moment.try_normalize().unwrap_or(*d))
+                    .collect();
+            }
+            let cells = voronoi(map, &grid, &dirs, progress);
+            let mut total = [0.0; 3];
+            for c in &cells {
+                for k in 0..3 {
+                    total[k] += c.power[k];
+                }
+            }
+            let lights = cells
+                .iter()
+                .zip(&dirs)
+                .map(|(c, d)| (*d, c.power))
+                .collect::<Vec<_>>();
+            (lights, total)
+        }
+    };
+    let lights: Vec<EnvLight> = lights
+        .into_iter()
+        .filter(|(_, e)| luminance(*e) > 0.0)
+        .map(|(d, e)| EnvLight {
+            direction: d.as_vec3().normalize().to_array(),
+            irradiance: e.map(|v| v as f32),
+        })
+        .collect();
+    let truth = map_irradiance(map, &cube_normals(), progress);
+    let error = irradiance_error(&truth, &lights);
+    Ok(Import {
+        lights,
+        total,
+        truth,
+        error,
+    })
+}
+
+/// Integral of the map's radiance over the sphere (RGB), sum of L times texel solid angle.
+fn radiant_total(map: &EnvMap, grid: &Grid, progress: Progress) -> [f64; 3] {
+    let rows = per_row(map.height, "total", progress, |j| {
+        let mut t = [0.0f64; 3];
+        for p in &map.pixels[j * map.width..(j + 1) * map.width] {
+            for k in 0..3 {
+                t[k] += f64::from(p[k]);
+            }
+        }
+        t.map(|v| v * grid.omega[j])
+    });
+    let mut t = [0.0; 3];
+    for r in rows {
+        for k in 0..3 {
+            t[k] += r[k];
+        }
+    }
+    t
+}
+
+/// What one light's Voronoi cell holds.
+#[derive(Debug, Clone, Copy, Default)]
+struct Cell {
+    /// Radiant power: sum of L times texel solid angle (RGB).
+    power: [f64; 3],
+    /// Sum of luminance times solid angle times direction.
+    moment: DVec3,
+}
+
+/// Index of the direction nearest to `w` (largest dot product; ties to the lower index).
+fn nearest(dirs: &[DVec3], w: DVec3) -> usize {
+    let mut best = 0;
+    let mut best_dot = f64::NEG_INFINITY;
+    for (k, d) in dirs.iter().enumerate() {
+        let dot = d.dot(w);
+        if dot > best_dot {
+            best_dot = dot;
+            best = k;
+        }
+    }
+    best
+}
+
+/// Assigns every texel to its nearest direction and sums each cell's power.
+fn voronoi(map: &EnvMap, grid: &Grid, dirs: &[DVec3], progress: Progress) -> Vec<Cell> {
+    let rows = per_row(map.height, "voronoi", progress, |j| {
+        let mut cells = vec![Cell::default(); dirs.len()];
+        let omega = grid.omega[j];
+        for (i, p) in map.pixels[j * map.width..(j + 1) * map.width]
+            .iter()
+            .enumerate()
+        {
+            if p.iter().all(|&c| c == 0.0) {
+                continue;
+            }
+            let w = grid.centre(i, j);
+            let c = &mut cells[nearest(dirs, w)];
+            for k in 0..3 {
+                c.power[k] += f64::from(p[k]);
+            }
+            c.moment += w * luminance(p.map(f64::from));
+        }
+        for c in &mut cells {
+            c.power = c.power.map(|v| v * omega);
+            c.moment *= omega;
+        }
+        cells
+    });
+    let mut cells = vec![Cell::default(); dirs.len()];
+    for r in rows {
+        for (a, b) in cells.iter_mut().zip(r) {
+            for k in 0..3 {
+                a.power[k] += b.power[k];
+            }
+            a.moment += b.moment;
+        }
+    }
+    cells
+}
+
+/// The preview: the tone-mapped map (at most `max_width` wide, box-filtered), each light's
+/// Voronoi region outlined in cyan and each light marked by a yellow dot ringed in black.
+pub fn preview(map: &EnvMap, lights: &[EnvLight], max_width: usize) -> LdrImage {
+    let pw = map.width.min(max_width).max(1);
+    let ph = ((map.height * pw) as f64 / map.width as f64)
+        .round()
+        .max(1.0) as usize;
+    // Exposure from a high percentile of luminance, so a sun does not darken the rest.
+    let mut ys: Vec<f32> = map
+        .pixels
+        .iter()
+        .step_by((map.pixels.len() / 65536).max(1))
+        .map(|p| luminance(p.map(f64::from)) as f32)
+        .collect();
+    ys.sort_by(f32::total_cmp);
+    let p90 = ys.get(ys.len() * 9 / 10).copied().unwrap_or(1.0);
+    let exposure = if p90 > 0.0 { 1.0 / p90 } else { 1.0 };
+    let tone = lucent_formats::scene::ToneMap::default();
+    let mut pixels: Vec<[u8; 3]> = (0..ph)
+        .into_par_iter()
+        .flat_map_iter(|y| {
+            let y0 = y * map.height / ph;
+            let y1 = ((y + 1) * map.height / ph).max(y0 + 1);
+            (0..pw).map(move |x| {
+                let x0 = x * map.width / pw;
+                let x1 = ((x + 1) * map.width / pw).max(x0 + 1);
+                let mut sum = Vec3::ZERO;
+                for yy in y0..y1 {
+                    for xx in x0..x1 {
+                        sum += Vec3::from(map.pixels[yy * map.width + xx]);
+                    }
+                }
+                let mean = sum / ((y1 - y0) * (x1 - x0)) as f32;
+                crate::tonemap::quantise(crate::tonemap::tonemap(mean, exposure, tone))
+            })
+        })
+        .collect();
+    let dirs: Vec<DVec3> = lights
+        .iter()
+        .map(|l| Vec3::from(l.direction).as_dvec3())
+        .collect();
+    if dirs.is_empty() {
+        return LdrImage {
+            width: pw,
+            height: ph,
+            pixels,
+        };
+    }
+    let grid = Grid::new(pw, ph);
+    let labels: Vec<usize> = (0..ph * pw)
+        .into_par_iter()
+        .map(|k| nearest(&dirs, grid.centre(k % pw, k / pw)))
+        .collect();
+    for y in 0..ph {
+        for x in 0..pw {
+            let l = labels[y * pw + x];
+            // The map wraps around in u, so the right neighbour of the last column is the first.
+            let right = labels[y * pw + (x + 1) % pw];
+            let down = if y + 1 < ph {
+                labels[(y + 1) * pw + x]
+            } else {
+                l
+            };
+            if l != right || l != down {
+                pixels[y * pw + x] = [0, 255, 255];
+            }
+        }
+    }
+    for l in lights {
+        let (u, v) = lucent_formats::envlights::direction_to_uv(l.direction);
+        let cx = u * pw as f32;
+        let cy = v * ph as f32;
+        let r = (pw as f32 / 256.0).clamp(3.0, 8.0);
+        let reach = (r + 2.0).ceil() as i64;
+        for dy in -reach..=reach {
+            for dx in -reach..=reach {
+                let y = cy as i64 + dy;
+                if y < 0 || y >= ph as i64 {
+                    continue;
+                }
+                let x = (cx as i64 + dx).rem_euclid(pw as i64);
+                let d = ((dx as f32).powi(2) + (dy as f32).powi(2)).sqrt();
+                let k = y as usize * pw + x as usize;
+                if d <= r {
+                    pixels[k] = [255, 230, 0];
+                } else if d <= r + 1.5 {
+                    pixels[k] = [0, 0, 0];
+                }
+            }
+        }
+    }
+    LdrImage {
+        width: pw,
+        height: ph,
+        pixels,
+    }
+}
+
+/// What `lucent import-env` asks for.
+#[derive(Debug, Clone)]
+pub struct FileJob {
+    pub input: PathBuf,
+    pub output: PathBuf,
+    pub preview: Option<PathBuf>,
+    pub allow_aspect: bool,
+    pub options: Options,
+}
+
+/// Whether two paths name the same file (the second need not exist yet).
+fn same_file(a: &Path, b: &Path) -> bool {
+    let canon = |p: &Path| -> Option<PathBuf> {
+        if let Ok(c) = p.canonicalize() {
+            return Some(c);
+        }
+        let parent = match p.parent() {
+            Some(q) if !q.as_os_str().is_empty() => q,
+            _ => Path::new("."),
+        };
+        Some(parent.canonicalize().ok()?.join(p.file_name()?))
+    };
+    match (canon(a), canon(b)) {
+        (Some(x), Some(y)) => x == y,
+        _ => a == b,
+    }
+}
+
+/// Checks an output path before the work starts: not the input, and its folder exists (the
+/// atomic write checks again, but failing after minutes of work on an 8k map would be rude).
+fn check_output(input: &Path, output: &Path) -> Result<(), ImportError> {
+    if same_file(input, output) {
+        return Err(ImportError::OverwritesInput {
+            path: output.to_path_buf(),
+        });
+    }
+    let parent = match output.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    if !parent.is_dir() {
+        return Err(lucent_formats::Error::Invalid {
+            path: output.to_path_buf(),
+            message: format!("output folder {} does not exist", parent.display()),
+        }
+        .into());
+    }
+    Ok(())
+}
+
+/// Reads a map file into a sanitised [`EnvMap`], checking its aspect ratio unless allowed.
+pub fn read_map(path: &Path, allow_aspect: bool) -> Result<EnvMap, ImportError> {
+    let image = lucent_formats::image::read_exr(path)?;
+    let map = EnvMap::new(path, image);
+    if map.width == 0 || map.height == 0 {
+        return Err(ImportError::Empty {
+            path: path.to_path_buf(),
+        });
+    }
+    if !allow_aspect {
+        map.check_aspect()?;
+    }
+    Ok(map)
+}
+
+/// The whole of `lucent import-env`: read, import, write the lights (and the preview), atomically.
+pub fn import_file(job: &FileJob, progress: Progress) -> Result<EnvironmentLights, ImportError> {
+    check_output(&job.input, &job.output)?;
+    if let Some(p) = &job.preview {
+        check_output(&job.input, p)?;
+    }
+    progress("reading", 0, 1);
+    let map = read_map(&job.input, job.allow_aspect)?;
+    let result = import(&map, &job.options, progress)?;
+    let file = result.to_file(&map, &job.options);
+    lucent_formats::envlights::save(&job.output, &file)?;
+    if let Some(p) = &job.preview {
+        progress("preview", 0, 1);
+        lucent_formats::image::write_png(p, &preview(&map, &file.lights, 2048))?;
+    }
+    Ok(file)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn quiet(_: &'static str, _: u64, _: u64) {}
+
+    #[test]
+    fn grid_matches_the_format_convention() {
+        let g = Grid::new(16, 8);
+        for &(i, j) in &[(0, 0), (5, 3), (15, 7), (8, 4)] {
+            let u = (i as f32 + 0.5) / 16.0;
+            let v = (j as f32 + 0.5) / 8.0;
+            let d = Vec3::from(lucent_formats::envlights::uv_to_direction(u, v));
+            assert!((g.centre(i, j).as_vec3() - d).length() < 1e-5);
+        }
+        let sphere: f64 = g.omega.iter().sum::<f64>() * 16.0;
+        assert!((sphere - 4.0 * PI).abs() < 1e-9, "{sphere}");
+    }
+
+    #[test]
+    fn sobol_points_are_a_net_for_every_seed() {
+        // 16 points: one in each of the 4 x 4 boxes (and each 16 x 1, 1 x 16 strip).
+        for seed in [0, 1, 77] {
+            let pts = sobol_points(16, seed);
+            for (bx, by) in [(4, 4), (16, 1), (1, 16), (2, 8), (8, 2)] {
+                let mut seen = vec![0; 16];
+                for p in &pts {
+                    seen[(p[0] * bx as f64) as usize * by + (p[1] * by as f64) as usize] += 1;
+                }
+                assert!(
+                    seen.iter().all(|&c| c == 1),
+                    "seed {seed} boxes {bx}x{by}: {seen:?}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn nan_and_negative_pixels_are_zeroed_and_counted() {
+        let mut img = HdrImage::new(4, 2);
+        img.pixels[0] = [f32::NAN, 1.0, 1.0];
+        img.pixels[1] = [-0.5, 2.0, 3.0];
+        img.pixels[2] = [f32::INFINITY, 0.0, 0.0];
+        img.pixels[3] = [1.0, 1.0, 1.0];
+        let m = EnvMap::new("x.exr", img);
+        assert_eq!(m.invalid_pixels, 3);
+        assert_eq!(m.pixels[0], [0.0; 3]);
+        assert_eq!(m.pixels[1], [0.0, 2.0, 3.0]);
+        assert_eq!(m.pixels[2], [0.0; 3]);
+        assert_eq!(m.pixels[3], [1.0; 3]);
+    }
+
+    #[test]
+    fn merged_draws_keep_the_importance_total() {
+        // One lit texel: every draw lands there and merges into one light carrying S.
+        let mut img = HdrImage::new(16, 8);
+        img.pixels[3 * 16 + 5] = [2.0, 1.0, 0.5];
+        let m = EnvMap::new("sun.exr", img);
+        let opts = Options {
+            method: Method::Importance,
+            ..Options::default()
+        };
+        let r = import(&m, &opts, &quiet).unwrap();
+        assert_eq!(r.lights.len(), 1);
+        let t = r.lights_total();
+        for k in 0..3 {
+            assert!(
+                (t[k] - r.total[k]).abs() < 1e-5 * r.total[k],
+                "{t:?} vs {:?}",
+                r.total
+            );
+        }
+    }
+}

@@ -1,0 +1,277 @@
+//! `lucent import-env`: turns an equirectangular EXR environment map into the directional
+//! lights a scene's `Environment` light reads (the work is `lucent_engine::envimport`).
+//! `--compare` prints both weightings' irradiance errors for maps; `--bench` times imports.
+
+use anyhow::Context;
+use indicatif::{ProgressBar, ProgressStyle};
+use lucent_engine::envimport::{self, EnvMap, FileJob, Options};
+use lucent_formats::envlights::Method;
+use lucent_formats::image::HdrImage;
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// How each light's irradiance is chosen.
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum MethodArg {
+    /// E = L / (count pdf): every draw carries the same luminance.
+    Importance,
+    /// E = radiant power of the texels nearer to the light than to any other (exact total).
+    Voronoi,
+}
+
+impl From<MethodArg> for Method {
+    fn from(m: MethodArg) -> Method {
+        match m {
+            MethodArg::Importance => Method::Importance,
+            MethodArg::Voronoi => Method::Voronoi,
+        }
+    }
+}
+
+fn default_method() -> MethodArg {
+    match envimport::DEFAULT_METHOD {
+        Method::Importance => MethodArg::Importance,
+        Method::Voronoi => MethodArg::Voronoi,
+    }
+}
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// Equirectangular EXR map(s) (+y up, the map's centre looks along +z; see docs/ENVIRONMENT.md).
+    /// Exactly one unless --compare.
+    pub maps: Vec<PathBuf>,
+    /// Output light list (RON), written atomically; never the input.
+    #[arg(short, long, required_unless_present_any = ["compare", "bench"])]
+    pub output: Option<PathBuf>,
+    /// Number of directions drawn (draws landing in the same texel merge into one light).
+    #[arg(long, default_value_t = 16)]
+    pub count: usize,
+    /// Seed of the low-discrepancy points; the same seed gives the same lights.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Light weighting; the default had the lower irradiance error on the shipped maps.
+    #[arg(long, value_enum, default_value_t = default_method())]
+    pub method: MethodArg,
+    /// Lloyd relaxation steps for voronoi weights: each moves every light to the power-weighted
+    /// centre of its region (more even lights, lower error on diffuse maps).
+    #[arg(long, default_value_t = envimport::DEFAULT_RELAX)]
+    pub relax: u32,
+    /// Accept maps that are not twice as wide as tall.
+    #[arg(long)]
+    pub allow_aspect: bool,
+    /// Also write a PNG of the tone-mapped map with the lights and their regions marked.
+    #[arg(long)]
+    pub preview: Option<PathBuf>,
+    /// Print the irradiance error of every weighting for each map instead of writing lights.
+    #[arg(long, conflicts_with_all = ["output", "preview", "bench"])]
+    pub compare: bool,
+    /// Time the import of a synthetic 1024 x 512 and 8192 x 4096 map and print the figures.
+    #[arg(long, conflicts_with_all = ["output", "preview", "compare"])]
+    pub bench: bool,
+}
+
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let options = Options {
+        count: args.count,
+        seed: args.seed,
+        method: args.method.into(),
+        relax: args.relax,
+    };
+    if args.bench {
+        return bench(&options);
+    }
+    if args.compare {
+        anyhow::ensure!(!args.maps.is_empty(), "--compare needs at least one map");
+        return compare(&args, &options);
+    }
+    let [input] = args.maps.as_slice() else {
+        anyhow::bail!(
+            "expected exactly one input map, got {} (use --compare for several)",
+            args.maps.len()
+        );
+    };
+    let job = FileJob {
+        input: input.clone(),
+        output: args.output.clone().expect("clap requires --output here"),
+        preview: args.preview.clone(),
+        allow_aspect: args.allow_aspect,
+        options,
+    };
+    let bar = progress_bar();
+    let result = envimport::import_file(&job, &|stage, done, total| {
+        bar.set_message(stage);
+        bar.set_length(total);
+        bar.set_position(done);
+    });
+    bar.finish_and_clear();
+    let file = result?;
+    println!(
+        "{}: {} lights ({:?}, seed {}) -> {}",
+        input.display(),
+        file.lights.len(),
+        file.method,
+        file.seed,
+        job.output.display()
+    );
+    println!(
+        "  total {:?}, lights {:?}; {} invalid pixels read as zero",
+        file.total, file.lights_total, file.invalid_pixels
+    );
+    println!(
+        "  irradiance error over 26 normals: mean {:.2} %, max {:.2} %, RMS/mean {:.2} %",
+        100.0 * file.error.mean_relative,
+        100.0 * file.error.max_relative,
+        100.0 * file.error.rms_normalised
+    );
+    if let Some(p) = &job.preview {
+        println!("  preview {}", p.display());
+    }
+    Ok(())
+}
+
+fn progress_bar() -> ProgressBar {
+    let bar = ProgressBar::new(1);
+    bar.set_style(
+        ProgressStyle::with_template("{spinner} {msg:>10} [{bar:40}] {pos}/{len} rows")
+            .expect("the progress template is valid")
+            .progress_chars("=> "),
+    );
+    bar.enable_steady_tick(std::time::Duration::from_millis(120));
+    bar
+}
+
+fn compare(args: &Args, options: &Options) -> anyhow::Result<()> {
+    let variants = [
+        ("importance", Method::Importance, 0),
+        ("voronoi", Method::Voronoi, 0),
+        ("voronoi relax 1", Method::Voronoi, 1),
+        ("voronoi relax 4", Method::Voronoi, 4),
+    ];
+    println!(
+        "count {}, seed {}: RMS over the 26 cube normals of (E_lights - E) / mean E, mean and max |E_lights - E| / E, total error",
+        options.count, options.seed
+    );
+    println!(
+        "{:<12} {:<16} {:>7} {:>8} {:>8} {:>10} {:>7}",
+        "map", "method", "lights", "rms %", "mean %", "max %", "total %"
+    );
+    for path in &args.maps {
+        let map = envimport::read_map(path, args.allow_aspect)?;
+        let name = path
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        for (label, method, relax) in variants {
+            let o = Options {
+                method,
+                relax,
+                ..*options
+            };
+            let r = envimport::import(&map, &o, &|_, _, _| {})
+                .with_context(|| format!("importing {}", path.display()))?;
+            let lt = r.lights_total();
+            let total_err = (0..3)
+                .map(|k| ((lt[k] - r.total[k]) / r.total[k]).abs())
+                .fold(0.0, f64::max);
+            println!(
+                "{:<12} {:<16} {:>7} {:>8.2} {:>8.2} {:>10.2} {:>7.3}",
+                name,
+                label,
+                r.lights.len(),
+                100.0 * r.error.rms_normalised,
+                100.0 * r.error.mean_relative,
+                100.0 * r.error.max_relative,
+                100.0 * total_err
+            );
+        }
+    }
+    Ok(())
+}
+
+/// A sky-like synthetic map: a horizon gradient, a textured ground, and a small bright sun.
+fn synthetic(width: usize, height: usize) -> HdrImage {
+    let mut img = HdrImage::new(width, height);
+    for y in 0..height {
+        for x in 0..width {
+            let u = (x as f32 + 0.5) / width as f32;
+            let v = (y as f32 + 0.5) / height as f32;
+            let d = lucent_formats::envlights::uv_to_direction(u, v);
+            let sun = [0.5f32, 0.6, 0.62];
+            let n = (sun[0] * sun[0] + sun[1] * sun[1] + sun[2] * sun[2]).sqrt();
+            let cos_sun = (d[0] * sun[0] + d[1] * sun[1] + d[2] * sun[2]) / n;
+            let p = if d[1] > 0.0 {
+                let sky = 0.3 + 0.7 * d[1];
+                [0.4 * sky, 0.6 * sky, 1.0 * sky]
+            } else {
+                let t = 0.2 + 0.05 * ((40.0 * u).sin() * (25.0 * v).cos());
+                [t, 0.8 * t, 0.6 * t]
+            };
+            img.pixels[y * width + x] = if cos_sun > 0.99996 {
+                [5.0e4, 4.5e4, 4.0e4]
+            } else {
+                p
+            };
+        }
+    }
+    img
+}
+
+/// Peak resident memory of this process so far, in MiB (Linux; None elsewhere).
+fn peak_rss_mib() -> Option<f64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kib: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib / 1024.0)
+}
+
+fn bench(options: &Options) -> anyhow::Result<()> {
+    let dir = std::env::temp_dir().join(format!("lucent-import-bench-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
+    println!(
+        "import-env benchmark: {} threads, count {}, build profile {}",
+        std::thread::available_parallelism().map_or(1, |n| n.get()),
+        options.count,
+        if cfg!(debug_assertions) {
+            "dev"
+        } else {
+            "release"
+        }
+    );
+    println!(
+        "{:<12} {:<11} {:>9} {:>10} {:>11} {:>10} {:>10}",
+        "size", "method", "read s", "import s", "preview s", "total s", "peak MiB"
+    );
+    let result = (|| -> anyhow::Result<()> {
+        for (w, h) in [(1024, 512), (8192, 4096)] {
+            let path = dir.join(format!("synthetic_{w}x{h}.exr"));
+            lucent_formats::image::write_exr(&path, &synthetic(w, h))?;
+            for method in [Method::Importance, Method::Voronoi] {
+                let o = Options { method, ..*options };
+                let t0 = Instant::now();
+                let map: EnvMap = envimport::read_map(&path, false)?;
+                let t1 = Instant::now();
+                let r = envimport::import(&map, &o, &|_, _, _| {})?;
+                let t2 = Instant::now();
+                let _ = envimport::preview(&map, &r.lights, 2048);
+                let t3 = Instant::now();
+                println!(
+                    "{:<12} {:<11} {:>9.3} {:>10.3} {:>11.3} {:>10.3} {:>10}",
+                    format!("{w}x{h}"),
+                    format!("{method:?}").to_lowercase(),
+                    (t1 - t0).as_secs_f64(),
+                    (t2 - t1).as_secs_f64(),
+                    (t3 - t2).as_secs_f64(),
+                    (t3 - t0).as_secs_f64(),
+                    peak_rss_mib()
+                        .map(|m| format!("{m:.0}"))
+                        .unwrap_or("?".into())
+                );
+            }
+            std::fs::remove_file(&path).with_context(|| format!("removing {}", path.display()))?;
+        }
+        Ok(())
+    })();
+    // Best effort: the folder is ours and only held the synthetic maps.
+    let _ = std::fs::remove_dir_all(&dir);
+    result
+}
