@@ -1,0 +1,152 @@
+// Radiance accumulation (METHOD.md section 5, step 2): for every covered radiance-map texel x_o
+// and every light, N samples of the light's projection plane on a disk around x_o's projection,
+// looked up in the light map, estimate
+//     L(x_o) = sum over lights of Integral over the plane of T(eta, n_i . w_l) S_d(x_i, w_l; x_o) E dp
+// (the cosine n_i . w_l cancels against the projected measure). The result is averaged with the
+// previous frames' (progressive refinement); T(eta, w_o) is applied when the maps are viewed.
+//
+// Sampling: M precomputed points u in [0, 1)^2 (lucent_engine::sampling), N consecutive ones from
+// a hashed start with a hashed toroidal shift per texel, light and frame, warped to radius
+// r = -ln(1 - u1 c) / sigma with c = 1 - e^(-sigma R) (pdf sigma e^(-sigma r) / c on [0, R)) and
+// angle 2 pi u2; the area-measure weight is 2 pi r c e^(sigma r) / (sigma N).
+//
+// Point lights use the exact change of measure to the light's solid angle: with the plane
+// through x_o perpendicular to the light's axis at distance d_o, dOmega = d_o / |p - x_l|^3 dp, so
+// the integrand is T S_d I d_o / |p - x_l|^3, with w_l = normalize(x_l - x_i). This equals the
+// surface integral of T S_d (I / |x_l - x_i|^2) (n_i . w_l) dA that the reference renderer takes.
+
+#include "inc/lights.wgsl"
+#include "inc/bssrdf.wgsl"
+
+@group(0) @binding(0) var<uniform> frame: FrameRaw;
+@group(0) @binding(1) var<storage, read> views: array<ViewRaw>;
+@group(0) @binding(2) var<storage, read> lights: array<LightRaw>;
+@group(0) @binding(3) var<storage, read> objects: array<ObjectRaw>;
+@group(0) @binding(4) var<storage, read> materials: array<MaterialRaw>;
+@group(0) @binding(5) var<storage, read> pattern: array<vec2<f32>>;
+@group(0) @binding(6) var lightmap_pos: texture_2d_array<f32>;
+@group(0) @binding(7) var lightmap_normal: texture_2d_array<u32>;
+@group(0) @binding(8) var geometry: texture_2d_array<u32>;
+@group(0) @binding(9) var<storage, read_write> accum: array<vec2<u32>>;
+
+// Index of the first radiance-layer view in `views` (camera first, then one per light).
+fn first_layer_view() -> u32 {
+    return 1u + frame.counts.x;
+}
+
+// Orthonormal basis perpendicular to a unit vector (Duff et al. 2017).
+fn basis(a: vec3<f32>) -> mat2x3<f32> {
+    let s = select(-1.0, 1.0, a.z >= 0.0);
+    let p = -1.0 / (s + a.z);
+    let q = a.x * a.y * p;
+    return mat2x3<f32>(
+        vec3<f32>(1.0 + s * a.x * a.x * p, s * q, -s * a.x),
+        vec3<f32>(q, s + a.y * a.y * p, -a.y),
+    );
+}
+
+fn light_contribution(li: u32, obj_id: u32, m: MaterialRaw, xo: vec3<f32>, no: vec3<f32>, key: u32) -> vec3<f32> {
+    let light = lights[li];
+    let lview = views[light.info.y];
+    let layer = i32(light.info.z);
+    let wl_size = frame.size.z;
+    var axis: vec3<f32>;
+    var d_o = 0.0;
+    if (light.info.x == 0u) {
+        axis = -light.dir.xyz;
+    } else {
+        let to_x = xo - light.dir.xyz;
+        d_o = length(to_x);
+        axis = to_x / max(d_o, 1e-20);
+    }
+    let uv = basis(axis);
+    let sigma = m.misc.z;
+    let radius = frame.params.y / sigma;
+    let c = 1.0 - exp(-sigma * radius);
+    let n = frame.counts.y;
+    let count = frame.counts.z;
+    let h0 = pcg(key ^ pcg(li + 0x68e31da4u));
+    let start = pcg(h0);
+    let shift = vec2<f32>(to_unit(pcg(start)), to_unit(pcg(start ^ 0x5bd1e995u)));
+    let eta = m.fresnel.x;
+    var sum = vec3<f32>(0.0);
+    for (var j = 0u; j < n; j += 1u) {
+        let u = fract(pattern[(start + j) % count] + shift);
+        let r = -log(1.0 - u.x * c) / sigma;
+        let phi = 2.0 * PI * u.y;
+        let p = xo + r * (cos(phi) * uv[0] + sin(phi) * uv[1]);
+        let q = project(lview.view_proj, p);
+        if (q.w <= 0.0) {
+            continue;
+        }
+        let t = ndc_to_texel(q.xy, wl_size);
+        if (!in_map(t, wl_size)) {
+            continue;
+        }
+        let pos_id = textureLoad(lightmap_pos, t, layer, 0);
+        // Samples on empty texels or on another object see no light entering this one.
+        if (u32(pos_id.w) != obj_id) {
+            continue;
+        }
+        let xi = pos_id.xyz;
+        let ni = unpack_normal(textureLoad(lightmap_normal, t, layer, 0).x);
+        var wl: vec3<f32>;
+        var e: vec3<f32>;
+        if (light.info.x == 0u) {
+            wl = light.dir.xyz;
+            e = light.colour.xyz;
+        } else {
+            wl = normalize(light.dir.xyz - xi);
+            let lp = length(p - light.dir.xyz);
+            e = light.colour.xyz * d_o / (lp * lp * lp);
+        }
+        var sd: vec3<f32>;
+        if (frame.counts.w == 0u) {
+            sd = sd_directional(m, xi, ni, wl, xo, no);
+        } else {
+            sd = sd_standard(m, xi, xo);
+        }
+        let weight = 2.0 * PI * r * c * exp(sigma * r) / sigma;
+        sum += weight * fresnel_t(max(dot(ni, wl), 0.0), eta) * sd * e;
+    }
+    return sum / f32(n);
+}
+
+@compute @workgroup_size(8, 8, 1)
+fn cs_main(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let ws = frame.size.w;
+    if (gid.x >= ws || gid.y >= ws) {
+        return;
+    }
+    let layer = gid.z;
+    let texel = textureLoad(geometry, vec2<i32>(gid.xy), i32(layer), 0).x;
+    if (texel == EMPTY_TEXEL) {
+        return;
+    }
+    let view = views[first_layer_view() + layer];
+    let obj = view.info.x;
+    let m = materials[obj];
+    let ndc = vec3<f32>(
+        (f32(gid.x) + 0.5) / f32(ws) * 2.0 - 1.0,
+        1.0 - (f32(gid.y) + 0.5) / f32(ws) * 2.0,
+        geometry_depth(texel),
+    );
+    let xo = unproject(view.inv_view_proj, ndc);
+    let no = geometry_normal(texel);
+    let index = (layer * ws + gid.y) * ws + gid.x;
+    // One key per texel and frame, from the seed: rotations differ per texel and per frame.
+    let key = pcg(index ^ pcg(frame.seed.x ^ pcg(frame.seed.y ^ pcg(frame.seed.z))));
+    var l = vec3<f32>(0.0);
+    for (var li = 0u; li < frame.counts.x; li += 1u) {
+        l += light_contribution(li, obj + 1u, m, xo, no, key);
+    }
+    // Running mean in half precision: mean += (x - mean) / (n + 1), n frames before this one.
+    let n = f32(frame.seed.z);
+    var mean = vec3<f32>(0.0);
+    if (frame.seed.z > 0u) {
+        let old = accum[index];
+        mean = vec3<f32>(unpack2x16float(old.x), unpack2x16float(old.y).x);
+    }
+    mean += (l - mean) / (n + 1.0);
+    accum[index] = vec2<u32>(pack2x16float(mean.xy), pack2x16float(vec2<f32>(mean.z, 1.0)));
+}
