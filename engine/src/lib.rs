@@ -6,10 +6,10 @@
 
 pub mod bssrdf;
 pub mod envimport;
-pub mod envimport;
 pub mod extract;
 pub mod gpu;
 pub mod imagediff;
 pub mod sampling;
+pub mod shading;
 pub mod tonemap;
 pub mod world;
