@@ -141,7 +141,10 @@ pub fn extract(scene: &Scene) -> FrameData {
             light_entities.push((e, vec![LightData::Directional(*l)]));
         }
     }
-    for (e, l, on) in world.query::<(hecs::Entity, &PointLight, &Enabled)>().iter() {
+    for (e, l, on) in world
+        .query::<(hecs::Entity, &PointLight, &Enabled)>()
+        .iter()
+    {
         if on.0 {
             light_entities.push((e, vec![LightData::Point(*l)]));
         }
@@ -151,7 +154,13 @@ pub fn extract(scene: &Scene) -> FrameData {
         .iter()
     {
         if on.0 {
-            light_entities.push((e, env.lights.iter().map(|l| LightData::Directional(*l)).collect()));
+            light_entities.push((
+                e,
+                env.lights
+                    .iter()
+                    .map(|l| LightData::Directional(*l))
+                    .collect(),
+            ));
         }
     }
     light_entities.sort_by_key(|(e, _)| e.id());

@@ -39,7 +39,9 @@ pub fn write_with(path: &Path, write: impl FnOnce(&Path) -> Result<()>) -> Resul
 
 /// Writes bytes atomically.
 pub fn write_bytes(path: &Path, bytes: &[u8]) -> Result<()> {
-    write_with(path, |tmp| fs::write(tmp, bytes).map_err(|e| Error::io(tmp, e)))
+    write_with(path, |tmp| {
+        fs::write(tmp, bytes).map_err(|e| Error::io(tmp, e))
+    })
 }
 
 fn unique() -> u64 {

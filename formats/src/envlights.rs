@@ -88,7 +88,10 @@ pub fn load(path: &Path) -> Result<EnvironmentLights> {
         if !n.is_finite() || (n - 1.0).abs() > 1e-3 {
             return Err(Error::invalid(
                 path,
-                format!("light {i}: direction {:?} is not a unit vector", l.direction),
+                format!(
+                    "light {i}: direction {:?} is not a unit vector",
+                    l.direction
+                ),
             ));
         }
         if !l.irradiance.iter().all(|v| v.is_finite() && *v >= 0.0) {
@@ -129,7 +132,10 @@ mod tests {
         for &(u, v) in &[(0.1, 0.2), (0.5, 0.5), (0.9, 0.7), (0.26, 0.95)] {
             let d = uv_to_direction(u, v);
             let (u2, v2) = direction_to_uv(d);
-            assert!((u - u2).abs() < 1e-5 && (v - v2).abs() < 1e-5, "{u},{v} -> {u2},{v2}");
+            assert!(
+                (u - u2).abs() < 1e-5 && (v - v2).abs() < 1e-5,
+                "{u},{v} -> {u2},{v2}"
+            );
         }
         // The top row is the zenith, the map's centre looks along +z.
         assert!((uv_to_direction(0.3, 0.0)[1] - 1.0).abs() < 1e-6);

@@ -125,9 +125,10 @@ pub fn write_exr(path: &Path, image: &HdrImage) -> Result<()> {
     let w = image.width;
     let mut attributes = LayerAttributes::default();
     for (k, v) in &image.metadata {
-        attributes
-            .other
-            .insert(Text::from(k.as_str()), AttributeValue::Text(Text::from(v.as_str())));
+        attributes.other.insert(
+            Text::from(k.as_str()),
+            AttributeValue::Text(Text::from(v.as_str())),
+        );
     }
     let layer = Layer::new(
         (image.width, image.height),
@@ -205,7 +206,14 @@ mod tests {
         let img = LdrImage {
             width: 3,
             height: 2,
-            pixels: vec![[0, 1, 2], [255, 128, 7], [9, 9, 9], [1, 2, 3], [4, 5, 6], [7, 8, 9]],
+            pixels: vec![
+                [0, 1, 2],
+                [255, 128, 7],
+                [9, 9, 9],
+                [1, 2, 3],
+                [4, 5, 6],
+                [7, 8, 9],
+            ],
         };
         let path = dir.join("a.png");
         write_png(&path, &img).unwrap();
@@ -220,7 +228,10 @@ mod tests {
         let path = dir.join("fake.exr");
         std::fs::write(&path, b"this is not an exr").unwrap();
         let e = read_exr(&path).unwrap_err().to_string();
-        assert!(e.contains("fake.exr") && e.contains("not a readable EXR"), "{e}");
+        assert!(
+            e.contains("fake.exr") && e.contains("not a readable EXR"),
+            "{e}"
+        );
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -143,10 +143,20 @@ pub const PRESETS: &[Preset] = &[
     reduced("ketchup", [0.18, 0.07, 0.03], [0.061, 0.97, 1.45], 1.3),
     reduced("marble", [2.19, 2.62, 3.00], [0.0021, 0.0041, 0.0071], 1.5),
     reduced("potato", [0.68, 0.70, 0.55], [0.0024, 0.0090, 0.12], 1.3),
-    reduced("skimmilk", [0.70, 1.22, 1.90], [0.0014, 0.0025, 0.0142], 1.3),
+    reduced(
+        "skimmilk",
+        [0.70, 1.22, 1.90],
+        [0.0014, 0.0025, 0.0142],
+        1.3,
+    ),
     reduced("skin1", [0.74, 0.88, 1.01], [0.032, 0.17, 0.48], 1.3),
     reduced("skin2", [1.09, 1.59, 1.79], [0.013, 0.070, 0.145], 1.3),
-    reduced("wholemilk", [2.55, 3.21, 3.77], [0.0011, 0.0024, 0.014], 1.3),
+    reduced(
+        "wholemilk",
+        [2.55, 3.21, 3.77],
+        [0.0011, 0.0024, 0.014],
+        1.3,
+    ),
     reduced("spectralon", [11.6, 20.4, 14.9], [0.0, 0.0, 0.0], 1.3),
     full(
         "coffee",
@@ -194,7 +204,11 @@ pub fn preset(name: &str) -> Option<&'static Preset> {
 
 /// The preset names, comma separated, for error messages.
 pub fn preset_names() -> String {
-    PRESETS.iter().map(|p| p.name).collect::<Vec<_>>().join(", ")
+    PRESETS
+        .iter()
+        .map(|p| p.name)
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 impl Material {
@@ -353,7 +367,11 @@ mod tests {
                 density: 1.0,
                 roughness: 0.3,
             };
-            assert!(matches!(m.resolve("t"), Ok(Resolved::Translucent { .. })), "{}", p.name);
+            assert!(
+                matches!(m.resolve("t"), Ok(Resolved::Translucent { .. })),
+                "{}",
+                p.name
+            );
         }
         assert_eq!(preset("white_grapefruit").unwrap().name, "grapefruit");
     }

@@ -17,7 +17,7 @@ pub struct Mesh {
     pub indices: Vec<[u32; 3]>,
 }
 
-/// Edge statistics of a mesh after welding vertices at equal positions.
+/// Edge statistics of a mesh's index buffer.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Topology {
     /// Edges used by exactly one triangle (holes).
@@ -99,21 +99,13 @@ impl Mesh {
             .sum()
     }
 
-    /// Counts boundary and non-manifold edges, welding vertices that share a position.
+    /// Counts boundary and non-manifold edges of the index buffer (the usual definition: vertices
+    /// are identified by index, so a crack between coincident but distinct vertices counts as a
+    /// boundary, as it does for the renderer's rasterised surfaces).
     pub fn topology(&self) -> Topology {
-        let mut weld: HashMap<[u32; 3], u32> = HashMap::new();
-        let ids: Vec<u32> = self
-            .positions
-            .iter()
-            .map(|p| {
-                let key = p.map(|v| (v + 0.0).to_bits());
-                let next = weld.len() as u32;
-                *weld.entry(key).or_insert(next)
-            })
-            .collect();
         let mut edges: HashMap<(u32, u32), u32> = HashMap::new();
         for t in &self.indices {
-            let v = t.map(|i| ids[i as usize]);
+            let v = *t;
             if v[0] == v[1] || v[1] == v[2] || v[0] == v[2] {
                 continue;
             }
@@ -223,7 +215,9 @@ const IDENTITY: [[f32; 4]; 4] = [
 
 /// Column-major 4x4 product a * b (glTF's layout).
 fn mat_mul(a: &[[f32; 4]; 4], b: &[[f32; 4]; 4]) -> [[f32; 4]; 4] {
-    std::array::from_fn(|col| std::array::from_fn(|row| (0..4).map(|k| a[k][row] * b[col][k]).sum()))
+    std::array::from_fn(|col| {
+        std::array::from_fn(|row| (0..4).map(|k| a[k][row] * b[col][k]).sum())
+    })
 }
 
 fn transform_point(m: &[[f32; 4]; 4], p: [f32; 3]) -> [f32; 3] {
@@ -288,7 +282,12 @@ mod tests {
 
     fn tetra() -> (Vec<[f32; 3]>, Vec<[u32; 3]>) {
         (
-            vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+            vec![
+                [0.0, 0.0, 0.0],
+                [1.0, 0.0, 0.0],
+                [0.0, 1.0, 0.0],
+                [0.0, 0.0, 1.0],
+            ],
             vec![[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]],
         )
     }
@@ -299,7 +298,10 @@ mod tests {
         let m = Mesh::new(Path::new("t"), p, i).unwrap();
         assert!(m.topology().is_closed());
         let n = m.normals[0];
-        assert!(n.iter().all(|&v| v < 0.0), "origin normal should point outward: {n:?}");
+        assert!(
+            n.iter().all(|&v| v < 0.0),
+            "origin normal should point outward: {n:?}"
+        );
     }
 
     #[test]

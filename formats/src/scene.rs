@@ -617,7 +617,9 @@ Scene(
     #[test]
     fn syntax_error_names_line_and_column() {
         let text = "Scene(\n    unit_mm: 10.0,\n    camera: (eye: (0, 0, 5) target: (0, 0, 0)),\n";
-        let err = parse(text, Path::new("broken.ron")).unwrap_err().to_string();
+        let err = parse(text, Path::new("broken.ron"))
+            .unwrap_err()
+            .to_string();
         assert!(err.starts_with("broken.ron:3:"), "{err}");
     }
 
@@ -644,8 +646,12 @@ Scene(
             for a in &v {
                 assert!((len(a) - 1.0).abs() < 1e-5);
             }
-            let mean: [f32; 3] = std::array::from_fn(|c| v.iter().map(|a| a[c]).sum::<f32>() / 16.0);
-            assert!(len(&mean) < 0.2, "{d:?} directions are lopsided: mean {mean:?}");
+            let mean: [f32; 3] =
+                std::array::from_fn(|c| v.iter().map(|a| a[c]).sum::<f32>() / 16.0);
+            assert!(
+                len(&mean) < 0.2,
+                "{d:?} directions are lopsided: mean {mean:?}"
+            );
         }
     }
 }

@@ -62,8 +62,15 @@ fn good_scene_passes_and_prints_summary() {
         .output()
         .unwrap();
     let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    assert!(stdout.contains("1 triangles") && stdout.contains("sigma_tr"), "{stdout}");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        stdout.contains("1 triangles") && stdout.contains("sigma_tr"),
+        "{stdout}"
+    );
     // An open translucent mesh is allowed but warned about.
     assert!(stdout.contains("not closed"), "{stdout}");
 }
@@ -83,7 +90,10 @@ fn misspelt_field_lists_valid_ones() {
     let c = Case::new("field");
     let p = c.write("s.ron", &scene(&GOOD_OBJECT.replace("mesh:", "msh:")));
     let e = c.fails(&p);
-    assert!(e.contains("msh") && e.contains("mesh") && e.contains("material"), "{e}");
+    assert!(
+        e.contains("msh") && e.contains("mesh") && e.contains("material"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -97,10 +107,16 @@ fn missing_field_is_named() {
 #[test]
 fn missing_mesh_names_written_and_resolved_path() {
     let c = Case::new("nofile");
-    let p = c.write("s.ron", &scene(&GOOD_OBJECT.replace("tri.obj", "meshes/nope.obj")));
+    let p = c.write(
+        "s.ron",
+        &scene(&GOOD_OBJECT.replace("tri.obj", "meshes/nope.obj")),
+    );
     let e = c.fails(&p);
     assert!(e.contains("`meshes/nope.obj`"), "{e}");
-    assert!(e.contains(&c.dir.join("meshes/nope.obj").display().to_string()), "{e}");
+    assert!(
+        e.contains(&c.dir.join("meshes/nope.obj").display().to_string()),
+        "{e}"
+    );
 }
 
 #[test]
@@ -114,7 +130,10 @@ fn invalid_material_values_name_object_and_field() {
     assert!(e.contains("\"blob\"") && e.contains("eta"), "{e}");
     let obj = "        (name: \"blob\", mesh: \"tri.obj\", material: Preset(name: \"potatoe\")),";
     let e = c.fails(&c.write("c.ron", &scene(obj)));
-    assert!(e.contains("potatoe") && e.contains("ketchup") && e.contains("marble"), "{e}");
+    assert!(
+        e.contains("potatoe") && e.contains("ketchup") && e.contains("marble"),
+        "{e}"
+    );
     // NaN cannot be written in RON as a number, but a huge exponent overflows to infinity.
     let obj = "        (name: \"blob\", mesh: \"tri.obj\", material: Coefficients(sigma_a: (0.1, 0.1, 0.1), sigma_s: (1e60, 1, 1), eta: 1.3)),";
     let e = c.fails(&c.write("d.ron", &scene(obj)));
@@ -125,7 +144,11 @@ fn invalid_material_values_name_object_and_field() {
 fn bad_meshes_are_clear_errors() {
     let c = Case::new("mesh");
     for (name, obj, expected) in [
-        ("nan.obj", "v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n", "not finite"),
+        (
+            "nan.obj",
+            "v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n",
+            "not finite",
+        ),
         ("range.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n", "mesh"),
         ("empty.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\n", "no triangles"),
     ] {

@@ -74,7 +74,8 @@ impl GpuContext {
         let adapter = match std::env::var("WGPU_ADAPTER_NAME") {
             Ok(name) => {
                 let wanted = name.to_lowercase();
-                let adapters = pollster::block_on(instance.enumerate_adapters(wgpu::Backends::all()));
+                let adapters =
+                    pollster::block_on(instance.enumerate_adapters(wgpu::Backends::all()));
                 adapters
                     .into_iter()
                     .find(|a| a.get_info().name.to_lowercase().contains(&wanted))
@@ -82,12 +83,14 @@ impl GpuContext {
                         GpuError::NoAdapter(format!("none is named like WGPU_ADAPTER_NAME={name}"))
                     })?
             }
-            Err(_) => pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
-                power_preference: wgpu::PowerPreference::from_env()
-                    .unwrap_or(wgpu::PowerPreference::HighPerformance),
-                compatible_surface,
-                ..Default::default()
-            }))
+            Err(_) => pollster::block_on(
+                instance.request_adapter(&wgpu::RequestAdapterOptions {
+                    power_preference: wgpu::PowerPreference::from_env()
+                        .unwrap_or(wgpu::PowerPreference::HighPerformance),
+                    compatible_surface,
+                    ..Default::default()
+                }),
+            )
             .map_err(|e| GpuError::NoAdapter(e.to_string()))?,
         };
         // Optional features the passes use when present: per-pass GPU timings and filtering of
@@ -117,7 +120,9 @@ impl GpuContext {
 
     /// Whether GPU timestamp queries are available for per-pass timings.
     pub fn has_timestamps(&self) -> bool {
-        self.device.features().contains(wgpu::Features::TIMESTAMP_QUERY)
+        self.device
+            .features()
+            .contains(wgpu::Features::TIMESTAMP_QUERY)
     }
 }
 
@@ -134,8 +139,9 @@ mod tests {
             .adapter
             .get_texture_format_features(wgpu::TextureFormat::Rgba32Float);
         assert!(
-            f.allowed_usages
-                .contains(wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::STORAGE_BINDING),
+            f.allowed_usages.contains(
+                wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::STORAGE_BINDING
+            ),
             "{}: Rgba32Float is not renderable and storable",
             ctx.adapter_name()
         );

@@ -97,11 +97,12 @@ fn summarise(path: &PathBuf) -> anyhow::Result<()> {
                 color,
                 intensity,
                 ..
-            } => println!(
-                "    point at {position:?}, colour {color:?}, intensity {intensity}{on}"
-            ),
+            } => println!("    point at {position:?}, colour {color:?}, intensity {intensity}{on}"),
             Light::Environment {
-                lights, scale, background, ..
+                lights,
+                scale,
+                background,
+                ..
             } => {
                 let env = scene.file.environments[i]
                     .as_ref()
