@@ -200,6 +200,35 @@ mod tests {
     }
 
     #[test]
+    fn half_rgba_and_single_channel_exr_are_read() {
+        use exr::prelude::*;
+        let dir = std::env::temp_dir().join(format!("lucent-exr16-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let rgba = dir.join("rgba16.exr");
+        let value = |x: usize, y: usize| (x + 10 * y) as f32 * 0.25;
+        write_rgba_file(&rgba, 4, 3, |x, y| {
+            let v = f16::from_f32(value(x, y));
+            (v, v, f16::from_f32(2.0), f16::from_f32(1.0))
+        })
+        .unwrap();
+        let img = read_exr(&rgba).unwrap();
+        assert_eq!((img.width, img.height), (4, 3));
+        assert_eq!(img.get(3, 2), [value(3, 2), value(3, 2), 2.0]);
+        let grey = dir.join("y.exr");
+        let channel = AnyChannel::new("Y", FlatSamples::F32((0..12).map(|i| i as f32).collect()));
+        let layer = Layer::new(
+            (4, 3),
+            LayerAttributes::default(),
+            Encoding::UNCOMPRESSED,
+            AnyChannels::sort(std::iter::once(channel).collect()),
+        );
+        Image::from_layer(layer).write().to_file(&grey).unwrap();
+        let img = read_exr(&grey).unwrap();
+        assert_eq!(img.get(1, 2), [9.0, 9.0, 9.0]);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
     fn png_write_then_read_is_exact() {
         let dir = std::env::temp_dir().join(format!("lucent-png-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();

@@ -316,6 +316,25 @@ mod tests {
         assert_eq!(m.topology().non_manifold_edges, 3);
     }
 
+    /// One triangle in a node scaled by 2 and moved to z = 5: the loader applies node transforms.
+    const GLTF_TRIANGLE: &str = r#"{"asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}], "nodes": [{"mesh": 0, "translation": [0, 0, 5], "scale": [2, 2, 2]}], "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]}], "buffers": [{"byteLength": 44, "uri": "data:application/octet-stream;base64,AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAAAAABAAIAAAA="}], "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 36}, {"buffer": 0, "byteOffset": 36, "byteLength": 6}], "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0, 0, 0], "max": [1, 1, 0]}, {"bufferView": 1, "componentType": 5123, "count": 3, "type": "SCALAR"}]}"#;
+
+    #[test]
+    fn gltf_triangle_loads_with_node_transform() {
+        let dir = std::env::temp_dir().join(format!("lucent-gltf-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("tri.gltf");
+        std::fs::write(&path, GLTF_TRIANGLE).unwrap();
+        let m = load(&path).unwrap();
+        assert_eq!(m.indices, vec![[0, 1, 2]]);
+        assert_eq!(
+            m.positions,
+            vec![[0.0, 0.0, 5.0], [2.0, 0.0, 5.0], [0.0, 2.0, 5.0]]
+        );
+        assert_eq!(m.normals[0], [0.0, 0.0, 1.0]);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
     #[test]
     fn bad_meshes_are_refused() {
         let (mut p, i) = tetra();
