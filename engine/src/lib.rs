@@ -10,6 +10,7 @@ pub mod extract;
 pub mod gpu;
 pub mod imagediff;
 pub mod sampling;
+pub mod systems;
 pub mod shading;
 pub mod tonemap;
 pub mod world;

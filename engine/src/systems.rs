@@ -1,0 +1,405 @@
+//! Systems: plain functions that change a [`Scene`]'s world between frames (the player's orbit
+//! camera, light toggles, setting overrides, reloading the scene file when it changes, the
+//! frame clock). They never touch the GPU; the renderers see their effect only through
+//! [`crate::extract`].
+
+use crate::world::{
+    Camera, DirectionalLight, Enabled, EnvironmentLight, PointLight, RadianceDirections, Scene,
+};
+use glam::{Quat, Vec3};
+use lucent_formats::scene::{BssrdfModel, Directions};
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant, SystemTime};
+
+/// Largest elevation of the orbit camera above or below the target, in radians: the view
+/// matrix degenerates when the eye is straight above the target along `up`.
+pub const MAX_ELEVATION: f32 = 89.0 * std::f32::consts::PI / 180.0;
+
+/// Orbits the camera's eye around its target: `d_yaw` about the camera's `up` axis, `d_pitch`
+/// about the horizontal right axis (positive raises the eye), both in radians. The distance to
+/// the target is kept and the elevation is clamped to [`MAX_ELEVATION`].
+pub fn orbit(camera: &mut Camera, d_yaw: f32, d_pitch: f32) {
+    let up = camera.up.normalize_or(Vec3::Y);
+    let offset = camera.eye - camera.target;
+    let distance = offset.length();
+    if distance <= 0.0 || !distance.is_finite() {
+        return;
+    }
+    let dir = offset / distance;
+    let elevation = dir.dot(up).clamp(-1.0, 1.0).asin();
+    let new_elevation = (elevation + d_pitch).clamp(-MAX_ELEVATION, MAX_ELEVATION);
+    // A rotation by +angle about `a` turns `v` towards `a x v`; with `a = dir x up`,
+    // `a x dir = up - (dir . up) dir`, so a positive angle tilts `dir` towards `up`.
+    let right = dir.cross(up).normalize_or(up.any_orthonormal_vector());
+    let pitched = Quat::from_axis_angle(right, new_elevation - elevation) * dir;
+    let rotated = Quat::from_axis_angle(up, d_yaw) * pitched;
+    camera.eye = camera.target + rotated.normalize() * distance;
+}
+
+/// Moves the eye along the view axis so that its distance to the target is multiplied by
+/// `factor` (clamped to a positive range so the camera never passes through the target).
+pub fn zoom(camera: &mut Camera, factor: f32) {
+    let offset = camera.eye - camera.target;
+    let factor = if factor.is_finite() {
+        factor.clamp(1e-3, 1e3)
+    } else {
+        1.0
+    };
+    camera.eye = camera.target + offset * factor;
+}
+
+/// Zoom factor for a scroll of `lines` wheel lines (positive = towards the target): each line
+/// moves 10 % closer, so zooming in and out by the same amount returns to the start.
+pub fn scroll_zoom_factor(lines: f32) -> f32 {
+    0.9f32.powf(lines)
+}
+
+/// The scene's camera: orbit it (see [`orbit`]).
+pub fn orbit_camera(scene: &mut Scene, d_yaw: f32, d_pitch: f32) {
+    orbit(&mut scene.camera_mut(), d_yaw, d_pitch);
+}
+
+/// The scene's camera: zoom it (see [`zoom`]).
+pub fn zoom_camera(scene: &mut Scene, factor: f32) {
+    zoom(&mut scene.camera_mut(), factor);
+}
+
+/// What kind of light a [`LightInfo`] describes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LightKind {
+    Directional,
+    Point,
+    Environment,
+}
+
+/// A light as the player lists it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LightInfo {
+    pub entity: hecs::Entity,
+    pub kind: LightKind,
+    pub enabled: bool,
+}
+
+/// Every light of the scene, in file order.
+pub fn lights(scene: &Scene) -> Vec<LightInfo> {
+    let w = &scene.world;
+    let mut out: Vec<LightInfo> = Vec::new();
+    let mut push = |entity, kind, on: &Enabled| {
+        out.push(LightInfo {
+            entity,
+            kind,
+            enabled: on.0,
+        })
+    };
+    for (e, _, on) in w
+        .query::<(hecs::Entity, &DirectionalLight, &Enabled)>()
+        .iter()
+    {
+        push(e, LightKind::Directional, on);
+    }
+    for (e, _, on) in w.query::<(hecs::Entity, &PointLight, &Enabled)>().iter() {
+        push(e, LightKind::Point, on);
+    }
+    for (e, _, on) in w
+        .query::<(hecs::Entity, &EnvironmentLight, &Enabled)>()
+        .iter()
+    {
+        push(e, LightKind::Environment, on);
+    }
+    // Entities are spawned in file order, so their ids are too.
+    out.sort_by_key(|l| l.entity.id());
+    out
+}
+
+/// Turns the `index`-th light (file order) on or off. Returns false if there is no such light.
+pub fn set_light_enabled(scene: &mut Scene, index: usize, on: bool) -> bool {
+    let Some(light) = lights(scene).get(index).copied() else {
+        return false;
+    };
+    match scene.world.get::<&mut Enabled>(light.entity) {
+        Ok(mut enabled) => {
+            enabled.0 = on;
+            true
+        }
+        Err(_) => false,
+    }
+}
+
+/// Gives every translucent object `k` radiance-map directions on a spherical Fibonacci lattice
+/// (the scene format's default kind), replacing authored ones.
+pub fn set_radiance_directions(scene: &mut Scene, k: u32) {
+    let dirs: Vec<Vec3> = Directions::Fibonacci(k)
+        .vectors()
+        .into_iter()
+        .map(Vec3::from)
+        .collect();
+    for d in scene.world.query_mut::<&mut RadianceDirections>() {
+        d.0 = dirs.clone();
+    }
+}
+
+/// Settings the player's user changed; they survive reloads of the scene file.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Overrides {
+    /// N, samples per texel per light per frame.
+    pub samples: Option<u32>,
+    /// K, radiance-map directions per translucent object.
+    pub directions: Option<u32>,
+    /// W_s, radiance-map size in texels.
+    pub radiance_size: Option<u32>,
+    pub exposure: Option<f32>,
+    pub model: Option<BssrdfModel>,
+}
+
+impl Overrides {
+    /// Writes the overridden values into the scene.
+    pub fn apply(&self, scene: &mut Scene) {
+        let s = &mut scene.settings;
+        if let Some(n) = self.samples {
+            s.samples = n;
+        }
+        if let Some(w) = self.radiance_size {
+            s.radiance_size = w;
+        }
+        if let Some(e) = self.exposure {
+            s.exposure = e;
+        }
+        if let Some(m) = self.model {
+            s.model = m;
+        }
+        if let Some(k) = self.directions {
+            set_radiance_directions(scene, k);
+        }
+    }
+}
+
+/// Watches a scene file's modification time, looking at most once per `interval`.
+#[derive(Debug)]
+pub struct SceneWatcher {
+    pub path: PathBuf,
+    pub interval: Duration,
+    mtime: Option<SystemTime>,
+    last_poll: Option<Instant>,
+    /// The error of the last failed reload, until a reload succeeds.
+    pub error: Option<String>,
+}
+
+impl SceneWatcher {
+    /// Starts watching; the file as it is now counts as seen.
+    pub fn new(path: &Path, interval: Duration) -> SceneWatcher {
+        SceneWatcher {
+            path: path.to_path_buf(),
+            interval,
+            mtime: modified(path),
+            last_poll: None,
+            error: None,
+        }
+    }
+
+    /// Whether the file's modification time changed since the last look. Looks only if
+    /// `interval` has passed since the previous look at `now`.
+    pub fn changed(&mut self, now: Instant) -> bool {
+        if let Some(last) = self.last_poll {
+            if now.saturating_duration_since(last) < self.interval {
+                return false;
+            }
+        }
+        self.last_poll = Some(now);
+        let mtime = modified(&self.path);
+        if mtime != self.mtime {
+            self.mtime = mtime;
+            true
+        } else {
+            false
+        }
+    }
+}
+
+fn modified(path: &Path) -> Option<SystemTime> {
+    std::fs::metadata(path).and_then(|m| m.modified()).ok()
+}
+
+/// The outcome of [`reload_if_changed`].
+#[derive(Debug, Clone, PartialEq)]
+pub enum Reload {
+    Unchanged,
+    /// The scene was replaced by the file's new content.
+    Reloaded,
+    /// The file changed but does not load; the scene was kept. The message names the file
+    /// and, for syntax errors, the line and column.
+    Failed(String),
+}
+
+/// Replaces `scene` with the file at `path` if it loads; otherwise leaves `scene` untouched and
+/// returns the error. What the user changed interactively survives: `overrides` are applied to
+/// the new scene, the camera is kept if the file's camera did not change, and light toggles are
+/// kept for lights the file did not change (same index, same definition).
+pub fn reload(scene: &mut Scene, path: &Path, overrides: &Overrides) -> Result<(), String> {
+    let mut new = Scene::load(path).map_err(|e| e.to_string())?;
+    if new.file.scene.camera == scene.file.scene.camera {
+        let camera = *scene.camera_mut();
+        *new.camera_mut() = camera;
+    }
+    let old_lights = lights(scene);
+    let kept: Vec<(usize, bool)> = scene
+        .file
+        .scene
+        .lights
+        .iter()
+        .zip(new.file.scene.lights.iter())
+        .enumerate()
+        .filter(|(_, (old_def, new_def))| old_def == new_def)
+        .filter_map(|(i, _)| old_lights.get(i).map(|l| (i, l.enabled)))
+        .collect();
+    for (i, on) in kept {
+        set_light_enabled(&mut new, i, on);
+    }
+    overrides.apply(&mut new);
+    *scene = new;
+    Ok(())
+}
+
+/// The reload system: if the watched file changed, reloads it (see [`reload`]) and records
+/// the error, if any, in `watcher.error` until a later reload succeeds.
+pub fn reload_if_changed(
+    watcher: &mut SceneWatcher,
+    scene: &mut Scene,
+    overrides: &Overrides,
+    now: Instant,
+) -> Reload {
+    if !watcher.changed(now) {
+        return Reload::Unchanged;
+    }
+    match reload(scene, &watcher.path, overrides) {
+        Ok(()) => {
+            watcher.error = None;
+            Reload::Reloaded
+        }
+        Err(e) => {
+            watcher.error = Some(e.clone());
+            Reload::Failed(e)
+        }
+    }
+}
+
+/// Frame clock: counts frames and smooths the frame time for display.
+#[derive(Debug, Clone)]
+pub struct FrameClock {
+    last: Option<Instant>,
+    /// Frames ticked so far.
+    pub frames: u64,
+    /// Exponentially smoothed frame time in seconds (about the last 20 frames).
+    pub smoothed: f64,
+    /// Time of the last frame alone, in seconds.
+    pub last_dt: f64,
+}
+
+impl Default for FrameClock {
+    fn default() -> Self {
+        FrameClock {
+            last: None,
+            frames: 0,
+            smoothed: 0.0,
+            last_dt: 0.0,
+        }
+    }
+}
+
+impl FrameClock {
+    /// Records a frame ending at `now`.
+    pub fn tick(&mut self, now: Instant) {
+        if let Some(last) = self.last {
+            let dt = now.saturating_duration_since(last).as_secs_f64();
+            self.last_dt = dt;
+            self.smoothed = if self.frames <= 1 {
+                dt
+            } else {
+                0.95 * self.smoothed + 0.05 * dt
+            };
+        }
+        self.last = Some(now);
+        self.frames += 1;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn camera(eye: Vec3) -> Camera {
+        Camera {
+            eye,
+            target: Vec3::new(1.0, 2.0, 3.0),
+            up: Vec3::Y,
+            fov_y_deg: 35.0,
+        }
+    }
+
+    /// A yaw of +90 degrees about +y is the right-handed rotation that takes +z to +x.
+    #[test]
+    fn yaw_rotates_about_up_right_handed() {
+        let mut c = camera(Vec3::new(1.0, 2.0, 8.0));
+        orbit(&mut c, std::f32::consts::FRAC_PI_2, 0.0);
+        assert!(
+            (c.eye - Vec3::new(6.0, 2.0, 3.0)).length() < 1e-5,
+            "{}",
+            c.eye
+        );
+    }
+
+    /// Pitch raises the eye by the given angle, keeps the distance, and stops short of the pole.
+    #[test]
+    fn pitch_raises_and_clamps() {
+        let mut c = camera(Vec3::new(1.0, 2.0, 8.0));
+        orbit(&mut c, 0.0, 30f32.to_radians());
+        let off = c.eye - c.target;
+        assert!((off.length() - 5.0).abs() < 1e-5);
+        assert!(
+            (off.y - 5.0 * 30f32.to_radians().sin()).abs() < 1e-5,
+            "{off}"
+        );
+        assert!(
+            off.x.abs() < 1e-5 && off.z > 0.0,
+            "stays in its vertical plane: {off}"
+        );
+        orbit(&mut c, 0.0, 3.0);
+        let off = c.eye - c.target;
+        let elevation = (off.y / off.length()).asin();
+        assert!(
+            (elevation - MAX_ELEVATION).abs() < 1e-4,
+            "{}",
+            elevation.to_degrees()
+        );
+        orbit(&mut c, 0.0, -10.0);
+        let off = c.eye - c.target;
+        assert!(((off.y / off.length()).asin() + MAX_ELEVATION).abs() < 1e-4);
+    }
+
+    #[test]
+    fn full_turn_returns_and_zoom_inverts() {
+        let start = Vec3::new(-2.0, 4.0, 7.0);
+        let mut c = camera(start);
+        for _ in 0..8 {
+            orbit(&mut c, std::f32::consts::TAU / 8.0, 0.0);
+        }
+        assert!((c.eye - start).length() < 1e-4, "{}", c.eye);
+        zoom(&mut c, scroll_zoom_factor(3.0));
+        let d = (c.eye - c.target).length();
+        let d0 = (start - c.target).length();
+        assert!((d - d0 * 0.9f32.powi(3)).abs() < 1e-4);
+        zoom(&mut c, scroll_zoom_factor(-3.0));
+        assert!((c.eye - start).length() < 1e-4);
+    }
+
+    #[test]
+    fn frame_clock_counts_and_smooths() {
+        let t0 = Instant::now();
+        let mut clock = FrameClock::default();
+        for i in 0..50 {
+            clock.tick(t0 + Duration::from_millis(10 * i));
+        }
+        assert_eq!(clock.frames, 50);
+        assert!((clock.smoothed - 0.010).abs() < 1e-6);
+        assert!((clock.last_dt - 0.010).abs() < 1e-9);
+    }
+}
