@@ -77,8 +77,17 @@ mod tests {
 
     #[test]
     fn includes_expand_once() {
-        let s = compose("inc/tonemap.wgsl");
+        // combine.wgsl reaches fresnel.wgsl twice (through lights/shading) and frame.wgsl once.
+        let s = compose("combine.wgsl");
         assert!(!s.contains("#include"));
-        assert_eq!(s.matches("fn srgb_encode").count(), 1);
+        assert_eq!(s.matches("fn fresnel_r(").count(), 1);
+        assert_eq!(s.matches("struct FrameRaw").count(), 1);
+    }
+
+    #[test]
+    fn include_directive_is_recognised_exactly() {
+        assert_eq!(include_target(r#"  #include "inc/a.wgsl" "#), Some("inc/a.wgsl"));
+        assert_eq!(include_target(r#"// #include "inc/a.wgsl""#), None);
+        assert_eq!(include_target("#include inc/a.wgsl"), None);
     }
 }
