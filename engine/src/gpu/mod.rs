@@ -11,6 +11,7 @@ pub mod context;
 mod lightmap;
 pub mod memory;
 mod mesh;
+pub mod present;
 mod radiance;
 pub mod raw;
 pub mod renderer;

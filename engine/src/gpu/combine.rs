@@ -1,0 +1,116 @@
+//! The combination pass (METHOD.md section 5, step 3): background, then every object from the
+//! camera into the linear HDR target (translucent: radiance maps times T(eta, w_o) plus
+//! specular; opaque: Lambertian), with light-map shadows.
+
+use super::bind::{self, clear_colour, mesh_pipeline, shader, slots, target};
+use super::mesh::GpuMesh;
+use super::targets::{HDR, Targets};
+use crate::extract::FrameData;
+
+pub struct CombinePass {
+    objects: wgpu::RenderPipeline,
+    background: wgpu::RenderPipeline,
+    pub layout: wgpu::BindGroupLayout,
+}
+
+impl CombinePass {
+    pub fn new(device: &wgpu::Device, draw: &wgpu::BindGroupLayout) -> CombinePass {
+        let f = wgpu::ShaderStages::FRAGMENT;
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("combine"),
+            entries: &[
+                bind::uniform(0, f, None),
+                bind::storage(1, f, true),
+                bind::storage(2, f, true),
+                bind::texture(3, f, bind::FLOAT, bind::ARRAY),
+                bind::texture(4, f, bind::UINT, bind::ARRAY),
+                bind::storage(5, f, true),
+                bind::texture(6, f, bind::FLOAT, bind::PLAIN),
+            ],
+        });
+        let module = shader(device, "combine.wgsl");
+        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("combine"),
+            bind_group_layouts: &[Some(draw), Some(&layout)],
+            immediate_size: 0,
+        });
+        let objects = mesh_pipeline(
+            device,
+            "combine objects",
+            &module,
+            &pipeline_layout,
+            &[target(HDR)],
+        );
+        let background = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("combine background"),
+            layout: Some(&pipeline_layout),
+            vertex: wgpu::VertexState {
+                module: &module,
+                entry_point: Some("vs_background"),
+                compilation_options: Default::default(),
+                buffers: &[],
+            },
+            primitive: wgpu::PrimitiveState::default(),
+            depth_stencil: Some(wgpu::DepthStencilState {
+                depth_compare: Some(wgpu::CompareFunction::Always),
+                ..bind::depth_state(false)
+            }),
+            multisample: wgpu::MultisampleState::default(),
+            fragment: Some(wgpu::FragmentState {
+                module: &module,
+                entry_point: Some("fs_background"),
+                compilation_options: Default::default(),
+                targets: &[target(HDR)],
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
+        CombinePass {
+            objects,
+            background,
+            layout,
+        }
+    }
+
+    pub fn bind_group(&self, device: &wgpu::Device, t: &Targets) -> wgpu::BindGroup {
+        device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("combine"),
+            layout: &self.layout,
+            entries: &[
+                bind::whole(0, &t.frame),
+                bind::whole(1, &t.views),
+                bind::whole(2, &t.lights),
+                bind::view(3, &t.lightmap_position.all),
+                bind::view(4, &t.geometry.all),
+                bind::whole(5, &t.accum),
+                bind::view(6, &t.background_view),
+            ],
+        })
+    }
+
+    pub fn encode(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        targets: &Targets,
+        draw: &wgpu::BindGroup,
+        group: &wgpu::BindGroup,
+        meshes: &[GpuMesh],
+        frame: &FrameData,
+    ) {
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("combine"),
+            color_attachments: &[clear_colour(&targets.hdr_view, wgpu::Color::BLACK)],
+            depth_stencil_attachment: Some(bind::clear_depth(&targets.camera_depth)),
+            ..Default::default()
+        });
+        pass.set_bind_group(0, draw, &slots(0, 0));
+        pass.set_bind_group(1, group, &[]);
+        pass.set_pipeline(&self.background);
+        pass.draw(0..3, 0..1);
+        pass.set_pipeline(&self.objects);
+        for (i, o) in frame.objects.iter().enumerate() {
+            pass.set_bind_group(0, draw, &slots(0, i as u32));
+            meshes[o.mesh.0].draw(&mut pass);
+        }
+    }
+}

@@ -1,0 +1,67 @@
+//! The light-map pass (METHOD.md section 5, step 1): every object rendered from each light into
+//! one layer per light of world position + object id and normal. Run only when the lights or the
+//! geometry change.
+
+use super::bind::{clear_colour, clear_depth, mesh_pipeline, shader, slots, target};
+use super::mesh::GpuMesh;
+use super::raw::SceneRaw;
+use super::targets::{LIGHTMAP_NORMAL, LIGHTMAP_POSITION, Targets};
+use crate::extract::FrameData;
+
+pub struct LightMapPass {
+    pipeline: wgpu::RenderPipeline,
+}
+
+impl LightMapPass {
+    pub fn new(device: &wgpu::Device, draw: &wgpu::BindGroupLayout) -> LightMapPass {
+        let module = shader(device, "lightmap.wgsl");
+        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("light map"),
+            bind_group_layouts: &[Some(draw)],
+            immediate_size: 0,
+        });
+        LightMapPass {
+            pipeline: mesh_pipeline(
+                device,
+                "light map",
+                &module,
+                &layout,
+                &[target(LIGHTMAP_POSITION), target(LIGHTMAP_NORMAL)],
+            ),
+        }
+    }
+
+    pub fn encode(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        targets: &Targets,
+        draw: &wgpu::BindGroup,
+        meshes: &[GpuMesh],
+        scene: &SceneRaw,
+        frame: &FrameData,
+    ) {
+        for light in &scene.lights {
+            let [_, view, layer, _] = light.info;
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("light map"),
+                color_attachments: &[
+                    clear_colour(
+                        &targets.lightmap_position.layers[layer as usize],
+                        wgpu::Color::TRANSPARENT,
+                    ),
+                    clear_colour(
+                        &targets.lightmap_normal.layers[layer as usize],
+                        wgpu::Color::TRANSPARENT,
+                    ),
+                ],
+                depth_stencil_attachment: Some(clear_depth(&targets.lightmap_depth)),
+                ..Default::default()
+            });
+            pass.set_pipeline(&self.pipeline);
+            for (i, o) in frame.objects.iter().enumerate() {
+                pass.set_bind_group(0, draw, &slots(view, i as u32));
+                meshes[o.mesh.0].draw(&mut pass);
+            }
+        }
+    }
+}

@@ -1,0 +1,157 @@
+//! Radiance maps (METHOD.md section 5, step 2): the geometry pass renders each translucent object
+//! from its K directions into depth + normal layers (only when the geometry changes); the
+//! accumulation pass, a compute shader over every layer texel, adds one frame of BSSRDF samples
+//! from the light maps to the running mean.
+
+use super::bind::{self, clear_colour, clear_depth, mesh_pipeline, shader, slots, target};
+use super::mesh::GpuMesh;
+use super::raw::SceneRaw;
+use super::targets::{GEOMETRY, Targets};
+use crate::extract::FrameData;
+
+pub struct GeometryPass {
+    pipeline: wgpu::RenderPipeline,
+}
+
+/// Clear value of geometry texels no surface covers (`EMPTY_TEXEL` in `inc/frame.wgsl`).
+const EMPTY: wgpu::Color = wgpu::Color {
+    r: u32::MAX as f64,
+    g: 0.0,
+    b: 0.0,
+    a: 0.0,
+};
+
+impl GeometryPass {
+    pub fn new(device: &wgpu::Device, draw: &wgpu::BindGroupLayout) -> GeometryPass {
+        let module = shader(device, "radiance_geometry.wgsl");
+        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("radiance geometry"),
+            bind_group_layouts: &[Some(draw)],
+            immediate_size: 0,
+        });
+        GeometryPass {
+            pipeline: mesh_pipeline(
+                device,
+                "radiance geometry",
+                &module,
+                &layout,
+                &[target(GEOMETRY)],
+            ),
+        }
+    }
+
+    pub fn encode(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        targets: &Targets,
+        draw: &wgpu::BindGroup,
+        meshes: &[GpuMesh],
+        scene: &SceneRaw,
+        frame: &FrameData,
+    ) {
+        let first_view = 1 + scene.lights.len() as u32;
+        for (i, o) in scene.objects.iter().enumerate() {
+            let [_, kind, first, count] = o.info;
+            if kind != 1 {
+                continue;
+            }
+            for layer in first..first + count {
+                let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                    label: Some("radiance geometry"),
+                    color_attachments: &[clear_colour(
+                        &targets.geometry.layers[layer as usize],
+                        EMPTY,
+                    )],
+                    depth_stencil_attachment: Some(clear_depth(&targets.geometry_depth)),
+                    ..Default::default()
+                });
+                pass.set_pipeline(&self.pipeline);
+                pass.set_bind_group(0, draw, &slots(first_view + layer, i as u32));
+                meshes[frame.objects[i].mesh.0].draw(&mut pass);
+            }
+        }
+    }
+}
+
+pub struct AccumulatePass {
+    pipeline: wgpu::ComputePipeline,
+    pub layout: wgpu::BindGroupLayout,
+}
+
+/// Workgroup size of `accumulate.wgsl` in x and y.
+const GROUP: u32 = 8;
+
+impl AccumulatePass {
+    pub fn new(device: &wgpu::Device) -> AccumulatePass {
+        let c = wgpu::ShaderStages::COMPUTE;
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("accumulate"),
+            entries: &[
+                bind::uniform(0, c, None),
+                bind::storage(1, c, true),
+                bind::storage(2, c, true),
+                bind::storage(3, c, true),
+                bind::storage(4, c, true),
+                bind::storage(5, c, true),
+                bind::texture(6, c, bind::FLOAT, bind::ARRAY),
+                bind::texture(7, c, bind::UINT, bind::ARRAY),
+                bind::texture(8, c, bind::UINT, bind::ARRAY),
+                bind::storage(9, c, false),
+            ],
+        });
+        let module = shader(device, "accumulate.wgsl");
+        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("accumulate"),
+            bind_group_layouts: &[Some(&layout)],
+            immediate_size: 0,
+        });
+        let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some("accumulate"),
+            layout: Some(&pipeline_layout),
+            module: &module,
+            entry_point: Some("cs_main"),
+            compilation_options: Default::default(),
+            cache: None,
+        });
+        AccumulatePass { pipeline, layout }
+    }
+
+    pub fn bind_group(&self, device: &wgpu::Device, t: &Targets) -> wgpu::BindGroup {
+        device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("accumulate"),
+            layout: &self.layout,
+            entries: &[
+                bind::whole(0, &t.frame),
+                bind::whole(1, &t.views),
+                bind::whole(2, &t.lights),
+                bind::whole(3, &t.objects),
+                bind::whole(4, &t.materials),
+                bind::whole(5, &t.pattern),
+                bind::view(6, &t.lightmap_position.all),
+                bind::view(7, &t.lightmap_normal.all),
+                bind::view(8, &t.geometry.all),
+                bind::whole(9, &t.accum),
+            ],
+        })
+    }
+
+    pub fn encode(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        group: &wgpu::BindGroup,
+        radiance_size: u32,
+        layers: u32,
+    ) {
+        if layers == 0 {
+            return;
+        }
+        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            label: Some("accumulate"),
+            timestamp_writes: None,
+        });
+        pass.set_pipeline(&self.pipeline);
+        pass.set_bind_group(0, group, &[]);
+        let groups = radiance_size.div_ceil(GROUP);
+        pass.dispatch_workgroups(groups, groups, layers);
+    }
+}

@@ -1,0 +1,335 @@
+//! GPU layouts of the per-frame data (the Rust twin of `shaders/wgsl/inc/frame.wgsl`: same
+//! names, same field order) and their construction from [`FrameData`]: the camera, one view per
+//! light map (fitted to the scene bounds) and one orthographic view per radiance-map layer
+//! (fitted to its object's bounds).
+
+use crate::bssrdf::MaterialRaw;
+use crate::extract::{FrameData, LightData, ObjectKind};
+use glam::{Mat4, Vec3};
+
+/// Global constants of one frame (see `FrameRaw` in `inc/frame.wgsl`).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct FrameRaw {
+    /// (output width, output height, W_l, W_s)
+    pub size: [u32; 4],
+    /// (lights, samples N, pattern points M, model: 0 directional, 1 standard)
+    pub counts: [u32; 4],
+    /// (seed low bits, seed high bits, frames accumulated before this one, background map bound)
+    pub seed: [u32; 4],
+    /// (depth bias in scene units, disk radius in units of 1 / sigma, 0, 0)
+    pub params: [f32; 4],
+    pub background: [f32; 4],
+}
+
+/// A camera, light-map or radiance-layer view; 256 bytes so that one buffer serves as a
+/// dynamic-offset uniform and as a storage array.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct ViewRaw {
+    pub view_proj: [[f32; 4]; 4],
+    pub inv_view_proj: [[f32; 4]; 4],
+    /// Eye position (w = 1 for perspective views, 0 for orthographic ones).
+    pub eye: [f32; 4],
+    /// Unit viewing direction; w = world units per texel at the view's focus.
+    pub axis: [f32; 4],
+    /// (object index for radiance layers, 0, 0, 0)
+    pub info: [u32; 4],
+    /// (far - near in world units, 0, 0, 0)
+    pub extent: [f32; 4],
+    pub pad: [[f32; 4]; 4],
+}
+
+/// An object instance; 256 bytes like [`ViewRaw`].
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct ObjectRaw {
+    pub model: [[f32; 4]; 4],
+    /// (object id = index + 1, kind: 0 opaque 1 translucent, first radiance layer, layer count K)
+    pub info: [u32; 4],
+    /// Opaque: albedo. Translucent: (eta, roughness, 0, 0).
+    pub surface: [f32; 4],
+    pub pad: [[f32; 4]; 10],
+}
+
+/// A light: kind 0 directional (`dir` towards the light, `colour` irradiance), kind 1 point
+/// (`dir` = position, `colour` = intensity).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct LightRaw {
+    /// (kind, view index, light-map layer, 0)
+    pub info: [u32; 4],
+    pub dir: [f32; 4],
+    pub colour: [f32; 4],
+    /// (light-map texel size in world units at the focus, distance to the focus, 0, 0)
+    pub params: [f32; 4],
+}
+
+/// Byte stride of views and objects in their buffers (the dynamic-offset alignment).
+pub const SLOT: u64 = 256;
+
+const _: () = assert!(std::mem::size_of::<ViewRaw>() as u64 == SLOT);
+const _: () = assert!(std::mem::size_of::<ObjectRaw>() as u64 == SLOT);
+
+/// Disk radius R of the accumulation pass in units of the sampling range `1 / sigma`: the
+/// radial pdf leaves e^-8 = 0.03 % of its mass beyond it.
+pub const DISK_RADIUS_SIGMAS: f32 = 8.0;
+
+/// A bounding sphere.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sphere {
+    pub centre: Vec3,
+    pub radius: f32,
+}
+
+impl Sphere {
+    /// The sphere around an axis-aligned box transformed by `model`.
+    pub fn of_box(model: Mat4, lo: Vec3, hi: Vec3) -> Sphere {
+        let (mut a, mut b) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
+        for i in 0..8 {
+            let c = Vec3::new(
+                if i & 1 == 0 { lo.x } else { hi.x },
+                if i & 2 == 0 { lo.y } else { hi.y },
+                if i & 4 == 0 { lo.z } else { hi.z },
+            );
+            let w = model.transform_point3(c);
+            a = a.min(w);
+            b = b.max(w);
+        }
+        Sphere {
+            centre: (a + b) * 0.5,
+            radius: ((b - a).length() * 0.5).max(1e-6),
+        }
+    }
+
+    /// The smallest sphere (of this simple kind) around both.
+    pub fn union(self, o: Sphere) -> Sphere {
+        let d = o.centre - self.centre;
+        let dist = d.length();
+        if dist + o.radius <= self.radius {
+            return self;
+        }
+        if dist + self.radius <= o.radius {
+            return o;
+        }
+        let radius = (dist + self.radius + o.radius) * 0.5;
+        let centre = self.centre + d * ((radius - self.radius) / dist.max(1e-20));
+        Sphere { centre, radius }
+    }
+}
+
+/// All per-scene GPU data of one frame, before upload.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SceneRaw {
+    /// Camera (index 0), then one per light, then one per radiance layer.
+    pub views: Vec<ViewRaw>,
+    pub objects: Vec<ObjectRaw>,
+    pub lights: Vec<LightRaw>,
+    /// One per object (zeroed for opaque ones), indexed like `objects`.
+    pub materials: Vec<MaterialRaw>,
+    /// Total radiance layers over all translucent objects.
+    pub layers: u32,
+}
+
+fn up_for(axis: Vec3) -> Vec3 {
+    if axis.y.abs() > 0.99 {
+        Vec3::Z
+    } else {
+        Vec3::Y
+    }
+}
+
+fn view_raw(
+    view: Mat4,
+    proj: Mat4,
+    eye: Vec3,
+    perspective: bool,
+    axis: Vec3,
+    texel: f32,
+    span: f32,
+) -> ViewRaw {
+    let vp = proj * view;
+    ViewRaw {
+        view_proj: vp.to_cols_array_2d(),
+        inv_view_proj: vp.inverse().to_cols_array_2d(),
+        eye: eye.extend(if perspective { 1.0 } else { 0.0 }).to_array(),
+        axis: axis.extend(texel).to_array(),
+        info: [0; 4],
+        extent: [span, 0.0, 0.0, 0.0],
+        pad: [[0.0; 4]; 4],
+    }
+}
+
+/// An orthographic view looking along `-direction` at a sphere, covering it exactly, with the
+/// sphere's depths inside (1/6, 5/6) of the depth range.
+pub fn ortho_view(s: Sphere, direction: Vec3, size: u32) -> ViewRaw {
+    let r = s.radius;
+    let eye = s.centre + direction * (2.0 * r);
+    let view = glam::camera::rh::view::look_at_mat4(eye, s.centre, up_for(direction));
+    let proj = glam::camera::rh::proj::directx::orthographic(-r, r, -r, r, 0.5 * r, 3.5 * r);
+    view_raw(
+        view,
+        proj,
+        eye,
+        false,
+        -direction,
+        2.0 * r / size as f32,
+        3.0 * r,
+    )
+}
+
+/// A perspective view from a point light towards the scene sphere. A light inside the sphere
+/// sees a 150 degree cone towards the centre; surfaces outside it get no light from it.
+fn point_view(position: Vec3, s: Sphere, size: u32) -> (ViewRaw, f32) {
+    let to = s.centre - position;
+    let dist = to.length().max(1e-6 * s.radius);
+    let axis = if to.length() > 0.0 {
+        to / dist
+    } else {
+        Vec3::NEG_Y
+    };
+    let (half, near) = if dist > s.radius * 1.01 {
+        (
+            ((s.radius / dist).asin() * 1.05).min(80f32.to_radians()),
+            (dist - s.radius) * 0.9,
+        )
+    } else {
+        (75f32.to_radians(), s.radius * 1e-3)
+    };
+    let far = dist + s.radius * 1.1;
+    let view = glam::camera::rh::view::look_at_mat4(position, position + axis, up_for(axis));
+    let proj = glam::camera::rh::proj::directx::perspective(2.0 * half, 1.0, near, far);
+    let texel = 2.0 * dist * half.tan() / size as f32;
+    (
+        view_raw(view, proj, position, true, axis, texel, far - near),
+        dist,
+    )
+}
+
+/// Object bounds (per mesh handle) are `(lo, hi)` in mesh coordinates.
+pub fn build(frame: &FrameData, mesh_bounds: &[(Vec3, Vec3)]) -> SceneRaw {
+    let s = &frame.settings;
+    let spheres: Vec<Sphere> = frame
+        .objects
+        .iter()
+        .map(|o| {
+            let (lo, hi) = mesh_bounds[o.mesh.0];
+            Sphere::of_box(o.model, lo, hi)
+        })
+        .collect();
+    let scene = spheres
+        .iter()
+        .copied()
+        .reduce(Sphere::union)
+        .expect("a validated scene has at least one object");
+    let cam = &frame.camera;
+    let mut views = vec![view_raw(
+        cam.view,
+        cam.proj,
+        cam.eye,
+        true,
+        -cam.view.row(2).truncate(),
+        0.0,
+        0.0,
+    )];
+    let mut lights = Vec::new();
+    for (i, l) in frame.lights.iter().enumerate() {
+        let view_index = views.len() as u32;
+        match l {
+            LightData::Directional(d) => {
+                let v = ortho_view(scene, d.direction, s.light_size);
+                lights.push(LightRaw {
+                    info: [0, view_index, i as u32, 0],
+                    dir: d.direction.extend(0.0).to_array(),
+                    colour: d.irradiance.extend(0.0).to_array(),
+                    params: [v.axis[3], 0.0, 0.0, 0.0],
+                });
+                views.push(v);
+            }
+            LightData::Point(p) => {
+                let (v, dist) = point_view(p.position, scene, s.light_size);
+                lights.push(LightRaw {
+                    info: [1, view_index, i as u32, 0],
+                    dir: p.position.extend(1.0).to_array(),
+                    colour: p.intensity.extend(0.0).to_array(),
+                    params: [v.axis[3], dist, 0.0, 0.0],
+                });
+                views.push(v);
+            }
+        }
+    }
+    let mut objects = Vec::new();
+    let mut materials = Vec::new();
+    let mut layers = 0u32;
+    for (i, o) in frame.objects.iter().enumerate() {
+        let mut raw = ObjectRaw {
+            model: o.model.to_cols_array_2d(),
+            info: [i as u32 + 1, 0, 0, 0],
+            surface: [0.0; 4],
+            pad: [[0.0; 4]; 10],
+        };
+        match &o.kind {
+            ObjectKind::Opaque(op) => {
+                raw.surface = op.albedo.extend(0.0).to_array();
+                materials.push(bytemuck::Zeroable::zeroed());
+            }
+            ObjectKind::Translucent {
+                material,
+                directions,
+            } => {
+                raw.info = [i as u32 + 1, 1, layers, directions.len() as u32];
+                raw.surface = [material.medium.eta, material.roughness, 0.0, 0.0];
+                materials.push(MaterialRaw::new(&material.medium));
+                for d in directions {
+                    let mut v = ortho_view(spheres[i], *d, s.radiance_size);
+                    v.info[0] = i as u32;
+                    views.push(v);
+                }
+                layers += directions.len() as u32;
+            }
+        }
+        objects.push(raw);
+    }
+    SceneRaw {
+        views,
+        objects,
+        lights,
+        materials,
+        layers,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ortho_view_covers_the_sphere_inside_the_depth_range() {
+        let s = Sphere {
+            centre: Vec3::new(1.0, 2.0, 3.0),
+            radius: 2.0,
+        };
+        let v = ortho_view(s, Vec3::new(0.3, 0.5, -0.8).normalize(), 64);
+        let vp = Mat4::from_cols_array_2d(&v.view_proj);
+        for p in [Vec3::X, -Vec3::X, Vec3::Y, -Vec3::Y, Vec3::Z, -Vec3::Z] {
+            let c = vp.project_point3(s.centre + p * s.radius);
+            assert!(c.x.abs() <= 1.0 + 1e-5 && c.y.abs() <= 1.0 + 1e-5, "{c}");
+            assert!(c.z > 1.0 / 6.0 - 1e-5 && c.z < 5.0 / 6.0 + 1e-5, "{c}");
+        }
+    }
+
+    #[test]
+    fn union_contains_both() {
+        let a = Sphere {
+            centre: Vec3::ZERO,
+            radius: 1.0,
+        };
+        let b = Sphere {
+            centre: Vec3::new(4.0, 0.0, 0.0),
+            radius: 0.5,
+        };
+        let u = a.union(b);
+        assert!((u.centre - a.centre).length() + a.radius <= u.radius + 1e-5);
+        assert!((u.centre - b.centre).length() + b.radius <= u.radius + 1e-5);
+    }
+}

@@ -1,0 +1,388 @@
+//! The real-time renderer: owns the passes (pipelines made once), the size-dependent targets
+//! (made again only when their layout changes) and the progressive accumulation state, and
+//! renders one frame of [`FrameData`] top to bottom in [`Renderer::render_frame`].
+//!
+//! What is re-done when: light maps when a light or an object moves; radiance geometry when an
+//! object or its directions change; the accumulation restarts whenever anything that changes its
+//! result changes (lights, objects, materials, N, M, model, seed, map sizes). The camera, the
+//! exposure and the depth bias never restart it. Unchanged data is never uploaded again.
+
+use super::combine::CombinePass;
+use super::context::{GpuContext, GpuError};
+use super::lightmap::LightMapPass;
+use super::memory::MemoryReport;
+use super::mesh::GpuMesh;
+use super::radiance::{AccumulatePass, GeometryPass};
+use super::raw::{self, DISK_RADIUS_SIGMAS, FrameRaw, SLOT, SceneRaw};
+use super::targets::{ACCUM_TEXEL_BYTES, Layout, Targets, padded_row_bytes};
+use crate::extract::FrameData;
+use crate::sampling::{PatternKind, disk_pattern};
+use crate::world::Scene;
+use glam::Vec3;
+use lucent_formats::image::HdrImage;
+use lucent_formats::scene::BssrdfModel;
+
+/// Settings that change what the accumulation pass computes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct AccumKey {
+    samples: u32,
+    disk_points: u32,
+    model: BssrdfModel,
+    seed: u64,
+    light_size: u32,
+    radiance_size: u32,
+}
+
+/// What was last uploaded, to upload only changes and to know when to restart.
+struct Uploaded {
+    scene: SceneRaw,
+    accum: AccumKey,
+    background: usize,
+}
+
+struct State {
+    targets: Targets,
+    draw: wgpu::BindGroup,
+    accumulate: wgpu::BindGroup,
+    combine: wgpu::BindGroup,
+    uploaded: Option<Uploaded>,
+}
+
+pub struct Renderer {
+    meshes: Vec<GpuMesh>,
+    mesh_memory: MemoryReport,
+    draw_layout: wgpu::BindGroupLayout,
+    lightmap: LightMapPass,
+    geometry: GeometryPass,
+    accumulate: AccumulatePass,
+    combine: CombinePass,
+    state: Option<State>,
+    accumulated: u32,
+}
+
+impl Renderer {
+    /// Uploads the scene's meshes and builds every pipeline.
+    pub fn new(ctx: &GpuContext, scene: &Scene) -> Result<Renderer, GpuError> {
+        let device = &ctx.device;
+        let mut mesh_memory = MemoryReport::default();
+        let meshes = scene
+            .assets
+            .meshes
+            .iter()
+            .map(|m| GpuMesh::upload(device, m, &mut mesh_memory))
+            .collect();
+        let draw_layout = super::bind::draw_layout(device);
+        Ok(Renderer {
+            meshes,
+            mesh_memory,
+            lightmap: LightMapPass::new(device, &draw_layout),
+            geometry: GeometryPass::new(device, &draw_layout),
+            accumulate: AccumulatePass::new(device),
+            combine: CombinePass::new(device, &draw_layout),
+            draw_layout,
+            state: None,
+            accumulated: 0,
+        })
+    }
+
+    /// Frames summed into the radiance maps since the last restart.
+    pub fn accumulated_frames(&self) -> u32 {
+        self.accumulated
+    }
+
+    /// Every GPU allocation of the renderer, by category.
+    pub fn memory(&self) -> MemoryReport {
+        let mut m = self.mesh_memory.clone();
+        if let Some(s) = &self.state {
+            m.merge(s.targets.memory.clone());
+        }
+        m
+    }
+
+    /// The light-map position texture array, radiance geometry array and accumulation buffer
+    /// (for the player's debug views), once a frame has been rendered.
+    pub fn targets(&self) -> Option<&Targets> {
+        self.state.as_ref().map(|s| &s.targets)
+    }
+
+    /// Renders one frame: refreshes what changed, adds one frame of samples to the radiance
+    /// maps and combines them into the HDR target.
+    pub fn render_frame(&mut self, ctx: &GpuContext, frame: &FrameData) -> Result<(), GpuError> {
+        let device = &ctx.device;
+        let queue = &ctx.queue;
+        let bounds: Vec<(Vec3, Vec3)> = self.meshes.iter().map(|m| m.bounds).collect();
+        let scene = raw::build(frame, &bounds);
+        let s = &frame.settings;
+        let layout = Layout {
+            size: s.size,
+            light_size: s.light_size,
+            radiance_size: s.radiance_size,
+            lights: scene.lights.len() as u32,
+            layers: scene.layers,
+            views: scene.views.len() as u32,
+            objects: scene.objects.len() as u32,
+            pattern_points: s.disk_points,
+            background: frame
+                .background
+                .as_ref()
+                .map(|b| (b.width as u32, b.height as u32))
+                .unwrap_or((1, 1)),
+        };
+        check_limits(device, &layout)?;
+        if self
+            .state
+            .as_ref()
+            .is_none_or(|st| st.targets.layout != layout)
+        {
+            let targets = Targets::new(device, layout);
+            self.state = Some(State {
+                draw: super::bind::draw_group(
+                    device,
+                    &self.draw_layout,
+                    &targets.views,
+                    &targets.objects,
+                ),
+                accumulate: self.accumulate.bind_group(device, &targets),
+                combine: self.combine.bind_group(device, &targets),
+                targets,
+                uploaded: None,
+            });
+        }
+        let state = self.state.as_mut().expect("state was just made");
+        let t = &state.targets;
+        let accum_key = AccumKey {
+            samples: s.samples,
+            disk_points: s.disk_points,
+            model: s.model,
+            seed: s.seed,
+            light_size: s.light_size,
+            radiance_size: s.radiance_size,
+        };
+        let background_key = frame
+            .background
+            .as_ref()
+            .map(|b| std::sync::Arc::as_ptr(b) as usize)
+            .unwrap_or(0);
+
+        // What changed since the last upload (everything, the first time).
+        let nl = 1 + scene.lights.len();
+        let old = state.uploaded.as_ref();
+        let camera_changed = old.is_none_or(|o| o.scene.views[0] != scene.views[0]);
+        let lights_changed = old.is_none_or(|o| {
+            o.scene.lights != scene.lights || o.scene.views[1..nl] != scene.views[1..nl]
+        });
+        let objects_changed = old.is_none_or(|o| o.scene.objects != scene.objects);
+        let layers_changed = old.is_none_or(|o| o.scene.views[nl..] != scene.views[nl..]);
+        let materials_changed = old.is_none_or(|o| o.scene.materials != scene.materials);
+        let pattern_changed =
+            old.is_none_or(|o| (o.accum.disk_points, o.accum.seed) != (s.disk_points, s.seed));
+        let background_changed = old.is_none_or(|o| o.background != background_key);
+        let key_changed = old.is_none_or(|o| o.accum != accum_key);
+        let redo_light_maps = lights_changed || objects_changed;
+        let redo_geometry = objects_changed || layers_changed;
+        if redo_light_maps || redo_geometry || materials_changed || key_changed {
+            self.accumulated = 0;
+        }
+
+        if camera_changed {
+            queue.write_buffer(&t.views, 0, bytemuck::bytes_of(&scene.views[0]));
+        }
+        if lights_changed || layers_changed {
+            queue.write_buffer(&t.views, SLOT, bytemuck::cast_slice(&scene.views[1..]));
+        }
+        if lights_changed && !scene.lights.is_empty() {
+            queue.write_buffer(&t.lights, 0, bytemuck::cast_slice(&scene.lights));
+        }
+        if objects_changed {
+            queue.write_buffer(&t.objects, 0, bytemuck::cast_slice(&scene.objects));
+        }
+        if materials_changed {
+            queue.write_buffer(&t.materials, 0, bytemuck::cast_slice(&scene.materials));
+        }
+        if pattern_changed {
+            let pattern = disk_pattern(PatternKind::default(), s.disk_points as usize, s.seed);
+            queue.write_buffer(&t.pattern, 0, bytemuck::cast_slice(&pattern));
+        }
+        if background_changed {
+            if let Some(bg) = &frame.background {
+                upload_background(queue, &t.background, bg);
+            }
+        }
+        let frame_raw = FrameRaw {
+            size: [s.size.0, s.size.1, s.light_size, s.radiance_size],
+            counts: [
+                scene.lights.len() as u32,
+                s.samples,
+                s.disk_points,
+                match s.model {
+                    BssrdfModel::Directional => 0,
+                    BssrdfModel::Standard => 1,
+                },
+            ],
+            seed: [
+                s.seed as u32,
+                (s.seed >> 32) as u32,
+                self.accumulated,
+                frame.background.is_some() as u32,
+            ],
+            params: [s.depth_bias, DISK_RADIUS_SIGMAS, 0.0, 0.0],
+            background: [s.background[0], s.background[1], s.background[2], 1.0],
+        };
+        queue.write_buffer(&t.frame, 0, bytemuck::bytes_of(&frame_raw));
+
+        // The passes carry labels; encoder debug groups are left out because lavapipe crashes in
+        // vkCmdBeginDebugUtilsLabelEXT when no debugging layer is present.
+        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("frame"),
+        });
+        if redo_light_maps {
+            self.lightmap
+                .encode(&mut encoder, t, &state.draw, &self.meshes, &scene, frame);
+        }
+        if redo_geometry {
+            self.geometry
+                .encode(&mut encoder, t, &state.draw, &self.meshes, &scene, frame);
+        }
+        self.accumulate.encode(
+            &mut encoder,
+            &state.accumulate,
+            s.radiance_size,
+            scene.layers,
+        );
+        self.combine.encode(
+            &mut encoder,
+            t,
+            &state.draw,
+            &state.combine,
+            &self.meshes,
+            frame,
+        );
+        queue.submit([encoder.finish()]);
+
+        self.accumulated += 1;
+        state.uploaded = Some(Uploaded {
+            scene,
+            accum: accum_key,
+            background: background_key,
+        });
+        Ok(())
+    }
+
+    /// The HDR target of the last frame (linear radiance, before tone mapping); an empty image
+    /// before the first frame.
+    pub fn read_hdr(&self, ctx: &GpuContext) -> HdrImage {
+        let Some(state) = &self.state else {
+            return HdrImage::new(0, 0);
+        };
+        let t = &state.targets;
+        let (w, h) = t.layout.size;
+        let row = padded_row_bytes(w);
+        let mut encoder = ctx
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("read hdr"),
+            });
+        encoder.copy_texture_to_buffer(
+            t.hdr.as_image_copy(),
+            wgpu::TexelCopyBufferInfo {
+                buffer: &t.readback,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(row),
+                    rows_per_image: Some(h),
+                },
+            },
+            wgpu::Extent3d {
+                width: w,
+                height: h,
+                depth_or_array_layers: 1,
+            },
+        );
+        ctx.queue.submit([encoder.finish()]);
+        let slice = t.readback.slice(..);
+        slice.map_async(wgpu::MapMode::Read, |r| {
+            r.expect("the HDR readback buffer maps")
+        });
+        ctx.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .expect("the device finishes the frame");
+        let mut image = HdrImage::new(w as usize, h as usize);
+        {
+            let data = slice
+                .get_mapped_range()
+                .expect("the mapped HDR readback covers the whole buffer");
+            for y in 0..h as usize {
+                let start = y * row as usize;
+                let texels: &[[f32; 4]] =
+                    bytemuck::cast_slice(&data[start..start + w as usize * 16]);
+                for (x, p) in texels.iter().enumerate() {
+                    image.pixels[y * w as usize + x] = [p[0], p[1], p[2]];
+                }
+            }
+        }
+        t.readback.unmap();
+        image
+    }
+}
+
+fn upload_background(queue: &wgpu::Queue, texture: &wgpu::Texture, bg: &HdrImage) {
+    let texels: Vec<[f32; 4]> = bg.pixels.iter().map(|p| [p[0], p[1], p[2], 1.0]).collect();
+    queue.write_texture(
+        texture.as_image_copy(),
+        bytemuck::cast_slice(&texels),
+        wgpu::TexelCopyBufferLayout {
+            offset: 0,
+            bytes_per_row: Some(bg.width as u32 * 16),
+            rows_per_image: Some(bg.height as u32),
+        },
+        wgpu::Extent3d {
+            width: bg.width as u32,
+            height: bg.height as u32,
+            depth_or_array_layers: 1,
+        },
+    );
+}
+
+fn check_limits(device: &wgpu::Device, l: &Layout) -> Result<(), GpuError> {
+    let lim = device.limits();
+    let too = |what: String| Err(GpuError::Unsupported(what));
+    let max2d = lim.max_texture_dimension_2d;
+    for (name, v) in [
+        ("output width", l.size.0),
+        ("output height", l.size.1),
+        ("light_size", l.light_size),
+        ("radiance_size", l.radiance_size),
+        ("background map width", l.background.0),
+        ("background map height", l.background.1),
+    ] {
+        if v > max2d {
+            return too(format!(
+                "{name} = {v} exceeds this adapter's largest texture ({max2d} texels)"
+            ));
+        }
+    }
+    let max_layers = lim.max_texture_array_layers;
+    if l.layers > max_layers {
+        return too(format!(
+            "the translucent objects need {} radiance-map layers in all (sum of their K), more than this adapter's {max_layers}; lower K",
+            l.layers
+        ));
+    }
+    if l.lights > max_layers {
+        return too(format!(
+            "{} lights (environments count 16 each) exceed this adapter's {max_layers} light-map layers",
+            l.lights
+        ));
+    }
+    let accum =
+        l.layers as u64 * l.radiance_size as u64 * l.radiance_size as u64 * ACCUM_TEXEL_BYTES;
+    let max_binding = (lim.max_storage_buffer_binding_size as u64).min(lim.max_buffer_size);
+    if accum > max_binding {
+        return too(format!(
+            "the radiance accumulation needs {} MiB, more than this adapter's {} MiB storage buffers; lower K or radiance_size",
+            accum >> 20,
+            max_binding >> 20
+        ));
+    }
+    Ok(())
+}

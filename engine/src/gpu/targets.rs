@@ -1,0 +1,340 @@
+//! The renderer's size-dependent GPU resources: the light maps, the radiance-map geometry and
+//! accumulation, the camera targets and the scene tables. They are made for one [`Layout`] and
+//! made again only when the layout changes (map sizes, light or layer counts, output size), never
+//! per frame. Everything allocated is recorded in a [`MemoryReport`].
+
+use super::memory::{Category, MemoryReport, texel_bytes};
+use super::raw::{FrameRaw, LightRaw, SLOT};
+use crate::bssrdf::MaterialRaw;
+
+pub const LIGHTMAP_POSITION: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
+pub const LIGHTMAP_NORMAL: wgpu::TextureFormat = wgpu::TextureFormat::R32Uint;
+pub const GEOMETRY: wgpu::TextureFormat = wgpu::TextureFormat::R32Uint;
+pub const DEPTH: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+pub const HDR: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
+/// Bytes per accumulated radiance-map texel: RGB running mean (and a spare) in half floats.
+pub const ACCUM_TEXEL_BYTES: u64 = 8;
+
+/// What the size-dependent resources depend on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Layout {
+    pub size: (u32, u32),
+    pub light_size: u32,
+    pub radiance_size: u32,
+    pub lights: u32,
+    pub layers: u32,
+    pub views: u32,
+    pub objects: u32,
+    pub pattern_points: u32,
+    pub background: (u32, u32),
+}
+
+/// A 2-D texture (array) with one render view per layer and one view of all layers.
+pub struct LayeredTexture {
+    pub texture: wgpu::Texture,
+    pub layers: Vec<wgpu::TextureView>,
+    pub all: wgpu::TextureView,
+}
+
+fn layered(
+    device: &wgpu::Device,
+    memory: &mut MemoryReport,
+    category: Category,
+    label: &str,
+    format: wgpu::TextureFormat,
+    size: u32,
+    layers: u32,
+) -> LayeredTexture {
+    let layers = layers.max(1);
+    let texture = device.create_texture(&wgpu::TextureDescriptor {
+        label: Some(label),
+        size: wgpu::Extent3d {
+            width: size,
+            height: size,
+            depth_or_array_layers: layers,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format,
+        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
+        view_formats: &[],
+    });
+    memory.add(
+        category,
+        label,
+        size as u64 * size as u64 * layers as u64 * texel_bytes(format),
+    );
+    let layer_views = (0..layers)
+        .map(|l| {
+            texture.create_view(&wgpu::TextureViewDescriptor {
+                label: Some(label),
+                dimension: Some(wgpu::TextureViewDimension::D2),
+                base_array_layer: l,
+                array_layer_count: Some(1),
+                ..Default::default()
+            })
+        })
+        .collect();
+    let all = texture.create_view(&wgpu::TextureViewDescriptor {
+        label: Some(label),
+        dimension: Some(wgpu::TextureViewDimension::D2Array),
+        ..Default::default()
+    });
+    LayeredTexture {
+        texture,
+        layers: layer_views,
+        all,
+    }
+}
+
+fn plain(
+    device: &wgpu::Device,
+    memory: &mut MemoryReport,
+    category: Category,
+    label: &str,
+    format: wgpu::TextureFormat,
+    (width, height): (u32, u32),
+    usage: wgpu::TextureUsages,
+) -> (wgpu::Texture, wgpu::TextureView) {
+    let texture = device.create_texture(&wgpu::TextureDescriptor {
+        label: Some(label),
+        size: wgpu::Extent3d {
+            width,
+            height,
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format,
+        usage,
+        view_formats: &[],
+    });
+    memory.add(
+        category,
+        label,
+        width as u64 * height as u64 * texel_bytes(format),
+    );
+    let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+    (texture, view)
+}
+
+fn buffer(
+    device: &wgpu::Device,
+    memory: &mut MemoryReport,
+    category: Category,
+    label: &str,
+    size: u64,
+    usage: wgpu::BufferUsages,
+) -> wgpu::Buffer {
+    let size = size.max(16).next_multiple_of(wgpu::COPY_BUFFER_ALIGNMENT);
+    memory.add(category, label, size);
+    device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some(label),
+        size,
+        usage,
+        mapped_at_creation: false,
+    })
+}
+
+pub struct Targets {
+    pub layout: Layout,
+    pub lightmap_position: LayeredTexture,
+    pub lightmap_normal: LayeredTexture,
+    pub lightmap_depth: wgpu::TextureView,
+    pub geometry: LayeredTexture,
+    pub geometry_depth: wgpu::TextureView,
+    pub accum: wgpu::Buffer,
+    pub hdr: wgpu::Texture,
+    pub hdr_view: wgpu::TextureView,
+    pub camera_depth: wgpu::TextureView,
+    /// HDR readback staging, with rows padded to `COPY_BYTES_PER_ROW_ALIGNMENT`.
+    pub readback: wgpu::Buffer,
+    pub frame: wgpu::Buffer,
+    /// Camera, light and layer views (storage array and dynamic-offset uniform).
+    pub views: wgpu::Buffer,
+    /// Objects (storage array and dynamic-offset uniform).
+    pub objects: wgpu::Buffer,
+    pub lights: wgpu::Buffer,
+    pub materials: wgpu::Buffer,
+    pub pattern: wgpu::Buffer,
+    pub background: wgpu::Texture,
+    pub background_view: wgpu::TextureView,
+    pub memory: MemoryReport,
+}
+
+/// Bytes per padded row of the HDR readback.
+pub fn padded_row_bytes(width: u32) -> u32 {
+    (width * texel_bytes(HDR) as u32).next_multiple_of(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT)
+}
+
+impl Targets {
+    pub fn new(device: &wgpu::Device, layout: Layout) -> Targets {
+        let mut memory = MemoryReport::default();
+        let m = &mut memory;
+        let wl = layout.light_size;
+        let ws = layout.radiance_size;
+        let lightmap_position = layered(
+            device,
+            m,
+            Category::LightMaps,
+            "light map position+id",
+            LIGHTMAP_POSITION,
+            wl,
+            layout.lights,
+        );
+        let lightmap_normal = layered(
+            device,
+            m,
+            Category::LightMaps,
+            "light map normal",
+            LIGHTMAP_NORMAL,
+            wl,
+            layout.lights,
+        );
+        let (_, lightmap_depth) = plain(
+            device,
+            m,
+            Category::LightMaps,
+            "light map depth",
+            DEPTH,
+            (wl, wl),
+            wgpu::TextureUsages::RENDER_ATTACHMENT,
+        );
+        let geometry = layered(
+            device,
+            m,
+            Category::RadianceGeometry,
+            "radiance geometry",
+            GEOMETRY,
+            ws,
+            layout.layers,
+        );
+        let (_, geometry_depth) = plain(
+            device,
+            m,
+            Category::RadianceGeometry,
+            "radiance geometry depth",
+            DEPTH,
+            (ws, ws),
+            wgpu::TextureUsages::RENDER_ATTACHMENT,
+        );
+        let accum = buffer(
+            device,
+            m,
+            Category::Accumulation,
+            "radiance accumulation",
+            layout.layers as u64 * ws as u64 * ws as u64 * ACCUM_TEXEL_BYTES,
+            wgpu::BufferUsages::STORAGE,
+        );
+        let (hdr, hdr_view) = plain(
+            device,
+            m,
+            Category::Camera,
+            "camera hdr",
+            HDR,
+            layout.size,
+            wgpu::TextureUsages::RENDER_ATTACHMENT
+                | wgpu::TextureUsages::COPY_SRC
+                | wgpu::TextureUsages::TEXTURE_BINDING,
+        );
+        let (_, camera_depth) = plain(
+            device,
+            m,
+            Category::Camera,
+            "camera depth",
+            DEPTH,
+            layout.size,
+            wgpu::TextureUsages::RENDER_ATTACHMENT,
+        );
+        let readback = buffer(
+            device,
+            m,
+            Category::Camera,
+            "hdr readback",
+            padded_row_bytes(layout.size.0) as u64 * layout.size.1 as u64,
+            wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+        );
+        let upload = wgpu::BufferUsages::COPY_DST;
+        let frame = buffer(
+            device,
+            m,
+            Category::Scene,
+            "frame",
+            std::mem::size_of::<FrameRaw>() as u64,
+            wgpu::BufferUsages::UNIFORM | upload,
+        );
+        let views = buffer(
+            device,
+            m,
+            Category::Scene,
+            "views",
+            layout.views as u64 * SLOT,
+            wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::STORAGE | upload,
+        );
+        let objects = buffer(
+            device,
+            m,
+            Category::Scene,
+            "objects",
+            layout.objects as u64 * SLOT,
+            wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::STORAGE | upload,
+        );
+        let lights = buffer(
+            device,
+            m,
+            Category::Scene,
+            "lights",
+            layout.lights as u64 * std::mem::size_of::<LightRaw>() as u64,
+            wgpu::BufferUsages::STORAGE | upload,
+        );
+        let materials = buffer(
+            device,
+            m,
+            Category::Scene,
+            "materials",
+            layout.objects as u64 * std::mem::size_of::<MaterialRaw>() as u64,
+            wgpu::BufferUsages::STORAGE | upload,
+        );
+        let pattern = buffer(
+            device,
+            m,
+            Category::Scene,
+            "disk pattern",
+            layout.pattern_points as u64 * 8,
+            wgpu::BufferUsages::STORAGE | upload,
+        );
+        let (background, background_view) = plain(
+            device,
+            m,
+            Category::Scene,
+            "background map",
+            HDR,
+            layout.background,
+            wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+        );
+        Targets {
+            layout,
+            lightmap_position,
+            lightmap_normal,
+            lightmap_depth,
+            geometry,
+            geometry_depth,
+            accum,
+            hdr,
+            hdr_view,
+            camera_depth,
+            readback,
+            frame,
+            views,
+            objects,
+            lights,
+            materials,
+            pattern,
+            background,
+            background_view,
+            memory,
+        }
+    }
+}

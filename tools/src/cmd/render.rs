@@ -1,0 +1,200 @@
+//! `lucent render`: renders a scene headless with the real-time renderer, accumulating a number
+//! of frames, and writes a tone-mapped PNG or a linear EXR.
+
+use anyhow::{Context, bail};
+use indicatif::{ProgressBar, ProgressStyle};
+use lucent_engine::gpu::context::GpuContext;
+use lucent_engine::gpu::renderer::Renderer;
+use lucent_engine::world::{RadianceDirections, Scene};
+use lucent_formats::scene::Directions;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// Scene file (RON).
+    pub scene: PathBuf,
+    /// Output image: `.png` (tone mapped with the scene's exposure and curve) or `.exr` (linear HDR).
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Output size in pixels, `WIDTHxHEIGHT` (default: the scene's).
+    #[arg(long, value_parser = parse_size)]
+    pub size: Option<(u32, u32)>,
+    /// Frames to accumulate (default: the scene's `frames`).
+    #[arg(long)]
+    pub frames: Option<u32>,
+    /// N: BSSRDF samples per radiance-map texel, per light, per frame (default: the scene's).
+    #[arg(long)]
+    pub samples: Option<u32>,
+    /// K: radiance-map directions of every translucent object, as a Fibonacci lattice
+    /// (default: each object's own directions).
+    #[arg(long)]
+    pub directions: Option<u32>,
+    /// W_s: radiance-map size in texels (default: the scene's).
+    #[arg(long)]
+    pub radiance_size: Option<u32>,
+    /// W_l: light-map size in texels (default: the scene's).
+    #[arg(long)]
+    pub light_size: Option<u32>,
+    /// Seed of the sample-pattern rotations (default: the scene's); a fixed seed gives the same
+    /// image on the same adapter.
+    #[arg(long)]
+    pub seed: Option<u64>,
+}
+
+fn parse_size(s: &str) -> Result<(u32, u32), String> {
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .ok_or_else(|| format!("size \"{s}\" is not WIDTHxHEIGHT (for example 512x512)"))?;
+    let parse = |v: &str| {
+        v.trim()
+            .parse::<u32>()
+            .ok()
+            .filter(|&v| (1..=16384).contains(&v))
+            .ok_or_else(|| format!("size \"{s}\": \"{v}\" is not a pixel count from 1 to 16384"))
+    };
+    Ok((parse(w)?, parse(h)?))
+}
+
+enum Format {
+    Png,
+    Exr,
+}
+
+fn output_format(path: &Path) -> anyhow::Result<Format> {
+    match path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase)
+        .as_deref()
+    {
+        Some("png") => Ok(Format::Png),
+        Some("exr") => Ok(Format::Exr),
+        _ => bail!(
+            "output {}: unknown image type (expected a .png or .exr file name)",
+            path.display()
+        ),
+    }
+}
+
+/// Applies the command-line overrides to the loaded scene, checking them as the scene file's
+/// own values are checked.
+pub fn apply_overrides(scene: &mut Scene, args: &Args) -> anyhow::Result<()> {
+    let s = &mut scene.settings;
+    if let Some(size) = args.size {
+        s.size = size;
+    }
+    if let Some(f) = args.frames {
+        if f == 0 {
+            bail!("--frames 0: at least one frame is needed");
+        }
+        s.frames = f;
+    }
+    if let Some(n) = args.samples {
+        if !(1..=4096).contains(&n) {
+            bail!("--samples {n}: expected 1 to 4096 samples per texel per frame");
+        }
+        s.samples = n;
+    }
+    for (name, v, max, field) in [
+        (
+            "--radiance-size",
+            args.radiance_size,
+            4096,
+            &mut s.radiance_size,
+        ),
+        ("--light-size", args.light_size, 8192, &mut s.light_size),
+    ] {
+        if let Some(v) = v {
+            if !(8..=max).contains(&v) {
+                bail!("{name} {v}: expected 8 to {max} texels");
+            }
+            *field = v;
+        }
+    }
+    if let Some(seed) = args.seed {
+        s.seed = seed;
+    }
+    if let Some(k) = args.directions {
+        if !(1..=64).contains(&k) {
+            bail!("--directions {k}: expected 1 to 64 radiance-map directions");
+        }
+        let dirs: Vec<glam::Vec3> = Directions::Fibonacci(k)
+            .vectors()
+            .into_iter()
+            .map(glam::Vec3::from)
+            .collect();
+        for d in scene.world.query_mut::<&mut RadianceDirections>() {
+            d.0 = dirs.clone();
+        }
+    }
+    Ok(())
+}
+
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let format = output_format(&args.output)?;
+    if let (Ok(a), Ok(b)) = (args.scene.canonicalize(), args.output.canonicalize()) {
+        if a == b {
+            bail!(
+                "output {} is the scene file itself; choose another name",
+                args.output.display()
+            );
+        }
+    }
+    let mut scene =
+        Scene::load(&args.scene).with_context(|| format!("loading {}", args.scene.display()))?;
+    for w in &scene.warnings {
+        eprintln!("warning: {w}");
+    }
+    apply_overrides(&mut scene, &args)?;
+    let ctx = GpuContext::new_headless()?;
+    let frames = scene.settings.frames;
+    let bar = ProgressBar::new(frames as u64);
+    bar.set_style(
+        ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} frames ({elapsed}, eta {eta})")
+            .expect("the progress template is valid")
+            .progress_chars("=> "),
+    );
+    bar.set_message(format!("rendering on {}", ctx.adapter_name()));
+    let start = Instant::now();
+    let mut renderer = Renderer::new(&ctx, &scene)?;
+    let frame = lucent_engine::extract::extract(&scene);
+    for _ in 0..frames {
+        renderer.render_frame(&ctx, &frame)?;
+        ctx.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .context("the GPU stopped while rendering")?;
+        bar.inc(1);
+    }
+    let mut hdr = renderer.read_hdr(&ctx);
+    bar.finish_and_clear();
+    let elapsed = start.elapsed().as_secs_f64();
+    let s = &scene.settings;
+    hdr.metadata.extend([
+        ("lucent.renderer".to_string(), "real-time".to_string()),
+        ("lucent.adapter".to_string(), ctx.adapter_name()),
+        ("lucent.frames".to_string(), frames.to_string()),
+        ("lucent.samples".to_string(), s.samples.to_string()),
+        ("lucent.seed".to_string(), s.seed.to_string()),
+    ]);
+    match format {
+        Format::Png => {
+            let ldr = lucent_engine::tonemap::tonemap_image(&hdr, s.exposure, s.tone_map);
+            lucent_formats::image::write_png(&args.output, &ldr)?;
+        }
+        Format::Exr => lucent_formats::image::write_exr(&args.output, &hdr)?,
+    }
+    let memory = renderer.memory();
+    eprintln!(
+        "wrote {} ({}x{}, {frames} frames, N = {}) in {elapsed:.2} s ({:.1} ms/frame) on {}; GPU memory {:.1} MiB (maps {:.1} MiB)",
+        args.output.display(),
+        s.size.0,
+        s.size.1,
+        s.samples,
+        1000.0 * elapsed / frames as f64,
+        ctx.adapter_name(),
+        memory.total() as f64 / 1048576.0,
+        memory.maps() as f64 / 1048576.0,
+    );
+    Ok(())
+}
