@@ -75,7 +75,9 @@ pub fn sd_directional(m: &MaterialRaw, xi: Vec3, ni: Vec3, wi: Vec3, xo: Vec3, n
     let inv_eta = 1.0 / eta;
     let cos_i = wi.dot(ni);
     let w12 = inv_eta * (cos_i * ni - wi)
-        - ni * (1.0 - inv_eta * inv_eta * (1.0 - cos_i * cos_i)).max(0.0).sqrt();
+        - ni * (1.0 - inv_eta * inv_eta * (1.0 - cos_i * cos_i))
+            .max(0.0)
+            .sqrt();
     // Modified tangent-plane normal n_i* = normalize(x) x normalize(n_i x x); it is undefined
     // when r ~ 0 or x is parallel to n_i, where n_i itself is used.
     let nx = ni.cross(x);

@@ -12,11 +12,14 @@
 
 mod directional;
 mod fresnel;
+pub mod gpu;
 pub mod montecarlo;
 mod standard;
 
 pub use directional::sd_directional;
-pub use fresnel::{c_e, c_phi, fresnel_r, fresnel_t, hemispherical_transmittance, three_c2, two_c1};
+pub use fresnel::{
+    c_e, c_phi, fresnel_r, fresnel_t, hemispherical_transmittance, three_c2, two_c1,
+};
 pub use standard::{sd_standard, standard_fdr, standard_r_total};
 
 use glam::Vec3;
@@ -92,12 +95,7 @@ impl MaterialRaw {
         }
         let c_phi_eta = c_phi(eta);
         let c_e_eta = c_e(eta);
-        raw.fresnel = [
-            eta,
-            c_phi_eta,
-            c_e_eta,
-            (1.0 - c_e_eta) / (2.0 * c_phi_eta),
-        ];
+        raw.fresnel = [eta, c_phi_eta, c_e_eta, (1.0 - c_e_eta) / (2.0 * c_phi_eta)];
         // Sampling range: the longest sigma_tr range, but never infinite (sigma_a = 0 gives
         // sigma_tr = 0): at least a hundredth of the smallest reduced extinction.
         let sampling = longest_range_sigma.max(0.01 * min_sigma_t_p);
@@ -142,5 +140,7 @@ pub fn sampling_sigma(m: &MaterialRaw) -> f32 {
     m.misc[2]
 }
 
+#[cfg(test)]
+mod gpu_tests;
 #[cfg(test)]
 mod tests;

@@ -76,3 +76,155 @@ fn potato_table_matches_method_values() {
         }
     }
 }
+
+/// `Integral over the plane of f(r) dA = Integral 2 pi r f(r) dr`, with the substitution
+/// `r = e^t` (the integrands are peaked within a mean free path and decay over `1/sigma_tr`),
+/// composite Simpson in f64 from `r_lo` to `r_hi`, plus the disk inside `r_lo`.
+fn plane_integral(f: &dyn Fn(f32) -> f64, r_lo: f64, r_hi: f64) -> f64 {
+    let n = 40_000;
+    let (t0, t1) = (r_lo.ln(), r_hi.ln());
+    let h = (t1 - t0) / n as f64;
+    let g = |t: f64| {
+        let r = t.exp();
+        2.0 * std::f64::consts::PI * r * r * f(r as f32)
+    };
+    let mut sum = g(t0) + g(t1);
+    for k in 1..n {
+        sum += g(t0 + k as f64 * h) * if k % 2 == 1 { 4.0 } else { 2.0 };
+    }
+    sum * h / 3.0 + std::f64::consts::PI * r_lo * r_lo * f(0.0)
+}
+
+/// Integration range for channel `c`: far enough that exp(-sigma_tr r) or the dipole's
+/// 1/r^3 far field has died out.
+fn range(m: &MaterialRaw, c: usize) -> (f64, f64) {
+    let mfp = 1.0 / (3.0 * m.d[c] as f64);
+    let r_hi = (60.0 / m.sigma_tr[c] as f64).min(1e5 * mfp);
+    (1e-6 * mfp, r_hi)
+}
+
+#[test]
+fn standard_dipole_plane_integral_matches_closed_form() {
+    for name in ["potato", "marble", "ketchup", "skin1", "apple", "wholemilk"] {
+        let m = MaterialRaw::new(&preset(name).expect("preset").medium);
+        for c in 0..3 {
+            let f = |r: f32| {
+                std::f64::consts::PI * sd_standard(&m, Vec3::ZERO, Vec3::new(r, 0.0, 0.0))[c] as f64
+            };
+            let (lo, hi) = range(&m, c);
+            let numeric = plane_integral(&f, lo, hi);
+            let closed = standard_r_total(m.alpha_p[c] as f64, m.eta() as f64);
+            assert_rel(
+                &format!("{name} channel {c} R_total"),
+                numeric,
+                closed,
+                1e-3,
+            );
+        }
+    }
+}
+
+/// Exitant fraction at normal incidence, `4 pi C_phi(1/eta) * Integral S_d dA` (the directional
+/// dipole's normalisation makes this the diffuse albedo excluding entry Fresnel).
+fn directional_albedo(m: &MaterialRaw, c: usize) -> f64 {
+    let n = Vec3::Z;
+    let f = |r: f32| sd_directional(m, Vec3::ZERO, n, n, Vec3::new(r, 0.0, 0.0), n)[c] as f64;
+    let (lo, hi) = range(m, c);
+    4.0 * std::f64::consts::PI * c_phi(1.0 / m.eta()) as f64 * plane_integral(&f, lo, hi)
+}
+
+/// Energy: at normal incidence the exitant fraction cannot exceed 1. The published model does
+/// overshoot as the reduced albedo approaches 1 (1.24 for spectralon at eta = 1.3, the same with
+/// Frisvad's sample code; see docs/BSSRDF.md), so the bound is checked where alpha' <= 0.995,
+/// which covers most preset channels.
+#[test]
+fn directional_dipole_conserves_energy_at_normal_incidence() {
+    let mut checked = 0;
+    for p in lucent_formats::material::PRESETS {
+        let m = MaterialRaw::new(&p.medium);
+        for c in 0..3 {
+            let albedo = directional_albedo(&m, c);
+            assert!(
+                albedo.is_finite() && albedo >= 0.0,
+                "{} channel {c}: {albedo}",
+                p.name
+            );
+            if m.alpha_p[c] <= 0.995 {
+                checked += 1;
+                assert!(albedo <= 1.0 + 2e-3, "{} channel {c}: {albedo}", p.name);
+            }
+        }
+    }
+    assert!(checked >= 30, "only {checked} channels were checked");
+    // As absorption vanishes the exitant fraction must grow towards (at least) everything that
+    // entered.
+    let mut previous = 0.0;
+    for ratio in [1e-1, 1e-2, 1e-3, 1e-4] {
+        let medium = Medium {
+            sigma_a: [ratio; 3],
+            sigma_s: [1.0; 3],
+            g: [0.0; 3],
+            eta: 1.3,
+        };
+        let albedo = directional_albedo(&MaterialRaw::new(&medium), 0);
+        eprintln!("sigma_a / sigma_s = {ratio}: exitant fraction {albedo:.4}");
+        assert!(
+            albedo > previous,
+            "must grow as absorption falls: {albedo} after {previous}"
+        );
+        previous = albedo;
+    }
+    assert!(
+        previous >= 0.98,
+        "exitant fraction as sigma_a -> 0: {previous}"
+    );
+}
+
+/// The Monte Carlo photon counts per channel of the test comparison (the docs use more).
+const MC_PHOTONS: u64 = 100_000;
+
+/// The Monte Carlo truth conserves energy: without absorption every entering photon leaves.
+#[test]
+fn monte_carlo_conserves_energy_without_absorption() {
+    let setup = montecarlo::McSetup {
+        sigma_a: 0.0,
+        sigma_s: 1.0,
+        g: 0.5,
+        eta: 1.3,
+        incidence_deg: 30.0,
+        photons: 4_000,
+        seed: 3,
+        edges: vec![0.0, 1e9],
+        sector: std::f64::consts::PI,
+    };
+    let r = montecarlo::simulate(&setup);
+    assert!(
+        (r.total_exitant - 1.0).abs() < 0.02,
+        "exitant fraction {}",
+        r.total_exitant
+    );
+}
+
+/// The paper's main result (Frisvad et al. 2014): at oblique incidence the directional dipole
+/// matches the true BSSRDF better than the standard dipole. Truth: the photon simulation of
+/// `montecarlo` (60 degrees, fixed seed), binned over 0.5 to 5 scattering ranges `1 / sigma_tr`
+/// on both sides of the point of incidence; each model is averaged over the same bins; the RMS
+/// relative error is pooled over the three colour channels.
+#[test]
+fn directional_dipole_beats_standard_against_monte_carlo() {
+    for name in ["potato", "marble"] {
+        let cmp = montecarlo::compare_preset(name, 60.0, MC_PHOTONS, 11)
+            .expect("a preset with absorption in every channel");
+        eprintln!(
+            "{name}: RMS relative error directional {:.4}, standard {:.4} ({} photons per channel)",
+            cmp.rms_directional, cmp.rms_standard, MC_PHOTONS
+        );
+        assert!(cmp.rms_directional.is_finite() && cmp.rms_standard.is_finite());
+        assert!(
+            cmp.rms_directional < cmp.rms_standard,
+            "{name}: directional {} is not better than standard {}",
+            cmp.rms_directional,
+            cmp.rms_standard
+        );
+    }
+}
