@@ -9,7 +9,7 @@
 //! deterministic for a seed and evenly spread. Two weightings are offered ([`Method`]):
 //! importance weights `L / (count pdf)` and Voronoi weights (each light receives the radiant
 //! power of the texels nearer to it than to any other light, optionally after a few Lloyd
-//! relaxation steps that move each light to the power-weighted centre of its region).
+//! relaxation steps that move each light to the luminance-weighted centre of its region).
 //!
 //! The orientation convention is the one of [`lucent_formats::envlights`] (+y up, the map's
 //! centre looks along +z), shared with the renderers' background lookup.
@@ -226,7 +226,7 @@ fn per_row<T: Send>(
             let r = f(j);
             let d = done.fetch_add(1, Ordering::Relaxed) + 1;
             // Throttle: a bar redrawn per row of an 8k map costs more than the row.
-            if d % 64 == 0 || d == total {
+            if d.is_multiple_of(64) || d == total {
                 progress(stage, d, total);
             }
             r
@@ -502,7 +502,7 @@ pub fn import(map: &EnvMap, opts: &Options, progress: Progress) -> Result<Import
         Method::Voronoi => {
             let mut dirs: Vec<DVec3> = drawn.iter().map(|(_, s, _)| s.normalize()).collect();
             for _ in 0..opts.relax {
-                let cells = voronoi(map, &grid, &dirs, progress);
+                let cells = voronoi(map, &grid, &dirs, "relax", progress);
                 // Lloyd step: each light moves to the luminance-weighted mean direction of its cell.
                 dirs = cells
                     .iter()
@@ -510,11 +510,11 @@ pub fn import(map: &EnvMap, opts: &Options, progress: Progress) -> Result<Import
                     .map(|(c, d)| c.moment.try_normalize().unwrap_or(*d))
                     .collect();
             }
-            let cells = voronoi(map, &grid, &dirs, progress);
+            let cells = voronoi(map, &grid, &dirs, "voronoi", progress);
             let mut total = [0.0; 3];
             for c in &cells {
-                for k in 0..3 {
-                    total[k] += c.power[k];
+                for (t, p) in total.iter_mut().zip(c.power) {
+                    *t += p;
                 }
             }
             let lights = cells
@@ -587,8 +587,14 @@ fn nearest(dirs: &[DVec3], w: DVec3) -> usize {
 }
 
 /// Assigns every texel to its nearest direction and sums each cell's power.
-fn voronoi(map: &EnvMap, grid: &Grid, dirs: &[DVec3], progress: Progress) -> Vec<Cell> {
-    let rows = per_row(map.height, "voronoi", progress, |j| {
+fn voronoi(
+    map: &EnvMap,
+    grid: &Grid,
+    dirs: &[DVec3],
+    stage: &'static str,
+    progress: Progress,
+) -> Vec<Cell> {
+    let rows = per_row(map.height, stage, progress, |j| {
         let mut cells = vec![Cell::default(); dirs.len()];
         let omega = grid.omega[j];
         for (i, p) in map.pixels[j * map.width..(j + 1) * map.width]
@@ -600,8 +606,8 @@ fn voronoi(map: &EnvMap, grid: &Grid, dirs: &[DVec3], progress: Progress) -> Vec
             }
             let w = grid.centre(i, j);
             let c = &mut cells[nearest(dirs, w)];
-            for k in 0..3 {
-                c.power[k] += f64::from(p[k]);
+            for (a, &b) in c.power.iter_mut().zip(p) {
+                *a += f64::from(b);
             }
             c.moment += w * luminance(p.map(f64::from));
         }
@@ -791,6 +797,13 @@ pub fn import_file(job: &FileJob, progress: Progress) -> Result<EnvironmentLight
     check_output(&job.input, &job.output)?;
     if let Some(p) = &job.preview {
         check_output(&job.input, p)?;
+        if same_file(p, &job.output) {
+            return Err(lucent_formats::Error::Invalid {
+                path: p.clone(),
+                message: "the preview and the light list must be different files".into(),
+            }
+            .into());
+        }
     }
     progress("reading", 0, 1);
     let map = read_map(&job.input, job.allow_aspect)?;

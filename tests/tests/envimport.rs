@@ -73,8 +73,8 @@ fn map_irradiance(map: &EnvMap, n: &[Vec3]) -> Vec<f64> {
 fn map_total(map: &EnvMap) -> [f64; 3] {
     let mut t = [0.0; 3];
     for (k, _, omega) in texels(map.width, map.height) {
-        for c in 0..3 {
-            t[c] += f64::from(map.pixels[k][c]) * omega;
+        for (t, &l) in t.iter_mut().zip(&map.pixels[k]) {
+            *t += f64::from(l) * omega;
         }
     }
     t
@@ -92,8 +92,8 @@ fn lights_irradiance(lights: &[EnvLight], n: Vec3) -> f64 {
 fn lights_total(lights: &[EnvLight]) -> [f64; 3] {
     let mut t = [0.0; 3];
     for l in lights {
-        for c in 0..3 {
-            t[c] += f64::from(l.irradiance[c]);
+        for (t, &e) in t.iter_mut().zip(&l.irradiance) {
+            *t += f64::from(e);
         }
     }
     t
@@ -250,9 +250,9 @@ fn shipped_maps_meet_the_accuracy_figures() {
             );
             match method {
                 Method::Voronoi => {
-                    for c in 0..3 {
+                    for err in &rgb_err {
                         assert!(
-                            rgb_err[c].abs() < 1e-5,
+                            err.abs() < 1e-5,
                             "{name}: voronoi total {lt:?} vs {total:?}"
                         );
                     }

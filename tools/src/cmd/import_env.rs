@@ -52,7 +52,7 @@ pub struct Args {
     /// Light weighting; the default had the lower irradiance error on the shipped maps.
     #[arg(long, value_enum, default_value_t = default_method())]
     pub method: MethodArg,
-    /// Lloyd relaxation steps for voronoi weights: each moves every light to the power-weighted
+    /// Lloyd relaxation steps for voronoi weights: each moves every light to the luminance-weighted
     /// centre of its region (more even lights, lower error on diffuse maps).
     #[arg(long, default_value_t = envimport::DEFAULT_RELAX)]
     pub relax: u32,
@@ -144,8 +144,9 @@ fn compare(args: &Args, options: &Options) -> anyhow::Result<()> {
     let variants = [
         ("importance", Method::Importance, 0),
         ("voronoi", Method::Voronoi, 0),
-        ("voronoi relax 1", Method::Voronoi, 1),
-        ("voronoi relax 4", Method::Voronoi, 4),
+        ("voronoi relax 2", Method::Voronoi, 2),
+        ("voronoi relax 8", Method::Voronoi, 8),
+        ("voronoi relax 16", Method::Voronoi, 16),
     ];
     println!(
         "count {}, seed {}: RMS over the 26 cube normals of (E_lights - E) / mean E, mean and max |E_lights - E| / E, total error",
