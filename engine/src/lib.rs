@@ -9,6 +9,7 @@ pub mod envimport;
 pub mod extract;
 pub mod gpu;
 pub mod imagediff;
+pub mod reference;
 pub mod sampling;
 pub mod systems;
 pub mod shading;

@@ -24,6 +24,8 @@ enum Command {
     Diff(cmd::diff::Args),
     /// Turn an equirectangular EXR environment map into directional lights (RON) for scenes.
     ImportEnv(cmd::import_env::Args),
+    /// Render a scene offline on the CPU (exact visibility, BSSRDF over whole surfaces) to an EXR.
+    Reference(cmd::reference::Args),
 }
 
 fn main() -> ExitCode {
@@ -33,6 +35,7 @@ fn main() -> ExitCode {
         Command::Materials(args) => cmd::materials::run(args),
         Command::Diff(args) => cmd::diff::run(args),
         Command::ImportEnv(args) => cmd::import_env::run(args),
+        Command::Reference(args) => cmd::reference::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

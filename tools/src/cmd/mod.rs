@@ -4,3 +4,4 @@ pub mod check;
 pub mod diff;
 pub mod import_env;
 pub mod materials;
+pub mod reference;

@@ -1,0 +1,471 @@
+//! The offline CPU reference renderer: the same [`FrameData`] as the real-time renderer (camera,
+//! objects, materials in scene units, lights with environments expanded to their directional
+//! lights), integrated without the real-time approximations, so that the real-time images can be
+//! measured against it.
+//!
+//! Per pixel, jittered camera rays find the visible point `x_o`. Opaque surfaces are Lambertian
+//! with exact shadow rays. Translucent surfaces get the specular reflection plus the subsurface
+//! term of METHOD.md section 2 for delta lights,
+//!
+//! ```text
+//! L_o = T(eta, n_o.w_o) sum_lights Integral_A S_d(x_i, w_l; x_o) T(eta, n_i.w_l) E(x_i) (n_i.w_l) V(x_i) dA_i
+//! ```
+//!
+//! over the whole surface of the object `x_o` belongs to (light does not scatter from one object
+//! into another), estimated without bias by probe-ray sampling of `x_i` (see [`Reference::subsurface`]).
+//! Unlike the real-time method there is no light-map resolution, no disk truncation, no
+//! radiance-map directions and no depth bias: every `x_i` of the object can be chosen, and its
+//! visibility from each light is an exact ray cast.
+
+pub mod bvh;
+pub mod sampling;
+
+use crate::bssrdf::{self, MaterialRaw};
+use crate::extract::{FrameData, ObjectKind};
+use crate::shading;
+use crate::world::Assets;
+use bvh::{Bvh, Hit, Triangle};
+use glam::Vec3;
+use lucent_formats::image::HdrImage;
+use lucent_formats::scene::BssrdfModel;
+use rayon::prelude::*;
+use sampling::Rng;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::time::Instant;
+
+/// How much work a reference render does.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ReferenceOptions {
+    /// Camera samples per pixel; each takes one subsurface sample per translucent hit.
+    pub spp: u32,
+    /// Seed of every random number (the same seed gives the same image on any thread count).
+    pub seed: u64,
+}
+
+/// What a render cost.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RenderStats {
+    pub seconds: f64,
+    /// Number of S_d evaluations (one per sampled entry point and unoccluded light).
+    pub bssrdf_evaluations: u64,
+}
+
+impl RenderStats {
+    pub fn bssrdf_evaluations_per_second(&self) -> f64 {
+        self.bssrdf_evaluations as f64 / self.seconds.max(1e-9)
+    }
+}
+
+/// Renders the frame: `progress(done, total)` is called with pixel counts as rows finish.
+pub fn render(
+    frame: &FrameData,
+    assets: &Assets,
+    opts: &ReferenceOptions,
+    progress: &(dyn Fn(u64, u64) + Sync),
+) -> HdrImage {
+    render_with_stats(frame, assets, opts, progress).0
+}
+
+/// [`render`], also returning its cost. The image's metadata records the renderer, spp, seed,
+/// model, seconds and BSSRDF evaluations.
+pub fn render_with_stats(
+    frame: &FrameData,
+    assets: &Assets,
+    opts: &ReferenceOptions,
+    progress: &(dyn Fn(u64, u64) + Sync),
+) -> (HdrImage, RenderStats) {
+    let start = Instant::now();
+    let reference = Reference::new(frame, assets);
+    let (w, h) = frame.settings.size;
+    let (w, h) = (w as usize, h as usize);
+    let total = (w * h) as u64;
+    let done = AtomicU64::new(0);
+    let evaluations = AtomicU64::new(0);
+    let mut image = HdrImage::new(w, h);
+    image
+        .pixels
+        .par_chunks_mut(w.max(1))
+        .enumerate()
+        .for_each(|(y, row)| {
+            let mut count = 0;
+            for (x, p) in row.iter_mut().enumerate() {
+                *p = reference.pixel(x as u32, y as u32, opts, &mut count).into();
+            }
+            evaluations.fetch_add(count, Ordering::Relaxed);
+            progress(
+                done.fetch_add(w as u64, Ordering::Relaxed) + w as u64,
+                total,
+            );
+        });
+    let stats = RenderStats {
+        seconds: start.elapsed().as_secs_f64(),
+        bssrdf_evaluations: evaluations.into_inner(),
+    };
+    let model = match frame.settings.model {
+        BssrdfModel::Directional => "directional",
+        BssrdfModel::Standard => "standard",
+    };
+    image.metadata = vec![
+        ("lucent.renderer".into(), "cpu-reference".into()),
+        ("lucent.spp".into(), opts.spp.to_string()),
+        ("lucent.seed".into(), opts.seed.to_string()),
+        ("lucent.model".into(), model.into()),
+        ("lucent.seconds".into(), format!("{:.3}", stats.seconds)),
+        (
+            "lucent.bssrdf_evaluations".into(),
+            stats.bssrdf_evaluations.to_string(),
+        ),
+        (
+            "lucent.bssrdf_evaluations_per_second".into(),
+            format!("{:.0}", stats.bssrdf_evaluations_per_second()),
+        ),
+    ];
+    (image, stats)
+}
+
+/// Probabilities of the three probe axes: the normal at `x_o`, then its tangent and bitangent
+/// (pbrt-v3's `SeparableBSSRDF::Sample_Sp`): the normal axis finds the nearby surface of a
+/// gently curved object, the tangent axes find it where the surface bends away.
+const AXIS_PROBABILITY: [f32; 3] = [0.5, 0.25, 0.25];
+
+/// Hits farther than this many scattering ranges (of the longest channel) from `x_o` are kept
+/// with a probability that falls like `S_d` itself (Russian roulette, unbiased).
+const ROULETTE_RANGES: f32 = 4.0;
+
+/// Smallest survival probability of Russian roulette (bounds the weight of a survivor).
+const ROULETTE_FLOOR: f32 = 1e-3;
+
+struct Medium {
+    raw: MaterialRaw,
+    eta: f32,
+    roughness: f32,
+    /// Per channel, the sigma of the exponential radius distribution.
+    sigma: [f32; 3],
+    /// The smallest of `sigma`: the longest scattering range.
+    sigma_min: f32,
+}
+
+enum Surface {
+    Opaque { albedo: Vec3 },
+    Translucent(Box<Medium>),
+}
+
+struct Object {
+    surface: Surface,
+    /// Bounding sphere, so a probe line can be made to cross the whole object.
+    centre: Vec3,
+    radius: f32,
+}
+
+/// A surface point found by a ray.
+#[derive(Debug, Clone, Copy)]
+struct SurfacePoint {
+    x: Vec3,
+    /// Interpolated vertex normal (unit): used for shading and in S_d.
+    shading: Vec3,
+    /// Unit geometric normal of the triangle: used for the area measure and ray offsets.
+    geometric: Vec3,
+    object: u32,
+}
+
+/// A frame prepared for ray casting: the BVH over every object's world-space triangles, the
+/// per-object materials and the lights. Tests use it to render single pixels.
+pub struct Reference<'a> {
+    frame: &'a FrameData,
+    bvh: Bvh,
+    objects: Vec<Object>,
+    model: BssrdfModel,
+    /// Ray offset along the geometric normal, relative to the scene's size, so that a shadow
+    /// or probe ray does not hit the triangle it starts on.
+    eps: f32,
+}
+
+impl<'a> Reference<'a> {
+    pub fn new(frame: &'a FrameData, assets: &Assets) -> Reference<'a> {
+        let mut triangles = Vec::new();
+        let mut objects = Vec::new();
+        let mut scene_extent = 0.0f32;
+        for (id, o) in frame.objects.iter().enumerate() {
+            let mesh = &assets.meshes[o.mesh.0];
+            let normal_matrix = o.model.inverse().transpose();
+            let positions: Vec<Vec3> = mesh
+                .positions
+                .iter()
+                .map(|&p| o.model.transform_point3(Vec3::from(p)))
+                .collect();
+            let normals: Vec<Vec3> = mesh
+                .normals
+                .iter()
+                .map(|&n| {
+                    normal_matrix
+                        .transform_vector3(Vec3::from(n))
+                        .normalize_or_zero()
+                })
+                .collect();
+            let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
+            for &p in &positions {
+                lo = lo.min(p);
+                hi = hi.max(p);
+            }
+            scene_extent = scene_extent.max(lo.abs().max(hi.abs()).max_element());
+            scene_extent = scene_extent.max((hi - lo).max_element());
+            for t in &mesh.indices {
+                let [a, b, c] = t.map(|i| i as usize);
+                triangles.push(Triangle {
+                    p: [positions[a], positions[b], positions[c]],
+                    n: [normals[a], normals[b], normals[c]],
+                    object: id as u32,
+                });
+            }
+            let centre = (lo + hi) * 0.5;
+            let surface = match &o.kind {
+                ObjectKind::Opaque(op) => Surface::Opaque { albedo: op.albedo },
+                ObjectKind::Translucent { material, .. } => {
+                    let raw = MaterialRaw::new(&material.medium);
+                    let floor = bssrdf::sampling_sigma(&raw);
+                    // Sampling each channel's own range (one-sample MIS over channels) keeps
+                    // strongly absorbing channels (ketchup's green and blue) from being
+                    // sampled only at the longest range.
+                    let sigma: [f32; 3] = std::array::from_fn(|c| {
+                        let s = raw.sigma_tr[c];
+                        if s.is_finite() { s.max(floor) } else { floor }
+                    });
+                    let sigma_min = sigma.iter().copied().fold(f32::INFINITY, f32::min);
+                    Surface::Translucent(Box::new(Medium {
+                        raw,
+                        eta: material.medium.eta,
+                        roughness: material.roughness,
+                        sigma,
+                        sigma_min,
+                    }))
+                }
+            };
+            objects.push(Object {
+                surface,
+                centre,
+                radius: (hi - lo).length() * 0.5,
+            });
+        }
+        Reference {
+            frame,
+            bvh: Bvh::new(triangles),
+            objects,
+            model: frame.settings.model,
+            eps: 2e-5 * scene_extent.max(1e-6),
+        }
+    }
+
+    /// The estimate of pixel (x, y) (top-left origin) with `opts.spp` jittered camera samples;
+    /// `evaluations` counts the S_d evaluations.
+    pub fn pixel(&self, x: u32, y: u32, opts: &ReferenceOptions, evaluations: &mut u64) -> Vec3 {
+        let (w, h) = self.frame.settings.size;
+        let mut rng = Rng::new(opts.seed, u64::from(y) * u64::from(w) + u64::from(x));
+        // An f64 sum: thousands of f32 additions would round the mean noticeably.
+        let mut sum = glam::DVec3::ZERO;
+        for _ in 0..opts.spp {
+            let ndc_x = (x as f32 + rng.f32()) / w as f32 * 2.0 - 1.0;
+            let ndc_y = 1.0 - (y as f32 + rng.f32()) / h as f32 * 2.0;
+            let dir = self.frame.camera.ray_direction(ndc_x, ndc_y);
+            sum += self
+                .radiance(self.frame.camera.eye, dir, &mut rng, evaluations)
+                .as_dvec3();
+        }
+        (sum / f64::from(opts.spp.max(1))).as_vec3()
+    }
+
+    /// One-sample estimate of the radiance arriving at `origin` from direction `-dir`.
+    pub fn radiance(&self, origin: Vec3, dir: Vec3, rng: &mut Rng, evaluations: &mut u64) -> Vec3 {
+        let Some(hit) = self.bvh.closest(origin, dir, 0.0, f32::INFINITY) else {
+            return self.background(dir);
+        };
+        let mut sp = self.surface_point(&hit);
+        let wo = -dir;
+        match &self.objects[sp.object as usize].surface {
+            Surface::Opaque { albedo } => {
+                // Opaque surfaces (floors, occluders) are lit from the side they are seen from.
+                if sp.geometric.dot(wo) < 0.0 {
+                    sp.geometric = -sp.geometric;
+                    sp.shading = -sp.shading;
+                }
+                let brdf = shading::lambert(*albedo);
+                let mut l = Vec3::ZERO;
+                for light in &self.frame.lights {
+                    let (wl, e, dist) = shading::incident(light, sp.x);
+                    let cos = sp.shading.dot(wl);
+                    if cos > 0.0 && self.visible(&sp, wl, dist) {
+                        l += brdf * e * cos;
+                    }
+                }
+                l
+            }
+            Surface::Translucent(m) => {
+                let mut specular = Vec3::ZERO;
+                for light in &self.frame.lights {
+                    let (wl, e, dist) = shading::incident(light, sp.x);
+                    let cos = sp.shading.dot(wl);
+                    if cos > 0.0 && self.visible(&sp, wl, dist) {
+                        let f = shading::specular(sp.shading, wo, wl, m.roughness, m.eta);
+                        specular += e * (f * cos);
+                    }
+                }
+                let t_o = bssrdf::fresnel_t(sp.shading.dot(wo).clamp(0.0, 1.0), m.eta);
+                specular + t_o * self.subsurface(&sp, m, rng, evaluations)
+            }
+        }
+    }
+
+    /// One-sample, unbiased estimate of the subsurface integral at `x_o` (without the exit
+    /// Fresnel factor): sum over lights of the integral over the object's surface of
+    /// `S_d(x_i, w_l; x_o) T(eta, n_i.w_l) E (n_i.w_l) V dA_i`.
+    ///
+    /// Probe-ray sampling (pbrt-v3, `SeparableBSSRDF::Sample_Sp`): pick an axis among the
+    /// normal, tangent and bitangent at `x_o` and a colour channel, draw a point on the plane
+    /// through `x_o` perpendicular to the axis at an exponentially distributed radius (area pdf
+    /// `sigma e^(-sigma r) / (2 pi r)`, METHOD.md section 5), and intersect the line through it
+    /// along the axis with the object. Every hit is used, weighted by the density with which
+    /// this whole procedure produces a point there: for axis `a` the line density maps to
+    /// surface density by `|n_g . a|`, so
+    ///
+    /// ```text
+    /// q(x_i) = sum_axes P_a |n_g . a| (1/3) sum_channels sigma_c e^(-sigma_c r_a) / (2 pi r_a)
+    /// ```
+    ///
+    /// with `r_a` the distance from `x_o` to `x_i` projected on that axis's plane. Then
+    /// `E[sum_hits f / q] = Integral f dA` exactly (a one-sample MIS estimator with balance
+    /// weights over axes and channels), and no point of the surface has zero density.
+    fn subsurface(
+        &self,
+        xo: &SurfacePoint,
+        m: &Medium,
+        rng: &mut Rng,
+        evaluations: &mut u64,
+    ) -> Vec3 {
+        let (t, b) = sampling::basis(xo.shading);
+        let axes = [xo.shading, t, b];
+        let u = rng.f32();
+        let a = if u < AXIS_PROBABILITY[0] {
+            0
+        } else if u < AXIS_PROBABILITY[0] + AXIS_PROBABILITY[1] {
+            1
+        } else {
+            2
+        };
+        let channel = ((rng.f32() * 3.0) as usize).min(2);
+        let r = sampling::sample_exponential(m.sigma[channel], rng.f32());
+        let phi = 2.0 * std::f32::consts::PI * rng.f32();
+        let (p1, p2) = (axes[(a + 1) % 3], axes[(a + 2) % 3]);
+        let on_plane = xo.x + r * (phi.cos() * p1 + phi.sin() * p2);
+        let object = &self.objects[xo.object as usize];
+        // A line crossing the whole bounding sphere finds every surface point on it; a line
+        // that misses the sphere finds none.
+        let from_centre = on_plane - object.centre;
+        if from_centre.reject_from_normalized(axes[a]).length() > object.radius + self.eps {
+            return Vec3::ZERO;
+        }
+        let half = from_centre.length() + object.radius + self.eps;
+        let start = on_plane - axes[a] * half;
+        let mut hits: Vec<Hit> = Vec::new();
+        self.bvh
+            .for_each_hit(start, axes[a], 0.0, 2.0 * half, xo.object, &mut |h| {
+                hits.push(h)
+            });
+        let mut sum = Vec3::ZERO;
+        for h in &hits {
+            let xi = self.surface_point(h);
+            let d = xi.x - xo.x;
+            let dist = d.length();
+            let keep = (-(dist * m.sigma_min - ROULETTE_RANGES).max(0.0))
+                .exp()
+                .max(ROULETTE_FLOOR);
+            if keep < 1.0 && rng.f32() >= keep {
+                continue;
+            }
+            let mut q = 0.0;
+            for (k, axis) in axes.iter().enumerate() {
+                let rk = d.reject_from_normalized(*axis).length();
+                let radial: f32 = m
+                    .sigma
+                    .iter()
+                    .map(|&s| sampling::exponential_area_pdf(s, rk))
+                    .sum::<f32>()
+                    / 3.0;
+                q += AXIS_PROBABILITY[k] * xi.geometric.dot(*axis).abs() * radial;
+            }
+            if !(q > 0.0) {
+                continue;
+            }
+            let mut f = Vec3::ZERO;
+            for light in &self.frame.lights {
+                let (wl, e, dist_l) = shading::incident(light, xi.x);
+                // The area measure's cosine is the triangle's (like the light map's projection
+                // in the real-time method); Fresnel and S_d see the shading normal.
+                let cos = xi.geometric.dot(wl);
+                if cos <= 0.0 || !self.visible(&xi, wl, dist_l) {
+                    continue;
+                }
+                *evaluations += 1;
+                let sd = bssrdf::sd(self.model, &m.raw, xi.x, xi.shading, wl, xo.x, xo.shading);
+                let t_i = bssrdf::fresnel_t(xi.shading.dot(wl).clamp(0.0, 1.0), m.eta);
+                f += sd * e * (t_i * cos);
+            }
+            sum += f / (q * keep);
+        }
+        sum
+    }
+
+    /// Whether the light in direction `wl` at distance `dist` reaches `sp` (shadow ray from
+    /// just above the surface on the light's side).
+    fn visible(&self, sp: &SurfacePoint, wl: Vec3, dist: f32) -> bool {
+        let side = if sp.geometric.dot(wl) >= 0.0 {
+            1.0
+        } else {
+            -1.0
+        };
+        let origin = sp.x + sp.geometric * (side * self.eps);
+        let t_max = if dist.is_finite() {
+            dist - 2.0 * self.eps
+        } else {
+            f32::INFINITY
+        };
+        !self.bvh.occluded(origin, wl, 0.0, t_max)
+    }
+
+    fn surface_point(&self, hit: &Hit) -> SurfacePoint {
+        let tri = self.bvh.triangle(hit.triangle);
+        let w = 1.0 - hit.u - hit.v;
+        let x = tri.p[0] * w + tri.p[1] * hit.u + tri.p[2] * hit.v;
+        let geometric = tri.geometric_normal().normalize_or_zero();
+        let interpolated = tri.n[0] * w + tri.n[1] * hit.u + tri.n[2] * hit.v;
+        let shading = interpolated.try_normalize().unwrap_or(geometric);
+        SurfacePoint {
+            x,
+            shading,
+            geometric,
+            object: tri.object,
+        }
+    }
+
+    /// What a camera ray that hits nothing sees: the environment's background map (bilinear,
+    /// equirectangular convention of `lucent_formats::envlights`) or the settings' colour.
+    fn background(&self, dir: Vec3) -> Vec3 {
+        let Some(map) = &self.frame.background else {
+            return Vec3::from(self.frame.settings.background);
+        };
+        if map.width == 0 || map.height == 0 {
+            return Vec3::from(self.frame.settings.background);
+        }
+        let (u, v) = lucent_formats::envlights::direction_to_uv(dir.to_array());
+        let fx = u * map.width as f32 - 0.5;
+        let fy = (v * map.height as f32 - 0.5).clamp(0.0, (map.height - 1) as f32);
+        let (x0, y0) = (fx.floor(), fy.floor());
+        let (tx, ty) = (fx - x0, fy - y0);
+        let wrap = |x: f32| (x as i64).rem_euclid(map.width as i64) as usize;
+        let (xa, xb) = (wrap(x0), wrap(x0 + 1.0));
+        let ya = y0 as usize;
+        let yb = (ya + 1).min(map.height - 1);
+        let px = |x: usize, y: usize| Vec3::from(map.get(x, y));
+        let top = px(xa, ya).lerp(px(xb, ya), tx);
+        let bottom = px(xa, yb).lerp(px(xb, yb), tx);
+        top.lerp(bottom, ty)
+    }
+}

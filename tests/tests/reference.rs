@@ -1,0 +1,350 @@
+//! Correctness of the CPU reference renderer (`lucent_engine::reference`), against truth that does
+//! not come from its own sampler:
+//!
+//! 1. a large flat translucent slab under a directional light at normal incidence: the radiance
+//!    at the centre is `E T(eta, 1) T(eta, n.w_o) Integral_plane S_d dA` plus the specular term,
+//!    with the plane integral computed here by quadrature over the radius;
+//! 2. the error against a high-spp render falls as `1/sqrt(spp)` (slope -1/2 in log-log);
+//! 3. the BVH's closest, any and all-hits queries agree with brute force over every triangle,
+//!    using an intersection routine written here (plane hit, then edge tests).
+//!
+//! `cargo test -p lucent-tests --test reference -- --nocapture` prints the measured figures.
+
+use glam::{Mat4, Vec3};
+use lucent_engine::bssrdf::{self, MaterialRaw};
+use lucent_engine::extract::{CameraData, FrameData, LightData, ObjectData, ObjectKind};
+use lucent_engine::reference::bvh::{Bvh, Triangle};
+use lucent_engine::reference::sampling::Rng;
+use lucent_engine::reference::{Reference, ReferenceOptions};
+use lucent_engine::shading;
+use lucent_engine::world::{Assets, Camera, DirectionalLight, MeshHandle, Scene, Translucent};
+use lucent_formats::material::preset;
+use lucent_formats::mesh::Mesh;
+use lucent_formats::scene::{BssrdfModel, Settings};
+use std::path::Path;
+use std::sync::Arc;
+
+/// An axis-aligned box with flat faces (24 vertices, so vertex normals are the face normals).
+fn box_mesh(half: Vec3) -> Mesh {
+    let mut positions = Vec::new();
+    let mut indices = Vec::new();
+    for axis in 0..3 {
+        for sign in [-1.0f32, 1.0] {
+            let mut n = Vec3::ZERO;
+            n[axis] = sign;
+            let (mut u, mut v) = (Vec3::ZERO, Vec3::ZERO);
+            u[(axis + 1) % 3] = 1.0;
+            v[(axis + 2) % 3] = 1.0;
+            // Counter-clockwise seen from outside: (u x v) must point along n.
+            if u.cross(v).dot(n) < 0.0 {
+                std::mem::swap(&mut u, &mut v);
+            }
+            let base = positions.len() as u32;
+            for (a, b) in [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)] {
+                let p = (n + u * a + v * b) * half;
+                positions.push(p.to_array());
+            }
+            indices.push([base, base + 1, base + 2]);
+            indices.push([base, base + 2, base + 3]);
+        }
+    }
+    let mut mesh = Mesh::new(Path::new("box (built in code)"), positions, indices)
+        .expect("the box is a valid mesh");
+    // Mesh::new welds equal positions for its normals, which would round the box's edges;
+    // a slab must be flat right up to its edges.
+    mesh.normals = (0..mesh.positions.len())
+        .map(|i| {
+            let [a, b, c] = mesh.indices[i / 4 * 2].map(|k| Vec3::from(mesh.positions[k as usize]));
+            (b - a).cross(c - a).normalize().to_array()
+        })
+        .collect();
+    mesh
+}
+
+/// A frame with one translucent object of `mesh`, seen from `eye` towards `target` on a
+/// `size` image with a narrow field of view, lit by one directional light.
+fn frame(
+    mesh: Mesh,
+    medium: lucent_formats::material::Medium,
+    roughness: f32,
+    light: DirectionalLight,
+    eye: Vec3,
+    target: Vec3,
+    fov_y_deg: f32,
+) -> (FrameData, Assets) {
+    let settings = Settings {
+        size: (1, 1),
+        ..Settings::default()
+    };
+    let camera = Camera {
+        eye,
+        target,
+        up: Vec3::Z,
+        fov_y_deg,
+    };
+    let topology = mesh.topology();
+    let assets = Assets {
+        meshes: vec![Arc::new(mesh)],
+        topology: vec![topology],
+    };
+    let frame = FrameData {
+        camera: CameraData::new(&camera, settings.size.0, settings.size.1),
+        objects: vec![ObjectData {
+            name: "slab".into(),
+            mesh: MeshHandle(0),
+            model: Mat4::IDENTITY,
+            kind: ObjectKind::Translucent {
+                material: Translucent { medium, roughness },
+                directions: vec![Vec3::Y],
+            },
+        }],
+        lights: vec![LightData::Directional(light)],
+        background: None,
+        settings,
+    };
+    (frame, assets)
+}
+
+/// `Integral over the plane of S_d dA = 2 pi Integral r S_d(r) dr` at normal incidence (where
+/// the directional dipole is radially symmetric), by the midpoint rule in `ln r`.
+fn plane_integral(m: &MaterialRaw, model: BssrdfModel) -> Vec3 {
+    let sigma_min = m.sigma_tr[..3]
+        .iter()
+        .copied()
+        .fold(f32::INFINITY, f32::min) as f64;
+    let (lo, hi) = ((1e-6 / sigma_min).ln(), (80.0 / sigma_min).ln());
+    let steps = 20_000;
+    let h = (hi - lo) / steps as f64;
+    let mut sum = [0.0f64; 3];
+    for k in 0..steps {
+        let r = (lo + (k as f64 + 0.5) * h).exp();
+        let sd = bssrdf::sd(
+            model,
+            m,
+            Vec3::new(r as f32, 0.0, 0.0),
+            Vec3::Y,
+            Vec3::Y,
+            Vec3::ZERO,
+            Vec3::Y,
+        );
+        for c in 0..3 {
+            sum[c] += 2.0 * std::f64::consts::PI * r * r * sd[c] as f64 * h;
+        }
+    }
+    Vec3::new(sum[0] as f32, sum[1] as f32, sum[2] as f32)
+}
+
+#[test]
+fn flat_slab_matches_the_plane_integral_of_sd() {
+    let medium = preset("potato").expect("potato is a preset").medium;
+    let roughness = 0.3;
+    // 1000 x 200 x 1000 mm: the half width is 35 scattering ranges of potato's red channel.
+    let half = Vec3::new(500.0, 100.0, 500.0);
+    let light = DirectionalLight {
+        direction: Vec3::Y,
+        irradiance: Vec3::new(2.0, 3.0, 4.0),
+    };
+    // Look at the top face near its centre (away from the diagonal shared by its two
+    // triangles) from 30 degrees off the normal, through a pixel that covers well under a
+    // millimetre there.
+    let target = Vec3::new(37.3, half.y, -21.7);
+    let view = Vec3::new(0.0, 30f32.to_radians().cos(), 30f32.to_radians().sin());
+    for model in [BssrdfModel::Directional, BssrdfModel::Standard] {
+        let (mut frame, assets) = frame(
+            box_mesh(half),
+            medium,
+            roughness,
+            light,
+            target + view * 300.0,
+            target,
+            0.05,
+        );
+        frame.settings.model = model;
+        let reference = Reference::new(&frame, &assets);
+        let raw = MaterialRaw::new(&medium);
+        let integral = plane_integral(&raw, model);
+        if model == BssrdfModel::Standard {
+            // The quadrature itself against the closed form R_total / pi (METHOD.md section 4).
+            let sp = medium.sigma_s_prime();
+            for c in 0..3 {
+                let alpha = f64::from(sp[c] / (sp[c] + medium.sigma_a[c]));
+                let closed =
+                    bssrdf::standard_r_total(alpha, f64::from(medium.eta)) / std::f64::consts::PI;
+                let q = f64::from(integral[c]);
+                println!(
+                    "standard plane integral channel {c}: quadrature {q:.6e}, closed form {closed:.6e}"
+                );
+                assert!(
+                    (q / closed - 1.0).abs() < 2e-3,
+                    "quadrature {q} vs closed form {closed}"
+                );
+            }
+        }
+        let wo = view;
+        let t = bssrdf::fresnel_t(1.0, medium.eta) * bssrdf::fresnel_t(wo.y, medium.eta);
+        let spec = shading::specular(Vec3::Y, wo, Vec3::Y, roughness, medium.eta);
+        let expected = light.irradiance * (integral * t + Vec3::splat(spec));
+        let n = 400_000;
+        let mut rng = Rng::new(11, 0);
+        // f64 sums: adding 10^5 values in f32 would itself bias the mean by percents.
+        let (mut sum, mut sum2) = (glam::DVec3::ZERO, glam::DVec3::ZERO);
+        let mut evaluations = 0;
+        for _ in 0..n {
+            let l = reference
+                .radiance(frame.camera.eye, -wo, &mut rng, &mut evaluations)
+                .as_dvec3();
+            sum += l;
+            sum2 += l * l;
+        }
+        let mean = sum / n as f64;
+        let std_err = ((sum2 / n as f64 - mean * mean).max(glam::DVec3::ZERO) / n as f64)
+            .powf(0.5)
+            .as_vec3();
+        let mean = mean.as_vec3();
+        let rel = (mean - expected) / expected;
+        println!(
+            "{model:?}: reference {mean:?} +- {std_err:?}, E T T Integral S_d + specular {expected:?}, relative error {rel:?}"
+        );
+        for c in 0..3 {
+            assert!(
+                rel[c].abs() < 0.02,
+                "{model:?} channel {c}: reference {} vs plane integral {} ({:+.2} %, standard error {:.2} %)",
+                mean[c],
+                expected[c],
+                100.0 * rel[c],
+                100.0 * std_err[c] / expected[c]
+            );
+        }
+    }
+}
+
+#[test]
+fn error_falls_as_one_over_sqrt_spp() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../content/scenes/sphere_potato.ron");
+    let mut scene = Scene::load(&path).expect("the sphere potato content scene loads");
+    scene.settings.size = (32, 32);
+    let frame = lucent_engine::extract::extract(&scene);
+    let reference = Reference::new(&frame, &scene.assets);
+    // Sixteen pixels on the sphere, lit and unlit.
+    let pixels: Vec<(u32, u32)> = (0..4)
+        .flat_map(|i| (0..4).map(move |j| (7 + 6 * i, 7 + 6 * j)))
+        .collect();
+    let mut evaluations = 0;
+    let render = |spp: u32, seed: u64, evaluations: &mut u64| -> Vec<Vec3> {
+        let opts = ReferenceOptions { spp, seed };
+        pixels
+            .iter()
+            .map(|&(x, y)| reference.pixel(x, y, &opts, evaluations))
+            .collect()
+    };
+    let truth = render(4096, 1000, &mut evaluations);
+    assert!(
+        truth.iter().all(|p| p.max_element() > 0.0),
+        "every chosen pixel shows the lit or back-lit sphere: {truth:?}"
+    );
+    let spps = [4u32, 16, 64];
+    let mut points = Vec::new();
+    for &spp in &spps {
+        // Average the squared error over several independent renders to steady the estimate.
+        let repeats = 6;
+        let mut mse = 0.0f64;
+        for r in 0..repeats {
+            let img = render(spp, 1 + r, &mut evaluations);
+            for (a, b) in img.iter().zip(&truth) {
+                mse += ((*a - *b) * (*a - *b)).element_sum() as f64;
+            }
+        }
+        mse /= (repeats as usize * pixels.len() * 3) as f64;
+        points.push(((spp as f64).ln(), 0.5 * mse.ln()));
+        println!("spp {spp:>4}: RMSE {:.4e}", mse.sqrt());
+    }
+    let n = points.len() as f64;
+    let (mx, my) = (
+        points.iter().map(|p| p.0).sum::<f64>() / n,
+        points.iter().map(|p| p.1).sum::<f64>() / n,
+    );
+    let slope = points.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum::<f64>()
+        / points.iter().map(|p| (p.0 - mx).powi(2)).sum::<f64>();
+    println!("log-log slope of RMSE against spp: {slope:.3} (expected -0.5)");
+    assert!(
+        (slope + 0.5).abs() < 0.12,
+        "RMSE should fall as spp^-0.5, measured slope {slope:.3}"
+    );
+}
+
+/// Ray/triangle intersection written independently of the BVH's: intersect the triangle's
+/// plane, then test the point against the three edges.
+fn brute_hit(tri: &Triangle, o: Vec3, d: Vec3) -> Option<f32> {
+    let n = (tri.p[1] - tri.p[0]).cross(tri.p[2] - tri.p[0]);
+    let denom = n.dot(d);
+    if denom.abs() < 1e-12 {
+        return None;
+    }
+    let t = n.dot(tri.p[0] - o) / denom;
+    let x = o + d * t;
+    for k in 0..3 {
+        let (a, b) = (tri.p[k], tri.p[(k + 1) % 3]);
+        if (b - a).cross(x - a).dot(n) < 0.0 {
+            return None;
+        }
+    }
+    Some(t)
+}
+
+#[test]
+fn bvh_hits_match_brute_force_on_random_rays() {
+    let mut rng = Rng::new(7, 0);
+    let mut v3 = |s: f32| Vec3::new(rng.f32(), rng.f32(), rng.f32()) * s;
+    let soup: Vec<Triangle> = (0..3000)
+        .map(|k| {
+            let c = v3(10.0);
+            let p = [c + v3(1.0), c + v3(1.0), c + v3(1.0)];
+            Triangle {
+                p,
+                n: [Vec3::Y; 3],
+                object: (k % 3) as u32,
+            }
+        })
+        .collect();
+    let bvh = Bvh::new(soup.clone());
+    assert_eq!(bvh.triangles().len(), soup.len());
+    let mut rng = Rng::new(8, 0);
+    let (mut hits, mut rays) = (0, 0);
+    for _ in 0..3000 {
+        let o = Vec3::new(rng.f32(), rng.f32(), rng.f32()) * 14.0 - 2.0;
+        let d = (Vec3::new(rng.f32(), rng.f32(), rng.f32()) - 0.5).normalize();
+        let t_max = 9.0;
+        let all: Vec<(f32, &Triangle)> = soup
+            .iter()
+            .filter_map(|t| brute_hit(t, o, d).map(|h| (h, t)))
+            .filter(|h| h.0 > 0.0 && h.0 < t_max)
+            .collect();
+        let nearest = all.iter().min_by(|a, b| a.0.total_cmp(&b.0));
+        rays += 1;
+        match (nearest, bvh.closest(o, d, 0.0, t_max)) {
+            (None, None) => {}
+            (Some((t, tri)), Some(h)) => {
+                hits += 1;
+                assert!((t - h.t).abs() < 1e-4, "distance {t} vs BVH {}", h.t);
+                // Equal distances (within rounding) may come from two triangles; otherwise the
+                // very triangle must be found.
+                let found = bvh.triangle(h.triangle);
+                assert!(
+                    found == *tri
+                        || (brute_hit(found, o, d).expect("found is hit") - t).abs() < 1e-4
+                );
+            }
+            other => panic!("brute force and BVH disagree: {other:?}"),
+        }
+        assert_eq!(bvh.occluded(o, d, 0.0, t_max), nearest.is_some());
+        let expected = all.iter().filter(|h| h.1.object == 1).count();
+        let mut count = 0;
+        bvh.for_each_hit(o, d, 0.0, t_max, 1, &mut |_| count += 1);
+        assert_eq!(count, expected);
+    }
+    println!("{hits} of {rays} random rays hit the soup; all agree with brute force");
+    assert!(
+        hits > rays / 4,
+        "the test should exercise hits: {hits} of {rays}"
+    );
+}

@@ -1,0 +1,160 @@
+//! `lucent reference`: renders a scene offline on the CPU with the reference renderer (exact
+//! visibility, the BSSRDF integrated over each object's whole surface) and writes a linear EXR
+//! whose metadata records how it was made, as the truth that real-time images are measured against.
+
+use anyhow::{Context, bail};
+use indicatif::{ProgressBar, ProgressStyle};
+use lucent_engine::reference::{self, ReferenceOptions};
+use lucent_engine::world::Scene;
+use lucent_formats::scene::BssrdfModel;
+use std::path::PathBuf;
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// The scene file (RON).
+    pub scene: PathBuf,
+    /// Output EXR (linear radiance; metadata keys lucent.spp, lucent.seed, lucent.seconds, ...).
+    #[arg(short, long, value_name = "EXR")]
+    pub out: PathBuf,
+    /// Camera samples per pixel (each takes one subsurface sample); error falls as 1/sqrt(spp).
+    #[arg(long, default_value_t = 64)]
+    pub spp: u32,
+    /// Seed of the random numbers [default: the scene's settings.seed].
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Image size as WIDTHxHEIGHT [default: the scene's settings.size].
+    #[arg(long, value_name = "WxH", value_parser = parse_size)]
+    pub size: Option<(u32, u32)>,
+    /// BSSRDF model: `directional` or `standard` [default: the scene's settings.model].
+    #[arg(long, value_parser = parse_model)]
+    pub model: Option<BssrdfModel>,
+    /// Also write the image tone mapped with the scene's exposure and tone curve (PNG).
+    #[arg(long, value_name = "PNG")]
+    pub png: Option<PathBuf>,
+}
+
+/// Parses `WIDTHxHEIGHT` (for example `256x256`).
+pub fn parse_size(text: &str) -> Result<(u32, u32), String> {
+    let bad = || format!("`{text}` is not a size (expected WIDTHxHEIGHT, for example 256x256)");
+    let (w, h) = text.split_once(['x', 'X']).ok_or_else(bad)?;
+    let w: u32 = w.trim().parse().map_err(|_| bad())?;
+    let h: u32 = h.trim().parse().map_err(|_| bad())?;
+    if w == 0 || h == 0 || w > 16384 || h > 16384 {
+        return Err(format!("size {w}x{h} must be between 1x1 and 16384x16384"));
+    }
+    Ok((w, h))
+}
+
+fn parse_model(text: &str) -> Result<BssrdfModel, String> {
+    match text.to_ascii_lowercase().as_str() {
+        "directional" => Ok(BssrdfModel::Directional),
+        "standard" => Ok(BssrdfModel::Standard),
+        _ => Err(format!(
+            "unknown model `{text}` (expected `directional` or `standard`)"
+        )),
+    }
+}
+
+pub fn run(args: Args) -> anyhow::Result<()> {
+    if args.spp == 0 {
+        bail!("--spp 0: at least one sample per pixel is needed");
+    }
+    let is_ext = |p: &PathBuf, ext: &str| {
+        p.extension()
+            .is_some_and(|e| e.to_string_lossy().eq_ignore_ascii_case(ext))
+    };
+    if !is_ext(&args.out, "exr") {
+        bail!(
+            "output {} must end in .exr (the reference is linear HDR)",
+            args.out.display()
+        );
+    }
+    if let Some(p) = &args.png {
+        if !is_ext(p, "png") {
+            bail!("--png {} must end in .png", p.display());
+        }
+    }
+    if same_file(&args.out, &args.scene) {
+        bail!(
+            "output {} is the scene file itself; choose another path",
+            args.out.display()
+        );
+    }
+    let mut scene =
+        Scene::load(&args.scene).with_context(|| format!("loading {}", args.scene.display()))?;
+    for w in &scene.warnings {
+        eprintln!("warning: {w}");
+    }
+    if let Some(size) = args.size {
+        scene.settings.size = size;
+    }
+    if let Some(model) = args.model {
+        scene.settings.model = model;
+    }
+    let opts = ReferenceOptions {
+        spp: args.spp,
+        seed: args.seed.unwrap_or(scene.settings.seed),
+    };
+    let frame = lucent_engine::extract::extract(&scene);
+    let (w, h) = frame.settings.size;
+    let triangles: usize = frame
+        .objects
+        .iter()
+        .map(|o| scene.assets.meshes[o.mesh.0].indices.len())
+        .sum();
+    println!(
+        "{}: {w}x{h}, {} spp, seed {}, {:?} dipole, {} objects ({triangles} triangles), {} lights, {} threads",
+        args.scene.display(),
+        opts.spp,
+        opts.seed,
+        frame.settings.model,
+        frame.objects.len(),
+        frame.lights.len(),
+        std::thread::available_parallelism().map_or(1, |n| n.get())
+    );
+    let bar = ProgressBar::new(u64::from(w) * u64::from(h));
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{spinner} [{bar:40}] {percent:>3}% {elapsed_precise} elapsed, {eta_precise} left",
+        )
+        .expect("the progress template is valid")
+        .progress_chars("=> "),
+    );
+    bar.enable_steady_tick(std::time::Duration::from_millis(200));
+    let (mut image, stats) =
+        reference::render_with_stats(&frame, &scene.assets, &opts, &|done, _| {
+            bar.set_position(done)
+        });
+    bar.finish_and_clear();
+    image
+        .metadata
+        .push(("lucent.scene".into(), args.scene.display().to_string()));
+    lucent_formats::image::write_exr(&args.out, &image)
+        .with_context(|| format!("writing {}", args.out.display()))?;
+    println!(
+        "wrote {} in {:.1} s: {} BSSRDF evaluations, {:.3} M evaluations/s",
+        args.out.display(),
+        stats.seconds,
+        stats.bssrdf_evaluations,
+        stats.bssrdf_evaluations_per_second() * 1e-6
+    );
+    if let Some(p) = &args.png {
+        let ldr = lucent_engine::tonemap::tonemap_image(
+            &image,
+            frame.settings.exposure,
+            frame.settings.tone_map,
+        );
+        lucent_formats::image::write_png(p, &ldr)
+            .with_context(|| format!("writing {}", p.display()))?;
+        println!("wrote {}", p.display());
+    }
+    Ok(())
+}
+
+/// Whether two paths name the same existing file (so an output never replaces the input).
+fn same_file(a: &PathBuf, b: &PathBuf) -> bool {
+    match (a.canonicalize(), b.canonicalize()) {
+        (Ok(x), Ok(y)) => x == y,
+        _ => false,
+    }
+}
