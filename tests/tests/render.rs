@@ -79,3 +79,314 @@ fn every_content_scene_renders_finite_and_not_blank() {
         );
     }
 }
+
+/// A scene from RON text, with paths relative to `content/scenes/`.
+fn scene_from(text: &str) -> Scene {
+    let path = content().join("scenes/test.ron");
+    let parsed = lucent_formats::scene::parse(text, &path).expect("test scene parses");
+    let file = lucent_formats::scene::validate(&path, parsed).expect("test scene is valid");
+    Scene::from_file(file).expect("test scene loads")
+}
+
+/// A flat translucent slab lit at normal incidence: away from its edges the exitant radiance is
+/// `E T(eta, n.w_o) T(eta, 1) Integral S_d dA + specular` (METHOD.md section 5), with the plane
+/// integral of S_d taken on the CPU by a fine radial quadrature of `bssrdf::sd_directional`.
+#[test]
+fn slab_at_normal_incidence_matches_the_plane_integral() {
+    let mut scene = scene_from(
+        r#"Scene(
+    unit_mm: 1.0,
+    camera: (eye: (0.0, 173.2, 100.0), target: (0.0, 0.0, 0.0), fov_y_deg: 8.0),
+    settings: (size: (48, 48), samples: 32, radiance_size: 64, light_size: 512),
+    objects: [(
+        mesh: "../meshes/plane.obj",
+        transform: (scale: 150.0),
+        material: Reduced(sigma_s_prime: (0.05, 0.1, 0.2), sigma_a: (0.05, 0.05, 0.05), eta: 1.3, roughness: 0.4),
+        directions: Fibonacci(8),
+    )],
+    lights: [Directional(direction: (0.0, 1.0, 0.0), irradiance: 2.0)],
+)"#,
+    );
+    scene.settings.seed = 7;
+    let frame = lucent_engine::extract::extract(&scene);
+    let lucent_engine::extract::ObjectKind::Translucent { material, .. } = &frame.objects[0].kind
+    else {
+        panic!("the slab is translucent")
+    };
+    let m = lucent_engine::bssrdf::MaterialRaw::new(&material.medium);
+    let eta = material.medium.eta;
+    // Integral of S_d over the plane: 2 pi Integral r S_d(r) dr out to 40 ranges.
+    let sigma = lucent_engine::bssrdf::sampling_sigma(&m) as f64;
+    let (steps, r_max) = (40_000, 40.0 / sigma);
+    let mut integral = [0.0f64; 3];
+    for i in 0..steps {
+        let r = (i as f64 + 0.5) * r_max / steps as f64;
+        let y = glam::Vec3::Y;
+        let sd = lucent_engine::bssrdf::sd_directional(
+            &m,
+            glam::Vec3::new(r as f32, 0.0, 0.0),
+            y,
+            y,
+            glam::Vec3::ZERO,
+            y,
+        );
+        for c in 0..3 {
+            integral[c] += 2.0 * std::f64::consts::PI * r * sd[c] as f64 * r_max / steps as f64;
+        }
+    }
+    let image = render(&scene, 8);
+    keep("slab", &image);
+    let e = 2.0f64;
+    let t_in = lucent_engine::bssrdf::fresnel_t(1.0, eta) as f64;
+    let (w, h) = (image.width, image.height);
+    let mut got = [0.0f64; 3];
+    let mut want = [0.0f64; 3];
+    for y in 0..h {
+        for x in 0..w {
+            let ndc = (
+                ((x as f32 + 0.5) / w as f32) * 2.0 - 1.0,
+                1.0 - ((y as f32 + 0.5) / h as f32) * 2.0,
+            );
+            let d = frame.camera.ray_direction(ndc.0, ndc.1);
+            let wo = -d;
+            let t_out = lucent_engine::bssrdf::fresnel_t(wo.y, eta) as f64;
+            let spec = lucent_engine::shading::specular(
+                glam::Vec3::Y,
+                wo,
+                glam::Vec3::Y,
+                material.roughness,
+                eta,
+            ) as f64;
+            let p = image.get(x, y);
+            for c in 0..3 {
+                got[c] += p[c] as f64;
+                want[c] += e * t_out * t_in * integral[c] + spec * e;
+            }
+        }
+    }
+    for c in 0..3 {
+        let ratio = got[c] / want[c];
+        eprintln!("slab channel {c}: rendered / expected = {ratio:.4}");
+        assert!(
+            (ratio - 1.0).abs() < 0.05,
+            "channel {c}: rendered {} against {} (ratio {ratio:.4}; plane integral of S_d {:.5})",
+            got[c] / (w * h) as f64,
+            want[c] / (w * h) as f64,
+            integral[c]
+        );
+    }
+}
+
+/// Mean luminance over the pixels where `mask` holds.
+fn mean_where(image: &HdrImage, mask: &[bool]) -> f64 {
+    let (sum, n) = image
+        .pixels
+        .iter()
+        .zip(mask)
+        .filter(|(_, m)| **m)
+        .fold((0.0, 0usize), |(s, n), (p, _)| (s + luminance(*p), n + 1));
+    assert!(n > 0, "empty mask");
+    sum / n as f64
+}
+
+/// The potato bunny lit from behind: its thin ears pass light through, so they must be much
+/// brighter than the same ears made of a white opaque material, which only the few faces turned
+/// towards the light can show.
+#[test]
+fn back_lit_ears_glow_brighter_than_opaque_ones() {
+    let path = content().join("scenes/bunny_potato.ron");
+    let mut translucent = Scene::load(&path).expect("bunny scene loads");
+    small(&mut translucent);
+    let mut opaque = Scene::load(&path).expect("bunny scene loads");
+    small(&mut opaque);
+    let entities: Vec<hecs::Entity> = opaque
+        .world
+        .query::<(hecs::Entity, &lucent_engine::world::Translucent)>()
+        .iter()
+        .map(|(e, _)| e)
+        .collect();
+    for e in entities {
+        opaque
+            .world
+            .remove::<(
+                lucent_engine::world::Translucent,
+                lucent_engine::world::RadianceDirections,
+            )>(e)
+            .expect("the bunny is translucent");
+        opaque
+            .world
+            .insert_one(
+                e,
+                lucent_engine::world::Opaque {
+                    albedo: glam::Vec3::splat(0.9),
+                },
+            )
+            .expect("the bunny exists");
+    }
+    let a = render(&translucent, 4);
+    let b = render(&opaque, 4);
+    keep("ears_translucent", &a);
+    keep("ears_opaque", &b);
+    // The ears: the top fifth of the rows the bunny covers (seen in the translucent image).
+    let covered: Vec<bool> = a.pixels.iter().map(|p| luminance(*p) > 1e-4).collect();
+    let rows: Vec<usize> = (0..a.height)
+        .filter(|y| (0..a.width).any(|x| covered[y * a.width + x]))
+        .collect();
+    let (top, bottom) = (rows[0], *rows.last().unwrap());
+    let limit = top + (bottom - top) / 5;
+    let ears: Vec<bool> = (0..a.pixels.len())
+        .map(|i| covered[i] && i / a.width <= limit)
+        .collect();
+    let (lt, lo) = (mean_where(&a, &ears), mean_where(&b, &ears));
+    eprintln!("ears: translucent {lt:.4}, opaque {lo:.4}");
+    assert!(
+        lt > 2.0 * lo,
+        "back-lit ears: translucent {lt} is not clearly brighter than opaque {lo}"
+    );
+}
+
+/// An opaque floor under a translucent ball, lit from straight above: the floor point below the
+/// ball's centre is in its shadow; without the ball it is lit with `albedo / pi * E`.
+#[test]
+fn an_object_in_the_light_path_casts_a_shadow() {
+    let text = |with_ball: bool| {
+        let ball = if with_ball {
+            r#"(mesh: "../meshes/sphere_1848.obj", transform: (translation: (0.0, 4.0, 0.0), scale: 0.1), material: Preset(name: "potato"), directions: Fibonacci(4)),"#
+        } else {
+            ""
+        };
+        format!(
+            r#"Scene(
+    unit_mm: 10.0,
+    camera: (eye: (0.0, 12.0, 12.0), target: (0.0, 0.0, 0.0), fov_y_deg: 30.0),
+    settings: (size: (64, 64), samples: 4, radiance_size: 32, light_size: 256),
+    objects: [
+        {ball}
+        (mesh: "../meshes/plane.obj", transform: (scale: 6.0), material: Opaque(albedo: (0.5, 0.5, 0.5))),
+    ],
+    lights: [Directional(direction: (0.0, 1.0, 0.0), irradiance: 4.0)],
+)"#
+        )
+    };
+    let with = render(&scene_from(&text(true)), 1);
+    let without = render(&scene_from(&text(false)), 1);
+    keep("shadow_with", &with);
+    keep("shadow_without", &without);
+    // The camera looks at the origin, the shadow centre, through the image centre; a point
+    // near the edge of the floor is lit in both.
+    let centre = |img: &HdrImage| luminance(img.get(img.width / 2, img.height / 2));
+    let lit = 0.5 / std::f64::consts::PI * 4.0;
+    assert!(
+        (centre(&without) / lit - 1.0).abs() < 0.01,
+        "unshadowed floor {} (expected {lit})",
+        centre(&without)
+    );
+    assert!(
+        centre(&with) < 0.05 * lit,
+        "the floor under the ball is not in shadow: {}",
+        centre(&with)
+    );
+    let edge = |img: &HdrImage| luminance(img.get(img.width / 2, img.height - 4));
+    assert!(
+        (edge(&with) / edge(&without) - 1.0).abs() < 1e-3,
+        "the ball darkens the floor outside its shadow"
+    );
+}
+
+/// Disabling a light (as the player does) gives exactly the image of the scene without it, and
+/// the light did contribute before.
+#[test]
+fn turning_a_light_off_removes_its_contribution() {
+    let text = |point: bool| {
+        let p = if point {
+            r#"Point(position: (8.0, 6.0, 6.0), intensity: 300.0),"#
+        } else {
+            ""
+        };
+        format!(
+            r#"Scene(
+    unit_mm: 10.0,
+    camera: (eye: (0.0, 0.0, 14.0), target: (0.0, 0.0, 0.0), fov_y_deg: 30.0),
+    settings: (size: (64, 64), samples: 8, radiance_size: 64, light_size: 128),
+    objects: [(mesh: "../meshes/sphere_1848.obj", transform: (scale: 0.3), material: Preset(name: "potato"), directions: Fibonacci(8))],
+    lights: [Directional(direction: (-0.6, 0.6, 0.5), irradiance: 5.0), {p}],
+)"#
+        )
+    };
+    let both = scene_from(&text(true));
+    let full = render(&both, 2);
+    let points: Vec<hecs::Entity> = both
+        .world
+        .query::<(hecs::Entity, &lucent_engine::world::PointLight)>()
+        .iter()
+        .map(|(e, _)| e)
+        .collect();
+    for e in points {
+        both.world
+            .get::<&mut lucent_engine::world::Enabled>(e)
+            .expect("lights have an Enabled component")
+            .0 = false;
+    }
+    let off = render(&both, 2);
+    let only = render(&scene_from(&text(false)), 2);
+    keep("light_both", &full);
+    keep("light_off", &off);
+    assert_eq!(
+        off.pixels, only.pixels,
+        "a disabled light still changes the image"
+    );
+    let sum = |img: &HdrImage| img.pixels.iter().map(|p| luminance(*p)).sum::<f64>();
+    assert!(
+        sum(&full) > 1.2 * sum(&off),
+        "the point light contributed nothing: {} vs {}",
+        sum(&full),
+        sum(&off)
+    );
+}
+
+/// Progressive refinement: the per-pixel variance across seeds falls as 1 / frames.
+#[test]
+fn variance_across_seeds_falls_as_one_over_frames() {
+    let path = content().join("scenes/sphere_potato.ron");
+    let variance = |frames: u32| {
+        let images: Vec<HdrImage> = (0..6)
+            .map(|seed| {
+                let mut scene = Scene::load(&path).expect("sphere scene loads");
+                small(&mut scene);
+                scene.settings.samples = 2;
+                scene.settings.seed = 100 + seed;
+                render(&scene, frames)
+            })
+            .collect();
+        let n = images.len() as f64;
+        (0..images[0].pixels.len())
+            .map(|i| {
+                let v: Vec<f64> = images.iter().map(|img| luminance(img.pixels[i])).collect();
+                let mean = v.iter().sum::<f64>() / n;
+                v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0)
+            })
+            .sum::<f64>()
+    };
+    let (v1, v4) = (variance(1), variance(4));
+    let ratio = v1 / v4;
+    eprintln!("variance 1 frame {v1:.4e}, 4 frames {v4:.4e}, ratio {ratio:.2}");
+    assert!(
+        v1 > 0.0 && (2.8..5.5).contains(&ratio),
+        "variance ratio 1 -> 4 frames is {ratio} (expected about 4)"
+    );
+}
+
+/// The same seed on the same adapter gives the same image, bit for bit; another seed does not.
+#[test]
+fn same_seed_gives_identical_images() {
+    let path = content().join("scenes/shadow.ron");
+    let run = |seed: u64| {
+        let mut scene = Scene::load(&path).expect("shadow scene loads");
+        small(&mut scene);
+        scene.settings.seed = seed;
+        render(&scene, 3)
+    };
+    let (a, b, c) = (run(5), run(5), run(6));
+    assert_eq!(a.pixels, b.pixels);
+    assert_ne!(a.pixels, c.pixels);
+}
