@@ -16,6 +16,9 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Print or plot a material's diffusion profile S_d (directional and standard dipole), compare
+    /// with Monte Carlo (--monte-carlo) or benchmark the evaluations (--bench).
+    Bssrdf(cmd::bssrdf::Args),
     /// Load and validate scenes and everything they reference, and print a summary.
     Check(cmd::check::Args),
     /// List the measured material presets with their coefficients.
@@ -31,6 +34,7 @@ enum Command {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
+        Command::Bssrdf(args) => cmd::bssrdf::run(args),
         Command::Check(args) => cmd::check::run(args),
         Command::Materials(args) => cmd::materials::run(args),
         Command::Diff(args) => cmd::diff::run(args),

@@ -59,7 +59,7 @@ pub struct McResult {
 
 /// Independent batches: results do not depend on the number of threads, and their spread gives
 /// the statistical error.
-const BATCHES: u64 = 64;
+pub const BATCHES: u64 = 64;
 
 /// xoshiro256** seeded through SplitMix64: small, fast, and reproducible (no dependency).
 struct Rng {
@@ -330,11 +330,13 @@ pub struct Comparison {
 /// Simulates every channel of `medium` at `incidence_deg` with `photons` photons each and
 /// compares both dipoles over 0.5 to 5 scattering ranges on both sides of the point of
 /// incidence. Fails for a channel without absorption (no scattering range to bin by).
+/// `progress` is called with the number of channels done.
 pub fn compare(
     medium: &Medium,
     incidence_deg: f64,
     photons: u64,
     seed: u64,
+    progress: &dyn Fn(usize),
 ) -> Result<Comparison, String> {
     let m = MaterialRaw::new(medium);
     let mut channels = Vec::new();
@@ -378,6 +380,7 @@ pub fn compare(
             rms_directional,
             rms_standard,
         });
+        progress(c + 1);
     }
     Ok(Comparison {
         channels,
@@ -399,5 +402,5 @@ pub fn compare_preset(
             lucent_formats::material::preset_names()
         )
     })?;
-    compare(&p.medium, incidence_deg, photons, seed)
+    compare(&p.medium, incidence_deg, photons, seed, &|_| {})
 }

@@ -1,5 +1,6 @@
 //! One module per `lucent` subcommand.
 
+pub mod bssrdf;
 pub mod check;
 pub mod diff;
 pub mod import_env;
