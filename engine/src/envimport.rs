@@ -501,16 +501,14 @@ pub fn import(map: &EnvMap, opts: &Options, progress: Progress) -> Result<Import
         }
         Method::Voronoi => {
             let mut dirs: Vec<DVec3> = drawn.iter().map(|(_, s, _)| s.normalize()).collect();
-            for _ in 0..opts.relax {
-                let cells = voronoi(map, &grid, &dirs, "relax", progress);
-                // Lloyd step: each light moves to the luminance-weighted mean direction of its cell.
-                dirs = cells
-                    .iter()
-                    .zip(&dirs)
-                    .map(|(c, d)| c.moment.try_normalize().unwrap_or(*d))
-                    .collect();
+            if opts.relax > 0 {
+                let points = moments(map, &grid, progress);
+                for step in 0..opts.relax {
+                    progress("relax", u64::from(step), u64::from(opts.relax));
+                    dirs = lloyd_step(&points, &dirs);
+                }
             }
-            let cells = voronoi(map, &grid, &dirs, "voronoi", progress);
+            let cells = voronoi(map, &grid, &dirs, progress);
             let mut total = [0.0; 3];
             for c in &cells {
                 for (t, p) in total.iter_mut().zip(c.power) {
@@ -568,8 +566,67 @@ fn radiant_total(map: &EnvMap, grid: &Grid, progress: Progress) -> [f64; 3] {
 struct Cell {
     /// Radiant power: sum of L times texel solid angle (RGB).
     power: [f64; 3],
-    /// Sum of luminance times solid angle times direction.
-    moment: DVec3,
+}
+
+/// Widest grid the Lloyd steps run on: an 8k map is reduced to blocks of 8 x 8 texels, which
+/// moves the lights almost exactly as far at a sixty-fourth of the cost (the final regions and
+/// weights are always computed at full resolution, so the totals stay exact).
+const RELAX_WIDTH: usize = 1024;
+
+/// Luminance moments `sum Y omega w` of the map's non-black blocks of texels, in row order.
+/// A block's moment is all a Lloyd step needs: its direction decides the nearest light (for one
+/// texel it is the texel's centre direction) and the light's new direction is the normalised sum
+/// of its blocks' moments.
+fn moments(map: &EnvMap, grid: &Grid, progress: Progress) -> Vec<DVec3> {
+    let block = map.width.div_ceil(RELAX_WIDTH).max(1);
+    let cw = map.width.div_ceil(block);
+    let rows = per_row(map.height.div_ceil(block), "moments", progress, |r| {
+        let mut out = vec![DVec3::ZERO; cw];
+        for j in r * block..((r + 1) * block).min(map.height) {
+            let omega = grid.omega[j];
+            for (i, p) in map.pixels[j * map.width..(j + 1) * map.width]
+                .iter()
+                .enumerate()
+            {
+                let y = luminance(p.map(f64::from));
+                if y > 0.0 {
+                    out[i / block] += grid.centre(i, j) * (y * omega);
+                }
+            }
+        }
+        out
+    });
+    rows.into_iter()
+        .flatten()
+        .filter(|m| *m != DVec3::ZERO)
+        .collect()
+}
+
+/// One Lloyd step: each light moves to the normalised luminance moment of its region (a light
+/// with an empty region stays where it is).
+fn lloyd_step(points: &[DVec3], dirs: &[DVec3]) -> Vec<DVec3> {
+    let parts: Vec<Vec<DVec3>> = points
+        .par_chunks(4096)
+        .map(|chunk| {
+            let mut acc = vec![DVec3::ZERO; dirs.len()];
+            for m in chunk {
+                // argmax d . m is the nearest light to m's direction: |m| > 0 only scales.
+                acc[nearest(dirs, *m)] += *m;
+            }
+            acc
+        })
+        .collect();
+    // Summed serially in chunk order so the result does not depend on thread scheduling.
+    let mut acc = vec![DVec3::ZERO; dirs.len()];
+    for part in parts {
+        for (a, b) in acc.iter_mut().zip(part) {
+            *a += b;
+        }
+    }
+    acc.iter()
+        .zip(dirs)
+        .map(|(m, d)| m.try_normalize().unwrap_or(*d))
+        .collect()
 }
 
 /// Index of the direction nearest to `w` (largest dot product; ties to the lower index).
@@ -587,14 +644,8 @@ fn nearest(dirs: &[DVec3], w: DVec3) -> usize {
 }
 
 /// Assigns every texel to its nearest direction and sums each cell's power.
-fn voronoi(
-    map: &EnvMap,
-    grid: &Grid,
-    dirs: &[DVec3],
-    stage: &'static str,
-    progress: Progress,
-) -> Vec<Cell> {
-    let rows = per_row(map.height, stage, progress, |j| {
+fn voronoi(map: &EnvMap, grid: &Grid, dirs: &[DVec3], progress: Progress) -> Vec<Cell> {
+    let rows = per_row(map.height, "voronoi", progress, |j| {
         let mut cells = vec![Cell::default(); dirs.len()];
         let omega = grid.omega[j];
         for (i, p) in map.pixels[j * map.width..(j + 1) * map.width]
@@ -609,21 +660,18 @@ fn voronoi(
             for (a, &b) in c.power.iter_mut().zip(p) {
                 *a += f64::from(b);
             }
-            c.moment += w * luminance(p.map(f64::from));
         }
         for c in &mut cells {
             c.power = c.power.map(|v| v * omega);
-            c.moment *= omega;
         }
         cells
     });
     let mut cells = vec![Cell::default(); dirs.len()];
     for r in rows {
         for (a, b) in cells.iter_mut().zip(r) {
-            for k in 0..3 {
-                a.power[k] += b.power[k];
+            for (x, y) in a.power.iter_mut().zip(b.power) {
+                *x += y;
             }
-            a.moment += b.moment;
         }
     }
     cells

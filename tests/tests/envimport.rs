@@ -533,3 +533,40 @@ fn count_is_checked() {
     .expect("import");
     assert!(r.lights.len() > 16 && r.lights.len() <= 64);
 }
+
+#[test]
+fn large_maps_relax_on_blocks_like_the_full_map() {
+    // Maps wider than 1024 run their Lloyd steps on blocks of texels. The studio map repeated
+    // 2 x 2 per texel (2048 x 1024, blocks of 2 x 2) must give nearly the lights of the original
+    // and the same irradiance error, with the total still exact.
+    let small = envimport::read_map(&maps_dir().join("studio.exr"), false).expect("map");
+    let (w, h) = (small.width * 2, small.height * 2);
+    let mut img = HdrImage::new(w, h);
+    for y in 0..h {
+        for x in 0..w {
+            img.pixels[y * w + x] = small.pixels[(y / 2) * small.width + x / 2];
+        }
+    }
+    let big = EnvMap::new("studio_x2.exr", img);
+    let a = envimport::import(&small, &Options::default(), &quiet).expect("import");
+    let b = envimport::import(&big, &Options::default(), &quiet).expect("import");
+    assert_eq!(a.lights.len(), b.lights.len());
+    let worst = a
+        .lights
+        .iter()
+        .zip(&b.lights)
+        .map(|(x, y)| {
+            Vec3::from(x.direction)
+                .angle_between(Vec3::from(y.direction))
+                .to_degrees()
+        })
+        .fold(0.0, f32::max);
+    let (ea, eb) = (a.error.rms_normalised, b.error.rms_normalised);
+    println!("2x upscaled studio: lights moved up to {worst:.3} deg, rms {ea:.4} vs {eb:.4}");
+    assert!(worst < 2.0, "lights moved {worst} degrees");
+    assert!((ea - eb).abs() < 0.005, "rms {ea} vs {eb}");
+    let (ta, tb) = (lights_total(&b.lights), map_total(&big));
+    for (x, y) in ta.iter().zip(&tb) {
+        assert!((x - y).abs() < 1e-5 * y, "{ta:?} vs {tb:?}");
+    }
+}
