@@ -174,19 +174,20 @@ impl Bvh {
                 let first = node.index as usize;
                 for i in first..first + node.count as usize {
                     let tri = &self.triangles[i];
-                    if let Some((t, u, v)) = intersect(tri, origin, dir) {
-                        if t > t_min && t < *t_far {
-                            let hit = Hit {
-                                t,
-                                triangle: i as u32,
-                                u,
-                                v,
-                            };
-                            match on_hit(tri, hit) {
-                                Visit::Continue => {}
-                                Visit::Shrink => *t_far = t,
-                                Visit::Stop => return,
-                            }
+                    if let Some((t, u, v)) = intersect(tri, origin, dir)
+                        && t > t_min
+                        && t < *t_far
+                    {
+                        let hit = Hit {
+                            t,
+                            triangle: i as u32,
+                            u,
+                            v,
+                        };
+                        match on_hit(tri, hit) {
+                            Visit::Continue => {}
+                            Visit::Shrink => *t_far = t,
+                            Visit::Stop => return,
                         }
                     }
                 }

@@ -278,21 +278,24 @@ impl<'a> Reference<'a> {
         let Some(hit) = self.bvh.closest(origin, dir, 0.0, f32::INFINITY) else {
             return self.background(dir);
         };
-        let mut sp = self.surface_point(&hit);
+        let sp = self.surface_point(&hit);
         let wo = -dir;
+        // Like the real-time renderer, a surface seen from behind (an open mesh, a floor seen
+        // from below) is shaded with its normals turned towards the viewer. The subsurface
+        // integral keeps the mesh's outward normals: it describes the object, not the view.
+        let mut seen = sp;
+        if sp.geometric.dot(wo) < 0.0 {
+            seen.geometric = -sp.geometric;
+            seen.shading = -sp.shading;
+        }
         match &self.objects[sp.object as usize].surface {
             Surface::Opaque { albedo } => {
-                // Opaque surfaces (floors, occluders) are lit from the side they are seen from.
-                if sp.geometric.dot(wo) < 0.0 {
-                    sp.geometric = -sp.geometric;
-                    sp.shading = -sp.shading;
-                }
                 let brdf = shading::lambert(*albedo);
                 let mut l = Vec3::ZERO;
                 for light in &self.frame.lights {
-                    let (wl, e, dist) = shading::incident(light, sp.x);
-                    let cos = sp.shading.dot(wl);
-                    if cos > 0.0 && self.visible(&sp, wl, dist) {
+                    let (wl, e, dist) = shading::incident(light, seen.x);
+                    let cos = seen.shading.dot(wl);
+                    if cos > 0.0 && self.visible(&seen, wl, dist) {
                         l += brdf * e * cos;
                     }
                 }
@@ -301,14 +304,14 @@ impl<'a> Reference<'a> {
             Surface::Translucent(m) => {
                 let mut specular = Vec3::ZERO;
                 for light in &self.frame.lights {
-                    let (wl, e, dist) = shading::incident(light, sp.x);
-                    let cos = sp.shading.dot(wl);
-                    if cos > 0.0 && self.visible(&sp, wl, dist) {
-                        let f = shading::specular(sp.shading, wo, wl, m.roughness, m.eta);
+                    let (wl, e, dist) = shading::incident(light, seen.x);
+                    let cos = seen.shading.dot(wl);
+                    if cos > 0.0 && self.visible(&seen, wl, dist) {
+                        let f = shading::specular(seen.shading, wo, wl, m.roughness, m.eta);
                         specular += e * (f * cos);
                     }
                 }
-                let t_o = bssrdf::fresnel_t(sp.shading.dot(wo).clamp(0.0, 1.0), m.eta);
+                let t_o = bssrdf::fresnel_t(seen.shading.dot(wo).clamp(0.0, 1.0), m.eta);
                 specular + t_o * self.subsurface(&sp, m, rng, evaluations)
             }
         }
@@ -391,7 +394,8 @@ impl<'a> Reference<'a> {
                     / 3.0;
                 q += AXIS_PROBABILITY[k] * xi.geometric.dot(*axis).abs() * radial;
             }
-            if !(q > 0.0) {
+            // q is positive for any point a probe can produce; NaN or 0 only from rounding.
+            if q.is_nan() || q <= 0.0 {
                 continue;
             }
             let mut f = Vec3::ZERO;

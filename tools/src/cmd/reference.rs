@@ -7,7 +7,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use lucent_engine::reference::{self, ReferenceOptions};
 use lucent_engine::world::Scene;
 use lucent_formats::scene::BssrdfModel;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -69,10 +69,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             args.out.display()
         );
     }
-    if let Some(p) = &args.png {
-        if !is_ext(p, "png") {
-            bail!("--png {} must end in .png", p.display());
-        }
+    if let Some(p) = &args.png
+        && !is_ext(p, "png")
+    {
+        bail!("--png {} must end in .png", p.display());
     }
     if same_file(&args.out, &args.scene) {
         bail!(
@@ -152,7 +152,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
 }
 
 /// Whether two paths name the same existing file (so an output never replaces the input).
-fn same_file(a: &PathBuf, b: &PathBuf) -> bool {
+fn same_file(a: &Path, b: &Path) -> bool {
     match (a.canonicalize(), b.canonicalize()) {
         (Ok(x), Ok(y)) => x == y,
         _ => false,
