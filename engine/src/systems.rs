@@ -141,6 +141,8 @@ pub fn set_radiance_directions(scene: &mut Scene, k: u32) {
 /// Settings the player's user changed; they survive reloads of the scene file.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Overrides {
+    /// Rendered image size in pixels.
+    pub size: Option<(u32, u32)>,
     /// N, samples per texel per light per frame.
     pub samples: Option<u32>,
     /// K, radiance-map directions per translucent object.
@@ -155,6 +157,9 @@ impl Overrides {
     /// Writes the overridden values into the scene.
     pub fn apply(&self, scene: &mut Scene) {
         let s = &mut scene.settings;
+        if let Some(size) = self.size {
+            s.size = size;
+        }
         if let Some(n) = self.samples {
             s.samples = n;
         }

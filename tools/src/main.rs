@@ -2,6 +2,7 @@
 //! module under `cmd/`; this file only parses arguments and reports errors.
 
 mod cmd;
+mod player;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -29,6 +30,8 @@ enum Command {
     ImportEnv(cmd::import_env::Args),
     /// Render a scene offline on the CPU (exact visibility, BSSRDF over whole surfaces) to an EXR.
     Reference(cmd::reference::Args),
+    /// Open the scene in a window: orbit camera, controls, progressive refinement, live reload.
+    Play(cmd::play::Args),
 }
 
 fn main() -> ExitCode {
@@ -40,6 +43,7 @@ fn main() -> ExitCode {
         Command::Diff(args) => cmd::diff::run(args),
         Command::ImportEnv(args) => cmd::import_env::run(args),
         Command::Reference(args) => cmd::reference::run(args),
+        Command::Play(args) => cmd::play::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

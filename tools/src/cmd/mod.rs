@@ -5,4 +5,5 @@ pub mod check;
 pub mod diff;
 pub mod import_env;
 pub mod materials;
+pub mod play;
 pub mod reference;

@@ -1,0 +1,76 @@
+//! `lucent play`: the interactive player. Opens a window on the scene with an orbit camera and a
+//! control panel, refines the image progressively and reloads the scene file when it changes.
+//! The window, GPU and UI code is in `crate::player`; this module parses arguments and checks
+//! that a display exists.
+
+use anyhow::{Context, Result, bail};
+use std::path::PathBuf;
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// Scene file (RON). It is watched: saving it reloads the scene; an edit that does not
+    /// load shows its error in the panel and the last good scene stays.
+    pub scene: PathBuf,
+    /// Rendered image size WxH in pixels (default: the scene's `size`). The window shows it
+    /// letterboxed beside the panel.
+    #[arg(long, value_parser = parse_size)]
+    pub size: Option<(u32, u32)>,
+    /// N: BSSRDF samples per texel, per light, per frame (default: the scene's).
+    #[arg(long)]
+    pub samples: Option<u32>,
+    /// K: radiance-map directions per translucent object, on a Fibonacci sphere (default: the
+    /// scene's).
+    #[arg(long)]
+    pub directions: Option<u32>,
+    /// Folder for screenshots (key S or F12); files are never overwritten.
+    #[arg(long, default_value = ".")]
+    pub screenshot_dir: PathBuf,
+    /// Write a screenshot once this many frames are accumulated, then keep running (for
+    /// scripted runs).
+    #[arg(long, value_name = "FRAMES")]
+    pub screenshot_at: Option<u32>,
+    /// Quit after this many rendered frames (for scripted runs).
+    #[arg(long, value_name = "FRAMES")]
+    pub exit_after: Option<u64>,
+}
+
+fn parse_size(s: &str) -> Result<(u32, u32), String> {
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .ok_or_else(|| format!("`{s}`: expected WIDTHxHEIGHT, e.g. 640x480"))?;
+    let parse = |v: &str| {
+        v.trim()
+            .parse::<u32>()
+            .ok()
+            .filter(|&n| n > 0)
+            .ok_or_else(|| format!("`{s}`: `{v}` is not a positive whole number of pixels"))
+    };
+    Ok((parse(w)?, parse(h)?))
+}
+
+const NO_DISPLAY_HINT: &str = "`lucent play` needs a display. Render without one with \
+    `lucent render <scene> -o out.png`, or start a virtual display first: \
+    `Xvfb :77 -screen 0 1280x800x24 & DISPLAY=:77 lucent play <scene>`";
+
+pub fn run(args: Args) -> Result<()> {
+    if !args.scene.is_file() {
+        bail!("{}: scene file does not exist", args.scene.display());
+    }
+    if !args.screenshot_dir.is_dir() {
+        bail!(
+            "--screenshot-dir {}: not a directory",
+            args.screenshot_dir.display()
+        );
+    }
+    if cfg!(all(unix, not(target_os = "macos")))
+        && std::env::var_os("DISPLAY").is_none()
+        && std::env::var_os("WAYLAND_DISPLAY").is_none()
+    {
+        bail!("no display: neither DISPLAY nor WAYLAND_DISPLAY is set. {NO_DISPLAY_HINT}");
+    }
+    // Load before opening a window, so a bad scene fails like in every other command.
+    let scene = lucent_engine::world::Scene::load(&args.scene)?;
+    let event_loop = winit::event_loop::EventLoop::new()
+        .map_err(|e| anyhow::anyhow!("cannot open the display ({e}). {NO_DISPLAY_HINT}"))?;
+    crate::player::run(event_loop, scene, args).context("the player stopped")
+}
