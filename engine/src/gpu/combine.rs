@@ -5,6 +5,7 @@
 use super::bind::{self, clear_colour, mesh_pipeline, shader, slots, target};
 use super::mesh::GpuMesh;
 use super::targets::{HDR, Targets};
+use super::timing::Profiler;
 use crate::extract::FrameData;
 
 pub struct CombinePass {
@@ -96,11 +97,13 @@ impl CombinePass {
         group: &wgpu::BindGroup,
         meshes: &[GpuMesh],
         frame: &FrameData,
+        timing: Option<&Profiler>,
     ) {
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("combine"),
             color_attachments: &[clear_colour(&targets.hdr_view, wgpu::Color::BLACK)],
             depth_stencil_attachment: Some(bind::clear_depth(&targets.camera_depth)),
+            timestamp_writes: timing.and_then(|t| t.render(3, true, true)),
             ..Default::default()
         });
         pass.set_bind_group(0, draw, &slots(0, 0));

@@ -6,6 +6,7 @@ use super::bind::{clear_colour, clear_depth, mesh_pipeline, shader, slots, targe
 use super::mesh::GpuMesh;
 use super::raw::SceneRaw;
 use super::targets::{LIGHTMAP_NORMAL, LIGHTMAP_POSITION, Targets};
+use super::timing::Profiler;
 use crate::extract::FrameData;
 
 pub struct LightMapPass {
@@ -39,8 +40,10 @@ impl LightMapPass {
         meshes: &[GpuMesh],
         scene: &SceneRaw,
         frame: &FrameData,
+        timing: Option<&Profiler>,
     ) {
-        for light in &scene.lights {
+        let n = scene.lights.len();
+        for (li, light) in scene.lights.iter().enumerate() {
             let [_, view, layer, _] = light.info;
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("light map"),
@@ -55,6 +58,7 @@ impl LightMapPass {
                     ),
                 ],
                 depth_stencil_attachment: Some(clear_depth(&targets.lightmap_depth)),
+                timestamp_writes: timing.and_then(|t| t.render(0, li == 0, li + 1 == n)),
                 ..Default::default()
             });
             pass.set_pipeline(&self.pipeline);

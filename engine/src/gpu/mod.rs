@@ -16,6 +16,7 @@ mod radiance;
 pub mod raw;
 pub mod renderer;
 pub mod targets;
+pub mod timing;
 
 use context::{GpuContext, GpuError};
 use lucent_formats::image::HdrImage;

@@ -7,6 +7,7 @@ use super::bind::{self, clear_colour, clear_depth, mesh_pipeline, shader, slots,
 use super::mesh::GpuMesh;
 use super::raw::SceneRaw;
 use super::targets::{GEOMETRY, Targets};
+use super::timing::Profiler;
 use crate::extract::FrameData;
 
 pub struct GeometryPass {
@@ -48,6 +49,7 @@ impl GeometryPass {
         meshes: &[GpuMesh],
         scene: &SceneRaw,
         frame: &FrameData,
+        timing: Option<&Profiler>,
     ) {
         let first_view = 1 + scene.lights.len() as u32;
         for (i, o) in scene.objects.iter().enumerate() {
@@ -63,6 +65,8 @@ impl GeometryPass {
                         EMPTY,
                     )],
                     depth_stencil_attachment: Some(clear_depth(&targets.geometry_depth)),
+                    timestamp_writes: timing
+                        .and_then(|t| t.render(1, layer == 0, layer + 1 == scene.layers)),
                     ..Default::default()
                 });
                 pass.set_pipeline(&self.pipeline);
@@ -141,13 +145,14 @@ impl AccumulatePass {
         group: &wgpu::BindGroup,
         radiance_size: u32,
         layers: u32,
+        timing: Option<&Profiler>,
     ) {
         if layers == 0 {
             return;
         }
         let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
             label: Some("accumulate"),
-            timestamp_writes: None,
+            timestamp_writes: timing.map(|t| t.compute(2)),
         });
         pass.set_pipeline(&self.pipeline);
         pass.set_bind_group(0, group, &[]);

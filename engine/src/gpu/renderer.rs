@@ -15,6 +15,7 @@ use super::mesh::GpuMesh;
 use super::radiance::{AccumulatePass, GeometryPass};
 use super::raw::{self, DISK_RADIUS_SIGMAS, FrameRaw, SLOT, SceneRaw};
 use super::targets::{ACCUM_TEXEL_BYTES, Layout, Targets, padded_row_bytes};
+use super::timing::{PassTimings, Profiler};
 use crate::extract::FrameData;
 use crate::sampling::{PatternKind, disk_pattern};
 use crate::world::Scene;
@@ -58,6 +59,8 @@ pub struct Renderer {
     combine: CombinePass,
     state: Option<State>,
     accumulated: u32,
+    profiler: Option<Profiler>,
+    timings: Option<PassTimings>,
 }
 
 impl Renderer {
@@ -82,12 +85,27 @@ impl Renderer {
             draw_layout,
             state: None,
             accumulated: 0,
+            profiler: None,
+            timings: None,
         })
     }
 
     /// Frames summed into the radiance maps since the last restart.
     pub fn accumulated_frames(&self) -> u32 {
         self.accumulated
+    }
+
+    /// Turns per-pass GPU timings on or off; returns whether the device can take them. While on,
+    /// every frame waits for the GPU to read its timestamps back (for benchmarks only).
+    pub fn set_timing(&mut self, ctx: &GpuContext, on: bool) -> bool {
+        self.profiler = if on { Profiler::new(ctx) } else { None };
+        self.timings = None;
+        self.profiler.is_some()
+    }
+
+    /// Per-pass GPU times of the last frame, when timing is on.
+    pub fn last_timings(&self) -> Option<PassTimings> {
+        self.timings
     }
 
     /// Every GPU allocation of the renderer, by category.
@@ -235,19 +253,37 @@ impl Renderer {
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("frame"),
         });
-        if redo_light_maps {
-            self.lightmap
-                .encode(&mut encoder, t, &state.draw, &self.meshes, &scene, frame);
+        let timing = self.profiler.as_ref();
+        let light_maps = redo_light_maps && !scene.lights.is_empty();
+        let geometry = redo_geometry && scene.layers > 0;
+        if light_maps {
+            self.lightmap.encode(
+                &mut encoder,
+                t,
+                &state.draw,
+                &self.meshes,
+                &scene,
+                frame,
+                timing,
+            );
         }
-        if redo_geometry {
-            self.geometry
-                .encode(&mut encoder, t, &state.draw, &self.meshes, &scene, frame);
+        if geometry {
+            self.geometry.encode(
+                &mut encoder,
+                t,
+                &state.draw,
+                &self.meshes,
+                &scene,
+                frame,
+                timing,
+            );
         }
         self.accumulate.encode(
             &mut encoder,
             &state.accumulate,
             s.radiance_size,
             scene.layers,
+            timing,
         );
         self.combine.encode(
             &mut encoder,
@@ -256,8 +292,15 @@ impl Renderer {
             &state.combine,
             &self.meshes,
             frame,
+            timing,
         );
+        if let Some(p) = timing {
+            p.resolve(&mut encoder);
+        }
         queue.submit([encoder.finish()]);
+        if let Some(p) = timing {
+            self.timings = Some(p.read(ctx, [light_maps, geometry, scene.layers > 0, true]));
+        }
 
         self.accumulated += 1;
         state.uploaded = Some(Uploaded {

@@ -40,6 +40,10 @@ pub struct Args {
     /// image on the same adapter.
     #[arg(long)]
     pub seed: Option<u64>,
+    /// Measure each pass with GPU timestamp queries and print the mean times (each frame then
+    /// waits for its timestamps; the image is unchanged).
+    #[arg(long)]
+    pub timings: bool,
 }
 
 fn parse_size(s: &str) -> Result<(u32, u32), String> {
@@ -158,12 +162,34 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     bar.set_message(format!("rendering on {}", ctx.adapter_name()));
     let start = Instant::now();
     let mut renderer = Renderer::new(&ctx, &scene)?;
+    if args.timings && !renderer.set_timing(&ctx, true) {
+        eprintln!(
+            "warning: {} has no timestamp queries; --timings reports wall time only",
+            ctx.adapter_name()
+        );
+    }
     let frame = lucent_engine::extract::extract(&scene);
-    for _ in 0..frames {
+    // Per pass: (sum of ms, frames) over the frames after the first, and the first frame's.
+    let mut pass_sums = [(0.0f64, 0u32); 4];
+    let mut first_frame = None;
+    let mut first_wall = 0.0;
+    for i in 0..frames {
+        let t0 = Instant::now();
         renderer.render_frame(&ctx, &frame)?;
         ctx.device
             .poll(wgpu::PollType::wait_indefinitely())
             .context("the GPU stopped while rendering")?;
+        if i == 0 {
+            first_wall = t0.elapsed().as_secs_f64();
+            first_frame = renderer.last_timings();
+        } else if let Some(t) = renderer.last_timings() {
+            for (sum, ms) in pass_sums.iter_mut().zip(t.ms) {
+                if let Some(ms) = ms {
+                    sum.0 += ms;
+                    sum.1 += 1;
+                }
+            }
+        }
         bar.inc(1);
     }
     let mut hdr = renderer.read_hdr(&ctx);
@@ -185,6 +211,28 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         Format::Exr => lucent_formats::image::write_exr(&args.output, &hdr)?,
     }
     let memory = renderer.memory();
+    if args.timings {
+        let later = start.elapsed().as_secs_f64() - first_wall;
+        eprintln!("first frame: {:.1} ms wall", 1000.0 * first_wall);
+        if frames > 1 {
+            eprintln!(
+                "later frames: {:.1} ms wall each",
+                1000.0 * later / (frames - 1) as f64
+            );
+        }
+        for (g, name) in lucent_engine::gpu::timing::PASSES.iter().enumerate() {
+            let first = first_frame.and_then(|t| t.ms[g]);
+            let (sum, n) = pass_sums[g];
+            let later = (n > 0).then(|| sum / n as f64);
+            let show = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.2} ms"));
+            eprintln!(
+                "  {name:<18} first frame {:>12}, later frames {:>12}",
+                show(first),
+                show(later)
+            );
+        }
+        eprintln!("{memory}");
+    }
     eprintln!(
         "wrote {} ({}x{}, {frames} frames, N = {}) in {elapsed:.2} s ({:.1} ms/frame) on {}; GPU memory {:.1} MiB (maps {:.1} MiB)",
         args.output.display(),
