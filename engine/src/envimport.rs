@@ -25,8 +25,9 @@ use std::sync::atomic::{AtomicU64, Ordering};
 /// Rec. 709 luminance weights (METHOD.md section 7).
 pub const LUMA: [f64; 3] = [0.2126, 0.7152, 0.0722];
 
-/// Largest `--count` accepted: more lights than this is a mistake, not an environment.
-pub const MAX_COUNT: usize = 4096;
+/// Largest `--count` accepted: every light costs the renderer a light map, and the Voronoi pass
+/// costs one dot product per texel and light, so more than this is a mistake, not an environment.
+pub const MAX_COUNT: usize = 256;
 
 /// Luminance of a linear RGB value.
 pub fn luminance(rgb: [f64; 3]) -> f64 {

@@ -132,7 +132,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
 fn progress_bar() -> ProgressBar {
     let bar = ProgressBar::new(1);
     bar.set_style(
-        ProgressStyle::with_template("{spinner} {msg:>10} [{bar:40}] {pos}/{len} rows")
+        ProgressStyle::with_template("{spinner} {msg:>10} [{bar:40}] {pos}/{len}")
             .expect("the progress template is valid")
             .progress_chars("=> "),
     );
