@@ -4,6 +4,7 @@
 //! that a display exists.
 
 use anyhow::{Context, Result, bail};
+use lucent_engine::gpu::present::View;
 use std::path::PathBuf;
 
 #[derive(clap::Args)]
@@ -22,6 +23,14 @@ pub struct Args {
     /// scene's).
     #[arg(long)]
     pub directions: Option<u32>,
+    /// W_s: radiance-map size in texels (default: the scene's). Smaller is faster; on a CPU
+    /// driver (lavapipe) 128 or 256 keeps the window responsive.
+    #[arg(long)]
+    pub radiance_size: Option<u32>,
+    /// What the window shows first: `final`, `light:I` (light map I's normals) or `radiance:L`
+    /// (radiance-map layer L); the panel switches views too.
+    #[arg(long, default_value = "final", value_parser = parse_view)]
+    pub view: View,
     /// Folder for screenshots (key S or F12); files are never overwritten.
     #[arg(long, default_value = ".")]
     pub screenshot_dir: PathBuf,
@@ -32,6 +41,21 @@ pub struct Args {
     /// Quit after this many rendered frames (for scripted runs).
     #[arg(long, value_name = "FRAMES")]
     pub exit_after: Option<u64>,
+}
+
+fn parse_view(s: &str) -> Result<View, String> {
+    let layer = |v: &str| {
+        v.parse::<u32>()
+            .map_err(|_| format!("`{s}`: `{v}` is not a layer number"))
+    };
+    match s.split_once(':') {
+        None if s == "final" => Ok(View::Final),
+        Some(("light", l)) => Ok(View::LightMap(layer(l)?)),
+        Some(("radiance", l)) => Ok(View::RadianceMap(layer(l)?)),
+        _ => Err(format!(
+            "`{s}`: expected `final`, `light:I` or `radiance:L`"
+        )),
+    }
 }
 
 fn parse_size(s: &str) -> Result<(u32, u32), String> {
@@ -70,7 +94,11 @@ pub fn run(args: Args) -> Result<()> {
     }
     // Load before opening a window, so a bad scene fails like in every other command.
     let scene = lucent_engine::world::Scene::load(&args.scene)?;
-    let event_loop = winit::event_loop::EventLoop::new()
-        .map_err(|e| anyhow::anyhow!("cannot open the display ({e}). {NO_DISPLAY_HINT}"))?;
+    let event_loop = winit::event_loop::EventLoop::new().map_err(|e| {
+        let display = std::env::var("DISPLAY")
+            .or_else(|_| std::env::var("WAYLAND_DISPLAY"))
+            .unwrap_or_default();
+        anyhow::anyhow!("cannot open the display `{display}` ({e}). {NO_DISPLAY_HINT}")
+    })?;
     crate::player::run(event_loop, scene, args).context("the player stopped")
 }

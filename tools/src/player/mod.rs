@@ -143,6 +143,7 @@ impl Running {
             size: args.size,
             samples: args.samples,
             directions: args.directions,
+            radiance_size: args.radiance_size,
             ..Default::default()
         };
         overrides.apply(&mut scene);
@@ -222,7 +223,7 @@ impl Running {
             radiance_size: s.radiance_size,
             exposure: s.exposure,
             model: s.model,
-            view: View::Final,
+            view: args.view,
         };
         let file_camera = file_camera(&scene);
         eprintln!(

@@ -92,9 +92,10 @@ fn contents(ui: &mut egui::Ui, w: &mut Widgets, info: &Info, actions: &mut Vec<A
     ui.monospace(format!("frame    {ms:8.1} ms ({fps:.1} fps)"));
     ui.monospace(format!("frames   {:8} accumulated", info.accumulated));
     ui.monospace(format!(
-        "image    {:>4} x {:<4}  GPU {:.1} MiB",
-        info.render_size.0, info.render_size.1, info.memory_mib
+        "image    {:>8} x {}",
+        info.render_size.0, info.render_size.1
     ));
+    ui.monospace(format!("GPU      {:8.1} MiB", info.memory_mib));
     if let Some(e) = info.error {
         ui.separator();
         ui.colored_label(egui::Color32::from_rgb(255, 110, 100), e);
