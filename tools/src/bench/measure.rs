@@ -1,0 +1,242 @@
+//! Frame-time measurements of the real-time renderer, the way the seed measured them: one model
+//! under one directional light, one parameter varied at a time, time per frame split by pass.
+//!
+//! Each setting gets a fresh [`Renderer`], so its first frame renders everything (light maps,
+//! radiance-map geometry, accumulation, combination). Later frames only accumulate and combine,
+//! because light maps and radiance geometry are re-rendered only when something moves; the
+//! seed re-rendered every map every frame, so its figures compare with our *first* frame, and the
+//! steady-state frame is what a user sees while the image refines.
+
+use super::stats::{Summary, summarise};
+use anyhow::{Context, bail};
+use lucent_engine::gpu::context::GpuContext;
+use lucent_engine::gpu::memory::MemoryReport;
+use lucent_engine::gpu::renderer::Renderer;
+use lucent_engine::gpu::timing::PASSES;
+use lucent_engine::world::{RadianceDirections, Scene};
+use lucent_formats::material::Material;
+use lucent_formats::scene::{self, Directions};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// One of the seed's model sizes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Model {
+    /// The seed's label for the triangle count: "10^4", "10^5" or "10^6".
+    pub class: &'static str,
+    /// File name under `content/meshes/`.
+    pub mesh: &'static str,
+}
+
+/// The parameters one measurement varies.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Setup {
+    /// N: samples per radiance-map texel per light per frame.
+    pub n: u32,
+    /// W_s: radiance-map size.
+    pub ws: u32,
+    /// K: radiance-map directions.
+    pub k: u32,
+    /// W_l: light-map size.
+    pub wl: u32,
+    /// Camera image size.
+    pub size: (u32, u32),
+}
+
+/// Which of the seed's tables a measurement belongs to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Sweep {
+    /// Potato, varying N.
+    N,
+    /// Ketchup, varying W_s.
+    Ws,
+    /// Ketchup, varying K.
+    K,
+}
+
+impl Sweep {
+    pub fn name(self) -> &'static str {
+        match self {
+            Sweep::N => "N",
+            Sweep::Ws => "W_s",
+            Sweep::K => "K",
+        }
+    }
+
+    pub fn material(self) -> &'static str {
+        match self {
+            Sweep::N => "potato",
+            Sweep::Ws | Sweep::K => "ketchup",
+        }
+    }
+
+    /// The value of the varied parameter in a setup.
+    pub fn value(self, s: &Setup) -> u32 {
+        match self {
+            Sweep::N => s.n,
+            Sweep::Ws => s.ws,
+            Sweep::K => s.k,
+        }
+    }
+}
+
+/// Everything measured for one model and setup.
+#[derive(Debug, Clone)]
+pub struct Measurement {
+    pub sweep: Sweep,
+    pub class: &'static str,
+    pub mesh: &'static str,
+    pub triangles: usize,
+    pub setup: Setup,
+    /// Wall time of the first (full) frame, submit to device idle.
+    pub first_wall_ms: f64,
+    /// GPU time of each pass of the first frame (timestamp queries; `None` without them).
+    pub first_passes: [Option<f64>; 4],
+    /// Wall time of the steady-state frames after warm-up.
+    pub steady_wall: Summary,
+    /// GPU time of each pass of the steady-state frames (`None`: not run, or no timestamps).
+    pub steady_passes: [Option<Summary>; 4],
+    /// Steady-state frames measured.
+    pub frames: usize,
+    pub memory: MemoryReport,
+}
+
+impl Measurement {
+    /// BSSRDF sample evaluations per second of the accumulation pass: every radiance-map texel
+    /// slot (K W_s^2) times N samples times the lights (one), over the pass's GPU time. Empty
+    /// texels return early, so this counts the work of a fully covered map: it is the rate the
+    /// pass sustains per slot, an upper bound on the S_d evaluations actually made.
+    pub fn accumulation_rate(&self) -> Option<f64> {
+        let ms = self.steady_passes[2]?.median;
+        let s = &self.setup;
+        let evaluations = s.k as f64 * (s.ws as f64).powi(2) * s.n as f64;
+        Some(evaluations / (ms * 1e-3))
+    }
+}
+
+/// Loads the benchmark scene of a model: `content/scenes/dragon_ketchup.ron` (camera, light,
+/// transform; every dragon resolution shares the same coordinates) with the mesh and the preset
+/// replaced.
+pub fn load_scene(content: &Path, model: &Model, material: &str) -> anyhow::Result<Scene> {
+    let base = content.join("scenes").join("dragon_ketchup.ron");
+    let file = scene::load(&base).with_context(|| format!("loading {}", base.display()))?;
+    let mut s = file.scene;
+    let object = s
+        .objects
+        .first_mut()
+        .with_context(|| format!("{} has no object", base.display()))?;
+    object.mesh = PathBuf::from("../meshes").join(model.mesh);
+    match &mut object.material {
+        Material::Preset { name, .. } => *name = material.to_string(),
+        _ => bail!(
+            "{}: the benchmark expects the object's material to be a preset",
+            base.display()
+        ),
+    }
+    if s.lights.len() != 1 {
+        bail!(
+            "{}: the benchmark expects exactly one directional light, found {} lights",
+            base.display(),
+            s.lights.len()
+        );
+    }
+    let file = scene::validate(&base, s)
+        .with_context(|| format!("{} with mesh {}", base.display(), model.mesh))?;
+    Scene::from_file(file).with_context(|| format!("loading mesh {}", model.mesh))
+}
+
+/// Sets N, W_s, W_l, the image size and K (a Fibonacci lattice, as the seed's directions) on
+/// every translucent object.
+pub fn apply(scene: &mut Scene, setup: &Setup) {
+    let s = &mut scene.settings;
+    s.samples = setup.n;
+    s.radiance_size = setup.ws;
+    s.light_size = setup.wl;
+    s.size = setup.size;
+    let dirs: Vec<glam::Vec3> = Directions::Fibonacci(setup.k)
+        .vectors()
+        .into_iter()
+        .map(glam::Vec3::from)
+        .collect();
+    for d in scene.world.query_mut::<&mut RadianceDirections>() {
+        d.0 = dirs.clone();
+    }
+}
+
+/// How many frames to take.
+#[derive(Debug, Clone, Copy)]
+pub struct Frames {
+    /// Steady-state frames rendered and thrown away after the first frame.
+    pub warmup: u32,
+    /// Steady-state frames measured.
+    pub measured: u32,
+}
+
+/// Renders one frame and waits for the device: the frame's wall time in ms.
+fn timed_frame(
+    ctx: &GpuContext,
+    renderer: &mut Renderer,
+    frame: &lucent_engine::extract::FrameData,
+) -> anyhow::Result<f64> {
+    let t = Instant::now();
+    renderer.render_frame(ctx, frame)?;
+    ctx.device
+        .poll(wgpu::PollType::wait_indefinitely())
+        .context("the GPU stopped while rendering")?;
+    Ok(t.elapsed().as_secs_f64() * 1e3)
+}
+
+/// Measures one setup on a scene already set up with [`apply`].
+pub fn measure(
+    ctx: &GpuContext,
+    scene: &Scene,
+    sweep: Sweep,
+    model: &Model,
+    setup: Setup,
+    frames: Frames,
+) -> anyhow::Result<Measurement> {
+    let mut renderer = Renderer::new(ctx, scene)?;
+    renderer.set_timing(ctx, true);
+    let frame = lucent_engine::extract::extract(scene);
+    let first_wall_ms = timed_frame(ctx, &mut renderer, &frame)?;
+    let first_passes = renderer.last_timings().map(|t| t.ms).unwrap_or_default();
+    for _ in 0..frames.warmup {
+        timed_frame(ctx, &mut renderer, &frame)?;
+    }
+    let mut wall = Vec::new();
+    let mut passes: [Vec<f64>; 4] = Default::default();
+    for _ in 0..frames.measured.max(1) {
+        wall.push(timed_frame(ctx, &mut renderer, &frame)?);
+        if let Some(t) = renderer.last_timings() {
+            for (p, ms) in passes.iter_mut().zip(t.ms) {
+                p.extend(ms);
+            }
+        }
+    }
+    let steady_passes: [Option<Summary>; 4] =
+        std::array::from_fn(|g| (!passes[g].is_empty()).then(|| summarise(&passes[g])));
+    debug_assert_eq!(PASSES.len(), 4);
+    Ok(Measurement {
+        sweep,
+        class: model.class,
+        mesh: model.mesh,
+        triangles: scene.assets.meshes.iter().map(|m| m.indices.len()).sum(),
+        setup,
+        first_wall_ms,
+        first_passes,
+        steady_wall: summarise(&wall),
+        steady_passes,
+        frames: wall.len(),
+        memory: renderer.memory(),
+    })
+}
+
+/// The GPU memory of one setup: a renderer's allocations after its first frame.
+pub fn memory_of(ctx: &GpuContext, scene: &Scene) -> anyhow::Result<MemoryReport> {
+    let mut renderer = Renderer::new(ctx, scene)?;
+    renderer.render_frame(ctx, &lucent_engine::extract::extract(scene))?;
+    ctx.device
+        .poll(wgpu::PollType::wait_indefinitely())
+        .context("the GPU stopped while rendering")?;
+    Ok(renderer.memory())
+}

@@ -1,0 +1,315 @@
+//! `lucent bench`: the seed's benchmark tables (frame time by N, W_s and K for three model
+//! sizes, split by pass), GPU memory by category against the seed's formula, BSSRDF throughput,
+//! scaling fits and the speed-up over the CPU reference at equal quality. Markdown to stdout,
+//! optionally CSV, JSON and a PNG chart of the pass split.
+
+use crate::bench::measure::{self, Frames, Measurement, Model, Setup, Sweep};
+use crate::bench::report::{self, Results};
+use crate::bench::{plot, speedup};
+use anyhow::{Context, bail};
+use clap::ValueEnum;
+use indicatif::{ProgressBar, ProgressStyle};
+use lucent_engine::gpu::context::GpuContext;
+use lucent_engine::world::Scene;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Preset {
+    /// A reduced grid (small maps and image, few frames, two models) that finishes within
+    /// minutes on a CPU-only machine (lavapipe); not comparable with the seed's absolute figures.
+    Quick,
+    /// The seed's full grid: three models, N in {1, 10, 50, 100}, W_s in {256, 512, 1024},
+    /// K in {4, 8, 16, 32}, 512x512 image; for a real GPU.
+    Seed,
+}
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// Which grid to run.
+    #[arg(long, value_enum, default_value_t = Preset::Quick)]
+    pub preset: Preset,
+    /// The content folder (scenes and meshes).
+    #[arg(long, default_value = "content")]
+    pub content: PathBuf,
+    /// Also write one CSV row per measurement.
+    #[arg(long, value_name = "FILE")]
+    pub csv: Option<PathBuf>,
+    /// Also write everything as JSON.
+    #[arg(long, value_name = "FILE")]
+    pub json: Option<PathBuf>,
+    /// Also draw the pass split of the first (full) frames of the N table as a stacked bar
+    /// chart (PNG).
+    #[arg(long, value_name = "FILE.png")]
+    pub plot: Option<PathBuf>,
+    /// Steady-state frames measured per setting (default: the preset's).
+    #[arg(long)]
+    pub frames: Option<u32>,
+    /// Leave out the speed-up against the CPU reference renderer (its slowest part).
+    #[arg(long)]
+    pub skip_speedup: bool,
+}
+
+/// What one preset runs.
+struct Grid {
+    models: Vec<Model>,
+    size: (u32, u32),
+    wl: u32,
+    /// N sweep at (K, W_s); W_s sweep at (N, K); K sweep at (N, W_s).
+    n_values: Vec<u32>,
+    ws_values: Vec<u32>,
+    k_values: Vec<u32>,
+    n_fixed: u32,
+    k_fixed: u32,
+    ws_fixed: u32,
+    frames: Frames,
+    speedup_setup: Setup,
+    speedup: speedup::Plan,
+}
+
+const MODELS: [Model; 3] = [
+    Model {
+        class: "10^4",
+        mesh: "dragon_11k.obj",
+    },
+    Model {
+        class: "10^5",
+        mesh: "dragon_202k.obj",
+    },
+    Model {
+        class: "10^6",
+        mesh: "dragon_871k.obj",
+    },
+];
+
+fn grid(preset: Preset) -> Grid {
+    match preset {
+        Preset::Seed => Grid {
+            models: MODELS.to_vec(),
+            size: (512, 512),
+            wl: 512,
+            n_values: vec![1, 10, 50, 100],
+            ws_values: vec![256, 512, 1024],
+            k_values: vec![4, 8, 16, 32],
+            n_fixed: 50,
+            k_fixed: 16,
+            ws_fixed: 512,
+            frames: Frames {
+                warmup: 3,
+                measured: 10,
+            },
+            speedup_setup: Setup {
+                n: 32,
+                ws: 512,
+                k: 16,
+                wl: 512,
+                size: (256, 256),
+            },
+            speedup: speedup::Plan {
+                frames: 256,
+                truth_spp: 1024,
+                max_spp: 1024,
+            },
+        },
+        Preset::Quick => Grid {
+            models: MODELS[..2].to_vec(),
+            size: (128, 128),
+            wl: 256,
+            n_values: vec![1, 10, 50, 100],
+            ws_values: vec![64, 128, 256],
+            k_values: vec![4, 8, 16, 32],
+            n_fixed: 50,
+            k_fixed: 8,
+            ws_fixed: 128,
+            frames: Frames {
+                warmup: 1,
+                measured: 3,
+            },
+            speedup_setup: Setup {
+                n: 32,
+                ws: 256,
+                k: 16,
+                wl: 256,
+                size: (256, 256),
+            },
+            speedup: speedup::Plan {
+                frames: 64,
+                truth_spp: 64,
+                max_spp: 64,
+            },
+        },
+    }
+}
+
+fn check_output(path: &Path, ext: &str, flag: &str) -> anyhow::Result<()> {
+    let ok = path
+        .extension()
+        .is_some_and(|e| e.to_string_lossy().eq_ignore_ascii_case(ext));
+    if !ok {
+        bail!("{flag} {}: expected a .{ext} file name", path.display());
+    }
+    Ok(())
+}
+
+pub fn run(args: Args) -> anyhow::Result<()> {
+    if let Some(p) = &args.csv {
+        check_output(p, "csv", "--csv")?;
+    }
+    if let Some(p) = &args.json {
+        check_output(p, "json", "--json")?;
+    }
+    if let Some(p) = &args.plot {
+        check_output(p, "png", "--plot")?;
+    }
+    if args.frames == Some(0) {
+        bail!("--frames 0: at least one steady-state frame is measured");
+    }
+    if !args.content.join("scenes").is_dir() {
+        bail!(
+            "content folder {} has no scenes/ (run from the repository root or pass --content)",
+            args.content.display()
+        );
+    }
+    let mut g = grid(args.preset);
+    if let Some(f) = args.frames {
+        g.frames.measured = f;
+    }
+    let start = Instant::now();
+    let ctx = GpuContext::new_headless()?;
+    let preset = match args.preset {
+        Preset::Quick => "quick",
+        Preset::Seed => "seed",
+    };
+
+    // Every (sweep, model, setup), N table first as in the seed.
+    let mut jobs: Vec<(Sweep, Model, Setup)> = Vec::new();
+    let setup = |n, ws, k| Setup {
+        n,
+        ws,
+        k,
+        wl: g.wl,
+        size: g.size,
+    };
+    for sweep in [Sweep::N, Sweep::Ws, Sweep::K] {
+        for model in &g.models {
+            let values = match sweep {
+                Sweep::N => &g.n_values,
+                Sweep::Ws => &g.ws_values,
+                Sweep::K => &g.k_values,
+            };
+            for &v in values {
+                let s = match sweep {
+                    Sweep::N => setup(v, g.ws_fixed, g.k_fixed),
+                    Sweep::Ws => setup(g.n_fixed, v, g.k_fixed),
+                    Sweep::K => setup(g.n_fixed, g.ws_fixed, v),
+                };
+                jobs.push((sweep, *model, s));
+            }
+        }
+    }
+    let bar = ProgressBar::new(jobs.len() as u64 + 1 + u64::from(!args.skip_speedup));
+    bar.set_style(
+        ProgressStyle::with_template("{msg} [{bar:30}] {pos}/{len} ({elapsed})")
+            .expect("the progress template is valid")
+            .progress_chars("=> "),
+    );
+    let mut measurements: Vec<Measurement> = Vec::new();
+    // Scenes are loaded once per model and material (the 10^6 mesh takes seconds to read).
+    let mut loaded: Option<((&'static str, &'static str), Scene)> = None;
+    for (sweep, model, s) in jobs {
+        let key = (model.mesh, sweep.material());
+        if loaded.as_ref().is_none_or(|(k, _)| *k != key) {
+            bar.set_message(format!("loading {}", model.mesh));
+            loaded = Some((
+                key,
+                measure::load_scene(&args.content, &model, sweep.material())?,
+            ));
+        }
+        let scene = &mut loaded.as_mut().expect("the scene was just loaded").1;
+        bar.set_message(format!(
+            "{} {}, N = {}, K = {}, W_s = {}",
+            model.class,
+            sweep.material(),
+            s.n,
+            s.k,
+            s.ws
+        ));
+        measure::apply(scene, &s);
+        let m = measure::measure(&ctx, scene, sweep, &model, s, g.frames).with_context(|| {
+            format!(
+                "measuring {} with N = {}, K = {}, W_s = {}",
+                model.mesh, s.n, s.k, s.ws
+            )
+        })?;
+        measurements.push(m);
+        bar.inc(1);
+    }
+    drop(loaded);
+
+    bar.set_message("memory at K = 16, W_s = W_l = 512");
+    let mem_setup = Setup {
+        n: 1,
+        ws: 512,
+        k: 16,
+        wl: 512,
+        size: g.size,
+    };
+    let mut scene = measure::load_scene(&args.content, &MODELS[0], "ketchup")?;
+    measure::apply(&mut scene, &mem_setup);
+    let memory = measure::memory_of(&ctx, &scene)?;
+    bar.inc(1);
+
+    let speedup = if args.skip_speedup {
+        None
+    } else {
+        let path = args.content.join("scenes").join("bunny_potato.ron");
+        let mut scene =
+            Scene::load(&path).with_context(|| format!("loading {}", path.display()))?;
+        measure::apply(&mut scene, &g.speedup_setup);
+        let sp = speedup::run(&ctx, &scene, &g.speedup, &|stage| {
+            bar.set_message(format!("speed-up: {stage}"))
+        })?;
+        bar.inc(1);
+        Some((g.speedup_setup, sp))
+    };
+    bar.finish_and_clear();
+
+    let results = Results {
+        preset: preset.into(),
+        adapter: ctx.adapter_name(),
+        timestamps: ctx.has_timestamps(),
+        release: !cfg!(debug_assertions),
+        warmup: g.frames.warmup,
+        measurements,
+        memory: Some((mem_setup, memory)),
+        speedup,
+        seconds: start.elapsed().as_secs_f64(),
+    };
+    print!("{}", report::markdown(&results));
+    if let Some(p) = &args.csv {
+        lucent_formats::atomic::write_bytes(p, report::csv(&results).as_bytes())?;
+        eprintln!("wrote {}", p.display());
+    }
+    if let Some(p) = &args.json {
+        lucent_formats::atomic::write_bytes(p, report::json(&results).as_bytes())?;
+        eprintln!("wrote {}", p.display());
+    }
+    if let Some(p) = &args.plot {
+        let bars: Vec<plot::Bar> = results
+            .measurements
+            .iter()
+            .filter(|m| m.sweep == Sweep::N)
+            .map(|m| plot::Bar {
+                label: format!("{}\nN={}", m.class.replace("10^", "1E"), m.setup.n),
+                ms: m.first_passes.map(|v| v.unwrap_or(0.0)),
+            })
+            .collect();
+        let title = format!(
+            "first frame by pass, potato, K={} W_s={}: {}",
+            g.k_fixed, g.ws_fixed, results.adapter
+        );
+        lucent_formats::image::write_png(p, &plot::render(&title, &bars))?;
+        eprintln!("wrote {}", p.display());
+    }
+    Ok(())
+}
