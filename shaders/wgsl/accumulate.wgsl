@@ -140,7 +140,9 @@ fn cs_main(@builtin(global_invocation_id) gid: vec3<u32>) {
     for (var li = 0u; li < frame.counts.x; li += 1u) {
         l += light_contribution(li, obj + 1u, m, xo, no, key);
     }
-    // Running mean in half precision: mean += (x - mean) / (n + 1), n frames before this one.
+    // Running mean in half precision, of radiance / scale: mean += (x - mean) / (n + 1), n frames
+    // before this one.
+    l /= frame.params.z;
     let n = f32(frame.seed.z);
     var mean = vec3<f32>(0.0);
     if (frame.seed.z > 0u) {

@@ -61,7 +61,7 @@ fn visibility(li: u32, x: vec3<f32>, n_l: f32) -> f32 {
 
 fn accumulated(index: u32) -> vec3<f32> {
     let a = accum[index];
-    return vec3<f32>(unpack2x16float(a.x), unpack2x16float(a.y).x);
+    return vec3<f32>(unpack2x16float(a.x), unpack2x16float(a.y).x) * frame.params.z;
 }
 
 // Average over the radiance-map layers that see x of the bilinearly interpolated accumulated

@@ -313,7 +313,7 @@ fn turning_a_light_off_removes_its_contribution() {
 )"#
         )
     };
-    let both = scene_from(&text(true));
+    let mut both = scene_from(&text(true));
     let full = render(&both, 2);
     let points: Vec<hecs::Entity> = both
         .world
@@ -334,6 +334,14 @@ fn turning_a_light_off_removes_its_contribution() {
     assert_eq!(
         off.pixels, only.pixels,
         "a disabled light still changes the image"
+    );
+    for on in both.world.query_mut::<&mut lucent_engine::world::Enabled>() {
+        on.0 = false;
+    }
+    let dark = render(&both, 1);
+    assert!(
+        dark.pixels.iter().all(|p| *p == [0.0; 3]),
+        "with every light off the image is not black"
     );
     let sum = |img: &HdrImage| img.pixels.iter().map(|p| luminance(*p)).sum::<f64>();
     assert!(
@@ -389,4 +397,34 @@ fn same_seed_gives_identical_images() {
     let (a, b, c) = (run(5), run(5), run(6));
     assert_eq!(a.pixels, b.pixels);
     assert_ne!(a.pixels, c.pixels);
+}
+
+/// Radiance is linear in the light strength, also far outside the range of the half floats
+/// the radiance maps are stored in (they hold radiance relative to the strongest light).
+#[test]
+fn radiance_scales_linearly_with_extreme_light_strengths() {
+    let path = content().join("scenes/sphere_potato.ron");
+    let run = |factor: f32| {
+        let mut scene = Scene::load(&path).expect("sphere scene loads");
+        small(&mut scene);
+        for l in scene
+            .world
+            .query_mut::<&mut lucent_engine::world::DirectionalLight>()
+        {
+            l.irradiance *= factor;
+        }
+        render(&scene, 2)
+    };
+    let (base, strong, weak) = (run(1.0), run(1e7), run(1e-7));
+    for (img, factor) in [(&strong, 1e7f64), (&weak, 1e-7)] {
+        let mut worst = 0.0f64;
+        for (p, q) in img.pixels.iter().zip(&base.pixels) {
+            for c in 0..3 {
+                assert!(p[c].is_finite(), "factor {factor}: non-finite pixel");
+                let want = q[c] as f64 * factor;
+                worst = worst.max((p[c] as f64 - want).abs() / (want.abs() + 1e-3 * factor));
+            }
+        }
+        assert!(worst < 1e-2, "factor {factor}: relative deviation {worst}");
+    }
 }

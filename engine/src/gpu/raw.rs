@@ -17,7 +17,8 @@ pub struct FrameRaw {
     pub counts: [u32; 4],
     /// (seed low bits, seed high bits, frames accumulated before this one, background map bound)
     pub seed: [u32; 4],
-    /// (depth bias in scene units, disk radius in units of 1 / sigma, 0, 0)
+    /// (depth bias in scene units, disk radius in units of 1 / sigma, accumulation scale, 0):
+    /// the radiance maps hold radiance / scale in half floats (see [`accumulation_scale`]).
     pub params: [f32; 4],
     pub background: [f32; 4],
 }
@@ -74,6 +75,25 @@ const _: () = assert!(std::mem::size_of::<ObjectRaw>() as u64 == SLOT);
 /// Disk radius R of the accumulation pass in units of the sampling range `1 / sigma`: the
 /// radial pdf leaves e^-8 = 0.03 % of its mass beyond it.
 pub const DISK_RADIUS_SIGMAS: f32 = 8.0;
+
+/// The scale of the stored radiance: the strongest irradiance any light gives at the scene
+/// centre. Dividing by it keeps the half-float radiance maps near 1 whatever the light units,
+/// far from their overflow (65504) and subnormal (6e-5) ends.
+pub fn accumulation_scale(scene: &SceneRaw) -> f32 {
+    scene
+        .lights
+        .iter()
+        .map(|l| {
+            let c = l.colour[0].max(l.colour[1]).max(l.colour[2]);
+            if l.info[0] == 0 {
+                c
+            } else {
+                c / (l.params[1] * l.params[1]).max(1e-30)
+            }
+        })
+        .fold(0.0f32, f32::max)
+        .max(1e-30)
+}
 
 /// A bounding sphere.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -243,7 +243,12 @@ impl Renderer {
                 self.accumulated,
                 frame.background.is_some() as u32,
             ],
-            params: [s.depth_bias, DISK_RADIUS_SIGMAS, 0.0, 0.0],
+            params: [
+                s.depth_bias,
+                DISK_RADIUS_SIGMAS,
+                raw::accumulation_scale(&scene),
+                0.0,
+            ],
             background: [s.background[0], s.background[1], s.background[2], 1.0],
         };
         queue.write_buffer(&t.frame, 0, bytemuck::bytes_of(&frame_raw));

@@ -286,7 +286,8 @@ impl Targets {
             m,
             Category::Scene,
             "lights",
-            layout.lights as u64 * std::mem::size_of::<LightRaw>() as u64,
+            // At least one element: a binding must hold one array element even with no lights.
+            layout.lights.max(1) as u64 * std::mem::size_of::<LightRaw>() as u64,
             wgpu::BufferUsages::STORAGE | upload,
         );
         let materials = buffer(

@@ -9,7 +9,8 @@ struct FrameRaw {
     counts: vec4<u32>,
     // (seed low bits, seed high bits, frames accumulated before this one, 1 if a background map is bound)
     seed: vec4<u32>,
-    // (depth bias in scene units, disk radius in units of 1/sigma, 0, 0)
+    // (depth bias in scene units, disk radius in units of 1/sigma, accumulation scale, 0): the
+    // radiance maps hold radiance / scale, which keeps half floats in range for any light strength.
     params: vec4<f32>,
     // Background colour (linear RGB) where no object and no map is seen.
     background: vec4<f32>,
