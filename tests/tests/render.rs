@@ -428,3 +428,55 @@ fn radiance_scales_linearly_with_extreme_light_strengths() {
         assert!(worst < 1e-2, "factor {factor}: relative deviation {worst}");
     }
 }
+
+/// One renderer across changes, as the player uses it: moving the camera keeps the accumulated
+/// frames; moving a light restarts them and gives exactly what a fresh renderer gives for the
+/// new light (so the light maps and radiance maps were redone, not left stale).
+#[test]
+fn changes_restart_accumulation_only_when_they_change_the_result() {
+    use lucent_engine::extract::{LightData, extract};
+    use lucent_engine::gpu::renderer::Renderer;
+    let mut scene = Scene::load(&content().join("scenes/shadow.ron")).expect("shadow scene loads");
+    small(&mut scene);
+    let mut frame = extract(&scene);
+    let mut r = Renderer::new(ctx(), &scene).expect("renderer");
+    for _ in 0..3 {
+        r.render_frame(ctx(), &frame).expect("frame");
+    }
+    assert_eq!(r.accumulated_frames(), 3);
+    let eye = frame.camera.eye + glam::Vec3::new(2.0, 0.0, 0.0);
+    frame.camera = lucent_engine::extract::CameraData::new(
+        &lucent_engine::world::Camera {
+            eye,
+            target: glam::Vec3::new(0.0, 4.0, 0.0),
+            up: glam::Vec3::Y,
+            fov_y_deg: 32.0,
+        },
+        96,
+        96,
+    );
+    r.render_frame(ctx(), &frame).expect("frame");
+    assert_eq!(
+        r.accumulated_frames(),
+        4,
+        "a camera move restarted the accumulation"
+    );
+    let LightData::Directional(l) = &mut frame.lights[0] else {
+        panic!("the shadow scene has a directional light")
+    };
+    l.direction = glam::Vec3::new(0.5, 1.0, 0.3).normalize();
+    r.render_frame(ctx(), &frame).expect("frame");
+    assert_eq!(
+        r.accumulated_frames(),
+        1,
+        "a light move did not restart the accumulation"
+    );
+    let moved = r.read_hdr(ctx());
+    let mut fresh = Renderer::new(ctx(), &scene).expect("renderer");
+    fresh.render_frame(ctx(), &frame).expect("frame");
+    assert_eq!(
+        moved.pixels,
+        fresh.read_hdr(ctx()).pixels,
+        "stale maps after a light move"
+    );
+}
