@@ -26,6 +26,9 @@ enum Command {
     Materials(cmd::materials::Args),
     /// Compare two images: FLIP for PNG; RMSE, relative MSE, PSNR and tone-mapped FLIP for EXR.
     Diff(cmd::diff::Args),
+    /// Regenerate docs/QUALITY.md: real-time renders at N = 10, 100, 1000 and converged, directional
+    /// and standard dipole, against the reference EXRs in tests/reference/, with FLIP and RMSE.
+    Quality(cmd::quality::Args),
     /// Turn an equirectangular EXR environment map into directional lights (RON) for scenes.
     ImportEnv(cmd::import_env::Args),
     /// Render a scene offline on the CPU (exact visibility, BSSRDF over whole surfaces) to an EXR.
@@ -41,6 +44,7 @@ fn main() -> ExitCode {
         Command::Check(args) => cmd::check::run(args),
         Command::Materials(args) => cmd::materials::run(args),
         Command::Diff(args) => cmd::diff::run(args),
+        Command::Quality(args) => cmd::quality::run(args),
         Command::ImportEnv(args) => cmd::import_env::run(args),
         Command::Reference(args) => cmd::reference::run(args),
         Command::Play(args) => cmd::play::run(args),

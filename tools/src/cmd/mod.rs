@@ -6,4 +6,5 @@ pub mod diff;
 pub mod import_env;
 pub mod materials;
 pub mod play;
+pub mod quality;
 pub mod reference;

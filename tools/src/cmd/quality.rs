@@ -1,0 +1,410 @@
+//! `lucent quality`: regenerates `docs/QUALITY.md`, the measured comparison of the real-time
+//! renderer with the offline reference renderer: N = 10, 100 and 1000 samples per texel in one
+//! frame, a converged accumulation, and the standard dipole, each against the committed reference
+//! EXR of its scene, with FLIP and RMSE figures and side-by-side images with their heat maps.
+//!
+//! One command rewrites the whole page and its images (`docs/img/quality_*.png`):
+//! `lucent quality` from the workspace root.
+
+use anyhow::{Context, bail};
+use indicatif::{ProgressBar, ProgressStyle};
+use lucent_engine::gpu::context::GpuContext;
+use lucent_engine::imagediff::{self, FlipResult, HdrMetrics};
+use lucent_engine::tonemap::tonemap_image;
+use lucent_engine::world::Scene;
+use lucent_formats::image::{HdrImage, LdrImage, read_exr, write_png};
+use lucent_formats::scene::BssrdfModel;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// Folder of reference EXRs (`lucent reference`), each named after its scene's file stem.
+    #[arg(long, default_value = "tests/reference")]
+    pub references: PathBuf,
+    /// Folder of the scenes the references were rendered from.
+    #[arg(long, default_value = "content/scenes")]
+    pub scenes: PathBuf,
+    /// The page to write.
+    #[arg(long, default_value = "docs/QUALITY.md")]
+    pub out: PathBuf,
+    /// Folder for the comparison strips, linked from the page by a path relative to it.
+    #[arg(long, default_value = "docs/img")]
+    pub images: PathBuf,
+    /// Samples per texel per frame N of the single-frame comparisons.
+    #[arg(long, value_delimiter = ',', default_value = "10,100,1000")]
+    pub samples: Vec<u32>,
+    /// N of the converged renders (directional and standard dipole).
+    #[arg(long, default_value_t = 100)]
+    pub converged_samples: u32,
+    /// Frames accumulated by the converged renders (the default gives them the sample budget of
+    /// the N = 1000 single frame, spread over frames with fresh sample rotations).
+    #[arg(long, default_value_t = 10)]
+    pub converged_frames: u32,
+    /// Radiance-map size W_s (overrides the scenes' value, which is sized for full-resolution
+    /// views; the references are small).
+    #[arg(long, default_value_t = 256)]
+    pub radiance_size: u32,
+    /// Light-map size W_l (overrides the scenes' value).
+    #[arg(long, default_value_t = 512)]
+    pub light_size: u32,
+}
+
+/// One real-time configuration compared with the reference.
+#[derive(Clone)]
+struct Config {
+    label: String,
+    samples: u32,
+    frames: u32,
+    model: BssrdfModel,
+}
+
+/// What one comparison measured.
+struct Row {
+    config: Config,
+    flip: FlipResult,
+    hdr: HdrMetrics,
+    /// Mean value of the real-time image over the reference's.
+    brightness: f64,
+    seconds: f64,
+    image: LdrImage,
+}
+
+struct SceneReport {
+    name: String,
+    reference_note: String,
+    rows: Vec<Row>,
+    strip: String,
+}
+
+pub fn run(args: Args) -> anyhow::Result<()> {
+    for (flag, v) in [
+        ("--converged-samples", args.converged_samples),
+        ("--converged-frames", args.converged_frames),
+    ] {
+        if v == 0 {
+            bail!("{flag} must be at least 1");
+        }
+    }
+    if args.samples.iter().any(|&n| n == 0) {
+        bail!("--samples values must be at least 1");
+    }
+    let cases = find_cases(&args.references, &args.scenes)?;
+    let ctx = GpuContext::new_headless()?;
+    let mut configs: Vec<Config> = args
+        .samples
+        .iter()
+        .map(|&n| Config {
+            label: format!("N = {n}, 1 frame"),
+            samples: n,
+            frames: 1,
+            model: BssrdfModel::Directional,
+        })
+        .collect();
+    for model in [BssrdfModel::Directional, BssrdfModel::Standard] {
+        configs.push(Config {
+            label: format!(
+                "{} dipole, N = {} x {} frames",
+                model_name(model),
+                args.converged_samples,
+                args.converged_frames
+            ),
+            samples: args.converged_samples,
+            frames: args.converged_frames,
+            model,
+        });
+    }
+    let bar = ProgressBar::new((cases.len() * configs.len()) as u64);
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{bar:40} {pos}/{len} renders, {elapsed} elapsed, ~{eta} left  {msg}",
+        )
+        .expect("the progress template is valid"),
+    );
+    std::fs::create_dir_all(&args.images)
+        .with_context(|| format!("creating {}", args.images.display()))?;
+    let mut reports = Vec::new();
+    for (name, scene_path, reference_path) in &cases {
+        let reference = read_exr(reference_path)?;
+        let mut scene = Scene::load(scene_path)?;
+        scene.settings.size = (reference.width as u32, reference.height as u32);
+        scene.settings.radiance_size = args.radiance_size;
+        scene.settings.light_size = args.light_size;
+        let (exposure, tone_map) = (scene.settings.exposure, scene.settings.tone_map);
+        let mut rows = Vec::new();
+        for c in &configs {
+            bar.set_message(format!("{name}: {}", c.label));
+            scene.settings.samples = c.samples;
+            scene.settings.frames = c.frames;
+            scene.settings.model = c.model;
+            let start = Instant::now();
+            let rt = lucent_engine::gpu::render_headless(&ctx, &scene, c.frames, &mut |_| {})
+                .with_context(|| format!("rendering {} ({})", scene_path.display(), c.label))?;
+            let seconds = start.elapsed().as_secs_f64();
+            let compare = || format!("comparing {} with {}", reference_path.display(), c.label);
+            let flip = imagediff::flip_hdr(&reference, &rt, exposure, tone_map)
+                .map_err(anyhow::Error::msg)
+                .with_context(compare)?;
+            let hdr = imagediff::hdr_metrics(&reference, &rt)
+                .map_err(anyhow::Error::msg)
+                .with_context(compare)?;
+            rows.push(Row {
+                config: c.clone(),
+                flip,
+                hdr,
+                brightness: imagediff::mean_value(&rt)
+                    / imagediff::mean_value(&reference).max(1e-12),
+                seconds,
+                image: tonemap_image(&rt, exposure, tone_map),
+            });
+            bar.inc(1);
+        }
+        let reference_image = tonemap_image(&reference, exposure, tone_map);
+        let strip = format!("quality_{name}.png");
+        write_png(
+            &args.images.join(&strip),
+            &compose_strip(&reference_image, &rows),
+        )?;
+        reports.push(SceneReport {
+            name: name.clone(),
+            reference_note: reference_note(&reference, reference_path),
+            rows,
+            strip,
+        });
+    }
+    bar.finish_and_clear();
+    let image_link = relative_link(&args.out, &args.images);
+    let page = render_page(&args, &ctx.adapter_name(), &configs, &reports, &image_link);
+    lucent_formats::atomic::write_bytes(&args.out, page.as_bytes())?;
+    println!(
+        "wrote {} and {} strips in {}",
+        args.out.display(),
+        reports.len(),
+        args.images.display()
+    );
+    Ok(())
+}
+
+/// Pairs each reference EXR with the scene of the same stem.
+fn find_cases(references: &Path, scenes: &Path) -> anyhow::Result<Vec<(String, PathBuf, PathBuf)>> {
+    let entries = std::fs::read_dir(references).with_context(|| {
+        format!(
+            "listing reference images in {} (run from the workspace root, or pass --references)",
+            references.display()
+        )
+    })?;
+    let mut cases = Vec::new();
+    for entry in entries {
+        let path = entry
+            .with_context(|| format!("listing {}", references.display()))?
+            .path();
+        if !path
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("exr"))
+        {
+            continue;
+        }
+        let name = path
+            .file_stem()
+            .expect("a file with an extension has a stem")
+            .to_string_lossy()
+            .into_owned();
+        let scene = scenes.join(format!("{name}.ron"));
+        if !scene.is_file() {
+            bail!(
+                "reference {} has no scene {} (references are named after the scene they render)",
+                path.display(),
+                scene.display()
+            );
+        }
+        cases.push((name, scene, path));
+    }
+    cases.sort();
+    if cases.is_empty() {
+        bail!(
+            "no reference EXRs in {}: make them with `lucent reference <scene> -o {}/<scene>.exr`",
+            references.display(),
+            references.display()
+        );
+    }
+    Ok(cases)
+}
+
+fn model_name(m: BssrdfModel) -> &'static str {
+    match m {
+        BssrdfModel::Directional => "directional",
+        BssrdfModel::Standard => "standard",
+    }
+}
+
+/// What the reference's metadata says about how it was made.
+fn reference_note(reference: &HdrImage, path: &Path) -> String {
+    let get = |k: &str| reference.meta(k).unwrap_or("?").to_string();
+    format!(
+        "`{}`: {}x{}, {} spp, seed {}, {} dipole, {} s",
+        path.display(),
+        reference.width,
+        reference.height,
+        get("lucent.spp"),
+        get("lucent.seed"),
+        get("lucent.model"),
+        get("lucent.seconds")
+    )
+}
+
+/// Two rows: the reference and each real-time image on top, black under the reference and each
+/// image's FLIP heat map below.
+fn compose_strip(reference: &LdrImage, rows: &[Row]) -> LdrImage {
+    let (w, h) = (reference.width, reference.height);
+    let gap = 4;
+    let columns = 1 + rows.len();
+    let mut strip = LdrImage {
+        width: columns * w + (columns - 1) * gap,
+        height: 2 * h + gap,
+        pixels: vec![[255, 255, 255]; (columns * w + (columns - 1) * gap) * (2 * h + gap)],
+    };
+    let black = LdrImage {
+        width: w,
+        height: h,
+        pixels: vec![[0, 0, 0]; w * h],
+    };
+    let mut paste = |img: &LdrImage, column: usize, row: usize| {
+        let (x0, y0) = (column * (w + gap), row * (h + gap));
+        for y in 0..h {
+            for x in 0..w {
+                strip.pixels[(y0 + y) * strip.width + x0 + x] = img.pixels[y * w + x];
+            }
+        }
+    };
+    paste(reference, 0, 0);
+    paste(&black, 0, 1);
+    for (i, r) in rows.iter().enumerate() {
+        paste(&r.image, i + 1, 0);
+        paste(&r.flip.heat_map, i + 1, 1);
+    }
+    strip
+}
+
+/// The images folder as seen from the page's folder (both given relative to the same root).
+fn relative_link(page: &Path, images: &Path) -> String {
+    let page_dir = page.parent().unwrap_or(Path::new(""));
+    match images.strip_prefix(page_dir) {
+        Ok(rest) => rest.display().to_string(),
+        Err(_) => images.display().to_string(),
+    }
+}
+
+fn render_page(
+    args: &Args,
+    adapter: &str,
+    configs: &[Config],
+    reports: &[SceneReport],
+    image_link: &str,
+) -> String {
+    let mut p = String::new();
+    let samples: Vec<String> = args.samples.iter().map(u32::to_string).collect();
+    let _ = writeln!(
+        p,
+        "# Quality: the real-time renderer against the offline reference\n\n\
+         <!-- Generated by `lucent quality` (tools/src/cmd/quality.rs); edit the generator, not this page. -->\n\n\
+         Each scene's real-time image is compared with an offline reference of the same scene, camera,\n\
+         lights and BSSRDF (`lucent reference`: exact visibility, the whole surface integrated, no light\n\
+         maps, no radiance-map directions, no disk truncation). Regenerate this page and its images from\n\
+         the workspace root with\n\n\
+         ```sh\n\
+         cargo run -p lucent-tools -- quality\n\
+         ```\n\n\
+         Real-time settings: the scene's own, except size (the reference's), W_s = {}, W_l = {},\n\
+         and N and frames as in each row (N = {} in one frame each, then a converged accumulation of\n\
+         N = {} over {} frames with the directional and with the standard dipole). Adapter: {adapter}.\n\
+         The references use the directional dipole, so the standard-dipole row measures the cost of the\n\
+         older model plus the real-time approximations.\n",
+        args.radiance_size,
+        args.light_size,
+        samples.join(", "),
+        args.converged_samples,
+        args.converged_frames,
+    );
+    p.push_str(
+        "## How to read the figures\n\n\
+         - **FLIP** (NVIDIA, Andersson et al. 2020) models how different two images look to a viewer at\n  \
+         67 pixels per degree; per pixel in [0, 1], 0 = indistinguishable. Both images go through the\n  \
+         scene's tone curve first (`lucent_engine::tonemap`). Mean, 95th and 99th percentile over the pixels.\n\
+         - **RMSE**, **relMSE** (`mean((rt - ref)^2 / (ref^2 + 0.01))`) and **PSNR** (peak = the\n  \
+         reference's brightest channel) are taken on the linear HDR values, all pixels and channels.\n\
+         - **Brightness** is the real-time image's mean value over the reference's: a normalisation error\n  \
+         (a wrong estimator weight, a missing Fresnel factor) shows here first.\n\
+         - Remaining noise in the reference adds to every figure; compare rows of one scene with each other.\n\
+         - Times are wall-clock seconds of the whole headless render on the adapter above (including\n  \
+         set-up), not frame times; `lucent bench` measures those.\n\n\
+         Images: top row the reference, then one column per row of the table; bottom row the FLIP\n\
+         heat map of each against the reference (black = no visible difference, yellow = large).\n\n",
+    );
+    for r in reports {
+        let _ = writeln!(p, "## {}\n\nReference: {}\n", r.name, r.reference_note);
+        p.push_str(
+            "| real-time configuration | FLIP mean | FLIP p95 | FLIP p99 | RMSE | relMSE | PSNR (dB) | brightness | time (s) |\n\
+             |---|---|---|---|---|---|---|---|---|\n",
+        );
+        for row in &r.rows {
+            let _ = writeln!(
+                p,
+                "| {} | {:.4} | {:.4} | {:.4} | {:.5} | {:.5} | {:.2} | {:.3} | {:.1} |",
+                row.config.label,
+                row.flip.mean,
+                row.flip.p95,
+                row.flip.p99,
+                row.hdr.rmse,
+                row.hdr.rel_mse,
+                row.hdr.psnr,
+                row.brightness,
+                row.seconds
+            );
+        }
+        let labels: Vec<&str> = std::iter::once("reference")
+            .chain(configs.iter().map(|c| c.label.as_str()))
+            .collect();
+        let _ = writeln!(
+            p,
+            "\n![{}: {}]({}/{})\n\nColumns: {}.\n",
+            r.name,
+            labels.join(" | "),
+            image_link,
+            r.strip,
+            labels.join("; ")
+        );
+    }
+    p.push_str(GOLDEN_SECTION);
+    p
+}
+
+/// The static part of the page: how the image tests work and how to bless new golden images.
+const GOLDEN_SECTION: &str = "\
+## Image tests
+
+- `cargo test -p lucent-tests --test quality` renders the reference scenes with the real-time
+  renderer at the references' size (N = 32 over 4 frames, W_s = 256, W_l = 512: nearly the
+  converged figures above at a fraction of the time) and asserts a FLIP mean below a per-scene
+  threshold (a table in `tests/tests/quality.rs`, measured with a margin) and a mean brightness
+  within 5 % of the reference.
+- `cargo test -p lucent-tests --test golden` renders every scene in `content/scenes/` at 128 x 128
+  (W_s = W_l = 128, N = 16, 16 frames, fixed seed) and compares it with `tests/golden/<scene>.png`
+  by FLIP mean and 99th percentile thresholds (a table in `tests/tests/golden.rs`; scenes not in it
+  get a default). Each threshold is set from measurement, about twice the FLIP between two renders
+  that differ only in their seed, and the test also checks that a 25 % brighter image would fail it,
+  so the thresholds stay tight enough to catch a normalisation error.
+- On a failure the test writes `target/golden/<scene>-actual.png` and
+  `target/golden/<scene>-difference.png` (FLIP heat map) and names them in its message.
+- A scene without a golden image fails the test: goldens are never created silently.
+- After an intended change to the renderer or a scene, look at the actual images, then regenerate
+  every golden image and commit them:
+
+  ```sh
+  LUCENT_BLESS=1 cargo test -p lucent-tests --test golden
+  git add tests/golden
+  ```
+- Any two images can be compared by hand with `lucent diff expected.png actual.png --out heat.png`
+  (EXR pairs also get RMSE, relative MSE and PSNR); `--max-mean F` and `--max-p99 F` make it exit
+  with status 1 when exceeded, for scripts and CI.
+";
