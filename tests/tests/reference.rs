@@ -6,7 +6,9 @@
 //!    with the plane integral computed here by quadrature over the radius;
 //! 2. the error against a high-spp render falls as `1/sqrt(spp)` (slope -1/2 in log-log);
 //! 3. the BVH's closest, any and all-hits queries agree with brute force over every triangle,
-//!    using an intersection routine written here (plane hit, then edge tests).
+//!    using an intersection routine written here (plane hit, then edge tests);
+//! 4. the real-time renderer and the reference agree in mean brightness on the comparison
+//!    scenes (needs a Vulkan adapter; lavapipe in CI).
 //!
 //! `cargo test -p lucent-tests --test reference -- --nocapture` prints the measured figures.
 
@@ -347,4 +349,54 @@ fn bvh_hits_match_brute_force_on_random_rays() {
         hits > rays / 4,
         "the test should exercise hits: {hits} of {rays}"
     );
+}
+
+/// Mean linear value over the image and channels.
+fn mean_value(image: &lucent_formats::image::HdrImage) -> f64 {
+    image
+        .pixels
+        .iter()
+        .map(|p| p.iter().map(|&v| f64::from(v)).sum::<f64>())
+        .sum::<f64>()
+        / (3 * image.pixels.len()) as f64
+}
+
+/// The real-time renderer (on whatever adapter `GpuContext::new_headless` finds, lavapipe in
+/// CI) and the reference agree in mean brightness on the four comparison scenes: a lost factor
+/// (a Fresnel term, the estimator weight, a point light's falloff) shows here first. Both are
+/// noisy at these sizes; the means are not.
+#[test]
+fn realtime_and_reference_agree_in_mean_brightness() {
+    let ctx =
+        lucent_engine::gpu::context::GpuContext::new_headless().unwrap_or_else(|e| panic!("{e}"));
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../content/scenes");
+    for name in [
+        "sphere_potato",
+        "sphere_grapefruit",
+        "bunny_potato",
+        "dragon_ketchup",
+    ] {
+        let path = dir.join(format!("{name}.ron"));
+        let mut scene = Scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
+        let s = &mut scene.settings;
+        s.size = (64, 64);
+        s.radiance_size = 128;
+        s.light_size = 128;
+        s.samples = 16;
+        let realtime = lucent_engine::gpu::render_headless(&ctx, &scene, 8, &mut |_| {})
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
+        let frame = lucent_engine::extract::extract(&scene);
+        let opts = ReferenceOptions { spp: 32, seed: 5 };
+        let reference = lucent_engine::reference::render(&frame, &scene.assets, &opts, &|_, _| {});
+        let (rt, rf) = (mean_value(&realtime), mean_value(&reference));
+        println!(
+            "{name}: mean real-time {rt:.5}, reference {rf:.5} ({:+.2} %)",
+            100.0 * (rt / rf - 1.0)
+        );
+        assert!(
+            (rt / rf - 1.0).abs() < 0.03,
+            "{name}: real-time mean {rt:.5} differs from the reference mean {rf:.5} by {:+.2} % (more than 3 %)",
+            100.0 * (rt / rf - 1.0)
+        );
+    }
 }
