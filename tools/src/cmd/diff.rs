@@ -231,6 +231,52 @@ mod tests {
         assert!(e.contains("--max-mean"), "{e}");
     }
 
+    fn args(expected: &Path, actual: &Path) -> Args {
+        Args {
+            expected: expected.to_path_buf(),
+            actual: actual.to_path_buf(),
+            out: None,
+            max_mean: None,
+            max_p99: None,
+            exposure: 1.0,
+            tone_map: ToneMap::default(),
+        }
+    }
+
+    fn grey(w: usize, h: usize, v: u8) -> lucent_formats::image::LdrImage {
+        lucent_formats::image::LdrImage {
+            width: w,
+            height: h,
+            pixels: vec![[v; 3]; w * h],
+        }
+    }
+
+    #[test]
+    fn run_writes_the_heat_map_and_fails_on_a_threshold_or_a_size_mismatch() {
+        let dir = std::env::temp_dir().join(format!("lucent-diff-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let (a, b, c) = (dir.join("a.png"), dir.join("b.png"), dir.join("c.png"));
+        write_png(&a, &grey(16, 16, 100)).unwrap();
+        write_png(&b, &grey(16, 16, 160)).unwrap();
+        write_png(&c, &grey(16, 8, 100)).unwrap();
+        let heat = dir.join("heat.png");
+        let mut ok = args(&a, &b);
+        ok.out = Some(heat.clone());
+        ok.max_mean = Some(1.0);
+        run(ok).unwrap();
+        assert_eq!(read_png(&heat).unwrap().width, 16);
+        let mut strict = args(&a, &b);
+        strict.max_mean = Some(0.01);
+        let e = run(strict).unwrap_err().to_string();
+        assert!(e.contains("exceeds --max-mean 0.01"), "{e}");
+        let e = format!("{:#}", run(args(&a, &c)).unwrap_err());
+        assert!(
+            e.contains("a.png") && e.contains("c.png") && e.contains("16x16") && e.contains("16x8"),
+            "{e}"
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
     #[test]
     fn unknown_extension_is_an_error_naming_the_file() {
         let e = format_of(Path::new("shot.jpg")).unwrap_err().to_string();
