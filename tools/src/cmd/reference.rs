@@ -74,6 +74,20 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     {
         bail!("--png {} must end in .png", p.display());
     }
+    // A long render must not end in "folder does not exist": check the outputs' folders first.
+    for out in std::iter::once(&args.out).chain(args.png.as_ref()) {
+        let folder = match out.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p,
+            _ => Path::new("."),
+        };
+        if !folder.is_dir() {
+            bail!(
+                "output folder {} of {} does not exist",
+                folder.display(),
+                out.display()
+            );
+        }
+    }
     if same_file(&args.out, &args.scene) {
         bail!(
             "output {} is the scene file itself; choose another path",
