@@ -649,14 +649,13 @@ fn overlay(ui: &mut egui::Ui, info: &ui::Info) {
                 .fill(egui::Color32::from_black_alpha(150))
                 .inner_margin(4.0)
                 .show(ui, |ui| {
-                    ui.colored_label(
-                        egui::Color32::WHITE,
-                        format!(
-                            "{:.1} ms  {} frames",
-                            info.frame_time * 1e3,
-                            info.accumulated
-                        ),
-                    );
+                    let text = egui::RichText::new(format!(
+                        "{:.1} ms  {} frames",
+                        info.frame_time * 1e3,
+                        info.accumulated
+                    ))
+                    .color(egui::Color32::WHITE);
+                    ui.add(egui::Label::new(text).wrap_mode(egui::TextWrapMode::Extend));
                 });
         });
 }
