@@ -96,10 +96,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         bail!("--exposure {} must be > 0", args.exposure);
     }
     for (flag, v) in [("--max-mean", args.max_mean), ("--max-p99", args.max_p99)] {
-        if let Some(v) = v {
-            if !(0.0..=1.0).contains(&v) {
-                bail!("{flag} {v} is outside FLIP's range 0 to 1");
-            }
+        if let Some(v) = v
+            && !(0.0..=1.0).contains(&v)
+        {
+            bail!("{flag} {v} is outside FLIP's range 0 to 1");
         }
     }
     let (fe, fa) = (format_of(&args.expected)?, format_of(&args.actual)?);
@@ -173,15 +173,15 @@ fn check_thresholds(
     max_p99: Option<f32>,
 ) -> anyhow::Result<()> {
     let mut failed = Vec::new();
-    if let Some(t) = max_mean {
-        if f.mean > t {
-            failed.push(format!("FLIP mean {:.6} exceeds --max-mean {t}", f.mean));
-        }
+    if let Some(t) = max_mean
+        && f.mean > t
+    {
+        failed.push(format!("FLIP mean {:.6} exceeds --max-mean {t}", f.mean));
     }
-    if let Some(t) = max_p99 {
-        if f.p99 > t {
-            failed.push(format!("FLIP p99 {:.6} exceeds --max-p99 {t}", f.p99));
-        }
+    if let Some(t) = max_p99
+        && f.p99 > t
+    {
+        failed.push(format!("FLIP p99 {:.6} exceeds --max-p99 {t}", f.p99));
     }
     if failed.is_empty() {
         Ok(())

@@ -87,7 +87,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             bail!("{flag} must be at least 1");
         }
     }
-    if args.samples.iter().any(|&n| n == 0) {
+    if args.samples.contains(&0) {
         bail!("--samples values must be at least 1");
     }
     let cases = find_cases(&args.references, &args.scenes)?;
