@@ -215,7 +215,7 @@ fn polygon_centroid(corners: &[Point2<f64>]) -> Option<Point2<f64>> {
 /// projections, which the mostly radial BSSRDF integrand rewards.
 fn stratify_projections(mut points: Vec<[f64; 2]>) -> Vec<[f64; 2]> {
     let m = points.len();
-    for axis in 0..2 {
+    for axis in [0, 1] {
         let mut order: Vec<usize> = (0..m).collect();
         order.sort_by(|&a, &b| points[a][axis].total_cmp(&points[b][axis]));
         for (rank, i) in order.into_iter().enumerate() {

@@ -204,10 +204,10 @@ impl SceneWatcher {
     /// Whether the file's modification time changed since the last look. Looks only if
     /// `interval` has passed since the previous look at `now`.
     pub fn changed(&mut self, now: Instant) -> bool {
-        if let Some(last) = self.last_poll {
-            if now.saturating_duration_since(last) < self.interval {
-                return false;
-            }
+        if let Some(last) = self.last_poll
+            && now.saturating_duration_since(last) < self.interval
+        {
+            return false;
         }
         self.last_poll = Some(now);
         let mtime = modified(&self.path);

@@ -606,11 +606,11 @@ impl Running {
         }
 
         self.clock.tick(Instant::now());
-        if let Some(due) = self.screenshot_due {
-            if self.renderer.accumulated_frames() >= due {
-                self.screenshot_due = None;
-                self.screenshot();
-            }
+        if let Some(due) = self.screenshot_due
+            && self.renderer.accumulated_frames() >= due
+        {
+            self.screenshot_due = None;
+            self.screenshot();
         }
         let first = *self.first_frame.get_or_insert_with(Instant::now);
         let keep_going = self.exit_after.is_none_or(|n| self.clock.frames < n);

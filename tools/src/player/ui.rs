@@ -180,14 +180,13 @@ fn contents(ui: &mut egui::Ui, w: &mut Widgets, info: &Info, actions: &mut Vec<A
             light = Some(0);
             w.view = View::LightMap(0);
         }
-        if let Some(mut l) = light {
-            if info.light_maps > 1
-                && ui
-                    .add(egui::Slider::new(&mut l, 0..=info.light_maps - 1).text("light map"))
-                    .changed()
-            {
-                w.view = View::LightMap(l);
-            }
+        if let Some(mut l) = light
+            && info.light_maps > 1
+            && ui
+                .add(egui::Slider::new(&mut l, 0..=info.light_maps - 1).text("light map"))
+                .changed()
+        {
+            w.view = View::LightMap(l);
         }
     });
     let mut layer = match w.view {
@@ -199,14 +198,13 @@ fn contents(ui: &mut egui::Ui, w: &mut Widgets, info: &Info, actions: &mut Vec<A
             layer = Some(0);
             w.view = View::RadianceMap(0);
         }
-        if let Some(mut l) = layer {
-            if info.radiance_layers > 1
-                && ui
-                    .add(egui::Slider::new(&mut l, 0..=info.radiance_layers - 1).text("layer"))
-                    .changed()
-            {
-                w.view = View::RadianceMap(l);
-            }
+        if let Some(mut l) = layer
+            && info.radiance_layers > 1
+            && ui
+                .add(egui::Slider::new(&mut l, 0..=info.radiance_layers - 1).text("layer"))
+                .changed()
+        {
+            w.view = View::RadianceMap(l);
         }
     });
     if w.view != before {
