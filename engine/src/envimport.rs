@@ -185,6 +185,15 @@ impl Grid {
         }
     }
 
+    /// Centre direction of texels `start..end` of row `j`, and the largest angle between it and
+    /// a texel centre of the segment (the first and last are the farthest).
+    fn segment(&self, j: usize, start: usize, end: usize) -> (DVec3, f64) {
+        let phi = PI * (start + end) as f64 / self.width as f64;
+        let s = self.sin_c[j];
+        let c = DVec3::new(s * phi.sin(), self.cos_c[j], -s * phi.cos());
+        (c, c.dot(self.centre(start, j)).clamp(-1.0, 1.0).acos())
+    }
+
     /// Direction of a texel's centre (the [`lucent_formats::envlights::uv_to_direction`] convention).
     fn centre(&self, i: usize, j: usize) -> DVec3 {
         let s = self.sin_c[j];
@@ -237,20 +246,40 @@ fn per_row<T: Send>(
 
 /// The map's irradiance luminance `E(n) = integral L(w) max(0, n . w) dw` for each normal,
 /// summed over texel centres with each texel's exact solid angle.
+///
+/// Rows are cut into segments of [`SEGMENT`] texels within angle `r` of the segment's centre
+/// `c`. Where `n . c >= sin r` every texel of the segment faces `n`, so the clamped sum is
+/// exactly `n . sum(Y omega w)`; where `n . c <= -sin r` none does. Only segments straddling the
+/// horizon of `n` are summed texel by texel.
 pub fn map_irradiance(map: &EnvMap, normals: &[Vec3], progress: Progress) -> Vec<f64> {
     let grid = Grid::new(map.width, map.height);
     let normals: Vec<DVec3> = normals.iter().map(|n| n.as_dvec3()).collect();
     let rows = per_row(map.height, "irradiance", progress, |j| {
         let mut e = vec![0.0f64; normals.len()];
         let row = &map.pixels[j * map.width..(j + 1) * map.width];
-        for (i, p) in row.iter().enumerate() {
-            let y = luminance(p.map(f64::from));
-            if y == 0.0 {
+        for start in (0..map.width).step_by(SEGMENT) {
+            let end = (start + SEGMENT).min(map.width);
+            let (c, r) = grid.segment(j, start, end);
+            let texels = || {
+                row.iter()
+                    .enumerate()
+                    .take(end)
+                    .skip(start)
+                    .map(|(i, p)| (grid.centre(i, j), luminance(p.map(f64::from))))
+            };
+            let moment: DVec3 = texels().map(|(w, y)| w * y).sum();
+            if moment == DVec3::ZERO {
                 continue;
             }
-            let w = grid.centre(i, j);
+            // The margin covers rounding; a segment wrongly sent texel by texel only costs time.
+            let margin = r.sin() + 1e-9;
             for (e, n) in e.iter_mut().zip(&normals) {
-                *e += y * n.dot(w).max(0.0);
+                let nc = n.dot(c);
+                if nc >= margin {
+                    *e += n.dot(moment);
+                } else if nc > -margin {
+                    *e += texels().map(|(w, y)| y * n.dot(w).max(0.0)).sum::<f64>();
+                }
             }
         }
         e.iter().map(|v| v * grid.omega[j]).collect::<Vec<f64>>()
@@ -644,22 +673,50 @@ fn nearest(dirs: &[DVec3], w: DVec3) -> usize {
     best
 }
 
+/// Texels per row segment in the Voronoi pass (see [`voronoi`]).
+const SEGMENT: usize = 32;
+
 /// Assigns every texel to its nearest direction and sums each cell's power.
+///
+/// Each row is cut into segments of [`SEGMENT`] texels. A segment whose texel centres lie within
+/// angle `r` of its centre `c` can only contain texels nearest to a direction `d_k` with
+/// `angle(c, d_k) <= min_j angle(c, d_j) + 2 r` (triangle inequality on the sphere); most
+/// segments have a single such candidate and skip the per-texel search, which is what makes an
+/// 8k map affordable. The result is the brute-force assignment, ties included.
 fn voronoi(map: &EnvMap, grid: &Grid, dirs: &[DVec3], progress: Progress) -> Vec<Cell> {
     let rows = per_row(map.height, "voronoi", progress, |j| {
         let mut cells = vec![Cell::default(); dirs.len()];
         let omega = grid.omega[j];
-        for (i, p) in map.pixels[j * map.width..(j + 1) * map.width]
-            .iter()
-            .enumerate()
-        {
-            if p.iter().all(|&c| c == 0.0) {
-                continue;
-            }
-            let w = grid.centre(i, j);
-            let c = &mut cells[nearest(dirs, w)];
-            for (a, &b) in c.power.iter_mut().zip(p) {
-                *a += f64::from(b);
+        let row = &map.pixels[j * map.width..(j + 1) * map.width];
+        let mut candidates: Vec<usize> = Vec::with_capacity(dirs.len());
+        let mut sub: Vec<DVec3> = Vec::with_capacity(dirs.len());
+        for start in (0..map.width).step_by(SEGMENT) {
+            let end = (start + SEGMENT).min(map.width);
+            let (c, r) = grid.segment(j, start, end);
+            let angles: Vec<f64> = dirs
+                .iter()
+                .map(|d| d.dot(c).clamp(-1.0, 1.0).acos())
+                .collect();
+            let closest = angles.iter().cloned().fold(f64::INFINITY, f64::min);
+            // The margin covers rounding in acos; an extra candidate only costs time.
+            let limit = closest + 2.0 * r + 1e-9;
+            candidates.clear();
+            candidates.extend((0..dirs.len()).filter(|&k| angles[k] <= limit));
+            sub.clear();
+            sub.extend(candidates.iter().map(|&k| dirs[k]));
+            for (i, p) in row.iter().enumerate().take(end).skip(start) {
+                if p.iter().all(|&v| v == 0.0) {
+                    continue;
+                }
+                let k = if candidates.len() == 1 {
+                    candidates[0]
+                } else {
+                    // Candidates keep index order, so ties go to the lower index as in `nearest`.
+                    candidates[nearest(&sub, grid.centre(i, j))]
+                };
+                for (a, &b) in cells[k].power.iter_mut().zip(p) {
+                    *a += f64::from(b);
+                }
             }
         }
         for c in &mut cells {
@@ -916,6 +973,80 @@ mod tests {
         assert_eq!(m.pixels[1], [0.0, 2.0, 3.0]);
         assert_eq!(m.pixels[2], [0.0; 3]);
         assert_eq!(m.pixels[3], [1.0; 3]);
+    }
+
+    #[test]
+    fn segmented_voronoi_is_the_brute_force_assignment() {
+        // A textured map and scattered directions (some close together, one at the pole):
+        // every cell's power must equal the texel-by-texel nearest-direction sum exactly.
+        let (w, h) = (300, 150);
+        let mut img = HdrImage::new(w, h);
+        for (k, p) in img.pixels.iter_mut().enumerate() {
+            let v = ((k * 7919) % 101) as f32 / 100.0;
+            *p = [v, 0.5 * v + 0.1, 1.0 - v];
+        }
+        let m = EnvMap::new("t.exr", img);
+        let grid = Grid::new(w, h);
+        let mut dirs: Vec<DVec3> = sobol_points(23, 5)
+            .iter()
+            .map(|p| {
+                let d = lucent_formats::envlights::uv_to_direction(p[0] as f32, p[1] as f32);
+                Vec3::from(d).as_dvec3()
+            })
+            .collect();
+        dirs.push(DVec3::Y);
+        dirs.push((dirs[0] + DVec3::splat(1e-4)).normalize());
+        let fast = voronoi(&m, &grid, &dirs, &quiet);
+        let mut brute = vec![[0.0f64; 3]; dirs.len()];
+        for j in 0..h {
+            let mut row = vec![[0.0f64; 3]; dirs.len()];
+            for i in 0..w {
+                let p = m.pixels[j * w + i];
+                let k = nearest(&dirs, grid.centre(i, j));
+                for c in 0..3 {
+                    row[k][c] += f64::from(p[c]);
+                }
+            }
+            for (b, r) in brute.iter_mut().zip(row) {
+                for c in 0..3 {
+                    b[c] += r[c] * grid.omega[j];
+                }
+            }
+        }
+        for (f, b) in fast.iter().zip(&brute) {
+            for c in 0..3 {
+                assert!(
+                    (f.power[c] - b[c]).abs() <= 1e-12 * b[c].max(1.0),
+                    "{:?} vs {b:?}",
+                    f.power
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn segmented_irradiance_is_the_texel_sum() {
+        let (w, h) = (300, 150);
+        let mut img = HdrImage::new(w, h);
+        for (k, p) in img.pixels.iter_mut().enumerate() {
+            let v = ((k * 7919) % 101) as f32 / 100.0;
+            *p = [v, 0.5 * v + 0.1, 1.0 - v];
+        }
+        let m = EnvMap::new("t.exr", img);
+        let grid = Grid::new(w, h);
+        let normals = cube_normals();
+        let fast = map_irradiance(&m, &normals, &quiet);
+        for (n, f) in normals.iter().zip(&fast) {
+            let n = n.as_dvec3();
+            let mut brute = 0.0;
+            for j in 0..h {
+                for i in 0..w {
+                    let y = luminance(m.pixels[j * w + i].map(f64::from));
+                    brute += y * grid.omega[j] * n.dot(grid.centre(i, j)).max(0.0);
+                }
+            }
+            assert!((f - brute).abs() <= 1e-10 * brute, "{n}: {f} vs {brute}");
+        }
     }
 
     #[test]

@@ -251,7 +251,14 @@ fn bench(options: &Options) -> anyhow::Result<()> {
                 let t0 = Instant::now();
                 let map: EnvMap = envimport::read_map(&path, false)?;
                 let t1 = Instant::now();
-                let r = envimport::import(&map, &o, &|_, _, _| {})?;
+                // When each stage of the import started, for the breakdown line.
+                let stages = std::sync::Mutex::new(Vec::<(&'static str, Instant)>::new());
+                let r = envimport::import(&map, &o, &|stage, _, _| {
+                    let mut s = stages.lock().expect("no stage callback panics");
+                    if s.last().is_none_or(|(last, _)| *last != stage) {
+                        s.push((stage, Instant::now()));
+                    }
+                })?;
                 let t2 = Instant::now();
                 let _ = envimport::preview(&map, &r.lights, 2048);
                 let t3 = Instant::now();
@@ -267,6 +274,14 @@ fn bench(options: &Options) -> anyhow::Result<()> {
                         .map(|m| format!("{m:.0}"))
                         .unwrap_or("?".into())
                 );
+                let stages = stages.into_inner().expect("no stage callback panics");
+                let ends = stages.iter().skip(1).map(|(_, t)| *t).chain([t2]);
+                let breakdown: Vec<String> = stages
+                    .iter()
+                    .zip(ends)
+                    .map(|((name, t), end)| format!("{name} {:.3}", (end - *t).as_secs_f64()))
+                    .collect();
+                println!("{:<12} import stages (s): {}", "", breakdown.join(", "));
             }
             std::fs::remove_file(&path).with_context(|| format!("removing {}", path.display()))?;
         }
