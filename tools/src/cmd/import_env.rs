@@ -291,3 +291,66 @@ fn bench(options: &Options) -> anyhow::Result<()> {
     let _ = std::fs::remove_dir_all(&dir);
     result
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::Parser;
+
+    #[derive(Parser)]
+    struct Cli {
+        #[command(flatten)]
+        args: Args,
+    }
+
+    fn parse(argv: &[&str]) -> Result<Args, clap::Error> {
+        Cli::try_parse_from(std::iter::once("import-env").chain(argv.iter().copied()))
+            .map(|c| c.args)
+    }
+
+    #[test]
+    fn defaults_and_conflicts() {
+        let a = parse(&["map.exr", "-o", "out.ron"]).expect("plain import parses");
+        assert_eq!(a.count, 16);
+        assert!(a.method == default_method() && a.relax == envimport::DEFAULT_RELAX);
+        assert!(parse(&["map.exr"]).is_err(), "--output is required");
+        assert!(parse(&["--compare", "a.exr", "b.exr"]).is_ok());
+        assert!(parse(&["--compare", "a.exr", "-o", "x.ron"]).is_err());
+        assert!(parse(&["--bench"]).is_ok());
+        assert!(parse(&["--bench", "--compare"]).is_err());
+        assert!(parse(&["map.exr", "-o", "x.ron", "--method", "sideways"]).is_err());
+    }
+
+    #[test]
+    fn run_writes_a_loadable_light_list() {
+        let dir =
+            std::env::temp_dir().join(format!("lucent-import-env-cli-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).expect("temp dir");
+        let map = dir.join("sky.exr");
+        lucent_formats::image::write_exr(&map, &synthetic(64, 32)).expect("write map");
+        let out = dir.join("sky_lights.ron");
+        let args = parse(&[
+            map.to_str().expect("utf-8 temp path"),
+            "-o",
+            out.to_str().expect("utf-8 temp path"),
+            "--method",
+            "importance",
+            "--count",
+            "8",
+        ])
+        .expect("parses");
+        run(args).expect("import runs");
+        let env = lucent_formats::envlights::load(&out).expect("output loads");
+        assert_eq!(env.method, Method::Importance);
+        assert!(!env.lights.is_empty() && env.lights.len() <= 8);
+        let missing = parse(&[
+            map.to_str().expect("utf-8"),
+            "-o",
+            "/nonexistent-lucent/x.ron",
+        ])
+        .expect("parses");
+        let e = run(missing).expect_err("missing folder");
+        assert!(format!("{e:#}").contains("does not exist"), "{e:#}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}
