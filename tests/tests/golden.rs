@@ -20,7 +20,8 @@ use lucent_engine::world::Scene;
 use lucent_formats::image::{HdrImage, read_png, write_png};
 use std::path::{Path, PathBuf};
 
-/// Image width and height. Small, so that all scenes render on lavapipe on two cores in seconds.
+/// Image width and height. Small, so that all scenes together render on lavapipe on two cores
+/// in well under a minute.
 const SIZE: u32 = 128;
 /// W_s and W_l: enough texels for a 128-pixel view of each object.
 const MAP_SIZE: u32 = 128;
