@@ -1050,6 +1050,27 @@ mod tests {
     }
 
     #[test]
+    fn output_does_not_depend_on_the_thread_count() {
+        let (w, h) = (1100, 550);
+        let mut img = HdrImage::new(w, h);
+        for (k, p) in img.pixels.iter_mut().enumerate() {
+            let v = ((k * 7919) % 101) as f32 / 100.0;
+            *p = [v, 0.5 * v + 0.1, 1.0 - v];
+        }
+        let m = EnvMap::new("t.exr", img);
+        let run = |threads: usize| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .expect("thread pool")
+                .install(|| import(&m, &Options::default(), &quiet).expect("import"))
+        };
+        let (a, b) = (run(1), run(3));
+        assert_eq!(a.lights, b.lights);
+        assert_eq!(a.error, b.error);
+    }
+
+    #[test]
     fn merged_draws_keep_the_importance_total() {
         // One lit texel: every draw lands there and merges into one light carrying S.
         let mut img = HdrImage::new(16, 8);
