@@ -68,11 +68,13 @@ fn tick_step(span: f64) -> f64 {
         .unwrap_or(10.0 * p)
 }
 
-/// Draws the chart: bars left to right, a millisecond axis and a legend of the passes.
+/// Draws the chart: a title (lines split at `\n`), bars left to right, a millisecond axis and a
+/// legend of the passes.
 pub fn render(title: &str, bars: &[Bar]) -> LdrImage {
-    let (left, right, top, bottom) = (110i64, 30i64, 70i64, 60i64);
-    let bar_w = 26i64;
-    let gap = 18i64;
+    let (left, right, top, bottom) = (110i64, 30i64, 100i64, 60i64);
+    // Slots wide enough for a five-character label ("N=100") under each bar.
+    let bar_w = 30i64;
+    let gap = 36i64;
     let plot_w = (bars.len() as i64 * (bar_w + gap)).max(300);
     let w = left + plot_w + right + 260;
     let h = 520i64;
@@ -93,7 +95,9 @@ pub fn render(title: &str, bars: &[Bar]) -> LdrImage {
     let top_value = (max / step).ceil() * step;
     let y_of = |v: f64| top + plot_h - (v / top_value * plot_h as f64).round() as i64;
 
-    c.text(left, 20, &title.to_uppercase(), black);
+    for (i, line) in title.to_uppercase().lines().enumerate() {
+        c.text(10, 10 + i as i64 * LINE_H, line, black);
+    }
     // Grid and tick labels.
     let mut t = 0.0;
     while t <= top_value + 1e-9 {
@@ -107,7 +111,7 @@ pub fn render(title: &str, bars: &[Bar]) -> LdrImage {
         c.text(left - 8 - text_width(&label), y - 7, &label, black);
         t += step;
     }
-    c.text(10, top - 30, "GPU MS PER FRAME", black);
+    c.text(10, top - 28, "GPU MS PER FRAME", black);
     // Bars, stacked bottom-up in pass order.
     for (i, bar) in bars.iter().enumerate() {
         let x = left + gap / 2 + i as i64 * (bar_w + gap);
@@ -212,7 +216,7 @@ mod tests {
             }],
         );
         // Count each pass colour's pixels in the bar's column (the legend is right of it).
-        let x = 110 + 9 + 13;
+        let x = 110 + 18 + 15;
         let count = |c: [u8; 3]| {
             (0..img.height)
                 .filter(|&y| img.pixels[y * img.width + x] == c)

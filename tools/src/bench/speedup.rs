@@ -30,7 +30,8 @@ pub struct Plan {
     pub frames: u32,
     /// Samples per pixel of the truth image.
     pub truth_spp: u32,
-    /// The largest reference spp tried when looking for the real-time renderer's error.
+    /// The largest reference spp tried when looking for the real-time renderer's error; keep
+    /// it well below `truth_spp`, or the truth's own noise sets the errors measured.
     pub max_spp: u32,
 }
 

@@ -16,8 +16,9 @@ use std::time::Instant;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum Preset {
-    /// A reduced grid (small maps and image, few frames, two models) that finishes within
-    /// minutes on a CPU-only machine (lavapipe); not comparable with the seed's absolute figures.
+    /// A reduced grid (small maps and image, few frames, the 10^6 model in the N table only)
+    /// that finishes within minutes on a CPU-only machine (lavapipe); not comparable with the
+    /// seed's absolute figures.
     Quick,
     /// The seed's full grid: three models, N in {1, 10, 50, 100}, W_s in {256, 512, 1024},
     /// K in {4, 8, 16, 32}, 512x512 image; for a real GPU.
@@ -48,11 +49,17 @@ pub struct Args {
     /// Leave out the speed-up against the CPU reference renderer (its slowest part).
     #[arg(long)]
     pub skip_speedup: bool,
+    /// Leave out the frame-time tables (memory, throughput of the reference and the speed-up
+    /// only).
+    #[arg(long)]
+    pub skip_tables: bool,
 }
 
 /// What one preset runs.
 struct Grid {
-    models: Vec<Model>,
+    /// Models of the N table, and of the W_s and K tables.
+    models_n: Vec<Model>,
+    models_ws_k: Vec<Model>,
     size: (u32, u32),
     wl: u32,
     /// N sweep at (K, W_s); W_s sweep at (N, K); K sweep at (N, W_s).
@@ -85,7 +92,8 @@ const MODELS: [Model; 3] = [
 fn grid(preset: Preset) -> Grid {
     match preset {
         Preset::Seed => Grid {
-            models: MODELS.to_vec(),
+            models_n: MODELS.to_vec(),
+            models_ws_k: MODELS.to_vec(),
             size: (512, 512),
             wl: 512,
             n_values: vec![1, 10, 50, 100],
@@ -107,12 +115,14 @@ fn grid(preset: Preset) -> Grid {
             },
             speedup: speedup::Plan {
                 frames: 256,
-                truth_spp: 1024,
+                truth_spp: 4096,
                 max_spp: 1024,
             },
         },
         Preset::Quick => Grid {
-            models: MODELS[..2].to_vec(),
+            // The 10^6 model costs seconds per first frame on lavapipe: N table only.
+            models_n: MODELS.to_vec(),
+            models_ws_k: MODELS[..2].to_vec(),
             size: (128, 128),
             wl: 256,
             n_values: vec![1, 10, 50, 100],
@@ -132,10 +142,12 @@ fn grid(preset: Preset) -> Grid {
                 wl: 256,
                 size: (256, 256),
             },
+            // The real-time error levels off within a few frames; the truth has 4x the
+            // largest reference spp so that its own noise stays below the errors measured.
             speedup: speedup::Plan {
-                frames: 64,
-                truth_spp: 64,
-                max_spp: 64,
+                frames: 16,
+                truth_spp: 1024,
+                max_spp: 256,
             },
         },
     }
@@ -190,8 +202,18 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         wl: g.wl,
         size: g.size,
     };
-    for sweep in [Sweep::N, Sweep::Ws, Sweep::K] {
-        for model in &g.models {
+    let sweeps = if args.skip_tables {
+        Vec::new()
+    } else {
+        vec![Sweep::N, Sweep::Ws, Sweep::K]
+    };
+    for sweep in sweeps {
+        let models = if sweep == Sweep::N {
+            &g.models_n
+        } else {
+            &g.models_ws_k
+        };
+        for model in models {
             let values = match sweep {
                 Sweep::N => &g.n_values,
                 Sweep::Ws => &g.ws_values,
@@ -305,8 +327,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             })
             .collect();
         let title = format!(
-            "first frame by pass, potato, K={} W_s={}: {}",
-            g.k_fixed, g.ws_fixed, results.adapter
+            "first frame by pass, potato, K={}, W_s={}, W_l={}\n{}",
+            g.k_fixed, g.ws_fixed, g.wl, results.adapter
         );
         lucent_formats::image::write_png(p, &plot::render(&title, &bars))?;
         eprintln!("wrote {}", p.display());
