@@ -75,6 +75,8 @@ impl MaterialRaw {
         let mut shortest_mfp = f32::INFINITY;
         let mut longest_range_sigma = f32::INFINITY;
         let mut min_sigma_t_p = f32::INFINITY;
+        // Per-channel indexing into several parallel arrays reads best as a plain loop.
+        #[allow(clippy::needless_range_loop)]
         for c in 0..3 {
             let sigma_a = medium.sigma_a[c].max(0.0);
             let sigma_s_p = sp[c].max(0.0);

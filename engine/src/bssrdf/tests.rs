@@ -144,6 +144,10 @@ fn directional_dipole_conserves_energy_at_normal_incidence() {
         let m = MaterialRaw::new(&p.medium);
         for c in 0..3 {
             let albedo = directional_albedo(&m, c);
+            eprintln!(
+                "{:<11} channel {c}: alpha' = {:.5}, exitant fraction {albedo:.4}",
+                p.name, m.alpha_p[c]
+            );
             assert!(
                 albedo.is_finite() && albedo >= 0.0,
                 "{} channel {c}: {albedo}",
@@ -183,24 +187,56 @@ fn directional_dipole_conserves_energy_at_normal_incidence() {
 /// The Monte Carlo photon counts per channel of the test comparison (the docs use more).
 const MC_PHOTONS: u64 = 100_000;
 
-/// The Monte Carlo truth conserves energy: without absorption every entering photon leaves.
+/// Chandrasekhar's H-function for isotropic scattering of albedo `a`, by iterating
+/// `1 / H(mu) = sqrt(1 - a) + (a / 2) Integral_0^1 mu' H(mu') / (mu + mu') dmu'` on a midpoint
+/// grid (Chandrasekhar, Radiative Transfer, 1950, ch. V).
+fn chandrasekhar_h(a: f64, mu: f64) -> f64 {
+    let n = 2000;
+    let nodes: Vec<f64> = (0..n).map(|k| (k as f64 + 0.5) / n as f64).collect();
+    let mut h = vec![1.0; n];
+    let integral = |h: &[f64], m: f64| -> f64 {
+        nodes
+            .iter()
+            .zip(h)
+            .map(|(&x, &hx)| x * hx / (m + x))
+            .sum::<f64>()
+            / n as f64
+    };
+    for _ in 0..200 {
+        let next: Vec<f64> = nodes
+            .iter()
+            .map(|&m| 1.0 / ((1.0 - a).sqrt() + 0.5 * a * integral(&h, m)))
+            .collect();
+        h = next;
+    }
+    1.0 / ((1.0 - a).sqrt() + 0.5 * a * integral(&h, mu))
+}
+
+/// The Monte Carlo random walk against an exact result: a collimated beam at normal incidence on
+/// an index-matched half-space of isotropic scatterers reflects `1 - H(1) sqrt(1 - a)` of its flux.
 #[test]
-fn monte_carlo_conserves_energy_without_absorption() {
+fn monte_carlo_matches_chandrasekhar_reflectance() {
+    let a = 0.9;
+    let exact = 1.0 - chandrasekhar_h(a, 1.0) * (1.0 - a).sqrt();
     let setup = montecarlo::McSetup {
-        sigma_a: 0.0,
-        sigma_s: 1.0,
-        g: 0.5,
-        eta: 1.3,
-        incidence_deg: 30.0,
-        photons: 4_000,
+        sigma_a: 1.0 - a,
+        sigma_s: a,
+        g: 0.0,
+        eta: 1.0,
+        incidence_deg: 0.0,
+        photons: 40_000,
         seed: 3,
         edges: vec![0.0, 1e9],
         sector: std::f64::consts::PI,
     };
     let r = montecarlo::simulate(&setup);
+    eprintln!(
+        "albedo {a}: MC reflectance {}, exact {exact}",
+        r.total_exitant
+    );
     assert!(
-        (r.total_exitant - 1.0).abs() < 0.02,
-        "exitant fraction {}",
+        (r.total_exitant - exact).abs() < 0.01,
+        "MC {} vs exact {exact}",
         r.total_exitant
     );
 }

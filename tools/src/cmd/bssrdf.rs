@@ -177,17 +177,17 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             .map(|i| -extent + 2.0 * extent * i as f32 / (n - 1) as f32)
             .collect();
         let mut series = Vec::new();
-        for c in 0..3 {
+        for (c, &color) in CHANNEL.iter().enumerate() {
             let curve =
                 |f: &dyn Fn(f32) -> Vec3| xs.iter().map(|&x| (x as f64, f(x)[c] as f64)).collect();
             series.push(Series {
-                color: CHANNEL[c],
+                color,
                 style: Style::Solid,
                 points: curve(&dd),
                 errors: None,
             });
             series.push(Series {
-                color: CHANNEL[c],
+                color,
                 style: Style::Dashed,
                 points: curve(&sd),
                 errors: None,
@@ -205,6 +205,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                     ("DIRECTIONAL".into(), Style::Solid, [40, 40, 40]),
                     ("STANDARD".into(), Style::Dashed, [40, 40, 40]),
                 ],
+                log_y: true,
             },
         )?;
     }
@@ -365,68 +366,125 @@ fn monte_carlo(args: &Args, name: &str, medium: &Medium, photons: u64) -> anyhow
         cmp.rms_directional, cmp.rms_standard
     );
     if let Some(path) = &args.plot {
-        let mut series = Vec::new();
-        for ch in &cmp.channels {
-            let c = ch.channel;
-            let centres: Vec<f64> = ch.edges.windows(2).map(|e| 0.5 * (e[0] + e[1])).collect();
-            // Backward bins on the negative side, nearest the origin last.
-            let both = |fwd: &[f64], bwd: &[f64]| -> Vec<(f64, f64)> {
-                let mut v: Vec<(f64, f64)> = centres
-                    .iter()
-                    .zip(bwd)
-                    .rev()
-                    .map(|(r, s)| (-r, *s))
-                    .collect();
-                v.extend(centres.iter().zip(fwd).map(|(r, s)| (*r, *s)));
-                v
-            };
-            let errors: Vec<f64> = ch
-                .mc
-                .backward_err
-                .iter()
-                .rev()
-                .chain(&ch.mc.forward_err)
-                .copied()
-                .collect();
-            series.push(Series {
-                color: CHANNEL[c],
-                style: Style::Solid,
-                points: both(&ch.directional[0], &ch.directional[1]),
-                errors: None,
-            });
-            series.push(Series {
-                color: CHANNEL[c],
-                style: Style::Dashed,
-                points: both(&ch.standard[0], &ch.standard[1]),
-                errors: None,
-            });
-            series.push(Series {
-                color: CHANNEL[c],
-                style: Style::Markers,
-                points: both(&ch.mc.forward, &ch.mc.backward),
-                errors: Some(errors),
-            });
-        }
-        let title = format!(
-            "{name}: MONTE CARLO VS DIPOLES, {} DEG FROM THE LEFT",
-            args.incidence
-        );
-        write_plot(
-            path,
-            &Plot {
-                title: &title,
-                x_label: "BIN CENTRE ALONG THE PLANE OF INCIDENCE (MM)",
-                y_label: "BIN-AVERAGED S_D (MM^-2 SR^-1)",
-                series,
-                legend: vec![
-                    ("DIRECTIONAL".into(), Style::Solid, [40, 40, 40]),
-                    ("STANDARD".into(), Style::Dashed, [40, 40, 40]),
-                    ("MONTE CARLO".into(), Style::Markers, [40, 40, 40]),
-                ],
-            },
-        )?;
+        plot_comparison(path, name, args.incidence, &cmp)?;
     }
     Ok(())
+}
+
+/// Two figures of a Monte Carlo comparison: bin-averaged profiles (log scale) at `path`, and
+/// the dipoles' relative errors against the simulation by distance in scattering ranges at
+/// `<stem>_error.png`. Each side of the point of incidence is its own curve.
+fn plot_comparison(
+    path: &std::path::Path,
+    name: &str,
+    incidence: f32,
+    cmp: &montecarlo::Comparison,
+) -> anyhow::Result<()> {
+    let mut profiles = Vec::new();
+    let mut errors = Vec::new();
+    for ch in &cmp.channels {
+        let color = CHANNEL[ch.channel];
+        // The first edge is RANGE_EDGES[0] / sigma_tr.
+        let str_ = montecarlo::RANGE_EDGES[0] / ch.edges[0];
+        let centres: Vec<f64> = ch.edges.windows(2).map(|e| 0.5 * (e[0] + e[1])).collect();
+        for (side, sign) in [(0usize, 1.0), (1, -1.0)] {
+            let mc = if side == 0 {
+                &ch.mc.forward
+            } else {
+                &ch.mc.backward
+            };
+            let mc_err = if side == 0 {
+                &ch.mc.forward_err
+            } else {
+                &ch.mc.backward_err
+            };
+            let at = |v: &[f64]| -> Vec<(f64, f64)> {
+                centres.iter().zip(v).map(|(r, s)| (sign * r, *s)).collect()
+            };
+            profiles.push(Series {
+                color,
+                style: Style::Solid,
+                points: at(&ch.directional[side]),
+                errors: None,
+            });
+            profiles.push(Series {
+                color,
+                style: Style::Dashed,
+                points: at(&ch.standard[side]),
+                errors: None,
+            });
+            profiles.push(Series {
+                color,
+                style: Style::Markers,
+                points: at(mc),
+                errors: Some(mc_err.clone()),
+            });
+            let rel = |model: &[f64]| -> Vec<(f64, f64)> {
+                centres
+                    .iter()
+                    .zip(model.iter().zip(mc))
+                    .map(|(r, (m, t))| (sign * r * str_, 100.0 * (m / t - 1.0)))
+                    .collect()
+            };
+            errors.push(Series {
+                color,
+                style: Style::Solid,
+                points: rel(&ch.directional[side]),
+                errors: None,
+            });
+            errors.push(Series {
+                color,
+                style: Style::Dashed,
+                points: rel(&ch.standard[side]),
+                errors: None,
+            });
+            // The simulation's own standard error, as a band around zero.
+            let noise: Vec<(f64, f64)> = centres.iter().map(|r| (sign * r * str_, 0.0)).collect();
+            let pct: Vec<f64> = mc_err.iter().zip(mc).map(|(e, t)| 100.0 * e / t).collect();
+            errors.push(Series {
+                color,
+                style: Style::Markers,
+                points: noise,
+                errors: Some(pct),
+            });
+        }
+    }
+    let legend = |mc: &str| {
+        vec![
+            ("DIRECTIONAL".to_string(), Style::Solid, [40, 40, 40]),
+            ("STANDARD".to_string(), Style::Dashed, [40, 40, 40]),
+            (mc.to_string(), Style::Markers, [40, 40, 40]),
+        ]
+    };
+    let title = format!("{name}: MONTE CARLO VS DIPOLES, {incidence} DEG FROM THE LEFT");
+    write_plot(
+        path,
+        &Plot {
+            title: &title,
+            x_label: "BIN CENTRE ALONG THE PLANE OF INCIDENCE (MM)",
+            y_label: "BIN-AVERAGED S_D (MM^-2 SR^-1)",
+            series: profiles,
+            legend: legend("MONTE CARLO"),
+            log_y: true,
+        },
+    )?;
+    let stem = path
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let error_path = path.with_file_name(format!("{stem}_error.png"));
+    let title = format!("{name}: DIPOLE ERROR VS MONTE CARLO, {incidence} DEG");
+    write_plot(
+        &error_path,
+        &Plot {
+            title: &title,
+            x_label: "BIN CENTRE IN SCATTERING RANGES (R SIGMA_TR)",
+            y_label: "RELATIVE ERROR (%)",
+            series: errors,
+            legend: legend("MC STD. ERROR"),
+            log_y: false,
+        },
+    )
 }
 
 /// CPU (and GPU, when there is one) evaluations per second of both models on random pairs of

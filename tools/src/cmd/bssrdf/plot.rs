@@ -1,4 +1,4 @@
-//! A small line plot with a logarithmic y axis, drawn pixel by pixel into an [`LdrImage`] (no
+//! A small line plot with a logarithmic or linear y axis, drawn pixel by pixel into an [`LdrImage`] (no
 //! plotting dependency): axes, decade grid, tick labels in a built-in 5x7 font, solid and dashed
 //! curves, markers with error bars, and a legend.
 
@@ -28,6 +28,8 @@ pub struct Plot<'a> {
     pub y_label: &'a str,
     pub series: Vec<Series>,
     pub legend: Vec<(String, Style, [u8; 3])>,
+    /// Logarithmic y axis (whole decades) when true, linear otherwise.
+    pub log_y: bool,
 }
 
 const W: usize = 960;
@@ -135,7 +137,7 @@ pub fn render(plot: &Plot) -> LdrImage {
         plot.series
             .iter()
             .flat_map(|s| s.points.iter())
-            .filter(|p| p.1 > 0.0)
+            .filter(|p| p.1.is_finite() && (!plot.log_y || p.1 > 0.0))
     };
     let (mut x0, mut x1) = (f64::INFINITY, f64::NEG_INFINITY);
     let (mut ymin, mut ymax) = (f64::INFINITY, f64::NEG_INFINITY);
@@ -145,33 +147,69 @@ pub fn render(plot: &Plot) -> LdrImage {
         ymin = ymin.min(y);
         ymax = ymax.max(y);
     }
-    if !(x0 < x1) {
+    if !x0.is_finite() || !x1.is_finite() || x0 >= x1 {
         (x0, x1) = (x0.min(0.0) - 1.0, x1.max(0.0) + 1.0);
     }
-    if !(ymin > 0.0 && ymax.is_finite()) {
-        (ymin, ymax) = (1e-6, 1.0);
-    }
-    let d1 = ymax.log10().ceil();
-    let d0 = ymin.log10().floor().max(d1 - MAX_DECADES).min(d1 - 1.0);
-    let (px0, px1) = (LEFT as f64, (W - RIGHT) as f64);
-    let (py0, py1) = (TOP as f64, (H - BOTTOM) as f64);
-    let sx = |x: f64| px0 + (x - x0) / (x1 - x0) * (px1 - px0);
-    let sy = |y: f64| py1 - (y.log10() - d0) / (d1 - d0) * (py1 - py0);
     let grid = [225, 225, 225];
     let ink = [30, 30, 30];
-    // Decade grid and labels.
-    let mut d = d0;
-    while d <= d1 + 1e-9 {
-        let y = sy(10f64.powf(d)).round() as i64;
-        cv.rect(px0 as i64, y, px1 as i64, y, grid);
-        let label = format!("1E{}", d as i64);
-        cv.text(
-            px0 as i64 - 8 - Canvas::text_width(&label),
-            y - 7,
-            &label,
-            ink,
-        );
-        d += 1.0;
+    let (px0, px1) = (LEFT as f64, (W - RIGHT) as f64);
+    let (py0, py1) = (TOP as f64, (H - BOTTOM) as f64);
+    // The y axis maps `axis(y)` linearly from [a0, a1] onto the plot's height.
+    let (a0, a1, axis): (f64, f64, fn(f64) -> f64) = if plot.log_y {
+        if !(ymin > 0.0 && ymax.is_finite()) {
+            (ymin, ymax) = (1e-6, 1.0);
+        }
+        let d1 = ymax.log10().ceil();
+        let d0 = ymin.log10().floor().max(d1 - MAX_DECADES).min(d1 - 1.0);
+        (d0, d1, f64::log10)
+    } else {
+        if !ymin.is_finite() || !ymax.is_finite() || ymin >= ymax {
+            (ymin, ymax) = (ymin.min(0.0) - 1.0, ymax.max(0.0) + 1.0);
+        }
+        let step = nice_step((ymax - ymin) / 6.0);
+        (
+            (ymin / step).floor() * step,
+            (ymax / step).ceil() * step,
+            |y| y,
+        )
+    };
+    let sx = |x: f64| px0 + (x - x0) / (x1 - x0) * (px1 - px0);
+    let sy = |y: f64| py1 - (axis(y) - a0) / (a1 - a0) * (py1 - py0);
+    if plot.log_y {
+        // Decade grid and labels.
+        let mut d = a0;
+        while d <= a1 + 1e-9 {
+            let y = sy(10f64.powf(d)).round() as i64;
+            cv.rect(px0 as i64, y, px1 as i64, y, grid);
+            let label = format!("1E{}", d as i64);
+            cv.text(
+                px0 as i64 - 8 - Canvas::text_width(&label),
+                y - 7,
+                &label,
+                ink,
+            );
+            d += 1.0;
+        }
+    } else {
+        let step = nice_step((a1 - a0) / 6.0);
+        let mut t = a0;
+        while t <= a1 + 1e-9 * step {
+            let y = sy(t).round() as i64;
+            let colour = if t.abs() < 1e-9 * step {
+                [150, 150, 150]
+            } else {
+                grid
+            };
+            cv.rect(px0 as i64, y, px1 as i64, y, colour);
+            let label = format_tick(t);
+            cv.text(
+                px0 as i64 - 8 - Canvas::text_width(&label),
+                y - 7,
+                &label,
+                ink,
+            );
+            t += step;
+        }
     }
     // x ticks at a round step.
     let step = nice_step((x1 - x0) / 8.0);
@@ -205,7 +243,7 @@ pub fn render(plot: &Plot) -> LdrImage {
             .points
             .iter()
             .enumerate()
-            .filter(|(_, p)| p.1 > 0.0)
+            .filter(|(_, p)| p.1.is_finite() && (!plot.log_y || p.1 > 0.0))
             .map(|(i, p)| (sx(p.0), sy(p.1), i))
             .collect();
         match s.style {
@@ -226,7 +264,11 @@ pub fn render(plot: &Plot) -> LdrImage {
                     if let Some(err) = &s.errors {
                         let (v, e) = (s.points[i].1, err[i]);
                         let top = clip(sy(v + e));
-                        let bottom = if v - e > 0.0 { clip(sy(v - e)) } else { py1 };
+                        let bottom = if v - e > 0.0 || !plot.log_y {
+                            clip(sy(v - e))
+                        } else {
+                            py1
+                        };
                         cv.rect(x as i64, top as i64, x as i64 + 1, bottom as i64, s.color);
                     }
                     let (xi, yi) = (x as i64, clip(y) as i64);
@@ -435,6 +477,9 @@ fn glyph(c: char) -> [&'static str; 7] {
         ],
         ':' => [
             "     ", " ##  ", " ##  ", "     ", " ##  ", " ##  ", "     ",
+        ],
+        '%' => [
+            "##  #", "##  #", "   # ", "  #  ", " #   ", "#  ##", "#  ##",
         ],
         '_' => [
             "     ", "     ", "     ", "     ", "     ", "     ", "#####",
