@@ -480,3 +480,68 @@ fn changes_restart_accumulation_only_when_they_change_the_result() {
         "stale maps after a light move"
     );
 }
+
+/// The real-time renderer against the CPU reference renderer (exact visibility, BSSRDF sampled
+/// over whole surfaces, an independent implementation of the same frame data): the mean
+/// radiance of the image and of every bright 8 x 8 block agree, for a front-lit sphere, the
+/// back-lit bunny (thin ears: looser) and a point light.
+#[test]
+fn agrees_with_the_reference_renderer() {
+    for (name, tol_mean, tol_block) in [
+        ("sphere_potato", 0.03, 0.1),
+        ("bunny_potato", 0.04, 0.25),
+        ("point_lit", 0.03, 0.1),
+    ] {
+        let mut scene =
+            Scene::load(&content().join(format!("scenes/{name}.ron"))).expect("scene loads");
+        small(&mut scene);
+        scene.settings.size = (64, 64);
+        scene.settings.radiance_size = 128;
+        scene.settings.light_size = 256;
+        scene.settings.samples = 16;
+        let rt = render(&scene, 6);
+        let frame = lucent_engine::extract::extract(&scene);
+        let opts = lucent_engine::reference::ReferenceOptions { spp: 128, seed: 3 };
+        let reference = lucent_engine::reference::render(&frame, &scene.assets, &opts, &|_, _| {});
+        keep(&format!("{name}_rt"), &rt);
+        keep(&format!("{name}_reference"), &reference);
+        let mean = |img: &HdrImage| {
+            img.pixels.iter().map(|p| luminance(*p)).sum::<f64>() / img.pixels.len() as f64
+        };
+        let (a, b) = (mean(&rt), mean(&reference));
+        // 8 x 8 pixel blocks: averaging takes out most of the reference's own noise and the
+        // aliasing of the real-time image (one sample per pixel) at silhouettes.
+        let (w, h) = (rt.width, rt.height);
+        let block = |img: &HdrImage, bx: usize, by: usize| {
+            (0..64)
+                .map(|i| luminance(img.get(bx * 8 + i % 8, by * 8 + i / 8)))
+                .sum::<f64>()
+                / 64.0
+        };
+        let blocks: Vec<(f64, f64)> = (0..(w / 8) * (h / 8))
+            .map(|i| {
+                (
+                    block(&rt, i % (w / 8), i / (w / 8)),
+                    block(&reference, i % (w / 8), i / (w / 8)),
+                )
+            })
+            .collect();
+        let brightest = blocks.iter().map(|b| b.1).fold(0.0, f64::max);
+        let worst = blocks
+            .iter()
+            .filter(|b| b.1 > 0.2 * brightest)
+            .map(|b| (b.0 / b.1 - 1.0).abs())
+            .fold(0.0, f64::max);
+        eprintln!(
+            "{name}: mean real-time {a:.5}, reference {b:.5}; worst bright 8x8 block {worst:.3}"
+        );
+        assert!(
+            (a / b - 1.0).abs() < tol_mean,
+            "{name}: mean {a} against the reference's {b}"
+        );
+        assert!(
+            worst < tol_block,
+            "{name}: an 8x8 block differs by {worst} from the reference's"
+        );
+    }
+}
