@@ -127,6 +127,10 @@ struct Running {
     mouse: Mouse,
     /// The image rectangle in physical pixels (x, y, w, h), from the last layout.
     view_rect: [f32; 4],
+    /// Left edge of the panel in physical pixels, from the last layout: presses left of it
+    /// orbit. (egui's own "pointer over egui" lags a frame behind, which on a CPU driver can be
+    /// seconds, so a press right after moving the mouse would be misjudged.)
+    panel_left: f32,
     /// The last render error (for example a map size over the adapter's limits).
     render_error: Option<String>,
     status: Option<(String, Instant)>,
@@ -253,6 +257,7 @@ impl Running {
             clock: FrameClock::default(),
             mouse: Mouse::default(),
             view_rect: [0.0; 4],
+            panel_left: f32::MAX,
             render_error: None,
             status: None,
             screenshot_dir: args.screenshot_dir.clone(),
@@ -278,15 +283,18 @@ impl Running {
                 button: MouseButton::Left,
                 ..
             } => {
-                self.mouse.dragging = state == ElementState::Pressed
-                    && !response.consumed
-                    && !self.egui_ctx.is_pointer_over_egui();
+                let in_image = self
+                    .mouse
+                    .last
+                    .is_some_and(|(x, _)| (x as f32) < self.panel_left);
+                self.mouse.dragging = state == ElementState::Pressed && in_image;
             }
             WindowEvent::CursorMoved { position, .. } => {
                 if let (true, Some((x, y))) = (self.mouse.dragging, self.mouse.last) {
                     let (dx, dy) = ((position.x - x) as f32, (position.y - y) as f32);
-                    // Dragging right turns the scene right (the eye moves left), dragging
-                    // up raises the eye.
+                    // The scene follows the pointer, as if grabbed: dragging right turns it
+                    // right (the eye moves left), dragging up tilts its front up (the eye
+                    // goes down).
                     systems::orbit_camera(
                         &mut self.scene,
                         -dx * ORBIT_PER_PIXEL,
@@ -295,7 +303,12 @@ impl Running {
                 }
                 self.mouse.last = Some((position.x, position.y));
             }
-            WindowEvent::MouseWheel { delta, .. } if !self.egui_ctx.is_pointer_over_egui() => {
+            WindowEvent::MouseWheel { delta, .. }
+                if self
+                    .mouse
+                    .last
+                    .is_some_and(|(x, _)| (x as f32) < self.panel_left) =>
+            {
                 let lines = match delta {
                     MouseScrollDelta::LineDelta(_, y) => y,
                     MouseScrollDelta::PixelDelta(p) => p.y as f32 / 40.0,
@@ -484,6 +497,7 @@ impl Running {
         } else {
             sw
         };
+        self.panel_left = image_right;
 
         // Render one frame of accumulation.
         let frame = extract(&self.scene);
