@@ -96,6 +96,16 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if let Some(bad) = args.distances.iter().find(|d| !d.is_finite()) {
         bail!("--distances contains {bad} (expected finite distances in mm)");
     }
+    if let Some(path) = &args.plot {
+        // Fail before minutes of Monte Carlo rather than after.
+        let parent = path.parent().filter(|p| !p.as_os_str().is_empty());
+        if parent.is_some_and(|p| !p.is_dir()) {
+            bail!(
+                "--plot {}: the output folder does not exist",
+                path.display()
+            );
+        }
+    }
     let raw = MaterialRaw::new(&medium);
     if args.bench {
         return bench(&raw);
