@@ -10,7 +10,7 @@ pub enum Category {
     RadianceGeometry,
     /// The accumulated radiance of every radiance-map texel.
     Accumulation,
-    /// The camera's HDR target, depth buffer and readback staging.
+    /// The camera's HDR target and depth buffer.
     Camera,
     /// Meshes, scene tables, the sample pattern and the background map.
     Scene,

@@ -325,6 +325,14 @@ impl Renderer {
         let t = &state.targets;
         let (w, h) = t.layout.size;
         let row = padded_row_bytes(w);
+        // Made per call rather than kept: reading back is rare (headless renders, screenshots),
+        // and a resident staging buffer would cost as much memory as the HDR target.
+        let readback = ctx.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("hdr readback"),
+            size: row as u64 * h as u64,
+            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+            mapped_at_creation: false,
+        });
         let mut encoder = ctx
             .device
             .create_command_encoder(&wgpu::CommandEncoderDescriptor {
@@ -333,7 +341,7 @@ impl Renderer {
         encoder.copy_texture_to_buffer(
             t.hdr.as_image_copy(),
             wgpu::TexelCopyBufferInfo {
-                buffer: &t.readback,
+                buffer: &readback,
                 layout: wgpu::TexelCopyBufferLayout {
                     offset: 0,
                     bytes_per_row: Some(row),
@@ -347,7 +355,7 @@ impl Renderer {
             },
         );
         ctx.queue.submit([encoder.finish()]);
-        let slice = t.readback.slice(..);
+        let slice = readback.slice(..);
         slice.map_async(wgpu::MapMode::Read, |r| {
             r.expect("the HDR readback buffer maps")
         });
@@ -368,7 +376,7 @@ impl Renderer {
                 }
             }
         }
-        t.readback.unmap();
+        readback.unmap();
         image
     }
 }

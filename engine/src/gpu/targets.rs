@@ -149,8 +149,6 @@ pub struct Targets {
     pub hdr: wgpu::Texture,
     pub hdr_view: wgpu::TextureView,
     pub camera_depth: wgpu::TextureView,
-    /// HDR readback staging, with rows padded to `COPY_BYTES_PER_ROW_ALIGNMENT`.
-    pub readback: wgpu::Buffer,
     pub frame: wgpu::Buffer,
     /// Camera, light and layer views (storage array and dynamic-offset uniform).
     pub views: wgpu::Buffer,
@@ -248,14 +246,6 @@ impl Targets {
             layout.size,
             wgpu::TextureUsages::RENDER_ATTACHMENT,
         );
-        let readback = buffer(
-            device,
-            m,
-            Category::Camera,
-            "hdr readback",
-            padded_row_bytes(layout.size.0) as u64 * layout.size.1 as u64,
-            wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
-        );
         let upload = wgpu::BufferUsages::COPY_DST;
         let frame = buffer(
             device,
@@ -326,7 +316,6 @@ impl Targets {
             hdr,
             hdr_view,
             camera_depth,
-            readback,
             frame,
             views,
             objects,
