@@ -38,6 +38,10 @@ pub struct Args {
     /// scripted runs).
     #[arg(long, value_name = "FRAMES")]
     pub screenshot_at: Option<u32>,
+    /// Start with per-pass GPU timings on (each frame then waits for the GPU); the panel has
+    /// the same switch. With --exit-after, the mean time of each pass is printed at the end.
+    #[arg(long)]
+    pub timings: bool,
     /// Quit after this many rendered frames (for scripted runs).
     #[arg(long, value_name = "FRAMES")]
     pub exit_after: Option<u64>,

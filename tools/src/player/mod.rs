@@ -139,6 +139,8 @@ struct Running {
     exit_after: Option<u64>,
     /// When the first frame was drawn (for the frame-time summary of scripted runs).
     first_frame: Option<Instant>,
+    /// Sums and counts of per-pass GPU milliseconds since timings were turned on.
+    pass_sums: [(f64, u32); 4],
 }
 
 impl Running {
@@ -228,6 +230,7 @@ impl Running {
             exposure: s.exposure,
             model: s.model,
             view: args.view,
+            timings: args.timings,
         };
         let file_camera = file_camera(&scene);
         eprintln!(
@@ -238,7 +241,7 @@ impl Running {
         for w in &scene.warnings {
             eprintln!("warning: {w}");
         }
-        Ok(Running {
+        let mut running = Running {
             window,
             surface,
             config,
@@ -264,7 +267,12 @@ impl Running {
             screenshot_due: args.screenshot_at,
             exit_after: args.exit_after,
             first_frame: None,
-        })
+            pass_sums: [(0.0, 0); 4],
+        };
+        if args.timings {
+            running.set_timings(true);
+        }
+        Ok(running)
     }
 
     /// Handles one window event; `Ok(false)` asks to quit.
@@ -345,6 +353,13 @@ impl Running {
         }
     }
 
+    fn set_timings(&mut self, on: bool) {
+        if !self.renderer.set_timing(&self.ctx, on) && on {
+            self.widgets.timings = false;
+            self.set_status("this adapter has no GPU timestamp queries".into());
+        }
+    }
+
     fn set_status(&mut self, message: String) {
         eprintln!("{message}");
         self.status = Some((message, Instant::now()));
@@ -390,6 +405,10 @@ impl Running {
                 return;
             }
             ui::Action::View(_) => return,
+            ui::Action::Timings(on) => {
+                self.set_timings(on);
+                return;
+            }
             ui::Action::Screenshot => {
                 self.screenshot();
                 return;
@@ -437,6 +456,9 @@ impl Running {
             Reload::Reloaded => {
                 // Meshes may have changed: upload them again with a fresh renderer.
                 self.renderer = Renderer::new(&self.ctx, &self.scene)?;
+                if self.widgets.timings {
+                    self.set_timings(true);
+                }
                 self.file_camera = file_camera(&self.scene);
                 self.render_error = None;
                 self.set_status(format!("reloaded {}", args.scene.display()));
@@ -475,6 +497,7 @@ impl Running {
             error: error.as_deref(),
             warnings: &self.scene.warnings,
             status: status.as_deref(),
+            pass_ms: self.renderer.last_timings().map(|t| t.ms),
         };
         let mut actions = Vec::new();
         let mut panel_rect = egui::Rect::NOTHING;
@@ -620,6 +643,14 @@ impl Running {
         }
 
         self.clock.tick(Instant::now());
+        if let Some(t) = self.renderer.last_timings() {
+            for (sum, ms) in self.pass_sums.iter_mut().zip(t.ms) {
+                if let Some(ms) = ms {
+                    sum.0 += ms;
+                    sum.1 += 1;
+                }
+            }
+        }
         if let Some(due) = self.screenshot_due
             && self.renderer.accumulated_frames() >= due
         {
@@ -637,6 +668,17 @@ impl Running {
                 self.clock.smoothed * 1e3,
                 self.renderer.accumulated_frames()
             );
+            for (name, (sum, n)) in lucent_engine::gpu::timing::PASSES
+                .iter()
+                .zip(self.pass_sums)
+            {
+                if n > 0 {
+                    eprintln!(
+                        "  {name:<18} {:8.1} ms mean GPU time over {n} frames",
+                        sum / n as f64
+                    );
+                }
+            }
         }
         Ok(keep_going)
     }

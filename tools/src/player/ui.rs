@@ -21,6 +21,8 @@ pub enum Action {
     Model(BssrdfModel),
     Light(usize, bool),
     View(View),
+    /// Per-pass GPU timings on or off.
+    Timings(bool),
     Screenshot,
     ResetCamera,
 }
@@ -34,6 +36,7 @@ pub struct Widgets {
     pub exposure: f32,
     pub model: BssrdfModel,
     pub view: View,
+    pub timings: bool,
 }
 
 /// What the panel displays.
@@ -54,6 +57,8 @@ pub struct Info<'a> {
     pub warnings: &'a [String],
     /// A passing message (screenshot written, scene reloaded).
     pub status: Option<&'a str>,
+    /// GPU time per pass group of the last frame, when timings are on.
+    pub pass_ms: Option<[Option<f64>; 4]>,
 }
 
 fn kind_name(kind: LightKind) -> &'static str {
@@ -96,6 +101,18 @@ fn contents(ui: &mut egui::Ui, w: &mut Widgets, info: &Info, actions: &mut Vec<A
         info.render_size.0, info.render_size.1
     ));
     ui.monospace(format!("GPU      {:8.1} MiB", info.memory_mib));
+    if ui
+        .checkbox(&mut w.timings, "GPU pass timings (waits for the GPU)")
+        .changed()
+    {
+        actions.push(Action::Timings(w.timings));
+    }
+    if let Some(ms) = info.pass_ms {
+        for (name, t) in lucent_engine::gpu::timing::PASSES.iter().zip(ms) {
+            let t = t.map_or("       -".to_string(), |t| format!("{t:8.1}"));
+            ui.monospace(format!("  {name:<18}{t} ms"));
+        }
+    }
     if let Some(e) = info.error {
         ui.separator();
         ui.colored_label(egui::Color32::from_rgb(255, 110, 100), e);
