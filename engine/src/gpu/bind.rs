@@ -2,7 +2,11 @@
 //! entries, and the shared "draw" bind group (a view and an object, both by dynamic offset) that
 //! every rasterising pass uses at group 0.
 
-use super::raw::SLOT;
+use super::mesh::GpuMesh;
+use super::raw::{SLOT, SceneRaw};
+use super::targets::Targets;
+use super::timing::Profiler;
+use crate::extract::FrameData;
 use std::num::NonZeroU64;
 
 /// A shader module from a file of `shaders/wgsl/` with its includes expanded.
@@ -196,4 +200,15 @@ pub fn clear_colour(
             store: wgpu::StoreOp::Store,
         },
     })
+}
+
+/// What the rasterising passes read while one frame is encoded.
+pub struct Inputs<'a> {
+    pub targets: &'a Targets,
+    /// The draw group (group 0) over `targets`' view and object tables.
+    pub draw: &'a wgpu::BindGroup,
+    pub meshes: &'a [GpuMesh],
+    pub scene: &'a SceneRaw,
+    pub frame: &'a FrameData,
+    pub timing: Option<&'a Profiler>,
 }

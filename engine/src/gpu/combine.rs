@@ -2,11 +2,8 @@
 //! camera into the linear HDR target (translucent: radiance maps times T(eta, w_o) plus
 //! specular; opaque: Lambertian), with light-map shadows.
 
-use super::bind::{self, clear_colour, mesh_pipeline, shader, slots, target};
-use super::mesh::GpuMesh;
+use super::bind::{self, Inputs, clear_colour, mesh_pipeline, shader, slots, target};
 use super::targets::{HDR, Targets};
-use super::timing::Profiler;
-use crate::extract::FrameData;
 
 pub struct CombinePass {
     objects: wgpu::RenderPipeline,
@@ -92,13 +89,17 @@ impl CombinePass {
     pub fn encode(
         &self,
         encoder: &mut wgpu::CommandEncoder,
-        targets: &Targets,
-        draw: &wgpu::BindGroup,
+        inputs: &Inputs<'_>,
         group: &wgpu::BindGroup,
-        meshes: &[GpuMesh],
-        frame: &FrameData,
-        timing: Option<&Profiler>,
     ) {
+        let Inputs {
+            targets,
+            draw,
+            meshes,
+            frame,
+            timing,
+            ..
+        } = *inputs;
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("combine"),
             color_attachments: &[clear_colour(&targets.hdr_view, wgpu::Color::BLACK)],

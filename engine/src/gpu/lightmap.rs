@@ -2,12 +2,8 @@
 //! one layer per light of world position + object id and normal. Run only when the lights or the
 //! geometry change.
 
-use super::bind::{clear_colour, clear_depth, mesh_pipeline, shader, slots, target};
-use super::mesh::GpuMesh;
-use super::raw::SceneRaw;
-use super::targets::{LIGHTMAP_NORMAL, LIGHTMAP_POSITION, Targets};
-use super::timing::Profiler;
-use crate::extract::FrameData;
+use super::bind::{Inputs, clear_colour, clear_depth, mesh_pipeline, shader, slots, target};
+use super::targets::{LIGHTMAP_NORMAL, LIGHTMAP_POSITION};
 
 pub struct LightMapPass {
     pipeline: wgpu::RenderPipeline,
@@ -32,16 +28,15 @@ impl LightMapPass {
         }
     }
 
-    pub fn encode(
-        &self,
-        encoder: &mut wgpu::CommandEncoder,
-        targets: &Targets,
-        draw: &wgpu::BindGroup,
-        meshes: &[GpuMesh],
-        scene: &SceneRaw,
-        frame: &FrameData,
-        timing: Option<&Profiler>,
-    ) {
+    pub fn encode(&self, encoder: &mut wgpu::CommandEncoder, inputs: &Inputs<'_>) {
+        let Inputs {
+            targets,
+            draw,
+            meshes,
+            scene,
+            frame,
+            timing,
+        } = *inputs;
         let n = scene.lights.len();
         for (li, light) in scene.lights.iter().enumerate() {
             let [_, view, layer, _] = light.info;

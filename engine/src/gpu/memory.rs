@@ -89,7 +89,8 @@ impl std::fmt::Display for MemoryReport {
 pub fn texel_bytes(format: wgpu::TextureFormat) -> u64 {
     format
         .block_copy_size(None)
-        .or_else(|| match format {
+        .or(match format {
+            // Depth formats have no copy size of the whole texel; Depth32Float stores 4 bytes.
             wgpu::TextureFormat::Depth32Float => Some(4),
             _ => None,
         })

@@ -3,12 +3,9 @@
 //! accumulation pass, a compute shader over every layer texel, adds one frame of BSSRDF samples
 //! from the light maps to the running mean.
 
-use super::bind::{self, clear_colour, clear_depth, mesh_pipeline, shader, slots, target};
-use super::mesh::GpuMesh;
-use super::raw::SceneRaw;
+use super::bind::{self, Inputs, clear_colour, clear_depth, mesh_pipeline, shader, slots, target};
 use super::targets::{GEOMETRY, Targets};
 use super::timing::Profiler;
-use crate::extract::FrameData;
 
 pub struct GeometryPass {
     pipeline: wgpu::RenderPipeline,
@@ -41,16 +38,15 @@ impl GeometryPass {
         }
     }
 
-    pub fn encode(
-        &self,
-        encoder: &mut wgpu::CommandEncoder,
-        targets: &Targets,
-        draw: &wgpu::BindGroup,
-        meshes: &[GpuMesh],
-        scene: &SceneRaw,
-        frame: &FrameData,
-        timing: Option<&Profiler>,
-    ) {
+    pub fn encode(&self, encoder: &mut wgpu::CommandEncoder, inputs: &Inputs<'_>) {
+        let Inputs {
+            targets,
+            draw,
+            meshes,
+            scene,
+            frame,
+            timing,
+        } = *inputs;
         let first_view = 1 + scene.lights.len() as u32;
         for (i, o) in scene.objects.iter().enumerate() {
             let [_, kind, first, count] = o.info;

@@ -7,6 +7,7 @@
 //! result changes (lights, objects, materials, N, M, model, seed, map sizes). The camera, the
 //! exposure and the depth bias never restart it. Unchanged data is never uploaded again.
 
+use super::bind::Inputs;
 use super::combine::CombinePass;
 use super::context::{GpuContext, GpuError};
 use super::lightmap::LightMapPass;
@@ -221,10 +222,8 @@ impl Renderer {
             let pattern = disk_pattern(PatternKind::default(), s.disk_points as usize, s.seed);
             queue.write_buffer(&t.pattern, 0, bytemuck::cast_slice(&pattern));
         }
-        if background_changed {
-            if let Some(bg) = &frame.background {
-                upload_background(queue, &t.background, bg);
-            }
+        if let (true, Some(bg)) = (background_changed, &frame.background) {
+            upload_background(queue, &t.background, bg);
         }
         let frame_raw = FrameRaw {
             size: [s.size.0, s.size.1, s.light_size, s.radiance_size],
@@ -261,27 +260,19 @@ impl Renderer {
         let timing = self.profiler.as_ref();
         let light_maps = redo_light_maps && !scene.lights.is_empty();
         let geometry = redo_geometry && scene.layers > 0;
+        let inputs = Inputs {
+            targets: t,
+            draw: &state.draw,
+            meshes: &self.meshes,
+            scene: &scene,
+            frame,
+            timing,
+        };
         if light_maps {
-            self.lightmap.encode(
-                &mut encoder,
-                t,
-                &state.draw,
-                &self.meshes,
-                &scene,
-                frame,
-                timing,
-            );
+            self.lightmap.encode(&mut encoder, &inputs);
         }
         if geometry {
-            self.geometry.encode(
-                &mut encoder,
-                t,
-                &state.draw,
-                &self.meshes,
-                &scene,
-                frame,
-                timing,
-            );
+            self.geometry.encode(&mut encoder, &inputs);
         }
         self.accumulate.encode(
             &mut encoder,
@@ -290,15 +281,7 @@ impl Renderer {
             scene.layers,
             timing,
         );
-        self.combine.encode(
-            &mut encoder,
-            t,
-            &state.draw,
-            &state.combine,
-            &self.meshes,
-            frame,
-            timing,
-        );
+        self.combine.encode(&mut encoder, &inputs, &state.combine);
         if let Some(p) = timing {
             p.resolve(&mut encoder);
         }
@@ -432,7 +415,7 @@ fn check_limits(device: &wgpu::Device, l: &Layout) -> Result<(), GpuError> {
     }
     let accum =
         l.layers as u64 * l.radiance_size as u64 * l.radiance_size as u64 * ACCUM_TEXEL_BYTES;
-    let max_binding = (lim.max_storage_buffer_binding_size as u64).min(lim.max_buffer_size);
+    let max_binding = lim.max_storage_buffer_binding_size.min(lim.max_buffer_size);
     if accum > max_binding {
         return too(format!(
             "the radiance accumulation needs {} MiB, more than this adapter's {} MiB storage buffers; lower K or radiance_size",

@@ -137,13 +137,13 @@ pub fn apply_overrides(scene: &mut Scene, args: &Args) -> anyhow::Result<()> {
 
 pub fn run(args: Args) -> anyhow::Result<()> {
     let format = output_format(&args.output)?;
-    if let (Ok(a), Ok(b)) = (args.scene.canonicalize(), args.output.canonicalize()) {
-        if a == b {
-            bail!(
-                "output {} is the scene file itself; choose another name",
-                args.output.display()
-            );
-        }
+    if let (Ok(a), Ok(b)) = (args.scene.canonicalize(), args.output.canonicalize())
+        && a == b
+    {
+        bail!(
+            "output {} is the scene file itself; choose another name",
+            args.output.display()
+        );
     }
     let mut scene =
         Scene::load(&args.scene).with_context(|| format!("loading {}", args.scene.display()))?;
