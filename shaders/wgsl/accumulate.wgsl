@@ -45,6 +45,30 @@ fn basis(a: vec3<f32>) -> mat2x3<f32> {
     );
 }
 
+// Where the light ray through the plane point p meets the tangent plane of the light-map texel
+// (stored point xt, normal nt): the entry point at sub-texel precision, so that the sharp near
+// field of S_d (width about D) is not smeared over whole texels. Kept to within two texels of
+// xt, which also rules out grazing texels.
+fn entry_point(light: LightRaw, p: vec3<f32>, xt: vec3<f32>, nt: vec3<f32>) -> vec3<f32> {
+    var origin = p;
+    var dir = -light.dir.xyz;
+    var texel = light.params.x;
+    if (light.info.x == 1u) {
+        origin = light.dir.xyz;
+        dir = normalize(p - origin);
+        texel *= length(xt - origin) / light.params.y;
+    }
+    let denom = dot(dir, nt);
+    if (denom > -0.05) {
+        return xt;
+    }
+    let x = origin + dir * (dot(xt - origin, nt) / denom);
+    if (length(x - xt) > 2.0 * texel) {
+        return xt;
+    }
+    return x;
+}
+
 fn light_contribution(li: u32, obj_id: u32, m: MaterialRaw, xo: vec3<f32>, no: vec3<f32>, key: u32) -> vec3<f32> {
     let light = lights[li];
     let lview = views[light.info.y];
@@ -88,8 +112,8 @@ fn light_contribution(li: u32, obj_id: u32, m: MaterialRaw, xo: vec3<f32>, no: v
         if (u32(pos_id.w) != obj_id) {
             continue;
         }
-        let xi = pos_id.xyz;
         let ni = unpack_normal(textureLoad(lightmap_normal, t, layer, 0).x);
+        let xi = entry_point(light, p, pos_id.xyz, ni);
         var wl: vec3<f32>;
         var e: vec3<f32>;
         if (light.info.x == 0u) {

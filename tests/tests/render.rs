@@ -91,22 +91,37 @@ fn scene_from(text: &str) -> Scene {
 /// A flat translucent slab lit at normal incidence: away from its edges the exitant radiance is
 /// `E T(eta, n.w_o) T(eta, 1) Integral S_d dA + specular` (METHOD.md section 5), with the plane
 /// integral of S_d taken on the CPU by a fine radial quadrature of `bssrdf::sd_directional`.
+/// Two media: one whose diffusion length D is about a light-map texel, and potato, whose D is a
+/// third of a texel (the sharp near field must not be smeared over whole texels).
 #[test]
 fn slab_at_normal_incidence_matches_the_plane_integral() {
-    let mut scene = scene_from(
+    slab_case(
+        "Reduced(sigma_s_prime: (0.05, 0.1, 0.2), sigma_a: (0.05, 0.05, 0.05), eta: 1.3, roughness: 0.4)",
+        150.0,
+        128,
+    );
+    slab_case(
+        "Reduced(sigma_s_prime: (0.68, 0.70, 0.63), sigma_a: (0.0024, 0.009, 0.12), eta: 1.3, roughness: 0.4)",
+        300.0,
+        512,
+    );
+}
+
+fn slab_case(medium: &str, half_size_mm: f32, light_size: u32) {
+    let mut scene = scene_from(&format!(
         r#"Scene(
     unit_mm: 1.0,
     camera: (eye: (0.0, 173.2, 100.0), target: (0.0, 0.0, 0.0), fov_y_deg: 8.0),
-    settings: (size: (48, 48), samples: 32, radiance_size: 64, light_size: 512),
+    settings: (size: (48, 48), samples: 32, radiance_size: 64, light_size: {light_size}),
     objects: [(
         mesh: "../meshes/plane.obj",
-        transform: (scale: 150.0),
-        material: Reduced(sigma_s_prime: (0.05, 0.1, 0.2), sigma_a: (0.05, 0.05, 0.05), eta: 1.3, roughness: 0.4),
+        transform: (scale: {half_size_mm}),
+        material: {medium},
         directions: Fibonacci(8),
     )],
     lights: [Directional(direction: (0.0, 1.0, 0.0), irradiance: 2.0)],
-)"#,
-    );
+)"#
+    ));
     scene.settings.seed = 7;
     let frame = lucent_engine::extract::extract(&scene);
     let lucent_engine::extract::ObjectKind::Translucent { material, .. } = &frame.objects[0].kind
@@ -166,10 +181,10 @@ fn slab_at_normal_incidence_matches_the_plane_integral() {
     }
     for c in 0..3 {
         let ratio = got[c] / want[c];
-        eprintln!("slab channel {c}: rendered / expected = {ratio:.4}");
+        eprintln!("slab {medium}, channel {c}: rendered / expected = {ratio:.4}");
         assert!(
             (ratio - 1.0).abs() < 0.05,
-            "channel {c}: rendered {} against {} (ratio {ratio:.4}; plane integral of S_d {:.5})",
+            "{medium}, channel {c}: rendered {} against {} (ratio {ratio:.4}; plane integral of S_d {:.5})",
             got[c] / (w * h) as f64,
             want[c] / (w * h) as f64,
             integral[c]

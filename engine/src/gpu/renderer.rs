@@ -24,6 +24,11 @@ use glam::Vec3;
 use lucent_formats::image::HdrImage;
 use lucent_formats::scene::BssrdfModel;
 
+/// Frames after which the accumulation stops: the half-float running mean can no longer resolve
+/// a 1 / n update much beyond a thousand frames (32 768 samples per texel at N = 32), and the
+/// maps are converged far earlier.
+pub const MAX_ACCUMULATED_FRAMES: u32 = 1024;
+
 /// Settings that change what the accumulation pass computes.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct AccumKey {
@@ -91,7 +96,8 @@ impl Renderer {
         })
     }
 
-    /// Frames summed into the radiance maps since the last restart.
+    /// Frames summed into the radiance maps since the last restart (at most
+    /// [`MAX_ACCUMULATED_FRAMES`]).
     pub fn accumulated_frames(&self) -> u32 {
         self.accumulated
     }
@@ -274,23 +280,28 @@ impl Renderer {
         if geometry {
             self.geometry.encode(&mut encoder, &inputs);
         }
-        self.accumulate.encode(
-            &mut encoder,
-            &state.accumulate,
-            s.radiance_size,
-            scene.layers,
-            timing,
-        );
+        let accumulate = scene.layers > 0 && self.accumulated < MAX_ACCUMULATED_FRAMES;
+        if accumulate {
+            self.accumulate.encode(
+                &mut encoder,
+                &state.accumulate,
+                s.radiance_size,
+                scene.layers,
+                timing,
+            );
+        }
         self.combine.encode(&mut encoder, &inputs, &state.combine);
         if let Some(p) = timing {
             p.resolve(&mut encoder);
         }
         queue.submit([encoder.finish()]);
         if let Some(p) = timing {
-            self.timings = Some(p.read(ctx, [light_maps, geometry, scene.layers > 0, true]));
+            self.timings = Some(p.read(ctx, [light_maps, geometry, accumulate, true]));
         }
 
-        self.accumulated += 1;
+        if self.accumulated < MAX_ACCUMULATED_FRAMES {
+            self.accumulated += 1;
+        }
         state.uploaded = Some(Uploaded {
             scene,
             accum: accum_key,
