@@ -473,3 +473,64 @@ impl<'a> Reference<'a> {
         top.lerp(bottom, ty)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::extract::CameraData;
+    use crate::world::Camera;
+    use lucent_formats::scene::Settings;
+    use std::sync::Arc;
+
+    #[test]
+    fn background_shows_the_map_texel_seen_in_each_direction() {
+        let (w, h) = (8, 4);
+        let mut map = HdrImage::new(w, h);
+        for (i, p) in map.pixels.iter_mut().enumerate() {
+            *p = [i as f32, 100.0 - i as f32, 1.0];
+        }
+        let camera = Camera {
+            eye: Vec3::ZERO,
+            target: -Vec3::Z,
+            up: Vec3::Y,
+            fov_y_deg: 40.0,
+        };
+        let frame = FrameData {
+            camera: CameraData::new(&camera, 1, 1),
+            objects: Vec::new(),
+            lights: Vec::new(),
+            background: Some(Arc::new(map.clone())),
+            settings: Settings::default(),
+        };
+        let reference = Reference::new(&frame, &Assets::default());
+        let mut rng = Rng::new(1, 1);
+        let mut evaluations = 0;
+        for y in 0..h {
+            for x in 0..w {
+                // The direction through a texel centre sees exactly that texel.
+                let d = lucent_formats::envlights::uv_to_direction(
+                    (x as f32 + 0.5) / w as f32,
+                    (y as f32 + 0.5) / h as f32,
+                );
+                let got = reference.radiance(Vec3::ZERO, Vec3::from(d), &mut rng, &mut evaluations);
+                let want = Vec3::from(map.get(x, y));
+                assert!(
+                    (got - want).abs().max_element() < 1e-3,
+                    "texel ({x}, {y}): {got} vs {want}"
+                );
+            }
+        }
+        // Without a map, the settings' colour.
+        let plain = FrameData {
+            background: None,
+            settings: Settings {
+                background: [0.1, 0.2, 0.3],
+                ..Settings::default()
+            },
+            ..frame.clone()
+        };
+        let reference = Reference::new(&plain, &Assets::default());
+        let got = reference.radiance(Vec3::ZERO, Vec3::X, &mut rng, &mut evaluations);
+        assert_eq!(got, Vec3::new(0.1, 0.2, 0.3));
+    }
+}
