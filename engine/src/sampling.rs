@@ -37,10 +37,11 @@
 //!
 //! # Which is the default (measured)
 //!
-//! Per-frame variance of [`estimate`] relative to plain random points, 6000 random frame offsets,
-//! on integrands with closed-form integrals (`cargo test -p lucent-tests --test sampling --
-//! --nocapture`): standard dipole `R_d` (potato red) / `e^(-2 sigma r)` / `e^(-sigma r)
-//! (1 + 0.9 cos phi)`:
+//! Per-frame mean squared error of [`estimate`] against the closed-form integral, relative to
+//! plain random points, over 6000 random frame offsets (`cargo test -p lucent-tests --test
+//! sampling -- --nocapture`), for the standard dipole `R_d` (potato red) / `e^(-2 sigma r)` /
+//! `e^(-sigma r) (1 + 0.9 cos phi)`. The estimator is unbiased, so this is its variance. Plain
+//! random points at M = 1000, N = 32 give 14 / 8 / 22 % RMS error per frame:
 //!
 //! | M, N | Halton | blue noise |
 //! |---|---|---|

@@ -98,25 +98,31 @@ fn cases() -> Vec<Case> {
     ]
 }
 
-/// Mean and variance of the per-frame estimate over `frames` random frame offsets.
-fn frame_stats(
-    pattern: &[[f32; 2]],
-    n: usize,
-    case: &Case,
-    frames: usize,
-    seed: u64,
-) -> (f64, f64) {
+/// Per-frame statistics over `frames` random frame offsets: the mean, the sample variance, and
+/// the mean squared error against the closed form (the per-frame variance measured from the
+/// independent truth rather than from the estimates' own mean).
+struct Stats {
+    mean: f64,
+    var: f64,
+    mse: f64,
+}
+
+fn frame_stats(pattern: &[[f32; 2]], n: usize, case: &Case, frames: usize, seed: u64) -> Stats {
     let mut rng = SplitMix64::new(seed);
-    let mut sum = 0.0;
-    let mut sum2 = 0.0;
+    let (mut sum, mut sum2, mut err2) = (0.0, 0.0, 0.0);
     for _ in 0..frames {
         let offset = FrameOffset::random(&mut rng, pattern.len());
         let e = estimate(pattern, n, offset, case.sigma, case.radius, &case.f) as f64;
         sum += e;
         sum2 += e * e;
+        err2 += (e - case.truth).powi(2);
     }
     let mean = sum / frames as f64;
-    (mean, (sum2 / frames as f64 - mean * mean).max(0.0))
+    Stats {
+        mean,
+        var: (sum2 / frames as f64 - mean * mean).max(0.0),
+        mse: err2 / frames as f64,
+    }
 }
 
 const FRAMES: usize = 6000;
@@ -126,7 +132,7 @@ fn every_pattern_is_unbiased() {
     for case in cases() {
         for kind in PatternKind::ALL {
             let pattern = disk_pattern(kind, 1000, 11);
-            let (mean, var) = frame_stats(&pattern, 32, &case, FRAMES, 5);
+            let Stats { mean, var, .. } = frame_stats(&pattern, 32, &case, FRAMES, 5);
             let std_err = (var / FRAMES as f64).sqrt();
             // 5 standard errors, plus f32 rounding of the per-sample arithmetic.
             let tol = 5.0 * std_err + 1e-4 * case.truth;
@@ -144,14 +150,21 @@ fn every_pattern_is_unbiased() {
 #[test]
 fn default_pattern_beats_random() {
     let default = PatternKind::default();
-    println!("per-frame variance relative to plain random points (N samples from M points):");
+    println!(
+        "per-frame mean squared error against the closed form, relative to plain random points \
+         (N samples from M points):"
+    );
     for (m, n) in [(1000, 32), (1000, 8), (32, 32)] {
         for case in cases() {
             let random = disk_pattern(PatternKind::Random, m, 11);
-            let (_, var_random) = frame_stats(&random, n, &case, FRAMES, 5);
-            let mut line = format!("  M = {m:4}, N = {n:2}, {:46}", case.name);
+            let var_random = frame_stats(&random, n, &case, FRAMES, 5).mse;
+            let mut line = format!(
+                "  M = {m:4}, N = {n:2}, {:46} (random: {:5.1} % RMS per frame)",
+                case.name,
+                100.0 * var_random.sqrt() / case.truth
+            );
             for kind in PatternKind::ALL {
-                let (_, var) = frame_stats(&disk_pattern(kind, m, 11), n, &case, FRAMES, 5);
+                let var = frame_stats(&disk_pattern(kind, m, 11), n, &case, FRAMES, 5).mse;
                 line += &format!(" {} {:.3}", kind.name(), var / var_random);
                 if kind == default {
                     // Variance estimates from 6000 frames are good to a few percent; demand a
