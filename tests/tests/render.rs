@@ -560,3 +560,113 @@ fn agrees_with_the_reference_renderer() {
         );
     }
 }
+
+/// The WGSL shading functions equal their CPU twins (`lucent_engine::shading`) on random cases:
+/// both renderers must shade with the same formulas. Roughness stays >= 0.2: sharper lobes
+/// amplify f32 rounding of `n . h` differently on the two sides.
+#[test]
+fn wgsl_shading_matches_the_cpu_twin() {
+    use glam::Vec3;
+    use lucent_engine::extract::LightData;
+    use lucent_engine::gpu::raw::LightRaw;
+    use lucent_engine::gpu::twin::{ShadingCaseRaw, eval_shading};
+    use lucent_engine::shading;
+    let mut state = 0x2545_f491_4f6c_dd1du64;
+    let mut rnd = move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 40) as f32 / (1u64 << 24) as f32
+    };
+    let unit = |rnd: &mut dyn FnMut() -> f32| {
+        let z = 2.0 * rnd() - 1.0;
+        let phi = 2.0 * std::f32::consts::PI * rnd();
+        let s = (1.0 - z * z).sqrt();
+        Vec3::new(s * phi.cos(), s * phi.sin(), z)
+    };
+    let mut cases = Vec::new();
+    let mut lights = Vec::new();
+    for i in 0..256 {
+        let n = unit(&mut rnd);
+        let wo = unit(&mut rnd);
+        let wl = unit(&mut rnd);
+        let roughness = 0.2 + 0.8 * rnd();
+        let eta = 1.0 + 0.6 * rnd();
+        let x = Vec3::new(rnd(), rnd(), rnd()) * 4.0 - Vec3::splat(2.0);
+        let colour = Vec3::new(rnd(), rnd(), rnd()) * 10.0;
+        let (light, raw) = if i % 2 == 0 {
+            let d = unit(&mut rnd);
+            (
+                LightData::Directional(lucent_engine::world::DirectionalLight {
+                    direction: d,
+                    irradiance: colour,
+                }),
+                LightRaw {
+                    info: [0; 4],
+                    dir: d.extend(0.0).to_array(),
+                    colour: colour.extend(0.0).to_array(),
+                    params: [0.0; 4],
+                },
+            )
+        } else {
+            let p = Vec3::new(rnd(), rnd(), rnd()) * 10.0 - Vec3::splat(5.0);
+            (
+                LightData::Point(lucent_engine::world::PointLight {
+                    position: p,
+                    intensity: colour,
+                }),
+                LightRaw {
+                    info: [1, 0, 0, 0],
+                    dir: p.extend(1.0).to_array(),
+                    colour: colour.extend(0.0).to_array(),
+                    params: [0.0; 4],
+                },
+            )
+        };
+        lights.push(light);
+        cases.push(ShadingCaseRaw {
+            n: n.extend(roughness).to_array(),
+            wo: wo.extend(eta).to_array(),
+            wl: wl.extend(0.0).to_array(),
+            x: x.extend(0.0).to_array(),
+            light: raw,
+        });
+    }
+    let gpu = eval_shading(ctx(), &cases).expect("the shading cases evaluate");
+    let close = |a: f32, b: f32, what: &str, i: usize| {
+        assert!(
+            (a - b).abs() <= 1e-3 * b.abs().max(a.abs()) + 1e-6,
+            "case {i} {what}: GPU {a} CPU {b}"
+        );
+    };
+    for (i, (c, g)) in cases.iter().zip(&gpu).enumerate() {
+        let (n, wo, wl) = (
+            Vec3::from_slice(&c.n[..3]),
+            Vec3::from_slice(&c.wo[..3]),
+            Vec3::from_slice(&c.wl[..3]),
+        );
+        let (roughness, eta) = (c.n[3], c.wo[3]);
+        let alpha = (roughness * roughness).max(shading::MIN_ALPHA);
+        let h = (wo + wl).normalize();
+        close(
+            g[0][0],
+            shading::specular(n, wo, wl, roughness, eta),
+            "specular",
+            i,
+        );
+        close(g[0][1], shading::ggx_d(n.dot(h), alpha), "ggx_d", i);
+        close(
+            g[0][2],
+            shading::smith_g1(n.dot(wo).max(1e-4), alpha),
+            "smith_g1",
+            i,
+        );
+        close(g[0][3], shading::lambert(Vec3::ONE).x, "lambert", i);
+        let (cwl, ce, cd) = shading::incident(&lights[i], Vec3::from_slice(&c.x[..3]));
+        for k in 0..3 {
+            close(g[1][k], cwl[k], "incident wl", i);
+            close(g[2][k], ce[k], "incident E", i);
+        }
+        close(g[1][3], cd.min(1e30), "incident distance", i);
+    }
+}

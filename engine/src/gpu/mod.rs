@@ -17,6 +17,7 @@ pub mod raw;
 pub mod renderer;
 pub mod targets;
 pub mod timing;
+pub mod twin;
 
 use context::{GpuContext, GpuError};
 use lucent_formats::image::HdrImage;
