@@ -400,3 +400,57 @@ fn realtime_and_reference_agree_in_mean_brightness() {
         );
     }
 }
+
+/// Opaque surfaces: Lambertian `albedo / pi * E * cos` in the open, zero in a cast shadow.
+#[test]
+fn opaque_surface_is_lambertian_and_shadowed() {
+    let albedo = Vec3::new(0.2, 0.5, 0.8);
+    let theta = 50f32.to_radians();
+    let wl = Vec3::new(theta.sin(), theta.cos(), 0.0);
+    let light = DirectionalLight {
+        direction: wl,
+        irradiance: Vec3::new(3.0, 2.0, 1.0),
+    };
+    let medium = preset("potato").expect("potato is a preset").medium;
+    let (mut frame, mut assets) = frame(
+        box_mesh(Vec3::new(50.0, 1.0, 50.0)),
+        medium,
+        0.3,
+        light,
+        Vec3::new(0.0, 40.0, 30.0),
+        Vec3::new(0.0, 1.0, 0.0),
+        0.05,
+    );
+    frame.objects[0].kind = ObjectKind::Opaque(lucent_engine::world::Opaque { albedo });
+    let lit = {
+        let reference = Reference::new(&frame, &assets);
+        let mut evaluations = 0;
+        reference.pixel(
+            0,
+            0,
+            &ReferenceOptions { spp: 4, seed: 1 },
+            &mut evaluations,
+        )
+    };
+    let expected = shading::lambert(albedo) * light.irradiance * wl.y;
+    assert!(
+        (lit - expected).abs().max_element() < 1e-4,
+        "lit {lit} vs albedo / pi E cos {expected}"
+    );
+    // A small box above the point, on the way to the light, casts its shadow there.
+    assets.meshes.push(Arc::new(box_mesh(Vec3::splat(2.0))));
+    assets.topology.push(assets.meshes[1].topology());
+    let mut blocker = frame.objects[0].clone();
+    blocker.mesh = MeshHandle(1);
+    blocker.model = Mat4::from_translation(Vec3::new(0.0, 1.0, 0.0) + wl * 10.0);
+    frame.objects.push(blocker);
+    let reference = Reference::new(&frame, &assets);
+    let mut evaluations = 0;
+    let shadowed = reference.pixel(
+        0,
+        0,
+        &ReferenceOptions { spp: 4, seed: 1 },
+        &mut evaluations,
+    );
+    assert_eq!(shadowed, Vec3::ZERO, "the blocker should shadow the point");
+}
