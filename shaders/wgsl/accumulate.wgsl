@@ -29,10 +29,6 @@
 @group(0) @binding(8) var geometry: texture_2d_array<u32>;
 @group(0) @binding(9) var<storage, read_write> accum: array<vec2<u32>>;
 
-// Index of the first radiance-layer view in `views` (camera first, then one per light).
-fn first_layer_view() -> u32 {
-    return 1u + frame.counts.x;
-}
 
 // Orthonormal basis perpendicular to a unit vector (Duff et al. 2017).
 fn basis(a: vec3<f32>) -> mat2x3<f32> {
@@ -71,8 +67,6 @@ fn entry_point(light: LightRaw, p: vec3<f32>, xt: vec3<f32>, nt: vec3<f32>) -> v
 
 fn light_contribution(li: u32, obj_id: u32, m: MaterialRaw, xo: vec3<f32>, no: vec3<f32>, key: u32) -> vec3<f32> {
     let light = lights[li];
-    let lview = views[light.info.y];
-    let layer = i32(light.info.z);
     let wl_size = frame.size.z;
     var axis: vec3<f32>;
     var d_o = 0.0;
@@ -99,7 +93,9 @@ fn light_contribution(li: u32, obj_id: u32, m: MaterialRaw, xo: vec3<f32>, no: v
         let r = -log(1.0 - u.x * c) / sigma;
         let phi = 2.0 * PI * u.y;
         let p = xo + r * (cos(phi) * uv[0] + sin(phi) * uv[1]);
-        let q = project(lview.view_proj, p);
+        let face = light_face(light, p);
+        let layer = i32(light.info.z + face);
+        let q = project(views[light.info.y + face].view_proj, p);
         if (q.w <= 0.0) {
             continue;
         }
@@ -147,7 +143,7 @@ fn cs_main(@builtin(global_invocation_id) gid: vec3<u32>) {
     if (texel == EMPTY_TEXEL) {
         return;
     }
-    let view = views[first_layer_view() + layer];
+    let view = views[frame.views.x + layer];
     let obj = view.info.x;
     let m = materials[obj];
     let ndc = vec3<f32>(

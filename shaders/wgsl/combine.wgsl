@@ -37,7 +37,8 @@ fn vs_main(@location(0) position: vec3<f32>, @location(1) normal: vec3<f32>) -> 
 // 1 where light `li` reaches x (light-map shadow test), else 0.
 fn visibility(li: u32, x: vec3<f32>, n_l: f32) -> f32 {
     let light = lights[li];
-    let lview = views[light.info.y];
+    let face = light_face(light, x);
+    let lview = views[light.info.y + face];
     let q = project(lview.view_proj, x);
     if (q.w <= 0.0) {
         return 1.0;
@@ -46,7 +47,7 @@ fn visibility(li: u32, x: vec3<f32>, n_l: f32) -> f32 {
     if (!in_map(t, frame.size.z)) {
         return 1.0;
     }
-    let s = textureLoad(lightmap_pos, t, i32(light.info.z), 0);
+    let s = textureLoad(lightmap_pos, t, i32(light.info.z + face), 0);
     if (s.w == 0.0) {
         return 1.0;
     }
@@ -68,7 +69,7 @@ fn accumulated(index: u32) -> vec3<f32> {
 // radiance; texels of another surface (depth differing by more than the bias) are left out.
 fn subsurface(x: vec3<f32>) -> vec3<f32> {
     let ws = frame.size.w;
-    let first = 1u + frame.counts.x + object.info.z;
+    let first = frame.views.x + object.info.z;
     var total = vec3<f32>(0.0);
     var weight = 0.0;
     for (var k = 0u; k < object.info.w; k += 1u) {

@@ -502,13 +502,31 @@ fn changes_restart_accumulation_only_when_they_change_the_result() {
 /// back-lit bunny (thin ears: looser) and a point light.
 #[test]
 fn agrees_with_the_reference_renderer() {
-    for (name, tol_mean, tol_block) in [
+    // A point light inside the scene's bounds (the floor reaches past it): its light maps are the
+    // six faces of a cube map.
+    let inside = scene_from(
+        r#"Scene(
+    unit_mm: 10.0,
+    camera: (eye: (0.0, 6.0, 14.0), target: (0.0, 1.0, 0.0), fov_y_deg: 35.0),
+    objects: [
+        (mesh: "../meshes/sphere_1848.obj", transform: (translation: (0.0, 2.0, 0.0), scale: 0.3), material: Preset(name: "potato"), directions: Fibonacci(12)),
+        (mesh: "../meshes/plane.obj", transform: (scale: 12.0), material: Opaque(albedo: (0.5, 0.5, 0.5))),
+    ],
+    lights: [Point(position: (2.0, 5.0, 1.0), intensity: 60.0)],
+)"#,
+    );
+    let cases = [
         ("sphere_potato", 0.03, 0.1),
         ("bunny_potato", 0.04, 0.25),
         ("point_lit", 0.03, 0.1),
-    ] {
-        let mut scene =
-            Scene::load(&content().join(format!("scenes/{name}.ron"))).expect("scene loads");
+        ("point_inside", 0.03, 0.1),
+    ];
+    for (name, tol_mean, tol_block) in cases {
+        let mut scene = if name == "point_inside" {
+            scene_from(&lucent_formats::scene::to_ron(&inside.file.scene))
+        } else {
+            Scene::load(&content().join(format!("scenes/{name}.ron"))).expect("scene loads")
+        };
         small(&mut scene);
         scene.settings.size = (64, 64);
         scene.settings.radiance_size = 128;

@@ -37,9 +37,17 @@ impl LightMapPass {
             frame,
             timing,
         } = *inputs;
-        let n = scene.lights.len();
-        for (li, light) in scene.lights.iter().enumerate() {
-            let [_, view, layer, _] = light.info;
+        // One pass per map: a directional light has one, a point light one or six (cube faces).
+        let maps: Vec<(u32, u32)> = scene
+            .lights
+            .iter()
+            .flat_map(|l| {
+                let [_, view, layer, faces] = l.info;
+                (0..faces).map(move |f| (view + f, layer + f))
+            })
+            .collect();
+        let n = maps.len();
+        for (li, &(view, layer)) in maps.iter().enumerate() {
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("light map"),
                 color_attachments: &[

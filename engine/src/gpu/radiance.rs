@@ -47,7 +47,7 @@ impl GeometryPass {
             frame,
             timing,
         } = *inputs;
-        let first_view = 1 + scene.lights.len() as u32;
+        let first_view = scene.first_layer_view;
         for (i, o) in scene.objects.iter().enumerate() {
             let [_, kind, first, count] = o.info;
             if kind != 1 {

@@ -21,6 +21,8 @@ pub struct FrameRaw {
     /// the radiance maps hold radiance / scale in half floats (see [`accumulation_scale`]).
     pub params: [f32; 4],
     pub background: [f32; 4],
+    /// (index of the first radiance-layer view, light-map layers, 0, 0)
+    pub views: [u32; 4],
 }
 
 /// A camera, light-map or radiance-layer view; 256 bytes so that one buffer serves as a
@@ -58,7 +60,7 @@ pub struct ObjectRaw {
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct LightRaw {
-    /// (kind, view index, light-map layer, 0)
+    /// (kind, first view index, first light-map layer, faces: 1, or 6 for a cube map)
     pub info: [u32; 4],
     pub dir: [f32; 4],
     pub colour: [f32; 4],
@@ -149,6 +151,10 @@ pub struct SceneRaw {
     pub materials: Vec<MaterialRaw>,
     /// Total radiance layers over all translucent objects.
     pub layers: u32,
+    /// Light-map layers over all lights (one per directional light, one or six per point light).
+    pub light_layers: u32,
+    /// Index in `views` of the first radiance layer (after the camera and the light maps).
+    pub first_layer_view: u32,
 }
 
 fn up_for(axis: Vec3) -> Vec3 {
@@ -198,32 +204,47 @@ pub fn ortho_view(s: Sphere, direction: Vec3, size: u32) -> ViewRaw {
     )
 }
 
-/// A perspective view from a point light towards the scene sphere. A light inside the sphere
-/// sees a 150 degree cone towards the centre; surfaces outside it get no light from it.
-fn point_view(position: Vec3, s: Sphere, size: u32) -> (ViewRaw, f32) {
+/// Axes of the six cube-map faces of a point light inside the scene, in the order the shaders'
+/// `light_face` picks them: +x, -x, +y, -y, +z, -z.
+pub const CUBE_FACES: [Vec3; 6] = [
+    Vec3::X,
+    Vec3::NEG_X,
+    Vec3::Y,
+    Vec3::NEG_Y,
+    Vec3::Z,
+    Vec3::NEG_Z,
+];
+
+/// Light-map views of a point light and its distance to the scene centre: one perspective view
+/// fitted to the scene sphere when the light is outside it, else the six 90 degree faces of a
+/// cube map around the light (so every direction towards the scene is covered).
+fn point_views(position: Vec3, s: Sphere, size: u32) -> (Vec<ViewRaw>, f32) {
     let to = s.centre - position;
-    let dist = to.length().max(1e-6 * s.radius);
-    let axis = if to.length() > 0.0 {
-        to / dist
-    } else {
-        Vec3::NEG_Y
-    };
-    let (half, near) = if dist > s.radius * 1.01 {
-        (
-            ((s.radius / dist).asin() * 1.05).min(80f32.to_radians()),
-            (dist - s.radius) * 0.9,
-        )
-    } else {
-        (75f32.to_radians(), s.radius * 1e-3)
-    };
+    let dist = to.length().max(1e-3 * s.radius);
     let far = dist + s.radius * 1.1;
-    let view = glam::camera::rh::view::look_at_mat4(position, position + axis, up_for(axis));
-    let proj = glam::camera::rh::proj::directx::perspective(2.0 * half, 1.0, near, far);
-    let texel = 2.0 * dist * half.tan() / size as f32;
-    (
-        view_raw(view, proj, position, true, axis, texel, far - near),
-        dist,
-    )
+    if dist > s.radius * 1.01 {
+        let axis = to / dist;
+        let half = ((s.radius / dist).asin() * 1.05).min(80f32.to_radians());
+        let near = (dist - s.radius) * 0.9;
+        let view = glam::camera::rh::view::look_at_mat4(position, position + axis, up_for(axis));
+        let proj = glam::camera::rh::proj::directx::perspective(2.0 * half, 1.0, near, far);
+        let texel = 2.0 * dist * half.tan() / size as f32;
+        let v = view_raw(view, proj, position, true, axis, texel, far - near);
+        return (vec![v], dist);
+    }
+    let near = s.radius * 1e-3;
+    let proj =
+        glam::camera::rh::proj::directx::perspective(std::f32::consts::FRAC_PI_2, 1.0, near, far);
+    let texel = 2.0 * dist / size as f32;
+    let views = CUBE_FACES
+        .iter()
+        .map(|&axis| {
+            let view =
+                glam::camera::rh::view::look_at_mat4(position, position + axis, up_for(axis));
+            view_raw(view, proj, position, true, axis, texel, far - near)
+        })
+        .collect();
+    (views, dist)
 }
 
 /// Object bounds (per mesh handle) are `(lo, hi)` in mesh coordinates.
@@ -253,31 +274,35 @@ pub fn build(frame: &FrameData, mesh_bounds: &[(Vec3, Vec3)]) -> SceneRaw {
         0.0,
     )];
     let mut lights = Vec::new();
-    for (i, l) in frame.lights.iter().enumerate() {
+    let mut light_layers = 0u32;
+    for l in &frame.lights {
         let view_index = views.len() as u32;
         match l {
             LightData::Directional(d) => {
                 let v = ortho_view(scene, d.direction, s.light_size);
                 lights.push(LightRaw {
-                    info: [0, view_index, i as u32, 0],
+                    info: [0, view_index, light_layers, 1],
                     dir: d.direction.extend(0.0).to_array(),
                     colour: d.irradiance.extend(0.0).to_array(),
                     params: [v.axis[3], 0.0, 0.0, 0.0],
                 });
                 views.push(v);
+                light_layers += 1;
             }
             LightData::Point(p) => {
-                let (v, dist) = point_view(p.position, scene, s.light_size);
+                let (faces, dist) = point_views(p.position, scene, s.light_size);
                 lights.push(LightRaw {
-                    info: [1, view_index, i as u32, 0],
+                    info: [1, view_index, light_layers, faces.len() as u32],
                     dir: p.position.extend(1.0).to_array(),
                     colour: p.intensity.extend(0.0).to_array(),
-                    params: [v.axis[3], dist, 0.0, 0.0],
+                    params: [faces[0].axis[3], dist, 0.0, 0.0],
                 });
-                views.push(v);
+                light_layers += faces.len() as u32;
+                views.extend(faces);
             }
         }
     }
+    let first_layer_view = views.len() as u32;
     let mut objects = Vec::new();
     let mut materials = Vec::new();
     let mut layers = 0u32;
@@ -316,6 +341,8 @@ pub fn build(frame: &FrameData, mesh_bounds: &[(Vec3, Vec3)]) -> SceneRaw {
         lights,
         materials,
         layers,
+        light_layers,
+        first_layer_view,
     }
 }
 

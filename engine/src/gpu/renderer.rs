@@ -143,6 +143,7 @@ impl Renderer {
             light_size: s.light_size,
             radiance_size: s.radiance_size,
             lights: scene.lights.len() as u32,
+            light_layers: scene.light_layers,
             layers: scene.layers,
             views: scene.views.len() as u32,
             objects: scene.objects.len() as u32,
@@ -190,7 +191,7 @@ impl Renderer {
             .unwrap_or(0);
 
         // What changed since the last upload (everything, the first time).
-        let nl = 1 + scene.lights.len();
+        let nl = scene.first_layer_view as usize;
         let old = state.uploaded.as_ref();
         let camera_changed = old.is_none_or(|o| o.scene.views[0] != scene.views[0]);
         let lights_changed = old.is_none_or(|o| {
@@ -255,6 +256,7 @@ impl Renderer {
                 0.0,
             ],
             background: [s.background[0], s.background[1], s.background[2], 1.0],
+            views: [scene.first_layer_view, scene.light_layers, 0, 0],
         };
         queue.write_buffer(&t.frame, 0, bytemuck::bytes_of(&frame_raw));
 
@@ -418,10 +420,10 @@ fn check_limits(device: &wgpu::Device, l: &Layout) -> Result<(), GpuError> {
             l.layers
         ));
     }
-    if l.lights > max_layers {
+    if l.light_layers > max_layers {
         return too(format!(
-            "{} lights (environments count 16 each) exceed this adapter's {max_layers} light-map layers",
-            l.lights
+            "{} lights need {} light maps (environments count 16, point lights inside the scene 6), more than this adapter's {max_layers} texture layers",
+            l.lights, l.light_layers
         ));
     }
     let accum =

@@ -22,6 +22,8 @@ pub struct Layout {
     pub light_size: u32,
     pub radiance_size: u32,
     pub lights: u32,
+    /// Light-map layers (a point light inside the scene takes six).
+    pub light_layers: u32,
     pub layers: u32,
     pub views: u32,
     pub objects: u32,
@@ -180,7 +182,7 @@ impl Targets {
             "light map position+id",
             LIGHTMAP_POSITION,
             wl,
-            layout.lights,
+            layout.light_layers,
         );
         let lightmap_normal = layered(
             device,
@@ -189,7 +191,7 @@ impl Targets {
             "light map normal",
             LIGHTMAP_NORMAL,
             wl,
-            layout.lights,
+            layout.light_layers,
         );
         let (_, lightmap_depth) = plain(
             device,

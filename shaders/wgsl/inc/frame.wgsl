@@ -14,6 +14,8 @@ struct FrameRaw {
     params: vec4<f32>,
     // Background colour (linear RGB) where no object and no map is seen.
     background: vec4<f32>,
+    // (index of the first radiance-layer view, light-map layers, 0, 0)
+    views: vec4<u32>,
 }
 
 // A view: the camera, a light map or one radiance-map layer (256 bytes, so that it can be bound
@@ -45,7 +47,7 @@ struct ObjectRaw {
 // A light: kind 0 directional (dir = unit vector towards the light, colour = irradiance),
 // kind 1 point (dir = position, colour = intensity per steradian).
 struct LightRaw {
-    // (kind, view index, light-map layer, 0)
+    // (kind, first view index, first light-map layer, faces: 1, or 6 for a point light's cube map)
     info: vec4<u32>,
     dir: vec4<f32>,
     colour: vec4<f32>,

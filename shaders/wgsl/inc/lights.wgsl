@@ -23,6 +23,23 @@ fn incident(light: LightRaw, x: vec3<f32>) -> Incident {
     return Incident(to / d, light.colour.xyz / d2, d);
 }
 
+// Which of the light's maps sees x: 0 for a single map; for a cube map the face of x's major
+// axis seen from the light, in the order +x, -x, +y, -y, +z, -z (lucent_engine::gpu::raw::CUBE_FACES).
+fn light_face(light: LightRaw, x: vec3<f32>) -> u32 {
+    if (light.info.w <= 1u) {
+        return 0u;
+    }
+    let d = x - light.dir.xyz;
+    let a = abs(d);
+    if (a.x >= a.y && a.x >= a.z) {
+        return select(1u, 0u, d.x >= 0.0);
+    }
+    if (a.y >= a.z) {
+        return select(3u, 2u, d.y >= 0.0);
+    }
+    return select(5u, 4u, d.z >= 0.0);
+}
+
 // Distance of x from the light along what the light map measures: along the light's axis for a
 // directional light, from the light for a point light.
 fn light_depth(light: LightRaw, view: ViewRaw, x: vec3<f32>) -> f32 {
