@@ -444,9 +444,9 @@ fn radiance_scales_linearly_with_extreme_light_strengths() {
     }
 }
 
-/// One renderer across changes, as the player uses it: moving the camera keeps the accumulated
-/// frames; moving a light restarts them and gives exactly what a fresh renderer gives for the
-/// new light (so the light maps and radiance maps were redone, not left stale).
+/// One renderer across changes, as the player uses it: moving the camera or resizing the output
+/// keeps the accumulated frames; moving a light restarts them and gives exactly what a fresh
+/// renderer gives for the new light (so the light maps and radiance maps were redone).
 #[test]
 fn changes_restart_accumulation_only_when_they_change_the_result() {
     use lucent_engine::extract::{LightData, extract};
@@ -494,6 +494,18 @@ fn changes_restart_accumulation_only_when_they_change_the_result() {
         fresh.read_hdr(ctx()).pixels,
         "stale maps after a light move"
     );
+    // A new output size (a window resize) keeps the accumulated maps.
+    frame.settings.size = (80, 64);
+    frame.camera.aspect = 80.0 / 64.0;
+    r.render_frame(ctx(), &frame).expect("frame");
+    assert_eq!(
+        r.accumulated_frames(),
+        2,
+        "a resize restarted the accumulation"
+    );
+    let resized = r.read_hdr(ctx());
+    assert_eq!((resized.width, resized.height), (80, 64));
+    assert!(resized.pixels.iter().any(|p| luminance(*p) > 1e-3));
 }
 
 /// The real-time renderer against the CPU reference renderer (exact visibility, BSSRDF sampled

@@ -155,6 +155,17 @@ impl Renderer {
                 .unwrap_or((1, 1)),
         };
         check_limits(device, &layout)?;
+        // A new output size only makes the camera targets again; other layout changes make
+        // everything again (and restart the accumulation).
+        if let Some(st) = self.state.as_mut()
+            && st.targets.layout.size != layout.size
+            && (Layout {
+                size: layout.size,
+                ..st.targets.layout
+            }) == layout
+        {
+            st.targets.resize(device, layout.size);
+        }
         if self
             .state
             .as_ref()

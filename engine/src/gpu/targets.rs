@@ -164,12 +164,54 @@ pub struct Targets {
     pub memory: MemoryReport,
 }
 
+/// The camera's HDR target (with its view) and depth buffer.
+fn camera_targets(
+    device: &wgpu::Device,
+    memory: &mut MemoryReport,
+    size: (u32, u32),
+) -> (wgpu::Texture, wgpu::TextureView, wgpu::TextureView) {
+    let (hdr, hdr_view) = plain(
+        device,
+        memory,
+        Category::Camera,
+        "camera hdr",
+        HDR,
+        size,
+        wgpu::TextureUsages::RENDER_ATTACHMENT
+            | wgpu::TextureUsages::COPY_SRC
+            | wgpu::TextureUsages::TEXTURE_BINDING,
+    );
+    let (_, depth) = plain(
+        device,
+        memory,
+        Category::Camera,
+        "camera depth",
+        DEPTH,
+        size,
+        wgpu::TextureUsages::RENDER_ATTACHMENT,
+    );
+    (hdr, hdr_view, depth)
+}
+
 /// Bytes per padded row of the HDR readback.
 pub fn padded_row_bytes(width: u32) -> u32 {
     (width * texel_bytes(HDR) as u32).next_multiple_of(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT)
 }
 
 impl Targets {
+    /// Makes the camera targets again for a new output size, keeping the maps (and so the
+    /// accumulated radiance): a window resize must not restart the refinement.
+    pub fn resize(&mut self, device: &wgpu::Device, size: (u32, u32)) {
+        self.memory
+            .allocations
+            .retain(|a| a.category != Category::Camera);
+        let (hdr, hdr_view, depth) = camera_targets(device, &mut self.memory, size);
+        self.hdr = hdr;
+        self.hdr_view = hdr_view;
+        self.camera_depth = depth;
+        self.layout.size = size;
+    }
+
     pub fn new(device: &wgpu::Device, layout: Layout) -> Targets {
         let mut memory = MemoryReport::default();
         let m = &mut memory;
@@ -228,26 +270,7 @@ impl Targets {
             layout.layers as u64 * ws as u64 * ws as u64 * ACCUM_TEXEL_BYTES,
             wgpu::BufferUsages::STORAGE,
         );
-        let (hdr, hdr_view) = plain(
-            device,
-            m,
-            Category::Camera,
-            "camera hdr",
-            HDR,
-            layout.size,
-            wgpu::TextureUsages::RENDER_ATTACHMENT
-                | wgpu::TextureUsages::COPY_SRC
-                | wgpu::TextureUsages::TEXTURE_BINDING,
-        );
-        let (_, camera_depth) = plain(
-            device,
-            m,
-            Category::Camera,
-            "camera depth",
-            DEPTH,
-            layout.size,
-            wgpu::TextureUsages::RENDER_ATTACHMENT,
-        );
+        let (hdr, hdr_view, camera_depth) = camera_targets(device, m, layout.size);
         let upload = wgpu::BufferUsages::COPY_DST;
         let frame = buffer(
             device,
