@@ -349,6 +349,7 @@ pub fn markdown(r: &Results) -> String {
             Bound::Interpolated => "",
             Bound::AtMost => "at most ",
             Bound::AtLeast => "at least ",
+            Bound::Extrapolated => "about (extrapolated) ",
         };
         let _ = writeln!(
             w,
@@ -441,6 +442,7 @@ pub fn targets(r: &Results) -> Vec<String> {
                 Bound::Interpolated => "",
                 Bound::AtMost => "at most ",
                 Bound::AtLeast => "at least ",
+                Bound::Extrapolated => "about (extrapolated) ",
             },
             sp.ratio(),
             if sp.ratio() >= SPEEDUP_TARGET {

@@ -13,6 +13,7 @@
 //!
 //! The ratio of the two times is the speed-up at equal quality.
 
+use super::stats::fit_line;
 use anyhow::Context;
 use lucent_engine::gpu::context::GpuContext;
 use lucent_engine::gpu::renderer::Renderer;
@@ -42,7 +43,10 @@ pub enum Bound {
     Interpolated,
     /// Already one spp reaches the error: the time is at most this.
     AtMost,
-    /// Even `max_spp` does not reach it: the time is at least this.
+    /// Even `max_spp` does not reach it: extrapolated along the power law (log time linear in
+    /// log error) through the last three spp.
+    Extrapolated,
+    /// Even `max_spp` does not reach it and too few points to extrapolate: at least this.
     AtLeast,
 }
 
@@ -157,11 +161,21 @@ pub fn run(
 }
 
 /// The time at which a (spp, seconds, error) curve reaches `target`, interpolating log seconds
-/// linearly in log error between the bracketing points.
+/// linearly in log error between the bracketing points, or extrapolating the last three points'
+/// power law past the end (Monte Carlo error falls as a power of time).
 pub fn time_to_error(curve: &[(u32, f64, f32)], target: f32) -> (f64, Bound) {
     let Some(i) = curve.iter().position(|c| c.2 <= target) else {
         let last = curve.last().map_or(0.0, |c| c.1);
-        return (last, Bound::AtLeast);
+        let tail = &curve[curve.len().saturating_sub(3)..];
+        let pts: Vec<(f64, f64)> = tail.iter().map(|c| ((c.2 as f64).ln(), c.1.ln())).collect();
+        return match fit_line(&pts) {
+            // Only a falling error extrapolates; a flat or rising tail is a noise floor.
+            Some(l) if tail.len() == 3 && l.slope < 0.0 => {
+                let t = (l.slope * (target as f64).max(1e-12).ln() + l.intercept).exp();
+                (t.max(last), Bound::Extrapolated)
+            }
+            _ => (last, Bound::AtLeast),
+        };
     };
     if i == 0 {
         return (curve[0].1, Bound::AtMost);
@@ -195,5 +209,21 @@ mod tests {
         let curve = [(1, 2.0, 0.1), (2, 4.0, 0.05)];
         assert_eq!(time_to_error(&curve, 0.2), (2.0, Bound::AtMost));
         assert_eq!(time_to_error(&curve, 0.01), (4.0, Bound::AtLeast));
+    }
+
+    #[test]
+    fn time_to_error_extrapolates_a_falling_power_law() {
+        // Error = 1/sqrt(t): error 0.125 is reached at t = 64.
+        let curve: Vec<(u32, f64, f32)> = [1.0f64, 4.0, 16.0]
+            .iter()
+            .enumerate()
+            .map(|(i, &t)| (1 << i, t, (1.0 / t.sqrt()) as f32))
+            .collect();
+        let (t, b) = time_to_error(&curve, 0.125);
+        assert_eq!(b, Bound::Extrapolated);
+        assert!((t - 64.0).abs() < 0.1, "{t}");
+        // A flat tail is a noise floor and is not extrapolated.
+        let flat = [(1, 1.0, 0.1), (2, 2.0, 0.1), (4, 4.0, 0.1)];
+        assert_eq!(time_to_error(&flat, 0.05), (4.0, Bound::AtLeast));
     }
 }

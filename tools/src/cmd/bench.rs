@@ -132,8 +132,8 @@ fn grid(preset: Preset) -> Grid {
             k_fixed: 8,
             ws_fixed: 128,
             frames: Frames {
-                warmup: 1,
-                measured: 3,
+                warmup: 2,
+                measured: 5,
             },
             speedup_setup: Setup {
                 n: 32,
@@ -146,8 +146,8 @@ fn grid(preset: Preset) -> Grid {
             // largest reference spp so that its own noise stays below the errors measured.
             speedup: speedup::Plan {
                 frames: 16,
-                truth_spp: 1024,
-                max_spp: 256,
+                truth_spp: 2048,
+                max_spp: 512,
             },
         },
     }
@@ -236,6 +236,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             .progress_chars("=> "),
     );
     let mut measurements: Vec<Measurement> = Vec::new();
+    // The driver compiles its pipelines on first use (seconds on lavapipe): one throwaway
+    // measurement keeps that out of the first setting's figures.
+    let mut warm = jobs.is_empty();
     // Scenes are loaded once per model and material (the 10^6 mesh takes seconds to read).
     let mut loaded: Option<((&'static str, &'static str), Scene)> = None;
     for (sweep, model, s) in jobs {
@@ -257,6 +260,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             s.ws
         ));
         measure::apply(scene, &s);
+        if !warm {
+            measure::measure(&ctx, scene, sweep, &model, s, g.frames)?;
+            warm = true;
+        }
         let m = measure::measure(&ctx, scene, sweep, &model, s, g.frames).with_context(|| {
             format!(
                 "measuring {} with N = {}, K = {}, W_s = {}",
