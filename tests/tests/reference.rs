@@ -381,7 +381,10 @@ fn realtime_and_reference_agree_in_mean_brightness() {
         let s = &mut scene.settings;
         s.size = (64, 64);
         s.radiance_size = 128;
-        s.light_size = 128;
+        // Ketchup's green and blue scatter over less than a 128-texel light-map texel of the
+        // dragon (measured: mean -4.6 % at 128, -1.3 % at 512); 512 keeps this a test of
+        // normalisation, not of light-map resolution.
+        s.light_size = 512;
         s.samples = 16;
         let realtime = lucent_engine::gpu::render_headless(&ctx, &scene, 8, &mut |_| {})
             .unwrap_or_else(|e| panic!("{name}: {e}"));
