@@ -533,4 +533,79 @@ mod tests {
         let got = reference.radiance(Vec3::ZERO, Vec3::X, &mut rng, &mut evaluations);
         assert_eq!(got, Vec3::new(0.1, 0.2, 0.3));
     }
+
+    /// The same seed gives the same image whatever the number of threads.
+    #[test]
+    fn images_do_not_depend_on_the_thread_count() {
+        let positions = vec![
+            [-1.0, -1.0, -1.0],
+            [1.0, -1.0, -1.0],
+            [0.0, 1.0, -1.0],
+            [0.0, 0.0, 1.0],
+        ];
+        let indices = vec![[0, 2, 1], [0, 1, 3], [1, 2, 3], [2, 0, 3]];
+        let mesh = lucent_formats::mesh::Mesh::new(
+            std::path::Path::new("tetrahedron"),
+            positions,
+            indices,
+        )
+        .expect("the tetrahedron is a valid mesh");
+        let assets = Assets {
+            topology: vec![mesh.topology()],
+            meshes: vec![Arc::new(mesh)],
+        };
+        let medium = lucent_formats::material::preset("potato")
+            .expect("potato is a preset")
+            .medium;
+        let camera = Camera {
+            eye: Vec3::new(0.5, 1.0, 5.0),
+            target: Vec3::ZERO,
+            up: Vec3::Y,
+            fov_y_deg: 40.0,
+        };
+        let settings = Settings {
+            size: (12, 8),
+            ..Settings::default()
+        };
+        let frame = FrameData {
+            camera: CameraData::new(&camera, 12, 8),
+            objects: vec![crate::extract::ObjectData {
+                name: "tetrahedron".into(),
+                mesh: crate::world::MeshHandle(0),
+                model: glam::Mat4::IDENTITY,
+                kind: ObjectKind::Translucent {
+                    material: crate::world::Translucent {
+                        medium: medium.scaled(10.0),
+                        roughness: 0.3,
+                    },
+                    directions: vec![Vec3::Z],
+                },
+            }],
+            lights: vec![crate::extract::LightData::Directional(
+                crate::world::DirectionalLight {
+                    direction: Vec3::new(0.3, 1.0, 0.5).normalize(),
+                    irradiance: Vec3::splat(4.0),
+                },
+            )],
+            background: None,
+            settings,
+        };
+        let opts = ReferenceOptions { spp: 8, seed: 3 };
+        let render_on = |threads: usize| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .expect("a thread pool can be made")
+                .install(|| render(&frame, &assets, &opts, &|_, _| {}))
+        };
+        let one = render_on(1);
+        let three = render_on(3);
+        assert_eq!(one.pixels, three.pixels);
+        assert!(
+            one.pixels.iter().any(|p| p[0] > 0.0),
+            "the tetrahedron is visible and lit"
+        );
+        assert_eq!(one.meta("lucent.spp"), Some("8"));
+        assert_eq!(one.meta("lucent.renderer"), Some("cpu-reference"));
+    }
 }
