@@ -65,15 +65,22 @@ fn accumulated(index: u32) -> vec3<f32> {
     return vec3<f32>(unpack2x16float(a.x), unpack2x16float(a.y).x) * frame.params.z;
 }
 
-// Average over the radiance-map layers that see x of the bilinearly interpolated accumulated
-// radiance; texels of another surface (depth differing by more than the bias) are left out.
-fn subsurface(x: vec3<f32>) -> vec3<f32> {
+// Average over the radiance-map layers that see x (normal n) of the bilinearly interpolated
+// accumulated radiance; texels of another surface (depth differing by more than the bias) are
+// left out.
+fn subsurface(x: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
     let ws = frame.size.w;
     let first = frame.views.x + object.info.z;
     var total = vec3<f32>(0.0);
     var weight = 0.0;
     for (var k = 0u; k < object.info.w; k += 1u) {
         let layer_view = views[first + k];
+        // A layer whose camera sees the surface from behind cannot see x (closed surfaces); this
+        // also keeps the far side of parts thinner than the bias (ears) from taking the near
+        // side's radiance. The margin allows for interpolated normals near silhouettes.
+        if (dot(n, layer_view.axis.xyz) > 0.2) {
+            continue;
+        }
         let layer = object.info.z + k;
         let q = project(layer_view.view_proj, x);
         let bias = (frame.params.x + 2.0 * layer_view.axis.w) / layer_view.extent.x;
@@ -114,7 +121,7 @@ fn fs_main(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) ve
     let translucent = object.info.y == 1u;
     if (translucent) {
         let eta = object.surface.x;
-        colour = fresnel_t(clamp(dot(n, wo), 0.0, 1.0), eta) * subsurface(x);
+        colour = fresnel_t(clamp(dot(n, wo), 0.0, 1.0), eta) * subsurface(x, n);
     }
     for (var li = 0u; li < frame.counts.x; li += 1u) {
         let inc = incident(lights[li], x);
