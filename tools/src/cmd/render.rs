@@ -152,6 +152,14 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     apply_overrides(&mut scene, &args)?;
     let ctx = GpuContext::new_headless()?;
+    let cap = lucent_engine::gpu::renderer::MAX_ACCUMULATED_FRAMES;
+    if scene.settings.frames > cap {
+        eprintln!(
+            "warning: {} frames requested; the radiance maps stop refining after {cap}, so {cap} are rendered",
+            scene.settings.frames
+        );
+        scene.settings.frames = cap;
+    }
     let frames = scene.settings.frames;
     let bar = ProgressBar::new(frames as u64);
     bar.set_style(
