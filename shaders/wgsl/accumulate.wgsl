@@ -21,14 +21,12 @@
 @group(0) @binding(0) var<uniform> frame: FrameRaw;
 @group(0) @binding(1) var<storage, read> views: array<ViewRaw>;
 @group(0) @binding(2) var<storage, read> lights: array<LightRaw>;
-@group(0) @binding(3) var<storage, read> objects: array<ObjectRaw>;
 @group(0) @binding(4) var<storage, read> materials: array<MaterialRaw>;
 @group(0) @binding(5) var<storage, read> pattern: array<vec2<f32>>;
 @group(0) @binding(6) var lightmap_pos: texture_2d_array<f32>;
 @group(0) @binding(7) var lightmap_normal: texture_2d_array<u32>;
 @group(0) @binding(8) var geometry: texture_2d_array<u32>;
 @group(0) @binding(9) var<storage, read_write> accum: array<vec2<u32>>;
-
 
 // Orthonormal basis perpendicular to a unit vector (Duff et al. 2017).
 fn basis(a: vec3<f32>) -> mat2x3<f32> {
