@@ -700,3 +700,27 @@ fn wgsl_shading_matches_the_cpu_twin() {
         close(g[1][3], cd.min(1e30), "incident distance", i);
     }
 }
+
+/// The maps at the seed's sizes (K = 16, W_s = W_l = 512, one light) take 55 MiB, against the
+/// 193 MB the seed needed: per radiance texel 4 bytes of geometry and 8 of accumulated radiance,
+/// per light-map texel 16 + 4 bytes, plus one depth buffer each.
+#[test]
+fn maps_at_the_seed_sizes_fit_in_64_mib() {
+    let mut scene =
+        Scene::load(&content().join("scenes/bunny_potato.ron")).expect("bunny scene loads");
+    scene.settings.size = (64, 64);
+    scene.settings.samples = 1;
+    assert_eq!(
+        (scene.settings.radiance_size, scene.settings.light_size),
+        (512, 512)
+    );
+    let frame = lucent_engine::extract::extract(&scene);
+    let mut r = lucent_engine::gpu::renderer::Renderer::new(ctx(), &scene).expect("renderer");
+    r.render_frame(ctx(), &frame).expect("frame");
+    let texels = 512u64 * 512;
+    let expected = 16 * texels * (4 + 8) + texels * 4 + texels * (16 + 4 + 4);
+    let maps = r.memory().maps();
+    eprintln!("{}", r.memory());
+    assert_eq!(maps, expected);
+    assert!(maps <= 64 << 20);
+}
