@@ -5,7 +5,8 @@
 //! What is re-done when: light maps when a light or an object moves; radiance geometry when an
 //! object or its directions change; the accumulation restarts whenever anything that changes its
 //! result changes (lights, objects, materials, N, M, model, seed, map sizes). The camera, the
-//! exposure and the depth bias never restart it. Unchanged data is never uploaded again.
+//! output size (only the camera targets are remade), the exposure and the depth bias never
+//! restart it. Unchanged data is never uploaded again.
 
 use super::bind::Inputs;
 use super::combine::CombinePass;
