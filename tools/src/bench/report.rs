@@ -293,22 +293,22 @@ pub fn markdown(r: &Results) -> String {
     }
 
     let _ = writeln!(w, "## Throughput\n");
-    if let Some(best) = r
+    // The median over every setting, not the best: on a shared machine single frames can run
+    // with a core to spare or without one.
+    let rates: Vec<f64> = r
         .measurements
         .iter()
-        .filter_map(|m| m.accumulation_rate().map(|rate| (m, rate)))
-        .max_by(|a, b| a.1.total_cmp(&b.1))
-    {
-        let (m, rate) = best;
+        .filter_map(Measurement::accumulation_rate)
+        .collect();
+    if !rates.is_empty() {
+        let s = super::stats::summarise(&rates);
         let _ = writeln!(
             w,
-            "- GPU accumulation pass: {:.1} M BSSRDF samples/s (K W_s^2 N lights / pass time; best setting: {} {}, N = {}, K = {}, W_s = {}; empty texels count, so this is per texel slot)",
-            rate / 1e6,
-            m.class,
-            m.sweep.material(),
-            m.setup.n,
-            m.setup.k,
-            m.setup.ws
+            "- GPU accumulation pass: {:.1} M BSSRDF samples/s, median over the {} settings [{:.1}, {:.1}] (K W_s^2 N lights / pass time; empty texels count, so this is per texel slot)",
+            s.median / 1e6,
+            rates.len(),
+            s.min / 1e6,
+            s.max / 1e6
         );
     }
     if let Some((_, sp)) = &r.speedup {
