@@ -1,6 +1,7 @@
 //! `lucent`: the command line over Lucent's formats and engine. Each subcommand lives in its own
 //! module under `cmd/`; this file only parses arguments and reports errors.
 
+mod bench;
 mod cmd;
 mod player;
 
@@ -31,13 +32,24 @@ enum Command {
     Quality(cmd::quality::Args),
     /// Turn an equirectangular EXR environment map into directional lights (RON) for scenes.
     ImportEnv(cmd::import_env::Args),
-    /// Render a scene offline on the CPU (exact visibility, BSSRDF over whole surfaces) to an EXR.
-    Reference(cmd::reference::Args),
+    /// Render a scene headless with the real-time renderer to a PNG or EXR, accumulating frames.
+    Render(cmd::render::Args),
     /// Open the scene in a window: orbit camera, controls, progressive refinement, live reload.
     Play(cmd::play::Args),
+    /// Render a scene offline on the CPU (exact visibility, BSSRDF over whole surfaces) to an EXR.
+    Reference(cmd::reference::Args),
+    /// Benchmark frame time (by N, W_s, K, split by pass), GPU memory, BSSRDF throughput and
+    /// the speed-up over the CPU reference, beside the seed's figures.
+    Bench(cmd::bench::Args),
 }
 
 fn main() -> ExitCode {
+    // Die quietly on a closed pipe (`lucent materials | head`) like other command-line tools,
+    // instead of panicking on the failed print.
+    // SAFETY: called first, before any thread exists; SIG_DFL is always a valid disposition.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Bssrdf(args) => cmd::bssrdf::run(args),
@@ -46,8 +58,10 @@ fn main() -> ExitCode {
         Command::Diff(args) => cmd::diff::run(args),
         Command::Quality(args) => cmd::quality::run(args),
         Command::ImportEnv(args) => cmd::import_env::run(args),
-        Command::Reference(args) => cmd::reference::run(args),
+        Command::Render(args) => cmd::render::run(args),
         Command::Play(args) => cmd::play::run(args),
+        Command::Reference(args) => cmd::reference::run(args),
+        Command::Bench(args) => cmd::bench::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,5 +1,6 @@
 //! One module per `lucent` subcommand.
 
+pub mod bench;
 pub mod bssrdf;
 pub mod check;
 pub mod diff;
@@ -8,3 +9,4 @@ pub mod materials;
 pub mod play;
 pub mod quality;
 pub mod reference;
+pub mod render;
