@@ -20,7 +20,7 @@ pub enum Material {
         /// Multiplies sigma_a and sigma_s: a denser (or thinner) version of the same medium.
         #[serde(default = "one")]
         density: f32,
-        /// Surface roughness of the specular reflection (GGX alpha), 0 = mirror.
+        /// Surface roughness of the specular reflection (GGX with alpha = roughness^2), 0 = mirror.
         #[serde(default = "default_roughness")]
         roughness: f32,
     },

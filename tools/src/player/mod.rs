@@ -491,7 +491,7 @@ impl Running {
             accumulated: self.renderer.accumulated_frames(),
             render_size: self.scene.settings.size,
             lights: &lights,
-            light_maps: targets_layout.map_or(0, |l| l.lights),
+            light_maps: targets_layout.map_or(0, |l| l.light_layers),
             radiance_layers: targets_layout.map_or(0, |l| l.layers),
             memory_mib,
             error: error.as_deref(),
@@ -608,7 +608,7 @@ impl Running {
                     accum: t.accum.clone(),
                     radiance_size: l.radiance_size,
                 };
-                let view = clamp_view(self.widgets.view, l.lights, l.layers);
+                let view = clamp_view(self.widgets.view, l.light_layers, l.layers);
                 let source = match view {
                     View::Final => l.size,
                     View::LightMap(_) => (l.light_size, l.light_size),
