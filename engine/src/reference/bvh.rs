@@ -162,14 +162,21 @@ impl Bvh {
         }
         // IEEE division gives +-inf for zero components, which the slab test handles.
         let inv = Vec3::ONE / dir;
-        let mut stack = [0u32; 64];
+        let Some(root_near) = slab(&self.nodes[0], origin, inv, t_min, *t_far) else {
+            return;
+        };
+        // Pending nodes with the distance at which the ray enters their box; the nearer child
+        // is visited first, so a closest-hit query shrinks `t_far` early and skips far boxes.
+        let mut stack = [(0u32, 0.0f32); 64];
+        stack[0] = (0, root_near);
         let mut top = 1;
         while top > 0 {
             top -= 1;
-            let node = &self.nodes[stack[top] as usize];
-            if !slab(node, origin, inv, t_min, *t_far) {
+            let (index, near) = stack[top];
+            if near > *t_far {
                 continue;
             }
+            let node = &self.nodes[index as usize];
             if node.count > 0 {
                 let first = node.index as usize;
                 for i in first..first + node.count as usize {
@@ -192,11 +199,32 @@ impl Bvh {
                     }
                 }
             } else {
-                let here = stack[top];
-                // Depth is bounded by the split recursion (at most 64 levels, see `build`).
-                stack[top] = here + 1;
-                stack[top + 1] = node.index;
-                top += 2;
+                let (left, right) = (index + 1, node.index);
+                let hit_left = slab(&self.nodes[left as usize], origin, inv, t_min, *t_far);
+                let hit_right = slab(&self.nodes[right as usize], origin, inv, t_min, *t_far);
+                // Depth is bounded by the split recursion (at most 60 levels, see `build_node`),
+                // and each level leaves at most one pending node.
+                match (hit_left, hit_right) {
+                    (Some(l), Some(r)) => {
+                        let (first, second) = if l <= r {
+                            ((left, l), (right, r))
+                        } else {
+                            ((right, r), (left, l))
+                        };
+                        stack[top] = second;
+                        stack[top + 1] = first;
+                        top += 2;
+                    }
+                    (Some(l), None) => {
+                        stack[top] = (left, l);
+                        top += 1;
+                    }
+                    (None, Some(r)) => {
+                        stack[top] = (right, r);
+                        top += 1;
+                    }
+                    (None, None) => {}
+                }
             }
         }
     }
@@ -208,14 +236,15 @@ enum Visit {
     Stop,
 }
 
-fn slab(node: &Node, origin: Vec3, inv: Vec3, t_min: f32, t_max: f32) -> bool {
+/// The distance at which the ray enters the node's box within `[t_min, t_max]`, if it does.
+fn slab(node: &Node, origin: Vec3, inv: Vec3, t_min: f32, t_max: f32) -> Option<f32> {
     let t0 = (node.lo - origin) * inv;
     let t1 = (node.hi - origin) * inv;
     // min/max of glam ignore NaN the way we need: 0 * inf = NaN only for a zero-extent slab
     // exactly at the origin, and then the other component is kept.
     let near = t0.min(t1).max_element().max(t_min);
     let far = t0.max(t1).min_element().min(t_max);
-    near <= far
+    (near <= far).then_some(near)
 }
 
 /// Moller-Trumbore ray/triangle intersection (double-sided): (t, u, v).

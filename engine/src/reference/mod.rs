@@ -359,17 +359,22 @@ impl<'a> Reference<'a> {
         let (p1, p2) = (axes[(a + 1) % 3], axes[(a + 2) % 3]);
         let on_plane = xo.x + r * (phi.cos() * p1 + phi.sin() * p2);
         let object = &self.objects[xo.object as usize];
-        // A line crossing the whole bounding sphere finds every surface point on it; a line
-        // that misses the sphere finds none.
+        // The line `on_plane + s axis` meets the object only inside its bounding sphere:
+        // `s` in [s_lo, s_hi]. A line that misses the sphere finds no surface.
+        let axis = axes[a];
         let from_centre = on_plane - object.centre;
-        if from_centre.reject_from_normalized(axes[a]).length() > object.radius + self.eps {
+        let along = from_centre.dot(axis);
+        let off_axis2 = from_centre.length_squared() - along * along;
+        let reach2 = (object.radius + self.eps).powi(2);
+        if off_axis2 > reach2 {
             return Vec3::ZERO;
         }
-        let half = from_centre.length() + object.radius + self.eps;
-        let start = on_plane - axes[a] * half;
+        let chord = (reach2 - off_axis2).sqrt();
+        let (s_lo, s_hi) = (-along - chord, -along + chord);
+        let start = on_plane + axis * s_lo;
         let mut hits: Vec<Hit> = Vec::new();
         self.bvh
-            .for_each_hit(start, axes[a], 0.0, 2.0 * half, xo.object, &mut |h| {
+            .for_each_hit(start, axis, 0.0, s_hi - s_lo, xo.object, &mut |h| {
                 hits.push(h)
             });
         let mut sum = Vec3::ZERO;
