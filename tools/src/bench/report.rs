@@ -321,7 +321,7 @@ pub fn markdown(r: &Results) -> String {
     }
     let _ = writeln!(
         w,
-        "- Isolated S_d evaluations (no texture reads): `lucent bssrdf potato --bench`\n"
+        "- Bare S_d evaluations (no texture reads): see the last section\n"
     );
 
     if let Some((s, sp)) = &r.speedup {

@@ -315,6 +315,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         seconds: start.elapsed().as_secs_f64(),
     };
     print!("{}", report::markdown(&results));
+    isolated_evaluations()?;
     if let Some(p) = &args.csv {
         lucent_formats::atomic::write_bytes(p, report::csv(&results).as_bytes())?;
         eprintln!("wrote {}", p.display());
@@ -340,5 +341,23 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         lucent_formats::image::write_png(p, &plot::render(&title, &bars))?;
         eprintln!("wrote {}", p.display());
     }
+    Ok(())
+}
+
+/// Appends helper A's bare S_d benchmark (`lucent bssrdf potato --bench`: evaluations per second
+/// of both dipoles on the CPU and the GPU, without texture reads) to the report, parsed as its
+/// own command line so that it runs exactly as documented.
+fn isolated_evaluations() -> anyhow::Result<()> {
+    #[derive(clap::Parser)]
+    struct Bssrdf {
+        #[command(flatten)]
+        args: crate::cmd::bssrdf::Args,
+    }
+    use clap::Parser;
+    let parsed = Bssrdf::try_parse_from(["bssrdf", "potato", "--bench"])
+        .context("the arguments of `lucent bssrdf potato --bench`")?;
+    println!("\n## Isolated S_d evaluations (`lucent bssrdf potato --bench`)\n\n```");
+    crate::cmd::bssrdf::run(parsed.args)?;
+    println!("```");
     Ok(())
 }
