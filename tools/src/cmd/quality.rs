@@ -10,10 +10,11 @@ use anyhow::{Context, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use lucent_engine::gpu::context::GpuContext;
 use lucent_engine::imagediff::{self, FlipResult, HdrMetrics};
+use lucent_engine::reference::ReferenceOptions;
 use lucent_engine::tonemap::tonemap_image;
 use lucent_engine::world::Scene;
 use lucent_formats::image::{HdrImage, LdrImage, read_exr, write_png};
-use lucent_formats::scene::BssrdfModel;
+use lucent_formats::scene::{BssrdfModel, ToneMap};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -49,6 +50,15 @@ pub struct Args {
     /// Light-map size W_l (overrides the scenes' value).
     #[arg(long, default_value_t = 512)]
     pub light_size: u32,
+    /// Samples per pixel of the standard-dipole references rendered on the fly (the committed
+    /// references use the directional dipole); 0 compares the standard dipole with the
+    /// directional reference only.
+    #[arg(long, default_value_t = 1024)]
+    pub standard_reference_spp: u32,
+    /// Integer magnification of the images in the strips (nearest neighbour, so pixels stay
+    /// pixels).
+    #[arg(long, default_value_t = 2)]
+    pub scale: usize,
 }
 
 /// One real-time configuration compared with the reference.
@@ -62,10 +72,12 @@ struct Config {
 
 /// What one comparison measured.
 struct Row {
-    config: Config,
+    label: String,
+    /// Which reference the row is measured against.
+    against: &'static str,
     flip: FlipResult,
     hdr: HdrMetrics,
-    /// Mean value of the real-time image over the reference's.
+    /// Mean value of the image over the reference's.
     brightness: f64,
     seconds: f64,
     image: LdrImage,
@@ -133,38 +145,60 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         scene.settings.light_size = args.light_size;
         let (exposure, tone_map) = (scene.settings.exposure, scene.settings.tone_map);
         let mut rows = Vec::new();
+        let mut standard_reference = None;
         for c in &configs {
-            bar.set_message(format!("{name}: {}", c.label));
             scene.settings.samples = c.samples;
             scene.settings.frames = c.frames;
             scene.settings.model = c.model;
+            if c.model == BssrdfModel::Standard && args.standard_reference_spp > 0 {
+                bar.set_message(format!("{name}: standard-dipole reference"));
+                let spp = args.standard_reference_spp;
+                let opts = ReferenceOptions {
+                    spp,
+                    seed: scene.settings.seed,
+                };
+                let frame = lucent_engine::extract::extract(&scene);
+                let start = Instant::now();
+                let std_ref =
+                    lucent_engine::reference::render(&frame, &scene.assets, &opts, &|_, _| {});
+                let seconds = start.elapsed().as_secs_f64();
+                rows.push(compare(
+                    &reference,
+                    &std_ref,
+                    format!("standard-dipole reference, {spp} spp"),
+                    "directional reference",
+                    seconds,
+                    (exposure, tone_map),
+                )?);
+                standard_reference = Some(std_ref);
+            }
+            bar.set_message(format!("{name}: {}", c.label));
             let start = Instant::now();
             let rt = lucent_engine::gpu::render_headless(&ctx, &scene, c.frames, &mut |_| {})
                 .with_context(|| format!("rendering {} ({})", scene_path.display(), c.label))?;
             let seconds = start.elapsed().as_secs_f64();
-            let compare = || format!("comparing {} with {}", reference_path.display(), c.label);
-            let flip = imagediff::flip_hdr(&reference, &rt, exposure, tone_map)
-                .map_err(anyhow::Error::msg)
-                .with_context(compare)?;
-            let hdr = imagediff::hdr_metrics(&reference, &rt)
-                .map_err(anyhow::Error::msg)
-                .with_context(compare)?;
-            rows.push(Row {
-                config: c.clone(),
-                flip,
-                hdr,
-                brightness: imagediff::mean_value(&rt)
-                    / imagediff::mean_value(&reference).max(1e-12),
-                seconds,
-                image: tonemap_image(&rt, exposure, tone_map),
-            });
+            let (truth, against) = match (&standard_reference, c.model) {
+                (Some(std_ref), BssrdfModel::Standard) => (std_ref, "standard reference"),
+                _ => (&reference, "directional reference"),
+            };
+            rows.push(
+                compare(
+                    truth,
+                    &rt,
+                    c.label.clone(),
+                    against,
+                    seconds,
+                    (exposure, tone_map),
+                )
+                .with_context(|| format!("{name}: {}", c.label))?,
+            );
             bar.inc(1);
         }
         let reference_image = tonemap_image(&reference, exposure, tone_map);
         let strip = format!("quality_{name}.png");
         write_png(
             &args.images.join(&strip),
-            &compose_strip(&reference_image, &rows),
+            &compose_strip(&reference_image, &rows, args.scale),
         )?;
         reports.push(SceneReport {
             name: name.clone(),
@@ -175,7 +209,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     bar.finish_and_clear();
     let image_link = relative_link(&args.out, &args.images);
-    let page = render_page(&args, &ctx.adapter_name(), &configs, &reports, &image_link);
+    let page = render_page(&args, &ctx.adapter_name(), &reports, &image_link);
     lucent_formats::atomic::write_bytes(&args.out, page.as_bytes())?;
     println!(
         "wrote {} and {} strips in {}",
@@ -253,9 +287,47 @@ fn reference_note(reference: &HdrImage, path: &Path) -> String {
     )
 }
 
-/// Two rows: the reference and each real-time image on top, black under the reference and each
-/// image's FLIP heat map below.
-fn compose_strip(reference: &LdrImage, rows: &[Row]) -> LdrImage {
+/// Measures `image` against `truth` for one row of the table.
+fn compare(
+    truth: &HdrImage,
+    image: &HdrImage,
+    label: String,
+    against: &'static str,
+    seconds: f64,
+    (exposure, tone_map): (f32, ToneMap),
+) -> anyhow::Result<Row> {
+    let flip = imagediff::flip_hdr(truth, image, exposure, tone_map).map_err(anyhow::Error::msg)?;
+    let hdr = imagediff::hdr_metrics(truth, image).map_err(anyhow::Error::msg)?;
+    Ok(Row {
+        label,
+        against,
+        flip,
+        hdr,
+        brightness: imagediff::mean_value(image) / imagediff::mean_value(truth).max(1e-12),
+        seconds,
+        image: tonemap_image(image, exposure, tone_map),
+    })
+}
+
+/// Nearest-neighbour magnification by an integer factor.
+fn magnify(img: &LdrImage, k: usize) -> LdrImage {
+    LdrImage {
+        width: img.width * k,
+        height: img.height * k,
+        pixels: (0..img.width * img.height * k * k)
+            .map(|i| {
+                let (x, y) = (i % (img.width * k), i / (img.width * k));
+                img.pixels[(y / k) * img.width + x / k]
+            })
+            .collect(),
+    }
+}
+
+/// Two rows: the reference and each row's image on top, black under the reference and each
+/// image's FLIP heat map below, every image magnified `scale` times.
+fn compose_strip(reference: &LdrImage, rows: &[Row], scale: usize) -> LdrImage {
+    let scale = scale.max(1);
+    let reference = &magnify(reference, scale);
     let (w, h) = (reference.width, reference.height);
     let gap = 4;
     let columns = 1 + rows.len();
@@ -280,8 +352,8 @@ fn compose_strip(reference: &LdrImage, rows: &[Row]) -> LdrImage {
     paste(reference, 0, 0);
     paste(&black, 0, 1);
     for (i, r) in rows.iter().enumerate() {
-        paste(&r.image, i + 1, 0);
-        paste(&r.flip.heat_map, i + 1, 1);
+        paste(&magnify(&r.image, scale), i + 1, 0);
+        paste(&magnify(&r.flip.heat_map, scale), i + 1, 1);
     }
     strip
 }
@@ -295,31 +367,38 @@ fn relative_link(page: &Path, images: &Path) -> String {
     }
 }
 
-fn render_page(
-    args: &Args,
-    adapter: &str,
-    configs: &[Config],
-    reports: &[SceneReport],
-    image_link: &str,
-) -> String {
+fn render_page(args: &Args, adapter: &str, reports: &[SceneReport], image_link: &str) -> String {
     let mut p = String::new();
     let samples: Vec<String> = args.samples.iter().map(u32::to_string).collect();
+    let standard = if args.standard_reference_spp > 0 {
+        format!(
+            "The committed references use the directional dipole. For the standard dipole a reference\n\
+             of the same scene is rendered with `lucent reference --model standard` at {} spp: its row\n\
+             against the directional reference is the difference between the two models alone, and the\n\
+             real-time standard-dipole row is measured against it.\n",
+            args.standard_reference_spp
+        )
+    } else {
+        "The references use the directional dipole, so the standard-dipole row measures the difference\n\
+         between the models plus the real-time approximations.\n"
+            .to_string()
+    };
     let _ = writeln!(
         p,
         "# Quality: the real-time renderer against the offline reference\n\n\
          <!-- Generated by `lucent quality` (tools/src/cmd/quality.rs); edit the generator, not this page. -->\n\n\
          Each scene's real-time image is compared with an offline reference of the same scene, camera,\n\
          lights and BSSRDF (`lucent reference`: exact visibility, the whole surface integrated, no light\n\
-         maps, no radiance-map directions, no disk truncation). Regenerate this page and its images from\n\
-         the workspace root with\n\n\
+         maps, no radiance-map directions, no disk truncation; `tests/reference/README.md` says how each\n\
+         was made). Regenerate this page and its images from the workspace root with\n\n\
          ```sh\n\
          cargo run -p lucent-tools -- quality\n\
          ```\n\n\
-         Real-time settings: the scene's own, except size (the reference's), W_s = {}, W_l = {},\n\
-         and N and frames as in each row (N = {} in one frame each, then a converged accumulation of\n\
-         N = {} over {} frames with the directional and with the standard dipole). Adapter: {adapter}.\n\
-         The references use the directional dipole, so the standard-dipole row measures the cost of the\n\
-         older model plus the real-time approximations.\n",
+         (about four minutes on two CPU cores with lavapipe). Real-time settings: the scene's own, except\n\
+         the size (the reference's), W_s = {}, W_l = {}, and N and frames as in each row: N = {} in one\n\
+         frame each, then N = {} accumulated over {} frames (the same sample budget as the largest single\n\
+         frame, with a fresh rotation of the sample pattern per frame) with the directional and with the\n\
+         standard dipole. Adapter: {adapter}.\n\n{standard}",
         args.radiance_size,
         args.light_size,
         samples.join(", "),
@@ -331,27 +410,53 @@ fn render_page(
          - **FLIP** (NVIDIA, Andersson et al. 2020) models how different two images look to a viewer at\n  \
          67 pixels per degree; per pixel in [0, 1], 0 = indistinguishable. Both images go through the\n  \
          scene's tone curve first (`lucent_engine::tonemap`). Mean, 95th and 99th percentile over the pixels.\n\
-         - **RMSE**, **relMSE** (`mean((rt - ref)^2 / (ref^2 + 0.01))`) and **PSNR** (peak = the\n  \
+         - **RMSE**, **relMSE** (`mean((img - ref)^2 / (ref^2 + 0.01))`) and **PSNR** (peak = the\n  \
          reference's brightest channel) are taken on the linear HDR values, all pixels and channels.\n\
-         - **Brightness** is the real-time image's mean value over the reference's: a normalisation error\n  \
-         (a wrong estimator weight, a missing Fresnel factor) shows here first.\n\
-         - Remaining noise in the reference adds to every figure; compare rows of one scene with each other.\n\
-         - Times are wall-clock seconds of the whole headless render on the adapter above (including\n  \
-         set-up), not frame times; `lucent bench` measures those.\n\n\
+         - **Brightness** is the image's mean value over the reference's: a normalisation error (a wrong\n  \
+         estimator weight, a missing Fresnel factor) shows here first.\n\
+         - The noise left in a reference adds to every figure of its scene (`tests/reference/README.md`\n  \
+         gives its residual RMSE); compare the rows of one scene with each other.\n\
+         - Times are wall-clock seconds of the whole render (set-up included) on the adapter above, or\n  \
+         on the CPU for a reference; they are not frame times (`lucent bench` measures those).\n\n\
          Images: top row the reference, then one column per row of the table; bottom row the FLIP\n\
-         heat map of each against the reference (black = no visible difference, yellow = large).\n\n",
+         heat map of each against the reference of its row (black = no visible difference, yellow =\n\
+         large).\n\n",
     );
+    p.push_str(
+        "## Summary\n\nFLIP mean of the converged real-time images and of the model difference.\n\n\
+         | scene | directional, real-time vs reference | standard, real-time vs its reference | standard vs directional (model) |\n\
+         |---|---|---|---|\n",
+    );
+    for r in reports {
+        let find = |pred: &dyn Fn(&Row) -> bool| {
+            r.rows
+                .iter()
+                .find(|row| pred(row))
+                .map(|row| format!("{:.4}", row.flip.mean))
+                .unwrap_or_else(|| "-".into())
+        };
+        let _ = writeln!(
+            p,
+            "| {} | {} | {} | {} |",
+            r.name,
+            find(&|row| row.label.starts_with("directional dipole")),
+            find(&|row| row.label.starts_with("standard dipole")),
+            find(&|row| row.label.starts_with("standard-dipole reference")),
+        );
+    }
+    p.push('\n');
     for r in reports {
         let _ = writeln!(p, "## {}\n\nReference: {}\n", r.name, r.reference_note);
         p.push_str(
-            "| real-time configuration | FLIP mean | FLIP p95 | FLIP p99 | RMSE | relMSE | PSNR (dB) | brightness | time (s) |\n\
-             |---|---|---|---|---|---|---|---|---|\n",
+            "| image | against | FLIP mean | FLIP p95 | FLIP p99 | RMSE | relMSE | PSNR (dB) | brightness | time (s) |\n\
+             |---|---|---|---|---|---|---|---|---|---|\n",
         );
         for row in &r.rows {
             let _ = writeln!(
                 p,
-                "| {} | {:.4} | {:.4} | {:.4} | {:.5} | {:.5} | {:.2} | {:.3} | {:.1} |",
-                row.config.label,
+                "| {} | {} | {:.4} | {:.4} | {:.4} | {:.5} | {:.5} | {:.2} | {:.3} | {:.1} |",
+                row.label,
+                row.against,
                 row.flip.mean,
                 row.flip.p95,
                 row.flip.p99,
@@ -363,7 +468,7 @@ fn render_page(
             );
         }
         let labels: Vec<&str> = std::iter::once("reference")
-            .chain(configs.iter().map(|c| c.label.as_str()))
+            .chain(r.rows.iter().map(|row| row.label.as_str()))
             .collect();
         let _ = writeln!(
             p,
@@ -387,7 +492,7 @@ const GOLDEN_SECTION: &str = "\
   renderer at the references' size (N = 32 over 4 frames, W_s = 256, W_l = 512: nearly the
   converged figures above at a fraction of the time) and asserts a FLIP mean below a per-scene
   threshold (a table in `tests/tests/quality.rs`, measured with a margin) and a mean brightness
-  within 5 % of the reference.
+  within 3 % of the reference.
 - `cargo test -p lucent-tests --test golden` renders every scene in `content/scenes/` at 128 x 128
   (W_s = W_l = 128, N = 16, 16 frames, fixed seed) and compares it with `tests/golden/<scene>.png`
   by FLIP mean and 99th percentile thresholds (a table in `tests/tests/golden.rs`; scenes not in it
