@@ -51,25 +51,25 @@ struct Threshold {
 /// Per-scene thresholds, keyed by file stem. Each was set from measurement (see docs/QUALITY.md):
 /// about twice the FLIP between two renders that differ only in the seed, i.e. above what a
 /// different GPU's rounding can cause, far below what a wrong weight or a lost term causes.
-/// Measured on lavapipe, 2026-12-14 (seed 2 and 3 against the goldens of the default seed):
-/// FLIP mean / p99 in the comments.
+/// Measured on lavapipe at commit 844b10a (seeds 2 and 3 against the goldens of the default
+/// seed): FLIP mean / p99 in the comments.
 const THRESHOLDS: &[(&str, Threshold)] = &[
-    // 0.0040-0.0046 / 0.044-0.050
-    ("bunny_potato", t(0.010, 0.10)),
-    // 0.0137-0.0140 / 0.085-0.088
-    ("dragon_ketchup", t(0.028, 0.18)),
-    // 0.0055-0.0057 / 0.036-0.037
-    ("env_studio", t(0.012, 0.075)),
-    // 0.0121-0.0128 / 0.096-0.104
-    ("marble_bunny", t(0.026, 0.21)),
-    // 0.0076 / 0.063-0.066
-    ("point_lit", t(0.016, 0.135)),
-    // 0.0058-0.0060 / 0.054
-    ("shadow", t(0.012, 0.11)),
-    // 0.0108-0.0110 / 0.046-0.047
-    ("sphere_grapefruit", t(0.022, 0.095)),
-    // 0.0174 / 0.089-0.090
-    ("sphere_potato", t(0.035, 0.18)),
+    // 0.0039-0.0043 / 0.040-0.046
+    ("bunny_potato", t(0.009, 0.095)),
+    // 0.0086-0.0088 / 0.049-0.051
+    ("dragon_ketchup", t(0.018, 0.105)),
+    // 0.0041-0.0043 / 0.024-0.027
+    ("env_studio", t(0.009, 0.055)),
+    // 0.0076-0.0077 / 0.056-0.057
+    ("marble_bunny", t(0.016, 0.115)),
+    // 0.0052 / 0.044
+    ("point_lit", t(0.011, 0.09)),
+    // 0.0056-0.0057 / 0.051-0.052
+    ("shadow", t(0.012, 0.105)),
+    // 0.0099-0.0103 / 0.042-0.043
+    ("sphere_grapefruit", t(0.021, 0.09)),
+    // 0.0138-0.0140 / 0.071
+    ("sphere_potato", t(0.028, 0.145)),
 ];
 
 const fn t(mean: f32, p99: f32) -> Threshold {
@@ -77,7 +77,7 @@ const fn t(mean: f32, p99: f32) -> Threshold {
 }
 
 /// For scenes not in [`THRESHOLDS`] yet: about the noisiest measured scene's figures.
-const DEFAULT_THRESHOLD: Threshold = t(0.035, 0.21);
+const DEFAULT_THRESHOLD: Threshold = t(0.028, 0.145);
 
 /// A brightness error this large must fail every scene's thresholds; otherwise the thresholds
 /// are too loose to catch a normalisation bug and the test says so.
