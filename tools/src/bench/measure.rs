@@ -240,3 +240,64 @@ pub fn memory_of(ctx: &GpuContext, scene: &Scene) -> anyhow::Result<MemoryReport
         .context("the GPU stopped while rendering")?;
     Ok(renderer.memory())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn content() -> PathBuf {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../content")
+    }
+
+    #[test]
+    fn benchmark_scene_takes_the_model_preset_and_setup() {
+        let model = Model {
+            class: "10^4",
+            mesh: "dragon_11k.obj",
+        };
+        let mut scene = load_scene(&content(), &model, "potato").expect("the scene loads");
+        // dragon_11k.obj has 11,102 triangles (content/CREDITS.md).
+        assert_eq!(scene.assets.meshes[0].indices.len(), 11_102);
+        let setup = Setup {
+            n: 7,
+            ws: 64,
+            k: 5,
+            wl: 128,
+            size: (32, 16),
+        };
+        apply(&mut scene, &setup);
+        let s = &scene.settings;
+        assert_eq!(
+            (s.samples, s.radiance_size, s.light_size, s.size),
+            (7, 64, 128, (32, 16))
+        );
+        let dirs: Vec<usize> = scene
+            .world
+            .query::<&RadianceDirections>()
+            .iter()
+            .map(|d| d.0.len())
+            .collect();
+        assert_eq!(dirs, vec![5]);
+        // The file's ketchup was swapped for potato, in scene units as the world converts it.
+        let t: Vec<lucent_engine::world::Translucent> = scene
+            .world
+            .query::<&lucent_engine::world::Translucent>()
+            .iter()
+            .copied()
+            .collect();
+        let potato = lucent_formats::material::preset("potato").expect("potato is a preset");
+        assert_eq!(t[0].medium, potato.medium.scaled(scene.unit_mm));
+    }
+
+    #[test]
+    fn a_missing_mesh_is_named_in_the_error() {
+        let model = Model {
+            class: "10^4",
+            mesh: "no_such_mesh.obj",
+        };
+        let e = load_scene(&content(), &model, "potato")
+            .err()
+            .expect("no such mesh");
+        assert!(format!("{e:#}").contains("no_such_mesh.obj"), "{e:#}");
+    }
+}
