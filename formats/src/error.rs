@@ -6,13 +6,10 @@ use std::path::{Path, PathBuf};
 /// A problem with a file a user gave Lucent (scene, mesh, image, light list).
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
-    /// The file could not be opened, read or written.
-    #[error("{}: {source}", path.display())]
-    Io {
-        path: PathBuf,
-        #[source]
-        source: std::io::Error,
-    },
+    /// The file could not be opened, read or written. The I/O error is part of the message
+    /// rather than a separate cause, so a printed chain does not repeat it.
+    #[error("{}: {cause}", path.display())]
+    Io { path: PathBuf, cause: std::io::Error },
     /// RON syntax or structure error, with the 1-based position the parser reported.
     #[error("{}:{line}:{col}: {message}", path.display())]
     Parse {
@@ -44,7 +41,7 @@ impl Error {
     pub(crate) fn io(path: &Path, source: std::io::Error) -> Self {
         Error::Io {
             path: path.to_path_buf(),
-            source,
+            cause: source,
         }
     }
 
