@@ -6,9 +6,7 @@
 
 #include "inc/lights.wgsl"
 #include "inc/shading.wgsl"
-
-@group(0) @binding(0) var<uniform> view: ViewRaw;
-@group(0) @binding(1) var<uniform> object: ObjectRaw;
+#include "inc/mesh.wgsl"
 
 @group(1) @binding(0) var<uniform> frame: FrameRaw;
 @group(1) @binding(1) var<storage, read> views: array<ViewRaw>;
@@ -17,22 +15,6 @@
 @group(1) @binding(4) var geometry: texture_2d_array<u32>;
 @group(1) @binding(5) var<storage, read> accum: array<vec2<u32>>;
 @group(1) @binding(6) var background_map: texture_2d<f32>;
-
-struct VertexOut {
-    @builtin(position) clip: vec4<f32>,
-    @location(0) world: vec3<f32>,
-    @location(1) normal: vec3<f32>,
-}
-
-@vertex
-fn vs_main(@location(0) position: vec3<f32>, @location(1) normal: vec3<f32>) -> VertexOut {
-    let world = (object.model * vec4<f32>(position, 1.0)).xyz;
-    var out: VertexOut;
-    out.clip = view.view_proj * vec4<f32>(world, 1.0);
-    out.world = world;
-    out.normal = (object.model * vec4<f32>(normal, 0.0)).xyz;
-    return out;
-}
 
 // 1 where light `li` reaches x (light-map shadow test), else 0.
 fn visibility(li: u32, x: vec3<f32>, n_l: f32) -> f32 {

@@ -13,9 +13,9 @@ use lucent_engine::gpu::context::GpuContext;
 use lucent_engine::gpu::memory::MemoryReport;
 use lucent_engine::gpu::renderer::Renderer;
 use lucent_engine::gpu::timing::PASSES;
-use lucent_engine::world::{RadianceDirections, Scene};
+use lucent_engine::world::Scene;
 use lucent_formats::material::Material;
-use lucent_formats::scene::{self, Directions};
+use lucent_formats::scene;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -153,14 +153,7 @@ pub fn apply(scene: &mut Scene, setup: &Setup) {
     s.radiance_size = setup.ws;
     s.light_size = setup.wl;
     s.size = setup.size;
-    let dirs: Vec<glam::Vec3> = Directions::Fibonacci(setup.k)
-        .vectors()
-        .into_iter()
-        .map(glam::Vec3::from)
-        .collect();
-    for d in scene.world.query_mut::<&mut RadianceDirections>() {
-        d.0 = dirs.clone();
-    }
+    lucent_engine::systems::set_radiance_directions(scene, setup.k);
 }
 
 /// How many frames to take.
@@ -273,7 +266,7 @@ mod tests {
         );
         let dirs: Vec<usize> = scene
             .world
-            .query::<&RadianceDirections>()
+            .query::<&lucent_engine::world::RadianceDirections>()
             .iter()
             .map(|d| d.0.len())
             .collect();

@@ -5,8 +5,7 @@ use anyhow::{Context, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use lucent_engine::gpu::context::GpuContext;
 use lucent_engine::gpu::renderer::Renderer;
-use lucent_engine::world::{RadianceDirections, Scene};
-use lucent_formats::scene::Directions;
+use lucent_engine::world::Scene;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -123,14 +122,7 @@ pub fn apply_overrides(scene: &mut Scene, args: &Args) -> anyhow::Result<()> {
         if !(1..=64).contains(&k) {
             bail!("--directions {k}: expected 1 to 64 radiance-map directions");
         }
-        let dirs: Vec<glam::Vec3> = Directions::Fibonacci(k)
-            .vectors()
-            .into_iter()
-            .map(glam::Vec3::from)
-            .collect();
-        for d in scene.world.query_mut::<&mut RadianceDirections>() {
-            d.0 = dirs.clone();
-        }
+        lucent_engine::systems::set_radiance_directions(scene, k);
     }
     Ok(())
 }
