@@ -11,7 +11,7 @@ pub mod gpu;
 pub mod imagediff;
 pub mod reference;
 pub mod sampling;
-pub mod systems;
 pub mod shading;
+pub mod systems;
 pub mod tonemap;
 pub mod world;

@@ -9,7 +9,10 @@ pub enum Error {
     /// The file could not be opened, read or written. The I/O error is part of the message
     /// rather than a separate cause, so a printed chain does not repeat it.
     #[error("{}: {cause}", path.display())]
-    Io { path: PathBuf, cause: std::io::Error },
+    Io {
+        path: PathBuf,
+        cause: std::io::Error,
+    },
     /// RON syntax or structure error, with the 1-based position the parser reported.
     #[error("{}:{line}:{col}: {message}", path.display())]
     Parse {

@@ -86,7 +86,10 @@ mod tests {
 
     #[test]
     fn include_directive_is_recognised_exactly() {
-        assert_eq!(include_target(r#"  #include "inc/a.wgsl" "#), Some("inc/a.wgsl"));
+        assert_eq!(
+            include_target(r#"  #include "inc/a.wgsl" "#),
+            Some("inc/a.wgsl")
+        );
         assert_eq!(include_target(r#"// #include "inc/a.wgsl""#), None);
         assert_eq!(include_target("#include inc/a.wgsl"), None);
     }
