@@ -81,6 +81,10 @@ pub struct FrameData {
     pub objects: Vec<ObjectData>,
     /// Enabled lights only.
     pub lights: Vec<LightData>,
+    /// Per light, how many lights share its sample budget: an environment's lights split the N
+    /// samples per texel among themselves, as the seed thesis does, so an environment costs
+    /// what one light does; every other light has its own N (group of 1).
+    pub light_groups: Vec<u32>,
     /// The first enabled environment's background map, if any.
     pub background: Option<Arc<HdrImage>>,
     pub settings: Settings,
@@ -131,6 +135,7 @@ pub fn extract(scene: &Scene) -> FrameData {
     // Spawn order is file order; keep it so object ids are stable across frames and renderers.
     objects.sort_by_key(|(e, _)| e.id());
     let mut lights = Vec::new();
+    let mut light_groups = Vec::new();
     let mut background = None;
     let mut light_entities: Vec<(hecs::Entity, Vec<LightData>)> = Vec::new();
     for (e, l, on) in world
@@ -170,12 +175,14 @@ pub fn extract(scene: &Scene) -> FrameData {
                 background = env.background.clone();
             }
         }
+        light_groups.extend(std::iter::repeat_n(ls.len() as u32, ls.len()));
         lights.extend(ls);
     }
     FrameData {
         camera,
         objects: objects.into_iter().map(|(_, o)| o).collect(),
         lights,
+        light_groups,
         background,
         settings,
     }

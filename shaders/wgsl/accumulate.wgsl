@@ -79,7 +79,8 @@ fn light_contribution(li: u32, obj_id: u32, m: MaterialRaw, xo: vec3<f32>, no: v
     let sigma = m.misc.z;
     let radius = frame.params.y / sigma;
     let c = 1.0 - exp(-sigma * radius);
-    let n = frame.counts.y;
+    // N samples, split among an environment's lights (LightRaw.params.z).
+    let n = u32(light.params.z);
     let count = frame.counts.z;
     let h0 = pcg(key ^ pcg(li + 0x68e31da4u));
     let start = pcg(h0);

@@ -58,8 +58,8 @@ const THRESHOLDS: &[(&str, Threshold)] = &[
     ("bunny_potato", t(0.009, 0.095)),
     // 0.0086-0.0088 / 0.049-0.051
     ("dragon_ketchup", t(0.018, 0.105)),
-    // 0.0041-0.0043 / 0.024-0.027
-    ("env_studio", t(0.009, 0.055)),
+    // 0.0151-0.0153 / 0.096-0.097 (its 16 lights share N, so each frame is noisier)
+    ("env_studio", t(0.031, 0.195)),
     // 0.0076-0.0077 / 0.056-0.057
     ("marble_bunny", t(0.016, 0.115)),
     // 0.0052 / 0.044

@@ -101,6 +101,7 @@ fn frame(
             },
         }],
         lights: vec![LightData::Directional(light)],
+        light_groups: vec![1],
         background: None,
         settings,
     };

@@ -724,3 +724,31 @@ fn maps_at_the_seed_sizes_fit_in_64_mib() {
     assert_eq!(maps, expected);
     assert!(maps <= 64 << 20);
 }
+
+/// An environment's 16 lights split the N samples per texel among themselves (as the seed thesis
+/// does): the estimate stays unbiased, so the image converges to the one where every light gets
+/// all N, at a sixteenth of the accumulation cost per frame.
+#[test]
+fn environment_lights_sharing_n_converge_to_the_same_image() {
+    use lucent_engine::gpu::renderer::Renderer;
+    let mut scene = Scene::load(&content().join("scenes/env_studio.ron")).expect("scene loads");
+    small(&mut scene);
+    scene.settings.samples = 16;
+    let shared = lucent_engine::extract::extract(&scene);
+    assert_eq!(shared.light_groups, vec![16; 16]);
+    let mut own = shared.clone();
+    own.light_groups = vec![1; own.lights.len()];
+    let mean = |frame: &lucent_engine::extract::FrameData, frames: u32| {
+        let mut r = Renderer::new(ctx(), &scene).expect("renderer");
+        for _ in 0..frames {
+            r.render_frame(ctx(), frame).expect("frame");
+        }
+        let img = r.read_hdr(ctx());
+        img.pixels.iter().map(|p| luminance(*p)).sum::<f64>() / img.pixels.len() as f64
+    };
+    let (a, b) = (mean(&shared, 16), mean(&own, 2));
+    assert!(
+        (a / b - 1.0).abs() < 0.02,
+        "shared N: mean {a}, own N per light: mean {b}"
+    );
+}

@@ -64,7 +64,8 @@ pub struct LightRaw {
     pub info: [u32; 4],
     pub dir: [f32; 4],
     pub colour: [f32; 4],
-    /// (light-map texel size in world units at the focus, distance to the focus, 0, 0)
+    /// (light-map texel size in world units at the focus, distance to the focus, samples per
+    /// texel for this light: N, or its share of N for an environment's lights, 0)
     pub params: [f32; 4],
 }
 
@@ -275,8 +276,10 @@ pub fn build(frame: &FrameData, mesh_bounds: &[(Vec3, Vec3)]) -> SceneRaw {
     )];
     let mut lights = Vec::new();
     let mut light_layers = 0u32;
-    for l in &frame.lights {
+    for (l, &group) in frame.lights.iter().zip(&frame.light_groups) {
         let view_index = views.len() as u32;
+        // This light's share of the N samples per texel (an environment's lights split them).
+        let samples = s.samples.div_ceil(group.max(1)).max(1) as f32;
         match l {
             LightData::Directional(d) => {
                 let v = ortho_view(scene, d.direction, s.light_size);
@@ -284,7 +287,7 @@ pub fn build(frame: &FrameData, mesh_bounds: &[(Vec3, Vec3)]) -> SceneRaw {
                     info: [0, view_index, light_layers, 1],
                     dir: d.direction.extend(0.0).to_array(),
                     colour: d.irradiance.extend(0.0).to_array(),
-                    params: [v.axis[3], 0.0, 0.0, 0.0],
+                    params: [v.axis[3], 0.0, samples, 0.0],
                 });
                 views.push(v);
                 light_layers += 1;
@@ -295,7 +298,7 @@ pub fn build(frame: &FrameData, mesh_bounds: &[(Vec3, Vec3)]) -> SceneRaw {
                     info: [1, view_index, light_layers, faces.len() as u32],
                     dir: p.position.extend(1.0).to_array(),
                     colour: p.intensity.extend(0.0).to_array(),
-                    params: [faces[0].axis[3], dist, 0.0, 0.0],
+                    params: [faces[0].axis[3], dist, samples, 0.0],
                 });
                 light_layers += faces.len() as u32;
                 views.extend(faces);

@@ -504,6 +504,7 @@ mod tests {
             camera: CameraData::new(&camera, 1, 1),
             objects: Vec::new(),
             lights: Vec::new(),
+            light_groups: Vec::new(),
             background: Some(Arc::new(map.clone())),
             settings: Settings::default(),
         };
@@ -592,6 +593,7 @@ mod tests {
                     irradiance: Vec3::splat(4.0),
                 },
             )],
+            light_groups: vec![1],
             background: None,
             settings,
         };

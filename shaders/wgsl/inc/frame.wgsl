@@ -51,7 +51,8 @@ struct LightRaw {
     info: vec4<u32>,
     dir: vec4<f32>,
     colour: vec4<f32>,
-    // (light-map texel size in world units at the scene centre, 0, 0, 0)
+    // (light-map texel size in world units at the focus, distance to the focus,
+    //  samples per texel for this light: N, or its share for an environment's lights, 0)
     params: vec4<f32>,
 }
 
