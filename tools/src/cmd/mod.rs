@@ -10,3 +10,36 @@ pub mod play;
 pub mod quality;
 pub mod reference;
 pub mod render;
+
+/// Parses an image size `WIDTHxHEIGHT` (for example `256x256`), 1 to 16384 pixels each, for the
+/// `--size` options of render, play and reference.
+pub fn parse_size(text: &str) -> Result<(u32, u32), String> {
+    let bad = || format!("`{text}` is not a size (expected WIDTHxHEIGHT, for example 256x256)");
+    let (w, h) = text.split_once(['x', 'X']).ok_or_else(bad)?;
+    let w: u32 = w.trim().parse().map_err(|_| bad())?;
+    let h: u32 = h.trim().parse().map_err(|_| bad())?;
+    if w == 0 || h == 0 || w > 16384 || h > 16384 {
+        return Err(format!("size {w}x{h} must be between 1x1 and 16384x16384"));
+    }
+    Ok((w, h))
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn sizes_parse_and_bad_ones_say_what_is_expected() {
+        assert_eq!(super::parse_size("640x480"), Ok((640, 480)));
+        assert_eq!(super::parse_size("16X9"), Ok((16, 9)));
+        assert!(
+            super::parse_size("640")
+                .unwrap_err()
+                .contains("WIDTHxHEIGHT")
+        );
+        assert!(super::parse_size("0x5").unwrap_err().contains("between"));
+        assert!(
+            super::parse_size("99999x5")
+                .unwrap_err()
+                .contains("between")
+        );
+    }
+}

@@ -14,7 +14,7 @@ pub struct Args {
     pub scene: PathBuf,
     /// Rendered image size WxH in pixels (default: the scene's `size`). The window shows it
     /// letterboxed beside the panel.
-    #[arg(long, value_parser = parse_size)]
+    #[arg(long, value_parser = super::parse_size)]
     pub size: Option<(u32, u32)>,
     /// N: BSSRDF samples per texel, per light, per frame (default: the scene's).
     #[arg(long)]
@@ -60,20 +60,6 @@ fn parse_view(s: &str) -> Result<View, String> {
             "`{s}`: expected `final`, `light:I` or `radiance:L`"
         )),
     }
-}
-
-fn parse_size(s: &str) -> Result<(u32, u32), String> {
-    let (w, h) = s
-        .split_once(['x', 'X'])
-        .ok_or_else(|| format!("`{s}`: expected WIDTHxHEIGHT, e.g. 640x480"))?;
-    let parse = |v: &str| {
-        v.trim()
-            .parse::<u32>()
-            .ok()
-            .filter(|&n| n > 0)
-            .ok_or_else(|| format!("`{s}`: `{v}` is not a positive whole number of pixels"))
-    };
-    Ok((parse(w)?, parse(h)?))
 }
 
 const NO_DISPLAY_HINT: &str = "`lucent play` needs a display. Render without one with \

@@ -23,7 +23,7 @@ pub struct Args {
     #[arg(long)]
     pub seed: Option<u64>,
     /// Image size as WIDTHxHEIGHT [default: the scene's settings.size].
-    #[arg(long, value_name = "WxH", value_parser = parse_size)]
+    #[arg(long, value_name = "WxH", value_parser = super::parse_size)]
     pub size: Option<(u32, u32)>,
     /// BSSRDF model: `directional` or `standard` [default: the scene's settings.model].
     #[arg(long, value_parser = parse_model)]
@@ -31,18 +31,6 @@ pub struct Args {
     /// Also write the image tone mapped with the scene's exposure and tone curve (PNG).
     #[arg(long, value_name = "PNG")]
     pub png: Option<PathBuf>,
-}
-
-/// Parses `WIDTHxHEIGHT` (for example `256x256`).
-pub fn parse_size(text: &str) -> Result<(u32, u32), String> {
-    let bad = || format!("`{text}` is not a size (expected WIDTHxHEIGHT, for example 256x256)");
-    let (w, h) = text.split_once(['x', 'X']).ok_or_else(bad)?;
-    let w: u32 = w.trim().parse().map_err(|_| bad())?;
-    let h: u32 = h.trim().parse().map_err(|_| bad())?;
-    if w == 0 || h == 0 || w > 16384 || h > 16384 {
-        return Err(format!("size {w}x{h} must be between 1x1 and 16384x16384"));
-    }
-    Ok((w, h))
 }
 
 fn parse_model(text: &str) -> Result<BssrdfModel, String> {

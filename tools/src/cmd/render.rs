@@ -17,7 +17,7 @@ pub struct Args {
     #[arg(short, long)]
     pub output: PathBuf,
     /// Output size in pixels, `WIDTHxHEIGHT` (default: the scene's).
-    #[arg(long, value_parser = parse_size)]
+    #[arg(long, value_parser = super::parse_size)]
     pub size: Option<(u32, u32)>,
     /// Frames to accumulate (default: the scene's `frames`).
     #[arg(long)]
@@ -43,20 +43,6 @@ pub struct Args {
     /// waits for its timestamps; the image is unchanged).
     #[arg(long)]
     pub timings: bool,
-}
-
-fn parse_size(s: &str) -> Result<(u32, u32), String> {
-    let (w, h) = s
-        .split_once(['x', 'X'])
-        .ok_or_else(|| format!("size \"{s}\" is not WIDTHxHEIGHT (for example 512x512)"))?;
-    let parse = |v: &str| {
-        v.trim()
-            .parse::<u32>()
-            .ok()
-            .filter(|&v| (1..=16384).contains(&v))
-            .ok_or_else(|| format!("size \"{s}\": \"{v}\" is not a pixel count from 1 to 16384"))
-    };
-    Ok((parse(w)?, parse(h)?))
 }
 
 enum Format {
