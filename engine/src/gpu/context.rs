@@ -33,6 +33,32 @@ impl fmt::Display for GpuError {
 
 impl std::error::Error for GpuError {}
 
+/// Refuses an adapter that cannot run the passes (for example OpenGL's llvmpipe, which cannot
+/// render to 32-bit float targets), so the user gets the fix instead of a validation panic.
+fn check_capabilities(adapter: &wgpu::Adapter) -> Result<(), GpuError> {
+    let info = adapter.get_info();
+    let name = format!("{} / {:?}", info.name, info.backend);
+    let downlevel = adapter.get_downlevel_capabilities().flags;
+    let needed = wgpu::DownlevelFlags::COMPUTE_SHADERS | wgpu::DownlevelFlags::FRAGMENT_STORAGE;
+    if !downlevel.contains(needed) {
+        return Err(GpuError::NoAdapter(format!(
+            "adapter {name} has no compute shaders or no storage buffers in fragment shaders"
+        )));
+    }
+    for format in [
+        wgpu::TextureFormat::Rgba32Float,
+        wgpu::TextureFormat::R32Uint,
+    ] {
+        let usages = adapter.get_texture_format_features(format).allowed_usages;
+        if !usages.contains(wgpu::TextureUsages::RENDER_ATTACHMENT) {
+            return Err(GpuError::NoAdapter(format!(
+                "adapter {name} cannot render to {format:?} targets"
+            )));
+        }
+    }
+    Ok(())
+}
+
 /// Everything needed to create and submit GPU work.
 pub struct GpuContext {
     pub instance: wgpu::Instance,
@@ -56,8 +82,8 @@ impl GpuContext {
                 let instance =
                     wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle());
                 Self::from_instance(instance, None).map_err(|e| match e {
-                    GpuError::NoAdapter(_) => {
-                        GpuError::NoAdapter("tried Vulkan, then every other backend".into())
+                    GpuError::NoAdapter(why) => {
+                        GpuError::NoAdapter(format!("no Vulkan driver; the other backends: {why}"))
                     }
                     other => other,
                 })
@@ -93,6 +119,7 @@ impl GpuContext {
             )
             .map_err(|e| GpuError::NoAdapter(e.to_string()))?,
         };
+        check_capabilities(&adapter)?;
         // Optional features the passes use when present: per-pass GPU timings and filtering of
         // float maps in the player's debug views.
         let wanted = wgpu::Features::TIMESTAMP_QUERY | wgpu::Features::FLOAT32_FILTERABLE;
