@@ -5,7 +5,9 @@
 //!
 //! Both first check for a Vulkan driver. On a machine without a GPU driver, Mesa's software
 //! driver (lavapipe, Debian/Ubuntu package `mesa-vulkan-drivers`) is installed when running as
-//! root with apt-get; otherwise the command stops and prints the exact command to run.
+//! root with apt-get; otherwise the command stops and prints the exact command to run. `test`
+//! also installs Xvfb the same way, for the player's real-window test; without it (not root)
+//! that one test is skipped with a message.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
@@ -22,16 +24,28 @@ fn main() -> ExitCode {
     let root = workspace_root();
     match task {
         "test" => {
-            if let Err(e) = ensure_vulkan() {
-                eprintln!("xtask: {e}");
-                return ExitCode::FAILURE;
-            }
+            let window = match ensure_packages(true) {
+                Ok(window) => window,
+                Err(e) => {
+                    eprintln!("xtask: {e}");
+                    return ExitCode::FAILURE;
+                }
+            };
             let mut cmd = cargo(&root);
             cmd.args(["test", "--workspace"]).args(&rest);
+            // The player's real-window test is ignored by default because it needs Xvfb.
+            if window {
+                if !rest.iter().any(|a| a == "--") {
+                    cmd.arg("--");
+                }
+                cmd.arg("--include-ignored");
+            } else {
+                eprintln!("xtask: Xvfb is not installed, so the player's window test is skipped");
+            }
             run(cmd)
         }
         "run" => {
-            if let Err(e) = ensure_vulkan() {
+            if let Err(e) = ensure_packages(false) {
                 eprintln!("xtask: {e}");
                 return ExitCode::FAILURE;
             }
@@ -140,32 +154,48 @@ fn vulkan_present() -> bool {
     loader && icd
 }
 
-fn ensure_vulkan() -> Result<(), String> {
-    if vulkan_present() {
-        return Ok(());
+fn xvfb_present() -> bool {
+    Command::new("sh")
+        .args(["-c", "command -v Xvfb >/dev/null"])
+        .status()
+        .is_ok_and(|s| s.success())
+}
+
+/// Makes sure a Vulkan driver is present (required) and, when `want_window`, Xvfb for the
+/// player's window test (optional). Installs what is missing with apt-get when running as root;
+/// otherwise a missing driver is an error that prints the command. Returns whether Xvfb is there.
+fn ensure_packages(want_window: bool) -> Result<bool, String> {
+    let mut missing = Vec::new();
+    if !vulkan_present() {
+        missing.push("mesa-vulkan-drivers");
     }
-    const FIX: &str = "apt-get update && apt-get install -y mesa-vulkan-drivers";
+    if want_window && !xvfb_present() {
+        missing.push("xvfb");
+    }
+    if missing.is_empty() {
+        return Ok(want_window);
+    }
+    let fix = format!("apt-get update && apt-get install -y {}", missing.join(" "));
     let is_root = Command::new("id")
         .arg("-u")
         .output()
         .is_ok_and(|o| String::from_utf8_lossy(&o.stdout).trim() == "0");
     let has_apt = Path::new("/usr/bin/apt-get").exists();
-    if !(is_root && has_apt) {
+    if is_root && has_apt {
+        eprintln!("xtask: installing {}: {fix}", missing.join(", "));
+        let ok = Command::new("sh")
+            .args(["-c", &fix])
+            .env("DEBIAN_FRONTEND", "noninteractive")
+            .status()
+            .is_ok_and(|s| s.success());
+        if !ok {
+            eprintln!("xtask: the install failed");
+        }
+    }
+    if !vulkan_present() {
         return Err(format!(
-            "no Vulkan driver found. Install one; on a machine without a GPU run (as root):\n    {FIX}"
+            "no Vulkan driver found. Install one; on a machine without a GPU run (as root):\n    {fix}"
         ));
     }
-    eprintln!("xtask: no Vulkan driver found; installing Mesa's software driver: {FIX}");
-    let ok = Command::new("sh")
-        .args(["-c", FIX])
-        .env("DEBIAN_FRONTEND", "noninteractive")
-        .status()
-        .is_ok_and(|s| s.success());
-    if ok && vulkan_present() {
-        Ok(())
-    } else {
-        Err(format!(
-            "installing the Vulkan driver failed; run it yourself:\n    {FIX}"
-        ))
-    }
+    Ok(want_window && xvfb_present())
 }
