@@ -32,7 +32,12 @@ fn main() -> ExitCode {
                 }
             };
             let mut cmd = cargo(&root);
-            cmd.args(["test", "--workspace"]).args(&rest);
+            cmd.arg("test");
+            // `-p NAME` narrows the run to one package; otherwise every package is tested.
+            if !rest.iter().any(|a| a == "-p" || a.starts_with("--package")) {
+                cmd.arg("--workspace");
+            }
+            cmd.args(&rest);
             // The player's real-window test is ignored by default because it needs Xvfb.
             if window {
                 if !rest.iter().any(|a| a == "--") {
