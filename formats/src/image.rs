@@ -94,12 +94,16 @@ pub fn read_exr(path: &Path) -> Result<HdrImage> {
             }
         }
     };
-    let planes: Vec<Vec<f32>> = picks
-        .iter()
-        .map(|&i| channels[i].sample_data.values_as_f32().collect())
-        .collect();
+    // Interleave straight from the decoded channels: no intermediate planes, so an 8k map
+    // holds two copies at the peak (decoded and interleaved), not three.
+    let [mut r, mut g, mut b] = picks.map(|i| channels[i].sample_data.values_as_f32());
     let pixels = (0..width * height)
-        .map(|i| [planes[0][i], planes[1][i], planes[2][i]])
+        .map(|_| {
+            let next = |c: &mut dyn Iterator<Item = f32>| {
+                c.next().expect("an EXR channel has one sample per pixel")
+            };
+            [next(&mut r), next(&mut g), next(&mut b)]
+        })
         .collect();
     let metadata = layer
         .attributes
