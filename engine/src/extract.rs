@@ -170,10 +170,10 @@ pub fn extract(scene: &Scene) -> FrameData {
     }
     light_entities.sort_by_key(|(e, _)| e.id());
     for (e, ls) in light_entities {
-        if background.is_none() {
-            if let Ok(env) = world.get::<&EnvironmentLight>(e) {
-                background = env.background.clone();
-            }
+        if background.is_none()
+            && let Ok(env) = world.get::<&EnvironmentLight>(e)
+        {
+            background = env.background.clone();
         }
         light_groups.extend(std::iter::repeat_n(ls.len() as u32, ls.len()));
         lights.extend(ls);

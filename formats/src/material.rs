@@ -344,8 +344,8 @@ fn check_roughness(what: &str, r: f32) -> Result<(), String> {
 
 fn check_extinction(what: &str, m: &Medium) -> Result<(), String> {
     let sp = m.sigma_s_prime();
-    for c in 0..3 {
-        if m.sigma_a[c] + sp[c] <= 0.0 {
+    for (c, (a, s)) in m.sigma_a.iter().zip(sp).enumerate() {
+        if a + s <= 0.0 {
             return Err(format!(
                 "{what}: channel {c} has sigma_a + sigma_s' = 0: light would never interact (expected a positive extinction)"
             ));

@@ -384,7 +384,8 @@ pub fn validate(path: &Path, scene: Scene) -> Result<SceneFile> {
             .resolve(&format!("{what} material"))
             .map_err(bad)?;
         let t = &o.transform;
-        if !(t.scale.is_finite() && t.scale > 0.0)
+        if !t.scale.is_finite()
+            || t.scale <= 0.0
             || !all_finite(&t.translation)
             || !all_finite(&t.rotation_deg)
         {
@@ -399,12 +400,12 @@ pub fn validate(path: &Path, scene: Scene) -> Result<SceneFile> {
                     "{what} directions: K = {k} (expected 1 to 64 radiance-map directions)"
                 )));
             }
-            if let Directions::Authored(v) = &o.directions {
-                if let Some(d) = v.iter().find(|d| !all_finite(d) || len(d) < 1e-6) {
-                    return Err(bad(format!(
-                        "{what} directions: {d:?} is not a direction (expected a non-zero vector)"
-                    )));
-                }
+            if let Directions::Authored(v) = &o.directions
+                && let Some(d) = v.iter().find(|d| !all_finite(d) || len(d) < 1e-6)
+            {
+                return Err(bad(format!(
+                    "{what} directions: {d:?} is not a direction (expected a non-zero vector)"
+                )));
             }
         }
         mesh_paths.push(existing(path, "mesh", &o.mesh)?);
@@ -559,10 +560,10 @@ fn check_settings(s: &Settings) -> std::result::Result<(), String> {
             s.depth_bias
         ));
     }
-    if let ToneMap::Exponential { gamma } = s.tone_map {
-        if !(gamma.is_finite() && gamma > 0.0) {
-            return Err(format!("settings: tone_map gamma = {gamma} must be > 0"));
-        }
+    if let ToneMap::Exponential { gamma } = s.tone_map
+        && !(gamma.is_finite() && gamma > 0.0)
+    {
+        return Err(format!("settings: tone_map gamma = {gamma} must be > 0"));
     }
     Ok(())
 }

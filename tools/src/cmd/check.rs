@@ -5,7 +5,7 @@ use anyhow::Context;
 use lucent_engine::world::Scene;
 use lucent_formats::material::Resolved;
 use lucent_formats::scene::Light;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -31,7 +31,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     Ok(())
 }
 
-fn summarise(path: &PathBuf) -> anyhow::Result<()> {
+fn summarise(path: &Path) -> anyhow::Result<()> {
     let scene = Scene::load(path).with_context(|| format!("checking {}", path.display()))?;
     let s = &scene.file.scene;
     let st = &s.settings;
