@@ -11,6 +11,38 @@ pub mod quality;
 pub mod reference;
 pub mod render;
 
+/// The render-settings flags `render` and `play` share, checked as the scene file's own values
+/// are; they become the engine's [`lucent_engine::systems::Overrides`].
+#[derive(clap::Args, Debug, Clone, Copy)]
+pub struct SettingsArgs {
+    /// Image size in pixels, `WIDTHxHEIGHT` (default: the scene's `size`).
+    #[arg(long, value_parser = parse_size)]
+    pub size: Option<(u32, u32)>,
+    /// N: BSSRDF samples per radiance-map texel, per light, per frame (default: the scene's).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=4096))]
+    pub samples: Option<u32>,
+    /// K: radiance-map directions of every translucent object, as a Fibonacci lattice
+    /// (default: each object's own directions).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=64))]
+    pub directions: Option<u32>,
+    /// W_s: radiance-map size in texels (default: the scene's). Smaller is faster; on a CPU
+    /// driver (lavapipe) 128 or 256 keeps the player responsive.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(8..=4096))]
+    pub radiance_size: Option<u32>,
+}
+
+impl SettingsArgs {
+    pub fn overrides(&self) -> lucent_engine::systems::Overrides {
+        lucent_engine::systems::Overrides {
+            size: self.size,
+            samples: self.samples,
+            directions: self.directions,
+            radiance_size: self.radiance_size,
+            ..Default::default()
+        }
+    }
+}
+
 /// Parses an image size `WIDTHxHEIGHT` (for example `256x256`), 1 to 16384 pixels each, for the
 /// `--size` options of render, play and reference.
 pub fn parse_size(text: &str) -> Result<(u32, u32), String> {

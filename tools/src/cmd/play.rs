@@ -12,21 +12,8 @@ pub struct Args {
     /// Scene file (RON). It is watched: saving it reloads the scene; an edit that does not
     /// load shows its error in the panel and the last good scene stays.
     pub scene: PathBuf,
-    /// Rendered image size WxH in pixels (default: the scene's `size`). The window shows it
-    /// letterboxed beside the panel.
-    #[arg(long, value_parser = super::parse_size)]
-    pub size: Option<(u32, u32)>,
-    /// N: BSSRDF samples per texel, per light, per frame (default: the scene's).
-    #[arg(long)]
-    pub samples: Option<u32>,
-    /// K: radiance-map directions per translucent object, on a Fibonacci sphere (default: the
-    /// scene's).
-    #[arg(long)]
-    pub directions: Option<u32>,
-    /// W_s: radiance-map size in texels (default: the scene's). Smaller is faster; on a CPU
-    /// driver (lavapipe) 128 or 256 keeps the window responsive.
-    #[arg(long)]
-    pub radiance_size: Option<u32>,
+    #[command(flatten)]
+    pub settings: super::SettingsArgs,
     /// What the window shows first: `final`, `light:I` (light map I's normals) or `radiance:L`
     /// (radiance-map layer L); the panel switches views too.
     #[arg(long, default_value = "final", value_parser = parse_view)]

@@ -16,24 +16,13 @@ pub struct Args {
     /// Output image: `.png` (tone mapped with the scene's exposure and curve) or `.exr` (linear HDR).
     #[arg(short, long)]
     pub output: PathBuf,
-    /// Output size in pixels, `WIDTHxHEIGHT` (default: the scene's).
-    #[arg(long, value_parser = super::parse_size)]
-    pub size: Option<(u32, u32)>,
+    #[command(flatten)]
+    pub settings: super::SettingsArgs,
     /// Frames to accumulate (default: the scene's `frames`).
-    #[arg(long)]
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
     pub frames: Option<u32>,
-    /// N: BSSRDF samples per radiance-map texel, per light, per frame (default: the scene's).
-    #[arg(long)]
-    pub samples: Option<u32>,
-    /// K: radiance-map directions of every translucent object, as a Fibonacci lattice
-    /// (default: each object's own directions).
-    #[arg(long)]
-    pub directions: Option<u32>,
-    /// W_s: radiance-map size in texels (default: the scene's).
-    #[arg(long)]
-    pub radiance_size: Option<u32>,
     /// W_l: light-map size in texels (default: the scene's).
-    #[arg(long)]
+    #[arg(long, value_parser = clap::value_parser!(u32).range(8..=8192))]
     pub light_size: Option<u32>,
     /// Seed of the sample-pattern rotations (default: the scene's); a fixed seed gives the same
     /// image on the same adapter.
@@ -66,51 +55,20 @@ fn output_format(path: &Path) -> anyhow::Result<Format> {
     }
 }
 
-/// Applies the command-line overrides to the loaded scene, checking them as the scene file's
-/// own values are checked.
-pub fn apply_overrides(scene: &mut Scene, args: &Args) -> anyhow::Result<()> {
+/// Applies the command-line overrides to the loaded scene (clap has checked their ranges, the
+/// same as the scene file's).
+fn apply_overrides(scene: &mut Scene, args: &Args) {
+    args.settings.overrides().apply(scene);
     let s = &mut scene.settings;
-    if let Some(size) = args.size {
-        s.size = size;
-    }
     if let Some(f) = args.frames {
-        if f == 0 {
-            bail!("--frames 0: at least one frame is needed");
-        }
         s.frames = f;
     }
-    if let Some(n) = args.samples {
-        if !(1..=4096).contains(&n) {
-            bail!("--samples {n}: expected 1 to 4096 samples per texel per frame");
-        }
-        s.samples = n;
-    }
-    for (name, v, max, field) in [
-        (
-            "--radiance-size",
-            args.radiance_size,
-            4096,
-            &mut s.radiance_size,
-        ),
-        ("--light-size", args.light_size, 8192, &mut s.light_size),
-    ] {
-        if let Some(v) = v {
-            if !(8..=max).contains(&v) {
-                bail!("{name} {v}: expected 8 to {max} texels");
-            }
-            *field = v;
-        }
+    if let Some(v) = args.light_size {
+        s.light_size = v;
     }
     if let Some(seed) = args.seed {
         s.seed = seed;
     }
-    if let Some(k) = args.directions {
-        if !(1..=64).contains(&k) {
-            bail!("--directions {k}: expected 1 to 64 radiance-map directions");
-        }
-        lucent_engine::systems::set_radiance_directions(scene, k);
-    }
-    Ok(())
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
@@ -128,7 +86,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     for w in &scene.warnings {
         eprintln!("warning: {w}");
     }
-    apply_overrides(&mut scene, &args)?;
+    apply_overrides(&mut scene, &args);
     let ctx = GpuContext::new_headless()?;
     let cap = lucent_engine::gpu::renderer::MAX_ACCUMULATED_FRAMES;
     if scene.settings.frames > cap {

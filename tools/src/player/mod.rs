@@ -145,13 +145,7 @@ struct Running {
 
 impl Running {
     fn new(event_loop: &ActiveEventLoop, mut scene: Scene, args: &Args) -> Result<Running> {
-        let overrides = Overrides {
-            size: args.size,
-            samples: args.samples,
-            directions: args.directions,
-            radiance_size: args.radiance_size,
-            ..Default::default()
-        };
+        let overrides = args.settings.overrides();
         overrides.apply(&mut scene);
         let (w, h) = scene.settings.size;
         let panel_px = ui::PANEL_WIDTH as u32 + 16;
@@ -224,6 +218,7 @@ impl Running {
         let widgets = ui::Widgets {
             samples: s.samples,
             directions: args
+                .settings
                 .directions
                 .unwrap_or_else(|| first_direction_count(&scene)),
             radiance_size: s.radiance_size,
