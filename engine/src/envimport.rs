@@ -975,17 +975,22 @@ mod tests {
         assert_eq!(m.pixels[3], [1.0; 3]);
     }
 
-    #[test]
-    fn segmented_voronoi_is_the_brute_force_assignment() {
-        // A textured map and scattered directions (some close together, one at the pole):
-        // every cell's power must equal the texel-by-texel nearest-direction sum exactly.
-        let (w, h) = (300, 150);
+    /// A map with texture in every channel, for the segment shortcuts' brute-force checks.
+    fn textured_map(w: usize, h: usize) -> EnvMap {
         let mut img = HdrImage::new(w, h);
         for (k, p) in img.pixels.iter_mut().enumerate() {
             let v = ((k * 7919) % 101) as f32 / 100.0;
             *p = [v, 0.5 * v + 0.1, 1.0 - v];
         }
-        let m = EnvMap::new("t.exr", img);
+        EnvMap::new("t.exr", img)
+    }
+
+    #[test]
+    fn segmented_voronoi_is_the_brute_force_assignment() {
+        // A textured map and scattered directions (some close together, one at the pole):
+        // every cell's power must equal the texel-by-texel nearest-direction sum exactly.
+        let (w, h) = (300, 150);
+        let m = textured_map(w, h);
         let grid = Grid::new(w, h);
         let mut dirs: Vec<DVec3> = sobol_points(23, 5)
             .iter()
@@ -1027,12 +1032,7 @@ mod tests {
     #[test]
     fn segmented_irradiance_is_the_texel_sum() {
         let (w, h) = (300, 150);
-        let mut img = HdrImage::new(w, h);
-        for (k, p) in img.pixels.iter_mut().enumerate() {
-            let v = ((k * 7919) % 101) as f32 / 100.0;
-            *p = [v, 0.5 * v + 0.1, 1.0 - v];
-        }
-        let m = EnvMap::new("t.exr", img);
+        let m = textured_map(w, h);
         let grid = Grid::new(w, h);
         let normals = cube_normals();
         let fast = map_irradiance(&m, &normals, &quiet);
@@ -1051,13 +1051,7 @@ mod tests {
 
     #[test]
     fn output_does_not_depend_on_the_thread_count() {
-        let (w, h) = (1100, 550);
-        let mut img = HdrImage::new(w, h);
-        for (k, p) in img.pixels.iter_mut().enumerate() {
-            let v = ((k * 7919) % 101) as f32 / 100.0;
-            *p = [v, 0.5 * v + 0.1, 1.0 - v];
-        }
-        let m = EnvMap::new("t.exr", img);
+        let m = textured_map(1100, 550);
         let run = |threads: usize| {
             rayon::ThreadPoolBuilder::new()
                 .num_threads(threads)

@@ -83,13 +83,6 @@ const DEFAULT_THRESHOLD: Threshold = t(0.028, 0.145);
 /// are too loose to catch a normalisation bug and the test says so.
 const SENSITIVITY_EXPOSURE: f32 = 1.25;
 
-fn workspace() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .expect("the tests crate sits inside the workspace")
-        .to_path_buf()
-}
-
 /// `target/golden/`, found from the temporary folder Cargo gives integration tests.
 fn output_dir() -> PathBuf {
     Path::new(env!("CARGO_TARGET_TMPDIR"))
@@ -107,17 +100,10 @@ fn threshold(name: &str) -> Threshold {
 }
 
 fn scenes() -> Vec<PathBuf> {
-    let dir = workspace().join("content/scenes");
-    let mut scenes: Vec<PathBuf> = std::fs::read_dir(&dir)
-        .unwrap_or_else(|e| panic!("cannot list {}: {e}", dir.display()))
-        .map(|e| e.expect("directory entry is readable").path())
-        .filter(|p| p.extension().is_some_and(|x| x == "ron"))
-        .collect();
-    scenes.sort();
+    let scenes = lucent_tests::content_scenes();
     assert!(
         !scenes.is_empty(),
-        "no scenes (*.ron) in {}: nothing to test",
-        dir.display()
+        "no scenes (*.ron) in content/scenes: nothing to test"
     );
     scenes
 }
@@ -152,7 +138,9 @@ fn check(ctx: &GpuContext, path: &Path, bless: bool) -> Option<String> {
     let (exposure, tone_map) = (scene.settings.exposure, scene.settings.tone_map);
     let hdr = render(ctx, &scene);
     let actual = tonemap_image(&hdr, exposure, tone_map);
-    let golden = workspace().join("tests/golden").join(format!("{name}.png"));
+    let golden = lucent_tests::workspace_root()
+        .join("tests/golden")
+        .join(format!("{name}.png"));
     let out = output_dir();
     let actual_path = out.join(format!("{name}-actual.png"));
     let diff_path = out.join(format!("{name}-difference.png"));

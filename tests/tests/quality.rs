@@ -10,7 +10,7 @@ use lucent_engine::gpu::context::GpuContext;
 use lucent_engine::imagediff::{flip_hdr, mean_value};
 use lucent_engine::world::Scene;
 use lucent_formats::image::{read_exr, write_png};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// One reference comparison.
 struct Case {
@@ -56,13 +56,6 @@ const FRAMES: u32 = 4;
 const RADIANCE_SIZE: u32 = 256;
 const LIGHT_SIZE: u32 = 512;
 
-fn workspace() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .expect("the tests crate sits inside the workspace")
-        .to_path_buf()
-}
-
 #[test]
 fn converged_real_time_images_match_the_references() {
     let ctx = GpuContext::new_headless().unwrap_or_else(|e| panic!("{e}"));
@@ -73,7 +66,7 @@ fn converged_real_time_images_match_the_references() {
     std::fs::create_dir_all(&out).expect("target/quality is creatable");
     let mut failures = Vec::new();
     for case in CASES {
-        let ws = workspace();
+        let ws = lucent_tests::workspace_root();
         let reference_path = ws
             .join("tests/reference")
             .join(format!("{}.exr", case.name));

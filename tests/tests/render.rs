@@ -49,12 +49,7 @@ fn luminance(p: [f32; 3]) -> f64 {
 
 #[test]
 fn every_content_scene_renders_finite_and_not_blank() {
-    let mut paths: Vec<PathBuf> = std::fs::read_dir(content().join("scenes"))
-        .expect("content/scenes exists")
-        .map(|e| e.expect("directory entry").path())
-        .filter(|p| p.extension().is_some_and(|e| e == "ron"))
-        .collect();
-    paths.sort();
+    let paths = lucent_tests::content_scenes();
     assert!(!paths.is_empty());
     for path in paths {
         let mut scene = Scene::load(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));

@@ -1,10 +1,139 @@
-//! Runs `shaders/wgsl/shading_eval.wgsl`: the WGSL shading functions (specular, GGX, Smith,
-//! Lambert, light incidence) on a list of cases, so a test can check them against their CPU
-//! twins in [`crate::shading`].
+//! Evaluation passes for the WGSL-vs-CPU twin tests: a compute shader reads case lists from
+//! storage buffers and writes one result block per case, which is read back. [`EvalPass`] is the
+//! shared mechanism (the BSSRDF evaluator in `crate::bssrdf::gpu` uses it too); [`eval_shading`]
+//! runs `shaders/wgsl/shading_eval.wgsl`, the WGSL shading functions (specular, GGX, Smith,
+//! Lambert, light incidence), against their CPU twins in [`crate::shading`].
 
 use super::context::{GpuContext, GpuError};
 use super::raw::LightRaw;
 use wgpu::util::DeviceExt;
+
+/// Threads per workgroup of every evaluation shader (`@workgroup_size(64)`).
+const WORKGROUP: u32 = 64;
+
+/// A compute pass over `count` cases, built once: inputs bound at 0, 1, ... in order, the
+/// results buffer bound after them.
+pub struct EvalPass {
+    pipeline: wgpu::ComputePipeline,
+    bind_group: wgpu::BindGroup,
+    results: wgpu::Buffer,
+    readback: wgpu::Buffer,
+    count: u32,
+}
+
+impl EvalPass {
+    /// `shader` is a file of `shaders/wgsl/` with entry point `cs_main`; `result_bytes` is the
+    /// size of one case's results.
+    pub fn new(
+        ctx: &GpuContext,
+        shader: &str,
+        inputs: &[&[u8]],
+        count: usize,
+        result_bytes: u64,
+    ) -> Result<EvalPass, GpuError> {
+        let count = u32::try_from(count)
+            .ok()
+            .filter(|&n| n > 0 && n.div_ceil(WORKGROUP) <= 65_535)
+            .ok_or_else(|| {
+                GpuError::Unsupported(format!(
+                    "{count} cases cannot be evaluated in one dispatch (expected 1 to {})",
+                    65_535 * WORKGROUP
+                ))
+            })?;
+        let device = &ctx.device;
+        let module = super::bind::shader(device, shader);
+        let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some(shader),
+            layout: None,
+            module: &module,
+            entry_point: Some("cs_main"),
+            compilation_options: Default::default(),
+            cache: None,
+        });
+        let buffers: Vec<wgpu::Buffer> = inputs
+            .iter()
+            .map(|bytes| {
+                device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some(shader),
+                    contents: bytes,
+                    usage: wgpu::BufferUsages::STORAGE,
+                })
+            })
+            .collect();
+        let size = count as u64 * result_bytes;
+        let results = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some(shader),
+            size,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+            mapped_at_creation: false,
+        });
+        let readback = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some(shader),
+            size,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let entries: Vec<wgpu::BindGroupEntry> = buffers
+            .iter()
+            .chain(std::iter::once(&results))
+            .enumerate()
+            .map(|(i, b)| super::bind::whole(i as u32, b))
+            .collect();
+        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some(shader),
+            layout: &pipeline.get_bind_group_layout(0),
+            entries: &entries,
+        });
+        Ok(EvalPass {
+            pipeline,
+            bind_group,
+            results,
+            readback,
+            count,
+        })
+    }
+
+    /// Evaluates every case `repeats` times in one submission and waits (for timing).
+    pub fn dispatch(&self, ctx: &GpuContext, repeats: u32) -> Result<(), GpuError> {
+        let mut encoder = ctx
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor::default());
+        {
+            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor::default());
+            pass.set_pipeline(&self.pipeline);
+            pass.set_bind_group(0, &self.bind_group, &[]);
+            for _ in 0..repeats {
+                pass.dispatch_workgroups(self.count.div_ceil(WORKGROUP), 1, 1);
+            }
+        }
+        ctx.queue.submit([encoder.finish()]);
+        ctx.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map_err(|e| GpuError::Device(format!("waiting for the evaluation pass: {e}")))?;
+        Ok(())
+    }
+
+    /// Evaluates every case once and returns the results buffer's bytes.
+    pub fn evaluate(&self, ctx: &GpuContext) -> Result<Vec<u8>, GpuError> {
+        self.dispatch(ctx, 1)?;
+        let mut encoder = ctx
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor::default());
+        encoder.copy_buffer_to_buffer(&self.results, 0, &self.readback, 0, self.results.size());
+        ctx.queue.submit([encoder.finish()]);
+        let slice = self.readback.slice(..);
+        slice.map_async(wgpu::MapMode::Read, |_| {});
+        ctx.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map_err(|e| GpuError::Device(format!("reading the evaluation results back: {e}")))?;
+        let out = slice
+            .get_mapped_range()
+            .map_err(|e| GpuError::Device(format!("mapping the evaluation results: {e}")))?
+            .to_vec();
+        self.readback.unmap();
+        Ok(out)
+    }
+}
 
 /// One case, laid out as `struct ShadingCase` in the shader.
 #[repr(C)]
@@ -27,74 +156,12 @@ pub fn eval_shading(
     ctx: &GpuContext,
     cases: &[ShadingCaseRaw],
 ) -> Result<Vec<[[f32; 4]; 3]>, GpuError> {
-    let count = u32::try_from(cases.len())
-        .ok()
-        .filter(|&n| n > 0 && n.div_ceil(64) <= 65_535)
-        .ok_or_else(|| {
-            GpuError::Unsupported(format!(
-                "{} shading cases do not fit one dispatch",
-                cases.len()
-            ))
-        })?;
-    let device = &ctx.device;
-    let module = super::bind::shader(device, "shading_eval.wgsl");
-    let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-        label: Some("shading eval"),
-        layout: None,
-        module: &module,
-        entry_point: Some("cs_main"),
-        compilation_options: Default::default(),
-        cache: None,
-    });
-    let input = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-        label: Some("shading cases"),
-        contents: bytemuck::cast_slice(cases),
-        usage: wgpu::BufferUsages::STORAGE,
-    });
-    let bytes = count as u64 * 48;
-    let output = device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("shading results"),
-        size: bytes,
-        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
-        mapped_at_creation: false,
-    });
-    let readback = device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("shading readback"),
-        size: bytes,
-        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-        mapped_at_creation: false,
-    });
-    let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-        label: Some("shading eval"),
-        layout: &pipeline.get_bind_group_layout(0),
-        entries: &[
-            super::bind::whole(0, &input),
-            super::bind::whole(1, &output),
-        ],
-    });
-    let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-        label: Some("shading eval"),
-    });
-    {
-        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor::default());
-        pass.set_pipeline(&pipeline);
-        pass.set_bind_group(0, &group, &[]);
-        pass.dispatch_workgroups(count.div_ceil(64), 1, 1);
-    }
-    encoder.copy_buffer_to_buffer(&output, 0, &readback, 0, bytes);
-    ctx.queue.submit([encoder.finish()]);
-    let slice = readback.slice(..);
-    slice.map_async(wgpu::MapMode::Read, |r| {
-        r.expect("the shading readback buffer maps")
-    });
-    device
-        .poll(wgpu::PollType::wait_indefinitely())
-        .map_err(|e| GpuError::Device(format!("the GPU stopped while evaluating shading: {e}")))?;
-    let data = slice
-        .get_mapped_range()
-        .expect("the mapped shading readback covers the buffer");
-    let out = bytemuck::cast_slice::<u8, [[f32; 4]; 3]>(&data).to_vec();
-    drop(data);
-    readback.unmap();
-    Ok(out)
+    let pass = EvalPass::new(
+        ctx,
+        "shading_eval.wgsl",
+        &[bytemuck::cast_slice(cases)],
+        cases.len(),
+        48,
+    )?;
+    Ok(bytemuck::pod_collect_to_vec(&pass.evaluate(ctx)?))
 }
