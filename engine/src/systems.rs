@@ -7,7 +7,7 @@ use crate::world::{
     Camera, DirectionalLight, Enabled, EnvironmentLight, PointLight, RadianceDirections, Scene,
 };
 use glam::{Quat, Vec3};
-use lucent_formats::scene::{BssrdfModel, Directions};
+use lucent_formats::scene::{BssrdfModel, Directions, ToneMap};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant, SystemTime};
 
@@ -149,8 +149,12 @@ pub struct Overrides {
     pub directions: Option<u32>,
     /// W_s, radiance-map size in texels.
     pub radiance_size: Option<u32>,
+    /// Linear exposure before the tone curve.
     pub exposure: Option<f32>,
+    /// BSSRDF model of every translucent object.
     pub model: Option<BssrdfModel>,
+    /// Tone curve of display output.
+    pub tone_map: Option<ToneMap>,
 }
 
 impl Overrides {
@@ -171,6 +175,9 @@ impl Overrides {
         }
         if let Some(m) = self.model {
             s.model = m;
+        }
+        if let Some(t) = self.tone_map {
+            s.tone_map = t;
         }
         if let Some(k) = self.directions {
             set_radiance_directions(scene, k);

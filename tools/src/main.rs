@@ -7,11 +7,27 @@ mod player;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// Set by `--quiet`: progress bars and informational messages are not drawn.
+static QUIET: AtomicBool = AtomicBool::new(false);
+
+/// Whether `--quiet` was given: commands then print only their results, warnings and errors.
+pub fn quiet() -> bool {
+    QUIET.load(Ordering::Relaxed)
+}
 
 /// Lucent: real-time rendering of translucent materials with the directional dipole BSSRDF.
+///
+/// Exit status: 0 success; 1 the command ran but its verdict is negative (`diff` over a
+/// threshold, `check` found problems); 2 usage error or a file that cannot be read or written.
+/// `RUST_LOG` (for example `RUST_LOG=wgpu=warn`) turns on the libraries' logs on stderr.
 #[derive(Parser)]
-#[command(name = "lucent", version, about, long_about = None, propagate_version = true)]
+#[command(name = "lucent", version, about, propagate_version = true)]
 struct Cli {
+    /// Print only results, warnings and errors: no progress bars or informational lines.
+    #[arg(short, long, global = true)]
+    quiet: bool,
     #[command(subcommand)]
     command: Command,
 }
@@ -50,7 +66,17 @@ fn main() -> ExitCode {
     unsafe {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
+    // Library logs (wgpu, naga) go to stderr when RUST_LOG asks for them; errors always do.
+    env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("error")).init();
     let cli = Cli::parse();
+    QUIET.store(cli.quiet, Ordering::Relaxed);
+    if !matches!(cli.command, Command::Play(_)) && std::env::var_os("XDG_RUNTIME_DIR").is_none() {
+        // Mesa's Vulkan device-select layer asks the Wayland compositor which GPU drives the
+        // display; with no XDG_RUNTIME_DIR libwayland prints an error for each instance. A
+        // headless command has no display to match, so the layer is skipped.
+        // SAFETY: still single-threaded here (no GPU instance, no rayon pool yet).
+        unsafe { std::env::set_var("NODEVICE_SELECT", "1") };
+    }
     let result = match cli.command {
         Command::Bssrdf(args) => cmd::bssrdf::run(args),
         Command::Check(args) => cmd::check::run(args),
@@ -71,7 +97,11 @@ fn main() -> ExitCode {
             for cause in e.chain().skip(1) {
                 eprintln!("  caused by: {cause}");
             }
-            ExitCode::FAILURE
+            if e.downcast_ref::<cmd::Verdict>().is_some() {
+                ExitCode::from(1)
+            } else {
+                ExitCode::from(2)
+            }
         }
     }
 }

@@ -8,7 +8,7 @@ use crate::bench::report::{self, Results};
 use crate::bench::{plot, speedup};
 use anyhow::{Context, bail};
 use clap::ValueEnum;
-use indicatif::{ProgressBar, ProgressStyle};
+use indicatif::ProgressStyle;
 use lucent_engine::gpu::context::GpuContext;
 use lucent_engine::world::Scene;
 use std::path::{Path, PathBuf};
@@ -229,7 +229,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             }
         }
     }
-    let bar = ProgressBar::new(jobs.len() as u64 + 1 + u64::from(!args.skip_speedup));
+    let bar = super::progress_bar(jobs.len() as u64 + 1 + u64::from(!args.skip_speedup));
     bar.set_style(
         ProgressStyle::with_template("{msg} [{bar:30}] {pos}/{len} ({elapsed})")
             .expect("the progress template is valid")

@@ -12,31 +12,69 @@ pub struct Args {
     /// Scene files (RON).
     #[arg(required = true)]
     pub scenes: Vec<PathBuf>,
+    /// Print one JSON object per scene (a line each) on stdout instead of the text summary:
+    /// `scene`, `ok`, `error`, `objects`, `lights`, `warnings`, settings.
+    #[arg(long)]
+    pub json: bool,
 }
 
+/// Exit status 1 ([`super::Verdict`]) when a scene is invalid, 2 when a scene file cannot be
+/// read at all.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let mut failed = 0;
     for path in &args.scenes {
+        if !path.is_file() {
+            anyhow::bail!("{}: no such scene file", path.display());
+        }
         match summarise(path) {
-            Ok(()) => {}
+            Ok(summary) => {
+                if args.json {
+                    println!("{}", summary.json);
+                } else {
+                    print!("{}", summary.text);
+                }
+            }
             Err(e) => {
                 failed += 1;
-                eprintln!("error: {e:#}");
+                if args.json {
+                    let record = serde_json::json!({
+                        "scene": path.display().to_string(),
+                        "ok": false,
+                        "error": format!("{e:#}"),
+                    });
+                    println!("{record}");
+                } else {
+                    eprintln!("error: {e:#}");
+                }
             }
         }
     }
     if failed > 0 {
-        anyhow::bail!("{failed} of {} scenes failed to check", args.scenes.len());
+        return Err(super::Verdict(format!(
+            "{failed} of {} scenes failed to check",
+            args.scenes.len()
+        ))
+        .into());
     }
     Ok(())
 }
 
-fn summarise(path: &Path) -> anyhow::Result<()> {
+/// One scene's summary, as text lines and as a JSON object with the same content.
+struct Summary {
+    text: String,
+    json: serde_json::Value,
+}
+
+fn summarise(path: &Path) -> anyhow::Result<Summary> {
+    use serde_json::json;
+    use std::fmt::Write;
     let scene = Scene::load(path).with_context(|| format!("checking {}", path.display()))?;
     let s = &scene.file.scene;
     let st = &s.settings;
-    println!("{}: ok", path.display());
-    println!(
+    let mut text = String::new();
+    writeln!(text, "{}: ok", path.display())?;
+    writeln!(
+        text,
         "  unit: 1 scene unit = {} mm; output {}x{}, N = {}, W_s = {}, W_l = {}, {} frames, {:?} dipole",
         s.unit_mm,
         st.size.0,
@@ -46,17 +84,32 @@ fn summarise(path: &Path) -> anyhow::Result<()> {
         st.light_size,
         st.frames,
         st.model
-    );
+    )?;
     // Extraction keeps file order, so frame object i is scene object i.
     let frame = lucent_engine::extract::extract(&scene);
-    println!("  objects:");
+    writeln!(text, "  objects:")?;
+    let mut objects = Vec::new();
     for (i, o) in s.objects.iter().enumerate() {
         let mesh = &scene.assets.meshes[frame.objects[i].mesh.0];
+        let name = scene.file.object_name(i);
+        let mut record = json!({
+            "name": name,
+            "mesh": o.mesh.display().to_string(),
+            "vertices": mesh.positions.len(),
+            "triangles": mesh.indices.len(),
+        });
         let material = match scene.file.materials[i] {
             Resolved::Translucent { medium, .. } => {
                 let tr = medium.sigma_tr();
                 let per_unit = tr.map(|v| v * s.unit_mm);
                 let range = per_unit.map(|v| if v > 0.0 { 1.0 / v } else { f32::INFINITY });
+                record["material"] = json!({
+                    "kind": "translucent",
+                    "label": o.material_label(),
+                    "directions": o.directions.count(),
+                    "sigma_tr_per_unit": per_unit,
+                    "range_units": range.map(|r| r.is_finite().then_some(r)),
+                });
                 format!(
                     "translucent {:?}, K = {}; sigma_tr = ({:.4}, {:.4}, {:.4}) per unit, range 1/sigma_tr = ({:.4}, {:.4}, {:.4}) units",
                     o.material_label(),
@@ -69,18 +122,22 @@ fn summarise(path: &Path) -> anyhow::Result<()> {
                     range[2]
                 )
             }
-            Resolved::Opaque { albedo } => format!("opaque, albedo {albedo:?}"),
+            Resolved::Opaque { albedo } => {
+                record["material"] = json!({"kind": "opaque", "albedo": albedo});
+                format!("opaque, albedo {albedo:?}")
+            }
         };
-        println!(
-            "    {}: {} ({} vertices, {} triangles): {}",
-            scene.file.object_name(i),
+        writeln!(
+            text,
+            "    {name}: {} ({} vertices, {} triangles): {material}",
             o.mesh.display(),
             mesh.positions.len(),
             mesh.indices.len(),
-            material
-        );
+        )?;
+        objects.push(record);
     }
-    println!("  lights:");
+    writeln!(text, "  lights:")?;
+    let mut lights = Vec::new();
     for (i, l) in s.lights.iter().enumerate() {
         let on = if l.enabled() { "" } else { " (disabled)" };
         match l {
@@ -89,17 +146,33 @@ fn summarise(path: &Path) -> anyhow::Result<()> {
                 color,
                 irradiance,
                 ..
-            } => println!(
-                "    directional towards {direction:?}, colour {color:?}, irradiance {irradiance}{on}"
-            ),
+            } => {
+                writeln!(
+                    text,
+                    "    directional towards {direction:?}, colour {color:?}, irradiance {irradiance}{on}"
+                )?;
+                lights.push(json!({
+                    "kind": "directional", "direction": direction, "color": color,
+                    "irradiance": irradiance, "enabled": l.enabled(),
+                }));
+            }
             Light::Point {
                 position,
                 color,
                 intensity,
                 ..
-            } => println!("    point at {position:?}, colour {color:?}, intensity {intensity}{on}"),
+            } => {
+                writeln!(
+                    text,
+                    "    point at {position:?}, colour {color:?}, intensity {intensity}{on}"
+                )?;
+                lights.push(json!({
+                    "kind": "point", "position": position, "color": color,
+                    "intensity": intensity, "enabled": l.enabled(),
+                }));
+            }
             Light::Environment {
-                lights,
+                lights: list,
                 scale,
                 background,
                 ..
@@ -107,23 +180,45 @@ fn summarise(path: &Path) -> anyhow::Result<()> {
                 let env = scene.file.environments[i]
                     .as_ref()
                     .expect("validated environments are loaded");
-                println!(
+                writeln!(
+                    text,
                     "    environment {} ({} lights, {:?} weights, scale {scale}){}{on}",
-                    lights.display(),
+                    list.display(),
                     env.lights.len(),
                     env.method,
                     background
                         .as_ref()
                         .map(|b| format!(", background {}", b.display()))
                         .unwrap_or_default()
-                );
+                )?;
+                lights.push(json!({
+                    "kind": "environment", "lights": list.display().to_string(),
+                    "count": env.lights.len(), "weights": format!("{:?}", env.method),
+                    "scale": scale,
+                    "background": background.as_ref().map(|b| b.display().to_string()),
+                    "enabled": l.enabled(),
+                }));
             }
         }
     }
     for w in &scene.warnings {
-        println!("  warning: {w}");
+        writeln!(text, "  warning: {w}")?;
     }
-    Ok(())
+    let json = json!({
+        "scene": path.display().to_string(),
+        "ok": true,
+        "unit_mm": s.unit_mm,
+        "size": [st.size.0, st.size.1],
+        "samples": st.samples,
+        "radiance_size": st.radiance_size,
+        "light_size": st.light_size,
+        "frames": st.frames,
+        "model": format!("{:?}", st.model),
+        "objects": objects,
+        "lights": lights,
+        "warnings": scene.warnings.iter().map(|w| w.to_string()).collect::<Vec<_>>(),
+    });
+    Ok(Summary { text, json })
 }
 
 trait MaterialLabel {

@@ -2,6 +2,7 @@
 //! display images and RMSE, relative MSE and PSNR (plus FLIP after tone mapping) for EXR, and
 //! optionally fails when a threshold is exceeded so that scripts and CI can gate on it.
 
+use super::{parse_tone_map, tone_map_name};
 use anyhow::{Context, bail};
 use lucent_engine::imagediff::{self, FlipResult};
 use lucent_formats::image::{read_exr, read_png, write_png};
@@ -17,19 +18,24 @@ pub struct Args {
     /// Write the FLIP error heat map here (PNG, magma colours: black = no visible difference).
     #[arg(long, value_name = "PNG")]
     pub out: Option<PathBuf>,
-    /// Fail (exit status 1) when the FLIP mean error exceeds this value (0 to 1).
+    /// Fail (exit status 1) when the FLIP mean error exceeds this value (0 to 1). Missing or
+    /// unreadable images, or images that cannot be compared, exit with status 2.
     #[arg(long, value_name = "F")]
     pub max_mean: Option<f32>,
     /// Fail (exit status 1) when the 99th percentile of the FLIP error exceeds this value.
     #[arg(long, value_name = "F")]
     pub max_p99: Option<f32>,
-    /// EXR only: linear scale applied to both images before tone mapping for FLIP.
-    #[arg(long, default_value_t = 1.0)]
-    pub exposure: f32,
+    /// EXR only: linear scale applied to both images before tone mapping for FLIP [default: 1].
+    #[arg(long, value_parser = super::parse_exposure)]
+    pub exposure: Option<f32>,
     /// EXR only: tone curve applied before FLIP: `exp:GAMMA` (1 - exp(-x), then display gamma)
-    /// or `srgb` (clamp, sRGB encoding). The default is the scenes' default, `exp:1.8`.
-    #[arg(long, default_value = "exp:1.8", value_parser = parse_tone_map)]
-    pub tone_map: ToneMap,
+    /// or `srgb` (clamp, sRGB encoding) [default: the scenes' default, `exp:1.8`].
+    #[arg(long, value_parser = parse_tone_map)]
+    pub tone_map: Option<ToneMap>,
+    /// Print the figures as one JSON object on stdout (`flip_mean`, `flip_p99`, ..., `rmse` for
+    /// EXR, `passed`) instead of text.
+    #[arg(long)]
+    pub json: bool,
 }
 
 #[derive(Clone, Copy, PartialEq, Debug)]
@@ -44,36 +50,6 @@ impl std::fmt::Display for Format {
             Format::Png => "a PNG image",
             Format::Exr => "an EXR image",
         })
-    }
-}
-
-/// Parses `exp`, `exp:GAMMA` or `srgb` (case-insensitive) into a [`ToneMap`].
-pub fn parse_tone_map(text: &str) -> Result<ToneMap, String> {
-    let lower = text.to_ascii_lowercase();
-    let (kind, arg) = match lower.split_once(':') {
-        Some((k, a)) => (k, Some(a)),
-        None => (lower.as_str(), None),
-    };
-    match (kind, arg) {
-        ("srgb", None) => Ok(ToneMap::Srgb),
-        ("exp" | "exponential", None) => Ok(ToneMap::default()),
-        ("exp" | "exponential", Some(g)) => match g.parse::<f32>() {
-            Ok(gamma) if gamma.is_finite() && gamma > 0.0 => Ok(ToneMap::Exponential { gamma }),
-            _ => Err(format!(
-                "gamma `{g}` must be a number > 0 (for example exp:1.8)"
-            )),
-        },
-        _ => Err(format!(
-            "unknown tone map `{text}` (expected `exp:GAMMA`, for example exp:1.8, or `srgb`)"
-        )),
-    }
-}
-
-/// The `--tone-map` spelling of a tone curve, for messages.
-pub fn tone_map_name(t: ToneMap) -> String {
-    match t {
-        ToneMap::Exponential { gamma } => format!("exp:{gamma}"),
-        ToneMap::Srgb => "srgb".into(),
     }
 }
 
@@ -92,9 +68,6 @@ fn format_of(path: &Path) -> anyhow::Result<Format> {
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
-    if !(args.exposure.is_finite() && args.exposure > 0.0) {
-        bail!("--exposure {} must be > 0", args.exposure);
-    }
     for (flag, v) in [("--max-mean", args.max_mean), ("--max-p99", args.max_p99)] {
         if let Some(v) = v
             && !(0.0..=1.0).contains(&v)
@@ -112,6 +85,15 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             fa
         );
     }
+    if fe == Format::Png && (args.exposure.is_some() || args.tone_map.is_some()) {
+        bail!(
+            "--exposure and --tone-map apply to EXR images only; {} and {} are already tone mapped",
+            args.expected.display(),
+            args.actual.display()
+        );
+    }
+    let exposure = args.exposure.unwrap_or(1.0);
+    let tone_map = args.tone_map.unwrap_or_default();
     let pair = || {
         format!(
             "comparing {} with {}",
@@ -119,6 +101,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             args.actual.display()
         )
     };
+    let mut report = serde_json::json!({
+        "expected": args.expected.display().to_string(),
+        "actual": args.actual.display().to_string(),
+    });
     let flip = match fe {
         Format::Png => {
             let expected = read_png(&args.expected)?;
@@ -133,30 +119,56 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             let m = imagediff::hdr_metrics(&expected, &actual)
                 .map_err(anyhow::Error::msg)
                 .with_context(pair)?;
-            println!("RMSE     {:.6}", m.rmse);
-            println!("relMSE   {:.6}", m.rel_mse);
-            println!("PSNR     {:.2} dB", m.psnr);
-            println!(
-                "mean value {:.6} expected, {:.6} actual",
+            let (mean_expected, mean_actual) = (
                 imagediff::mean_value(&expected),
-                imagediff::mean_value(&actual)
+                imagediff::mean_value(&actual),
             );
-            println!(
-                "FLIP after tone map {}, exposure {}:",
-                tone_map_name(args.tone_map),
-                args.exposure
-            );
-            imagediff::flip_hdr(&expected, &actual, args.exposure, args.tone_map)
+            if !args.json {
+                println!("RMSE     {:.6}", m.rmse);
+                println!("relMSE   {:.6}", m.rel_mse);
+                println!("PSNR     {:.2} dB", m.psnr);
+                println!("mean value {mean_expected:.6} expected, {mean_actual:.6} actual");
+                println!(
+                    "FLIP after tone map {}, exposure {exposure}:",
+                    tone_map_name(tone_map)
+                );
+            }
+            report["rmse"] = m.rmse.into();
+            report["rel_mse"] = m.rel_mse.into();
+            report["psnr_db"] = m.psnr.into();
+            report["mean_expected"] = mean_expected.into();
+            report["mean_actual"] = mean_actual.into();
+            report["tone_map"] = tone_map_name(tone_map).into();
+            report["exposure"] = exposure.into();
+            imagediff::flip_hdr(&expected, &actual, exposure, tone_map)
                 .map_err(anyhow::Error::msg)
                 .with_context(pair)?
         }
     };
-    print_flip(&flip);
     if let Some(out) = &args.out {
         write_png(out, &flip.heat_map)?;
-        println!("heat map written to {}", out.display());
+        report["heat_map"] = out.display().to_string().into();
     }
-    check_thresholds(&flip, args.max_mean, args.max_p99)
+    let verdict = check_thresholds(&flip, args.max_mean, args.max_p99);
+    if args.json {
+        for (key, v) in [
+            ("flip_mean", flip.mean),
+            ("flip_median", flip.median),
+            ("flip_p95", flip.p95),
+            ("flip_p99", flip.p99),
+            ("flip_max", flip.max),
+        ] {
+            report[key] = v.into();
+        }
+        report["passed"] = verdict.is_ok().into();
+        println!("{report}");
+    } else {
+        print_flip(&flip);
+        if let Some(out) = &args.out {
+            println!("heat map written to {}", out.display());
+        }
+    }
+    verdict
 }
 
 fn print_flip(f: &FlipResult) {
@@ -186,25 +198,13 @@ fn check_thresholds(
     if failed.is_empty() {
         Ok(())
     } else {
-        bail!("{}", failed.join("; "))
+        Err(super::Verdict(failed.join("; ")).into())
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn tone_map_flag_parses_both_curves_and_rejects_nonsense() {
-        assert_eq!(parse_tone_map("srgb"), Ok(ToneMap::Srgb));
-        assert_eq!(
-            parse_tone_map("EXP:2.2"),
-            Ok(ToneMap::Exponential { gamma: 2.2 })
-        );
-        assert_eq!(parse_tone_map("exp"), Ok(ToneMap::default()));
-        assert!(parse_tone_map("exp:-1").unwrap_err().contains("> 0"));
-        assert!(parse_tone_map("aces").unwrap_err().contains("expected"));
-    }
 
     #[test]
     fn thresholds_name_the_one_that_failed() {
@@ -238,8 +238,9 @@ mod tests {
             out: None,
             max_mean: None,
             max_p99: None,
-            exposure: 1.0,
-            tone_map: ToneMap::default(),
+            exposure: None,
+            tone_map: None,
+            json: false,
         }
     }
 

@@ -41,7 +41,7 @@ pub struct Args {
     /// Exactly one unless --compare.
     pub maps: Vec<PathBuf>,
     /// Output light list (RON), written atomically; never the input.
-    #[arg(short, long, required_unless_present_any = ["compare", "bench"])]
+    #[arg(short = 'o', long = "out", visible_alias = "output", value_name = "RON", required_unless_present_any = ["compare", "bench"])]
     pub output: Option<PathBuf>,
     /// Number of directions drawn (draws landing in the same texel merge into one light).
     #[arg(long, default_value_t = 16)]
@@ -92,7 +92,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     };
     let job = FileJob {
         input: input.clone(),
-        output: args.output.clone().expect("clap requires --output here"),
+        output: args.output.clone().expect("clap requires --out here"),
         preview: args.preview.clone(),
         allow_aspect: args.allow_aspect,
         options,
@@ -130,7 +130,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
 }
 
 fn progress_bar() -> ProgressBar {
-    let bar = ProgressBar::new(1);
+    let bar = super::progress_bar(1);
     bar.set_style(
         ProgressStyle::with_template("{spinner} {msg:>10} [{bar:40}] {pos}/{len}")
             .expect("the progress template is valid")
@@ -313,7 +313,7 @@ mod tests {
         let a = parse(&["map.exr", "-o", "out.ron"]).expect("plain import parses");
         assert_eq!(a.count, 16);
         assert!(a.method == default_method() && a.relax == envimport::DEFAULT_RELAX);
-        assert!(parse(&["map.exr"]).is_err(), "--output is required");
+        assert!(parse(&["map.exr"]).is_err(), "--out is required");
         assert!(parse(&["--compare", "a.exr", "b.exr"]).is_ok());
         assert!(parse(&["--compare", "a.exr", "-o", "x.ron"]).is_err());
         assert!(parse(&["--bench"]).is_ok());

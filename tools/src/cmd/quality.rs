@@ -7,7 +7,7 @@
 //! `lucent quality` from the workspace root.
 
 use anyhow::{Context, bail};
-use indicatif::{ProgressBar, ProgressStyle};
+use indicatif::ProgressStyle;
 use lucent_engine::gpu::context::GpuContext;
 use lucent_engine::imagediff::{self, FlipResult, HdrMetrics};
 use lucent_engine::reference::ReferenceOptions;
@@ -127,7 +127,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             model,
         });
     }
-    let bar = ProgressBar::new((cases.len() * configs.len()) as u64);
+    let bar = super::progress_bar((cases.len() * configs.len()) as u64);
     bar.set_style(
         ProgressStyle::with_template(
             "{bar:40} {pos}/{len} renders, {elapsed} elapsed, ~{eta} left  {msg}",

@@ -3,7 +3,7 @@
 //! whose metadata records how it was made, as the truth that real-time images are measured against.
 
 use anyhow::{Context, bail};
-use indicatif::{ProgressBar, ProgressStyle};
+use indicatif::ProgressStyle;
 use lucent_engine::reference::{self, ReferenceOptions};
 use lucent_engine::world::Scene;
 use lucent_formats::scene::BssrdfModel;
@@ -14,7 +14,12 @@ pub struct Args {
     /// The scene file (RON).
     pub scene: PathBuf,
     /// Output EXR (linear radiance; metadata keys lucent.spp, lucent.seed, lucent.seconds, ...).
-    #[arg(short, long, value_name = "EXR")]
+    #[arg(
+        short = 'o',
+        long = "out",
+        visible_alias = "output",
+        value_name = "EXR"
+    )]
     pub out: PathBuf,
     /// Camera samples per pixel (each takes one subsurface sample); error falls as 1/sqrt(spp).
     #[arg(long, default_value_t = 64)]
@@ -26,21 +31,11 @@ pub struct Args {
     #[arg(long, value_name = "WxH", value_parser = super::parse_size)]
     pub size: Option<(u32, u32)>,
     /// BSSRDF model: `directional` or `standard` [default: the scene's settings.model].
-    #[arg(long, value_parser = parse_model)]
+    #[arg(long, value_parser = super::parse_model)]
     pub model: Option<BssrdfModel>,
     /// Also write the image tone mapped with the scene's exposure and tone curve (PNG).
     #[arg(long, value_name = "PNG")]
     pub png: Option<PathBuf>,
-}
-
-fn parse_model(text: &str) -> Result<BssrdfModel, String> {
-    match text.to_ascii_lowercase().as_str() {
-        "directional" => Ok(BssrdfModel::Directional),
-        "standard" => Ok(BssrdfModel::Standard),
-        _ => Err(format!(
-            "unknown model `{text}` (expected `directional` or `standard`)"
-        )),
-    }
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
@@ -114,7 +109,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         frame.lights.len(),
         std::thread::available_parallelism().map_or(1, |n| n.get())
     );
-    let bar = ProgressBar::new(u64::from(w) * u64::from(h));
+    let bar = super::progress_bar(u64::from(w) * u64::from(h));
     bar.set_style(
         ProgressStyle::with_template(
             "{spinner} [{bar:40}] {percent:>3}% {elapsed_precise} elapsed, {eta_precise} left",

@@ -2,7 +2,7 @@
 //! of frames, and writes a tone-mapped PNG or a linear EXR.
 
 use anyhow::{Context, bail};
-use indicatif::{ProgressBar, ProgressStyle};
+use indicatif::ProgressStyle;
 use lucent_engine::gpu::context::GpuContext;
 use lucent_engine::gpu::renderer::Renderer;
 use lucent_engine::world::Scene;
@@ -14,7 +14,12 @@ pub struct Args {
     /// Scene file (RON).
     pub scene: PathBuf,
     /// Output image: `.png` (tone mapped with the scene's exposure and curve) or `.exr` (linear HDR).
-    #[arg(short, long)]
+    #[arg(
+        short = 'o',
+        long = "out",
+        visible_alias = "output",
+        value_name = "IMAGE"
+    )]
     pub output: PathBuf,
     #[command(flatten)]
     pub settings: super::SettingsArgs,
@@ -32,6 +37,10 @@ pub struct Args {
     /// waits for its timestamps; the image is unchanged).
     #[arg(long)]
     pub timings: bool,
+    /// Print the summary (output, settings, times, memory, pass timings) as one JSON object on
+    /// stdout instead of text on stderr.
+    #[arg(long)]
+    pub json: bool,
 }
 
 enum Format {
@@ -97,7 +106,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         scene.settings.frames = cap;
     }
     let frames = scene.settings.frames;
-    let bar = ProgressBar::new(frames as u64);
+    let bar = super::progress_bar(frames as u64);
     bar.set_style(
         ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} frames ({elapsed}, eta {eta})")
             .expect("the progress template is valid")
@@ -155,38 +164,76 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         Format::Exr => lucent_formats::image::write_exr(&args.output, &hdr)?,
     }
     let memory = renderer.memory();
-    if args.timings {
-        let later = start.elapsed().as_secs_f64() - first_wall;
-        eprintln!("first frame: {:.1} ms wall", 1000.0 * first_wall);
-        if frames > 1 {
-            eprintln!(
-                "later frames: {:.1} ms wall each",
-                1000.0 * later / (frames - 1) as f64
-            );
-        }
-        for (g, name) in lucent_engine::gpu::timing::PASSES.iter().enumerate() {
-            let first = first_frame.and_then(|t| t.ms[g]);
+    let later_wall = (frames > 1)
+        .then(|| 1000.0 * (start.elapsed().as_secs_f64() - first_wall) / (frames - 1) as f64);
+    let passes: Vec<(&str, Option<f64>, Option<f64>)> = lucent_engine::gpu::timing::PASSES
+        .iter()
+        .enumerate()
+        .map(|(g, name)| {
             let (sum, n) = pass_sums[g];
-            let later = (n > 0).then(|| sum / n as f64);
-            let show = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.2} ms"));
+            (
+                *name,
+                first_frame.and_then(|t| t.ms[g]),
+                (n > 0).then(|| sum / n as f64),
+            )
+        })
+        .collect();
+    if args.json {
+        let mut summary = serde_json::json!({
+            "output": args.output.display().to_string(),
+            "scene": args.scene.display().to_string(),
+            "adapter": ctx.adapter_name(),
+            "width": s.size.0,
+            "height": s.size.1,
+            "frames": frames,
+            "samples": s.samples,
+            "seed": s.seed,
+            "model": format!("{:?}", s.model),
+            "seconds": elapsed,
+            "ms_per_frame": 1000.0 * elapsed / frames as f64,
+            "gpu_memory_bytes": memory.total(),
+            "map_memory_bytes": memory.maps(),
+        });
+        if args.timings {
+            summary["first_frame_wall_ms"] = (1000.0 * first_wall).into();
+            summary["later_frame_wall_ms"] = later_wall.into();
+            summary["passes"] = passes
+                .iter()
+                .map(|(name, first, later)| {
+                    serde_json::json!({"pass": name, "first_frame_ms": first, "later_frames_ms": later})
+                })
+                .collect();
+        }
+        println!("{summary}");
+        return Ok(());
+    }
+    if args.timings {
+        eprintln!("first frame: {:.1} ms wall", 1000.0 * first_wall);
+        if let Some(ms) = later_wall {
+            eprintln!("later frames: {ms:.1} ms wall each");
+        }
+        let show = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.2} ms"));
+        for (name, first, later) in &passes {
             eprintln!(
                 "  {name:<18} first frame {:>12}, later frames {:>12}",
-                show(first),
-                show(later)
+                show(*first),
+                show(*later)
             );
         }
         eprintln!("{memory}");
     }
-    eprintln!(
-        "wrote {} ({}x{}, {frames} frames, N = {}) in {elapsed:.2} s ({:.1} ms/frame) on {}; GPU memory {:.1} MiB (maps {:.1} MiB)",
-        args.output.display(),
-        s.size.0,
-        s.size.1,
-        s.samples,
-        1000.0 * elapsed / frames as f64,
-        ctx.adapter_name(),
-        memory.total() as f64 / 1048576.0,
-        memory.maps() as f64 / 1048576.0,
-    );
+    if !crate::quiet() {
+        eprintln!(
+            "wrote {} ({}x{}, {frames} frames, N = {}) in {elapsed:.2} s ({:.1} ms/frame) on {}; GPU memory {:.1} MiB (maps {:.1} MiB)",
+            args.output.display(),
+            s.size.0,
+            s.size.1,
+            s.samples,
+            1000.0 * elapsed / frames as f64,
+            ctx.adapter_name(),
+            memory.total() as f64 / 1048576.0,
+            memory.maps() as f64 / 1048576.0,
+        );
+    }
     Ok(())
 }

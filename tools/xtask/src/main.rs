@@ -58,12 +58,16 @@ fn main() -> ExitCode {
                 eprintln!("xtask: cannot create out/: {e}");
                 return ExitCode::FAILURE;
             }
+            // The main job builds in the test profile (dev, with dependencies fully optimised; see
+            // Cargo.toml), so `cargo xtask test` afterwards reuses every artifact but the test
+            // harnesses; the frame time is the GPU driver's either way.
             let mut cmd = cargo(&root);
             cmd.args([
                 "run",
-                "--release",
                 "-p",
                 "lucent-tools",
+                "--bin",
+                "lucent",
                 "--",
                 "render",
                 DEFAULT_SCENE,
