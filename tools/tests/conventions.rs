@@ -195,6 +195,40 @@ fn render_is_quiet_headless_and_takes_the_player_settings() {
         mean_of(&standard) < 0.95 * mean_of(&plain),
         "--model standard should change the image"
     );
+
+    // Every light off gives a black image; an index past the last light is refused by name.
+    let dark = dir.join("dark.png");
+    render(scene, &dark, &["--light-off", "0", "--quiet"]);
+    assert_eq!(mean_of(&dark), 0.0, "sphere_potato has one light");
+    let out = lucent(&[
+        "render",
+        scene,
+        "-o",
+        dark.to_str().unwrap(),
+        "--light-off",
+        "7",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        text(&out.stderr).contains("--light-off 7"),
+        "{}",
+        text(&out.stderr)
+    );
+
+    // RUST_LOG reaches the libraries' logs (wgpu_hal reports the Vulkan instance at debug level).
+    let logged = Command::new(env!("CARGO_BIN_EXE_lucent"))
+        .args(["render", scene, "-o", dark.to_str().unwrap(), "--quiet"])
+        .args(SMALL)
+        .env("RUST_LOG", "wgpu_hal=debug")
+        .current_dir(workspace_root())
+        .output()
+        .unwrap();
+    assert!(logged.status.success());
+    assert!(
+        text(&logged.stderr).contains("wgpu"),
+        "RUST_LOG=wgpu_hal=debug printed nothing:\n{}",
+        text(&logged.stderr)
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

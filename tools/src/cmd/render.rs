@@ -37,6 +37,10 @@ pub struct Args {
     /// waits for its timestamps; the image is unchanged).
     #[arg(long)]
     pub timings: bool,
+    /// Turn off the light with this index (file order, from 0, as `lucent check` lists them and
+    /// the player's panel shows them); repeat for several.
+    #[arg(long, value_name = "INDEX")]
+    pub light_off: Vec<usize>,
     /// Print the summary (output, settings, times, memory, pass timings) as one JSON object on
     /// stdout instead of text on stderr.
     #[arg(long)]
@@ -66,8 +70,19 @@ fn output_format(path: &Path) -> anyhow::Result<Format> {
 
 /// Applies the command-line overrides to the loaded scene (clap has checked their ranges, the
 /// same as the scene file's).
-fn apply_overrides(scene: &mut Scene, args: &Args) {
+fn apply_overrides(scene: &mut Scene, args: &Args) -> anyhow::Result<()> {
     args.settings.overrides().apply(scene);
+    for &i in &args.light_off {
+        if !lucent_engine::systems::set_light_enabled(scene, i, false) {
+            bail!(
+                "--light-off {i}: the scene has {} lights (indices 0 to {})",
+                lucent_engine::systems::lights(scene).len(),
+                lucent_engine::systems::lights(scene)
+                    .len()
+                    .saturating_sub(1)
+            );
+        }
+    }
     let s = &mut scene.settings;
     if let Some(f) = args.frames {
         s.frames = f;
@@ -78,6 +93,7 @@ fn apply_overrides(scene: &mut Scene, args: &Args) {
     if let Some(seed) = args.seed {
         s.seed = seed;
     }
+    Ok(())
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
@@ -95,7 +111,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     for w in &scene.warnings {
         eprintln!("warning: {w}");
     }
-    apply_overrides(&mut scene, &args);
+    apply_overrides(&mut scene, &args)?;
     let ctx = GpuContext::new_headless()?;
     let cap = lucent_engine::gpu::renderer::MAX_ACCUMULATED_FRAMES;
     if scene.settings.frames > cap {
