@@ -68,7 +68,7 @@ fn shipped_meshes_have_their_documented_counts() {
         );
         let t = m.topology();
         if name == "dragon_871k.obj" {
-            // CREDITS.md documents only the holes of the full-resolution scan.
+            // content/CREDITS.md documents only the holes of the full-resolution scan.
             assert_eq!(t.boundary_edges, boundary, "{name}: boundary edges");
         } else {
             assert_eq!(
