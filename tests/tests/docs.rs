@@ -8,6 +8,7 @@
 //!   (not only in an example), with the list taken from
 //!   the source of `formats/src/{scene,material,envlights}.rs`, so a new field fails here until it
 //!   is documented;
+//! - the settings ranges `docs/SCENE.md` gives are the ones the validator enforces;
 //! - `docs/MATERIALS.md` holds every preset with the coefficients the code holds;
 //! - every Markdown document that a `.rs`, `.wgsl` or `.md` file of the repository names exists,
 //!   and every section a citation "(name) section N" gives is a heading `## N.` of that document;
@@ -347,8 +348,11 @@ fn declared_in(source: &str, out: &mut Declared) {
                             }
                         }
                     }
-                } else if let Some(f) = leading_ident(line.trim_start_matches("pub ")) {
-                    if line.trim_start_matches("pub ")[f.len()..].starts_with(':') {
+                } else {
+                    let line = line.trim_start_matches("pub ");
+                    if let Some(f) = leading_ident(line)
+                        && line[f.len()..].starts_with(':')
+                    {
                         out.fields.insert((name.clone(), f));
                     }
                 }
@@ -500,6 +504,99 @@ fn scene_md_examples_show_every_form_and_the_source_reader_sees_every_field() {
         "the source reader of this test missed fields that serde writes: {unseen:?}"
     );
     assert!(shown.serialised_fields.len() >= 30);
+}
+
+/// The header and the rows (cells without their backticks) of the first table under the
+/// heading `## N.` of a Markdown text.
+fn table_in_section(md: &str, section: u32) -> (Vec<String>, Vec<Vec<String>>) {
+    let heading = format!("## {section}.");
+    let cells = |l: &str| -> Vec<String> {
+        l.trim()
+            .trim_matches('|')
+            .split('|')
+            .map(|c| c.trim().trim_matches('`').to_string())
+            .collect()
+    };
+    let mut lines = md
+        .lines()
+        .skip_while(|l| !l.starts_with(&heading))
+        .skip_while(|l| !l.starts_with('|'))
+        .take_while(|l| l.starts_with('|'));
+    let header = lines.next().map(cells).unwrap_or_default();
+    let rows = lines.skip(1).map(cells).collect();
+    (header, rows)
+}
+
+/// Whether a scene whose settings hold `field: value` passes parsing and validation.
+fn settings_valid(field: &str, value: &str) -> bool {
+    let text = complete(&format!("settings: ({field}: {value}),")).expect("a settings fragment");
+    let path = workspace_root().join("content/scenes/settings-range.ron");
+    scene::parse(&text, &path)
+        .ok()
+        .is_some_and(|s| scene::validate(&path, s).is_ok())
+}
+
+/// The ranges `docs/SCENE.md` gives for the settings are the ones the validator enforces: each
+/// bound is accepted and the value just beyond it rejected.
+#[test]
+fn scene_md_settings_ranges_are_the_validators() {
+    let (_, md) = scene_md();
+    let (header, rows) = table_in_section(&md, 4);
+    let column = header
+        .iter()
+        .position(|h| h == "valid values")
+        .expect("the settings table has a \"valid values\" column");
+    let mut checked = 0;
+    let mut wrong = Vec::new();
+    for row in &rows {
+        let field = row[0].as_str();
+        let valid = row[column].as_str();
+        // `size` takes one value for both dimensions.
+        let value = |v: String| {
+            if field == "size" {
+                format!("({v}, {v})")
+            } else {
+                v
+            }
+        };
+        let words: Vec<&str> = valid
+            .split_whitespace()
+            .map(|w| w.trim_end_matches(','))
+            .collect();
+        let int = |i: usize| words.get(i).and_then(|w| w.parse::<u64>().ok());
+        let cases: Vec<(String, bool)> = match (words.as_slice(), int(0), int(2)) {
+            ([_, "to", ..], Some(lo), Some(hi)) => {
+                let mut c = vec![(lo.to_string(), true), (hi.to_string(), true)];
+                c.push(((hi + 1).to_string(), false));
+                if lo > 0 {
+                    c.push(((lo - 1).to_string(), false));
+                }
+                c
+            }
+            (["at", "least", n], ..) => {
+                let n: u64 = n.parse().expect("a number after \"at least\"");
+                vec![(n.to_string(), true), ((n - 1).to_string(), false)]
+            }
+            (["finite", ">", "0"], ..) => vec![("0.001".into(), true), ("0.0".into(), false)],
+            (["finite", ">=", "0"], ..) => vec![("0.0".into(), true), ("-0.001".into(), false)],
+            _ => continue,
+        };
+        for (v, accepted) in cases {
+            checked += 1;
+            let v = value(v);
+            if settings_valid(field, &v) != accepted {
+                let verdict = if accepted { "rejects" } else { "accepts" };
+                wrong.push(format!(
+                    "{field}: docs/SCENE.md says \"{valid}\", but the validator {verdict} {v}"
+                ));
+            }
+        }
+    }
+    assert!(
+        checked >= 20,
+        "only {checked} range cases found in the settings table"
+    );
+    assert!(wrong.is_empty(), "{}", wrong.join("\n"));
 }
 
 /// The numbers of a table cell (`0.68, 0.70, 0.55`; `inf` for an unbounded range).
