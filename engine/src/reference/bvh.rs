@@ -48,11 +48,24 @@ struct Node {
     count: u32,
 }
 
+/// What the ray-triangle test reads of a triangle, precomputed once (Moeller-Trumbore needs a
+/// vertex and two edges): 40 bytes instead of the 76 of a [`Triangle`], so the leaves a ray
+/// visits stay in cache.
+#[derive(Debug, Clone, Copy)]
+struct Edges {
+    p0: Vec3,
+    e1: Vec3,
+    e2: Vec3,
+    object: u32,
+}
+
 /// The hierarchy; triangles are reordered so every leaf refers to a contiguous range.
 #[derive(Debug, Clone)]
 pub struct Bvh {
     nodes: Vec<Node>,
     triangles: Vec<Triangle>,
+    /// `triangles[i]`'s intersection data, same order.
+    edges: Vec<Edges>,
 }
 
 const BINS: usize = 12;
@@ -96,7 +109,20 @@ impl Bvh {
             build_node(&mut nodes, &triangles, &centroids, &mut order, 0, 0);
             triangles = order.iter().map(|&i| triangles[i as usize]).collect();
         }
-        Bvh { nodes, triangles }
+        let edges = triangles
+            .iter()
+            .map(|t| Edges {
+                p0: t.p[0],
+                e1: t.p[1] - t.p[0],
+                e2: t.p[2] - t.p[0],
+                object: t.object,
+            })
+            .collect();
+        Bvh {
+            nodes,
+            triangles,
+            edges,
+        }
     }
 
     pub fn triangle(&self, index: u32) -> &Triangle {
@@ -111,7 +137,7 @@ impl Bvh {
     pub fn closest(&self, origin: Vec3, dir: Vec3, t_min: f32, t_max: f32) -> Option<Hit> {
         let mut best: Option<Hit> = None;
         let mut t_far = t_max;
-        self.traverse(origin, dir, t_min, &mut t_far, &mut |_, hit| {
+        self.traverse(origin, dir, t_min, &mut t_far, |_, hit| {
             best = Some(hit);
             Visit::Shrink
         });
@@ -122,7 +148,7 @@ impl Bvh {
     pub fn occluded(&self, origin: Vec3, dir: Vec3, t_min: f32, t_max: f32) -> bool {
         let mut hit = false;
         let mut t_far = t_max;
-        self.traverse(origin, dir, t_min, &mut t_far, &mut |_, _| {
+        self.traverse(origin, dir, t_min, &mut t_far, |_, _| {
             hit = true;
             Visit::Stop
         });
@@ -138,11 +164,11 @@ impl Bvh {
         t_min: f32,
         t_max: f32,
         object: u32,
-        f: &mut dyn FnMut(Hit),
+        mut f: impl FnMut(Hit),
     ) {
         let mut t_far = t_max;
-        self.traverse(origin, dir, t_min, &mut t_far, &mut |tri, hit| {
-            if tri.object == object {
+        self.traverse(origin, dir, t_min, &mut t_far, |hit_object, hit| {
+            if hit_object == object {
                 f(hit);
             }
             Visit::Continue
@@ -155,7 +181,7 @@ impl Bvh {
         dir: Vec3,
         t_min: f32,
         t_far: &mut f32,
-        on_hit: &mut dyn FnMut(&Triangle, Hit) -> Visit,
+        mut on_hit: impl FnMut(u32, Hit) -> Visit,
     ) {
         if self.nodes.is_empty() {
             return;
@@ -180,7 +206,7 @@ impl Bvh {
             if node.count > 0 {
                 let first = node.index as usize;
                 for i in first..first + node.count as usize {
-                    let tri = &self.triangles[i];
+                    let tri = &self.edges[i];
                     if let Some((t, u, v)) = intersect(tri, origin, dir)
                         && t > t_min
                         && t < *t_far
@@ -191,7 +217,7 @@ impl Bvh {
                             u,
                             v,
                         };
-                        match on_hit(tri, hit) {
+                        match on_hit(tri.object, hit) {
                             Visit::Continue => {}
                             Visit::Shrink => *t_far = t,
                             Visit::Stop => return,
@@ -248,16 +274,15 @@ fn slab(node: &Node, origin: Vec3, inv: Vec3, t_min: f32, t_max: f32) -> Option<
 }
 
 /// Moller-Trumbore ray/triangle intersection (double-sided): (t, u, v).
-fn intersect(tri: &Triangle, origin: Vec3, dir: Vec3) -> Option<(f32, f32, f32)> {
-    let e1 = tri.p[1] - tri.p[0];
-    let e2 = tri.p[2] - tri.p[0];
+fn intersect(tri: &Edges, origin: Vec3, dir: Vec3) -> Option<(f32, f32, f32)> {
+    let (e1, e2) = (tri.e1, tri.e2);
     let p = dir.cross(e2);
     let det = e1.dot(p);
     if det.abs() < 1e-20 {
         return None;
     }
     let inv_det = 1.0 / det;
-    let s = origin - tri.p[0];
+    let s = origin - tri.p0;
     let u = s.dot(p) * inv_det;
     if !(0.0..=1.0).contains(&u) {
         return None;

@@ -372,53 +372,49 @@ impl<'a> Reference<'a> {
         let chord = (reach2 - off_axis2).sqrt();
         let (s_lo, s_hi) = (-along - chord, -along + chord);
         let start = on_plane + axis * s_lo;
-        let mut hits: Vec<Hit> = Vec::new();
-        self.bvh
-            .for_each_hit(start, axis, 0.0, s_hi - s_lo, xo.object, &mut |h| {
-                hits.push(h)
-            });
         let mut sum = Vec3::ZERO;
-        for h in &hits {
-            let xi = self.surface_point(h);
-            let d = xi.x - xo.x;
-            let dist = d.length();
-            let keep = (-(dist * m.sigma_min - ROULETTE_RANGES).max(0.0))
-                .exp()
-                .max(ROULETTE_FLOOR);
-            if keep < 1.0 && rng.f32() >= keep {
-                continue;
-            }
-            let mut q = 0.0;
-            for (k, axis) in axes.iter().enumerate() {
-                let rk = d.reject_from_normalized(*axis).length();
-                let radial: f32 = m
-                    .sigma
-                    .iter()
-                    .map(|&s| sampling::exponential_area_pdf(s, rk))
-                    .sum::<f32>()
-                    / 3.0;
-                q += AXIS_PROBABILITY[k] * xi.geometric.dot(*axis).abs() * radial;
-            }
-            // q is positive for any point a probe can produce; NaN or 0 only from rounding.
-            if q.is_nan() || q <= 0.0 {
-                continue;
-            }
-            let mut f = Vec3::ZERO;
-            for light in &self.frame.lights {
-                let (wl, e, dist_l) = shading::incident(light, xi.x);
-                // The area measure's cosine is the triangle's (like the light map's projection
-                // in the real-time method); Fresnel and S_d see the shading normal.
-                let cos = xi.geometric.dot(wl);
-                if cos <= 0.0 || !self.visible(&xi, wl, dist_l) {
-                    continue;
+        self.bvh
+            .for_each_hit(start, axis, 0.0, s_hi - s_lo, xo.object, |h| {
+                let xi = self.surface_point(&h);
+                let d = xi.x - xo.x;
+                let dist = d.length();
+                let keep = (-(dist * m.sigma_min - ROULETTE_RANGES).max(0.0))
+                    .exp()
+                    .max(ROULETTE_FLOOR);
+                if keep < 1.0 && rng.f32() >= keep {
+                    return;
                 }
-                *evaluations += 1;
-                let sd = bssrdf::sd(self.model, &m.raw, xi.x, xi.shading, wl, xo.x, xo.shading);
-                let t_i = bssrdf::fresnel_t(xi.shading.dot(wl).clamp(0.0, 1.0), m.eta);
-                f += sd * e * (t_i * cos);
-            }
-            sum += f / (q * keep);
-        }
+                let mut q = 0.0;
+                for (k, axis) in axes.iter().enumerate() {
+                    let rk = d.reject_from_normalized(*axis).length();
+                    let radial: f32 = m
+                        .sigma
+                        .iter()
+                        .map(|&s| sampling::exponential_area_pdf(s, rk))
+                        .sum::<f32>()
+                        / 3.0;
+                    q += AXIS_PROBABILITY[k] * xi.geometric.dot(*axis).abs() * radial;
+                }
+                // q is positive for any point a probe can produce; NaN or 0 only from rounding.
+                if q.is_nan() || q <= 0.0 {
+                    return;
+                }
+                let mut f = Vec3::ZERO;
+                for light in &self.frame.lights {
+                    let (wl, e, dist_l) = shading::incident(light, xi.x);
+                    // The area measure's cosine is the triangle's (like the light map's projection
+                    // in the real-time method); Fresnel and S_d see the shading normal.
+                    let cos = xi.geometric.dot(wl);
+                    if cos <= 0.0 || !self.visible(&xi, wl, dist_l) {
+                        continue;
+                    }
+                    *evaluations += 1;
+                    let sd = bssrdf::sd(self.model, &m.raw, xi.x, xi.shading, wl, xo.x, xo.shading);
+                    let t_i = bssrdf::fresnel_t(xi.shading.dot(wl).clamp(0.0, 1.0), m.eta);
+                    f += sd * e * (t_i * cos);
+                }
+                sum += f / (q * keep);
+            });
         sum
     }
 
