@@ -25,7 +25,11 @@ use std::sync::atomic::{AtomicU64, Ordering};
 /// Rec. 709 luminance weights (METHOD.md section 7).
 pub const LUMA: [f64; 3] = [0.2126, 0.7152, 0.0722];
 
-/// Largest `--count` accepted: every light costs the renderer a light map, and the Voronoi pass
+/// Most Lloyd relaxation steps: the irradiance error stops falling after about 16
+/// (docs/ENVIRONMENT.md), and each step costs a pass over the map.
+pub const MAX_RELAX: u32 = 64;
+
+/// Largest light count accepted: every light costs the renderer a light map, and the Voronoi pass
 /// costs one dot product per texel and light, so more than this is a mistake, not an environment.
 pub const MAX_COUNT: usize = 256;
 
@@ -58,6 +62,19 @@ impl Default for Options {
     }
 }
 
+impl Options {
+    /// Checks the count and relaxation steps against [`MAX_COUNT`] and [`MAX_RELAX`].
+    pub fn check(&self) -> Result<(), ImportError> {
+        if self.count == 0 || self.count > MAX_COUNT {
+            return Err(ImportError::Count(self.count));
+        }
+        if self.relax > MAX_RELAX {
+            return Err(ImportError::Relax(self.relax));
+        }
+        Ok(())
+    }
+}
+
 /// The default weighting: Voronoi had the lower irradiance error on every shipped map
 /// (docs/ENVIRONMENT.md has the measured table).
 pub const DEFAULT_METHOD: Method = Method::Voronoi;
@@ -83,14 +100,25 @@ pub enum ImportError {
     #[error("{}: the map has no pixels", path.display())]
     Empty { path: PathBuf },
     #[error(
-        "{}: the map is black everywhere ({invalid} pixels were NaN, infinite or negative and read as zero): there is no light to import",
+        "{}: the map is black everywhere ({invalid} pixels were NaN or infinite and read as zero; negative values do not count as light): there is no light to import",
         path.display()
     )]
     Black { path: PathBuf, invalid: u64 },
-    #[error("--count must be between 1 and {MAX_COUNT}, got {0}")]
+    #[error("the light count must be between 1 and {MAX_COUNT}, got {0}")]
     Count(usize),
-    #[error("{}: refusing to overwrite the input map", path.display())]
-    OverwritesInput { path: PathBuf },
+    #[error("the Lloyd relaxation steps must be at most {MAX_RELAX}, got {0}")]
+    Relax(u32),
+    #[error(
+        "{}: pixel ({x}, {y}) is {value:?}, above the {max:e} radiance an environment map may hold (a damaged file?)",
+        path.display(),
+        max = lucent_formats::limits::MAX_MAP_RADIANCE
+    )]
+    TooBright {
+        path: PathBuf,
+        x: usize,
+        y: usize,
+        value: [f32; 3],
+    },
 }
 
 /// An equirectangular map with every pixel finite and non-negative.
@@ -101,14 +129,32 @@ pub struct EnvMap {
     pub width: usize,
     pub height: usize,
     pub pixels: Vec<[f32; 3]>,
-    /// Pixels that held a NaN, infinite or negative value.
+    /// Pixels that held a NaN or an infinity (read as black).
     pub invalid_pixels: u64,
+    /// Pixels with a negative channel (ringing), and what that did to the map's energy.
+    pub ringing: Ringing,
+}
+
+/// Negative values in a map: resampled and lossily compressed HDR maps ring slightly below zero
+/// near bright features. Clamping them alone would add energy against the map's signed integral
+/// (+6 to +20 % in a channel on real maps), so after clamping each channel is scaled back to its
+/// signed total: the importer samples a non-negative map whose channel integrals are the file's.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Ringing {
+    /// Pixels with at least one negative channel.
+    pub pixels: u64,
+    /// Per channel: the relative change of the integral that clamping alone would have made
+    /// (clamped / signed - 1); 0 where nothing was negative.
+    pub clamp_change: [f64; 3],
+    /// Per channel: the factor applied after clamping (signed / clamped; 0 for a channel whose
+    /// signed integral is not positive).
+    pub scale: [f64; 3],
 }
 
 impl EnvMap {
     /// Takes an image over, sanitising it: a pixel with a NaN or infinite channel becomes black
-    /// (nothing in it can be trusted), a negative channel becomes zero (lossy compression rings
-    /// slightly below zero; the pixel's other channels are kept). Both are counted.
+    /// (nothing in it can be trusted) and is counted; negative channels are clamped to zero and
+    /// each channel is then scaled to keep its signed integral ([`Ringing`]).
     pub fn new(source: impl Into<PathBuf>, image: HdrImage) -> EnvMap {
         let HdrImage {
             width,
@@ -116,26 +162,68 @@ impl EnvMap {
             mut pixels,
             ..
         } = image;
-        let invalid = AtomicU64::new(0);
-        pixels.par_chunks_mut(width.max(1)).for_each(|row| {
-            let mut bad = 0;
-            for p in row.iter_mut() {
-                if p.iter().any(|c| !c.is_finite()) {
-                    *p = [0.0; 3];
-                    bad += 1;
-                } else if p.iter().any(|&c| c < 0.0) {
-                    *p = p.map(|c| c.max(0.0));
-                    bad += 1;
+        let omega = Grid::new(width.max(1), height).omega;
+        // Per row: (invalid pixels, negative pixels, signed and clamped integrals per channel).
+        let rows: Vec<(u64, u64, [f64; 3], [f64; 3])> = pixels
+            .par_chunks_mut(width.max(1))
+            .zip(omega.par_iter())
+            .map(|(row, &w)| {
+                let (mut bad, mut negative) = (0, 0);
+                let (mut signed, mut clamped) = ([0.0f64; 3], [0.0f64; 3]);
+                for p in row.iter_mut() {
+                    if p.iter().any(|c| !c.is_finite()) {
+                        *p = [0.0; 3];
+                        bad += 1;
+                        continue;
+                    }
+                    if p.iter().any(|&c| c < 0.0) {
+                        negative += 1;
+                    }
+                    for c in 0..3 {
+                        signed[c] += f64::from(p[c]);
+                        p[c] = p[c].max(0.0);
+                        clamped[c] += f64::from(p[c]);
+                    }
+                }
+                (bad, negative, signed.map(|v| v * w), clamped.map(|v| v * w))
+            })
+            .collect();
+        let mut invalid = 0;
+        let mut ringing = Ringing {
+            scale: [1.0; 3],
+            ..Ringing::default()
+        };
+        let (mut signed, mut clamped) = ([0.0f64; 3], [0.0f64; 3]);
+        for (b, n, s, c) in rows {
+            invalid += b;
+            ringing.pixels += n;
+            for k in 0..3 {
+                signed[k] += s[k];
+                clamped[k] += c[k];
+            }
+        }
+        if ringing.pixels > 0 {
+            for k in 0..3 {
+                let (s, c) = (signed[k], clamped[k]);
+                if c > s {
+                    ringing.scale[k] = if s > 0.0 { s / c } else { 0.0 };
+                    ringing.clamp_change[k] = if s > 0.0 { c / s - 1.0 } else { f64::INFINITY };
                 }
             }
-            invalid.fetch_add(bad, Ordering::Relaxed);
-        });
+            let scale = ringing.scale.map(|v| v as f32);
+            pixels.par_iter_mut().for_each(|p| {
+                for k in 0..3 {
+                    p[k] *= scale[k];
+                }
+            });
+        }
         EnvMap {
             source: source.into(),
             width,
             height,
             pixels,
-            invalid_pixels: invalid.into_inner(),
+            invalid_pixels: invalid,
+            ringing,
         }
     }
 
@@ -478,6 +566,8 @@ impl Import {
             total: self.total.map(|v| v as f32),
             lights_total: self.lights_total().map(|v| v as f32),
             invalid_pixels: map.invalid_pixels,
+            negative_pixels: map.ringing.pixels,
+            negative_energy_change: map.ringing.clamp_change.map(|v| v as f32),
             error: self.error.clone(),
             lights: self.lights.clone(),
         }
@@ -486,9 +576,7 @@ impl Import {
 
 /// Draws the lights from a map (any aspect ratio; [`EnvMap::check_aspect`] is the caller's).
 pub fn import(map: &EnvMap, opts: &Options, progress: Progress) -> Result<Import, ImportError> {
-    if opts.count == 0 || opts.count > MAX_COUNT {
-        return Err(ImportError::Count(opts.count));
-    }
+    opts.check()?;
     if map.width == 0 || map.height == 0 || map.pixels.len() != map.width * map.height {
         return Err(ImportError::Empty {
             path: map.source.clone(),
@@ -843,49 +931,18 @@ pub struct FileJob {
     pub options: Options,
 }
 
-/// Whether two paths name the same file (the second need not exist yet).
-fn same_file(a: &Path, b: &Path) -> bool {
-    let canon = |p: &Path| -> Option<PathBuf> {
-        if let Ok(c) = p.canonicalize() {
-            return Some(c);
-        }
-        let parent = match p.parent() {
-            Some(q) if !q.as_os_str().is_empty() => q,
-            _ => Path::new("."),
-        };
-        Some(parent.canonicalize().ok()?.join(p.file_name()?))
-    };
-    match (canon(a), canon(b)) {
-        (Some(x), Some(y)) => x == y,
-        _ => a == b,
-    }
-}
-
-/// Checks an output path before the work starts: not the input, and its folder exists (the
-/// atomic write checks again, but failing after minutes of work on an 8k map would be rude).
-fn check_output(input: &Path, output: &Path) -> Result<(), ImportError> {
-    if same_file(input, output) {
-        return Err(ImportError::OverwritesInput {
-            path: output.to_path_buf(),
-        });
-    }
-    let parent = match output.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    };
-    if !parent.is_dir() {
-        return Err(lucent_formats::Error::Invalid {
-            path: output.to_path_buf(),
-            message: format!("output folder {} does not exist", parent.display()),
-        }
-        .into());
-    }
-    Ok(())
-}
-
 /// Reads a map file into a sanitised [`EnvMap`], checking its aspect ratio unless allowed.
 pub fn read_map(path: &Path, allow_aspect: bool) -> Result<EnvMap, ImportError> {
     let image = lucent_formats::image::read_exr(path)?;
+    let max = lucent_formats::limits::MAX_MAP_RADIANCE;
+    if let Some(i) = image.pixels.iter().position(|p| p.iter().any(|&c| c > max)) {
+        return Err(ImportError::TooBright {
+            path: path.to_path_buf(),
+            x: i % image.width,
+            y: i / image.width,
+            value: image.pixels[i],
+        });
+    }
     let map = EnvMap::new(path, image);
     if map.width == 0 || map.height == 0 {
         return Err(ImportError::Empty {
@@ -900,16 +957,13 @@ pub fn read_map(path: &Path, allow_aspect: bool) -> Result<EnvMap, ImportError> 
 
 /// The whole of `lucent import-env`: read, import, write the lights (and the preview), atomically.
 pub fn import_file(job: &FileJob, progress: Progress) -> Result<EnvironmentLights, ImportError> {
-    check_output(&job.input, &job.output)?;
+    use lucent_formats::atomic::{self, Kind};
+    job.options.check()?;
+    let inputs = std::slice::from_ref(&job.input);
+    atomic::check_output(&job.output, &[Kind::LightList], inputs)?;
     if let Some(p) = &job.preview {
-        check_output(&job.input, p)?;
-        if same_file(p, &job.output) {
-            return Err(lucent_formats::Error::Invalid {
-                path: p.clone(),
-                message: "the preview and the light list must be different files".into(),
-            }
-            .into());
-        }
+        atomic::check_output(p, &[Kind::Png], inputs)?;
+        atomic::check_distinct(&[&job.output, p])?;
     }
     progress("reading", 0, 1);
     let map = read_map(&job.input, job.allow_aspect)?;
@@ -961,18 +1015,61 @@ mod tests {
     }
 
     #[test]
-    fn nan_and_negative_pixels_are_zeroed_and_counted() {
+    fn nan_pixels_are_zeroed_and_negative_ones_keep_the_signed_totals() {
         let mut img = HdrImage::new(4, 2);
         img.pixels[0] = [f32::NAN, 1.0, 1.0];
         img.pixels[1] = [-0.5, 2.0, 3.0];
         img.pixels[2] = [f32::INFINITY, 0.0, 0.0];
         img.pixels[3] = [1.0, 1.0, 1.0];
         let m = EnvMap::new("x.exr", img);
-        assert_eq!(m.invalid_pixels, 3);
+        assert_eq!(m.invalid_pixels, 2);
+        assert_eq!(m.ringing.pixels, 1);
         assert_eq!(m.pixels[0], [0.0; 3]);
-        assert_eq!(m.pixels[1], [0.0, 2.0, 3.0]);
         assert_eq!(m.pixels[2], [0.0; 3]);
-        assert_eq!(m.pixels[3], [1.0; 3]);
+        // Both pixels of the top row have the same solid angle: the red channel's signed sum
+        // there is 1 - 0.5 = 0.5 against a clamped sum of 1, so red is halved; green and blue
+        // had nothing negative and are untouched.
+        assert_eq!(m.pixels[1], [0.0, 2.0, 3.0]);
+        assert_eq!(m.pixels[3], [0.5, 1.0, 1.0]);
+        assert!((m.ringing.scale[0] - 0.5).abs() < 1e-12, "{:?}", m.ringing);
+        assert!(
+            (m.ringing.clamp_change[0] - 1.0).abs() < 1e-12,
+            "{:?}",
+            m.ringing
+        );
+        assert_eq!(m.ringing.scale[1..], [1.0, 1.0]);
+    }
+
+    #[test]
+    fn ringing_keeps_each_channel_total_of_the_signed_map() {
+        // A textured map with slight negative ringing in every channel: the sanitised map's
+        // per-channel integral equals the brute-force signed integral of the original.
+        let (w, h) = (64, 32);
+        let mut img = HdrImage::new(w, h);
+        for (k, p) in img.pixels.iter_mut().enumerate() {
+            let v = ((k * 7919) % 101) as f32 / 100.0;
+            *p = [v - 0.2, 0.5 * v - 0.05, 1.0 - v - 0.1];
+        }
+        let grid = Grid::new(w, h);
+        let signed: Vec<f64> = (0..3)
+            .map(|c| {
+                (0..w * h)
+                    .map(|k| f64::from(img.pixels[k][c]) * grid.omega[k / w])
+                    .sum()
+            })
+            .collect();
+        let m = EnvMap::new("ring.exr", img);
+        assert!(m.pixels.iter().all(|p| p.iter().all(|&c| c >= 0.0)));
+        let total = radiant_total(&m, &grid, &quiet);
+        for c in 0..3 {
+            assert!(
+                (total[c] - signed[c]).abs() < 0.01 * signed[c],
+                "channel {c}: {} vs signed {}",
+                total[c],
+                signed[c]
+            );
+            assert!(m.ringing.clamp_change[c] > 0.01, "{:?}", m.ringing);
+        }
     }
 
     /// A map with texture in every channel, for the segment shortcuts' brute-force checks.

@@ -32,7 +32,7 @@ impl CameraData {
         let far = distance * 1e3;
         CameraData {
             eye: camera.eye,
-            view: glam::camera::rh::view::look_at_mat4(camera.eye, camera.target, camera.up),
+            view: glam::camera::rh::view::look_at_mat4(camera.eye, camera.target, up(camera)),
             proj: glam::camera::rh::proj::directx::perspective(fov_y_rad, aspect, near, far),
             fov_y_rad,
             aspect,
@@ -46,6 +46,24 @@ impl CameraData {
         let local = Vec3::new(ndc_x * t * self.aspect, ndc_y * t, -1.0);
         self.view.inverse().transform_vector3(local).normalize()
     }
+}
+
+/// The camera's up vector, or a fallback where it is (nearly) parallel to the view: looking
+/// straight down with the default +y up would give a degenerate view matrix (a black image).
+/// The fallback is -z when looking down and +z when looking up, so the top of the image is the
+/// side the camera would face after tilting back to the horizon from a default -z view.
+fn up(camera: &Camera) -> Vec3 {
+    let view = (camera.target - camera.eye).normalize_or(Vec3::NEG_Z);
+    let up = camera.up.normalize_or(Vec3::Y);
+    if view.cross(up).length() > 1e-3 {
+        return up;
+    }
+    let fallback = if view.dot(Vec3::Y).abs() > 0.5 {
+        view.y.signum() * Vec3::Z
+    } else {
+        Vec3::Y
+    };
+    (fallback - view * view.dot(fallback)).normalize()
 }
 
 /// What an object is made of, in scene units.
@@ -185,5 +203,40 @@ pub fn extract(scene: &Scene) -> FrameData {
         light_groups,
         background,
         settings,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_camera_looking_straight_down_or_up_falls_back_to_a_horizontal_up() {
+        for (eye, top) in [
+            (Vec3::new(0.0, 5.0, 0.0), Vec3::NEG_Z),
+            (Vec3::new(0.0, -5.0, 0.0), Vec3::Z),
+        ] {
+            let camera = Camera {
+                eye,
+                target: Vec3::ZERO,
+                up: Vec3::Y,
+                fov_y_deg: 35.0,
+            };
+            let c = CameraData::new(&camera, 16, 16);
+            assert!(c.view.is_finite(), "{:?}", c.view);
+            // The target lies straight ahead, and a point on the `top` side above the image's centre.
+            let t = c.view.transform_point3(Vec3::ZERO);
+            assert!((t - Vec3::new(0.0, 0.0, -5.0)).length() < 1e-5, "{t}");
+            let p = c.view.transform_point3(top);
+            assert!((p.y - 1.0).abs() < 1e-5 && p.x.abs() < 1e-5, "{p}");
+        }
+        // An ordinary camera keeps its own up vector.
+        let camera = Camera {
+            eye: Vec3::new(0.0, 1.0, 5.0),
+            target: Vec3::ZERO,
+            up: Vec3::Y,
+            fov_y_deg: 35.0,
+        };
+        assert_eq!(up(&camera), Vec3::Y);
     }
 }

@@ -126,9 +126,13 @@ impl Scene {
         for (i, object) in s.objects.iter().enumerate() {
             let path = &file.mesh_paths[i];
             let handle = match loaded.get(path.as_path()) {
-                Some(&h) => h,
+                Some(&h) => {
+                    file.check_placement(i, assets.meshes[h].bounds())?;
+                    h
+                }
                 None => {
                     let mesh = lucent_formats::mesh::load(path)?;
+                    file.check_placement(i, mesh.bounds())?;
                     assets.topology.push(mesh.topology());
                     assets.meshes.push(Arc::new(mesh));
                     loaded.insert(path, assets.meshes.len() - 1);
@@ -225,9 +229,12 @@ impl Scene {
                         .as_ref()
                         .expect("validation loads every environment light list");
                     let background = match background {
-                        Some(bg) => Some(Arc::new(lucent_formats::image::read_exr(
-                            &file.resolve(bg),
-                        )?)),
+                        Some(bg) => {
+                            let path = file.resolve(bg);
+                            let map = lucent_formats::image::read_exr(&path)?;
+                            lucent_formats::image::check_map(&map, &path)?;
+                            Some(Arc::new(map))
+                        }
                         None => None,
                     };
                     let lights = env

@@ -7,6 +7,7 @@
 //! [0, 1) runs from the zenith (v = 0, +y) to the nadir (v = 1, -y): theta = pi v.
 
 use crate::error::{Error, Result};
+use crate::limits::{self, show3};
 use crate::material::Rgb;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -54,9 +55,16 @@ pub struct EnvironmentLights {
     pub total: Rgb,
     /// The sum of the lights' irradiances (RGB), for comparison with `total`.
     pub lights_total: Rgb,
-    /// Pixels that were NaN, infinite or negative and were read as zero.
+    /// Pixels that were NaN or infinite and were read as zero.
     #[serde(default)]
     pub invalid_pixels: u64,
+    /// Pixels with a negative channel (ringing): negative values were clamped to zero, then each
+    /// channel was scaled back to the map's signed total.
+    #[serde(default)]
+    pub negative_pixels: u64,
+    /// Per channel, the relative energy change that clamping alone would have made.
+    #[serde(default)]
+    pub negative_energy_change: Rgb,
     pub error: IrradianceError,
     pub lights: Vec<EnvLight>,
 }
@@ -79,33 +87,61 @@ pub fn direction_to_uv(d: [f32; 3]) -> (f32, f32) {
 
 /// Reads and checks an environment light list.
 pub fn load(path: &Path) -> Result<EnvironmentLights> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    parse(&crate::scene::read_text(path)?, path)
+}
+
+/// Parses and checks light-list text; `path` is only used in error messages.
+pub fn parse(text: &str, path: &Path) -> Result<EnvironmentLights> {
     let env = crate::scene::ron_options()
-        .from_str::<EnvironmentLights>(&text)
+        .from_str::<EnvironmentLights>(text.strip_prefix('\u{feff}').unwrap_or(text))
         .map_err(|e| Error::ron(path, e))?;
+    let max = limits::MAX_RADIOMETRIC;
     for (i, l) in env.lights.iter().enumerate() {
-        let n = l.direction.iter().map(|v| v * v).sum::<f32>().sqrt();
+        let n = l
+            .direction
+            .iter()
+            .map(|v| f64::from(*v).powi(2))
+            .sum::<f64>()
+            .sqrt();
         if !n.is_finite() || (n - 1.0).abs() > 1e-3 {
             return Err(Error::invalid(
                 path,
                 format!(
-                    "light {i}: direction {:?} is not a unit vector",
-                    l.direction
+                    "light {i}: direction {} is not a unit vector",
+                    show3(&l.direction)
                 ),
             ));
         }
-        if !l.irradiance.iter().all(|v| v.is_finite() && *v >= 0.0) {
+        if !l.irradiance.iter().all(|v| *v >= 0.0 && *v <= max) {
             return Err(Error::invalid(
                 path,
                 format!(
-                    "light {i}: irradiance {:?} must be finite and >= 0",
-                    l.irradiance
+                    "light {i}: irradiance {} (expected each channel 0 to {max:e})",
+                    show3(&l.irradiance)
                 ),
+            ));
+        }
+    }
+    for (name, v) in [("total", &env.total), ("lights_total", &env.lights_total)] {
+        if !v.iter().all(|c| c.is_finite()) {
+            return Err(Error::invalid(
+                path,
+                format!("{name} {} must be finite", show3(v)),
             ));
         }
     }
     if env.lights.is_empty() {
         return Err(Error::invalid(path, "the environment has no lights"));
+    }
+    if env.lights.len() > limits::MAX_LIGHT_MAPS {
+        return Err(Error::invalid(
+            path,
+            format!(
+                "{} lights (at most {}, one light map each)",
+                env.lights.len(),
+                limits::MAX_LIGHT_MAPS
+            ),
+        ));
     }
     Ok(env)
 }
@@ -120,7 +156,7 @@ pub fn to_ron(env: &EnvironmentLights) -> String {
 
 /// Writes a light list atomically.
 pub fn save(path: &Path, env: &EnvironmentLights) -> Result<()> {
-    crate::atomic::write_bytes(path, to_ron(env).as_bytes())
+    crate::atomic::write_bytes(path, crate::atomic::Kind::LightList, to_ron(env).as_bytes())
 }
 
 #[cfg(test)]

@@ -29,6 +29,15 @@ pub enum Error {
         written: String,
         resolved: PathBuf,
     },
+    /// A file named by another file exists but is a folder, FIFO or device.
+    #[error("{}: {what} `{written}` is {is}, not a regular file (resolved to {})", referrer.display(), resolved.display())]
+    NotAFile {
+        referrer: PathBuf,
+        what: &'static str,
+        written: String,
+        resolved: PathBuf,
+        is: &'static str,
+    },
     /// The file parsed but a value in it is not acceptable.
     #[error("{}: {message}", path.display())]
     Invalid { path: PathBuf, message: String },

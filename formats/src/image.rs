@@ -1,8 +1,9 @@
 //! HDR and LDR images: EXR reading (RGB, RGBA or one channel; half, float or uint) and writing,
 //! PNG reading and writing. Pixels are stored row by row from the top. Every write is atomic.
 
-use crate::atomic;
+use crate::atomic::{self, Kind};
 use crate::error::Result;
+use crate::{guard, limits};
 use std::path::Path;
 
 /// A linear RGB float image.
@@ -49,21 +50,42 @@ pub struct LdrImage {
 /// Reads the first layer of an EXR file. R, G, B channels are used where present (A is
 /// ignored); a file with one channel (for example Y) is read as grey.
 pub fn read_exr(path: &Path) -> Result<HdrImage> {
+    decode_exr(&crate::scene::read_regular(path)?, path)
+}
+
+/// Decodes EXR bytes as [`read_exr`] does; `path` is only used in messages. The header is read
+/// first, so a file claiming more than [`limits::MAX_IMAGE_SIDE`] pixels a side is refused
+/// before anything is allocated for it.
+pub fn decode_exr(bytes: &[u8], path: &Path) -> Result<HdrImage> {
     use exr::prelude::*;
-    if !path.is_file() {
-        return Err(crate::Error::io(
-            path,
-            std::io::Error::new(std::io::ErrorKind::NotFound, "file not found"),
-        ));
-    }
-    let image = read()
-        .no_deep_data()
-        .largest_resolution_level()
-        .all_channels()
-        .first_valid_layer()
-        .all_attributes()
-        .from_file(path)
-        .map_err(|e| crate::Error::image(path, format!("not a readable EXR file: {e}")))?;
+    let unreadable =
+        |e: exr::error::Error| crate::Error::image(path, format!("not a readable EXR file: {e}"));
+    let image = guard::decode(path, "EXR", || {
+        let meta = exr::meta::MetaData::read_from_buffered(std::io::Cursor::new(bytes), false)
+            .map_err(unreadable)?;
+        for h in meta.headers.iter() {
+            let size = h.layer_size;
+            if size.width() > limits::MAX_IMAGE_SIDE || size.height() > limits::MAX_IMAGE_SIDE {
+                return Err(crate::Error::image(
+                    path,
+                    format!(
+                        "{} x {} pixels (at most {} a side)",
+                        size.width(),
+                        size.height(),
+                        limits::MAX_IMAGE_SIDE
+                    ),
+                ));
+            }
+        }
+        read()
+            .no_deep_data()
+            .largest_resolution_level()
+            .all_channels()
+            .first_valid_layer()
+            .all_attributes()
+            .from_buffered(std::io::Cursor::new(bytes))
+            .map_err(unreadable)
+    })?;
     let layer = &image.layer_data;
     let size = layer.size;
     let (width, height) = (size.width(), size.height());
@@ -143,7 +165,7 @@ pub fn write_exr(path: &Path, image: &HdrImage) -> Result<()> {
             (p[0], p[1], p[2])
         }),
     );
-    atomic::write_with(path, |tmp| {
+    atomic::write_with(path, Kind::Exr, |tmp| {
         Image::from_layer(layer)
             .write()
             .to_file(tmp)
@@ -156,7 +178,7 @@ pub fn write_png(path: &Path, image: &LdrImage) -> Result<()> {
     let bytes: Vec<u8> = image.pixels.iter().flatten().copied().collect();
     let buffer = image::RgbImage::from_raw(image.width as u32, image.height as u32, bytes)
         .expect("LdrImage pixel count matches its size");
-    atomic::write_with(path, |tmp| {
+    atomic::write_with(path, Kind::Png, |tmp| {
         buffer
             .save_with_format(tmp, image::ImageFormat::Png)
             .map_err(|e| crate::Error::image(path, format!("PNG write failed: {e}")))
@@ -165,21 +187,50 @@ pub fn write_png(path: &Path, image: &LdrImage) -> Result<()> {
 
 /// Reads a PNG (any bit depth or colour type, converted to 8-bit RGB).
 pub fn read_png(path: &Path) -> Result<LdrImage> {
-    if !path.is_file() {
-        return Err(crate::Error::io(
-            path,
-            std::io::Error::new(std::io::ErrorKind::NotFound, "file not found"),
-        ));
-    }
-    let img = image::open(path)
-        .map_err(|e| crate::Error::image(path, format!("not a readable PNG: {e}")))?
-        .to_rgb8();
+    decode_png(&crate::scene::read_regular(path)?, path)
+}
+
+/// Decodes PNG bytes as [`read_png`] does; `path` is only used in messages.
+pub fn decode_png(bytes: &[u8], path: &Path) -> Result<LdrImage> {
+    let img = guard::decode(path, "PNG", || {
+        let mut reader =
+            image::ImageReader::with_format(std::io::Cursor::new(bytes), image::ImageFormat::Png);
+        let mut bounds = image::Limits::default();
+        bounds.max_image_width = Some(limits::MAX_IMAGE_SIDE as u32);
+        bounds.max_image_height = Some(limits::MAX_IMAGE_SIDE as u32);
+        reader.limits(bounds);
+        reader
+            .decode()
+            .map_err(|e| crate::Error::image(path, format!("not a readable PNG: {e}")))
+    })?
+    .to_rgb8();
     let (w, h) = img.dimensions();
     Ok(LdrImage {
         width: w as usize,
         height: h as usize,
         pixels: img.pixels().map(|p| p.0).collect(),
     })
+}
+
+/// Checks a map a renderer will draw (an environment background): every pixel finite and within
+/// [`limits::MAX_MAP_RADIANCE`], so no NaN or infinity can reach an image. Negative values
+/// (ringing of resampled maps) are left to the display's clamp.
+pub fn check_map(image: &HdrImage, path: &Path) -> Result<()> {
+    let max = limits::MAX_MAP_RADIANCE;
+    let bad = |p: &[f32; 3]| !p.iter().all(|c| c.is_finite() && *c <= max);
+    if let Some(i) = image.pixels.iter().position(bad) {
+        let count = image.pixels.iter().filter(|p| bad(p)).count();
+        return Err(crate::Error::image(
+            path,
+            format!(
+                "pixel ({}, {}) is {} and {count} pixels in all are NaN, infinite or above {max:e} (a damaged file?)",
+                i % image.width.max(1),
+                i / image.width.max(1),
+                limits::show3(&image.pixels[i])
+            ),
+        ));
+    }
+    Ok(())
 }
 
 #[cfg(test)]

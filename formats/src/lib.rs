@@ -5,12 +5,16 @@
 //! - [`envlights`]: the environment importer's light lists and the equirectangular convention;
 //! - [`mesh`]: OBJ and glTF loading into one mesh type;
 //! - [`image`]: EXR and PNG reading and writing;
-//! - [`atomic`]: write-to-temporary-then-rename for every output.
+//! - [`atomic`]: the output rule every written file follows (never onto an input, the extension
+//!   decides the format, only regular files of the same kind replaced, atomic rename);
+//! - [`limits`]: the documented upper limits of every input value.
 
 pub mod atomic;
 pub mod envlights;
 pub mod error;
+mod guard;
 pub mod image;
+pub mod limits;
 pub mod material;
 pub mod mesh;
 pub mod scene;

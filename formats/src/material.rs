@@ -5,6 +5,7 @@
 //! Narasimhan et al. 2006 as used in the seed thesis (scattering, absorption and asymmetry).
 //! All coefficients are per millimetre; a scene's `unit_mm` converts them to scene units later.
 
+use crate::limits::show;
 use serde::{Deserialize, Serialize};
 
 /// An RGB triple (linear colour or per-channel coefficient).
@@ -247,7 +248,8 @@ impl Material {
                 for (c, v) in g.iter().enumerate() {
                     if !v.is_finite() || *v <= -1.0 || *v >= 1.0 {
                         return Err(format!(
-                            "{what}: g[{c}] = {v} is not a Henyey-Greenstein asymmetry (expected -1 < g < 1)"
+                            "{what}: g[{c}] = {} is not a Henyey-Greenstein asymmetry (expected -1 < g < 1)",
+                            show(*v)
                         ));
                     }
                 }
@@ -294,7 +296,8 @@ impl Material {
                 for (c, v) in albedo.iter().enumerate() {
                     if !v.is_finite() || *v < 0.0 || *v > 1.0 {
                         return Err(format!(
-                            "{what}: albedo[{c}] = {v} is out of range (expected 0 to 1)"
+                            "{what}: albedo[{c}] = {} is out of range (expected 0 to 1)",
+                            show(*v)
                         ));
                     }
                 }
@@ -308,7 +311,8 @@ fn check_rgb(what: &str, field: &str, v: &Rgb) -> Result<(), String> {
     for (c, x) in v.iter().enumerate() {
         if !x.is_finite() || *x < 0.0 {
             return Err(format!(
-                "{what}: {field}[{c}] = {x} is not a coefficient (expected a finite value >= 0, in mm^-1)"
+                "{what}: {field}[{c}] = {} is not a coefficient (expected a finite value >= 0, in mm^-1)",
+                show(*x)
             ));
         }
     }
@@ -318,16 +322,18 @@ fn check_rgb(what: &str, field: &str, v: &Rgb) -> Result<(), String> {
 fn check_scalar(what: &str, field: &str, v: f32, zero_ok: bool) -> Result<(), String> {
     if !v.is_finite() || v < 0.0 || (!zero_ok && v == 0.0) {
         return Err(format!(
-            "{what}: {field} = {v} is invalid (expected a finite value > 0)"
+            "{what}: {field} = {} is invalid (expected a finite value > 0)",
+            show(v)
         ));
     }
     Ok(())
 }
 
 fn check_eta(what: &str, eta: f32) -> Result<(), String> {
-    if !eta.is_finite() || eta <= 0.0 {
+    if !(0.1..=10.0).contains(&eta) {
         return Err(format!(
-            "{what}: eta = {eta} is not a relative index of refraction (expected eta > 0, e.g. 1.3)"
+            "{what}: eta = {} is not a relative index of refraction (expected 0.1 to 10, e.g. 1.3)",
+            show(eta)
         ));
     }
     Ok(())
@@ -336,7 +342,8 @@ fn check_eta(what: &str, eta: f32) -> Result<(), String> {
 fn check_roughness(what: &str, r: f32) -> Result<(), String> {
     if !r.is_finite() || !(0.0..=1.0).contains(&r) {
         return Err(format!(
-            "{what}: roughness = {r} is out of range (expected 0 to 1)"
+            "{what}: roughness = {} is out of range (expected 0 to 1)",
+            show(r)
         ));
     }
     Ok(())

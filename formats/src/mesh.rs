@@ -4,6 +4,7 @@
 //! since the radiance-map method assumes closed surfaces for translucent objects.
 
 use crate::error::{Error, Result};
+use crate::{guard, limits};
 use std::collections::HashMap;
 use std::path::Path;
 
@@ -53,11 +54,15 @@ impl Mesh {
             .positions
             .iter()
             .enumerate()
-            .find(|(_, p)| !p.iter().all(|v| v.is_finite()))
+            .find(|(_, p)| !limits::within(p, limits::MAX_COORDINATE))
         {
             return Err(Error::mesh(
                 path,
-                format!("vertex {i} is not finite: {p:?}"),
+                format!(
+                    "vertex {i} = {} is not finite or not within {:e} of the origin",
+                    limits::show3(p),
+                    limits::MAX_COORDINATE
+                ),
             ));
         }
         let n = self.positions.len();
@@ -121,40 +126,49 @@ impl Mesh {
     }
 }
 
-/// Loads an OBJ, glTF or GLB file by extension.
+/// Loads an OBJ, glTF or GLB file by extension. The file must be a regular file (not a folder,
+/// FIFO or device) of at most [`limits::MAX_FILE_BYTES`].
 pub fn load(path: &Path) -> Result<Mesh> {
     let ext = path
         .extension()
         .map(|e| e.to_string_lossy().to_ascii_lowercase())
         .unwrap_or_default();
-    match ext.as_str() {
-        "obj" => load_obj(path),
-        "gltf" | "glb" => load_gltf(path),
-        _ => Err(Error::mesh(
+    if !matches!(ext.as_str(), "obj" | "gltf" | "glb") {
+        return Err(Error::mesh(
             path,
             format!("unknown mesh extension \"{ext}\" (expected .obj, .gltf or .glb)"),
-        )),
+        ));
+    }
+    let bytes = crate::scene::read_regular(path)?;
+    if ext == "obj" {
+        parse_obj(&bytes, path)
+    } else {
+        let folder = path.parent().unwrap_or_else(|| Path::new("."));
+        parse_gltf(&bytes, Some(folder), path)
     }
 }
 
-fn load_obj(path: &Path) -> Result<Mesh> {
-    if !path.is_file() {
-        return Err(Error::io(
-            path,
-            std::io::Error::new(std::io::ErrorKind::NotFound, "file not found"),
-        ));
-    }
+/// Parses OBJ bytes; `path` is only used in messages. Only geometry is read: `mtllib`
+/// statements are ignored (Lucent's materials come from the scene), so an OBJ can never make
+/// Lucent open another file.
+pub fn parse_obj(bytes: &[u8], path: &Path) -> Result<Mesh> {
     let options = tobj::LoadOptions {
         triangulate: true,
         single_index: true,
         ..Default::default()
     };
-    let (models, _materials) =
-        tobj::load_obj(path, &options).map_err(|e| Error::mesh(path, format!("OBJ: {e}")))?;
+    let (models, _materials) = guard::decode(path, "OBJ", || {
+        tobj::load_obj_buf(&mut std::io::Cursor::new(bytes), &options, |_| {
+            Err(tobj::LoadError::OpenFileFailed)
+        })
+        .map_err(|e| Error::mesh(path, format!("OBJ: {e}")))
+    })?;
     let mut positions = Vec::new();
     let mut indices = Vec::new();
     for model in &models {
         let m = &model.mesh;
+        check_elements(path, positions.len() + m.positions.len() / 3, "vertices")?;
+        check_elements(path, indices.len() + m.indices.len() / 3, "triangles")?;
         let base = positions.len() as u32;
         positions.extend(m.positions.chunks_exact(3).map(|p| [p[0], p[1], p[2]]));
         indices.extend(
@@ -166,17 +180,38 @@ fn load_obj(path: &Path) -> Result<Mesh> {
     Mesh::new(path, positions, indices)
 }
 
-fn load_gltf(path: &Path) -> Result<Mesh> {
-    let (doc, buffers, _images) =
-        gltf::import(path).map_err(|e| Error::mesh(path, format!("glTF: {e}")))?;
-    let mut positions = Vec::new();
-    let mut indices = Vec::new();
+fn check_elements(path: &Path, n: usize, what: &str) -> Result<()> {
+    if n > limits::MAX_MESH_ELEMENTS {
+        return Err(Error::mesh(
+            path,
+            format!("more than {} {what}", limits::MAX_MESH_ELEMENTS),
+        ));
+    }
+    Ok(())
+}
+
+/// Parses glTF (JSON) or GLB bytes; external buffers are resolved against `folder` (none: only
+/// embedded buffers are allowed). Images are never read. The node hierarchy must be a forest
+/// (glTF 2.0, section 3.5.3), and only plain accessors of the types the specification allows
+/// for positions and indices are read.
+pub fn parse_gltf(bytes: &[u8], folder: Option<&Path>, path: &Path) -> Result<Mesh> {
+    let bad = |m: String| Error::mesh(path, format!("glTF: {m}"));
+    let gltf = guard::decode(path, "glTF", || {
+        gltf::Gltf::from_slice(bytes).map_err(|e| bad(e.to_string()))
+    })?;
+    let buffers = gltf_buffers(&gltf, folder, path)?;
+    let doc = &gltf.document;
     let scene = doc
         .default_scene()
         .or_else(|| doc.scenes().next())
-        .ok_or_else(|| Error::mesh(path, "glTF file has no scene"))?;
-    let mut stack: Vec<(gltf::Node, [[f32; 4]; 4])> =
-        scene.nodes().map(|n| (n, IDENTITY)).collect();
+        .ok_or_else(|| bad("the file has no scene".into()))?;
+    let mut positions = Vec::new();
+    let mut indices = Vec::new();
+    let mut seen = vec![false; doc.nodes().count()];
+    let mut stack = Vec::new();
+    for n in scene.nodes() {
+        visit(n, IDENTITY, &mut seen, &mut stack, path)?;
+    }
     while let Some((node, parent)) = stack.pop() {
         let world = mat_mul(&parent, &node.transform().matrix());
         if let Some(mesh) = node.mesh() {
@@ -184,26 +219,221 @@ fn load_gltf(path: &Path) -> Result<Mesh> {
                 if prim.mode() != gltf::mesh::Mode::Triangles {
                     continue;
                 }
-                let reader = prim.reader(|b| Some(&buffers[b.index()]));
-                let Some(pos) = reader.read_positions() else {
+                let Some(pos) = prim.get(&gltf::Semantic::Positions) else {
+                    continue;
+                };
+                use gltf::accessor::{DataType, Dimensions};
+                check_accessor(&pos, &buffers, &[DataType::F32], Dimensions::Vec3).map_err(
+                    |m| {
+                        bad(format!(
+                            "mesh {} POSITION accessor {}: {m}",
+                            mesh.index(),
+                            pos.index()
+                        ))
+                    },
+                )?;
+                let idx_acc = prim.indices();
+                if let Some(a) = &idx_acc {
+                    check_accessor(
+                        a,
+                        &buffers,
+                        &[DataType::U8, DataType::U16, DataType::U32],
+                        Dimensions::Scalar,
+                    )
+                    .map_err(|m| {
+                        bad(format!(
+                            "mesh {} index accessor {}: {m}",
+                            mesh.index(),
+                            a.index()
+                        ))
+                    })?;
+                }
+                check_elements(path, positions.len() + pos.count(), "vertices")?;
+                let reader = prim.reader(|b| buffers.get(b.index()).map(Vec::as_slice));
+                let Some(read) = reader.read_positions() else {
                     continue;
                 };
                 let base = positions.len() as u32;
-                positions.extend(pos.map(|p| transform_point(&world, p)));
+                positions.extend(read.map(|p| transform_point(&world, p)));
                 let count = positions.len() as u32 - base;
                 let idx: Vec<u32> = match reader.read_indices() {
                     Some(i) => i.into_u32().collect(),
-                    None => (0..count).collect(),
+                    None if idx_acc.is_none() => (0..count).collect(),
+                    None => {
+                        return Err(bad(format!(
+                            "mesh {}: indices could not be read",
+                            mesh.index()
+                        )));
+                    }
                 };
+                check_elements(path, indices.len() + idx.len() / 3, "triangles")?;
                 indices.extend(
                     idx.chunks_exact(3)
                         .map(|t| [t[0] + base, t[1] + base, t[2] + base]),
                 );
             }
         }
-        stack.extend(node.children().map(|c| (c, world)));
+        for c in node.children() {
+            visit(c, world, &mut seen, &mut stack, path)?;
+        }
     }
     Mesh::new(path, positions, indices)
+}
+
+/// A node waiting in the hierarchy walk, with its parent's world matrix.
+type Pending<'a> = (gltf::Node<'a>, [[f32; 4]; 4]);
+
+/// Queues a node of the hierarchy walk; a node reached a second time means a cycle or a node
+/// with two parents, which glTF forbids (and which would make the walk endless).
+fn visit<'a>(
+    node: gltf::Node<'a>,
+    parent: [[f32; 4]; 4],
+    seen: &mut [bool],
+    stack: &mut Vec<Pending<'a>>,
+    path: &Path,
+) -> Result<()> {
+    if std::mem::replace(&mut seen[node.index()], true) {
+        return Err(Error::mesh(
+            path,
+            format!(
+                "glTF: node {} is reached twice in the scene's hierarchy (a cycle, or a node with two parents): glTF nodes form trees",
+                node.index()
+            ),
+        ));
+    }
+    stack.push((node, parent));
+    Ok(())
+}
+
+/// The buffers of a glTF document: the GLB binary chunk, `data:` URIs, or files beside the mesh
+/// (regular files only, within the size limit; no other URI scheme).
+fn gltf_buffers(gltf: &gltf::Gltf, folder: Option<&Path>, path: &Path) -> Result<Vec<Vec<u8>>> {
+    let bad = |m: String| Error::mesh(path, format!("glTF: {m}"));
+    let mut blob = gltf.blob.clone();
+    let mut out = Vec::new();
+    for buffer in gltf.document.buffers() {
+        let i = buffer.index();
+        let data = match buffer.source() {
+            gltf::buffer::Source::Bin => blob.take().ok_or_else(|| {
+                bad(format!(
+                    "buffer {i} refers to a binary chunk the file does not have"
+                ))
+            })?,
+            gltf::buffer::Source::Uri(uri) if uri.starts_with("data:") => {
+                gltf::buffer::Data::from_source(buffer.source(), None)
+                    .map_err(|e| bad(format!("buffer {i}: {e}")))?
+                    .0
+            }
+            gltf::buffer::Source::Uri(uri) => {
+                if uri.contains(':') {
+                    return Err(bad(format!(
+                        "buffer {i}: URI `{uri}` is not supported (expected a data: URI or a file name relative to the mesh)"
+                    )));
+                }
+                let name = percent_decode(uri).ok_or_else(|| {
+                    bad(format!(
+                        "buffer {i}: URI `{uri}` is not valid percent-encoded UTF-8"
+                    ))
+                })?;
+                let folder = folder.ok_or_else(|| {
+                    bad(format!(
+                        "buffer {i}: external file `{name}` where only embedded buffers are allowed"
+                    ))
+                })?;
+                crate::scene::read_regular(&folder.join(name))?
+            }
+        };
+        if data.len() < buffer.length() {
+            return Err(bad(format!(
+                "buffer {i} holds {} bytes but declares {}",
+                data.len(),
+                buffer.length()
+            )));
+        }
+        out.push(data);
+    }
+    Ok(out)
+}
+
+/// Decodes `%XX` escapes of a URI reference; `None` when the result is not UTF-8.
+fn percent_decode(uri: &str) -> Option<String> {
+    let b = uri.as_bytes();
+    let mut out = Vec::with_capacity(b.len());
+    let mut i = 0;
+    while i < b.len() {
+        let hex = |c: u8| (c as char).to_digit(16);
+        if b[i] == b'%'
+            && i + 2 < b.len()
+            && let (Some(h), Some(l)) = (hex(b[i + 1]), hex(b[i + 2]))
+        {
+            out.push((h * 16 + l) as u8);
+            i += 3;
+        } else {
+            out.push(b[i]);
+            i += 1;
+        }
+    }
+    String::from_utf8(out).ok()
+}
+
+/// Checks that an accessor can be read without surprises: a plain (not sparse) accessor of one
+/// of `types` and `dims`, whose elements all lie inside its buffer view and buffer.
+fn check_accessor(
+    a: &gltf::Accessor,
+    buffers: &[Vec<u8>],
+    types: &[gltf::accessor::DataType],
+    dims: gltf::accessor::Dimensions,
+) -> std::result::Result<(), String> {
+    if !types.contains(&a.data_type()) || a.dimensions() != dims {
+        return Err(format!(
+            "component type {:?} {:?} (expected {types:?} {dims:?})",
+            a.data_type(),
+            a.dimensions()
+        ));
+    }
+    if a.sparse().is_some() {
+        return Err("sparse accessors are not supported".into());
+    }
+    let view = a.view().ok_or("has no buffer view")?;
+    let count = a.count() as u64;
+    if count == 0 {
+        return Err("has no elements".into());
+    }
+    let elem = a.size() as u64;
+    let stride = view.stride().map_or(elem, |s| s as u64);
+    if stride < elem {
+        return Err(format!(
+            "byte stride {stride} is smaller than an element ({elem} bytes)"
+        ));
+    }
+    let end = stride
+        .checked_mul(count - 1)
+        .and_then(|v| v.checked_add(elem))
+        .and_then(|v| v.checked_add(a.offset() as u64));
+    if end.is_none_or(|e| e > view.length() as u64) {
+        return Err(format!(
+            "{count} elements at offset {} with stride {stride} do not fit in buffer view {} ({} bytes)",
+            a.offset(),
+            view.index(),
+            view.length()
+        ));
+    }
+    let buffer_len = buffers
+        .get(view.buffer().index())
+        .map_or(0, |b| b.len() as u64);
+    if (view.offset() as u64)
+        .checked_add(view.length() as u64)
+        .is_none_or(|e| e > buffer_len)
+    {
+        return Err(format!(
+            "buffer view {} (offset {}, {} bytes) does not fit in buffer {} ({buffer_len} bytes)",
+            view.index(),
+            view.offset(),
+            view.length(),
+            view.buffer().index()
+        ));
+    }
+    Ok(())
 }
 
 const IDENTITY: [[f32; 4]; 4] = [
@@ -344,6 +574,10 @@ mod tests {
         assert!(e.to_string().contains("no triangles"), "{e}");
         p[2][1] = f32::NAN;
         let e = Mesh::new(Path::new("a.obj"), p, i).unwrap_err();
-        assert!(e.to_string().contains("vertex 2 is not finite"), "{e}");
+        assert!(
+            e.to_string()
+                .contains("vertex 2 = (0, NaN, 0) is not finite"),
+            "{e}"
+        );
     }
 }

@@ -6,6 +6,7 @@
 
 use crate::envlights::EnvironmentLights;
 use crate::error::{Error, Result};
+use crate::limits::{self, show, show3};
 use crate::material::{Material, Resolved, Rgb};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -292,11 +293,95 @@ pub(crate) fn ron_options() -> ron::Options {
     ron::Options::default().with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME)
 }
 
-/// Parses scene text; `path` is only used in error messages.
+/// Parses scene text; `path` is only used in error messages. A leading UTF-8 byte-order mark
+/// is skipped (some editors write one).
 pub fn parse(text: &str, path: &Path) -> Result<Scene> {
     ron_options()
-        .from_str::<Scene>(text)
+        .from_str::<Scene>(text.strip_prefix('\u{feff}').unwrap_or(text))
         .map_err(|e| Error::ron(path, e))
+}
+
+/// Reads a RON file as text: it must be a regular file (not a folder, FIFO or device) and valid
+/// UTF-8 ([`decode_text`]).
+pub(crate) fn read_text(path: &Path) -> Result<String> {
+    decode_text(read_regular(path)?, path)
+}
+
+/// Turns a RON file's bytes into text: invalid UTF-8 is reported with the line and column of
+/// the first bad byte; `path` is only used in messages.
+pub fn decode_text(bytes: Vec<u8>, path: &Path) -> Result<String> {
+    String::from_utf8(bytes).map_err(|e| {
+        let good = &e.as_bytes()[..e.utf8_error().valid_up_to()];
+        let good = std::str::from_utf8(good).expect("the prefix up to valid_up_to is UTF-8");
+        let line = good.matches('\n').count() + 1;
+        let col = good.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+        Error::Parse {
+            path: path.to_path_buf(),
+            line,
+            col,
+            message: format!(
+                "invalid UTF-8 (byte 0x{:02x}); Lucent's RON files are UTF-8 text",
+                e.as_bytes()[good.len()]
+            ),
+        }
+    })
+}
+
+/// Reads a whole file that must be a regular file: a folder, FIFO or device is refused before it
+/// is opened (reading a FIFO would block, a device would never end).
+pub(crate) fn read_regular(path: &Path) -> Result<Vec<u8>> {
+    check_regular(path)?;
+    std::fs::read(path).map_err(|e| Error::io(path, e))
+}
+
+/// Fails unless `path` is (or links to) an existing regular file of at most
+/// [`limits::MAX_FILE_BYTES`], naming what it is instead.
+pub(crate) fn check_regular(path: &Path) -> Result<()> {
+    let meta = std::fs::metadata(path).map_err(|e| Error::io(path, e))?;
+    if meta.is_file() {
+        if meta.len() > limits::MAX_FILE_BYTES {
+            return Err(Error::invalid(
+                path,
+                format!(
+                    "{} bytes is larger than Lucent reads ({} bytes)",
+                    meta.len(),
+                    limits::MAX_FILE_BYTES
+                ),
+            ));
+        }
+        return Ok(());
+    }
+    let what = if meta.is_dir() {
+        "a folder"
+    } else {
+        crate::atomic::special_kind(&meta)
+    };
+    Err(Error::invalid(
+        path,
+        format!("is {what}, not a regular file"),
+    ))
+}
+
+/// The first identifier of RON text after a byte-order mark, white space, comments and
+/// `#![enable(...)]` attributes (`Scene`, `EnvironmentLights`), if there is one.
+pub(crate) fn leading_identifier(text: &str) -> Option<&str> {
+    let mut rest = text.strip_prefix('\u{feff}').unwrap_or(text);
+    loop {
+        rest = rest.trim_start();
+        if let Some(r) = rest.strip_prefix("//") {
+            rest = r.split_once('\n').map_or("", |(_, after)| after);
+        } else if let Some(r) = rest.strip_prefix("/*") {
+            rest = r.split_once("*/").map_or("", |(_, after)| after);
+        } else if let Some(r) = rest.strip_prefix("#!") {
+            rest = r.split_once(']').map_or("", |(_, after)| after);
+        } else {
+            break;
+        }
+    }
+    let end = rest
+        .find(|c: char| !(c.is_ascii_alphanumeric() || c == '_'))
+        .unwrap_or(rest.len());
+    (end > 0).then(|| &rest[..end])
 }
 
 /// Serialises a scene to pretty RON that [`parse`] reads back to an equal scene.
@@ -356,7 +441,29 @@ fn resolve_relative(referrer: &Path, written: &Path) -> PathBuf {
 /// Reads, parses and validates a scene file: values are checked, presets are looked up, and
 /// every file the scene references must exist (environment light lists are loaded too).
 pub fn load(path: &Path) -> Result<SceneFile> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let ext = path
+        .extension()
+        .map(|e| e.to_string_lossy().to_ascii_lowercase())
+        .unwrap_or_default();
+    if let Some(what) = match ext.as_str() {
+        "obj" | "gltf" | "glb" => Some("a mesh"),
+        "exr" | "png" => Some("an image"),
+        _ => None,
+    } {
+        return Err(Error::invalid(
+            path,
+            format!(
+                "this is {what}, not a scene (a scene is a .ron file whose objects name meshes)"
+            ),
+        ));
+    }
+    let text = read_text(path)?;
+    if leading_identifier(&text) == Some("EnvironmentLights") {
+        return Err(Error::invalid(
+            path,
+            "this is a light list written by `lucent import-env`, not a scene (an Environment light of a scene reads it)",
+        ));
+    }
     let scene = parse(&text, path)?;
     validate(path, scene)
 }
@@ -364,16 +471,24 @@ pub fn load(path: &Path) -> Result<SceneFile> {
 /// Validates an already parsed scene as [`load`] does; `path` locates relative files.
 pub fn validate(path: &Path, scene: Scene) -> Result<SceneFile> {
     let bad = |m: String| Error::invalid(path, m);
-    if !(scene.unit_mm.is_finite() && scene.unit_mm > 0.0) {
+    let (lo, hi) = limits::UNIT_MM;
+    if !(scene.unit_mm >= lo && scene.unit_mm <= hi) {
         return Err(bad(format!(
-            "unit_mm = {} is invalid (expected millimetres per scene unit, > 0)",
-            scene.unit_mm
+            "unit_mm = {} is invalid (expected millimetres per scene unit, {lo:e} to {hi:e})",
+            show(scene.unit_mm)
         )));
     }
     check_camera(&scene.camera).map_err(bad)?;
     check_settings(&scene.settings).map_err(bad)?;
     if scene.objects.is_empty() {
         return Err(bad("the scene has no objects".into()));
+    }
+    if scene.objects.len() > limits::MAX_OBJECTS {
+        return Err(bad(format!(
+            "the scene has {} objects (at most {})",
+            scene.objects.len(),
+            limits::MAX_OBJECTS
+        )));
     }
     let mut materials = Vec::new();
     let mut mesh_paths = Vec::new();
@@ -383,16 +498,10 @@ pub fn validate(path: &Path, scene: Scene) -> Result<SceneFile> {
             .material
             .resolve(&format!("{what} material"))
             .map_err(bad)?;
-        let t = &o.transform;
-        if !t.scale.is_finite()
-            || t.scale <= 0.0
-            || !all_finite(&t.translation)
-            || !all_finite(&t.rotation_deg)
-        {
-            return Err(bad(format!(
-                "{what} transform: values must be finite and scale > 0"
-            )));
+        if let Resolved::Translucent { medium, .. } = m {
+            check_medium_in_scene_units(&what, &medium, scene.unit_mm).map_err(bad)?;
         }
+        check_transform(&what, &o.transform).map_err(bad)?;
         if matches!(m, Resolved::Translucent { .. }) {
             let k = o.directions.count();
             if k == 0 || k > 64 {
@@ -401,10 +510,12 @@ pub fn validate(path: &Path, scene: Scene) -> Result<SceneFile> {
                 )));
             }
             if let Directions::Authored(v) = &o.directions
-                && let Some(d) = v.iter().find(|d| !all_finite(d) || len(d) < 1e-6)
+                && let Some(d) = v.iter().find(|d| !is_direction(d))
             {
                 return Err(bad(format!(
-                    "{what} directions: {d:?} is not a direction (expected a non-zero vector)"
+                    "{what} directions: {} is not a direction (expected a non-zero vector, components within {:e})",
+                    show3(d),
+                    limits::MAX_COORDINATE
                 )));
             }
         }
@@ -415,6 +526,7 @@ pub fn validate(path: &Path, scene: Scene) -> Result<SceneFile> {
     for (i, l) in scene.lights.iter().enumerate() {
         environments.push(check_light(path, i, l)?);
     }
+    check_light_maps(&scene.lights, &environments).map_err(bad)?;
     Ok(SceneFile {
         path: path.to_path_buf(),
         scene,
@@ -424,28 +536,189 @@ pub fn validate(path: &Path, scene: Scene) -> Result<SceneFile> {
     })
 }
 
+/// The medium as the renderers use it (coefficients per scene unit) must keep sigma_tr and the
+/// diffusion constants finite: see [`limits::MAX_COEFFICIENT`].
+fn check_medium_in_scene_units(
+    what: &str,
+    medium: &crate::material::Medium,
+    unit_mm: f32,
+) -> std::result::Result<(), String> {
+    let m = medium.scaled(unit_mm);
+    let max = limits::MAX_COEFFICIENT;
+    for (name, v) in [("sigma_a", m.sigma_a), ("sigma_s", m.sigma_s)] {
+        if !limits::within(&v, max) {
+            return Err(format!(
+                "{what} material: {name} x density x unit_mm = {} per scene unit is beyond {max:e} (lower the density or the coefficients, or unit_mm)",
+                show3(&v)
+            ));
+        }
+    }
+    let sp = m.sigma_s_prime();
+    for c in 0..3 {
+        let extinction = m.sigma_a[c] + sp[c];
+        if extinction < limits::MIN_EXTINCTION {
+            return Err(format!(
+                "{what} material: channel {c} has sigma_a + sigma_s' = {} per scene unit, below {:e} (raise the density or unit_mm)",
+                show(extinction),
+                limits::MIN_EXTINCTION
+            ));
+        }
+    }
+    let tr = m.sigma_tr();
+    if !tr.iter().all(|v| v.is_finite()) {
+        return Err(format!(
+            "{what} material: sigma_tr = {} per scene unit is not finite",
+            show3(&tr)
+        ));
+    }
+    Ok(())
+}
+
+fn check_transform(what: &str, t: &Transform) -> std::result::Result<(), String> {
+    let max = limits::MAX_COORDINATE;
+    if !limits::within(&t.translation, max) {
+        return Err(format!(
+            "{what} transform: translation {} (expected components within {max:e} scene units)",
+            show3(&t.translation)
+        ));
+    }
+    if !limits::within(&t.rotation_deg, 1e5) {
+        return Err(format!(
+            "{what} transform: rotation_deg {} (expected angles within 1e5 degrees)",
+            show3(&t.rotation_deg)
+        ));
+    }
+    if !(t.scale > 0.0 && t.scale <= max) {
+        return Err(format!(
+            "{what} transform: scale = {} (expected 0 < scale <= {max:e})",
+            show(t.scale)
+        ));
+    }
+    Ok(())
+}
+
+impl SceneFile {
+    /// Every file this scene reads: the scene itself, meshes, light lists and background maps
+    /// (what no output of a command rendering it may replace).
+    pub fn inputs(&self) -> Vec<PathBuf> {
+        let mut files = vec![self.path.clone()];
+        files.extend(self.mesh_paths.iter().cloned());
+        for l in &self.scene.lights {
+            if let Light::Environment {
+                lights, background, ..
+            } = l
+            {
+                files.push(self.resolve(lights));
+                files.extend(background.as_ref().map(|b| self.resolve(b)));
+            }
+        }
+        files
+    }
+
+    /// Checks that object `i`'s mesh, with the mesh's `(min, max)` bounds in file coordinates,
+    /// stays within [`limits::MAX_COORDINATE`] of the origin after the object's transform
+    /// (rotation keeps lengths, so `scale |p| + |t|` bounds every transformed vertex).
+    pub fn check_placement(&self, i: usize, bounds: ([f32; 3], [f32; 3])) -> Result<()> {
+        let t = &self.scene.objects[i].transform;
+        let (lo, hi) = bounds;
+        let reach: f64 = (0..3)
+            .map(|c| f64::from(lo[c].abs().max(hi[c].abs())).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        let placed = f64::from(t.scale) * reach + f64::from(len(&t.translation));
+        let max = f64::from(limits::MAX_COORDINATE);
+        if placed > max {
+            return Err(Error::invalid(
+                &self.path,
+                format!(
+                    "object \"{}\": its mesh {} reaches {reach:e} from its origin, {placed:e} scene units after scale and translation (expected within {max:e}; lower the scale)",
+                    self.object_name(i),
+                    self.mesh_paths[i].display()
+                ),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Counts the light maps the lights need (see [`limits::MAX_LIGHT_MAPS`]).
+fn check_light_maps(
+    lights: &[Light],
+    environments: &[Option<EnvironmentLights>],
+) -> std::result::Result<(), String> {
+    let (mut directional, mut point, mut from_env) = (0usize, 0usize, 0usize);
+    for (l, env) in lights.iter().zip(environments) {
+        match l {
+            Light::Directional { .. } => directional += 1,
+            Light::Point { .. } => point += 1,
+            Light::Environment { .. } => {
+                from_env += env.as_ref().map_or(0, |e| e.lights.len());
+            }
+        }
+    }
+    let maps = directional + 6 * point + from_env;
+    if maps > limits::MAX_LIGHT_MAPS {
+        let mut parts = Vec::new();
+        if directional > 0 {
+            parts.push(format!("{directional} directional lights (1 each)"));
+        }
+        if point > 0 {
+            parts.push(format!("{point} point lights (6 each)"));
+        }
+        if from_env > 0 {
+            parts.push(format!("{from_env} environment lights (1 each)"));
+        }
+        return Err(format!(
+            "the lights need {maps} light maps: {}; at most {} are supported",
+            parts.join(", "),
+            limits::MAX_LIGHT_MAPS
+        ));
+    }
+    Ok(())
+}
+
 fn existing(referrer: &Path, what: &'static str, written: &Path) -> Result<PathBuf> {
     let resolved = resolve_relative(referrer, written);
-    if resolved.is_file() {
-        Ok(resolved)
-    } else {
-        Err(Error::MissingFile {
+    match std::fs::metadata(&resolved) {
+        Ok(m) if m.is_file() => Ok(resolved),
+        Ok(m) => Err(Error::NotAFile {
             referrer: referrer.to_path_buf(),
             what,
             written: written.display().to_string(),
             resolved,
-        })
+            is: if m.is_dir() {
+                "a folder"
+            } else {
+                crate::atomic::special_kind(&m)
+            },
+        }),
+        Err(_) => Err(Error::MissingFile {
+            referrer: referrer.to_path_buf(),
+            what,
+            written: written.display().to_string(),
+            resolved,
+        }),
     }
 }
 
 fn check_light(path: &Path, i: usize, l: &Light) -> Result<Option<EnvironmentLights>> {
     let bad = |m: String| Error::invalid(path, format!("light {i}: {m}"));
-    let check_color = |c: &Rgb| {
-        if c.iter().all(|v| v.is_finite() && *v >= 0.0) {
-            Ok(())
-        } else {
-            Err(bad(format!("color {c:?} must be finite and >= 0")))
+    let max = limits::MAX_RADIOMETRIC;
+    // Colour and strength separately, then their product, which is what the renderers use.
+    let check_strength = |name: &str, c: &Rgb, v: f32| {
+        if !c.iter().all(|x| x.is_finite() && *x >= 0.0) {
+            return Err(bad(format!("color {} must be finite and >= 0", show3(c))));
         }
+        if !(v.is_finite() && v >= 0.0) {
+            return Err(bad(format!("{name} = {} must be finite and >= 0", show(v))));
+        }
+        if c.iter().any(|x| x * v > max) {
+            return Err(bad(format!(
+                "{name} x color = {} is beyond {max:e}",
+                show3(&c.map(|x| x * v))
+            )));
+        }
+        Ok(())
     };
     match l {
         Light::Directional {
@@ -454,15 +727,14 @@ fn check_light(path: &Path, i: usize, l: &Light) -> Result<Option<EnvironmentLig
             irradiance,
             ..
         } => {
-            if !all_finite(direction) || len(direction) < 1e-6 {
+            if !is_direction(direction) {
                 return Err(bad(format!(
-                    "direction {direction:?} is not a direction (expected a non-zero vector towards the light)"
+                    "direction {} is not a direction (expected a non-zero vector towards the light, components within {:e})",
+                    show3(direction),
+                    limits::MAX_COORDINATE
                 )));
             }
-            check_color(color)?;
-            if !(irradiance.is_finite() && *irradiance >= 0.0) {
-                return Err(bad(format!("irradiance = {irradiance} must be >= 0")));
-            }
+            check_strength("irradiance", color, *irradiance)?;
             Ok(None)
         }
         Light::Point {
@@ -471,13 +743,14 @@ fn check_light(path: &Path, i: usize, l: &Light) -> Result<Option<EnvironmentLig
             intensity,
             ..
         } => {
-            if !all_finite(position) {
-                return Err(bad(format!("position {position:?} must be finite")));
+            if !limits::within(position, limits::MAX_COORDINATE) {
+                return Err(bad(format!(
+                    "position {} (expected components within {:e} scene units)",
+                    show3(position),
+                    limits::MAX_COORDINATE
+                )));
             }
-            check_color(color)?;
-            if !(intensity.is_finite() && *intensity >= 0.0) {
-                return Err(bad(format!("intensity = {intensity} must be >= 0")));
-            }
+            check_strength("intensity", color, *intensity)?;
             Ok(None)
         }
         Light::Environment {
@@ -487,33 +760,62 @@ fn check_light(path: &Path, i: usize, l: &Light) -> Result<Option<EnvironmentLig
             ..
         } => {
             if !(scale.is_finite() && *scale >= 0.0) {
-                return Err(bad(format!("scale = {scale} must be >= 0")));
+                return Err(bad(format!(
+                    "scale = {} must be finite and >= 0",
+                    show(*scale)
+                )));
             }
             let lights_path = existing(path, "environment lights", lights)?;
             if let Some(bg) = background {
                 existing(path, "environment background", bg)?;
             }
-            Ok(Some(crate::envlights::load(&lights_path)?))
+            let env = crate::envlights::load(&lights_path)?;
+            if let Some((j, l)) = env
+                .lights
+                .iter()
+                .enumerate()
+                .find(|(_, l)| l.irradiance.iter().any(|e| e * scale > max))
+            {
+                return Err(bad(format!(
+                    "scale {} times the irradiance {} of light {j} of {} is beyond {max:e}",
+                    show(*scale),
+                    show3(&l.irradiance),
+                    lights_path.display()
+                )));
+            }
+            Ok(Some(env))
         }
     }
 }
 
 fn check_camera(c: &Camera) -> std::result::Result<(), String> {
-    if !all_finite(&c.eye) || !all_finite(&c.target) || !all_finite(&c.up) {
-        return Err("camera: eye, target and up must be finite".into());
+    let max = limits::MAX_COORDINATE;
+    for (name, v) in [("eye", &c.eye), ("target", &c.target)] {
+        if !limits::within(v, max) {
+            return Err(format!(
+                "camera: {name} {} (expected components within {max:e} scene units)",
+                show3(v)
+            ));
+        }
+    }
+    if !is_direction(&c.up) {
+        return Err(format!(
+            "camera: up {} is not a direction (expected a non-zero vector, components within {max:e})",
+            show3(&c.up)
+        ));
     }
     let view = [
         c.target[0] - c.eye[0],
         c.target[1] - c.eye[1],
         c.target[2] - c.eye[2],
     ];
-    if len(&view) < 1e-9 {
+    if len(&view) < limits::MIN_DIRECTION {
         return Err("camera: eye and target coincide".into());
     }
-    if !(c.fov_y_deg > 0.0 && c.fov_y_deg < 180.0) {
+    if !(c.fov_y_deg > 0.01 && c.fov_y_deg < 179.0) {
         return Err(format!(
-            "camera: fov_y_deg = {} (expected 0 < fov < 180 degrees)",
-            c.fov_y_deg
+            "camera: fov_y_deg = {} (expected 0.01 < fov < 179 degrees)",
+            show(c.fov_y_deg)
         ));
     }
     Ok(())
@@ -551,25 +853,44 @@ fn check_settings(s: &Settings) -> std::result::Result<(), String> {
             s.disk_points
         ));
     }
-    if !(s.exposure.is_finite() && s.exposure > 0.0) {
-        return Err(format!("settings: exposure = {} must be > 0", s.exposure));
-    }
-    if !(s.depth_bias.is_finite() && s.depth_bias >= 0.0) {
+    if !(s.exposure > 0.0 && s.exposure <= limits::MAX_EXPOSURE) {
         return Err(format!(
-            "settings: depth_bias = {} must be >= 0",
-            s.depth_bias
+            "settings: exposure = {} (expected 0 < exposure <= {:e})",
+            show(s.exposure),
+            limits::MAX_EXPOSURE
         ));
     }
-    if let ToneMap::Exponential { gamma } = s.tone_map
-        && !(gamma.is_finite() && gamma > 0.0)
-    {
-        return Err(format!("settings: tone_map gamma = {gamma} must be > 0"));
+    if !(s.depth_bias >= 0.0 && s.depth_bias <= limits::MAX_COORDINATE) {
+        return Err(format!(
+            "settings: depth_bias = {} (expected 0 to {:e} scene units)",
+            show(s.depth_bias),
+            limits::MAX_COORDINATE
+        ));
+    }
+    if let ToneMap::Exponential { gamma } = s.tone_map {
+        let (lo, hi) = limits::GAMMA;
+        if !(gamma >= lo && gamma <= hi) {
+            return Err(format!(
+                "settings: tone_map gamma = {} (expected {lo} to {hi})",
+                show(gamma)
+            ));
+        }
+    }
+    let b = &s.background;
+    if !b.iter().all(|v| *v >= 0.0 && *v <= limits::MAX_RADIOMETRIC) {
+        return Err(format!(
+            "settings: background = {} (expected linear RGB, each 0 to {:e})",
+            show3(b),
+            limits::MAX_RADIOMETRIC
+        ));
     }
     Ok(())
 }
 
-fn all_finite(v: &[f32; 3]) -> bool {
-    v.iter().all(|x| x.is_finite())
+/// A usable direction as written: finite components within the coordinate limit (so the squared
+/// length cannot overflow when it is normalised) and not too short.
+fn is_direction(v: &[f32; 3]) -> bool {
+    limits::within(v, limits::MAX_COORDINATE) && len(v) >= limits::MIN_DIRECTION
 }
 
 fn len(v: &[f32; 3]) -> f32 {

@@ -437,20 +437,28 @@ fn invalid_pixels_read_as_zero_and_are_counted() {
     img.pixels[20] = [f32::INFINITY, 1.0, 1.0];
     img.pixels[30] = [-0.004, 0.2, 0.3];
     img.pixels[40] = [f32::NEG_INFINITY; 3];
+    // NaN and infinite pixels read as black; the slightly negative red of pixel 30 is ringing,
+    // whose signed value counts towards the red total.
     let mut clean = img.clone();
     clean.pixels[10] = [0.0; 3];
     clean.pixels[20] = [0.0; 3];
-    clean.pixels[30] = [0.0, 0.2, 0.3];
     clean.pixels[40] = [0.0; 3];
     write_exr(&input, &img).expect("write");
     let file = envimport::import_file(&job(&dir, &input), &quiet).expect("import");
-    assert_eq!(file.invalid_pixels, 4);
+    assert_eq!(file.invalid_pixels, 3);
+    assert_eq!(file.negative_pixels, 1);
     assert!(
         file.lights
             .iter()
             .all(|l| l.irradiance.iter().all(|v| v.is_finite()))
     );
-    let total = map_total(&EnvMap::new("clean", clean));
+    // The signed integral of the cleaned image, summed here texel by texel.
+    let mut total = [0.0f64; 3];
+    for (k, _, omega) in texels(clean.width, clean.height) {
+        for c in 0..3 {
+            total[c] += f64::from(clean.pixels[k][c]) * omega;
+        }
+    }
     for c in 0..3 {
         assert!(
             (f64::from(file.total[c]) - total[c]).abs() < 1e-5 * total[c],
@@ -492,8 +500,8 @@ fn missing_output_folder_or_the_input_as_output_is_refused() {
     let before = std::fs::read(&input).expect("read");
     let mut j = job(&dir, &input);
     j.output = dir.join(".").join("sky.exr");
-    let e = envimport::import_file(&j, &quiet).unwrap_err();
-    assert!(matches!(e, ImportError::OverwritesInput { .. }), "{e}");
+    let e = envimport::import_file(&j, &quiet).unwrap_err().to_string();
+    assert!(e.contains("is an input of this command"), "{e}");
     let mut j = job(&dir, &input);
     j.preview = Some(input.clone());
     assert!(envimport::import_file(&j, &quiet).is_err());
@@ -520,7 +528,7 @@ fn count_is_checked() {
             &quiet,
         )
         .unwrap_err();
-        assert!(e.to_string().contains("--count"), "{e}");
+        assert!(e.to_string().contains("light count"), "{e}");
     }
     let r = envimport::import(
         &map,

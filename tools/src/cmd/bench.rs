@@ -317,11 +317,19 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     print!("{}", report::markdown(&results));
     isolated_evaluations()?;
     if let Some(p) = &args.csv {
-        lucent_formats::atomic::write_bytes(p, report::csv(&results).as_bytes())?;
+        lucent_formats::atomic::write_bytes(
+            p,
+            lucent_formats::atomic::Kind::Text,
+            report::csv(&results).as_bytes(),
+        )?;
         eprintln!("wrote {}", p.display());
     }
     if let Some(p) = &args.json {
-        lucent_formats::atomic::write_bytes(p, report::json(&results).as_bytes())?;
+        lucent_formats::atomic::write_bytes(
+            p,
+            lucent_formats::atomic::Kind::Text,
+            report::json(&results).as_bytes(),
+        )?;
         eprintln!("wrote {}", p.display());
     }
     if let Some(p) = &args.plot {

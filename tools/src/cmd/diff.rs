@@ -112,6 +112,17 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             fa
         );
     }
+    if fe == Format::Png && (args.exposure != 1.0 || args.tone_map != ToneMap::default()) {
+        bail!(
+            "--exposure and --tone-map apply to EXR images only; {} and {} are PNG display values already",
+            args.expected.display(),
+            args.actual.display()
+        );
+    }
+    if let Some(out) = &args.out {
+        let inputs = [args.expected.clone(), args.actual.clone()];
+        lucent_formats::atomic::check_output(out, &[lucent_formats::atomic::Kind::Png], &inputs)?;
+    }
     let pair = || {
         format!(
             "comparing {} with {}",

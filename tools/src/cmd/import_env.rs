@@ -105,6 +105,14 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     });
     bar.finish_and_clear();
     let file = result?;
+    if file.negative_pixels > 0 {
+        let [r, g, b] = file.negative_energy_change.map(|v| 100.0 * v);
+        eprintln!(
+            "warning: {}: {} pixels have negative values (ringing); clamping them would add {r:+.2} %, {g:+.2} %, {b:+.2} % (R, G, B) to the map's energy, so each channel was scaled back to its signed total",
+            input.display(),
+            file.negative_pixels
+        );
+    }
     println!(
         "{}: {} lights ({:?}, seed {}) -> {}",
         input.display(),

@@ -210,7 +210,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     bar.finish_and_clear();
     let image_link = relative_link(&args.out, &args.images);
     let page = render_page(&args, &ctx.adapter_name(), &reports, &image_link);
-    lucent_formats::atomic::write_bytes(&args.out, page.as_bytes())?;
+    lucent_formats::atomic::write_bytes(
+        &args.out,
+        lucent_formats::atomic::Kind::Text,
+        page.as_bytes(),
+    )?;
     println!(
         "wrote {} and {} strips in {}",
         args.out.display(),

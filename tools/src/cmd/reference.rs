@@ -6,8 +6,12 @@ use anyhow::{Context, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use lucent_engine::reference::{self, ReferenceOptions};
 use lucent_engine::world::Scene;
+use lucent_formats::atomic::{self, Kind};
 use lucent_formats::scene::BssrdfModel;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
+
+/// Most samples per pixel: a million already takes days on a desktop CPU.
+const MAX_SPP: u32 = 1 << 20;
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -44,46 +48,20 @@ fn parse_model(text: &str) -> Result<BssrdfModel, String> {
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
-    if args.spp == 0 {
-        bail!("--spp 0: at least one sample per pixel is needed");
-    }
-    let is_ext = |p: &PathBuf, ext: &str| {
-        p.extension()
-            .is_some_and(|e| e.to_string_lossy().eq_ignore_ascii_case(ext))
-    };
-    if !is_ext(&args.out, "exr") {
+    if args.spp == 0 || args.spp > MAX_SPP {
         bail!(
-            "output {} must end in .exr (the reference is linear HDR)",
-            args.out.display()
-        );
-    }
-    if let Some(p) = &args.png
-        && !is_ext(p, "png")
-    {
-        bail!("--png {} must end in .png", p.display());
-    }
-    // A long render must not end in "folder does not exist": check the outputs' folders first.
-    for out in std::iter::once(&args.out).chain(args.png.as_ref()) {
-        let folder = match out.parent() {
-            Some(p) if !p.as_os_str().is_empty() => p,
-            _ => Path::new("."),
-        };
-        if !folder.is_dir() {
-            bail!(
-                "output folder {} of {} does not exist",
-                folder.display(),
-                out.display()
-            );
-        }
-    }
-    if same_file(&args.out, &args.scene) {
-        bail!(
-            "output {} is the scene file itself; choose another path",
-            args.out.display()
+            "--spp {}: expected 1 to {MAX_SPP} samples per pixel",
+            args.spp
         );
     }
     let mut scene =
         Scene::load(&args.scene).with_context(|| format!("loading {}", args.scene.display()))?;
+    let inputs = scene.file.inputs();
+    atomic::check_output(&args.out, &[Kind::Exr], &inputs)?;
+    if let Some(p) = &args.png {
+        atomic::check_output(p, &[Kind::Png], &inputs)?;
+        atomic::check_distinct(&[&args.out, p])?;
+    }
     for w in &scene.warnings {
         eprintln!("warning: {w}");
     }
@@ -151,12 +129,4 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         println!("wrote {}", p.display());
     }
     Ok(())
-}
-
-/// Whether two paths name the same existing file (so an output never replaces the input).
-fn same_file(a: &Path, b: &Path) -> bool {
-    match (a.canonicalize(), b.canonicalize()) {
-        (Ok(x), Ok(y)) => x == y,
-        _ => false,
-    }
 }

@@ -1,12 +1,13 @@
 //! `lucent render`: renders a scene headless with the real-time renderer, accumulating a number
 //! of frames, and writes a tone-mapped PNG or a linear EXR.
 
-use anyhow::{Context, bail};
+use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
 use lucent_engine::gpu::context::GpuContext;
 use lucent_engine::gpu::renderer::Renderer;
 use lucent_engine::world::Scene;
-use std::path::{Path, PathBuf};
+use lucent_formats::atomic::{self, Kind};
+use std::path::PathBuf;
 use std::time::Instant;
 
 #[derive(clap::Args)]
@@ -34,27 +35,6 @@ pub struct Args {
     pub timings: bool,
 }
 
-enum Format {
-    Png,
-    Exr,
-}
-
-fn output_format(path: &Path) -> anyhow::Result<Format> {
-    match path
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(str::to_ascii_lowercase)
-        .as_deref()
-    {
-        Some("png") => Ok(Format::Png),
-        Some("exr") => Ok(Format::Exr),
-        _ => bail!(
-            "output {}: unknown image type (expected a .png or .exr file name)",
-            path.display()
-        ),
-    }
-}
-
 /// Applies the command-line overrides to the loaded scene (clap has checked their ranges, the
 /// same as the scene file's).
 fn apply_overrides(scene: &mut Scene, args: &Args) {
@@ -72,17 +52,9 @@ fn apply_overrides(scene: &mut Scene, args: &Args) {
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let format = output_format(&args.output)?;
-    if let (Ok(a), Ok(b)) = (args.scene.canonicalize(), args.output.canonicalize())
-        && a == b
-    {
-        bail!(
-            "output {} is the scene file itself; choose another name",
-            args.output.display()
-        );
-    }
     let mut scene =
         Scene::load(&args.scene).with_context(|| format!("loading {}", args.scene.display()))?;
+    let format = atomic::check_output(&args.output, &[Kind::Png, Kind::Exr], &scene.file.inputs())?;
     for w in &scene.warnings {
         eprintln!("warning: {w}");
     }
@@ -147,12 +119,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         ("lucent.samples".to_string(), s.samples.to_string()),
         ("lucent.seed".to_string(), s.seed.to_string()),
     ]);
-    match format {
-        Format::Png => {
-            let ldr = lucent_engine::tonemap::tonemap_image(&hdr, s.exposure, s.tone_map);
-            lucent_formats::image::write_png(&args.output, &ldr)?;
-        }
-        Format::Exr => lucent_formats::image::write_exr(&args.output, &hdr)?,
+    if format == Kind::Png {
+        let ldr = lucent_engine::tonemap::tonemap_image(&hdr, s.exposure, s.tone_map);
+        lucent_formats::image::write_png(&args.output, &ldr)?;
+    } else {
+        lucent_formats::image::write_exr(&args.output, &hdr)?;
     }
     let memory = renderer.memory();
     if args.timings {
