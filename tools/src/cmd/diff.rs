@@ -94,6 +94,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     let exposure = args.exposure.unwrap_or(1.0);
     let tone_map = args.tone_map.unwrap_or_default();
+    if let Some(out) = &args.out {
+        let inputs = [args.expected.clone(), args.actual.clone()];
+        lucent_formats::atomic::check_output(out, &[lucent_formats::atomic::Kind::Png], &inputs)?;
+    }
     let pair = || {
         format!(
             "comparing {} with {}",
