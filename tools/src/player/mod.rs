@@ -203,7 +203,6 @@ impl Running {
         let renderer = Renderer::new(&ctx, &scene)?;
         let present = Present::new(&ctx.device, format);
         let egui_ctx = egui::Context::default();
-        egui_ctx.set_fonts(panel_fonts());
         let egui_state = egui_winit::State::new(
             egui_ctx.clone(),
             egui::ViewportId::ROOT,
@@ -709,30 +708,6 @@ fn overlay(ui: &mut egui::Ui, info: &ui::Info) {
                     ui.add(egui::Label::new(text).wrap_mode(egui::TextWrapMode::Extend));
                 });
         });
-}
-
-/// egui's usual fonts (Ubuntu Light for text, Hack for numbers), from `epaint_default_fonts`:
-/// egui 0.38 starts with no font at all unless its `default_fonts` feature is on, and that
-/// feature's crate version is not in the registry this project builds from.
-fn panel_fonts() -> egui::FontDefinitions {
-    let mut fonts = egui::FontDefinitions::empty();
-    for (name, bytes) in [
-        ("Ubuntu-Light", epaint_default_fonts::UBUNTU_LIGHT),
-        ("Hack", epaint_default_fonts::HACK_REGULAR),
-    ] {
-        fonts
-            .font_data
-            .insert(name.into(), Arc::new(egui::FontData::from_static(bytes)));
-    }
-    fonts.families.insert(
-        egui::FontFamily::Proportional,
-        vec!["Ubuntu-Light".into(), "Hack".into()],
-    );
-    fonts.families.insert(
-        egui::FontFamily::Monospace,
-        vec!["Hack".into(), "Ubuntu-Light".into()],
-    );
-    fonts
 }
 
 /// The view, with layer indices kept inside what the renderer holds.
