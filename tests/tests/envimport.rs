@@ -1,7 +1,8 @@
-//! The environment importer (`lucent_engine::envimport`, issue 7) against independent truth:
+//! The environment importer (`lucent_engine::envimport`) against independent truth:
 //! closed-form irradiance of a constant map, where a sun's power goes, a brute-force irradiance
-//! integral over the shipped maps written here independently of the importer, exact totals, and
-//! every kind of bad input the issue lists.
+//! integral over the shipped maps written here independently of the importer, exact totals,
+//! and bad input of every kind (unreadable maps, NaN pixels, bad sizes and counts, outputs that
+//! would replace an input).
 
 use glam::Vec3;
 use lucent_engine::envimport::{self, EnvMap, FileJob, ImportError, Options};

@@ -352,20 +352,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Appends helper A's bare S_d benchmark (`lucent bssrdf potato --bench`: evaluations per second
-/// of both dipoles on the CPU and the GPU, without texture reads) to the report, parsed as its
-/// own command line so that it runs exactly as documented.
+/// Appends the bare S_d benchmark (what `lucent bssrdf potato --bench` prints: evaluations per
+/// second of both dipoles on the CPU and the GPU, without texture reads) to the report.
 fn isolated_evaluations() -> anyhow::Result<()> {
-    #[derive(clap::Parser)]
-    struct Bssrdf {
-        #[command(flatten)]
-        args: crate::cmd::bssrdf::Args,
-    }
-    use clap::Parser;
-    let parsed = Bssrdf::try_parse_from(["bssrdf", "potato", "--bench"])
-        .context("the arguments of `lucent bssrdf potato --bench`")?;
+    let potato = lucent_formats::material::preset("potato").context("the potato preset")?;
     println!("\n## Isolated S_d evaluations (`lucent bssrdf potato --bench`)\n\n```");
-    crate::cmd::bssrdf::run(parsed.args)?;
+    crate::cmd::bssrdf::bench(&lucent_engine::bssrdf::MaterialRaw::new(&potato.medium))?;
     println!("```");
     Ok(())
 }

@@ -499,7 +499,7 @@ fn plot_comparison(
 
 /// CPU (and GPU, when there is one) evaluations per second of both models on random pairs of
 /// points within a few scattering ranges on a plane.
-fn bench(raw: &MaterialRaw) -> anyhow::Result<()> {
+pub fn bench(raw: &MaterialRaw) -> anyhow::Result<()> {
     use rayon::prelude::*;
     let n = 1 << 20;
     let range = 4.0 / bssrdf::sampling_sigma(raw);
