@@ -1,8 +1,10 @@
 //! `lucent bench`'s machinery: the seed's published figures ([`seed`]), statistics ([`stats`]),
 //! the measurements themselves ([`measure`]), the speed-up against the reference renderer
-//! ([`speedup`]), the Markdown/CSV/JSON reports ([`report`]) and the pass-split chart ([`plot`]).
+//! ([`speedup`]), the estimator's noise at equal N ([`noise`]), the Markdown/CSV/JSON reports
+//! ([`report`]) and the pass-split chart ([`plot`]).
 
 pub mod measure;
+pub mod noise;
 pub mod plot;
 pub mod report;
 pub mod seed;

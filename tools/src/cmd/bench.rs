@@ -5,7 +5,7 @@
 
 use crate::bench::measure::{self, Frames, Measurement, Model, Setup, Sweep};
 use crate::bench::report::{self, Results};
-use crate::bench::{plot, speedup};
+use crate::bench::{noise, plot, speedup};
 use anyhow::{Context, bail};
 use clap::ValueEnum;
 use indicatif::ProgressStyle;
@@ -53,6 +53,10 @@ pub struct Args {
     /// only).
     #[arg(long)]
     pub skip_tables: bool,
+    /// Leave out the noise at equal N (one-frame seed-to-seed noise and frames to FLIP 0.02 on
+    /// three content scenes).
+    #[arg(long)]
+    pub skip_noise: bool,
 }
 
 /// What one preset runs.
@@ -72,6 +76,7 @@ struct Grid {
     frames: Frames,
     speedup_setup: Setup,
     speedup: speedup::Plan,
+    noise: noise::Plan,
 }
 
 const MODELS: [Model; 3] = [
@@ -88,6 +93,18 @@ const MODELS: [Model; 3] = [
         mesh: "dragon_871k.obj",
     },
 ];
+
+/// The noise measurement's settings (both presets: small enough for a CPU driver, so the
+/// figures of every machine compare); the seed preset converges further.
+const NOISE: noise::Plan = noise::Plan {
+    size: (128, 128),
+    samples: 32,
+    radiance_size: 256,
+    light_size: 512,
+    converged_frames: 64,
+    max_frames: 32,
+    flip_target: 0.02,
+};
 
 fn grid(preset: Preset) -> Grid {
     match preset {
@@ -117,6 +134,11 @@ fn grid(preset: Preset) -> Grid {
                 frames: 256,
                 truth_spp: 4096,
                 max_spp: 1024,
+            },
+            noise: noise::Plan {
+                converged_frames: 512,
+                max_frames: 256,
+                ..NOISE
             },
         },
         Preset::Quick => Grid {
@@ -149,6 +171,7 @@ fn grid(preset: Preset) -> Grid {
                 truth_spp: 2048,
                 max_spp: 512,
             },
+            noise: NOISE,
         },
     }
 }
@@ -229,7 +252,14 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             }
         }
     }
-    let bar = super::progress_bar(jobs.len() as u64 + 1 + u64::from(!args.skip_speedup));
+    let noise_jobs = if args.skip_noise {
+        0
+    } else {
+        noise::SCENES.len()
+    };
+    let bar = super::progress_bar(
+        jobs.len() as u64 + 1 + u64::from(!args.skip_speedup) + noise_jobs as u64,
+    );
     bar.set_style(
         ProgressStyle::with_template("{msg} [{bar:30}] {pos}/{len} ({elapsed})")
             .expect("the progress template is valid")
@@ -301,6 +331,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         bar.inc(1);
         Some((g.speedup_setup, sp))
     };
+    let mut noise_rows = Vec::new();
+    for name in &noise::SCENES[..noise_jobs] {
+        bar.set_message(format!("noise at equal N: {name}"));
+        noise_rows.push(noise::measure(&ctx, &args.content, name, &g.noise)?);
+        bar.inc(1);
+    }
     bar.finish_and_clear();
 
     let results = Results {
@@ -315,6 +351,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         seconds: start.elapsed().as_secs_f64(),
     };
     print!("{}", report::markdown(&results));
+    if !noise_rows.is_empty() {
+        print!("{}", noise::markdown(&g.noise, &noise_rows));
+    }
     isolated_evaluations()?;
     if let Some(p) = &args.csv {
         lucent_formats::atomic::write_bytes(

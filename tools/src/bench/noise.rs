@@ -1,0 +1,218 @@
+//! The real-time estimator's noise at equal work, so that every change to the accumulation
+//! pass's sampling is judged by the same two numbers per scene:
+//!
+//! - **noise after one frame**: the seed-to-seed relative RMS of two one-frame images that
+//!   differ only in the sample pattern's seed, `sqrt(mean (a - b)^2 / 2) / mean (a + b) / 2`
+//!   over the luminance of the pixels either image lights (the `/ 2` because the difference of
+//!   two independent estimates has twice the variance of one);
+//! - **frames to FLIP 0.02**: how many accumulated frames (checked at powers of two) bring the
+//!   tone-mapped image within FLIP mean 0.02 of a converged image of another seed, so the
+//!   converged image's own noise is independent of the one measured.
+
+use anyhow::Context;
+use lucent_engine::gpu::context::GpuContext;
+use lucent_engine::gpu::renderer::Renderer;
+use lucent_engine::imagediff::flip_ldr;
+use lucent_engine::tonemap::tonemap_image;
+use lucent_engine::world::Scene;
+use lucent_formats::image::HdrImage;
+use std::path::Path;
+
+/// What one measurement renders.
+#[derive(Debug, Clone, Copy)]
+pub struct Plan {
+    pub size: (u32, u32),
+    /// N, W_s and W_l of every render.
+    pub samples: u32,
+    pub radiance_size: u32,
+    pub light_size: u32,
+    /// Frames of the converged image, and the most frames tried to reach the FLIP target.
+    pub converged_frames: u32,
+    pub max_frames: u32,
+    /// The FLIP mean to reach.
+    pub flip_target: f32,
+}
+
+/// The scenes measured: a high-albedo medium back-lit, a low-albedo one with a detailed mesh and a
+/// nearly white one.
+pub const SCENES: [&str; 3] = ["bunny_potato", "dragon_ketchup", "sphere_grapefruit"];
+
+/// One scene's figures.
+#[derive(Debug, Clone)]
+pub struct Row {
+    pub scene: String,
+    pub relative_rms: f64,
+    /// The first checked frame count within the FLIP target, or `None` if `max_frames` did not
+    /// reach it; with the FLIP mean at that count (or at `max_frames`).
+    pub frames_to_target: Option<u32>,
+    pub flip_at: f32,
+}
+
+fn luminance(p: [f32; 3]) -> f64 {
+    0.2126 * f64::from(p[0]) + 0.7152 * f64::from(p[1]) + 0.0722 * f64::from(p[2])
+}
+
+/// The seed-to-seed relative RMS of two estimates of the same image (see the module header);
+/// 0 for two black images.
+pub fn relative_rms(a: &HdrImage, b: &HdrImage) -> f64 {
+    let (mut squares, mut sum, mut n) = (0.0f64, 0.0f64, 0usize);
+    for (pa, pb) in a.pixels.iter().zip(&b.pixels) {
+        let (la, lb) = (luminance(*pa), luminance(*pb));
+        if la <= 0.0 && lb <= 0.0 {
+            continue;
+        }
+        squares += (la - lb) * (la - lb);
+        sum += 0.5 * (la + lb);
+        n += 1;
+    }
+    if n == 0 || sum <= 0.0 {
+        return 0.0;
+    }
+    let n = n as f64;
+    (squares / n / 2.0).sqrt() / (sum / n)
+}
+
+/// The scene's frame with the sample pattern's seed replaced.
+fn frame_with_seed(scene: &Scene, seed: u64) -> lucent_engine::extract::FrameData {
+    let mut frame = lucent_engine::extract::extract(scene);
+    frame.settings.seed = seed;
+    frame
+}
+
+/// A renderer that has accumulated `frames` frames of the scene with the given seed.
+fn render(ctx: &GpuContext, scene: &Scene, seed: u64, frames: u32) -> anyhow::Result<Renderer> {
+    let frame = frame_with_seed(scene, seed);
+    let mut renderer = Renderer::new(ctx, scene)?;
+    for _ in 0..frames {
+        renderer.render_frame(ctx, &frame)?;
+    }
+    ctx.device
+        .poll(wgpu::PollType::wait_indefinitely())
+        .context("the GPU stopped while rendering")?;
+    Ok(renderer)
+}
+
+/// Measures one content scene (`content/scenes/<name>.ron`) at the plan's settings.
+pub fn measure(ctx: &GpuContext, content: &Path, name: &str, plan: &Plan) -> anyhow::Result<Row> {
+    let path = content.join("scenes").join(format!("{name}.ron"));
+    let mut scene = Scene::load(&path).with_context(|| format!("loading {}", path.display()))?;
+    let s = &mut scene.settings;
+    s.size = plan.size;
+    s.samples = plan.samples;
+    s.radiance_size = plan.radiance_size;
+    s.light_size = plan.light_size;
+    let a = render(ctx, &scene, 1, 1)?.read_hdr(ctx);
+    let b = render(ctx, &scene, 2, 1)?.read_hdr(ctx);
+    let relative_rms = relative_rms(&a, &b);
+
+    let display =
+        |hdr: &HdrImage| tonemap_image(hdr, scene.settings.exposure, scene.settings.tone_map);
+    let converged = display(&render(ctx, &scene, 3, plan.converged_frames)?.read_hdr(ctx));
+    let frame = frame_with_seed(&scene, 1);
+    let mut renderer = Renderer::new(ctx, &scene)?;
+    let mut flip_at = f32::INFINITY;
+    for i in 1..=plan.max_frames.max(1) {
+        renderer.render_frame(ctx, &frame)?;
+        if i.is_power_of_two() || i == plan.max_frames {
+            ctx.device
+                .poll(wgpu::PollType::wait_indefinitely())
+                .context("the GPU stopped while rendering")?;
+            flip_at = flip_ldr(&converged, &display(&renderer.read_hdr(ctx)))
+                .map_err(|e| anyhow::anyhow!("FLIP: {e}"))?
+                .mean;
+            if flip_at <= plan.flip_target {
+                return Ok(Row {
+                    scene: name.into(),
+                    relative_rms,
+                    frames_to_target: Some(i),
+                    flip_at,
+                });
+            }
+        }
+    }
+    Ok(Row {
+        scene: name.into(),
+        relative_rms,
+        frames_to_target: None,
+        flip_at,
+    })
+}
+
+/// The Markdown section of `lucent bench`'s report.
+pub fn markdown(plan: &Plan, rows: &[Row]) -> String {
+    use std::fmt::Write;
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "\n## Noise at equal N\n\n{}x{}, N = {}, W_s = {}, W_l = {}; relative RMS of two one-frame \
+         images (seeds 1 and 2); frames (checked at powers of two) to FLIP mean {} against a \
+         {}-frame image of seed 3.\n",
+        plan.size.0,
+        plan.size.1,
+        plan.samples,
+        plan.radiance_size,
+        plan.light_size,
+        plan.flip_target,
+        plan.converged_frames
+    );
+    let _ = writeln!(
+        out,
+        "| scene | relative RMS, 1 frame | frames to FLIP {} |",
+        plan.flip_target
+    );
+    let _ = writeln!(out, "|---|---|---|");
+    for r in rows {
+        let frames = match r.frames_to_target {
+            Some(f) => format!("{f} (FLIP {:.4})", r.flip_at),
+            None => format!("> {} (FLIP {:.4})", plan.max_frames, r.flip_at),
+        };
+        let _ = writeln!(
+            out,
+            "| {} | {:.2} % | {frames} |",
+            r.scene,
+            100.0 * r.relative_rms
+        );
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn image(values: impl Iterator<Item = f32>) -> HdrImage {
+        let pixels: Vec<[f32; 3]> = values.map(|v| [v; 3]).collect();
+        let mut img = HdrImage::new(pixels.len(), 1);
+        img.pixels = pixels;
+        img
+    }
+
+    /// Two estimates `m (1 +- e)` with independent signs: each has relative noise `e`.
+    #[test]
+    fn relative_rms_recovers_a_known_noise_level() {
+        let (m, e) = (2.0f32, 0.1f32);
+        let n = 10_000;
+        // Independent signs from two different bit patterns of the index.
+        let sign = |i: u32, k: u32| {
+            if (i.wrapping_mul(2654435761) >> k) & 1 == 0 {
+                1.0
+            } else {
+                -1.0
+            }
+        };
+        let a = image((0..n).map(|i| m * (1.0 + e * sign(i, 13))));
+        let b = image((0..n).map(|i| m * (1.0 + e * sign(i, 21))));
+        let r = relative_rms(&a, &b);
+        assert!((r - f64::from(e)).abs() < 0.01, "{r}");
+        assert_eq!(relative_rms(&a, &a), 0.0);
+        // Unlit pixels in both images do not count.
+        let mut dark = a.clone();
+        dark.pixels
+            .extend(std::iter::repeat_n([0.0; 3], n as usize));
+        let mut dark_b = b.clone();
+        dark_b
+            .pixels
+            .extend(std::iter::repeat_n([0.0; 3], n as usize));
+        assert!((relative_rms(&dark, &dark_b) - r).abs() < 1e-12);
+    }
+}
