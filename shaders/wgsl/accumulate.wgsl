@@ -14,9 +14,15 @@
 // through x_o perpendicular to the light's axis at distance d_o, dOmega = d_o / |p - x_l|^3 dp, so
 // the integrand is T S_d I d_o / |p - x_l|^3, with w_l = normalize(x_l - x_i). This equals the
 // surface integral of T S_d (I / |x_l - x_i|^2) (n_i . w_l) dA that the reference renderer takes.
+//
+// Camera layers (one per translucent object, seen from the camera) accumulate only the texels
+// that no fixed layer fully sees, where the combination pass may need them; the others are
+// marked unused (spare half = 0) on the camera layer's first frame and skipped after it. Their
+// running mean restarts whenever the camera moves (FrameRaw.views.z frames before this one).
 
 #include "inc/lights.wgsl"
 #include "inc/bssrdf.wgsl"
+#include "inc/layers.wgsl"
 
 @group(0) @binding(0) var<uniform> frame: FrameRaw;
 @group(0) @binding(1) var<storage, read> views: array<ViewRaw>;
@@ -131,13 +137,33 @@ fn light_contribution(li: u32, obj_id: u32, m: MaterialRaw, xo: vec3<f32>, no: v
     return sum / f32(n);
 }
 
+// Whether one of the fixed layers first..first + k sees the point x (normal n) with all four of
+// its bilinear taps, facing it squarely: then the combination pass finds the fixed layers'
+// radiance at x and at every pixel next to it, and the camera layer is not needed there. The
+// test is stricter than the combination's (any tap of any facing layer) so that pixels near the
+// edge of what the fixed layers see still find accumulated camera texels.
+fn fixed_layers_see(first: u32, k: u32, x: vec3<f32>, n: vec3<f32>) -> bool {
+    let ws = frame.size.w;
+    for (var j = 0u; j < k; j += 1u) {
+        let v = views[frame.views.x + first + j];
+        if (dot(n, v.axis.xyz) > 0.0) {
+            continue;
+        }
+        let taps = layer_taps(geometry, v, first + j, x, ws, frame.params.x, 2.0);
+        if (dot(taps.weight, vec4<f32>(1.0)) >= 0.999) {
+            return true;
+        }
+    }
+    return false;
+}
+
 @compute @workgroup_size(8, 8, 1)
 fn cs_main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let ws = frame.size.w;
     if (gid.x >= ws || gid.y >= ws) {
         return;
     }
-    let layer = gid.z;
+    let layer = gid.z + frame.views.w;
     let texel = textureLoad(geometry, vec2<i32>(gid.xy), i32(layer), 0).x;
     if (texel == EMPTY_TEXEL) {
         return;
@@ -145,26 +171,37 @@ fn cs_main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let view = views[frame.views.x + layer];
     let obj = view.info.x;
     let m = materials[obj];
-    let ndc = vec3<f32>(
+    let ndc = vec2<f32>(
         (f32(gid.x) + 0.5) / f32(ws) * 2.0 - 1.0,
         1.0 - (f32(gid.y) + 0.5) / f32(ws) * 2.0,
-        geometry_depth(texel),
     );
-    let xo = unproject(view.inv_view_proj, ndc);
+    let xo = layer_point(view, ndc, geometry_depth(texel));
     let no = geometry_normal(texel);
     let index = (layer * ws + gid.y) * ws + gid.x;
+    let camera = view.info.w == 1u;
+    let before = select(frame.seed.z, frame.views.z, camera);
+    if (camera) {
+        if (before > 0u) {
+            if (unpack2x16float(accum[index].y).y == 0.0) {
+                return;
+            }
+        } else if (fixed_layers_see(view.info.y, view.info.z, xo, no)) {
+            accum[index] = vec2<u32>(0u, 0u);
+            return;
+        }
+    }
     // One key per texel and frame, from the seed: rotations differ per texel and per frame.
-    let key = pcg(index ^ pcg(frame.seed.x ^ pcg(frame.seed.y ^ pcg(frame.seed.z))));
+    let key = pcg(index ^ pcg(frame.seed.x ^ pcg(frame.seed.y ^ pcg(before))));
     var l = vec3<f32>(0.0);
     for (var li = 0u; li < frame.counts.x; li += 1u) {
         l += light_contribution(li, obj + 1u, m, xo, no, key);
     }
     // Running mean in half precision, of radiance / scale: mean += (x - mean) / (n + 1), n frames
-    // before this one.
+    // before this one. The spare half is 1: the texel is in use.
     l /= frame.params.z;
-    let n = f32(frame.seed.z);
+    let n = f32(before);
     var mean = vec3<f32>(0.0);
-    if (frame.seed.z > 0u) {
+    if (before > 0u) {
         let old = accum[index];
         mean = vec3<f32>(unpack2x16float(old.x), unpack2x16float(old.y).x);
     }

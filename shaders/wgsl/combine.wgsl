@@ -1,12 +1,15 @@
 // Combination (METHOD.md section 5, step 3): the scene from the camera, in linear HDR.
-// Translucent points average the accumulated radiance maps over the layers that see them (depth
-// test with bias), times T(eta, n . w_o), plus GGX specular per light; opaque points are
-// Lambertian. Direct light is shadowed through the light maps. Pixels that see no object show the
-// environment map (equirectangular, lucent_formats::envlights convention) or the background colour.
+// Translucent points average the accumulated radiance maps over the fixed layers that see them
+// (depth test with bias), or where none does read their object's camera layer, times
+// T(eta, n . w_o), plus GGX specular per light; opaque points are Lambertian. A second target
+// records per pixel which layers gave the subsurface light, for the coverage count. Direct light
+// is shadowed through the light maps. Pixels that see no object show the environment map
+// (equirectangular, lucent_formats::envlights convention) or the background colour.
 
 #include "inc/lights.wgsl"
 #include "inc/shading.wgsl"
 #include "inc/mesh.wgsl"
+#include "inc/layers.wgsl"
 
 @group(1) @binding(0) var<uniform> frame: FrameRaw;
 @group(1) @binding(1) var<storage, read> views: array<ViewRaw>;
@@ -47,63 +50,119 @@ fn accumulated(index: u32) -> vec3<f32> {
     return vec3<f32>(unpack2x16float(a.x), unpack2x16float(a.y).x) * frame.params.z;
 }
 
-// Average over the radiance-map layers that see x (normal n) of the bilinearly interpolated
-// accumulated radiance; texels of another surface (depth differing by more than the bias) are
-// left out.
-fn subsurface(x: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
+// The bilinearly interpolated accumulated radiance of one layer at x (rgb) and the weight of the
+// taps that hold x's surface (a), with a depth tolerance of `texels` texels (layer_taps). Camera-layer texels that were not accumulated (spare half 0)
+// are left out.
+fn layer_radiance(layer: u32, x: vec3<f32>, texels: f32) -> vec4<f32> {
     let ws = frame.size.w;
-    let first = frame.views.x + object.info.z;
-    var total = vec3<f32>(0.0);
-    var weight = 0.0;
-    for (var k = 0u; k < object.info.w; k += 1u) {
-        let layer_view = views[first + k];
-        // A layer whose camera sees the surface from behind cannot see x (closed surfaces); this
-        // also keeps the far side of parts thinner than the bias (ears) from taking the near
-        // side's radiance. The margin allows for interpolated normals near silhouettes.
-        if (dot(n, layer_view.axis.xyz) > 0.2) {
+    let taps = layer_taps(geometry, views[frame.views.x + layer], layer, x, ws, frame.params.x, texels);
+    var sum = vec4<f32>(0.0);
+    for (var c = 0u; c < 4u; c += 1u) {
+        let w = taps.weight[c];
+        if (w <= 0.0) {
             continue;
         }
-        let layer = object.info.z + k;
-        let q = project(layer_view.view_proj, x);
-        let bias = (frame.params.x + 2.0 * layer_view.axis.w) / layer_view.extent.x;
-        let f = vec2<f32>(q.x * 0.5 + 0.5, 0.5 - q.y * 0.5) * f32(ws) - vec2<f32>(0.5);
-        let base = vec2<i32>(floor(f));
-        let fr = f - floor(f);
-        for (var c = 0u; c < 4u; c += 1u) {
-            let o = vec2<i32>(i32(c & 1u), i32(c >> 1u));
-            let t = base + o;
-            if (!in_map(t, ws)) {
-                continue;
-            }
-            let g = textureLoad(geometry, t, i32(layer), 0).x;
-            if (g == EMPTY_TEXEL || abs(q.z - geometry_depth(g)) > bias) {
-                continue;
-            }
-            let w2 = select(vec2<f32>(1.0) - fr, fr, vec2<i32>(o) == vec2<i32>(1));
-            let w = w2.x * w2.y;
-            total += w * accumulated((layer * ws + u32(t.y)) * ws + u32(t.x));
-            weight += w;
+        let t = tap_texel(taps, c);
+        let index = (layer * ws + u32(t.y)) * ws + u32(t.x);
+        if (unpack2x16float(accum[index].y).y == 0.0) {
+            continue;
+        }
+        sum += vec4<f32>(w * accumulated(index), w);
+    }
+    return sum;
+}
+
+// Which layers gave a translucent pixel its subsurface light (the coverage target's codes,
+// counted by coverage.wgsl): the fixed layers, only the camera layer, or none (a hole).
+const SEEN_FIXED: u32 = 1u;
+const SEEN_CAMERA: u32 = 2u;
+const SEEN_NONE: u32 = 3u;
+
+struct Subsurface {
+    radiance: vec3<f32>,
+    seen: u32,
+}
+
+// Average over the fixed radiance-map layers that see x (normal n); where none does, the
+// object's camera layer, which sees what the camera sees.
+fn subsurface(x: vec3<f32>, n: vec3<f32>) -> Subsurface {
+    let first = frame.views.x + object.info.z;
+    var sum = vec4<f32>(0.0);
+    for (var k = 0u; k < object.info.w; k += 1u) {
+        if (faces_layer(views[first + k], x, n)) {
+            sum += layer_radiance(object.info.z + k, x, 2.0);
         }
     }
-    if (weight <= 0.0) {
-        return vec3<f32>(0.0);
+    if (sum.w > 0.0) {
+        return Subsurface(sum.xyz / sum.w, SEEN_FIXED);
     }
-    return total / weight;
+    let camera_view = views[frame.views.x + object.camera.x];
+    let camera = layer_radiance(object.camera.x, x, camera_layer_texels(camera_view, x, n));
+    if (camera.w > 0.0) {
+        return Subsurface(camera.xyz / camera.w, SEEN_CAMERA);
+    }
+    let near = camera_texels_around(object.camera.x, x, camera_layer_texels(camera_view, x, n));
+    if (near.w > 0.0) {
+        return Subsurface(near.xyz / near.w, SEEN_CAMERA);
+    }
+    return Subsurface(vec3<f32>(0.0), SEEN_NONE);
+}
+
+// The mean of the accumulated camera-layer texels of x's surface in the 4 x 4 block around x's
+// projection: for parts thinner than a texel (horns, claws), whose pixel centre the camera hits
+// while the four nearest texel centres miss them.
+fn camera_texels_around(layer: u32, x: vec3<f32>, texels: f32) -> vec4<f32> {
+    let ws = frame.size.w;
+    let v = views[frame.views.x + layer];
+    let q = project(v.view_proj, x);
+    let depth = layer_depth(v, x);
+    let bias = (frame.params.x + texels * v.axis.w) / v.extent.x;
+    let f = vec2<f32>(q.x * 0.5 + 0.5, 0.5 - q.y * 0.5) * f32(ws) - vec2<f32>(0.5);
+    let base = vec2<i32>(floor(f)) - vec2<i32>(1);
+    var sum = vec4<f32>(0.0);
+    for (var c = 0u; c < 16u; c += 1u) {
+        let t = base + vec2<i32>(i32(c % 4u), i32(c / 4u));
+        if (!in_map(t, ws)) {
+            continue;
+        }
+        let g = textureLoad(geometry, t, i32(layer), 0).x;
+        if (g == EMPTY_TEXEL || abs(depth - geometry_depth(g)) > bias) {
+            continue;
+        }
+        let index = (layer * ws + u32(t.y)) * ws + u32(t.x);
+        if (unpack2x16float(accum[index].y).y != 0.0) {
+            sum += vec4<f32>(accumulated(index), 1.0);
+        }
+    }
+    return sum;
+}
+
+struct CombineOut {
+    @location(0) colour: vec4<f32>,
+    // 0 for opaque objects and the background, else SEEN_FIXED, SEEN_CAMERA or SEEN_NONE.
+    @location(1) seen: u32,
 }
 
 @fragment
-fn fs_main(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f32> {
+fn fs_main(in: VertexOut, @builtin(front_facing) front: bool) -> CombineOut {
     let x = in.world;
     var n = normalize(in.normal);
-    if (!front) {
+    let wo = normalize(view.eye.xyz - x);
+    // The back of a triangle (an open mesh seen from behind) is shaded with the normal turned
+    // towards the viewer, unless the vertex normal already faces the viewer: then the triangle's
+    // winding is inverted (scanned meshes have such triangles at non-manifold edges) and turning
+    // the normal would make an outer surface point inwards, leaving it black.
+    if (!front && dot(n, wo) < 0.0) {
         n = -n;
     }
-    let wo = normalize(view.eye.xyz - x);
     var colour = vec3<f32>(0.0);
+    var seen = 0u;
     let translucent = object.info.y == 1u;
     if (translucent) {
         let eta = object.surface.x;
-        colour = fresnel_t(clamp(dot(n, wo), 0.0, 1.0), eta) * subsurface(x, n);
+        let s = subsurface(x, n);
+        colour = fresnel_t(clamp(dot(n, wo), 0.0, 1.0), eta) * s.radiance;
+        seen = s.seen;
     }
     for (var li = 0u; li < frame.counts.x; li += 1u) {
         let inc = incident(lights[li], x);
@@ -118,7 +177,7 @@ fn fs_main(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) ve
             colour += lambert(object.surface.xyz) * lit;
         }
     }
-    return vec4<f32>(colour, 1.0);
+    return CombineOut(vec4<f32>(colour, 1.0), seen);
 }
 
 struct BackgroundOut {
@@ -159,13 +218,13 @@ fn sample_background(uv: vec2<f32>) -> vec3<f32> {
 }
 
 @fragment
-fn fs_background(in: BackgroundOut) -> @location(0) vec4<f32> {
+fn fs_background(in: BackgroundOut) -> CombineOut {
     if (frame.seed.w == 0u) {
-        return vec4<f32>(frame.background.xyz, 1.0);
+        return CombineOut(vec4<f32>(frame.background.xyz, 1.0), 0u);
     }
     let ndc = vec2<f32>(in.clip.x / f32(frame.size.x) * 2.0 - 1.0, 1.0 - in.clip.y / f32(frame.size.y) * 2.0);
     let camera = views[0];
     let far = unproject(camera.inv_view_proj, vec3<f32>(ndc, 0.5));
     let d = normalize(far - camera.eye.xyz);
-    return vec4<f32>(sample_background(direction_to_uv(d)), 1.0);
+    return CombineOut(vec4<f32>(sample_background(direction_to_uv(d)), 1.0), 0u);
 }

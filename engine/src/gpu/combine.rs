@@ -1,9 +1,10 @@
 //! The combination pass (METHOD.md section 5, step 3): background, then every object from the
 //! camera into the linear HDR target (translucent: radiance maps times T(eta, w_o) plus
-//! specular; opaque: Lambertian), with light-map shadows.
+//! specular; opaque: Lambertian), with light-map shadows, and per pixel which radiance layers
+//! gave the subsurface light into the coverage target (counted by [`super::coverage`]).
 
 use super::bind::{self, Inputs, clear_colour, mesh_pipeline, shader, slots, target};
-use super::targets::{HDR, Targets};
+use super::targets::{COVERAGE, HDR, Targets};
 
 pub struct CombinePass {
     objects: wgpu::RenderPipeline,
@@ -37,7 +38,7 @@ impl CombinePass {
             "combine objects",
             &module,
             &pipeline_layout,
-            &[target(HDR)],
+            &[target(HDR), target(COVERAGE)],
         );
         let background = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
             label: Some("combine background"),
@@ -58,7 +59,7 @@ impl CombinePass {
                 module: &module,
                 entry_point: Some("fs_background"),
                 compilation_options: Default::default(),
-                targets: &[target(HDR)],
+                targets: &[target(HDR), target(COVERAGE)],
             }),
             multiview_mask: None,
             cache: None,
@@ -102,7 +103,10 @@ impl CombinePass {
         } = *inputs;
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("combine"),
-            color_attachments: &[clear_colour(&targets.hdr_view, wgpu::Color::BLACK)],
+            color_attachments: &[
+                clear_colour(&targets.hdr_view, wgpu::Color::BLACK),
+                clear_colour(&targets.coverage, wgpu::Color::TRANSPARENT),
+            ],
             depth_stencil_attachment: Some(bind::clear_depth(&targets.camera_depth)),
             timestamp_writes: timing.and_then(|t| t.render(3, true, true)),
             ..Default::default()

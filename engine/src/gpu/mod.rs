@@ -3,11 +3,13 @@
 //!
 //! - [`context`]: the device; [`renderer::Renderer`]: the passes and their state;
 //! - [`render_headless`]: a whole off-screen render, for `lucent render` and the tests;
-//! - [`memory`]: what the GPU allocations add up to; [`raw`]: the GPU layouts.
+//! - [`memory`]: what the GPU allocations add up to; [`raw`]: the GPU layouts;
+//! - [`coverage`]: how many visible translucent pixels no radiance layer sees.
 
 mod bind;
 mod combine;
 pub mod context;
+pub mod coverage;
 mod lightmap;
 pub mod memory;
 mod mesh;

@@ -1,7 +1,8 @@
 //! Radiance maps (METHOD.md section 5, step 2): the geometry pass renders each translucent object
-//! from its K directions into depth + normal layers (only when the geometry changes); the
-//! accumulation pass, a compute shader over every layer texel, adds one frame of BSSRDF samples
-//! from the light maps to the running mean.
+//! from its K directions into depth + normal layers (only when the geometry changes), and from
+//! the camera into its camera layer (also when the camera moves); the accumulation pass, a
+//! compute shader over every layer texel, adds one frame of BSSRDF samples from the light maps
+//! to the running mean.
 
 use super::bind::{self, Inputs, clear_colour, clear_depth, mesh_pipeline, shader, slots, target};
 use super::targets::{GEOMETRY, Targets};
@@ -38,7 +39,13 @@ impl GeometryPass {
         }
     }
 
-    pub fn encode(&self, encoder: &mut wgpu::CommandEncoder, inputs: &Inputs<'_>) {
+    /// Renders the layers in `layers` (the fixed ones, the camera ones, or all).
+    pub fn encode(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        inputs: &Inputs<'_>,
+        layers: std::ops::Range<u32>,
+    ) {
         let Inputs {
             targets,
             draw,
@@ -53,7 +60,8 @@ impl GeometryPass {
             if kind != 1 {
                 continue;
             }
-            for layer in first..first + count {
+            let object_layers = (first..first + count).chain([o.camera[0]]);
+            for layer in object_layers.filter(|l| layers.contains(l)) {
                 let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                     label: Some("radiance geometry"),
                     color_attachments: &[clear_colour(
@@ -62,7 +70,7 @@ impl GeometryPass {
                     )],
                     depth_stencil_attachment: Some(clear_depth(&targets.geometry_depth)),
                     timestamp_writes: timing
-                        .and_then(|t| t.render(1, layer == 0, layer + 1 == scene.layers)),
+                        .and_then(|t| t.render(1, layer == layers.start, layer + 1 == layers.end)),
                     ..Default::default()
                 });
                 pass.set_pipeline(&self.pipeline);
@@ -133,15 +141,17 @@ impl AccumulatePass {
         })
     }
 
+    /// Accumulates the layers in `layers`; the first must be the dispatch base the frame's
+    /// constants name (`FrameRaw::views[3]`).
     pub fn encode(
         &self,
         encoder: &mut wgpu::CommandEncoder,
         group: &wgpu::BindGroup,
         radiance_size: u32,
-        layers: u32,
+        layers: std::ops::Range<u32>,
         timing: Option<&Profiler>,
     ) {
-        if layers == 0 {
+        if layers.is_empty() {
             return;
         }
         let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
@@ -151,6 +161,6 @@ impl AccumulatePass {
         pass.set_pipeline(&self.pipeline);
         pass.set_bind_group(0, group, &[]);
         let groups = radiance_size.div_ceil(GROUP);
-        pass.dispatch_workgroups(groups, groups, layers);
+        pass.dispatch_workgroups(groups, groups, layers.len() as u32);
     }
 }

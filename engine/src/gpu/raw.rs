@@ -1,10 +1,12 @@
 //! GPU layouts of the per-frame data (the Rust twin of `shaders/wgsl/inc/frame.wgsl`: same
 //! names, same field order) and their construction from [`FrameData`]: the camera, one view per
-//! light map (fitted to the scene bounds) and one orthographic view per radiance-map layer
-//! (fitted to its object's bounds).
+//! light map (fitted to the scene bounds), one orthographic view per fixed radiance-map layer
+//! (fitted to its object's bounds) and, per translucent object, one perspective layer from the
+//! camera itself (fitted to the object's screen rectangle), which fills what the fixed layers
+//! cannot see.
 
 use crate::bssrdf::MaterialRaw;
-use crate::extract::{FrameData, LightData, ObjectKind};
+use crate::extract::{CameraData, FrameData, LightData, ObjectKind};
 use glam::{Mat4, Vec3};
 
 /// Global constants of one frame (see `FrameRaw` in `inc/frame.wgsl`).
@@ -21,7 +23,8 @@ pub struct FrameRaw {
     /// the radiance maps hold radiance / scale in half floats (see [`accumulation_scale`]).
     pub params: [f32; 4],
     pub background: [f32; 4],
-    /// (index of the first radiance-layer view, light-map layers, 0, 0)
+    /// (index of the first radiance-layer view, light-map layers, frames accumulated in the
+    /// camera layers before this one, first layer of the accumulation dispatch)
     pub views: [u32; 4],
 }
 
@@ -36,9 +39,10 @@ pub struct ViewRaw {
     pub eye: [f32; 4],
     /// Unit viewing direction; w = world units per texel at the view's focus.
     pub axis: [f32; 4],
-    /// (object index for radiance layers, 0, 0, 0)
+    /// Radiance layers: (object index, the object's first fixed layer, its K, 1 for the camera
+    /// layer and 0 for a fixed one).
     pub info: [u32; 4],
-    /// (far - near in world units, 0, 0, 0)
+    /// (far - near, near: distances along `axis` from the eye, in world units, 0, 0)
     pub extent: [f32; 4],
     pub pad: [[f32; 4]; 4],
 }
@@ -52,7 +56,9 @@ pub struct ObjectRaw {
     pub info: [u32; 4],
     /// Opaque: albedo. Translucent: (eta, roughness, 0, 0).
     pub surface: [f32; 4],
-    pub pad: [[f32; 4]; 10],
+    /// (the translucent object's camera layer, 0, 0, 0)
+    pub camera: [u32; 4],
+    pub pad: [[f32; 4]; 9],
 }
 
 /// A light: kind 0 directional (`dir` towards the light, `colour` irradiance), kind 1 point
@@ -150,8 +156,11 @@ pub struct SceneRaw {
     pub lights: Vec<LightRaw>,
     /// One per object (zeroed for opaque ones), indexed like `objects`.
     pub materials: Vec<MaterialRaw>,
-    /// Total radiance layers over all translucent objects.
+    /// Total radiance layers over all translucent objects: the fixed ones (the sum of K), then
+    /// one camera layer per translucent object.
     pub layers: u32,
+    /// The first camera layer (= the number of fixed layers).
+    pub first_camera_layer: u32,
     /// Light-map layers over all lights (one per directional light, one or six per point light).
     pub light_layers: u32,
     /// Index in `views` of the first radiance layer (after the camera and the light maps).
@@ -166,23 +175,30 @@ fn up_for(axis: Vec3) -> Vec3 {
     }
 }
 
-fn view_raw(
-    view: Mat4,
-    proj: Mat4,
+/// Where a view sits and how far its depth range reaches.
+struct Frustum {
     eye: Vec3,
     perspective: bool,
+    /// Unit viewing direction.
     axis: Vec3,
+    /// World units per texel at the view's focus.
     texel: f32,
-    span: f32,
-) -> ViewRaw {
-    let vp = proj * view;
+    /// Near and far distances along `axis` from the eye.
+    near: f32,
+    far: f32,
+}
+
+fn view_raw(view_proj: Mat4, f: Frustum) -> ViewRaw {
     ViewRaw {
-        view_proj: vp.to_cols_array_2d(),
-        inv_view_proj: vp.inverse().to_cols_array_2d(),
-        eye: eye.extend(if perspective { 1.0 } else { 0.0 }).to_array(),
-        axis: axis.extend(texel).to_array(),
+        view_proj: view_proj.to_cols_array_2d(),
+        inv_view_proj: view_proj.inverse().to_cols_array_2d(),
+        eye: f
+            .eye
+            .extend(if f.perspective { 1.0 } else { 0.0 })
+            .to_array(),
+        axis: f.axis.extend(f.texel).to_array(),
         info: [0; 4],
-        extent: [span, 0.0, 0.0, 0.0],
+        extent: [f.far - f.near, f.near, 0.0, 0.0],
         pad: [[0.0; 4]; 4],
     }
 }
@@ -193,15 +209,75 @@ pub fn ortho_view(s: Sphere, direction: Vec3, size: u32) -> ViewRaw {
     let r = s.radius;
     let eye = s.centre + direction * (2.0 * r);
     let view = glam::camera::rh::view::look_at_mat4(eye, s.centre, up_for(direction));
-    let proj = glam::camera::rh::proj::directx::orthographic(-r, r, -r, r, 0.5 * r, 3.5 * r);
+    let (near, far) = (0.5 * r, 3.5 * r);
+    let proj = glam::camera::rh::proj::directx::orthographic(-r, r, -r, r, near, far);
     view_raw(
-        view,
-        proj,
-        eye,
-        false,
-        -direction,
-        2.0 * r / size as f32,
-        3.0 * r,
+        proj * view,
+        Frustum {
+            eye,
+            perspective: false,
+            axis: -direction,
+            texel: 2.0 * r / size as f32,
+            near,
+            far,
+        },
+    )
+}
+
+/// The camera layer of an object (bounding sphere `s`): the camera's own perspective, with the
+/// depth range fitted to the sphere and the image cropped to the sphere's screen rectangle, so
+/// that its `size` x `size` texels all fall on or near the object. Seen from the camera's eye,
+/// it holds exactly the surface the camera sees, whatever the K fixed directions miss.
+pub fn camera_layer_view(cam: &CameraData, s: Sphere, size: u32) -> ViewRaw {
+    let forward = -cam.view.row(2).truncate();
+    let dist = (s.centre - cam.eye).dot(forward);
+    // A quarter of the radius to spare at both ends keeps the object's depths inside (0, 1),
+    // so no covered texel reads as empty (see `pack_geometry` in `inc/frame.wgsl`). A camera
+    // inside the sphere sees from just in front of the eye.
+    let far = (dist + 1.25 * s.radius).max(1e-6);
+    let near = (dist - 1.25 * s.radius).max(far * 1e-4);
+    let proj = glam::camera::rh::proj::directx::perspective(cam.fov_y_rad, cam.aspect, near, far);
+    let view_proj = proj * cam.view;
+    // The screen rectangle of the sphere's bounding cube; the whole screen when a corner lies
+    // behind the eye (its projection is unbounded).
+    let (mut lo, mut hi) = (glam::Vec2::splat(1.0), glam::Vec2::splat(-1.0));
+    for i in 0..8 {
+        let sign = |bit: i32| if i & bit == 0 { -1.0 } else { 1.0 };
+        let corner = s.centre + s.radius * Vec3::new(sign(1), sign(2), sign(4));
+        let c = view_proj * corner.extend(1.0);
+        if c.w <= near * 0.5 {
+            lo = glam::Vec2::splat(-1.0);
+            hi = glam::Vec2::splat(1.0);
+            break;
+        }
+        let p = glam::Vec2::new(c.x, c.y) / c.w;
+        lo = lo.min(p);
+        hi = hi.max(p);
+    }
+    let lo = lo.clamp(glam::Vec2::splat(-1.0), glam::Vec2::splat(1.0));
+    let hi = hi.clamp(glam::Vec2::splat(-1.0), glam::Vec2::splat(1.0));
+    let half = ((hi - lo) * 0.5).max(glam::Vec2::splat(1e-3));
+    let centre = (hi + lo) * 0.5;
+    // Maps the rectangle onto the whole layer, in clip space (x' = (x - centre w) / half).
+    let crop = Mat4::from_cols(
+        glam::Vec4::new(1.0 / half.x, 0.0, 0.0, 0.0),
+        glam::Vec4::new(0.0, 1.0 / half.y, 0.0, 0.0),
+        glam::Vec4::Z,
+        glam::Vec4::new(-centre.x / half.x, -centre.y / half.y, 0.0, 1.0),
+    );
+    // Texel size at the far side of the object, the largest over the object's depth range.
+    let tan = (cam.fov_y_rad * 0.5).tan();
+    let texel = 2.0 * far * tan * (half.x * cam.aspect).max(half.y) / size as f32;
+    view_raw(
+        crop * view_proj,
+        Frustum {
+            eye: cam.eye,
+            perspective: true,
+            axis: forward,
+            texel,
+            near,
+            far,
+        },
     )
 }
 
@@ -230,7 +306,17 @@ fn point_views(position: Vec3, s: Sphere, size: u32) -> (Vec<ViewRaw>, f32) {
         let view = glam::camera::rh::view::look_at_mat4(position, position + axis, up_for(axis));
         let proj = glam::camera::rh::proj::directx::perspective(2.0 * half, 1.0, near, far);
         let texel = 2.0 * dist * half.tan() / size as f32;
-        let v = view_raw(view, proj, position, true, axis, texel, far - near);
+        let v = view_raw(
+            proj * view,
+            Frustum {
+                eye: position,
+                perspective: true,
+                axis,
+                texel,
+                near,
+                far,
+            },
+        );
         return (vec![v], dist);
     }
     let near = s.radius * 1e-3;
@@ -242,7 +328,17 @@ fn point_views(position: Vec3, s: Sphere, size: u32) -> (Vec<ViewRaw>, f32) {
         .map(|&axis| {
             let view =
                 glam::camera::rh::view::look_at_mat4(position, position + axis, up_for(axis));
-            view_raw(view, proj, position, true, axis, texel, far - near)
+            view_raw(
+                proj * view,
+                Frustum {
+                    eye: position,
+                    perspective: true,
+                    axis,
+                    texel,
+                    near,
+                    far,
+                },
+            )
         })
         .collect();
     (views, dist)
@@ -266,13 +362,15 @@ pub fn build(frame: &FrameData, mesh_bounds: &[(Vec3, Vec3)]) -> SceneRaw {
         .expect("a validated scene has at least one object");
     let cam = &frame.camera;
     let mut views = vec![view_raw(
-        cam.view,
-        cam.proj,
-        cam.eye,
-        true,
-        -cam.view.row(2).truncate(),
-        0.0,
-        0.0,
+        cam.proj * cam.view,
+        Frustum {
+            eye: cam.eye,
+            perspective: true,
+            axis: -cam.view.row(2).truncate(),
+            texel: 0.0,
+            near: 0.0,
+            far: 0.0,
+        },
     )];
     let mut lights = Vec::new();
     let mut light_layers = 0u32;
@@ -314,7 +412,8 @@ pub fn build(frame: &FrameData, mesh_bounds: &[(Vec3, Vec3)]) -> SceneRaw {
             model: o.model.to_cols_array_2d(),
             info: [i as u32 + 1, 0, 0, 0],
             surface: [0.0; 4],
-            pad: [[0.0; 4]; 10],
+            camera: [0; 4],
+            pad: [[0.0; 4]; 9],
         };
         match &o.kind {
             ObjectKind::Opaque(op) => {
@@ -328,15 +427,28 @@ pub fn build(frame: &FrameData, mesh_bounds: &[(Vec3, Vec3)]) -> SceneRaw {
                 raw.info = [i as u32 + 1, 1, layers, directions.len() as u32];
                 raw.surface = [material.medium.eta, material.roughness, 0.0, 0.0];
                 materials.push(MaterialRaw::new(&material.medium));
+                let k = directions.len() as u32;
                 for d in directions {
                     let mut v = ortho_view(spheres[i], *d, s.radiance_size);
-                    v.info[0] = i as u32;
+                    v.info = [i as u32, layers, k, 0];
                     views.push(v);
                 }
-                layers += directions.len() as u32;
+                layers += k;
             }
         }
         objects.push(raw);
+    }
+    // The camera layers follow every fixed layer, in object order.
+    let first_camera_layer = layers;
+    for (i, raw) in objects.iter_mut().enumerate() {
+        if raw.info[1] != 1 {
+            continue;
+        }
+        let mut v = camera_layer_view(cam, spheres[i], s.radiance_size);
+        v.info = [i as u32, raw.info[2], raw.info[3], 1];
+        views.push(v);
+        raw.camera[0] = layers;
+        layers += 1;
     }
     SceneRaw {
         views,
@@ -344,6 +456,7 @@ pub fn build(frame: &FrameData, mesh_bounds: &[(Vec3, Vec3)]) -> SceneRaw {
         lights,
         materials,
         layers,
+        first_camera_layer,
         light_layers,
         first_layer_view,
     }
@@ -366,6 +479,49 @@ mod tests {
             assert!(c.x.abs() <= 1.0 + 1e-5 && c.y.abs() <= 1.0 + 1e-5, "{c}");
             assert!(c.z > 1.0 / 6.0 - 1e-5 && c.z < 5.0 / 6.0 + 1e-5, "{c}");
         }
+    }
+
+    /// The camera layer must hold every point of the object's sphere the camera sees, inside
+    /// its depth range (else the rasteriser clips it), and crop to the sphere (else it wastes
+    /// texels); its linear layer depth must match the projection's ray.
+    #[test]
+    fn camera_layer_holds_the_sphere_and_crops_to_it() {
+        let camera = crate::world::Camera {
+            eye: Vec3::new(0.0, 1.0, 10.0),
+            target: Vec3::ZERO,
+            up: Vec3::Y,
+            fov_y_deg: 40.0,
+        };
+        let cam = CameraData::new(&camera, 160, 90);
+        let s = Sphere {
+            centre: Vec3::new(1.5, 0.5, 0.0),
+            radius: 1.0,
+        };
+        let v = camera_layer_view(&cam, s, 64);
+        let vp = Mat4::from_cols_array_2d(&v.view_proj);
+        let axis = Vec3::from_slice(&v.axis[..3]);
+        let eye = Vec3::from_slice(&v.eye[..3]);
+        let mut reach = 0.0f32;
+        for i in 0..400 {
+            // Fibonacci points on the sphere.
+            let z = 1.0 - (i as f32 + 0.5) / 200.0;
+            let phi = i as f32 * 2.399_963;
+            let r = (1.0 - z * z).sqrt();
+            let p = s.centre + s.radius * Vec3::new(r * phi.cos(), r * phi.sin(), z);
+            let c = vp.project_point3(p);
+            assert!(c.x.abs() <= 1.0 + 1e-4 && c.y.abs() <= 1.0 + 1e-4, "{c}");
+            assert!(c.z > 0.0 && c.z < 1.0, "{c}");
+            let depth = ((p - eye).dot(axis) - v.extent[1]) / v.extent[0];
+            assert!(depth > 0.0 && depth < 1.0, "{depth}");
+            // The point back from the ray through its projection at that linear depth.
+            let inv = Mat4::from_cols_array_2d(&v.inv_view_proj);
+            let near = inv.project_point3(Vec3::new(c.x, c.y, 0.0));
+            let far = inv.project_point3(Vec3::new(c.x, c.y, 1.0));
+            let back = near.lerp(far, depth);
+            assert!((back - p).length() < 1e-3, "{back} vs {p}");
+            reach = reach.max(c.x.abs()).max(c.y.abs());
+        }
+        assert!(reach > 0.8, "the sphere reaches only {reach} of the layer");
     }
 
     #[test]

@@ -7,10 +7,15 @@
 //! result changes (lights, objects, materials, N, M, model, seed, map sizes). The camera, the
 //! output size (only the camera targets are remade), the exposure and the depth bias never
 //! restart it. Unchanged data is never uploaded again.
+//!
+//! The camera layers (one per translucent object, seen from the camera: they fill what the K
+//! fixed directions miss) are the exception: their geometry is made again and their
+//! accumulation restarts when the camera moves, and only theirs.
 
 use super::bind::Inputs;
 use super::combine::CombinePass;
 use super::context::{GpuContext, GpuError};
+use super::coverage::{Coverage, CoveragePass, CoverageReadback};
 use super::lightmap::LightMapPass;
 use super::memory::MemoryReport;
 use super::mesh::GpuMesh;
@@ -53,6 +58,7 @@ struct State {
     draw: wgpu::BindGroup,
     accumulate: wgpu::BindGroup,
     combine: wgpu::BindGroup,
+    coverage: wgpu::BindGroup,
     uploaded: Option<Uploaded>,
 }
 
@@ -64,8 +70,12 @@ pub struct Renderer {
     geometry: GeometryPass,
     accumulate: AccumulatePass,
     combine: CombinePass,
+    coverage: CoveragePass,
+    coverage_readback: CoverageReadback,
     state: Option<State>,
     accumulated: u32,
+    /// Frames summed into the camera layers since the camera last moved.
+    camera_accumulated: u32,
     profiler: Option<Profiler>,
     timings: Option<PassTimings>,
 }
@@ -89,9 +99,12 @@ impl Renderer {
             geometry: GeometryPass::new(device, &draw_layout),
             accumulate: AccumulatePass::new(device),
             combine: CombinePass::new(device, &draw_layout),
+            coverage: CoveragePass::new(device),
+            coverage_readback: CoverageReadback::new(device),
             draw_layout,
             state: None,
             accumulated: 0,
+            camera_accumulated: 0,
             profiler: None,
             timings: None,
         })
@@ -101,6 +114,19 @@ impl Renderer {
     /// [`MAX_ACCUMULATED_FRAMES`]).
     pub fn accumulated_frames(&self) -> u32 {
         self.accumulated
+    }
+
+    /// Pixel coverage counts (`None` before the first frame): with `wait`, those of the last
+    /// frame rendered (waiting for the GPU); without, the newest that have come back, a frame
+    /// or two behind (for the player, which must not stall).
+    pub fn coverage(&mut self, ctx: &GpuContext, wait: bool) -> Option<Coverage> {
+        let counts = &self.state.as_ref()?.targets.coverage_counts;
+        if wait {
+            self.coverage_readback
+                .read_now(&ctx.device, &ctx.queue, counts)
+        } else {
+            self.coverage_readback.latest(&ctx.device)
+        }
     }
 
     /// Turns per-pass GPU timings on or off; returns whether the device can take them. While on,
@@ -166,6 +192,7 @@ impl Renderer {
             }) == layout
         {
             st.targets.resize(device, layout.size);
+            st.coverage = self.coverage.bind_group(device, &st.targets);
         }
         if self
             .state
@@ -182,6 +209,7 @@ impl Renderer {
                 ),
                 accumulate: self.accumulate.bind_group(device, &targets),
                 combine: self.combine.bind_group(device, &targets),
+                coverage: self.coverage.bind_group(device, &targets),
                 targets,
                 uploaded: None,
             });
@@ -202,15 +230,18 @@ impl Renderer {
             .map(|b| std::sync::Arc::as_ptr(b) as usize)
             .unwrap_or(0);
 
-        // What changed since the last upload (everything, the first time).
+        // What changed since the last upload (everything, the first time). Views: the camera,
+        // the light maps (1..nl), the fixed layers (nl..nc), the camera layers (nc..).
         let nl = scene.first_layer_view as usize;
+        let nc = nl + scene.first_camera_layer as usize;
         let old = state.uploaded.as_ref();
         let camera_changed = old.is_none_or(|o| o.scene.views[0] != scene.views[0]);
         let lights_changed = old.is_none_or(|o| {
             o.scene.lights != scene.lights || o.scene.views[1..nl] != scene.views[1..nl]
         });
         let objects_changed = old.is_none_or(|o| o.scene.objects != scene.objects);
-        let layers_changed = old.is_none_or(|o| o.scene.views[nl..] != scene.views[nl..]);
+        let layers_changed = old.is_none_or(|o| o.scene.views[nl..nc] != scene.views[nl..nc]);
+        let camera_layers_changed = old.is_none_or(|o| o.scene.views[nc..] != scene.views[nc..]);
         let materials_changed = old.is_none_or(|o| o.scene.materials != scene.materials);
         let pattern_changed =
             old.is_none_or(|o| (o.accum.disk_points, o.accum.seed) != (s.disk_points, s.seed));
@@ -221,12 +252,25 @@ impl Renderer {
         if redo_light_maps || redo_geometry || materials_changed || key_changed {
             self.accumulated = 0;
         }
+        // The camera layers hold what the fixed layers miss: they restart with them, and when
+        // they move with the camera.
+        let redo_camera_geometry = redo_geometry || camera_layers_changed;
+        if self.accumulated == 0 || redo_camera_geometry {
+            self.camera_accumulated = 0;
+        }
 
         if camera_changed {
             queue.write_buffer(&t.views, 0, bytemuck::bytes_of(&scene.views[0]));
         }
         if lights_changed || layers_changed {
-            queue.write_buffer(&t.views, SLOT, bytemuck::cast_slice(&scene.views[1..]));
+            queue.write_buffer(&t.views, SLOT, bytemuck::cast_slice(&scene.views[1..nc]));
+        }
+        if camera_layers_changed {
+            queue.write_buffer(
+                &t.views,
+                nc as u64 * SLOT,
+                bytemuck::cast_slice(&scene.views[nc..]),
+            );
         }
         if lights_changed && !scene.lights.is_empty() {
             queue.write_buffer(&t.lights, 0, bytemuck::cast_slice(&scene.lights));
@@ -244,6 +288,15 @@ impl Renderer {
         if let (true, Some(bg)) = (background_changed, &frame.background) {
             upload_background(queue, &t.background, bg);
         }
+        // The accumulation covers every layer while the fixed ones refine, then the camera
+        // layers alone.
+        let fixed_refine = self.accumulated < MAX_ACCUMULATED_FRAMES;
+        let camera_refine = self.camera_accumulated < MAX_ACCUMULATED_FRAMES;
+        let accumulate_layers = match (fixed_refine, camera_refine) {
+            (true, _) => 0..scene.layers,
+            (false, true) => scene.first_camera_layer..scene.layers,
+            (false, false) => 0..0,
+        };
         let frame_raw = FrameRaw {
             size: [s.size.0, s.size.1, s.light_size, s.radiance_size],
             counts: [
@@ -268,7 +321,12 @@ impl Renderer {
                 0.0,
             ],
             background: [s.background[0], s.background[1], s.background[2], 1.0],
-            views: [scene.first_layer_view, scene.light_layers, 0, 0],
+            views: [
+                scene.first_layer_view,
+                scene.light_layers,
+                self.camera_accumulated,
+                accumulate_layers.start,
+            ],
         };
         queue.write_buffer(&t.frame, 0, bytemuck::bytes_of(&frame_raw));
 
@@ -279,7 +337,15 @@ impl Renderer {
         });
         let timing = self.profiler.as_ref();
         let light_maps = redo_light_maps && !scene.lights.is_empty();
-        let geometry = redo_geometry && scene.layers > 0;
+        // The layers whose geometry is made again: all, or only the camera layers.
+        let geometry_layers = if redo_geometry {
+            0..scene.layers
+        } else if redo_camera_geometry {
+            scene.first_camera_layer..scene.layers
+        } else {
+            0..0
+        };
+        let geometry = !geometry_layers.is_empty();
         let inputs = Inputs {
             targets: t,
             draw: &state.draw,
@@ -292,29 +358,39 @@ impl Renderer {
             self.lightmap.encode(&mut encoder, &inputs);
         }
         if geometry {
-            self.geometry.encode(&mut encoder, &inputs);
+            self.geometry.encode(&mut encoder, &inputs, geometry_layers);
         }
-        let accumulate = scene.layers > 0 && self.accumulated < MAX_ACCUMULATED_FRAMES;
+        let accumulate = !accumulate_layers.is_empty();
         if accumulate {
             self.accumulate.encode(
                 &mut encoder,
                 &state.accumulate,
                 s.radiance_size,
-                scene.layers,
+                accumulate_layers,
                 timing,
             );
         }
         self.combine.encode(&mut encoder, &inputs, &state.combine);
+        self.coverage.encode(&mut encoder, &state.coverage, t);
+        let copied = self
+            .coverage_readback
+            .copy(&mut encoder, &t.coverage_counts);
         if let Some(p) = timing {
             p.resolve(&mut encoder);
         }
         queue.submit([encoder.finish()]);
+        if copied {
+            self.coverage_readback.submitted();
+        }
         if let Some(p) = timing {
             self.timings = Some(p.read(ctx, [light_maps, geometry, accumulate, true]));
         }
 
-        if self.accumulated < MAX_ACCUMULATED_FRAMES {
+        if fixed_refine {
             self.accumulated += 1;
+        }
+        if camera_refine && scene.layers > scene.first_camera_layer {
+            self.camera_accumulated += 1;
         }
         state.uploaded = Some(Uploaded {
             scene,

@@ -12,6 +12,8 @@ pub const LIGHTMAP_NORMAL: wgpu::TextureFormat = wgpu::TextureFormat::R32Uint;
 pub const GEOMETRY: wgpu::TextureFormat = wgpu::TextureFormat::R32Uint;
 pub const DEPTH: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 pub const HDR: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
+/// Per camera pixel, which radiance layers gave it its subsurface light (`combine.wgsl`).
+pub const COVERAGE: wgpu::TextureFormat = wgpu::TextureFormat::R32Uint;
 /// Bytes per accumulated radiance-map texel: RGB running mean (and a spare) in half floats.
 pub const ACCUM_TEXEL_BYTES: u64 = 8;
 
@@ -151,6 +153,10 @@ pub struct Targets {
     pub hdr: wgpu::Texture,
     pub hdr_view: wgpu::TextureView,
     pub camera_depth: wgpu::TextureView,
+    /// The combination pass's per-pixel coverage codes.
+    pub coverage: wgpu::TextureView,
+    /// The coverage pass's counts (`coverage.wgsl`).
+    pub coverage_counts: wgpu::Buffer,
     pub frame: wgpu::Buffer,
     /// Camera, light and layer views (storage array and dynamic-offset uniform).
     pub views: wgpu::Buffer,
@@ -164,12 +170,19 @@ pub struct Targets {
     pub memory: MemoryReport,
 }
 
-/// The camera's HDR target (with its view) and depth buffer.
+/// The camera's HDR target (and its view), depth buffer and coverage codes.
+struct CameraTargets {
+    hdr: wgpu::Texture,
+    hdr_view: wgpu::TextureView,
+    depth: wgpu::TextureView,
+    coverage: wgpu::TextureView,
+}
+
 fn camera_targets(
     device: &wgpu::Device,
     memory: &mut MemoryReport,
     size: (u32, u32),
-) -> (wgpu::Texture, wgpu::TextureView, wgpu::TextureView) {
+) -> CameraTargets {
     let (hdr, hdr_view) = plain(
         device,
         memory,
@@ -190,7 +203,21 @@ fn camera_targets(
         size,
         wgpu::TextureUsages::RENDER_ATTACHMENT,
     );
-    (hdr, hdr_view, depth)
+    let (_, coverage) = plain(
+        device,
+        memory,
+        Category::Camera,
+        "camera coverage",
+        COVERAGE,
+        size,
+        wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
+    );
+    CameraTargets {
+        hdr,
+        hdr_view,
+        depth,
+        coverage,
+    }
 }
 
 /// Bytes per padded row of the HDR readback.
@@ -205,10 +232,11 @@ impl Targets {
         self.memory
             .allocations
             .retain(|a| a.category != Category::Camera);
-        let (hdr, hdr_view, depth) = camera_targets(device, &mut self.memory, size);
-        self.hdr = hdr;
-        self.hdr_view = hdr_view;
-        self.camera_depth = depth;
+        let c = camera_targets(device, &mut self.memory, size);
+        self.hdr = c.hdr;
+        self.hdr_view = c.hdr_view;
+        self.camera_depth = c.depth;
+        self.coverage = c.coverage;
         self.layout.size = size;
     }
 
@@ -270,8 +298,16 @@ impl Targets {
             layout.layers as u64 * ws as u64 * ws as u64 * ACCUM_TEXEL_BYTES,
             wgpu::BufferUsages::STORAGE,
         );
-        let (hdr, hdr_view, camera_depth) = camera_targets(device, m, layout.size);
+        let camera = camera_targets(device, m, layout.size);
         let upload = wgpu::BufferUsages::COPY_DST;
+        let coverage_counts = buffer(
+            device,
+            m,
+            Category::Scene,
+            "coverage counts",
+            16,
+            wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | upload,
+        );
         let frame = buffer(
             device,
             m,
@@ -338,9 +374,11 @@ impl Targets {
             geometry,
             geometry_depth,
             accum,
-            hdr,
-            hdr_view,
-            camera_depth,
+            hdr: camera.hdr,
+            hdr_view: camera.hdr_view,
+            camera_depth: camera.depth,
+            coverage: camera.coverage,
+            coverage_counts,
             frame,
             views,
             objects,

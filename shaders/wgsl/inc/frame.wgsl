@@ -14,7 +14,8 @@ struct FrameRaw {
     params: vec4<f32>,
     // Background colour (linear RGB) where no object and no map is seen.
     background: vec4<f32>,
-    // (index of the first radiance-layer view, light-map layers, 0, 0)
+    // (index of the first radiance-layer view, light-map layers, frames accumulated in the
+    //  camera layers before this one, first layer of the accumulation dispatch)
     views: vec4<u32>,
 }
 
@@ -27,9 +28,10 @@ struct ViewRaw {
     eye: vec4<f32>,
     // Unit viewing direction (xyz); w = world units per texel at the view's focus.
     axis: vec4<f32>,
-    // (object index for radiance layers, 0, 0, 0)
+    // Radiance layers: (object index, the object's first fixed layer, its K, 1 for the camera
+    // layer and 0 for a fixed one).
     info: vec4<u32>,
-    // (near - far depth span in world units for orthographic views, 0, 0, 0)
+    // (far - near, near: distances along axis from the eye in world units, 0, 0)
     extent: vec4<f32>,
     pad: array<vec4<f32>, 4>,
 }
@@ -41,7 +43,9 @@ struct ObjectRaw {
     info: vec4<u32>,
     // Opaque: albedo (xyz). Translucent: (eta, roughness, 0, 0).
     surface: vec4<f32>,
-    pad: array<vec4<f32>, 10>,
+    // (the translucent object's camera layer, 0, 0, 0)
+    camera: vec4<u32>,
+    pad: array<vec4<f32>, 9>,
 }
 
 // A light: kind 0 directional (dir = unit vector towards the light, colour = irradiance),
@@ -121,6 +125,22 @@ fn project(m: mat4x4<f32>, p: vec3<f32>) -> vec4<f32> {
 fn unproject(m: mat4x4<f32>, ndc: vec3<f32>) -> vec3<f32> {
     let c = m * vec4<f32>(ndc, 1.0);
     return c.xyz / c.w;
+}
+
+// Depth of x in a radiance layer, linear in the distance along the view's axis: 0 at the near
+// plane, 1 at the far one. For orthographic layers it equals the projected depth; for the
+// perspective camera layers it keeps the 16-bit depth as fine at the back as at the front.
+fn layer_depth(v: ViewRaw, x: vec3<f32>) -> f32 {
+    return (dot(x - v.eye.xyz, v.axis.xyz) - v.extent.y) / v.extent.x;
+}
+
+// The point of a radiance layer at normalised device coordinates xy and layer depth d: on the
+// texel's ray, the distance along the axis grows linearly from the near point to the far one
+// (orthographic or perspective alike).
+fn layer_point(v: ViewRaw, xy: vec2<f32>, d: f32) -> vec3<f32> {
+    let near = unproject(v.inv_view_proj, vec3<f32>(xy, 0.0));
+    let far = unproject(v.inv_view_proj, vec3<f32>(xy, 1.0));
+    return mix(near, far, d);
 }
 
 // PCG hash (Jarzynski and Olano 2020): decorrelated per-texel, per-frame random numbers.

@@ -10,6 +10,7 @@
 use super::stats::{Summary, summarise};
 use anyhow::{Context, bail};
 use lucent_engine::gpu::context::GpuContext;
+use lucent_engine::gpu::coverage::Coverage;
 use lucent_engine::gpu::memory::MemoryReport;
 use lucent_engine::gpu::renderer::Renderer;
 use lucent_engine::gpu::timing::PASSES;
@@ -99,6 +100,8 @@ pub struct Measurement {
     /// Steady-state frames measured.
     pub frames: usize,
     pub memory: MemoryReport,
+    /// Pixel coverage of the last frame (holes: visible translucent pixels no layer sees).
+    pub coverage: Option<Coverage>,
 }
 
 impl Measurement {
@@ -221,6 +224,7 @@ pub fn measure(
         steady_passes,
         frames: wall.len(),
         memory: renderer.memory(),
+        coverage: renderer.coverage(ctx, true),
     })
 }
 

@@ -75,6 +75,13 @@ fn spread(s: &Summary) -> String {
 }
 
 /// The x value a sweep's frame time is linear in: N, K, or W_s^2 (texels).
+/// The uncovered percentage of a measurement's last frame, or "-" without counts.
+fn uncovered(m: &Measurement) -> String {
+    m.coverage.map_or("-".into(), |c| {
+        format!("{:.3} %", 100.0 * c.uncovered_fraction())
+    })
+}
+
 fn x_of(sweep: Sweep, s: &Setup) -> f64 {
     match sweep {
         Sweep::N => s.n as f64,
@@ -178,12 +185,12 @@ pub fn markdown(r: &Results) -> String {
         );
         let _ = writeln!(
             w,
-            "| model | triangles | {} | first | light maps | radiance geom. | accumulate | combine | steady | steady accumulate | steady combine | seed |",
+            "| model | triangles | {} | first | light maps | radiance geom. | accumulate | combine | steady | steady accumulate | steady combine | seed | uncovered |",
             sweep.name()
         );
         let _ = writeln!(
             w,
-            "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
+            "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
         );
         for m in &ms {
             let seed = seed_ms(m).map_or("-".into(), |v| {
@@ -195,7 +202,7 @@ pub fn markdown(r: &Results) -> String {
             });
             let _ = writeln!(
                 w,
-                "| {} | {} | {} | {:.2} | {} | {} | {} | {} | {} | {} | {} | {seed} |",
+                "| {} | {} | {} | {:.2} | {} | {} | {} | {} | {} | {} | {} | {seed} | {} |",
                 m.class,
                 m.triangles,
                 sweep.value(&m.setup),
@@ -207,9 +214,14 @@ pub fn markdown(r: &Results) -> String {
                 spread(&m.steady_wall),
                 m.steady_passes[2].map_or("-".into(), |s| spread(&s)),
                 m.steady_passes[3].map_or("-".into(), |s| spread(&s)),
+                uncovered(m),
             );
         }
         let _ = writeln!(w);
+        let _ = writeln!(
+            w,
+            "Uncovered: the visible translucent pixels of the last frame that no radiance layer sees (holes), in percent.\n"
+        );
         if ms.iter().any(|m| !at_seed_settings(m)) {
             let _ = writeln!(
                 w,
@@ -456,7 +468,7 @@ pub fn targets(r: &Results) -> Vec<String> {
     t
 }
 
-const CSV_HEADER: &str = "sweep,model,mesh,triangles,n,ws,k,wl,width,height,first_wall_ms,first_light_maps_ms,first_radiance_geometry_ms,first_accumulate_ms,first_combine_ms,steady_wall_median_ms,steady_wall_min_ms,steady_wall_max_ms,steady_light_maps_ms,steady_radiance_geometry_ms,steady_accumulate_median_ms,steady_accumulate_min_ms,steady_accumulate_max_ms,steady_combine_median_ms,steady_combine_min_ms,steady_combine_max_ms,frames,maps_mib,total_mib,seed_ms";
+const CSV_HEADER: &str = "sweep,model,mesh,triangles,n,ws,k,wl,width,height,first_wall_ms,first_light_maps_ms,first_radiance_geometry_ms,first_accumulate_ms,first_combine_ms,steady_wall_median_ms,steady_wall_min_ms,steady_wall_max_ms,steady_light_maps_ms,steady_radiance_geometry_ms,steady_accumulate_median_ms,steady_accumulate_min_ms,steady_accumulate_max_ms,steady_combine_median_ms,steady_combine_min_ms,steady_combine_max_ms,frames,maps_mib,total_mib,seed_ms,uncovered_fraction";
 
 fn csv_num(v: Option<f64>) -> String {
     v.map_or(String::new(), |v| format!("{v:.4}"))
@@ -500,6 +512,7 @@ pub fn csv(r: &Results) -> String {
             csv_num(Some(mib(m.memory.maps() as f64))),
             csv_num(Some(mib(m.memory.total() as f64))),
             csv_num(seed_ms(m)),
+            csv_num(m.coverage.map(|c| c.uncovered_fraction())),
         ];
         o.push_str(&cells.join(","));
         o.push('\n');
@@ -576,7 +589,7 @@ pub fn json(r: &Results) -> String {
             let first: Vec<String> = m.first_passes.iter().map(|v| json_num(*v)).collect();
             let steady: Vec<String> = m.steady_passes.iter().map(|v| json_summary(*v)).collect();
             format!(
-                "{{\"sweep\":{},\"model\":{},\"mesh\":{},\"triangles\":{},\"n\":{},\"ws\":{},\"k\":{},\"wl\":{},\"size\":[{},{}],\"first_wall_ms\":{},\"first_passes_ms\":[{}],\"steady_wall_ms\":{},\"steady_passes_ms\":[{}],\"frames\":{},\"seed_ms\":{},\"memory\":{}}}",
+                "{{\"sweep\":{},\"model\":{},\"mesh\":{},\"triangles\":{},\"n\":{},\"ws\":{},\"k\":{},\"wl\":{},\"size\":[{},{}],\"first_wall_ms\":{},\"first_passes_ms\":[{}],\"steady_wall_ms\":{},\"steady_passes_ms\":[{}],\"frames\":{},\"seed_ms\":{},\"uncovered_fraction\":{},\"memory\":{}}}",
                 json_str(m.sweep.name()),
                 json_str(m.class),
                 json_str(m.mesh),
@@ -593,6 +606,7 @@ pub fn json(r: &Results) -> String {
                 steady.join(","),
                 m.frames,
                 json_num(seed_ms(m)),
+                json_num(m.coverage.map(|c| c.uncovered_fraction())),
                 json_memory(&m.memory),
             )
         })
@@ -683,6 +697,7 @@ mod tests {
             steady_passes: [None, None, Some(s), Some(s)],
             frames: 3,
             memory: MemoryReport::default(),
+            coverage: None,
         }
     }
 

@@ -176,6 +176,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             );
         }
         eprintln!("{memory}");
+        if let Some(c) = renderer.coverage(&ctx, true) {
+            eprintln!("last frame: {c}");
+        }
     }
     eprintln!(
         "wrote {} ({}x{}, {frames} frames, N = {}) in {elapsed:.2} s ({:.1} ms/frame) on {}; GPU memory {:.1} MiB (maps {:.1} MiB)",

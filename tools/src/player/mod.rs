@@ -479,6 +479,7 @@ impl Running {
             .or_else(|| self.watcher.error.clone());
         let status = self.status.as_ref().map(|(s, _)| s.clone());
         let adapter = self.ctx.adapter_name();
+        let coverage = self.renderer.coverage(&self.ctx, false);
         let info = ui::Info {
             scene: &self.scene_label,
             adapter: &adapter,
@@ -493,6 +494,7 @@ impl Running {
             warnings: &self.scene.warnings,
             status: status.as_deref(),
             pass_ms: self.renderer.last_timings().map(|t| t.ms),
+            coverage,
         };
         let mut actions = Vec::new();
         let mut panel_rect = egui::Rect::NOTHING;

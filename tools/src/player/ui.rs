@@ -59,6 +59,8 @@ pub struct Info<'a> {
     pub status: Option<&'a str>,
     /// GPU time per pass group of the last frame, when timings are on.
     pub pass_ms: Option<[Option<f64>; 4]>,
+    /// Pixel coverage of a recent frame (holes), once counts have come back.
+    pub coverage: Option<lucent_engine::gpu::coverage::Coverage>,
 }
 
 fn kind_name(kind: LightKind) -> &'static str {
@@ -101,6 +103,13 @@ fn contents(ui: &mut egui::Ui, w: &mut Widgets, info: &Info, actions: &mut Vec<A
         info.render_size.0, info.render_size.1
     ));
     ui.monospace(format!("GPU      {:8.1} MiB", info.memory_mib));
+    if let Some(c) = info.coverage {
+        ui.monospace(format!(
+            "holes    {:8.3} % (camera layer {:.2} %)",
+            100.0 * c.uncovered_fraction(),
+            100.0 * c.camera_only_fraction()
+        ));
+    }
     if ui
         .checkbox(&mut w.timings, "GPU pass timings (waits for the GPU)")
         .changed()
