@@ -45,31 +45,34 @@ fn visibility(li: u32, x: vec3<f32>, n_l: f32) -> f32 {
     return select(0.0, 1.0, light_depth(light, lview, x) <= light_depth(light, lview, s.xyz) + bias);
 }
 
-fn accumulated(index: u32) -> vec3<f32> {
-    let a = accum[index];
-    return vec3<f32>(unpack2x16float(a.x), unpack2x16float(a.y).x) * frame.params.z;
+// Weight w times the accumulated radiance of texel t of layer `layer` (rgb) and w (a), or 0 where
+// w is 0 or the texel is a camera-layer texel that was not accumulated (spare half 0).
+fn tap_radiance(layer: u32, t: vec2<i32>, w: f32) -> vec4<f32> {
+    if (w <= 0.0) {
+        return vec4<f32>(0.0);
+    }
+    let ws = frame.size.w;
+    let a = accum[(layer * ws + u32(t.y)) * ws + u32(t.x)];
+    let spare = unpack2x16float(a.y);
+    if (spare.y == 0.0) {
+        return vec4<f32>(0.0);
+    }
+    return vec4<f32>(w * vec3<f32>(unpack2x16float(a.x), spare.x) * frame.params.z, w);
 }
 
-// The bilinearly interpolated accumulated radiance of one layer at x (rgb) and the weight of the
-// taps that hold x's surface (a), with a depth tolerance of `texels` texels (layer_taps). Camera-layer texels that were not accumulated (spare half 0)
-// are left out.
-fn layer_radiance(layer: u32, x: vec3<f32>, texels: f32) -> vec4<f32> {
+// The bilinearly interpolated accumulated radiance of one layer (view v) at x (rgb) and the
+// weight of the taps that hold x's surface (a), with a depth tolerance of `texels` texels
+// (layer_taps).
+fn layer_radiance(v: ViewRaw, layer: u32, x: vec3<f32>, texels: f32) -> vec4<f32> {
     let ws = frame.size.w;
-    let taps = layer_taps(geometry, views[frame.views.x + layer], layer, x, ws, frame.params.x, texels);
-    var sum = vec4<f32>(0.0);
-    for (var c = 0u; c < 4u; c += 1u) {
-        let w = taps.weight[c];
-        if (w <= 0.0) {
-            continue;
-        }
-        let t = tap_texel(taps, c);
-        let index = (layer * ws + u32(t.y)) * ws + u32(t.x);
-        if (unpack2x16float(accum[index].y).y == 0.0) {
-            continue;
-        }
-        sum += vec4<f32>(w * accumulated(index), w);
+    let taps = layer_taps(geometry, v, layer, x, ws, frame.params.x, texels);
+    if (all(taps.weight == vec4<f32>(0.0))) {
+        return vec4<f32>(0.0);
     }
-    return sum;
+    return tap_radiance(layer, taps.base, taps.weight.x)
+        + tap_radiance(layer, taps.base + vec2<i32>(1, 0), taps.weight.y)
+        + tap_radiance(layer, taps.base + vec2<i32>(0, 1), taps.weight.z)
+        + tap_radiance(layer, taps.base + vec2<i32>(1, 1), taps.weight.w);
 }
 
 // Which layers gave a translucent pixel its subsurface light (the coverage target's codes,
@@ -89,19 +92,21 @@ fn subsurface(x: vec3<f32>, n: vec3<f32>) -> Subsurface {
     let first = frame.views.x + object.info.z;
     var sum = vec4<f32>(0.0);
     for (var k = 0u; k < object.info.w; k += 1u) {
-        if (faces_layer(views[first + k], x, n)) {
-            sum += layer_radiance(object.info.z + k, x, 2.0);
+        let v = views[first + k];
+        if (faces_layer(v, x, n)) {
+            sum += layer_radiance(v, object.info.z + k, x, 2.0);
         }
     }
     if (sum.w > 0.0) {
         return Subsurface(sum.xyz / sum.w, SEEN_FIXED);
     }
     let camera_view = views[frame.views.x + object.camera.x];
-    let camera = layer_radiance(object.camera.x, x, camera_layer_texels(camera_view, x, n));
+    let texels = camera_layer_texels(camera_view, x, n);
+    let camera = layer_radiance(camera_view, object.camera.x, x, texels);
     if (camera.w > 0.0) {
         return Subsurface(camera.xyz / camera.w, SEEN_CAMERA);
     }
-    let near = camera_texels_around(object.camera.x, x, camera_layer_texels(camera_view, x, n));
+    let near = camera_texels_around(camera_view, object.camera.x, x, texels);
     if (near.w > 0.0) {
         return Subsurface(near.xyz / near.w, SEEN_CAMERA);
     }
@@ -111,9 +116,8 @@ fn subsurface(x: vec3<f32>, n: vec3<f32>) -> Subsurface {
 // The mean of the accumulated camera-layer texels of x's surface in the 4 x 4 block around x's
 // projection: for parts thinner than a texel (horns, claws), whose pixel centre the camera hits
 // while the four nearest texel centres miss them.
-fn camera_texels_around(layer: u32, x: vec3<f32>, texels: f32) -> vec4<f32> {
+fn camera_texels_around(v: ViewRaw, layer: u32, x: vec3<f32>, texels: f32) -> vec4<f32> {
     let ws = frame.size.w;
-    let v = views[frame.views.x + layer];
     let q = project(v.view_proj, x);
     let depth = layer_depth(v, x);
     let bias = (frame.params.x + texels * v.axis.w) / v.extent.x;
@@ -122,17 +126,7 @@ fn camera_texels_around(layer: u32, x: vec3<f32>, texels: f32) -> vec4<f32> {
     var sum = vec4<f32>(0.0);
     for (var c = 0u; c < 16u; c += 1u) {
         let t = base + vec2<i32>(i32(c % 4u), i32(c / 4u));
-        if (!in_map(t, ws)) {
-            continue;
-        }
-        let g = textureLoad(geometry, t, i32(layer), 0).x;
-        if (g == EMPTY_TEXEL || abs(depth - geometry_depth(g)) > bias) {
-            continue;
-        }
-        let index = (layer * ws + u32(t.y)) * ws + u32(t.x);
-        if (unpack2x16float(accum[index].y).y != 0.0) {
-            sum += vec4<f32>(accumulated(index), 1.0);
-        }
+        sum += tap_radiance(layer, t, tap_valid(geometry, layer, t, ws, depth, bias));
     }
     return sum;
 }

@@ -5,15 +5,12 @@
 #include "inc/frame.wgsl"
 
 // The four bilinear taps of one layer around a point's projection: the first texel and the
-// weight of each tap (c = 0..3 at base + (c & 1, c >> 1)), 0 for taps outside the map, empty, or
-// on another surface.
+// weight of each tap (x: base, y: base + (1, 0), z: base + (0, 1), w: base + (1, 1)), 0 for taps
+// outside the map, empty, or on another surface. Written out tap by tap rather than indexed in a
+// loop: a dynamically indexed vector costs a round trip through memory on CPU drivers.
 struct Taps {
     base: vec2<i32>,
     weight: vec4<f32>,
-}
-
-fn tap_texel(t: Taps, c: u32) -> vec2<i32> {
-    return t.base + vec2<i32>(i32(c & 1u), i32(c >> 1u));
 }
 
 // A layer whose view sees the surface (normal n) from behind cannot see x (closed surfaces);
@@ -28,34 +25,41 @@ fn faces_layer(v: ViewRaw, x: vec3<f32>, n: vec3<f32>) -> bool {
     return dot(n, d) <= 0.2;
 }
 
+// 1 if texel t of layer `layer` holds the surface at layer depth `depth` (within `bias`), else 0.
+fn tap_valid(geometry: texture_2d_array<u32>, layer: u32, t: vec2<i32>, ws: u32, depth: f32, bias: f32) -> f32 {
+    if (!in_map(t, ws)) {
+        return 0.0;
+    }
+    let g = textureLoad(geometry, t, i32(layer), 0).x;
+    return select(1.0, 0.0, g == EMPTY_TEXEL || abs(depth - geometry_depth(g)) > bias);
+}
+
 // Taps of layer `layer` (view v, geometry `geometry`, ws x ws texels) that hold the surface at x:
 // texels whose stored depth differs from x's by more than the bias (a constant plus `texels`
 // texels, in layer depth units) belong to another surface.
 fn layer_taps(geometry: texture_2d_array<u32>, v: ViewRaw, layer: u32, x: vec3<f32>, ws: u32, depth_bias: f32, texels: f32) -> Taps {
     let q = project(v.view_proj, x);
-    let depth = layer_depth(v, x);
-    let bias = (depth_bias + texels * v.axis.w) / v.extent.x;
     let f = vec2<f32>(q.x * 0.5 + 0.5, 0.5 - q.y * 0.5) * f32(ws) - vec2<f32>(0.5);
     let base = vec2<i32>(floor(f));
-    let fr = f - floor(f);
-    var taps = Taps(base, vec4<f32>(0.0));
     if (q.w <= 0.0) {
-        return taps;
+        return Taps(base, vec4<f32>(0.0));
     }
-    for (var c = 0u; c < 4u; c += 1u) {
-        let t = tap_texel(taps, c);
-        if (!in_map(t, ws)) {
-            continue;
-        }
-        let g = textureLoad(geometry, t, i32(layer), 0).x;
-        if (g == EMPTY_TEXEL || abs(depth - geometry_depth(g)) > bias) {
-            continue;
-        }
-        let o = vec2<i32>(i32(c & 1u), i32(c >> 1u));
-        let w2 = select(vec2<f32>(1.0) - fr, fr, o == vec2<i32>(1));
-        taps.weight[c] = w2.x * w2.y;
-    }
-    return taps;
+    let fr = f - floor(f);
+    let depth = layer_depth(v, x);
+    let bias = (depth_bias + texels * v.axis.w) / v.extent.x;
+    let valid = vec4<f32>(
+        tap_valid(geometry, layer, base, ws, depth, bias),
+        tap_valid(geometry, layer, base + vec2<i32>(1, 0), ws, depth, bias),
+        tap_valid(geometry, layer, base + vec2<i32>(0, 1), ws, depth, bias),
+        tap_valid(geometry, layer, base + vec2<i32>(1, 1), ws, depth, bias),
+    );
+    let bilinear = vec4<f32>(
+        (1.0 - fr.x) * (1.0 - fr.y),
+        fr.x * (1.0 - fr.y),
+        (1.0 - fr.x) * fr.y,
+        fr.x * fr.y,
+    );
+    return Taps(base, valid * bilinear);
 }
 
 // Texels of depth tolerance for a layer that sees the surface (normal n) at x: two, as the
