@@ -696,9 +696,10 @@ fn wgsl_shading_matches_the_cpu_twin() {
     }
 }
 
-/// The maps at the seed's sizes (K = 16, W_s = W_l = 512, one light) take 55 MiB, against the
+/// The maps at the seed's sizes (K = 16, W_s = W_l = 512, one light) take 58 MiB, against the
 /// 193 MB the seed needed: per radiance texel 4 bytes of geometry and 8 of accumulated radiance,
-/// per light-map texel 16 + 4 bytes, plus one depth buffer each.
+/// in the 16 fixed layers and the camera layer, per light-map texel 16 + 4 bytes, plus one depth
+/// buffer each.
 #[test]
 fn maps_at_the_seed_sizes_fit_in_64_mib() {
     let mut scene =
@@ -713,7 +714,7 @@ fn maps_at_the_seed_sizes_fit_in_64_mib() {
     let mut r = lucent_engine::gpu::renderer::Renderer::new(ctx(), &scene).expect("renderer");
     r.render_frame(ctx(), &frame).expect("frame");
     let texels = 512u64 * 512;
-    let expected = 16 * texels * (4 + 8) + texels * 4 + texels * (16 + 4 + 4);
+    let expected = (16 + 1) * texels * (4 + 8) + texels * 4 + texels * (16 + 4 + 4);
     let maps = r.memory().maps();
     eprintln!("{}", r.memory());
     assert_eq!(maps, expected);
