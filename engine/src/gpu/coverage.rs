@@ -5,7 +5,7 @@
 //! staging buffer when the previous copy has been read, and [`CoverageReadback::latest`] gives
 //! the newest counts that arrived; [`CoverageReadback::read_now`] waits for the last frame's.
 
-use super::bind::{self, shader};
+use super::bind;
 use super::targets::Targets;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicU8, Ordering};
@@ -67,20 +67,7 @@ impl CoveragePass {
                 bind::storage(1, c, false),
             ],
         });
-        let module = shader(device, "coverage.wgsl");
-        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("coverage"),
-            bind_group_layouts: &[Some(&layout)],
-            immediate_size: 0,
-        });
-        let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-            label: Some("coverage"),
-            layout: Some(&pipeline_layout),
-            module: &module,
-            entry_point: Some("cs_main"),
-            compilation_options: Default::default(),
-            cache: None,
-        });
+        let pipeline = bind::compute_pipeline(device, "coverage.wgsl", &layout);
         CoveragePass { pipeline, layout }
     }
 

@@ -106,20 +106,7 @@ impl AccumulatePass {
                 bind::storage(9, c, false),
             ],
         });
-        let module = shader(device, "accumulate.wgsl");
-        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("accumulate"),
-            bind_group_layouts: &[Some(&layout)],
-            immediate_size: 0,
-        });
-        let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-            label: Some("accumulate"),
-            layout: Some(&pipeline_layout),
-            module: &module,
-            entry_point: Some("cs_main"),
-            compilation_options: Default::default(),
-            cache: None,
-        });
+        let pipeline = bind::compute_pipeline(device, "accumulate.wgsl", &layout);
         AccumulatePass { pipeline, layout }
     }
 

@@ -299,14 +299,11 @@ fn point_views(position: Vec3, s: Sphere, size: u32) -> (Vec<ViewRaw>, f32) {
     let to = s.centre - position;
     let dist = to.length().max(1e-3 * s.radius);
     let far = dist + s.radius * 1.1;
-    if dist > s.radius * 1.01 {
-        let axis = to / dist;
-        let half = ((s.radius / dist).asin() * 1.05).min(80f32.to_radians());
-        let near = (dist - s.radius) * 0.9;
+    // A perspective view from the light along `axis`.
+    let view_along = |axis: Vec3, fov: f32, near: f32, texel: f32| {
         let view = glam::camera::rh::view::look_at_mat4(position, position + axis, up_for(axis));
-        let proj = glam::camera::rh::proj::directx::perspective(2.0 * half, 1.0, near, far);
-        let texel = 2.0 * dist * half.tan() / size as f32;
-        let v = view_raw(
+        let proj = glam::camera::rh::proj::directx::perspective(fov, 1.0, near, far);
+        view_raw(
             proj * view,
             Frustum {
                 eye: position,
@@ -316,30 +313,20 @@ fn point_views(position: Vec3, s: Sphere, size: u32) -> (Vec<ViewRaw>, f32) {
                 near,
                 far,
             },
-        );
-        return (vec![v], dist);
+        )
+    };
+    if dist > s.radius * 1.01 {
+        let axis = to / dist;
+        let half = ((s.radius / dist).asin() * 1.05).min(80f32.to_radians());
+        let near = (dist - s.radius) * 0.9;
+        let texel = 2.0 * dist * half.tan() / size as f32;
+        return (vec![view_along(axis, 2.0 * half, near, texel)], dist);
     }
     let near = s.radius * 1e-3;
-    let proj =
-        glam::camera::rh::proj::directx::perspective(std::f32::consts::FRAC_PI_2, 1.0, near, far);
     let texel = 2.0 * dist / size as f32;
     let views = CUBE_FACES
         .iter()
-        .map(|&axis| {
-            let view =
-                glam::camera::rh::view::look_at_mat4(position, position + axis, up_for(axis));
-            view_raw(
-                proj * view,
-                Frustum {
-                    eye: position,
-                    perspective: true,
-                    axis,
-                    texel,
-                    near,
-                    far,
-                },
-            )
-        })
+        .map(|&axis| view_along(axis, std::f32::consts::FRAC_PI_2, near, texel))
         .collect();
     (views, dist)
 }
