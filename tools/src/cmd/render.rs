@@ -208,6 +208,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             );
         }
         eprintln!("{memory}");
+        if let Some(c) = renderer.coverage(&ctx, true) {
+            eprintln!("last frame: {c}");
+        }
     }
     if !crate::quiet() {
         eprintln!(
