@@ -5,7 +5,7 @@
 use glam::{EulerRot, Mat4, Quat, Vec3};
 use lucent_formats::material::{Medium, Resolved};
 use lucent_formats::mesh::{Mesh, Topology};
-use lucent_formats::scene::{self, Light, SceneFile, Settings};
+use lucent_formats::scene::{self, GltfPrimitive, Light, SceneFile, Settings};
 use std::path::Path;
 use std::sync::Arc;
 
@@ -120,22 +120,25 @@ impl Scene {
     pub fn from_file(file: SceneFile) -> lucent_formats::Result<Scene> {
         let mut world = hecs::World::new();
         let mut assets = Assets::default();
-        let mut warnings = Vec::new();
-        let mut loaded: std::collections::HashMap<&Path, usize> = Default::default();
+        let mut warnings = file.warnings.clone();
+        let mut meshes = lucent_formats::mesh::Loader::default();
+        let mut loaded: std::collections::HashMap<(&Path, Option<GltfPrimitive>), usize> =
+            Default::default();
         let s = &file.scene;
         for (i, object) in s.objects.iter().enumerate() {
             let path = &file.mesh_paths[i];
-            let handle = match loaded.get(path.as_path()) {
+            let key = (path.as_path(), object.primitive);
+            let handle = match loaded.get(&key) {
                 Some(&h) => {
                     file.check_placement(i, assets.meshes[h].bounds())?;
                     h
                 }
                 None => {
-                    let mesh = lucent_formats::mesh::load(path)?;
+                    let mesh = meshes.load(path, object.primitive)?;
                     file.check_placement(i, mesh.bounds())?;
                     assets.topology.push(mesh.topology());
                     assets.meshes.push(Arc::new(mesh));
-                    loaded.insert(path, assets.meshes.len() - 1);
+                    loaded.insert(key, assets.meshes.len() - 1);
                     assets.meshes.len() - 1
                 }
             };

@@ -28,6 +28,8 @@ pub enum Kind {
     Exr,
     /// An environment light list, RON (`.ron`).
     LightList,
+    /// A scene, RON (`.ron`).
+    Scene,
     /// A text report (CSV, JSON, Markdown): any extension but the ones above.
     Text,
 }
@@ -38,7 +40,7 @@ impl Kind {
         match self {
             Kind::Png => Some("png"),
             Kind::Exr => Some("exr"),
-            Kind::LightList => Some("ron"),
+            Kind::LightList | Kind::Scene => Some("ron"),
             Kind::Text => None,
         }
     }
@@ -48,6 +50,7 @@ impl Kind {
             Kind::Png => "a PNG image",
             Kind::Exr => "an EXR image",
             Kind::LightList => "a light list",
+            Kind::Scene => "a scene",
             Kind::Text => "a text report",
         }
     }
@@ -57,11 +60,15 @@ impl Kind {
         let ext = path
             .extension()
             .map(|e| e.to_string_lossy().to_ascii_lowercase());
-        let named = [Kind::Png, Kind::Exr, Kind::LightList]
+        let named: Vec<Kind> = [Kind::Png, Kind::Exr, Kind::LightList, Kind::Scene]
             .into_iter()
-            .find(|k| k.extension() == ext.as_deref())
-            .unwrap_or(Kind::Text);
-        allowed.contains(&named).then_some(named)
+            .filter(|k| k.extension() == ext.as_deref())
+            .collect();
+        if named.is_empty() {
+            return allowed.contains(&Kind::Text).then_some(Kind::Text);
+        }
+        // `.ron` names a light list or a scene: the command's kind.
+        named.into_iter().find(|k| allowed.contains(k))
     }
 }
 
@@ -97,6 +104,7 @@ impl Contents {
                 | (Contents::Png, Kind::Png)
                 | (Contents::Exr, Kind::Exr)
                 | (Contents::LightList, Kind::LightList)
+                | (Contents::Scene, Kind::Scene)
                 | (Contents::Text, Kind::Text)
         )
     }

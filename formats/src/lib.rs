@@ -4,6 +4,7 @@
 //! - [`material`]: material specifications and the measured presets;
 //! - [`envlights`]: the environment importer's light lists and the equirectangular convention;
 //! - [`mesh`]: OBJ and glTF loading into one mesh type;
+//! - [`gltf_scene`]: a glTF or GLB file as a whole scene (nodes, materials, lights, camera);
 //! - [`image`]: EXR and PNG reading and writing;
 //! - [`atomic`]: the output rule every written file follows (never onto an input, the extension
 //!   decides the format, only regular files of the same kind replaced, atomic rename);
@@ -11,6 +12,7 @@
 
 pub mod atomic;
 pub mod envlights;
+pub mod gltf_scene;
 pub mod error;
 mod guard;
 pub mod image;

@@ -1,6 +1,6 @@
 //! Triangle meshes from Wavefront OBJ (tobj) and glTF/GLB (gltf), in one plain type, with the
 //! checks a renderer needs: finite vertices, indices in range, at least one triangle, normals
-//! (area-weighted when the file has none) and the count of boundary and non-manifold edges,
+//! (the file's own, so hard edges stay hard; area-weighted where the file has none) and the count of boundary and non-manifold edges,
 //! since the radiance-map method assumes closed surfaces for translucent objects.
 
 use crate::error::{Error, Result};
@@ -43,6 +43,38 @@ impl Mesh {
         };
         mesh.validate(path)?;
         mesh.normals = area_weighted_normals(&mesh.positions, &mesh.indices);
+        Ok(mesh)
+    }
+
+    /// Builds a mesh from positions, the file's normals (one per position) and triangles,
+    /// checking them. The file's normals are kept, normalised; a vertex whose normal is zero or
+    /// not finite (the file gives none) gets the area-weighted normal of [`Mesh::new`].
+    pub fn with_normals(
+        path: &Path,
+        positions: Vec<[f32; 3]>,
+        normals: Vec<[f32; 3]>,
+        indices: Vec<[u32; 3]>,
+    ) -> Result<Mesh> {
+        assert_eq!(positions.len(), normals.len(), "one normal per position");
+        let mut mesh = Mesh {
+            positions,
+            normals,
+            indices,
+        };
+        mesh.validate(path)?;
+        let usable = |n: &[f32; 3]| n.iter().all(|c| c.is_finite()) && len(*n) > 1e-6;
+        if !mesh.normals.iter().all(usable) {
+            let computed = area_weighted_normals(&mesh.positions, &mesh.indices);
+            for (n, c) in mesh.normals.iter_mut().zip(computed) {
+                if !usable(n) {
+                    *n = c;
+                }
+            }
+        }
+        for n in &mut mesh.normals {
+            let l = len(*n);
+            *n = n.map(|c| c / l);
+        }
         Ok(mesh)
     }
 
@@ -106,11 +138,25 @@ impl Mesh {
 
     /// Counts boundary and non-manifold edges of the index buffer (the usual definition: vertices
     /// are identified by index, so a crack between coincident but distinct vertices counts as a
-    /// boundary, as it does for the renderer's rasterised surfaces).
+    /// boundary, as it does for the renderer's rasterised surfaces). Vertices at one position
+    /// with different normals are one vertex here: a file splits them for a hard edge, not a
+    /// crack.
     pub fn topology(&self) -> Topology {
+        let mut first: HashMap<[u32; 3], u32> = HashMap::new();
+        let ids: Vec<u32> = (0..self.positions.len() as u32)
+            .map(|i| {
+                let key = self.positions[i as usize].map(|v| (v + 0.0).to_bits());
+                let j = *first.entry(key).or_insert(i);
+                if self.normals.get(j as usize) == self.normals.get(i as usize) {
+                    i
+                } else {
+                    j
+                }
+            })
+            .collect();
         let mut edges: HashMap<(u32, u32), u32> = HashMap::new();
         for t in &self.indices {
-            let v = *t;
+            let v = t.map(|i| ids[i as usize]);
             if v[0] == v[1] || v[1] == v[2] || v[0] == v[2] {
                 continue;
             }
@@ -129,10 +175,7 @@ impl Mesh {
 /// Loads an OBJ, glTF or GLB file by extension. The file must be a regular file (not a folder,
 /// FIFO or device) of at most [`limits::MAX_FILE_BYTES`].
 pub fn load(path: &Path) -> Result<Mesh> {
-    let ext = path
-        .extension()
-        .map(|e| e.to_string_lossy().to_ascii_lowercase())
-        .unwrap_or_default();
+    let ext = extension(path);
     if !matches!(ext.as_str(), "obj" | "gltf" | "glb") {
         return Err(Error::mesh(
             path,
@@ -150,7 +193,8 @@ pub fn load(path: &Path) -> Result<Mesh> {
 
 /// Parses OBJ bytes; `path` is only used in messages. Only geometry is read: `mtllib`
 /// statements are ignored (Lucent's materials come from the scene), so an OBJ can never make
-/// Lucent open another file.
+/// Lucent open another file. The file's `vn` normals are kept (a vertex with another normal on
+/// another face is a separate vertex, so hard edges stay hard).
 pub fn parse_obj(bytes: &[u8], path: &Path) -> Result<Mesh> {
     let options = tobj::LoadOptions {
         triangulate: true,
@@ -164,6 +208,7 @@ pub fn parse_obj(bytes: &[u8], path: &Path) -> Result<Mesh> {
         .map_err(|e| Error::mesh(path, format!("OBJ: {e}")))
     })?;
     let mut positions = Vec::new();
+    let mut normals = Vec::new();
     let mut indices = Vec::new();
     for model in &models {
         let m = &model.mesh;
@@ -171,13 +216,18 @@ pub fn parse_obj(bytes: &[u8], path: &Path) -> Result<Mesh> {
         check_elements(path, indices.len() + m.indices.len() / 3, "triangles")?;
         let base = positions.len() as u32;
         positions.extend(m.positions.chunks_exact(3).map(|p| [p[0], p[1], p[2]]));
+        if m.normals.len() == m.positions.len() {
+            normals.extend(m.normals.chunks_exact(3).map(|n| [n[0], n[1], n[2]]));
+        } else {
+            normals.resize(positions.len(), [0.0; 3]);
+        }
         indices.extend(
             m.indices
                 .chunks_exact(3)
                 .map(|t| [t[0] + base, t[1] + base, t[2] + base]),
         );
     }
-    Mesh::new(path, positions, indices)
+    Mesh::with_normals(path, positions, normals, indices)
 }
 
 fn check_elements(path: &Path, n: usize, what: &str) -> Result<()> {
@@ -190,104 +240,258 @@ fn check_elements(path: &Path, n: usize, what: &str) -> Result<()> {
     Ok(())
 }
 
-/// Parses glTF (JSON) or GLB bytes; external buffers are resolved against `folder` (none: only
-/// embedded buffers are allowed). Images are never read. The node hierarchy must be a forest
-/// (glTF 2.0, section 3.5.3), and only plain accessors of the types the specification allows
-/// for positions and indices are read.
+/// Parses glTF (JSON) or GLB bytes into one mesh: every triangle primitive of the file's scene,
+/// in world coordinates, merged; external buffers are resolved against `folder` (none: only
+/// embedded buffers are allowed). See [`GltfFile::parse`] for what is checked.
 pub fn parse_gltf(bytes: &[u8], folder: Option<&Path>, path: &Path) -> Result<Mesh> {
-    let bad = |m: String| Error::mesh(path, format!("glTF: {m}"));
-    let gltf = guard::decode(path, "glTF", || {
-        gltf::Gltf::from_slice(bytes).map_err(|e| bad(e.to_string()))
-    })?;
-    let buffers = gltf_buffers(&gltf, folder, path)?;
-    let doc = &gltf.document;
-    let scene = doc
-        .default_scene()
-        .or_else(|| doc.scenes().next())
-        .ok_or_else(|| bad("the file has no scene".into()))?;
+    let file = GltfFile::parse(bytes, folder, path)?;
     let mut positions = Vec::new();
+    let mut normals = Vec::new();
     let mut indices = Vec::new();
-    let mut seen = vec![false; doc.nodes().count()];
-    let mut stack = Vec::new();
-    for n in scene.nodes() {
-        visit(n, IDENTITY, &mut seen, &mut stack, path)?;
+    for &(node, _) in &file.nodes {
+        let Some(mesh) = file.gltf.document.nodes().nth(node).and_then(|n| n.mesh()) else {
+            continue;
+        };
+        for prim in mesh.primitives() {
+            if prim.mode() != gltf::mesh::Mode::Triangles
+                || prim.get(&gltf::Semantic::Positions).is_none()
+            {
+                continue;
+            }
+            let part = file.primitive_parts(node, prim.index(), path)?;
+            check_elements(path, positions.len() + part.positions.len(), "vertices")?;
+            check_elements(path, indices.len() + part.indices.len(), "triangles")?;
+            let base = positions.len() as u32;
+            positions.extend(part.positions);
+            normals.extend(part.normals);
+            indices.extend(part.indices.iter().map(|t| t.map(|i| i + base)));
+        }
     }
-    while let Some((node, parent)) = stack.pop() {
-        let world = mat_mul(&parent, &node.transform().matrix());
-        if let Some(mesh) = node.mesh() {
-            for prim in mesh.primitives() {
-                if prim.mode() != gltf::mesh::Mode::Triangles {
-                    continue;
-                }
-                let Some(pos) = prim.get(&gltf::Semantic::Positions) else {
-                    continue;
-                };
-                use gltf::accessor::{DataType, Dimensions};
-                check_accessor(&pos, &buffers, &[DataType::F32], Dimensions::Vec3).map_err(
-                    |m| {
-                        bad(format!(
-                            "mesh {} POSITION accessor {}: {m}",
-                            mesh.index(),
-                            pos.index()
-                        ))
-                    },
-                )?;
-                let idx_acc = prim.indices();
-                if let Some(a) = &idx_acc {
-                    check_accessor(
-                        a,
-                        &buffers,
-                        &[DataType::U8, DataType::U16, DataType::U32],
-                        Dimensions::Scalar,
-                    )
-                    .map_err(|m| {
-                        bad(format!(
-                            "mesh {} index accessor {}: {m}",
-                            mesh.index(),
-                            a.index()
-                        ))
-                    })?;
-                }
-                check_elements(path, positions.len() + pos.count(), "vertices")?;
-                let reader = prim.reader(|b| buffers.get(b.index()).map(Vec::as_slice));
-                let Some(read) = reader.read_positions() else {
-                    continue;
-                };
-                let base = positions.len() as u32;
-                positions.extend(read.map(|p| transform_point(&world, p)));
-                let count = positions.len() as u32 - base;
-                let idx: Vec<u32> = match reader.read_indices() {
-                    Some(i) => i.into_u32().collect(),
-                    None if idx_acc.is_none() => (0..count).collect(),
-                    None => {
-                        return Err(bad(format!(
-                            "mesh {}: indices could not be read",
-                            mesh.index()
-                        )));
-                    }
-                };
-                check_elements(path, indices.len() + idx.len() / 3, "triangles")?;
-                indices.extend(
-                    idx.chunks_exact(3)
-                        .map(|t| [t[0] + base, t[1] + base, t[2] + base]),
-                );
+    Mesh::with_normals(path, positions, normals, indices)
+}
+
+/// Loads the meshes of a scene's objects: a whole OBJ or glTF file, or one primitive of a glTF
+/// file, parsing each glTF file once however many of its primitives the scene uses.
+#[derive(Default)]
+pub struct Loader {
+    gltf: HashMap<std::path::PathBuf, GltfFile>,
+}
+
+impl Loader {
+    /// The mesh of `path`, or of its primitive `primitive` (glTF and GLB only).
+    pub fn load(
+        &mut self,
+        path: &Path,
+        primitive: Option<crate::scene::GltfPrimitive>,
+    ) -> Result<Mesh> {
+        let Some(p) = primitive else {
+            return load(path);
+        };
+        if !matches!(extension(path).as_str(), "gltf" | "glb") {
+            return Err(Error::mesh(
+                path,
+                "`primitive` selects a part of a glTF or GLB file, and this is not one",
+            ));
+        }
+        let file = match self.gltf.entry(path.to_path_buf()) {
+            std::collections::hash_map::Entry::Occupied(e) => e.into_mut(),
+            std::collections::hash_map::Entry::Vacant(e) => e.insert(GltfFile::open(path)?),
+        };
+        file.primitive(p.node, p.index, path)
+    }
+}
+
+fn extension(path: &Path) -> String {
+    path.extension()
+        .map(|e| e.to_string_lossy().to_ascii_lowercase())
+        .unwrap_or_default()
+}
+
+/// A parsed glTF or GLB file: its document, its buffers, and the nodes of its scene (the default
+/// scene, else the first) with their world matrices, parents before children.
+pub(crate) struct GltfFile {
+    pub(crate) gltf: gltf::Gltf,
+    buffers: Vec<Vec<u8>>,
+    /// The scene's index in the file's `scenes`.
+    pub(crate) scene: usize,
+    /// `(node index, world matrix)` in depth-first order from the scene's roots.
+    pub(crate) nodes: Vec<(usize, glam::Mat4)>,
+}
+
+/// One primitive's vertices and triangles in world coordinates; a zero normal stands for a
+/// vertex the file gives no normal (see [`Mesh::with_normals`]).
+pub(crate) struct Part {
+    pub(crate) positions: Vec<[f32; 3]>,
+    pub(crate) normals: Vec<[f32; 3]>,
+    pub(crate) indices: Vec<[u32; 3]>,
+}
+
+impl GltfFile {
+    /// Reads a glTF or GLB file; external buffers are looked up beside it.
+    pub(crate) fn open(path: &Path) -> Result<GltfFile> {
+        let bytes = crate::scene::read_regular(path)?;
+        let folder = path.parent().unwrap_or_else(|| Path::new("."));
+        GltfFile::parse(&bytes, Some(folder), path)
+    }
+
+    /// Parses glTF (JSON) or GLB bytes; external buffers are resolved against `folder` (none:
+    /// only embedded buffers are allowed). Images are never read. The node hierarchy must be a
+    /// forest (glTF 2.0, section 3.5.3).
+    pub(crate) fn parse(bytes: &[u8], folder: Option<&Path>, path: &Path) -> Result<GltfFile> {
+        let bad = |m: String| Error::mesh(path, format!("glTF: {m}"));
+        let gltf = guard::decode(path, "glTF", || {
+            gltf::Gltf::from_slice(bytes).map_err(|e| bad(e.to_string()))
+        })?;
+        let buffers = gltf_buffers(&gltf, folder, path)?;
+        let doc = &gltf.document;
+        let scene = doc
+            .default_scene()
+            .or_else(|| doc.scenes().next())
+            .ok_or_else(|| bad("the file has no scene".into()))?;
+        let mut seen = vec![false; doc.nodes().count()];
+        let mut stack = Vec::new();
+        let roots: Vec<gltf::Node> = scene.nodes().collect();
+        for n in roots.into_iter().rev() {
+            visit(n, glam::Mat4::IDENTITY, &mut seen, &mut stack, path)?;
+        }
+        let mut nodes = Vec::new();
+        while let Some((node, parent)) = stack.pop() {
+            let local = glam::Mat4::from_cols_array_2d(&node.transform().matrix());
+            let world = parent * local;
+            nodes.push((node.index(), world));
+            let children: Vec<gltf::Node> = node.children().collect();
+            for c in children.into_iter().rev() {
+                visit(c, world, &mut seen, &mut stack, path)?;
             }
         }
-        for c in node.children() {
-            visit(c, world, &mut seen, &mut stack, path)?;
-        }
+        let scene = scene.index();
+        Ok(GltfFile {
+            gltf,
+            buffers,
+            scene,
+            nodes,
+        })
     }
-    Mesh::new(path, positions, indices)
+
+    /// The world matrix of node `node`, if it is in the scene.
+    pub(crate) fn world(&self, node: usize) -> Option<glam::Mat4> {
+        self.nodes.iter().find(|(n, _)| *n == node).map(|(_, m)| *m)
+    }
+
+    /// Primitive `index` of node `node`'s mesh as a checked mesh in world coordinates.
+    pub(crate) fn primitive(&self, node: usize, index: usize, path: &Path) -> Result<Mesh> {
+        let part = self.primitive_parts(node, index, path)?;
+        Mesh::with_normals(path, part.positions, part.normals, part.indices)
+    }
+
+    /// Reads primitive `index` of node `node`'s mesh: positions moved by the node's world matrix,
+    /// the file's normals (if any) by its inverse transpose, and the triangles turned around
+    /// where the matrix mirrors (a negative determinant, glTF 2.0 section 3.7.4), so they stay
+    /// counter-clockwise. Only plain accessors of the types the specification allows are read.
+    pub(crate) fn primitive_parts(&self, node: usize, index: usize, path: &Path) -> Result<Part> {
+        use gltf::accessor::{DataType, Dimensions};
+        let bad = |m: String| Error::mesh(path, format!("glTF: node {node}: {m}"));
+        let world = self
+            .world(node)
+            .ok_or_else(|| bad("is not in the file's scene".into()))?;
+        let n = self
+            .gltf
+            .document
+            .nodes()
+            .nth(node)
+            .ok_or_else(|| bad("does not exist".into()))?;
+        let mesh = n.mesh().ok_or_else(|| bad("has no mesh".into()))?;
+        let bad = |m: String| bad(format!("mesh {} primitive {index}: {m}", mesh.index()));
+        let prim = mesh.primitives().nth(index).ok_or_else(|| {
+            bad(format!(
+                "does not exist (the mesh has {} primitives)",
+                mesh.primitives().count()
+            ))
+        })?;
+        if prim.mode() != gltf::mesh::Mode::Triangles {
+            return Err(bad(format!(
+                "mode {:?} (expected Triangles)",
+                prim.mode()
+            )));
+        }
+        let pos = prim
+            .get(&gltf::Semantic::Positions)
+            .ok_or_else(|| bad("has no POSITION attribute".into()))?;
+        check_accessor(&pos, &self.buffers, &[DataType::F32], Dimensions::Vec3)
+            .map_err(|m| bad(format!("POSITION accessor {}: {m}", pos.index())))?;
+        check_elements(path, pos.count(), "vertices")?;
+        let normal_acc = prim.get(&gltf::Semantic::Normals);
+        if let Some(a) = &normal_acc {
+            check_accessor(a, &self.buffers, &[DataType::F32], Dimensions::Vec3)
+                .map_err(|m| bad(format!("NORMAL accessor {}: {m}", a.index())))?;
+            if a.count() != pos.count() {
+                return Err(bad(format!(
+                    "NORMAL accessor {} has {} elements for {} positions",
+                    a.index(),
+                    a.count(),
+                    pos.count()
+                )));
+            }
+        }
+        let idx_acc = prim.indices();
+        if let Some(a) = &idx_acc {
+            check_accessor(
+                a,
+                &self.buffers,
+                &[DataType::U8, DataType::U16, DataType::U32],
+                Dimensions::Scalar,
+            )
+            .map_err(|m| bad(format!("index accessor {}: {m}", a.index())))?;
+            check_elements(path, a.count() / 3, "triangles")?;
+        }
+        let reader = prim.reader(|b| self.buffers.get(b.index()).map(Vec::as_slice));
+        let read = reader
+            .read_positions()
+            .ok_or_else(|| bad("positions could not be read".into()))?;
+        let positions: Vec<[f32; 3]> = read
+            .map(|p| world.transform_point3(glam::Vec3::from(p)).to_array())
+            .collect();
+        let normal_matrix = glam::Mat3::from_mat4(world).inverse().transpose();
+        let normals: Vec<[f32; 3]> = match reader.read_normals() {
+            Some(read) => read
+                .map(|v| (normal_matrix * glam::Vec3::from(v)).normalize_or_zero().to_array())
+                .collect(),
+            None if normal_acc.is_none() => vec![[0.0; 3]; positions.len()],
+            None => return Err(bad("normals could not be read".into())),
+        };
+        let count = positions.len() as u32;
+        let idx: Vec<u32> = match reader.read_indices() {
+            Some(i) => i.into_u32().collect(),
+            None if idx_acc.is_none() => (0..count).collect(),
+            None => return Err(bad("indices could not be read".into())),
+        };
+        let mirrored = glam::Mat3::from_mat4(world).determinant() < 0.0;
+        let indices = idx
+            .chunks_exact(3)
+            .map(|t| {
+                if mirrored {
+                    [t[0], t[2], t[1]]
+                } else {
+                    [t[0], t[1], t[2]]
+                }
+            })
+            .collect();
+        Ok(Part {
+            positions,
+            normals,
+            indices,
+        })
+    }
 }
 
 /// A node waiting in the hierarchy walk, with its parent's world matrix.
-type Pending<'a> = (gltf::Node<'a>, [[f32; 4]; 4]);
+type Pending<'a> = (gltf::Node<'a>, glam::Mat4);
 
 /// Queues a node of the hierarchy walk; a node reached a second time means a cycle or a node
 /// with two parents, which glTF forbids (and which would make the walk endless).
 fn visit<'a>(
     node: gltf::Node<'a>,
-    parent: [[f32; 4]; 4],
+    parent: glam::Mat4,
     seen: &mut [bool],
     stack: &mut Vec<Pending<'a>>,
     path: &Path,
@@ -434,24 +638,6 @@ fn check_accessor(
         ));
     }
     Ok(())
-}
-
-const IDENTITY: [[f32; 4]; 4] = [
-    [1.0, 0.0, 0.0, 0.0],
-    [0.0, 1.0, 0.0, 0.0],
-    [0.0, 0.0, 1.0, 0.0],
-    [0.0, 0.0, 0.0, 1.0],
-];
-
-/// Column-major 4x4 product a * b (glTF's layout).
-fn mat_mul(a: &[[f32; 4]; 4], b: &[[f32; 4]; 4]) -> [[f32; 4]; 4] {
-    std::array::from_fn(|col| {
-        std::array::from_fn(|row| (0..4).map(|k| a[k][row] * b[col][k]).sum())
-    })
-}
-
-fn transform_point(m: &[[f32; 4]; 4], p: [f32; 3]) -> [f32; 3] {
-    std::array::from_fn(|row| m[0][row] * p[0] + m[1][row] * p[1] + m[2][row] * p[2] + m[3][row])
 }
 
 /// Vertex normals as the area-weighted average of the adjacent face normals (the unnormalised

@@ -134,6 +134,21 @@ pub struct Object {
     /// Radiance-map camera directions (translucent objects only).
     #[serde(default)]
     pub directions: Directions,
+    /// For a glTF or GLB mesh: the one primitive this object is (none: every primitive of the
+    /// file's scene, merged into one mesh).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub primitive: Option<GltfPrimitive>,
+}
+
+/// One primitive of a glTF file, in the file's world coordinates (its node's transform and
+/// every ancestor's applied), as `lucent import-gltf` writes it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GltfPrimitive {
+    /// Index of the node in the file's `nodes`.
+    pub node: usize,
+    /// Index of the primitive in the node's mesh.
+    pub index: usize,
 }
 
 /// Object-to-world transform: scale, then rotation (Euler angles in degrees about x, then y,
@@ -405,6 +420,8 @@ pub struct SceneFile {
     pub mesh_paths: Vec<PathBuf>,
     /// Per light, the environment lights it references (None for other kinds).
     pub environments: Vec<Option<EnvironmentLights>>,
+    /// What the file holds that the scene leaves out (a glTF file's textures, spot cones, ...).
+    pub warnings: Vec<String>,
 }
 
 impl SceneFile {
@@ -439,21 +456,25 @@ fn resolve_relative(referrer: &Path, written: &Path) -> PathBuf {
 }
 
 /// Reads, parses and validates a scene file: values are checked, presets are looked up, and
-/// every file the scene references must exist (environment light lists are loaded too).
+/// every file the scene references must exist (environment light lists are loaded too). A
+/// `.gltf` or `.glb` file is a scene too, converted by [`crate::gltf_scene`].
 pub fn load(path: &Path) -> Result<SceneFile> {
     let ext = path
         .extension()
         .map(|e| e.to_string_lossy().to_ascii_lowercase())
         .unwrap_or_default();
+    if matches!(ext.as_str(), "gltf" | "glb") {
+        return crate::gltf_scene::load(path);
+    }
     if let Some(what) = match ext.as_str() {
-        "obj" | "gltf" | "glb" => Some("a mesh"),
+        "obj" => Some("a mesh"),
         "exr" | "png" => Some("an image"),
         _ => None,
     } {
         return Err(Error::invalid(
             path,
             format!(
-                "this is {what}, not a scene (a scene is a .ron file whose objects name meshes)"
+                "this is {what}, not a scene (a scene is a .ron file whose objects name meshes, or a .gltf or .glb file)"
             ),
         ));
     }
@@ -533,6 +554,7 @@ pub fn validate(path: &Path, scene: Scene) -> Result<SceneFile> {
         materials,
         mesh_paths,
         environments,
+        warnings: Vec::new(),
     })
 }
 

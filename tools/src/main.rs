@@ -32,6 +32,8 @@ enum Command {
     Quality(cmd::quality::Args),
     /// Turn an equirectangular EXR environment map into directional lights (RON) for scenes.
     ImportEnv(cmd::import_env::Args),
+    /// Write the RON scene of a glTF or GLB file (objects, materials, lights, camera).
+    ImportGltf(cmd::import_gltf::Args),
     /// Render a scene headless with the real-time renderer to a PNG or EXR, accumulating frames.
     Render(cmd::render::Args),
     /// Open the scene in a window: orbit camera, controls, progressive refinement, live reload.
@@ -58,6 +60,7 @@ fn main() -> ExitCode {
         Command::Diff(args) => cmd::diff::run(args),
         Command::Quality(args) => cmd::quality::run(args),
         Command::ImportEnv(args) => cmd::import_env::run(args),
+        Command::ImportGltf(args) => cmd::import_gltf::run(args),
         Command::Render(args) => cmd::render::run(args),
         Command::Play(args) => cmd::play::run(args),
         Command::Reference(args) => cmd::reference::run(args),

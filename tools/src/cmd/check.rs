@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 
 #[derive(clap::Args)]
 pub struct Args {
-    /// Scene files (RON).
+    /// Scene files (RON, glTF or GLB).
     #[arg(required = true)]
     pub scenes: Vec<PathBuf>,
 }
@@ -47,6 +47,11 @@ fn summarise(path: &Path) -> anyhow::Result<()> {
         st.frames,
         st.model
     );
+    let c = &s.camera;
+    println!(
+        "  camera: eye {:?}, target {:?}, up {:?}, fov_y_deg {}",
+        c.eye, c.target, c.up, c.fov_y_deg
+    );
     // Extraction keeps file order, so frame object i is scene object i.
     let frame = lucent_engine::extract::extract(&scene);
     println!("  objects:");
@@ -58,8 +63,9 @@ fn summarise(path: &Path) -> anyhow::Result<()> {
                 let per_unit = tr.map(|v| v * s.unit_mm);
                 let range = per_unit.map(|v| if v > 0.0 { 1.0 / v } else { f32::INFINITY });
                 format!(
-                    "translucent {:?}, K = {}; sigma_tr = ({:.4}, {:.4}, {:.4}) per unit, range 1/sigma_tr = ({:.4}, {:.4}, {:.4}) units",
+                    "translucent {:?}, eta = {}, K = {}; sigma_tr = ({:.4}, {:.4}, {:.4}) per unit, range 1/sigma_tr = ({:.4}, {:.4}, {:.4}) units",
                     o.material_label(),
+                    medium.eta,
                     o.directions.count(),
                     per_unit[0],
                     per_unit[1],

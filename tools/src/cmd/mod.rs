@@ -5,6 +5,7 @@ pub mod bssrdf;
 pub mod check;
 pub mod diff;
 pub mod import_env;
+pub mod import_gltf;
 pub mod materials;
 pub mod play;
 pub mod quality;

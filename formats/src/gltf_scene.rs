@@ -1,0 +1,676 @@
+//! A glTF or GLB file as a whole scene: the same [`Scene`] a RON file gives, with one object per
+//! triangle primitive of every node (in the file's world coordinates, named after the node), the
+//! first perspective camera (else one that frames every object), KHR_lights_punctual lights and
+//! materials from KHR_materials_volume, KHR_materials_ior, KHR_materials_transmission,
+//! KHR_materials_diffuse_transmission or an `extras.lucent` block (docs/SCENE.md, section 11).
+//!
+//! glTF's unit is the metre, so the scene's `unit_mm` is 1000 unless the scene's
+//! `extras.lucent.unit_mm` says otherwise. Whatever the file holds that the scene cannot show
+//! (textures, animations, spot cones, ...) is listed in [`SceneFile::warnings`].
+//!
+//! Geometry (hierarchy, accessors, buffers) is read by [`crate::mesh::GltfFile`]; the
+//! extensions and extras are read here from the file's JSON, which the `gltf` crate keeps only
+//! for the extensions it knows.
+
+use crate::error::{Error, Result};
+use crate::limits::show3;
+use crate::material::{Material, Rgb};
+use crate::mesh::GltfFile;
+use crate::scene::{
+    self, Camera, Directions, GltfPrimitive, Light, Object, Scene, SceneFile, Settings, Transform,
+};
+use glam::{Mat4, Vec3};
+use serde::Deserialize;
+use serde_json::Value;
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::Path;
+
+/// Default vertical field of view of a framing camera, in degrees.
+const FRAMING_FOV_DEG: f32 = 35.0;
+
+/// Height in pixels of the image when the file's camera gives an aspect ratio (the width follows).
+const IMAGE_HEIGHT: u32 = 512;
+
+/// Scattering coefficient (mm^-1, every channel) of a translucent glTF material without
+/// `extras.lucent` (glTF has no scattering coefficient).
+pub const DEFAULT_SIGMA_S: f32 = 1.0;
+
+/// Reads a `.gltf` or `.glb` file and validates it as a scene ([`scene::validate`]).
+pub fn load(path: &Path) -> Result<SceneFile> {
+    let bytes = scene::read_regular(path)?;
+    let folder = path.parent().unwrap_or_else(|| Path::new("."));
+    let file = GltfFile::parse(&bytes, Some(folder), path)?;
+    let json = raw_json(&bytes, path)?;
+    let (scene, warnings) = convert(&file, &json, path)?;
+    let mut scene_file = scene::validate(path, scene)?;
+    scene_file.warnings = warnings;
+    Ok(scene_file)
+}
+
+/// The file's JSON as a tree: the whole file for `.gltf`, the JSON chunk of a GLB.
+fn raw_json(bytes: &[u8], path: &Path) -> Result<Value> {
+    let bad = |m: String| Error::mesh(path, format!("glTF: {m}"));
+    let text: std::borrow::Cow<[u8]> = if bytes.starts_with(b"glTF") {
+        gltf::Glb::from_slice(bytes)
+            .map_err(|e| bad(e.to_string()))?
+            .json
+    } else {
+        bytes.into()
+    };
+    serde_json::from_slice(&text).map_err(|e| bad(e.to_string()))
+}
+
+/// `extras.lucent` of the file's scene.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SceneExtras {
+    /// Millimetres per unit of the file's coordinates (glTF's metre: 1000).
+    unit_mm: Option<f32>,
+    /// The render settings' exposure.
+    exposure: Option<f32>,
+}
+
+/// `extras.lucent` of a material.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct MaterialExtras {
+    /// A measured preset (`lucent materials`).
+    preset: Option<String>,
+    /// Scattering coefficient, mm^-1: one number or three.
+    sigma_s: Option<Channels>,
+    /// Henyey-Greenstein asymmetry: one number or three.
+    g: Option<Channels>,
+    /// Multiplies sigma_a and sigma_s.
+    density: Option<f32>,
+}
+
+/// One value for every channel, or one per channel.
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(untagged)]
+enum Channels {
+    One(f32),
+    Three([f32; 3]),
+}
+
+impl Channels {
+    fn rgb(self) -> Rgb {
+        match self {
+            Channels::One(v) => [v; 3],
+            Channels::Three(v) => v,
+        }
+    }
+}
+
+/// Turns the parsed file into a scene and the list of what it leaves out.
+fn convert(file: &GltfFile, json: &Value, path: &Path) -> Result<(Scene, Vec<String>)> {
+    let bad = |m: String| Error::invalid(path, format!("glTF: {m}"));
+    let mut warnings = Warnings::default();
+    let scene_json = &json["scenes"][file.scene];
+    let extras: SceneExtras = lucent_extras(scene_json)
+        .map(|v| {
+            serde_json::from_value(v.clone())
+                .map_err(|e| bad(format!("scene {} extras.lucent: {e}", file.scene)))
+        })
+        .transpose()?
+        .unwrap_or_default();
+    let unit_mm = extras.unit_mm.unwrap_or(1000.0);
+    let file_name = path
+        .file_name()
+        .map(std::path::PathBuf::from)
+        .ok_or_else(|| bad("the path has no file name".into()))?;
+    warnings.top_level(json, file);
+
+    let mut materials: BTreeMap<Option<usize>, Material> = BTreeMap::new();
+    let mut objects = Vec::new();
+    let mut lo = Vec3::splat(f32::INFINITY);
+    let mut hi = Vec3::splat(f32::NEG_INFINITY);
+    let mut camera = None;
+    let mut lights = Vec::new();
+    for &(node, world) in &file.nodes {
+        let node_json = &json["nodes"][node];
+        let label = node_label(node_json, node);
+        if let Some(m) = node_json.get("mesh").and_then(Value::as_u64) {
+            let mesh_json = &json["meshes"][m as usize];
+            let prims = mesh_json["primitives"].as_array().map_or(0, Vec::len);
+            if mesh_json.get("weights").is_some() {
+                warnings.push(format!("{label}: morph target weights ignored"));
+            }
+            for k in 0..prims {
+                let prim = &mesh_json["primitives"][k];
+                if prim.get("mode").and_then(Value::as_u64).unwrap_or(4) != 4 {
+                    warnings.push(format!(
+                        "{label}: primitive {k} is not made of triangles (mode {}); left out",
+                        prim["mode"]
+                    ));
+                    continue;
+                }
+                if prim["attributes"].get("POSITION").is_none() {
+                    warnings.push(format!("{label}: primitive {k} has no positions; left out"));
+                    continue;
+                }
+                warnings.attributes(prim);
+                if objects.len() >= crate::limits::MAX_OBJECTS {
+                    return Err(bad(format!(
+                        "more than {} triangle primitives (at most {} objects)",
+                        crate::limits::MAX_OBJECTS,
+                        crate::limits::MAX_OBJECTS
+                    )));
+                }
+                let mesh = file.primitive(node, k, path)?;
+                let (a, b) = mesh.bounds();
+                lo = lo.min(Vec3::from(a));
+                hi = hi.max(Vec3::from(b));
+                let material_index = prim.get("material").and_then(Value::as_u64);
+                let material_index = material_index.map(|i| i as usize);
+                let material = match materials.get(&material_index) {
+                    Some(m) => m.clone(),
+                    None => {
+                        let m = convert_material(json, material_index, unit_mm, &mut warnings)
+                            .map_err(bad)?;
+                        materials.insert(material_index, m.clone());
+                        m
+                    }
+                };
+                let name = if prims > 1 {
+                    format!("{} #{k}", label.name)
+                } else {
+                    label.name.clone()
+                };
+                objects.push(Object {
+                    name: Some(name),
+                    mesh: file_name.clone(),
+                    transform: Transform::default(),
+                    material,
+                    directions: Directions::default(),
+                    primitive: Some(GltfPrimitive { node, index: k }),
+                });
+            }
+        }
+        if node_json.get("skin").is_some() {
+            warnings.push(format!("{label}: skin ignored (the mesh is drawn in its rest pose)"));
+        }
+        if let Some(c) = node_json.get("camera").and_then(Value::as_u64) {
+            let cam = &json["cameras"][c as usize];
+            match cam["type"].as_str() {
+                Some("perspective") if camera.is_none() => camera = Some((c, world)),
+                Some("perspective") => warnings.push(format!(
+                    "{label}: camera {c} ignored (the first perspective camera is used)"
+                )),
+                other => warnings.push(format!(
+                    "{label}: camera {c} of type {} ignored (only perspective cameras are used)",
+                    other.unwrap_or("none")
+                )),
+            }
+        }
+        if let Some(l) = node_json["extensions"]["KHR_lights_punctual"]
+            .get("light")
+            .and_then(Value::as_u64)
+        {
+            let light = &json["extensions"]["KHR_lights_punctual"]["lights"][l as usize];
+            lights.push(
+                convert_light(light, l, &label, world, unit_mm, &mut warnings).map_err(bad)?,
+            );
+        }
+    }
+    if objects.is_empty() {
+        return Err(bad(
+            "the file's scene has no triangle primitives (a scene needs at least one object)"
+                .into(),
+        ));
+    }
+    if lights.is_empty() {
+        warnings.push(
+            "the file has no KHR_lights_punctual lights: only the background shows".into(),
+        );
+    }
+    let mut settings = Settings::default();
+    if let Some(e) = extras.exposure {
+        settings.exposure = e;
+    }
+    let camera = match camera {
+        Some((c, world)) => {
+            let cam = &json["cameras"][c as usize]["perspective"];
+            if let Some(aspect) = cam.get("aspectRatio").and_then(Value::as_f64) {
+                let width = (f64::from(IMAGE_HEIGHT) * aspect).round();
+                // Out-of-range widths are left to the settings check, which names them.
+                settings.size = (width.clamp(0.0, f64::from(u32::MAX)) as u32, IMAGE_HEIGHT);
+            }
+            // znear is required and zfar optional; a clipping plane only hides what the
+            // scene holds, and Lucent fits both planes to the scene.
+            if cam.get("zfar").is_some() {
+                warnings.push(format!(
+                    "camera {c}: zfar ignored (Lucent fits its clipping planes to the scene)"
+                ));
+            }
+            let yfov = cam["yfov"].as_f64().unwrap_or(f64::NAN) as f32;
+            node_camera(world, yfov.to_degrees(), (lo, hi))
+        }
+        None => {
+            warnings.push("the file has no perspective camera: a camera framing every object is used".into());
+            framing_camera((lo, hi))
+        }
+    };
+    Ok((
+        Scene {
+            unit_mm,
+            camera,
+            settings,
+            objects,
+            lights,
+        },
+        warnings.list,
+    ))
+}
+
+/// A node's name for messages and objects: its `name`, else `node N`.
+struct NodeLabel {
+    name: String,
+    index: usize,
+}
+
+impl std::fmt::Display for NodeLabel {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "node {} \"{}\"", self.index, self.name)
+    }
+}
+
+fn node_label(node: &Value, index: usize) -> NodeLabel {
+    NodeLabel {
+        name: node
+            .get("name")
+            .and_then(Value::as_str)
+            .map_or_else(|| format!("node {index}"), str::to_string),
+        index,
+    }
+}
+
+/// The camera of a node: at the node's origin, looking down its -Z with +Y up (glTF 2.0,
+/// section 3.10.1); the target lies on the view axis as far ahead as the centre of the
+/// objects' bounds (or one unit), so that the player's orbit turns about what the camera sees.
+fn node_camera(world: Mat4, fov_y_deg: f32, (lo, hi): (Vec3, Vec3)) -> Camera {
+    let eye = world.transform_point3(Vec3::ZERO);
+    let forward = world.transform_vector3(Vec3::NEG_Z).normalize_or_zero();
+    let up = world.transform_vector3(Vec3::Y).normalize_or_zero();
+    let ahead = (0.5 * (lo + hi) - eye).dot(forward);
+    let distance = if ahead.is_finite() && ahead > 1e-3 {
+        ahead
+    } else {
+        1.0
+    };
+    Camera {
+        eye: eye.to_array(),
+        target: (eye + forward * distance).to_array(),
+        up: up.to_array(),
+        fov_y_deg,
+    }
+}
+
+/// A camera that sees the whole bounding sphere of the objects, from the +Z side and a little
+/// above (the view glTF viewers start with).
+fn framing_camera((lo, hi): (Vec3, Vec3)) -> Camera {
+    let centre = 0.5 * (lo + hi);
+    let radius = (0.5 * (hi - lo).length()).max(1e-3);
+    let half = (FRAMING_FOV_DEG.to_radians() * 0.5).sin();
+    let eye = centre + Vec3::new(0.0, 0.3, 1.0).normalize() * (1.1 * radius / half);
+    Camera {
+        eye: eye.to_array(),
+        target: centre.to_array(),
+        up: [0.0, 1.0, 0.0],
+        fov_y_deg: FRAMING_FOV_DEG,
+    }
+}
+
+/// A KHR_lights_punctual light placed by its node's world matrix. glTF gives directional
+/// lights in lux (lm/m^2) and point lights in candela (lm/sr) with distances in metres; the
+/// scene's point light divides its intensity by the squared distance in scene units, so the
+/// candela are divided by (metres per scene unit)^2 and both kinds stay in lux.
+fn convert_light(
+    light: &Value,
+    index: u64,
+    node: &NodeLabel,
+    world: Mat4,
+    unit_mm: f32,
+    warnings: &mut Warnings,
+) -> std::result::Result<Light, String> {
+    let what = format!("{node}: light {index}");
+    if !light.is_object() {
+        return Err(format!(
+            "{what} does not exist in the file's KHR_lights_punctual lights"
+        ));
+    }
+    let color = rgb_field(light, "color", [1.0; 3]).map_err(|e| format!("{what}: {e}"))?;
+    let intensity = number_field(light, "intensity", 1.0).map_err(|e| format!("{what}: {e}"))?;
+    warnings.unknown_keys(light, &what, &["type", "color", "intensity", "name", "spot", "range", "extras"]);
+    if light.get("range").is_some() {
+        warnings.push(format!(
+            "{what}: range ignored (Lucent's point lights fall off with the squared distance everywhere)"
+        ));
+    }
+    let metres_per_unit = unit_mm / 1000.0;
+    let point = Light::Point {
+        position: world.transform_point3(Vec3::ZERO).to_array(),
+        color,
+        intensity: intensity / (metres_per_unit * metres_per_unit),
+        enabled: true,
+    };
+    match light["type"].as_str() {
+        Some("directional") => Ok(Light::Directional {
+            // The light shines down the node's -Z, so it lies towards +Z.
+            direction: world.transform_vector3(Vec3::Z).normalize_or_zero().to_array(),
+            color,
+            irradiance: intensity,
+            enabled: true,
+        }),
+        Some("point") => Ok(point),
+        Some("spot") => {
+            warnings.push(format!(
+                "{what}: spot light approximated by a point light (its cone is ignored)"
+            ));
+            Ok(point)
+        }
+        other => Err(format!(
+            "{what}: type {} (expected \"directional\", \"point\" or \"spot\")",
+            other.map_or("missing".to_string(), |t| format!("\"{t}\""))
+        )),
+    }
+}
+
+/// The material of a primitive (`None`: the glTF default material, opaque white).
+fn convert_material(
+    json: &Value,
+    index: Option<usize>,
+    unit_mm: f32,
+    warnings: &mut Warnings,
+) -> std::result::Result<Material, String> {
+    let Some(index) = index else {
+        return Ok(Material::Opaque { albedo: [1.0; 3] });
+    };
+    let m = &json["materials"][index];
+    if !m.is_object() {
+        return Err(format!("material {index} does not exist"));
+    }
+    let what = match m.get("name").and_then(Value::as_str) {
+        Some(n) => format!("material {index} \"{n}\""),
+        None => format!("material {index}"),
+    };
+    let err = |e: String| format!("{what}: {e}");
+    warnings.unknown_keys(m, &what, &["name", "pbrMetallicRoughness", "extensions", "extras"]);
+    let pbr = &m["pbrMetallicRoughness"];
+    warnings.unknown_keys(
+        pbr,
+        &format!("{what}: pbrMetallicRoughness"),
+        &["baseColorFactor", "roughnessFactor", "metallicFactor", "extras"],
+    );
+    let base = match pbr.get("baseColorFactor") {
+        None => [1.0; 4],
+        Some(v) => serde_json::from_value::<[f32; 4]>(v.clone())
+            .map_err(|e| err(format!("baseColorFactor {v}: {e} (expected 4 numbers)")))?,
+    };
+    let roughness = number_field(pbr, "roughnessFactor", 1.0).map_err(err)?;
+    let metallic = number_field(pbr, "metallicFactor", 1.0).map_err(err)?;
+    if metallic != 0.0 {
+        warnings.push(format!(
+            "{what}: metallicFactor {metallic} ignored (Lucent's surfaces are dielectric)"
+        ));
+    }
+    if base[3] != 1.0 {
+        warnings.push(format!("{what}: base colour alpha {} ignored", base[3]));
+    }
+    let ext = &m["extensions"];
+    if let Some(map) = ext.as_object() {
+        for key in map.keys() {
+            if !KNOWN_MATERIAL_EXTENSIONS.contains(&key.as_str()) {
+                warnings.push(format!("{what}: extension {key} ignored"));
+            }
+        }
+    }
+    let volume = &ext["KHR_materials_volume"];
+    let transmission = &ext["KHR_materials_transmission"];
+    let diffuse = &ext["KHR_materials_diffuse_transmission"];
+    let ior = &ext["KHR_materials_ior"];
+    for (obj, name, known) in [
+        (volume, "KHR_materials_volume", &["attenuationColor", "attenuationDistance"][..]),
+        (transmission, "KHR_materials_transmission", &["transmissionFactor"][..]),
+        (diffuse, "KHR_materials_diffuse_transmission", &["diffuseTransmissionFactor"][..]),
+        (ior, "KHR_materials_ior", &["ior"][..]),
+    ] {
+        warnings.unknown_keys(obj, &format!("{what}: {name}"), known);
+    }
+    let extras: MaterialExtras = lucent_extras(m)
+        .map(|v| serde_json::from_value(v.clone()).map_err(|e| err(format!("extras.lucent: {e}"))))
+        .transpose()?
+        .unwrap_or_default();
+    let transmits = number_field(transmission, "transmissionFactor", 0.0).map_err(err)? > 0.0
+        || number_field(diffuse, "diffuseTransmissionFactor", 0.0).map_err(err)? > 0.0;
+    let translucent = transmits || extras.preset.is_some() || extras.sigma_s.is_some();
+    let density = extras.density.unwrap_or(1.0);
+    if !translucent {
+        for (obj, name) in [(volume, "KHR_materials_volume"), (ior, "KHR_materials_ior")] {
+            if obj.is_object() {
+                warnings.push(format!(
+                    "{what}: {name} ignored (the material neither transmits light nor has extras.lucent, so it is opaque)"
+                ));
+            }
+        }
+        if extras.g.is_some() || extras.density.is_some() {
+            warnings.push(format!(
+                "{what}: extras.lucent g and density ignored (the material is opaque without sigma_s or a preset)"
+            ));
+        }
+        return Ok(Material::Opaque {
+            albedo: [base[0], base[1], base[2]],
+        });
+    }
+    if let Some(name) = extras.preset {
+        if extras.sigma_s.is_some() || extras.g.is_some() {
+            return Err(err(
+                "extras.lucent gives both a preset and sigma_s or g (a preset has its own)".into(),
+            ));
+        }
+        for (obj, name) in [(volume, "KHR_materials_volume"), (ior, "KHR_materials_ior")] {
+            if obj.is_object() {
+                warnings.push(format!(
+                    "{what}: {name} ignored (extras.lucent names a preset, which has its own coefficients)"
+                ));
+            }
+        }
+        return Ok(Material::Preset {
+            name,
+            density,
+            roughness,
+        });
+    }
+    let sigma_a = absorption(volume, unit_mm).map_err(err)?;
+    let sigma_s = match extras.sigma_s {
+        Some(s) => s.rgb(),
+        None => {
+            warnings.push(format!(
+                "{what}: translucent without extras.lucent.sigma_s (glTF has no scattering coefficient); sigma_s = {DEFAULT_SIGMA_S} per mm is used"
+            ));
+            [DEFAULT_SIGMA_S; 3]
+        }
+    };
+    Ok(Material::Coefficients {
+        sigma_a,
+        sigma_s,
+        g: extras.g.map_or([0.0; 3], Channels::rgb),
+        eta: number_field(ior, "ior", 1.5).map_err(err)?,
+        density,
+        roughness,
+    })
+}
+
+/// The material extensions [`convert_material`] reads.
+const KNOWN_MATERIAL_EXTENSIONS: [&str; 4] = [
+    "KHR_materials_volume",
+    "KHR_materials_ior",
+    "KHR_materials_transmission",
+    "KHR_materials_diffuse_transmission",
+];
+
+/// KHR_materials_volume's absorption, per mm: light keeps the fraction `attenuationColor` of
+/// itself over `attenuationDistance` (in the file's units), so sigma_a = -ln(color) / distance
+/// per file unit, divided by `unit_mm`. No extension, or an infinite distance: no absorption.
+fn absorption(volume: &Value, unit_mm: f32) -> std::result::Result<Rgb, String> {
+    let color = rgb_field(volume, "attenuationColor", [1.0; 3])?;
+    let distance = number_field(volume, "attenuationDistance", f32::INFINITY)?;
+    if !(distance > 0.0) {
+        return Err(format!(
+            "KHR_materials_volume.attenuationDistance = {distance} (expected > 0)"
+        ));
+    }
+    if !color.iter().all(|c| *c > 0.0 && *c <= 1.0) {
+        return Err(format!(
+            "KHR_materials_volume.attenuationColor = {} (expected each channel in (0, 1]: the fraction of light left after attenuationDistance)",
+            show3(&color)
+        ));
+    }
+    Ok(color.map(|c| -c.ln() / (distance * unit_mm)))
+}
+
+/// The `lucent` entry of an object's `extras`, if there is one.
+fn lucent_extras(v: &Value) -> Option<&Value> {
+    v.get("extras").and_then(|e| e.get("lucent"))
+}
+
+fn number_field(obj: &Value, key: &str, default: f32) -> std::result::Result<f32, String> {
+    match obj.get(key) {
+        None => Ok(default),
+        Some(v) => v
+            .as_f64()
+            .map(|x| x as f32)
+            .ok_or_else(|| format!("{key} = {v} (expected a number)")),
+    }
+}
+
+fn rgb_field(obj: &Value, key: &str, default: Rgb) -> std::result::Result<Rgb, String> {
+    match obj.get(key) {
+        None => Ok(default),
+        Some(v) => serde_json::from_value::<Rgb>(v.clone())
+            .map_err(|_| format!("{key} = {v} (expected 3 numbers)")),
+    }
+}
+
+/// What the conversion leaves out, each kind said once.
+#[derive(Default)]
+struct Warnings {
+    list: Vec<String>,
+    /// Vertex attributes seen and not read.
+    seen_attributes: BTreeSet<String>,
+}
+
+impl Warnings {
+    fn push(&mut self, w: String) {
+        if !self.list.contains(&w) {
+            self.list.push(w);
+        }
+    }
+
+    /// Keys of a JSON object that the conversion does not read (`extras` of the file's objects
+    /// hold application data and are not listed).
+    fn unknown_keys(&mut self, obj: &Value, what: &str, known: &[&str]) {
+        if let Some(map) = obj.as_object() {
+            for key in map.keys().filter(|k| !known.contains(&k.as_str()) && *k != "extras") {
+                self.push(format!("{what}: {key} ignored"));
+            }
+        }
+    }
+
+    fn attributes(&mut self, prim: &Value) {
+        if let Some(map) = prim["attributes"].as_object() {
+            for key in map.keys() {
+                if key != "POSITION" && key != "NORMAL" && self.seen_attributes.insert(key.clone()) {
+                    self.push(format!(
+                        "vertex attribute {key} ignored (Lucent reads positions and normals)"
+                    ));
+                }
+            }
+        }
+        if prim.get("targets").is_some() {
+            self.push("morph targets ignored".into());
+        }
+    }
+
+    /// Parts of the file outside its scene's nodes that the scene leaves out.
+    fn top_level(&mut self, json: &Value, file: &GltfFile) {
+        let count = |key: &str| json.get(key).and_then(Value::as_array).map_or(0, Vec::len);
+        for (key, why) in [
+            ("animations", "the scene is static"),
+            ("textures", "materials use their constant factors"),
+            ("images", "images are never read"),
+            ("skins", "meshes are drawn in their rest pose"),
+        ] {
+            let n = count(key);
+            if n > 0 {
+                self.push(format!("{n} {key} ignored ({why})"));
+            }
+        }
+        let scenes = count("scenes");
+        if scenes > 1 {
+            self.push(format!(
+                "{} other scenes ignored (scene {} is used)",
+                scenes - 1,
+                file.scene
+            ));
+        }
+        if let Some(used) = json.get("extensionsUsed").and_then(Value::as_array) {
+            for e in used.iter().filter_map(Value::as_str) {
+                if !KNOWN_MATERIAL_EXTENSIONS.contains(&e) && e != "KHR_lights_punctual" {
+                    self.push(format!("extension {e} ignored"));
+                }
+            }
+        }
+        let in_scene: BTreeSet<usize> = file.nodes.iter().map(|(n, _)| *n).collect();
+        let outside = count("nodes") - in_scene.len().min(count("nodes"));
+        if outside > 0 {
+            self.push(format!(
+                "{outside} nodes outside scene {} ignored",
+                file.scene
+            ));
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn volume_absorption_is_minus_log_colour_over_distance() {
+        let v: Value = serde_json::json!({"attenuationColor": [0.5, 1.0, 0.25], "attenuationDistance": 0.02});
+        let a = absorption(&v, 1000.0).unwrap();
+        // ln 2 / (0.02 m = 20 mm) and ln 4 / 20 mm.
+        let expect = [2f32.ln() / 20.0, 0.0, 4f32.ln() / 20.0];
+        for c in 0..3 {
+            assert!((a[c] - expect[c]).abs() < 1e-7, "{a:?} vs {expect:?}");
+        }
+        assert_eq!(absorption(&Value::Null, 1000.0).unwrap(), [0.0; 3]);
+        let zero: Value = serde_json::json!({"attenuationColor": [0.0, 1.0, 1.0]});
+        assert!(absorption(&zero, 1.0).unwrap_err().contains("attenuationColor"));
+    }
+
+    #[test]
+    fn lights_look_down_their_node_minus_z_in_lux() {
+        let mut w = Warnings::default();
+        let label = node_label(&serde_json::json!({"name": "sun"}), 3);
+        // A node turned 90 degrees about x: its -Z points down (-Y), so the light lies towards +Y.
+        let world = Mat4::from_rotation_x(std::f32::consts::FRAC_PI_2);
+        let sun = serde_json::json!({"type": "directional", "intensity": 3.0});
+        let Light::Directional { direction, irradiance, .. } =
+            convert_light(&sun, 0, &label, world, 1000.0, &mut w).unwrap()
+        else {
+            panic!("a directional light")
+        };
+        assert!((Vec3::from(direction) - Vec3::Y).length() < 1e-6, "{direction:?}");
+        assert_eq!(irradiance, 3.0);
+        // 8 cd in a file whose unit is 0.5 m: at 2 units (1 m) the irradiance is 8 lux = I / 2^2.
+        let bulb = serde_json::json!({"type": "spot", "intensity": 8.0});
+        let Light::Point { intensity, .. } =
+            convert_light(&bulb, 1, &label, Mat4::IDENTITY, 500.0, &mut w).unwrap()
+        else {
+            panic!("a point light")
+        };
+        assert_eq!(intensity / 4.0, 8.0);
+        assert!(w.list.iter().any(|m| m.contains("spot light approximated")), "{:?}", w.list);
+    }
+}
