@@ -187,7 +187,9 @@ fn convert(file: &GltfFile, json: &Value, path: &Path) -> Result<(Scene, Vec<Str
             }
         }
         if node_json.get("skin").is_some() {
-            warnings.push(format!("{label}: skin ignored (the mesh is drawn in its rest pose)"));
+            warnings.push(format!(
+                "{label}: skin ignored (the mesh is drawn in its rest pose)"
+            ));
         }
         if let Some(c) = node_json.get("camera").and_then(Value::as_u64) {
             let cam = &json["cameras"][c as usize];
@@ -207,9 +209,8 @@ fn convert(file: &GltfFile, json: &Value, path: &Path) -> Result<(Scene, Vec<Str
             .and_then(Value::as_u64)
         {
             let light = &json["extensions"]["KHR_lights_punctual"]["lights"][l as usize];
-            lights.push(
-                convert_light(light, l, &label, world, unit_mm, &mut warnings).map_err(bad)?,
-            );
+            lights
+                .push(convert_light(light, l, &label, world, unit_mm, &mut warnings).map_err(bad)?);
         }
     }
     if objects.is_empty() {
@@ -219,9 +220,8 @@ fn convert(file: &GltfFile, json: &Value, path: &Path) -> Result<(Scene, Vec<Str
         ));
     }
     if lights.is_empty() {
-        warnings.push(
-            "the file has no KHR_lights_punctual lights: only the background shows".into(),
-        );
+        warnings
+            .push("the file has no KHR_lights_punctual lights: only the background shows".into());
     }
     let mut settings = Settings::default();
     if let Some(e) = extras.exposure {
@@ -246,7 +246,9 @@ fn convert(file: &GltfFile, json: &Value, path: &Path) -> Result<(Scene, Vec<Str
             node_camera(world, yfov.to_degrees(), (lo, hi))
         }
         None => {
-            warnings.push("the file has no perspective camera: a camera framing every object is used".into());
+            warnings.push(
+                "the file has no perspective camera: a camera framing every object is used".into(),
+            );
             framing_camera((lo, hi))
         }
     };
@@ -340,7 +342,19 @@ fn convert_light(
     }
     let color = rgb_field(light, "color", [1.0; 3]).map_err(|e| format!("{what}: {e}"))?;
     let intensity = number_field(light, "intensity", 1.0).map_err(|e| format!("{what}: {e}"))?;
-    warnings.unknown_keys(light, &what, &["type", "color", "intensity", "name", "spot", "range", "extras"]);
+    warnings.unknown_keys(
+        light,
+        &what,
+        &[
+            "type",
+            "color",
+            "intensity",
+            "name",
+            "spot",
+            "range",
+            "extras",
+        ],
+    );
     if light.get("range").is_some() {
         warnings.push(format!(
             "{what}: range ignored (Lucent's point lights fall off with the squared distance everywhere)"
@@ -356,7 +370,10 @@ fn convert_light(
     match light["type"].as_str() {
         Some("directional") => Ok(Light::Directional {
             // The light shines down the node's -Z, so it lies towards +Z.
-            direction: world.transform_vector3(Vec3::Z).normalize_or_zero().to_array(),
+            direction: world
+                .transform_vector3(Vec3::Z)
+                .normalize_or_zero()
+                .to_array(),
             color,
             irradiance: intensity,
             enabled: true,
@@ -394,12 +411,21 @@ fn convert_material(
         None => format!("material {index}"),
     };
     let err = |e: String| format!("{what}: {e}");
-    warnings.unknown_keys(m, &what, &["name", "pbrMetallicRoughness", "extensions", "extras"]);
+    warnings.unknown_keys(
+        m,
+        &what,
+        &["name", "pbrMetallicRoughness", "extensions", "extras"],
+    );
     let pbr = &m["pbrMetallicRoughness"];
     warnings.unknown_keys(
         pbr,
         &format!("{what}: pbrMetallicRoughness"),
-        &["baseColorFactor", "roughnessFactor", "metallicFactor", "extras"],
+        &[
+            "baseColorFactor",
+            "roughnessFactor",
+            "metallicFactor",
+            "extras",
+        ],
     );
     let base = match pbr.get("baseColorFactor") {
         None => [1.0; 4],
@@ -429,9 +455,21 @@ fn convert_material(
     let diffuse = &ext["KHR_materials_diffuse_transmission"];
     let ior = &ext["KHR_materials_ior"];
     for (obj, name, known) in [
-        (volume, "KHR_materials_volume", &["attenuationColor", "attenuationDistance"][..]),
-        (transmission, "KHR_materials_transmission", &["transmissionFactor"][..]),
-        (diffuse, "KHR_materials_diffuse_transmission", &["diffuseTransmissionFactor"][..]),
+        (
+            volume,
+            "KHR_materials_volume",
+            &["attenuationColor", "attenuationDistance"][..],
+        ),
+        (
+            transmission,
+            "KHR_materials_transmission",
+            &["transmissionFactor"][..],
+        ),
+        (
+            diffuse,
+            "KHR_materials_diffuse_transmission",
+            &["diffuseTransmissionFactor"][..],
+        ),
         (ior, "KHR_materials_ior", &["ior"][..]),
     ] {
         warnings.unknown_keys(obj, &format!("{what}: {name}"), known);
@@ -514,7 +552,7 @@ const KNOWN_MATERIAL_EXTENSIONS: [&str; 4] = [
 fn absorption(volume: &Value, unit_mm: f32) -> std::result::Result<Rgb, String> {
     let color = rgb_field(volume, "attenuationColor", [1.0; 3])?;
     let distance = number_field(volume, "attenuationDistance", f32::INFINITY)?;
-    if !(distance > 0.0) {
+    if distance.is_nan() || distance <= 0.0 {
         return Err(format!(
             "KHR_materials_volume.attenuationDistance = {distance} (expected > 0)"
         ));
@@ -570,7 +608,10 @@ impl Warnings {
     /// hold application data and are not listed).
     fn unknown_keys(&mut self, obj: &Value, what: &str, known: &[&str]) {
         if let Some(map) = obj.as_object() {
-            for key in map.keys().filter(|k| !known.contains(&k.as_str()) && *k != "extras") {
+            for key in map
+                .keys()
+                .filter(|k| !known.contains(&k.as_str()) && *k != "extras")
+            {
                 self.push(format!("{what}: {key} ignored"));
             }
         }
@@ -579,7 +620,8 @@ impl Warnings {
     fn attributes(&mut self, prim: &Value) {
         if let Some(map) = prim["attributes"].as_object() {
             for key in map.keys() {
-                if key != "POSITION" && key != "NORMAL" && self.seen_attributes.insert(key.clone()) {
+                if key != "POSITION" && key != "NORMAL" && self.seen_attributes.insert(key.clone())
+                {
                     self.push(format!(
                         "vertex attribute {key} ignored (Lucent reads positions and normals)"
                     ));
@@ -637,7 +679,8 @@ mod tests {
 
     #[test]
     fn volume_absorption_is_minus_log_colour_over_distance() {
-        let v: Value = serde_json::json!({"attenuationColor": [0.5, 1.0, 0.25], "attenuationDistance": 0.02});
+        let v: Value =
+            serde_json::json!({"attenuationColor": [0.5, 1.0, 0.25], "attenuationDistance": 0.02});
         let a = absorption(&v, 1000.0).unwrap();
         // ln 2 / (0.02 m = 20 mm) and ln 4 / 20 mm.
         let expect = [2f32.ln() / 20.0, 0.0, 4f32.ln() / 20.0];
@@ -646,22 +689,32 @@ mod tests {
         }
         assert_eq!(absorption(&Value::Null, 1000.0).unwrap(), [0.0; 3]);
         let zero: Value = serde_json::json!({"attenuationColor": [0.0, 1.0, 1.0]});
-        assert!(absorption(&zero, 1.0).unwrap_err().contains("attenuationColor"));
+        assert!(
+            absorption(&zero, 1.0)
+                .unwrap_err()
+                .contains("attenuationColor")
+        );
     }
 
     #[test]
     fn lights_look_down_their_node_minus_z_in_lux() {
         let mut w = Warnings::default();
         let label = node_label(&serde_json::json!({"name": "sun"}), 3);
-        // A node turned 90 degrees about x: its -Z points down (-Y), so the light lies towards +Y.
-        let world = Mat4::from_rotation_x(std::f32::consts::FRAC_PI_2);
+        // A node turned -90 degrees about x: its -Z points down (-Y), so the light lies towards +Y.
+        let world = Mat4::from_rotation_x(-std::f32::consts::FRAC_PI_2);
         let sun = serde_json::json!({"type": "directional", "intensity": 3.0});
-        let Light::Directional { direction, irradiance, .. } =
-            convert_light(&sun, 0, &label, world, 1000.0, &mut w).unwrap()
+        let Light::Directional {
+            direction,
+            irradiance,
+            ..
+        } = convert_light(&sun, 0, &label, world, 1000.0, &mut w).unwrap()
         else {
             panic!("a directional light")
         };
-        assert!((Vec3::from(direction) - Vec3::Y).length() < 1e-6, "{direction:?}");
+        assert!(
+            (Vec3::from(direction) - Vec3::Y).length() < 1e-6,
+            "{direction:?}"
+        );
         assert_eq!(irradiance, 3.0);
         // 8 cd in a file whose unit is 0.5 m: at 2 units (1 m) the irradiance is 8 lux = I / 2^2.
         let bulb = serde_json::json!({"type": "spot", "intensity": 8.0});
@@ -671,6 +724,10 @@ mod tests {
             panic!("a point light")
         };
         assert_eq!(intensity / 4.0, 8.0);
-        assert!(w.list.iter().any(|m| m.contains("spot light approximated")), "{:?}", w.list);
+        assert!(
+            w.list.iter().any(|m| m.contains("spot light approximated")),
+            "{:?}",
+            w.list
+        );
     }
 }

@@ -409,10 +409,7 @@ impl GltfFile {
             ))
         })?;
         if prim.mode() != gltf::mesh::Mode::Triangles {
-            return Err(bad(format!(
-                "mode {:?} (expected Triangles)",
-                prim.mode()
-            )));
+            return Err(bad(format!("mode {:?} (expected Triangles)", prim.mode())));
         }
         let pos = prim
             .get(&gltf::Semantic::Positions)
@@ -454,7 +451,11 @@ impl GltfFile {
         let normal_matrix = glam::Mat3::from_mat4(world).inverse().transpose();
         let normals: Vec<[f32; 3]> = match reader.read_normals() {
             Some(read) => read
-                .map(|v| (normal_matrix * glam::Vec3::from(v)).normalize_or_zero().to_array())
+                .map(|v| {
+                    (normal_matrix * glam::Vec3::from(v))
+                        .normalize_or_zero()
+                        .to_array()
+                })
                 .collect(),
             None if normal_acc.is_none() => vec![[0.0; 3]; positions.len()],
             None => return Err(bad("normals could not be read".into())),

@@ -66,7 +66,11 @@ fn lucent(args: &[&dyn AsRef<std::ffi::OsStr>]) -> Outcome {
         stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
         stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
     };
-    assert!(!o.stderr.contains("panicked"), "lucent panicked:\n{}", o.stderr);
+    assert!(
+        !o.stderr.contains("panicked"),
+        "lucent panicked:\n{}",
+        o.stderr
+    );
     o
 }
 
@@ -75,7 +79,11 @@ fn base64(bytes: &[u8]) -> String {
     const ABC: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
     let mut out = String::new();
     for chunk in bytes.chunks(3) {
-        let b = [chunk[0], *chunk.get(1).unwrap_or(&0), *chunk.get(2).unwrap_or(&0)];
+        let b = [
+            chunk[0],
+            *chunk.get(1).unwrap_or(&0),
+            *chunk.get(2).unwrap_or(&0),
+        ];
         let n = (u32::from(b[0]) << 16) | (u32::from(b[1]) << 8) | u32::from(b[2]);
         for k in 0..4 {
             if k <= chunk.len() {
@@ -112,7 +120,11 @@ fn geometry() -> Geometry {
     for n in CUBE_FACES {
         let n = glam::Vec3::from(n);
         // Two axes in the face with u x v = n, so the quad is counter-clockwise seen from outside.
-        let u = if n.x.abs() > 0.5 { glam::Vec3::Y } else { glam::Vec3::X };
+        let u = if n.x.abs() > 0.5 {
+            glam::Vec3::Y
+        } else {
+            glam::Vec3::X
+        };
         let v = n.cross(u);
         let base = pos.len() as u16;
         for (a, b) in [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)] {
@@ -121,14 +133,19 @@ fn geometry() -> Geometry {
         }
         idx.extend([base, base + 1, base + 2, base, base + 2, base + 3]);
     }
-    let floor_pos = [[-1.0, 0.0, 1.0], [1.0, 0.0, 1.0], [1.0, 0.0, -1.0], [-1.0, 0.0, -1.0]];
+    let floor_pos = [
+        [-1.0, 0.0, 1.0],
+        [1.0, 0.0, 1.0],
+        [1.0, 0.0, -1.0],
+        [-1.0, 0.0, -1.0],
+    ];
     let floor_idx: [u16; 6] = [0, 1, 2, 0, 2, 3];
     let mut bytes = Vec::new();
     let mut views = Vec::new();
     let mut push = |data: Vec<u8>, bytes: &mut Vec<u8>| {
         views.push((bytes.len(), data.len()));
         bytes.extend(data);
-        while bytes.len() % 4 != 0 {
+        while !bytes.len().is_multiple_of(4) {
             bytes.push(0);
         }
     };
@@ -136,10 +153,16 @@ fn geometry() -> Geometry {
     let vec3 = |v: &[glam::Vec3]| v.iter().map(|p| p.to_array()).collect::<Vec<_>>();
     push(f32s(&vec3(&pos)), &mut bytes);
     push(f32s(&vec3(&nrm)), &mut bytes);
-    push(idx.iter().flat_map(|i| i.to_le_bytes()).collect(), &mut bytes);
+    push(
+        idx.iter().flat_map(|i| i.to_le_bytes()).collect(),
+        &mut bytes,
+    );
     push(f32s(&floor_pos), &mut bytes);
     push(f32s(&[[0.0, 1.0, 0.0]; 4]), &mut bytes);
-    push(floor_idx.iter().flat_map(|i| i.to_le_bytes()).collect(), &mut bytes);
+    push(
+        floor_idx.iter().flat_map(|i| i.to_le_bytes()).collect(),
+        &mut bytes,
+    );
     Geometry { bytes, views }
 }
 
@@ -213,7 +236,7 @@ fn gltf_text() -> String {
 fn glb_bytes() -> Vec<u8> {
     let g = geometry();
     let mut json = scene_json(&g, &format!(r#"{{"byteLength": {}}}"#, g.bytes.len())).into_bytes();
-    while json.len() % 4 != 0 {
+    while !json.len().is_multiple_of(4) {
         json.push(b' ');
     }
     let total = 12 + 8 + json.len() + 8 + g.bytes.len();
@@ -252,12 +275,18 @@ fn assert_close(got: &[f32], want: &[f32], what: &str) {
 #[test]
 fn check_lists_objects_lights_camera_and_eta_computed_by_hand() {
     let f = Folder::new("check");
-    for path in [f.write("scene.gltf", gltf_text()), f.write("scene.glb", glb_bytes())] {
+    for path in [
+        f.write("scene.gltf", gltf_text()),
+        f.write("scene.glb", glb_bytes()),
+    ] {
         let o = lucent(&[&"check", &path]);
         assert!(o.ok, "{}{}", o.stdout, o.stderr);
         let out = &o.stdout;
         // glTF's metre: 1000 mm per scene unit.
-        assert!(out.contains("1 scene unit = 1000 mm; output 512x512"), "{out}");
+        assert!(
+            out.contains("1 scene unit = 1000 mm; output 512x512"),
+            "{out}"
+        );
         // The camera sits at its node's origin and looks down -Z; yfov 0.6 rad.
         let cam = numbers_after(out, "camera: eye");
         assert_close(&cam[..3], &[0.0, 0.5, 4.0], "eye");
@@ -266,17 +295,26 @@ fn check_lists_objects_lights_camera_and_eta_computed_by_hand() {
         assert_close(&cam[6..], &[0.0, 1.0, 0.0, 0.6f32.to_degrees()], "up, fov");
         // Every primitive is an object named after its node, with its material.
         assert!(out.contains("slab: scene.gl"), "{out}");
-        assert!(out.contains("(24 vertices, 12 triangles): translucent \"coefficients\", eta = 1.45"), "{out}");
+        assert!(
+            out.contains("(24 vertices, 12 triangles): translucent \"coefficients\", eta = 1.45"),
+            "{out}"
+        );
         assert!(out.contains("gem: scene.gl"), "{out}");
         assert!(out.contains("translucent \"marble\", eta = 1.5"), "{out}");
         assert!(out.contains("floor: scene.gl"), "{out}");
-        assert!(out.contains("(4 vertices, 2 triangles): opaque, albedo [0.6, 0.55, 0.5]"), "{out}");
+        assert!(
+            out.contains("(4 vertices, 2 triangles): opaque, albedo [0.6, 0.55, 0.5]"),
+            "{out}"
+        );
         // The sun's node turns -60 degrees about x: +Z goes to (0, sin 60, cos 60).
         let sun = numbers_after(out, "directional towards");
         assert_close(&sun, &[0.0, 0.8660254, 0.5, 1.0, 0.9, 0.8, 2.0], "sun");
         let bulb = numbers_after(out, "point at");
         assert_close(&bulb, &[1.0, 1.5, 1.0, 1.0, 1.0, 1.0, 5.0], "bulb");
-        assert!(!out.contains("warning"), "nothing in this file is ignored:\n{out}");
+        assert!(
+            !out.contains("warning"),
+            "nothing in this file is ignored:\n{out}"
+        );
     }
 }
 
@@ -290,15 +328,30 @@ fn transforms_materials_and_hard_normals_match_hand_computation() {
     let names: Vec<String> = (0..s.objects.len()).map(|i| file.object_name(i)).collect();
     assert_eq!(names, ["slab", "gem", "floor"]);
     // KHR_materials_volume: sigma_a = -ln(color) / 10 mm; ior 1.45; extras.lucent sigma_s, g.
-    let Material::Coefficients { sigma_a, sigma_s, g, eta, roughness, .. } = s.objects[0].material
+    let Material::Coefficients {
+        sigma_a,
+        sigma_s,
+        g,
+        eta,
+        roughness,
+        ..
+    } = s.objects[0].material
     else {
         panic!("jade is given by coefficients: {:?}", s.objects[0].material)
     };
     let want = [0.5f32, 0.8, 0.6].map(|c| -c.ln() / 10.0);
     assert_close(&sigma_a, &want, "sigma_a");
-    assert_eq!((sigma_s, g, eta, roughness), ([2.0, 2.2, 2.5], [0.1; 3], 1.45, 0.4));
+    assert_eq!(
+        (sigma_s, g, eta, roughness),
+        ([2.0, 2.2, 2.5], [0.1; 3], 1.45, 0.4)
+    );
     assert!(matches!(&s.objects[1].material, Material::Preset { name, .. } if name == "marble"));
-    assert_eq!(s.objects[2].material, Material::Opaque { albedo: [0.6, 0.55, 0.5] });
+    assert_eq!(
+        s.objects[2].material,
+        Material::Opaque {
+            albedo: [0.6, 0.55, 0.5]
+        }
+    );
     assert!(matches!(s.lights[1], Light::Point { intensity: 5.0, .. }));
 
     let mut loader = Loader::default();
@@ -318,7 +371,10 @@ fn transforms_materials_and_hard_normals_match_hand_computation() {
     // three different normals: the edges stay hard.
     let slab = loader.load(&path, s.objects[0].primitive).unwrap();
     let r = glam::Quat::from_rotation_y(30f32.to_radians());
-    let faces: Vec<glam::Vec3> = CUBE_FACES.iter().map(|n| r * glam::Vec3::from(*n)).collect();
+    let faces: Vec<glam::Vec3> = CUBE_FACES
+        .iter()
+        .map(|n| r * glam::Vec3::from(*n))
+        .collect();
     for (i, n) in slab.normals.iter().enumerate() {
         let n = glam::Vec3::from(*n);
         assert!(
@@ -333,11 +389,15 @@ fn transforms_materials_and_hard_normals_match_hand_computation() {
         .map(|i| glam::Vec3::from(slab.normals[i]))
         .collect();
     assert_eq!(at_corner.len(), 3, "three faces meet at a cube corner");
-    assert!(at_corner[0].dot(at_corner[1]).abs() < 1e-5 && at_corner[1].dot(at_corner[2]).abs() < 1e-5);
+    assert!(
+        at_corner[0].dot(at_corner[1]).abs() < 1e-5 && at_corner[1].dot(at_corner[2]).abs() < 1e-5
+    );
     // The slab's corner (0.5, 0.5, 0.5) is (0.25, 0.15, 0.2) after the scale, rotated and moved.
     let want = r * glam::vec3(0.25, 0.15, 0.2) + glam::vec3(-0.6, 0.0, 0.0);
     assert!(
-        slab.positions.iter().any(|q| (glam::Vec3::from(*q) - want).length() < 1e-5),
+        slab.positions
+            .iter()
+            .any(|q| (glam::Vec3::from(*q) - want).length() < 1e-5),
         "no slab corner at {want}"
     );
 }
@@ -350,15 +410,26 @@ fn obj_normals_are_kept() {
     let path = f.write("fold.obj", obj);
     let m = lucent_formats::mesh::load(&path).unwrap();
     let s = std::f32::consts::FRAC_1_SQRT_2;
-    assert_eq!(m.positions.len(), 6, "a vertex with two normals is two vertices");
+    assert_eq!(
+        m.positions.len(),
+        6,
+        "a vertex with two normals is two vertices"
+    );
     for (face, want) in [[-s, 0.0, s], [s, 0.0, s]].into_iter().enumerate() {
         for &v in &m.indices[face] {
             let n = glam::Vec3::from(m.normals[v as usize]);
-            assert!((n - glam::Vec3::from(want)).length() < 1e-6, "face {face}: {n}");
+            assert!(
+                (n - glam::Vec3::from(want)).length() < 1e-6,
+                "face {face}: {n}"
+            );
         }
     }
     // Split vertices at one position still close the surface.
-    assert_eq!(m.topology().boundary_edges, 4, "the fold's shared edge is no boundary");
+    assert_eq!(
+        m.topology().boundary_edges,
+        4,
+        "the fold's shared edge is no boundary"
+    );
 }
 
 #[test]
@@ -366,8 +437,16 @@ fn render_and_imported_ron_give_the_same_image() {
     let f = Folder::new("render");
     let glb = f.write("scene.glb", glb_bytes());
     let flags = [
-        "--size", "48x48", "--frames", "2", "--samples", "4", "--directions", "4",
-        "--radiance-size", "32",
+        "--size",
+        "48x48",
+        "--frames",
+        "2",
+        "--samples",
+        "4",
+        "--directions",
+        "4",
+        "--radiance-size",
+        "32",
     ];
     let render = |scene: &Path, out: &Path| {
         let mut args: Vec<&dyn AsRef<std::ffi::OsStr>> = vec![&"render", &scene, &"-o", &out];
@@ -380,15 +459,26 @@ fn render_and_imported_ron_give_the_same_image() {
     let direct = f.dir.join("direct.png");
     render(&glb, &direct);
     let image = lucent_formats::image::read_png(&direct).unwrap();
-    let lit = image.pixels.iter().filter(|p| p.iter().any(|&c| c > 20)).count();
-    assert!(lit > image.pixels.len() / 4, "the scene is lit: {lit} bright pixels");
+    let lit = image
+        .pixels
+        .iter()
+        .filter(|p| p.iter().any(|&c| c > 20))
+        .count();
+    assert!(
+        lit > image.pixels.len() / 4,
+        "the scene is lit: {lit} bright pixels"
+    );
 
     std::fs::create_dir_all(f.dir.join("ron")).unwrap();
     let ron = f.dir.join("ron/scene.ron");
     let o = lucent(&[&"import-gltf", &glb, &"-o", &ron]);
     assert!(o.ok, "{}{}", o.stdout, o.stderr);
     let text = std::fs::read_to_string(&ron).unwrap();
-    assert!(text.contains("mesh: \"../scene.glb\"") && text.contains("primitive: GltfPrimitive(\n                node: 2,"), "{text}");
+    assert!(
+        text.contains("mesh: \"../scene.glb\"")
+            && text.contains("primitive: GltfPrimitive(\n                node: 2,"),
+        "{text}"
+    );
     let imported = f.dir.join("imported.png");
     render(&ron, &imported);
     let o = lucent(&[&"diff", &direct, &imported, &"--max-mean", &"0.01"]);
@@ -405,7 +495,11 @@ fn check_fails(f: &Folder, name: &str, json: &str, expect: &[&str]) {
     let o = lucent(&[&"check", &path]);
     assert!(!o.ok, "{name} was accepted:\n{}", o.stdout);
     for e in expect {
-        assert!(o.stderr.contains(e), "{name}: `{e}` missing from\n{}", o.stderr);
+        assert!(
+            o.stderr.contains(e),
+            "{name}: `{e}` missing from\n{}",
+            o.stderr
+        );
     }
 }
 
@@ -414,33 +508,90 @@ fn hostile_scenes_are_clear_errors() {
     let f = Folder::new("hostile");
     let good = gltf_text();
     // A cycle through the turntable and the gem.
-    let cycle = good.replace(r#""scale": [0.5, 0.5, 0.5]}"#, r#""scale": [0.5, 0.5, 0.5], "children": [1]}"#);
-    check_fails(&f, "cycle.gltf", &cycle, &["cycle.gltf", "reached twice", "trees"]);
+    let cycle = good.replace(
+        r#""scale": [0.5, 0.5, 0.5]}"#,
+        r#""scale": [0.5, 0.5, 0.5], "children": [1]}"#,
+    );
+    check_fails(
+        &f,
+        "cycle.gltf",
+        &cycle,
+        &["cycle.gltf", "reached twice", "trees"],
+    );
     // Float indices.
     let float = good.replace(
         r#""componentType": 5123, "count": 36"#,
         r#""componentType": 5126, "count": 36"#,
     );
-    check_fails(&f, "float.gltf", &float, &["float.gltf", "index accessor 2", "F32"]);
+    check_fails(
+        &f,
+        "float.gltf",
+        &float,
+        &["float.gltf", "index accessor 2", "F32"],
+    );
     // A count far beyond the buffer.
-    let huge = good.replace(r#""count": 24, "type": "VEC3", "min""#, r#""count": 2000000000, "type": "VEC3", "min""#);
-    check_fails(&f, "huge.gltf", &huge, &["huge.gltf", "POSITION accessor 0"]);
+    let huge = good.replace(
+        r#""count": 24, "type": "VEC3", "min""#,
+        r#""count": 2000000000, "type": "VEC3", "min""#,
+    );
+    check_fails(
+        &f,
+        "huge.gltf",
+        &huge,
+        &["huge.gltf", "POSITION accessor 0"],
+    );
     // Normals that do not match the positions.
-    let normals = good.replace(r#""count": 24, "type": "VEC3"}"#, r#""count": 4, "type": "VEC3"}"#);
-    check_fails(&f, "normals.gltf", &normals, &["normals.gltf", "NORMAL accessor 1", "4 elements for 24"]);
+    let normals = good.replace(
+        r#""count": 24, "type": "VEC3"}"#,
+        r#""count": 4, "type": "VEC3"}"#,
+    );
+    check_fails(
+        &f,
+        "normals.gltf",
+        &normals,
+        &["normals.gltf", "NORMAL accessor 1", "4 elements for 24"],
+    );
     // Values the scene cannot hold.
     let laser = good.replace(r#""type": "point""#, r#""type": "laser""#);
-    check_fails(&f, "laser.gltf", &laser, &["laser.gltf", "node 6 \"bulb\": light 1", "\"laser\""]);
-    let black = good.replace(r#""attenuationColor": [0.5, 0.8, 0.6]"#, r#""attenuationColor": [0.0, 0.8, 0.6]"#);
-    check_fails(&f, "black.gltf", &black, &["black.gltf", "material 0 \"jade\"", "attenuationColor"]);
+    check_fails(
+        &f,
+        "laser.gltf",
+        &laser,
+        &["laser.gltf", "node 6 \"bulb\": light 1", "\"laser\""],
+    );
+    let black = good.replace(
+        r#""attenuationColor": [0.5, 0.8, 0.6]"#,
+        r#""attenuationColor": [0.0, 0.8, 0.6]"#,
+    );
+    check_fails(
+        &f,
+        "black.gltf",
+        &black,
+        &["black.gltf", "material 0 \"jade\"", "attenuationColor"],
+    );
     let typo = good.replace(r#""preset": "marble""#, r#""presett": "marble""#);
-    check_fails(&f, "typo.gltf", &typo, &["typo.gltf", "material 1 \"stone\"", "presett"]);
+    check_fails(
+        &f,
+        "typo.gltf",
+        &typo,
+        &["typo.gltf", "material 1 \"stone\"", "presett"],
+    );
     let eta = good.replace(r#""ior": 1.45"#, r#""ior": 1e30"#);
     check_fails(&f, "eta.gltf", &eta, &["eta.gltf", "slab", "eta"]);
     let bright = good.replace(r#""intensity": 2.0"#, r#""intensity": 1e30"#);
-    check_fails(&f, "bright.gltf", &bright, &["bright.gltf", "light 0", "irradiance"]);
+    check_fails(
+        &f,
+        "bright.gltf",
+        &bright,
+        &["bright.gltf", "light 0", "irradiance"],
+    );
     let nolight = good.replace(r#"{"light": 1}"#, r#"{"light": 7}"#);
-    check_fails(&f, "nolight.gltf", &nolight, &["nolight.gltf", "light 7 does not exist"]);
+    check_fails(
+        &f,
+        "nolight.gltf",
+        &nolight,
+        &["nolight.gltf", "light 7 does not exist"],
+    );
     let fov = good.replace(r#""yfov": 0.6"#, r#""yfov": -1.0"#);
     check_fails(&f, "fov.gltf", &fov, &["fov.gltf"]);
 }
@@ -462,6 +613,10 @@ fn ignored_parts_are_warnings() {
         "vertex attribute COLOR_0 ignored",
         "1 animations ignored",
     ] {
-        assert!(o.stdout.contains(&format!("warning: {w}")), "`{w}` missing from\n{}", o.stdout);
+        assert!(
+            o.stdout.contains(&format!("warning: {w}")),
+            "`{w}` missing from\n{}",
+            o.stdout
+        );
     }
 }

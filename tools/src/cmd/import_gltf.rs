@@ -28,10 +28,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             args.input.display()
         );
     }
-    atomic::check_output(&args.output, &[Kind::Scene], &[args.input.clone()])?;
+    atomic::check_output(&args.output, &[Kind::Scene], std::slice::from_ref(&args.input))?;
     // Loading the whole scene checks every primitive's geometry, not only the JSON.
-    let loaded = Scene::load(&args.input)
-        .with_context(|| format!("importing {}", args.input.display()))?;
+    let loaded =
+        Scene::load(&args.input).with_context(|| format!("importing {}", args.input.display()))?;
     let folder = args
         .output
         .parent()
@@ -98,7 +98,10 @@ mod tests {
         std::fs::create_dir_all(dir.join("c")).unwrap();
         std::fs::write(dir.join("a/b/s.glb"), b"").unwrap();
         let file = dir.join("a/b/s.glb");
-        assert_eq!(relative_to(&file, &dir.join("a/b")).unwrap(), Path::new("s.glb"));
+        assert_eq!(
+            relative_to(&file, &dir.join("a/b")).unwrap(),
+            Path::new("s.glb")
+        );
         assert_eq!(
             relative_to(&file, &dir.join("c")).unwrap(),
             Path::new("../a/b/s.glb")
