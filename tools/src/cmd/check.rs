@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 
 #[derive(clap::Args)]
 pub struct Args {
-    /// Scene files (RON).
+    /// Scene files (RON, glTF or GLB).
     #[arg(required = true)]
     pub scenes: Vec<PathBuf>,
     /// Print one JSON object per scene (a line each) on stdout instead of the text summary:
@@ -85,6 +85,12 @@ fn summarise(path: &Path) -> anyhow::Result<Summary> {
         st.frames,
         st.model
     )?;
+    let c = &s.camera;
+    writeln!(
+        text,
+        "  camera: eye {:?}, target {:?}, up {:?}, fov_y_deg {}",
+        c.eye, c.target, c.up, c.fov_y_deg
+    )?;
     // Extraction keeps file order, so frame object i is scene object i.
     let frame = lucent_engine::extract::extract(&scene);
     writeln!(text, "  objects:")?;
@@ -106,13 +112,15 @@ fn summarise(path: &Path) -> anyhow::Result<Summary> {
                 record["material"] = json!({
                     "kind": "translucent",
                     "label": o.material_label(),
+                    "eta": medium.eta,
                     "directions": o.directions.count(),
                     "sigma_tr_per_unit": per_unit,
                     "range_units": range.map(|r| r.is_finite().then_some(r)),
                 });
                 format!(
-                    "translucent {:?}, K = {}; sigma_tr = ({:.4}, {:.4}, {:.4}) per unit, range 1/sigma_tr = ({:.4}, {:.4}, {:.4}) units",
+                    "translucent {:?}, eta = {}, K = {}; sigma_tr = ({:.4}, {:.4}, {:.4}) per unit, range 1/sigma_tr = ({:.4}, {:.4}, {:.4}) units",
                     o.material_label(),
+                    medium.eta,
                     o.directions.count(),
                     per_unit[0],
                     per_unit[1],
@@ -214,6 +222,9 @@ fn summarise(path: &Path) -> anyhow::Result<Summary> {
         "light_size": st.light_size,
         "frames": st.frames,
         "model": format!("{:?}", st.model),
+        "camera": json!({
+            "eye": c.eye, "target": c.target, "up": c.up, "fov_y_deg": c.fov_y_deg,
+        }),
         "objects": objects,
         "lights": lights,
         "warnings": scene.warnings.iter().map(|w| w.to_string()).collect::<Vec<_>>(),
