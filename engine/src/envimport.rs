@@ -935,7 +935,11 @@ pub struct FileJob {
 pub fn read_map(path: &Path, allow_aspect: bool) -> Result<EnvMap, ImportError> {
     let image = lucent_formats::image::read_exr(path)?;
     let max = lucent_formats::limits::MAX_MAP_RADIANCE;
-    if let Some(i) = image.pixels.iter().position(|p| p.iter().any(|&c| c > max)) {
+    if let Some(i) = image
+        .pixels
+        .iter()
+        .position(|p| p.iter().any(|&c| c.is_finite() && c > max))
+    {
         return Err(ImportError::TooBright {
             path: path.to_path_buf(),
             x: i % image.width,

@@ -135,9 +135,21 @@ fn sniff(path: &Path) -> Result<Contents> {
 }
 
 /// Checks an output path before a command does any work and returns the kind its extension
-/// names (one of `allowed`): rules 1 to 3 of the module, and an existing, writable folder.
+/// names (one of `allowed`): rules 2, 1 and 3 of the module in that order (an input named as
+/// the output is the mistake worth naming first), and an existing, writable folder.
 /// `inputs` are every file the command reads.
 pub fn check_output(path: &Path, allowed: &[Kind], inputs: &[PathBuf]) -> Result<Kind> {
+    for input in inputs {
+        if same_file(path, input) {
+            return Err(Error::invalid(
+                path,
+                format!(
+                    "output is an input of this command ({}); choose another name",
+                    input.display()
+                ),
+            ));
+        }
+    }
     let kind = Kind::from_name(path, allowed).ok_or_else(|| {
         let names: Vec<String> = allowed
             .iter()
@@ -155,17 +167,6 @@ pub fn check_output(path: &Path, allowed: &[Kind], inputs: &[PathBuf]) -> Result
         )
     })?;
     check_destination(path, kind)?;
-    for input in inputs {
-        if same_file(path, input) {
-            return Err(Error::invalid(
-                path,
-                format!(
-                    "output is an input of this command ({}); choose another name",
-                    input.display()
-                ),
-            ));
-        }
-    }
     let probe = temporary(path)?;
     fs::File::create(&probe).map_err(|e| folder_error(path, e))?;
     // Best effort: the probe is empty and ours.
@@ -464,7 +465,7 @@ mod tests {
         assert!(check_output(&dotted, &[Kind::Png], std::slice::from_ref(&input)).is_err());
         let hard = dir.join("hard.png");
         fs::hard_link(&input, &hard).unwrap();
-        let e = check_output(&hard, &[Kind::Png], &[input.clone()]).unwrap_err();
+        let e = check_output(&hard, &[Kind::Png], std::slice::from_ref(&input)).unwrap_err();
         assert!(e.to_string().contains("is an input"), "{e}");
         assert!(check_output(&dir.join("new.png"), &[Kind::Png], &[input]).is_ok());
         fs::remove_dir_all(&dir).unwrap();

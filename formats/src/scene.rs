@@ -554,8 +554,8 @@ fn check_medium_in_scene_units(
         }
     }
     let sp = m.sigma_s_prime();
-    for c in 0..3 {
-        let extinction = m.sigma_a[c] + sp[c];
+    for (c, (a, s)) in m.sigma_a.iter().zip(sp).enumerate() {
+        let extinction = a + s;
         if extinction < limits::MIN_EXTINCTION {
             return Err(format!(
                 "{what} material: channel {c} has sigma_a + sigma_s' = {} per scene unit, below {:e} (raise the density or unit_mm)",

@@ -7,9 +7,10 @@
 //! panic, and what it accepts must hold only finite values.
 //!
 //! Environment variables: `LUCENT_FUZZ_ITERS` (iterations per target; the default keeps the
-//! whole run to a few seconds in the debug test profile), `LUCENT_FUZZ_SEED` (default 1) and
-//! `LUCENT_FUZZ_TARGET` (run one target: scene, lights, obj, gltf, glb, exr). A longer run:
-//! `LUCENT_FUZZ_ITERS=200000 cargo test --release -p lucent-tools --test fuzz -- --nocapture`.
+//! whole run to about ten seconds in the debug test profile), `LUCENT_FUZZ_SECONDS` (run each
+//! target for this long instead), `LUCENT_FUZZ_SEED` (default 1) and `LUCENT_FUZZ_TARGET` (run
+//! one target: scene, lights, obj, gltf, glb, exr). A longer run:
+//! `LUCENT_FUZZ_SECONDS=600 cargo test -p lucent-tools --test fuzz -- --nocapture`.
 //! A failing input is written to the temporary folder and its path printed.
 
 use lucent_formats::{envlights, image, mesh, scene};
@@ -162,7 +163,7 @@ fn gltf_seeds() -> (Vec<u8>, Vec<u8>) {
         "",
     );
     let mut j = glb_json.into_bytes();
-    while j.len() % 4 != 0 {
+    while !j.len().is_multiple_of(4) {
         j.push(b' ');
     }
     // GLB 2.0: header (magic, version, length), JSON chunk, BIN chunk (glTF 2.0 section 4.4).
@@ -184,8 +185,59 @@ fn finite3(v: &[f32; 3]) -> bool {
     v.iter().all(|c| c.is_finite())
 }
 
-/// What one loader must guarantee about what it accepts.
-fn check_mesh(m: &mesh::Mesh) -> Result<(), String> {
+/// Whether the loader accepted the input, or why it must not have done what it did.
+type Verdict = Result<bool, String>;
+
+fn run_scene(bytes: &[u8]) -> Verdict {
+    // Relative paths resolve against content/scenes, so mutated scenes reach real meshes and
+    // light lists.
+    let path = content("scenes/fuzz.ron");
+    let Ok(text) = scene::decode_text(bytes.to_vec(), &path) else {
+        return Ok(false);
+    };
+    let Ok(parsed) = scene::parse(&text, &path) else {
+        return Ok(false);
+    };
+    let Ok(file) = scene::validate(&path, parsed) else {
+        return Ok(false);
+    };
+    let s = &file.scene;
+    let c = &s.camera;
+    if !(finite3(&c.eye) && finite3(&c.target) && finite3(&s.settings.background)) {
+        return Err("validation accepted non-finite camera or background values".into());
+    }
+    for m in &file.materials {
+        if let lucent_formats::material::Resolved::Translucent { medium, .. } = m
+            && !finite3(&medium.scaled(s.unit_mm).sigma_tr())
+        {
+            return Err("validation accepted a material with non-finite sigma_tr".into());
+        }
+    }
+    Ok(true)
+}
+
+fn run_lights(bytes: &[u8]) -> Verdict {
+    let path = Path::new("fuzz_lights.ron");
+    let Ok(text) = scene::decode_text(bytes.to_vec(), path) else {
+        return Ok(false);
+    };
+    let Ok(env) = envlights::parse(&text, path) else {
+        return Ok(false);
+    };
+    if !env
+        .lights
+        .iter()
+        .all(|l| finite3(&l.irradiance) && finite3(&l.direction))
+    {
+        return Err("accepted a light list with non-finite values".into());
+    }
+    Ok(true)
+}
+
+fn run_mesh(loaded: lucent_formats::Result<mesh::Mesh>) -> Verdict {
+    let Ok(m) = loaded else {
+        return Ok(false);
+    };
     if !m.positions.iter().all(finite3) || !m.normals.iter().all(finite3) {
         return Err("accepted a mesh with non-finite positions or normals".into());
     }
@@ -196,81 +248,31 @@ fn check_mesh(m: &mesh::Mesh) -> Result<(), String> {
     {
         return Err("accepted a mesh with an index out of range".into());
     }
-    Ok(())
+    Ok(true)
 }
 
-fn run_scene(bytes: &[u8]) -> Result<(), String> {
-    // Relative paths resolve against content/scenes, so mutated scenes reach real meshes and
-    // light lists.
-    let path = content("scenes/fuzz.ron");
-    let Ok(text) = scene::decode_text(bytes.to_vec(), &path) else {
-        return Ok(());
+fn run_obj(bytes: &[u8]) -> Verdict {
+    run_mesh(mesh::parse_obj(bytes, Path::new("fuzz.obj")))
+}
+
+fn run_gltf(bytes: &[u8]) -> Verdict {
+    run_mesh(mesh::parse_gltf(bytes, None, Path::new("fuzz.gltf")))
+}
+
+fn run_exr(bytes: &[u8]) -> Verdict {
+    let Ok(img) = image::decode_exr(bytes, Path::new("fuzz.exr")) else {
+        return Ok(false);
     };
-    let Ok(parsed) = scene::parse(&text, &path) else {
-        return Ok(());
-    };
-    if let Ok(file) = scene::validate(&path, parsed) {
-        let s = &file.scene;
-        let c = &s.camera;
-        if !(finite3(&c.eye) && finite3(&c.target) && finite3(&s.settings.background)) {
-            return Err("validation accepted non-finite camera or background values".into());
-        }
-        for m in &file.materials {
-            if let lucent_formats::material::Resolved::Translucent { medium, .. } = m
-                && !finite3(&medium.scaled(s.unit_mm).sigma_tr())
-            {
-                return Err("validation accepted a material with non-finite sigma_tr".into());
-            }
-        }
+    if img.pixels.len() != img.width * img.height {
+        return Err("decoded an image whose pixel count does not match its size".into());
     }
-    Ok(())
-}
-
-fn run_lights(bytes: &[u8]) -> Result<(), String> {
-    let path = Path::new("fuzz_lights.ron");
-    let Ok(text) = scene::decode_text(bytes.to_vec(), path) else {
-        return Ok(());
-    };
-    match envlights::parse(&text, path) {
-        Ok(env)
-            if !env
-                .lights
-                .iter()
-                .all(|l| finite3(&l.irradiance) && finite3(&l.direction)) =>
-        {
-            Err("accepted a light list with non-finite values".into())
-        }
-        _ => Ok(()),
-    }
-}
-
-fn run_obj(bytes: &[u8]) -> Result<(), String> {
-    match mesh::parse_obj(bytes, Path::new("fuzz.obj")) {
-        Ok(m) => check_mesh(&m),
-        Err(_) => Ok(()),
-    }
-}
-
-fn run_gltf(bytes: &[u8]) -> Result<(), String> {
-    match mesh::parse_gltf(bytes, None, Path::new("fuzz.gltf")) {
-        Ok(m) => check_mesh(&m),
-        Err(_) => Ok(()),
-    }
-}
-
-fn run_exr(bytes: &[u8]) -> Result<(), String> {
-    match image::decode_exr(bytes, Path::new("fuzz.exr")) {
-        Ok(img) if img.pixels.len() != img.width * img.height => {
-            Err("decoded an image whose pixel count does not match its size".into())
-        }
-        _ => Ok(()),
-    }
+    Ok(true)
 }
 
 struct Target {
     name: &'static str,
     seeds: Vec<(PathBuf, Vec<u8>)>,
-    run: fn(&[u8]) -> Result<(), String>,
+    run: fn(&[u8]) -> Verdict,
     /// Default iterations (each target's cost differs: an EXR decode is the slowest).
     iterations: usize,
 }
@@ -293,37 +295,37 @@ fn targets() -> Vec<Target> {
             name: "scene",
             seeds: seeds("scenes", "ron", u64::MAX),
             run: run_scene,
-            iterations: 1500,
+            iterations: 100000,
         },
         Target {
             name: "lights",
             seeds: seeds("envmaps", "ron", u64::MAX),
             run: run_lights,
-            iterations: 1500,
+            iterations: 20000,
         },
         Target {
             name: "obj",
             seeds: seeds("meshes", "obj", 60_000),
             run: run_obj,
-            iterations: 800,
+            iterations: 3000,
         },
         Target {
             name: "gltf",
             seeds: vec![("triangle.gltf".into(), gltf)],
             run: run_gltf,
-            iterations: 1500,
+            iterations: 100000,
         },
         Target {
             name: "glb",
             seeds: vec![("triangle.glb".into(), glb)],
             run: run_gltf,
-            iterations: 1500,
+            iterations: 100000,
         },
         Target {
             name: "exr",
             seeds: exr,
             run: run_exr,
-            iterations: 300,
+            iterations: 600,
         },
     ]
 }
@@ -333,6 +335,8 @@ fn loaders_survive_mutated_content() {
     let env = |k: &str| std::env::var(k).ok();
     let iters: Option<usize> =
         env("LUCENT_FUZZ_ITERS").map(|v| v.parse().expect("LUCENT_FUZZ_ITERS"));
+    let seconds: Option<f64> =
+        env("LUCENT_FUZZ_SECONDS").map(|v| v.parse().expect("LUCENT_FUZZ_SECONDS"));
     let seed: u64 = env("LUCENT_FUZZ_SEED").map_or(1, |v| v.parse().expect("LUCENT_FUZZ_SEED"));
     let only = env("LUCENT_FUZZ_TARGET");
     let mut failures = Vec::new();
@@ -340,14 +344,24 @@ fn loaders_survive_mutated_content() {
         if only.as_deref().is_some_and(|o| o != t.name) {
             continue;
         }
-        let n = iters.unwrap_or(t.iterations);
-        let mut rng = Rng(seed ^ t.name.len() as u64 * 0x1000_0001);
+        let mut rng = Rng(seed ^ (t.name.len() as u64 * 0x1000_0001));
         let start = Instant::now();
-        for i in 0..n {
+        let (mut n, mut accepted) = (0, 0);
+        loop {
+            let done = match seconds {
+                Some(limit) => start.elapsed().as_secs_f64() >= limit,
+                None => n >= iters.unwrap_or(t.iterations),
+            };
+            if done {
+                break;
+            }
+            let i = n;
+            n += 1;
             let (origin, bytes) = &t.seeds[rng.below(t.seeds.len())];
             let input = mutate(&mut rng, bytes);
             let outcome = catch_unwind(AssertUnwindSafe(|| (t.run)(&input)))
                 .unwrap_or_else(|_| Err("panicked".into()));
+            accepted += usize::from(outcome == Ok(true));
             if let Err(why) = outcome {
                 let saved = std::env::temp_dir().join(format!("lucent-fuzz-{}-{i}.bin", t.name));
                 std::fs::write(&saved, &input).unwrap();
@@ -361,7 +375,7 @@ fn loaders_survive_mutated_content() {
             }
         }
         println!(
-            "fuzz {}: {n} inputs from {} seeds in {:.1} s",
+            "fuzz {}: {n} inputs from {} seeds, {accepted} accepted, in {:.1} s",
             t.name,
             t.seeds.len(),
             start.elapsed().as_secs_f64()

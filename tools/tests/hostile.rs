@@ -458,7 +458,9 @@ fn no_command_writes_onto_its_inputs() {
     assert_has(&e, &["bg.exr", "is an input of this command"]);
     assert_eq!(std::fs::read(f.path("bg.exr")).unwrap(), bg);
     let e = fails(&[&"render", &scene, &"-o", &f.path("lights.ron")]);
-    assert_has(&e, &["lights.ron", "extension decides its format"]);
+    assert_has(&e, &["lights.ron", "is an input of this command"]);
+    let e = fails(&[&"render", &scene, &"-o", &f.path("out.ron")]);
+    assert_has(&e, &["out.ron", "extension decides its format"]);
     let e = fails(&[&"reference", &scene, &"-o", &f.path("bg.exr")]);
     assert_has(&e, &["is an input of this command"]);
     // Mesh files are inputs too (through another spelling of the same path).
@@ -536,6 +538,17 @@ fn outputs_that_are_links_pipes_devices_folders_or_read_only_are_refused_before_
     assert!(lucent(&[&"diff", &a, &b, &"--out", &kept]).ok);
     let mode = std::fs::metadata(&kept).unwrap().permissions().mode() & 0o777;
     assert_eq!(mode, 0o640);
+    // A read-only folder is named, not the temporary file inside it (root may write anyway).
+    // SAFETY: geteuid has no preconditions and cannot fail.
+    if unsafe { libc::geteuid() } != 0 {
+        let locked = f.path("locked");
+        std::fs::create_dir(&locked).unwrap();
+        std::fs::set_permissions(&locked, std::fs::Permissions::from_mode(0o555)).unwrap();
+        let e = fails(&[&"diff", &a, &b, &"--out", &locked.join("heat.png")]);
+        assert_has(&e, &["cannot write into the output folder", "locked"]);
+        assert!(!e.contains(".tmp"), "{e}");
+        std::fs::set_permissions(&locked, std::fs::Permissions::from_mode(0o755)).unwrap();
+    }
     // A render into a missing folder fails at once, before the GPU is touched.
     let scene = f.scene("s.ron", &Parts::default());
     let start = Instant::now();
