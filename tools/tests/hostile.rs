@@ -424,7 +424,7 @@ fn negative_ringing_keeps_the_signed_energy_and_warns() {
             "warning",
             "ring.exr",
             "256 pixels have negative values",
-            "+7.69 %",
+            "+7.692 %",
         ],
     );
     let file = lucent_formats::envlights::load(&out).unwrap();

@@ -108,7 +108,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if file.negative_pixels > 0 {
         let [r, g, b] = file.negative_energy_change.map(|v| 100.0 * v);
         eprintln!(
-            "warning: {}: {} pixels have negative values (ringing); clamping them would add {r:+.2} %, {g:+.2} %, {b:+.2} % (R, G, B) to the map's energy, so each channel was scaled back to its signed total",
+            "warning: {}: {} pixels have negative values (ringing); clamping them would add {r:+.3} %, {g:+.3} %, {b:+.3} % (R, G, B) to the map's energy, so each channel was scaled back to its signed total",
             input.display(),
             file.negative_pixels
         );
