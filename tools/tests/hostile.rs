@@ -599,3 +599,46 @@ fn unclear_inputs_get_clear_messages() {
         assert_has(&e, &["apply to EXR images only"]);
     }
 }
+
+#[test]
+fn a_camera_looking_straight_down_with_the_default_up_still_sees_the_floor() {
+    let f = Folder::new("down");
+    std::fs::copy(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../content/meshes/plane.obj"),
+        f.path("plane.obj"),
+    )
+    .unwrap();
+    // The default up vector (+y) is parallel to this view; the floor fills the image.
+    let scene = f.scene(
+        "down.ron",
+        &Parts {
+            camera: "(eye: (0, 5, 0), target: (0, 0, 0), fov_y_deg: 20.0)".into(),
+            objects:
+                r#"(name: "floor", mesh: "plane.obj", material: Opaque(albedo: (0.5, 0.5, 0.5)))"#
+                    .into(),
+            ..Parts::default()
+        },
+    );
+    let out = f.path("down.exr");
+    let o = lucent(&[
+        &"reference",
+        &scene,
+        &"-o",
+        &out,
+        &"--size",
+        &"8x8",
+        &"--spp",
+        &"1",
+    ]);
+    assert!(o.ok, "{}", o.stderr);
+    let img = lucent_formats::image::read_exr(&out).unwrap();
+    assert!(img.pixels.iter().all(|p| p.iter().all(|c| c.is_finite())));
+    // Lambert under a unit irradiance from straight above: albedo / pi in every pixel.
+    let expected = 0.5 / std::f32::consts::PI;
+    for p in &img.pixels {
+        assert!(
+            (p[0] - expected).abs() < 0.02 * expected,
+            "{p:?} vs {expected}"
+        );
+    }
+}
