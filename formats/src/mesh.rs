@@ -171,11 +171,7 @@ pub fn parse_obj(bytes: &[u8], path: &Path) -> Result<Mesh> {
         check_elements(path, indices.len() + m.indices.len() / 3, "triangles")?;
         let base = positions.len() as u32;
         positions.extend(m.positions.chunks_exact(3).map(|p| [p[0], p[1], p[2]]));
-        indices.extend(
-            m.indices
-                .chunks_exact(3)
-                .map(|t| [t[0] + base, t[1] + base, t[2] + base]),
-        );
+        indices.extend(m.indices.chunks_exact(3).map(|t| offset(t, base)));
     }
     Mesh::new(path, positions, indices)
 }
@@ -267,10 +263,7 @@ pub fn parse_gltf(bytes: &[u8], folder: Option<&Path>, path: &Path) -> Result<Me
                     }
                 };
                 check_elements(path, indices.len() + idx.len() / 3, "triangles")?;
-                indices.extend(
-                    idx.chunks_exact(3)
-                        .map(|t| [t[0] + base, t[1] + base, t[2] + base]),
-                );
+                indices.extend(idx.chunks_exact(3).map(|t| offset(t, base)));
             }
         }
         for c in node.children() {
@@ -436,6 +429,12 @@ fn check_accessor(
     Ok(())
 }
 
+/// A triangle's indices moved past the `base` vertices of earlier parts; an index that would
+/// overflow saturates, so [`Mesh::new`] reports it as out of range.
+fn offset(t: &[u32], base: u32) -> [u32; 3] {
+    [0, 1, 2].map(|k| t[k].saturating_add(base))
+}
+
 const IDENTITY: [[f32; 4]; 4] = [
     [1.0, 0.0, 0.0, 0.0],
     [0.0, 1.0, 0.0, 0.0],
@@ -563,6 +562,31 @@ mod tests {
         );
         assert_eq!(m.normals[0], [0.0, 0.0, 1.0]);
         std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn a_huge_gltf_index_in_a_second_primitive_is_out_of_range_not_an_overflow() {
+        // A second primitive whose indices (0xffffffff, 0, 1) live in a second buffer: the
+        // first index plus the first primitive's three vertices would overflow a u32.
+        let json = GLTF_TRIANGLE
+            .replace(
+                r#"{"attributes": {"POSITION": 0}, "indices": 1}"#,
+                r#"{"attributes": {"POSITION": 0}, "indices": 1}, {"attributes": {"POSITION": 0}, "indices": 2}"#,
+            )
+            .replace(
+                r#""count": 3, "type": "SCALAR"}"#,
+                r#""count": 3, "type": "SCALAR"}, {"bufferView": 2, "componentType": 5125, "count": 3, "type": "SCALAR"}"#,
+            )
+            .replace(
+                r#""byteLength": 6}"#,
+                r#""byteLength": 6}, {"buffer": 1, "byteOffset": 0, "byteLength": 12}"#,
+            )
+            .replace(
+                r#"AAAA="}"#,
+                r#"AAAA="}, {"byteLength": 12, "uri": "data:application/octet-stream;base64,/////wAAAAABAAAA"}"#,
+            );
+        let e = parse_gltf(json.as_bytes(), None, Path::new("two.gltf")).unwrap_err();
+        assert!(e.to_string().contains("out of range"), "{e}");
     }
 
     #[test]
