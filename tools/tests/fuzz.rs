@@ -2,8 +2,8 @@
 //! text (decoding, parsing and validation), light lists, OBJ, glTF, GLB and EXR. The seeds are
 //! the files of `content/` (scenes, light lists, meshes, maps) plus a glTF and a GLB triangle
 //! built here, since `content/` has none. Each iteration applies one to four mutations (bit
-//! flips, byte changes, inserted tokens such as `1e39`, `NaN` or `/dev/zero`, deletions,
-//! duplications, truncation) to a seed and runs the loader: it must return `Ok` or `Err`, never
+//! flips, byte changes, inserted tokens such as `1e39`, `NaN` or `/dev/zero`, whole numbers
+//! replaced by edge values, deletions, duplications, truncation) to a seed and runs the loader: it must return `Ok` or `Err`, never
 //! panic, and what it accepts must hold only finite values.
 //!
 //! Environment variables: `LUCENT_FUZZ_ITERS` (iterations per target; the default keeps the
@@ -77,12 +77,40 @@ const TOKENS: &[&[u8]] = &[
     b"\xff\xff\xff\x7f",
 ];
 
+/// Numbers that sit on the edges of counts, sizes, component types and indices.
+const NUMBERS: &[&[u8]] = &[
+    b"0",
+    b"1",
+    b"2",
+    b"3",
+    b"4",
+    b"7",
+    b"12",
+    b"36",
+    b"255",
+    b"256",
+    b"5120",
+    b"5121",
+    b"5122",
+    b"5123",
+    b"5125",
+    b"5126",
+    b"65535",
+    b"65536",
+    b"2147483647",
+    b"4294967295",
+    b"4294967296",
+    b"18446744073709551615",
+    b"1e30",
+    b"-1",
+];
+
 fn mutate(rng: &mut Rng, seed: &[u8]) -> Vec<u8> {
     let mut b = seed.to_vec();
     for _ in 0..1 + rng.below(4) {
         let len = b.len();
         let at = rng.below(len + 1);
-        match rng.below(8) {
+        match rng.below(9) {
             0 if len > 0 => {
                 let i = rng.below(len);
                 b[i] ^= 1 << rng.below(8);
@@ -113,6 +141,20 @@ fn mutate(rng: &mut Rng, seed: &[u8]) -> Vec<u8> {
                     .find(|&i| b[i].is_ascii_digit())
                 {
                     b[i] = b'0' + rng.below(10) as u8;
+                }
+            }
+            7 if len > 0 => {
+                // Replace a whole number: counts, offsets, indices and sizes are where the
+                // binary formats' and glTF's trust lives.
+                if let Some(start) = (0..len)
+                    .map(|k| (at + k) % len)
+                    .find(|&i| b[i].is_ascii_digit())
+                {
+                    let end = (start..len)
+                        .find(|&i| !b[i].is_ascii_digit())
+                        .unwrap_or(len);
+                    let n = NUMBERS[rng.below(NUMBERS.len())];
+                    b.splice(start..end, n.iter().copied());
                 }
             }
             _ => {
