@@ -221,11 +221,7 @@ pub fn parse_obj(bytes: &[u8], path: &Path) -> Result<Mesh> {
         } else {
             normals.resize(positions.len(), [0.0; 3]);
         }
-        indices.extend(
-            m.indices
-                .chunks_exact(3)
-                .map(|t| [t[0] + base, t[1] + base, t[2] + base]),
-        );
+        indices.extend(m.indices.chunks_exact(3).map(|t| offset(t, base)));
     }
     Mesh::with_normals(path, positions, normals, indices)
 }
@@ -264,7 +260,7 @@ pub fn parse_gltf(bytes: &[u8], folder: Option<&Path>, path: &Path) -> Result<Me
             let base = positions.len() as u32;
             positions.extend(part.positions);
             normals.extend(part.normals);
-            indices.extend(part.indices.iter().map(|t| t.map(|i| i + base)));
+            indices.extend(part.indices.iter().map(|t| offset(t, base)));
         }
     }
     Mesh::with_normals(path, positions, normals, indices)
@@ -641,6 +637,12 @@ fn check_accessor(
     Ok(())
 }
 
+/// A triangle's indices moved past the `base` vertices of earlier parts; an index that would
+/// overflow saturates, so [`Mesh::new`] reports it as out of range.
+fn offset(t: &[u32], base: u32) -> [u32; 3] {
+    [0, 1, 2].map(|k| t[k].saturating_add(base))
+}
+
 /// Vertex normals as the area-weighted average of the adjacent face normals (the unnormalised
 /// cross product is twice the area, so summing it weights by area). Vertices at the same
 /// position share a normal, so seams in the index buffer do not show as creases.
@@ -750,6 +752,31 @@ mod tests {
         );
         assert_eq!(m.normals[0], [0.0, 0.0, 1.0]);
         std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn a_huge_gltf_index_in_a_second_primitive_is_out_of_range_not_an_overflow() {
+        // A second primitive whose indices (0xffffffff, 0, 1) live in a second buffer: the
+        // first index plus the first primitive's three vertices would overflow a u32.
+        let json = GLTF_TRIANGLE
+            .replace(
+                r#"{"attributes": {"POSITION": 0}, "indices": 1}"#,
+                r#"{"attributes": {"POSITION": 0}, "indices": 1}, {"attributes": {"POSITION": 0}, "indices": 2}"#,
+            )
+            .replace(
+                r#""count": 3, "type": "SCALAR"}"#,
+                r#""count": 3, "type": "SCALAR"}, {"bufferView": 2, "componentType": 5125, "count": 3, "type": "SCALAR"}"#,
+            )
+            .replace(
+                r#""byteLength": 6}"#,
+                r#""byteLength": 6}, {"buffer": 1, "byteOffset": 0, "byteLength": 12}"#,
+            )
+            .replace(
+                r#"AAAA="}"#,
+                r#"AAAA="}, {"byteLength": 12, "uri": "data:application/octet-stream;base64,/////wAAAAABAAAA"}"#,
+            );
+        let e = parse_gltf(json.as_bytes(), None, Path::new("two.gltf")).unwrap_err();
+        assert!(e.to_string().contains("out of range"), "{e}");
     }
 
     #[test]

@@ -424,7 +424,7 @@ fn negative_ringing_keeps_the_signed_energy_and_warns() {
             "warning",
             "ring.exr",
             "256 pixels have negative values",
-            "+7.69 %",
+            "+7.692 %",
         ],
     );
     let file = lucent_formats::envlights::load(&out).unwrap();
@@ -458,7 +458,9 @@ fn no_command_writes_onto_its_inputs() {
     assert_has(&e, &["bg.exr", "is an input of this command"]);
     assert_eq!(std::fs::read(f.path("bg.exr")).unwrap(), bg);
     let e = fails(&[&"render", &scene, &"-o", &f.path("lights.ron")]);
-    assert_has(&e, &["lights.ron", "extension decides its format"]);
+    assert_has(&e, &["lights.ron", "is an input of this command"]);
+    let e = fails(&[&"render", &scene, &"-o", &f.path("out.ron")]);
+    assert_has(&e, &["out.ron", "extension decides its format"]);
     let e = fails(&[&"reference", &scene, &"-o", &f.path("bg.exr")]);
     assert_has(&e, &["is an input of this command"]);
     // Mesh files are inputs too (through another spelling of the same path).
@@ -536,6 +538,17 @@ fn outputs_that_are_links_pipes_devices_folders_or_read_only_are_refused_before_
     assert!(lucent(&[&"diff", &a, &b, &"--out", &kept]).ok);
     let mode = std::fs::metadata(&kept).unwrap().permissions().mode() & 0o777;
     assert_eq!(mode, 0o640);
+    // A read-only folder is named, not the temporary file inside it (root may write anyway).
+    // SAFETY: geteuid has no preconditions and cannot fail.
+    if unsafe { libc::geteuid() } != 0 {
+        let locked = f.path("locked");
+        std::fs::create_dir(&locked).unwrap();
+        std::fs::set_permissions(&locked, std::fs::Permissions::from_mode(0o555)).unwrap();
+        let e = fails(&[&"diff", &a, &b, &"--out", &locked.join("heat.png")]);
+        assert_has(&e, &["cannot write into the output folder", "locked"]);
+        assert!(!e.contains(".tmp"), "{e}");
+        std::fs::set_permissions(&locked, std::fs::Permissions::from_mode(0o755)).unwrap();
+    }
     // A render into a missing folder fails at once, before the GPU is touched.
     let scene = f.scene("s.ron", &Parts::default());
     let start = Instant::now();
@@ -584,5 +597,48 @@ fn unclear_inputs_get_clear_messages() {
     for flag in [["--exposure", "2"], ["--tone-map", "srgb"]] {
         let e = fails(&[&"diff", &a, &b, &flag[0], &flag[1]]);
         assert_has(&e, &["apply to EXR images only"]);
+    }
+}
+
+#[test]
+fn a_camera_looking_straight_down_with_the_default_up_still_sees_the_floor() {
+    let f = Folder::new("down");
+    std::fs::copy(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../content/meshes/plane.obj"),
+        f.path("plane.obj"),
+    )
+    .unwrap();
+    // The default up vector (+y) is parallel to this view; the floor fills the image.
+    let scene = f.scene(
+        "down.ron",
+        &Parts {
+            camera: "(eye: (0, 5, 0), target: (0, 0, 0), fov_y_deg: 20.0)".into(),
+            objects:
+                r#"(name: "floor", mesh: "plane.obj", material: Opaque(albedo: (0.5, 0.5, 0.5)))"#
+                    .into(),
+            ..Parts::default()
+        },
+    );
+    let out = f.path("down.exr");
+    let o = lucent(&[
+        &"reference",
+        &scene,
+        &"-o",
+        &out,
+        &"--size",
+        &"8x8",
+        &"--spp",
+        &"1",
+    ]);
+    assert!(o.ok, "{}", o.stderr);
+    let img = lucent_formats::image::read_exr(&out).unwrap();
+    assert!(img.pixels.iter().all(|p| p.iter().all(|c| c.is_finite())));
+    // Lambert under a unit irradiance from straight above: albedo / pi in every pixel.
+    let expected = 0.5 / std::f32::consts::PI;
+    for p in &img.pixels {
+        assert!(
+            (p[0] - expected).abs() < 0.02 * expected,
+            "{p:?} vs {expected}"
+        );
     }
 }
