@@ -2,7 +2,9 @@
 //! `lucent-formats`).
 //!
 //! - [`world`]: the hecs world a scene file spawns; [`extract`]: plain per-frame data from it;
-//! - [`tonemap`]: the one tone curve every image goes through.
+//! - [`tonemap`]: the one tone curve every image goes through;
+//! - [`reference`]: the offline CPU renderer of the models; [`truth`]: the volumetric path
+//!   tracer the models are measured against.
 
 pub mod bssrdf;
 pub mod envimport;
@@ -14,4 +16,5 @@ pub mod sampling;
 pub mod shading;
 pub mod systems;
 pub mod tonemap;
+pub mod truth;
 pub mod world;

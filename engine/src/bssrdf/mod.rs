@@ -11,6 +11,7 @@
 //! Fresnel factors at entry and exit are excluded (`S = T(eta, w_i) S_d T(eta, w_o)`).
 
 mod directional;
+pub mod energy;
 mod fresnel;
 pub mod gpu;
 pub mod montecarlo;

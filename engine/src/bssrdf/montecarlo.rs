@@ -55,6 +55,8 @@ pub struct McResult {
     pub events: u64,
     /// Everything that left the medium anywhere, per entered photon (1 without absorption).
     pub total_exitant: f64,
+    /// The standard error of `total_exitant` (from the spread of the batches).
+    pub total_exitant_err: f64,
 }
 
 /// Independent batches: results do not depend on the number of threads, and their spread gives
@@ -226,6 +228,7 @@ pub fn simulate(setup: &McSetup) -> McResult {
         }
         (mean, err)
     };
+    let totals: Vec<f64> = batches.iter().map(|b| b.3 / n_batch).collect();
     let (forward, forward_err) = stats(&|b| &b.0);
     let (backward, backward_err) = stats(&|b| &b.1);
     McResult {
@@ -235,7 +238,12 @@ pub fn simulate(setup: &McSetup) -> McResult {
         backward_err,
         photons: per_batch * BATCHES,
         events: batches.iter().map(|b| b.2).sum(),
-        total_exitant: batches.iter().map(|b| b.3).sum::<f64>() / (per_batch * BATCHES) as f64,
+        total_exitant: totals.iter().sum::<f64>() / BATCHES as f64,
+        total_exitant_err: {
+            let m = totals.iter().sum::<f64>() / BATCHES as f64;
+            let var = totals.iter().map(|t| (t - m).powi(2)).sum::<f64>() / (BATCHES as f64 - 1.0);
+            (var / BATCHES as f64).sqrt()
+        },
     }
 }
 

@@ -77,32 +77,6 @@ fn potato_table_matches_method_values() {
     }
 }
 
-/// `Integral over the plane of f(r) dA = Integral 2 pi r f(r) dr`, with the substitution
-/// `r = e^t` (the integrands are peaked within a mean free path and decay over `1/sigma_tr`),
-/// composite Simpson in f64 from `r_lo` to `r_hi`, plus the disk inside `r_lo`.
-fn plane_integral(f: &dyn Fn(f32) -> f64, r_lo: f64, r_hi: f64) -> f64 {
-    let n = 40_000;
-    let (t0, t1) = (r_lo.ln(), r_hi.ln());
-    let h = (t1 - t0) / n as f64;
-    let g = |t: f64| {
-        let r = t.exp();
-        2.0 * std::f64::consts::PI * r * r * f(r as f32)
-    };
-    let mut sum = g(t0) + g(t1);
-    for k in 1..n {
-        sum += g(t0 + k as f64 * h) * if k % 2 == 1 { 4.0 } else { 2.0 };
-    }
-    sum * h / 3.0 + std::f64::consts::PI * r_lo * r_lo * f(0.0)
-}
-
-/// Integration range for channel `c`: far enough that exp(-sigma_tr r) or the dipole's
-/// 1/r^3 far field has died out.
-fn range(m: &MaterialRaw, c: usize) -> (f64, f64) {
-    let mfp = 1.0 / (3.0 * m.d[c] as f64);
-    let r_hi = (60.0 / m.sigma_tr[c] as f64).min(1e5 * mfp);
-    (1e-6 * mfp, r_hi)
-}
-
 #[test]
 fn standard_dipole_plane_integral_matches_closed_form() {
     for name in ["potato", "marble", "ketchup", "skin1", "apple", "wholemilk"] {
@@ -111,8 +85,8 @@ fn standard_dipole_plane_integral_matches_closed_form() {
             let f = |r: f32| {
                 std::f64::consts::PI * sd_standard(&m, Vec3::ZERO, Vec3::new(r, 0.0, 0.0))[c] as f64
             };
-            let (lo, hi) = range(&m, c);
-            let numeric = plane_integral(&f, lo, hi);
+            let (lo, hi) = energy::integration_range(&m, c);
+            let numeric = energy::plane_integral(&f, lo, hi);
             let closed = standard_r_total(m.alpha_p[c] as f64, m.eta() as f64);
             assert_rel(
                 &format!("{name} channel {c} R_total"),
@@ -124,15 +98,6 @@ fn standard_dipole_plane_integral_matches_closed_form() {
     }
 }
 
-/// Exitant fraction at normal incidence, `4 pi C_phi(1/eta) * Integral S_d dA` (the directional
-/// dipole's normalisation makes this the diffuse albedo excluding entry Fresnel).
-fn directional_albedo(m: &MaterialRaw, c: usize) -> f64 {
-    let n = Vec3::Z;
-    let f = |r: f32| sd_directional(m, Vec3::ZERO, n, n, Vec3::new(r, 0.0, 0.0), n)[c] as f64;
-    let (lo, hi) = range(m, c);
-    4.0 * std::f64::consts::PI * c_phi(1.0 / m.eta()) as f64 * plane_integral(&f, lo, hi)
-}
-
 /// Energy: at normal incidence the exitant fraction cannot exceed 1. The published model does
 /// overshoot as the reduced albedo approaches 1 (1.24 for spectralon at eta = 1.3, the same with
 /// Frisvad's sample code; see docs/BSSRDF.md), so the bound is checked where alpha' <= 0.995,
@@ -142,8 +107,9 @@ fn directional_dipole_conserves_energy_at_normal_incidence() {
     let mut checked = 0;
     for p in lucent_formats::material::PRESETS {
         let m = MaterialRaw::new(&p.medium);
+        let fractions = energy::model_exitant_fraction(BssrdfModel::Directional, &m);
         for c in 0..3 {
-            let albedo = directional_albedo(&m, c);
+            let albedo = fractions[c];
             eprintln!(
                 "{:<11} channel {c}: alpha' = {:.5}, exitant fraction {albedo:.4}",
                 p.name, m.alpha_p[c]
@@ -170,7 +136,8 @@ fn directional_dipole_conserves_energy_at_normal_incidence() {
             g: [0.0; 3],
             eta: 1.3,
         };
-        let albedo = directional_albedo(&MaterialRaw::new(&medium), 0);
+        let albedo =
+            energy::model_exitant_fraction(BssrdfModel::Directional, &MaterialRaw::new(&medium))[0];
         eprintln!("sigma_a / sigma_s = {ratio}: exitant fraction {albedo:.4}");
         assert!(
             albedo > previous,
@@ -187,37 +154,12 @@ fn directional_dipole_conserves_energy_at_normal_incidence() {
 /// The Monte Carlo photon counts per channel of the test comparison (the docs use more).
 const MC_PHOTONS: u64 = 100_000;
 
-/// Chandrasekhar's H-function for isotropic scattering of albedo `a`, by iterating
-/// `1 / H(mu) = sqrt(1 - a) + (a / 2) Integral_0^1 mu' H(mu') / (mu + mu') dmu'` on a midpoint
-/// grid (Chandrasekhar, Radiative Transfer, 1950, ch. V).
-fn chandrasekhar_h(a: f64, mu: f64) -> f64 {
-    let n = 2000;
-    let nodes: Vec<f64> = (0..n).map(|k| (k as f64 + 0.5) / n as f64).collect();
-    let mut h = vec![1.0; n];
-    let integral = |h: &[f64], m: f64| -> f64 {
-        nodes
-            .iter()
-            .zip(h)
-            .map(|(&x, &hx)| x * hx / (m + x))
-            .sum::<f64>()
-            / n as f64
-    };
-    for _ in 0..200 {
-        let next: Vec<f64> = nodes
-            .iter()
-            .map(|&m| 1.0 / ((1.0 - a).sqrt() + 0.5 * a * integral(&h, m)))
-            .collect();
-        h = next;
-    }
-    1.0 / ((1.0 - a).sqrt() + 0.5 * a * integral(&h, mu))
-}
-
 /// The Monte Carlo random walk against an exact result: a collimated beam at normal incidence on
 /// an index-matched half-space of isotropic scatterers reflects `1 - H(1) sqrt(1 - a)` of its flux.
 #[test]
 fn monte_carlo_matches_chandrasekhar_reflectance() {
     let a = 0.9;
-    let exact = 1.0 - chandrasekhar_h(a, 1.0) * (1.0 - a).sqrt();
+    let exact = 1.0 - energy::chandrasekhar_h(a, 1.0) * (1.0 - a).sqrt();
     let setup = montecarlo::McSetup {
         sigma_a: 1.0 - a,
         sigma_s: a,

@@ -76,27 +76,13 @@ pub fn render_with_stats(
 ) -> (HdrImage, RenderStats) {
     let start = Instant::now();
     let reference = Reference::new(frame, assets);
-    let (w, h) = frame.settings.size;
-    let (w, h) = (w as usize, h as usize);
-    let total = (w * h) as u64;
-    let done = AtomicU64::new(0);
     let evaluations = AtomicU64::new(0);
-    let mut image = HdrImage::new(w, h);
-    image
-        .pixels
-        .par_chunks_mut(w.max(1))
-        .enumerate()
-        .for_each(|(y, row)| {
-            let mut count = 0;
-            for (x, p) in row.iter_mut().enumerate() {
-                *p = reference.pixel(x as u32, y as u32, opts, &mut count).into();
-            }
-            evaluations.fetch_add(count, Ordering::Relaxed);
-            progress(
-                done.fetch_add(w as u64, Ordering::Relaxed) + w as u64,
-                total,
-            );
-        });
+    let mut image = parallel_image(frame.settings.size, progress, &|x, y| {
+        let mut count = 0;
+        let p = reference.pixel(x, y, opts, &mut count);
+        evaluations.fetch_add(count, Ordering::Relaxed);
+        p
+    });
     let stats = RenderStats {
         seconds: start.elapsed().as_secs_f64(),
         bssrdf_evaluations: evaluations.into_inner(),
@@ -121,6 +107,35 @@ pub fn render_with_stats(
         ),
     ];
     (image, stats)
+}
+
+/// An image of `size` (width, height) whose pixel (x, y) (top-left origin) is `pixel(x, y)`,
+/// computed in parallel by rows; `progress(done, total)` is called with pixel counts as rows
+/// finish. Each pixel must seed its own random numbers, so that the image does not depend on the
+/// thread count.
+pub fn parallel_image(
+    size: (u32, u32),
+    progress: &(dyn Fn(u64, u64) + Sync),
+    pixel: &(dyn Fn(u32, u32) -> Vec3 + Sync),
+) -> HdrImage {
+    let (w, h) = (size.0 as usize, size.1 as usize);
+    let total = (w * h) as u64;
+    let done = AtomicU64::new(0);
+    let mut image = HdrImage::new(w, h);
+    image
+        .pixels
+        .par_chunks_mut(w.max(1))
+        .enumerate()
+        .for_each(|(y, row)| {
+            for (x, p) in row.iter_mut().enumerate() {
+                *p = pixel(x as u32, y as u32).into();
+            }
+            progress(
+                done.fetch_add(w as u64, Ordering::Relaxed) + w as u64,
+                total,
+            );
+        });
+    image
 }
 
 /// Probabilities of the three probe axes: the normal at `x_o`, then its tangent and bitangent
@@ -159,13 +174,31 @@ struct Object {
 
 /// A surface point found by a ray.
 #[derive(Debug, Clone, Copy)]
-struct SurfacePoint {
-    x: Vec3,
+pub struct SurfacePoint {
+    pub x: Vec3,
     /// Interpolated vertex normal (unit): used for shading and in S_d.
-    shading: Vec3,
-    /// Unit geometric normal of the triangle: used for the area measure and ray offsets.
-    geometric: Vec3,
-    object: u32,
+    pub shading: Vec3,
+    /// Unit geometric normal of the triangle (outward for closed meshes): used for the area
+    /// measure and ray offsets.
+    pub geometric: Vec3,
+    /// Index of the object in `FrameData::objects`.
+    pub object: u32,
+}
+
+impl SurfacePoint {
+    /// The point with its normals turned towards `wo` (a surface seen from behind, like an open
+    /// mesh or a floor seen from below, is shaded from the side it is seen from).
+    pub fn facing(&self, wo: Vec3) -> SurfacePoint {
+        if self.geometric.dot(wo) < 0.0 {
+            SurfacePoint {
+                geometric: -self.geometric,
+                shading: -self.shading,
+                ..*self
+            }
+        } else {
+            *self
+        }
+    }
 }
 
 /// A frame prepared for ray casting: the BVH over every object's world-space triangles, the
@@ -258,6 +291,20 @@ impl<'a> Reference<'a> {
     /// The estimate of pixel (x, y) (top-left origin) with `opts.spp` jittered camera samples;
     /// `evaluations` counts the S_d evaluations.
     pub fn pixel(&self, x: u32, y: u32, opts: &ReferenceOptions, evaluations: &mut u64) -> Vec3 {
+        self.pixel_mean(x, y, opts, &mut |origin, dir, rng| {
+            self.radiance(origin, dir, rng, evaluations)
+        })
+    }
+
+    /// The mean of `radiance(origin, dir, rng)` over `opts.spp` jittered camera rays through
+    /// pixel (x, y) (top-left origin), with the pixel's own random stream of `opts.seed`.
+    pub fn pixel_mean(
+        &self,
+        x: u32,
+        y: u32,
+        opts: &ReferenceOptions,
+        radiance: &mut dyn FnMut(Vec3, Vec3, &mut Rng) -> Vec3,
+    ) -> Vec3 {
         let (w, h) = self.frame.settings.size;
         let mut rng = Rng::new(opts.seed, u64::from(y) * u64::from(w) + u64::from(x));
         // An f64 sum: thousands of f32 additions would round the mean noticeably.
@@ -266,9 +313,7 @@ impl<'a> Reference<'a> {
             let ndc_x = (x as f32 + rng.f32()) / w as f32 * 2.0 - 1.0;
             let ndc_y = 1.0 - (y as f32 + rng.f32()) / h as f32 * 2.0;
             let dir = self.frame.camera.ray_direction(ndc_x, ndc_y);
-            sum += self
-                .radiance(self.frame.camera.eye, dir, &mut rng, evaluations)
-                .as_dvec3();
+            sum += radiance(self.frame.camera.eye, dir, &mut rng).as_dvec3();
         }
         (sum / f64::from(opts.spp.max(1))).as_vec3()
     }
@@ -283,24 +328,9 @@ impl<'a> Reference<'a> {
         // Like the real-time renderer, a surface seen from behind (an open mesh, a floor seen
         // from below) is shaded with its normals turned towards the viewer. The subsurface
         // integral keeps the mesh's outward normals: it describes the object, not the view.
-        let mut seen = sp;
-        if sp.geometric.dot(wo) < 0.0 {
-            seen.geometric = -sp.geometric;
-            seen.shading = -sp.shading;
-        }
+        let seen = sp.facing(wo);
         match &self.objects[sp.object as usize].surface {
-            Surface::Opaque { albedo } => {
-                let brdf = shading::lambert(*albedo);
-                let mut l = Vec3::ZERO;
-                for light in &self.frame.lights {
-                    let (wl, e, dist) = shading::incident(light, seen.x);
-                    let cos = seen.shading.dot(wl);
-                    if cos > 0.0 && self.visible(&seen, wl, dist) {
-                        l += brdf * e * cos;
-                    }
-                }
-                l
-            }
+            Surface::Opaque { albedo } => self.lambert_direct(&seen, *albedo),
             Surface::Translucent(m) => {
                 let mut specular = Vec3::ZERO;
                 for light in &self.frame.lights {
@@ -422,9 +452,35 @@ impl<'a> Reference<'a> {
         sum
     }
 
+    /// Direct light reflected by a Lambertian surface of `albedo` at `seen` (normals facing the
+    /// viewer), with exact shadows: the shading of every opaque surface.
+    pub fn lambert_direct(&self, seen: &SurfacePoint, albedo: Vec3) -> Vec3 {
+        let brdf = shading::lambert(albedo);
+        let mut l = Vec3::ZERO;
+        for light in &self.frame.lights {
+            let (wl, e, dist) = shading::incident(light, seen.x);
+            let cos = seen.shading.dot(wl);
+            if cos > 0.0 && self.visible(seen, wl, dist) {
+                l += brdf * e * cos;
+            }
+        }
+        l
+    }
+
+    /// The hierarchy over every object's world-space triangles.
+    pub fn bvh(&self) -> &Bvh {
+        &self.bvh
+    }
+
+    /// Ray offset along the geometric normal (scene units) that keeps a ray from hitting the
+    /// triangle it starts on.
+    pub fn eps(&self) -> f32 {
+        self.eps
+    }
+
     /// Whether the light in direction `wl` at distance `dist` reaches `sp` (shadow ray from
     /// just above the surface on the light's side).
-    fn visible(&self, sp: &SurfacePoint, wl: Vec3, dist: f32) -> bool {
+    pub fn visible(&self, sp: &SurfacePoint, wl: Vec3, dist: f32) -> bool {
         let side = if sp.geometric.dot(wl) >= 0.0 {
             1.0
         } else {
@@ -439,7 +495,8 @@ impl<'a> Reference<'a> {
         !self.bvh.occluded(origin, wl, 0.0, t_max)
     }
 
-    fn surface_point(&self, hit: &Hit) -> SurfacePoint {
+    /// The surface point of a hit, with its interpolated and geometric normals.
+    pub fn surface_point(&self, hit: &Hit) -> SurfacePoint {
         let tri = self.bvh.triangle(hit.triangle);
         let w = 1.0 - hit.u - hit.v;
         let x = tri.p[0] * w + tri.p[1] * hit.u + tri.p[2] * hit.v;
@@ -456,7 +513,7 @@ impl<'a> Reference<'a> {
 
     /// What a camera ray that hits nothing sees: the environment's background map (bilinear,
     /// equirectangular convention of `lucent_formats::envlights`) or the settings' colour.
-    fn background(&self, dir: Vec3) -> Vec3 {
+    pub fn background(&self, dir: Vec3) -> Vec3 {
         let Some(map) = &self.frame.background else {
             return Vec3::from(self.frame.settings.background);
         };

@@ -1,0 +1,170 @@
+//! The energy a half-space returns: each model's total diffuse reflectance beside the photon
+//! simulation's, and Chandrasekhar's exact result for index-matched isotropic scattering.
+//!
+//! At normal incidence a model returns the fraction `H Integral S_d dA` of the light that entered
+//! (METHOD.md section 3: `S = T(eta, w_i) S_d T(eta, w_o)`, so integrating over the outgoing
+//! hemisphere gives `S_d` times `H = Integral T(eta, w_o) cos dw_o`). The directional dipole
+//! normalises with `H ~ 4 pi C_phi(1 / eta)` (the fit agrees with exact quadrature to 2e-3), and
+//! the same factor is used for every model here, so the numbers are the ones the issue tracker
+//! and docs/BSSRDF.md quote. The photon simulation ([`super::montecarlo`]) scores the same
+//! quantity: everything that leaves, per entered photon.
+
+use super::{MaterialRaw, c_phi, montecarlo, sd_directional, sd_standard};
+use glam::Vec3;
+use lucent_formats::material::Medium;
+use lucent_formats::scene::BssrdfModel;
+
+/// `Integral over the plane of f(r) dA = Integral 2 pi r f(r) dr` for a radial profile, with the
+/// substitution `r = e^t` (profiles peak within a mean free path and decay over `1 / sigma_tr`),
+/// composite Simpson in f64 from `r_lo` to `r_hi`, plus the disk inside `r_lo`.
+pub fn plane_integral(f: &dyn Fn(f32) -> f64, r_lo: f64, r_hi: f64) -> f64 {
+    let n = 40_000;
+    let (t0, t1) = (r_lo.ln(), r_hi.ln());
+    let h = (t1 - t0) / n as f64;
+    let g = |t: f64| {
+        let r = t.exp();
+        2.0 * std::f64::consts::PI * r * r * f(r as f32)
+    };
+    let mut sum = g(t0) + g(t1);
+    for k in 1..n {
+        sum += g(t0 + k as f64 * h) * if k % 2 == 1 { 4.0 } else { 2.0 };
+    }
+    sum * h / 3.0 + std::f64::consts::PI * r_lo * r_lo * f(0.0)
+}
+
+/// Integration range of channel `c` of `m`: from far inside a mean free path to where
+/// `exp(-sigma_tr r)` or the dipole's `1 / r^3` far field has died out.
+pub fn integration_range(m: &MaterialRaw, c: usize) -> (f64, f64) {
+    let mfp = 1.0 / (3.0 * m.d[c] as f64);
+    let r_hi = (60.0 / m.sigma_tr[c] as f64).min(1e5 * mfp);
+    (1e-6 * mfp, r_hi)
+}
+
+/// The fraction of the light entering at normal incidence that `model` lets out again, per
+/// channel: `4 pi C_phi(1 / eta) Integral S_d dA` (entry Fresnel factor excluded).
+pub fn model_exitant_fraction(model: BssrdfModel, m: &MaterialRaw) -> [f64; 3] {
+    let n = Vec3::Z;
+    let norm = 4.0 * std::f64::consts::PI * c_phi(1.0 / m.eta()) as f64;
+    std::array::from_fn(|c| {
+        let f = |r: f32| {
+            let xo = Vec3::new(r, 0.0, 0.0);
+            let sd = match model {
+                BssrdfModel::Directional => sd_directional(m, Vec3::ZERO, n, n, xo, n),
+                BssrdfModel::Standard => sd_standard(m, Vec3::ZERO, xo),
+            };
+            sd[c] as f64
+        };
+        let (lo, hi) = integration_range(m, c);
+        norm * plane_integral(&f, lo, hi)
+    })
+}
+
+/// The photon simulation's exitant fraction at normal incidence, per channel, with its standard
+/// error: everything that leaves the half-space per entered photon. A channel without absorption
+/// returns exactly everything (each photon leaves eventually), which the simulation would need
+/// unboundedly long walks to show, so it is given as 1 with no error.
+pub fn monte_carlo_exitant_fraction(medium: &Medium, photons: u64, seed: u64) -> [(f64, f64); 3] {
+    std::array::from_fn(|c| {
+        if medium.sigma_a[c] <= 0.0 {
+            return (1.0, 0.0);
+        }
+        let setup = montecarlo::McSetup {
+            sigma_a: medium.sigma_a[c] as f64,
+            sigma_s: medium.sigma_s[c] as f64,
+            g: medium.g[c] as f64,
+            eta: medium.eta as f64,
+            incidence_deg: 0.0,
+            photons,
+            seed: seed.wrapping_add(c as u64 * 1_000_003),
+            edges: vec![0.0, 1e30],
+            sector: std::f64::consts::PI,
+        };
+        let r = montecarlo::simulate(&setup);
+        (r.total_exitant, r.total_exitant_err)
+    })
+}
+
+/// One material's energy audit: each model's exitant fraction beside the simulation's.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Audit {
+    pub directional: [f64; 3],
+    pub standard: [f64; 3],
+    /// Monte Carlo mean and standard error per channel.
+    pub monte_carlo: [(f64, f64); 3],
+}
+
+impl Audit {
+    /// Runs the models' integrals and the simulation (`photons` per channel) for `medium`.
+    pub fn new(medium: &Medium, photons: u64, seed: u64) -> Audit {
+        let m = MaterialRaw::new(medium);
+        Audit {
+            directional: model_exitant_fraction(BssrdfModel::Directional, &m),
+            standard: model_exitant_fraction(BssrdfModel::Standard, &m),
+            monte_carlo: monte_carlo_exitant_fraction(medium, photons, seed),
+        }
+    }
+
+    /// The model's exitant fractions.
+    pub fn model(&self, model: BssrdfModel) -> [f64; 3] {
+        match model {
+            BssrdfModel::Directional => self.directional,
+            BssrdfModel::Standard => self.standard,
+        }
+    }
+
+    /// Per channel, the model's fraction divided by the simulation's.
+    pub fn ratio(&self, model: BssrdfModel) -> [f64; 3] {
+        let m = self.model(model);
+        std::array::from_fn(|c| m[c] / self.monte_carlo[c].0)
+    }
+
+    /// The largest relative deviation from the simulation over the channels, `max |ratio - 1|`.
+    pub fn worst_error(&self, model: BssrdfModel) -> f64 {
+        self.ratio(model)
+            .iter()
+            .map(|r| (r - 1.0).abs())
+            .fold(0.0, f64::max)
+    }
+
+    /// The model whose worst channel is closest to the simulation.
+    pub fn closest(&self) -> BssrdfModel {
+        [BssrdfModel::Directional, BssrdfModel::Standard]
+            .into_iter()
+            .min_by(|a, b| self.worst_error(*a).total_cmp(&self.worst_error(*b)))
+            .expect("two models")
+    }
+}
+
+/// Chandrasekhar's H-function for isotropic scattering of single-scattering albedo `a`, by
+/// iterating `1 / H(mu) = sqrt(1 - a) + (a / 2) Integral_0^1 mu' H(mu') / (mu + mu') dmu'` on a
+/// midpoint grid (Chandrasekhar, Radiative Transfer, 1950, ch. V).
+pub fn chandrasekhar_h(a: f64, mu: f64) -> f64 {
+    let n = 2000;
+    let nodes: Vec<f64> = (0..n).map(|k| (k as f64 + 0.5) / n as f64).collect();
+    let mut h = vec![1.0; n];
+    let integral = |h: &[f64], m: f64| -> f64 {
+        nodes
+            .iter()
+            .zip(h)
+            .map(|(&x, &hx)| x * hx / (m + x))
+            .sum::<f64>()
+            / n as f64
+    };
+    for _ in 0..200 {
+        let next: Vec<f64> = nodes
+            .iter()
+            .map(|&m| 1.0 / ((1.0 - a).sqrt() + 0.5 * a * integral(&h, m)))
+            .collect();
+        h = next;
+    }
+    1.0 / ((1.0 - a).sqrt() + 0.5 * a * integral(&h, mu))
+}
+
+/// Radiance reflected by an index-matched half-space of isotropic scatterers (albedo `a`) lit by
+/// a collimated beam of irradiance `e` from the direction cosine `mu0`, seen from the direction
+/// cosine `mu`: `L = e (a / 4 pi) mu0 H(mu) H(mu0) / (mu + mu0)` (Chandrasekhar 1950, ch. IV,
+/// the diffuse reflection of a semi-infinite atmosphere; single and multiple scattering).
+pub fn chandrasekhar_radiance(a: f64, e: f64, mu0: f64, mu: f64) -> f64 {
+    e * a / (4.0 * std::f64::consts::PI) * mu0 * chandrasekhar_h(a, mu) * chandrasekhar_h(a, mu0)
+        / (mu + mu0)
+}

@@ -1,0 +1,173 @@
+//! The rough dielectric boundary of a translucent object in [`super`]: GGX microfacets with
+//! `alpha = roughness^2`, separable Smith masking and the exact Fresnel reflectance, reflecting
+//! and refracting (Walter, Marschner, Li, Torrance 2007, "Microfacet models for refraction
+//! through rough surfaces"). [`eval`] is the BSDF for next-event estimation towards delta
+//! lights, [`sample`] continues the random walk; both use the same `D`, `G` and `F`, so
+//! `E[weight g(w_o)] = Integral f |n.w_o| g(w_o) dw_o` (tested below).
+//!
+//! Directions point away from the surface: `wi` towards where the path came from (the camera
+//! side), `wo` towards the light or the continuation. `n` is the outward normal and `eta` the
+//! object's index relative to the outside. The BSDF leaves out the radiance factor
+//! `(eta_i / eta_o)^2` of refraction: every path that contributes enters an object and leaves it
+//! again through boundaries of the same index, so those factors multiply to 1.
+
+use crate::bssrdf::fresnel_r;
+use crate::reference::sampling::basis;
+use crate::shading::{self, MIN_ALPHA, ggx_d, smith_g1};
+use glam::Vec3;
+
+/// The GGX alpha of a roughness, with the renderers' smallest alpha ([`MIN_ALPHA`]).
+pub fn alpha(roughness: f32) -> f32 {
+    (roughness * roughness).max(MIN_ALPHA)
+}
+
+/// The normal on `wi`'s side and the index of the far side relative to `wi`'s side.
+fn orient(n: Vec3, wi: Vec3, eta: f32) -> (Vec3, f32) {
+    if wi.dot(n) >= 0.0 {
+        (n, eta)
+    } else {
+        (-n, 1.0 / eta)
+    }
+}
+
+/// A sampled continuation: the new direction and `f |n.wo| / pdf`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sample {
+    pub wo: Vec3,
+    pub weight: f32,
+}
+
+/// Samples the continuation of a path arriving from `wi`: a microfacet normal `m` with density
+/// `D(m) (m.n)` (Walter et al. eq. 35-36), reflection with probability `F(wi.m)` and refraction
+/// otherwise, weight `|wi.m| G / (|wi.n| |m.n|)` (eq. 41). `None` where the estimator is zero
+/// (`m` faces away from `wi`, or the new direction lands on the wrong side).
+pub fn sample(n: Vec3, wi: Vec3, eta: f32, roughness: f32, u: [f32; 3]) -> Option<Sample> {
+    let (ns, eta_rel) = orient(n, wi, eta);
+    let cos_i = wi.dot(ns);
+    if cos_i <= 0.0 {
+        return None;
+    }
+    let a = alpha(roughness);
+    let tan2 = a * a * u[0] / (1.0 - u[0]).max(1e-12);
+    let cos_m = 1.0 / (1.0 + tan2).sqrt();
+    let sin_m = (1.0 - cos_m * cos_m).max(0.0).sqrt();
+    let phi = 2.0 * std::f32::consts::PI * u[1];
+    let (t, b) = basis(ns);
+    let m = t * (sin_m * phi.cos()) + b * (sin_m * phi.sin()) + ns * cos_m;
+    let c = wi.dot(m);
+    if c <= 0.0 {
+        return None;
+    }
+    let reflected = u[2] < fresnel_r(c, eta_rel);
+    let wo = if reflected {
+        2.0 * c * m - wi
+    } else {
+        // Walter et al. eq. 40 with eta = eta_i / eta_t; total internal reflection has F = 1,
+        // so it never refracts here.
+        let e = 1.0 / eta_rel;
+        let k = 1.0 + e * e * (c * c - 1.0);
+        if k < 0.0 {
+            return None;
+        }
+        (e * c - k.sqrt()) * m - e * wi
+    }
+    .normalize();
+    let cos_o = wo.dot(ns);
+    if (reflected && cos_o <= 0.0) || (!reflected && cos_o >= 0.0) {
+        return None;
+    }
+    let weight = c * smith_g1(cos_i, a) * smith_g1(cos_o.abs(), a) / (cos_i * cos_m);
+    Some(Sample { wo, weight })
+}
+
+/// The BSDF `f(wi, wo)` (1/sr): on `wi`'s side the GGX reflection of [`shading::specular`]
+/// (with the relative index seen from that side), across the boundary the transmission of
+/// Walter et al. eq. 21 with the half vector of eq. 16.
+pub fn eval(n: Vec3, wi: Vec3, wo: Vec3, eta: f32, roughness: f32) -> f32 {
+    let (ns, eta_rel) = orient(n, wi, eta);
+    let cos_i = wi.dot(ns);
+    let cos_o = wo.dot(ns);
+    if cos_i <= 0.0 || cos_o == 0.0 {
+        return 0.0;
+    }
+    if cos_o > 0.0 {
+        return shading::specular(ns, wi, wo, roughness, eta_rel);
+    }
+    let mut h = -(wi + wo * eta_rel).normalize_or_zero();
+    if h.dot(ns) < 0.0 {
+        h = -h;
+    }
+    let (ci, co) = (wi.dot(h), wo.dot(h));
+    if ci <= 0.0 || co >= 0.0 {
+        return 0.0;
+    }
+    let a = alpha(roughness);
+    let denom = ci + eta_rel * co;
+    (1.0 - fresnel_r(ci, eta_rel))
+        * ggx_d(h.dot(ns), a)
+        * smith_g1(cos_i, a)
+        * smith_g1(-cos_o, a)
+        * ci
+        * (-co)
+        * eta_rel
+        * eta_rel
+        / (cos_i * (-cos_o) * denom * denom)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::reference::sampling::Rng;
+    use std::f32::consts::PI;
+
+    /// The sampled weights, histogrammed by the cosine of the new direction, equal the
+    /// quadrature of `eval |n.wo|` over the same bands: from outside and from inside (total
+    /// internal reflection included), at normal and oblique arrival.
+    #[test]
+    fn sampling_agrees_with_evaluation() {
+        let n = Vec3::Z;
+        let bands = 16;
+        for (eta, roughness) in [(1.3f32, 0.5f32), (1.0 / 1.3, 0.5), (1.5, 0.3)] {
+            for theta in [0.1f32, 0.9, 1.3] {
+                let wi = Vec3::new(theta.sin(), 0.0, theta.cos());
+                let mut rng = Rng::new(9, 1);
+                let count = 400_000;
+                let mut sampled = vec![0.0f64; bands];
+                for _ in 0..count {
+                    if let Some(s) =
+                        sample(n, wi, eta, roughness, [rng.f32(), rng.f32(), rng.f32()])
+                    {
+                        let k = (((s.wo.z + 1.0) * 0.5 * bands as f32) as usize).min(bands - 1);
+                        sampled[k] += s.weight as f64 / count as f64;
+                    }
+                }
+                let (nt, np) = (1600, 400);
+                let mut quadrature = vec![0.0f64; bands];
+                for i in 0..nt {
+                    let mu = -1.0 + 2.0 * (i as f32 + 0.5) / nt as f32;
+                    let s = (1.0 - mu * mu).sqrt();
+                    for j in 0..np {
+                        let phi = 2.0 * PI * (j as f32 + 0.5) / np as f32;
+                        let wo = Vec3::new(s * phi.cos(), s * phi.sin(), mu);
+                        let k = (((mu + 1.0) * 0.5 * bands as f32) as usize).min(bands - 1);
+                        quadrature[k] += (eval(n, wi, wo, eta, roughness) * mu.abs()) as f64
+                            * (2.0 / nt as f64)
+                            * (2.0 * std::f64::consts::PI / np as f64);
+                    }
+                }
+                let total: f64 = quadrature.iter().sum();
+                assert!(
+                    total <= 1.0 + 1e-2,
+                    "eta {eta} theta {theta}: albedo {total}"
+                );
+                for k in 0..bands {
+                    let (a, b) = (sampled[k], quadrature[k]);
+                    assert!(
+                        (a - b).abs() < 0.02 * b + 2e-3,
+                        "eta {eta} theta {theta} band {k}: sampled {a}, quadrature {b}"
+                    );
+                }
+            }
+        }
+    }
+}
