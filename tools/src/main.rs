@@ -38,6 +38,8 @@ enum Command {
     Play(cmd::play::Args),
     /// Render a scene offline on the CPU (exact visibility, BSSRDF over whole surfaces) to an EXR.
     Reference(cmd::reference::Args),
+    /// Render a scene with the volumetric path tracer (media with their full coefficients) to an EXR.
+    Truth(cmd::truth::Args),
     /// Benchmark frame time (by N, W_s, K, split by pass), GPU memory, BSSRDF throughput and
     /// the speed-up over the CPU reference, beside the seed's figures.
     Bench(cmd::bench::Args),
@@ -61,6 +63,7 @@ fn main() -> ExitCode {
         Command::Render(args) => cmd::render::run(args),
         Command::Play(args) => cmd::play::run(args),
         Command::Reference(args) => cmd::reference::run(args),
+        Command::Truth(args) => cmd::truth::run(args),
         Command::Bench(args) => cmd::bench::run(args),
     };
     match result {

@@ -10,6 +10,7 @@ pub mod play;
 pub mod quality;
 pub mod reference;
 pub mod render;
+pub mod truth;
 
 /// The render-settings flags `render` and `play` share, checked as the scene file's own values
 /// are; they become the engine's [`lucent_engine::systems::Overrides`].

@@ -47,41 +47,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if args.spp == 0 {
         bail!("--spp 0: at least one sample per pixel is needed");
     }
-    let is_ext = |p: &PathBuf, ext: &str| {
-        p.extension()
-            .is_some_and(|e| e.to_string_lossy().eq_ignore_ascii_case(ext))
-    };
-    if !is_ext(&args.out, "exr") {
-        bail!(
-            "output {} must end in .exr (the reference is linear HDR)",
-            args.out.display()
-        );
-    }
-    if let Some(p) = &args.png
-        && !is_ext(p, "png")
-    {
-        bail!("--png {} must end in .png", p.display());
-    }
-    // A long render must not end in "folder does not exist": check the outputs' folders first.
-    for out in std::iter::once(&args.out).chain(args.png.as_ref()) {
-        let folder = match out.parent() {
-            Some(p) if !p.as_os_str().is_empty() => p,
-            _ => Path::new("."),
-        };
-        if !folder.is_dir() {
-            bail!(
-                "output folder {} of {} does not exist",
-                folder.display(),
-                out.display()
-            );
-        }
-    }
-    if same_file(&args.out, &args.scene) {
-        bail!(
-            "output {} is the scene file itself; choose another path",
-            args.out.display()
-        );
-    }
+    check_outputs(&args.out, args.png.as_deref(), &args.scene)?;
     let mut scene =
         Scene::load(&args.scene).with_context(|| format!("loading {}", args.scene.display()))?;
     for w in &scene.warnings {
@@ -114,7 +80,71 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         frame.lights.len(),
         std::thread::available_parallelism().map_or(1, |n| n.get())
     );
-    let bar = ProgressBar::new(u64::from(w) * u64::from(h));
+    let bar = progress_bar(u64::from(w) * u64::from(h));
+    let (image, stats) = reference::render_with_stats(&frame, &scene.assets, &opts, &|done, _| {
+        bar.set_position(done)
+    });
+    bar.finish_and_clear();
+    println!(
+        "{:.1} s: {} BSSRDF evaluations, {:.3} M evaluations/s",
+        stats.seconds,
+        stats.bssrdf_evaluations,
+        stats.bssrdf_evaluations_per_second() * 1e-6
+    );
+    write_outputs(
+        image,
+        &args.scene,
+        &frame.settings,
+        &args.out,
+        args.png.as_deref(),
+    )?;
+    Ok(())
+}
+
+/// Checks before a long render that `out` is an EXR and `png` (if any) a PNG in existing
+/// folders, and that neither is the scene file itself.
+pub fn check_outputs(out: &Path, png: Option<&Path>, scene: &Path) -> anyhow::Result<()> {
+    let is_ext = |p: &Path, ext: &str| {
+        p.extension()
+            .is_some_and(|e| e.to_string_lossy().eq_ignore_ascii_case(ext))
+    };
+    if !is_ext(out, "exr") {
+        bail!(
+            "output {} must end in .exr (the image is linear HDR)",
+            out.display()
+        );
+    }
+    if let Some(p) = png
+        && !is_ext(p, "png")
+    {
+        bail!("--png {} must end in .png", p.display());
+    }
+    // A long render must not end in "folder does not exist": check the outputs' folders first.
+    for out in std::iter::once(out).chain(png) {
+        let folder = match out.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p,
+            _ => Path::new("."),
+        };
+        if !folder.is_dir() {
+            bail!(
+                "output folder {} of {} does not exist",
+                folder.display(),
+                out.display()
+            );
+        }
+    }
+    if same_file(out, scene) {
+        bail!(
+            "output {} is the scene file itself; choose another path",
+            out.display()
+        );
+    }
+    Ok(())
+}
+
+/// A progress bar over `total` pixels with the time elapsed and left.
+pub fn progress_bar(total: u64) -> ProgressBar {
+    let bar = ProgressBar::new(total);
     bar.set_style(
         ProgressStyle::with_template(
             "{spinner} [{bar:40}] {percent:>3}% {elapsed_precise} elapsed, {eta_precise} left",
@@ -123,29 +153,27 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .progress_chars("=> "),
     );
     bar.enable_steady_tick(std::time::Duration::from_millis(200));
-    let (mut image, stats) =
-        reference::render_with_stats(&frame, &scene.assets, &opts, &|done, _| {
-            bar.set_position(done)
-        });
-    bar.finish_and_clear();
+    bar
+}
+
+/// Writes `image` (with the scene's path in its metadata) to `out`, and tone mapped with the
+/// frame's exposure and tone curve to `png` if asked.
+pub fn write_outputs(
+    mut image: lucent_formats::image::HdrImage,
+    scene: &Path,
+    settings: &lucent_formats::scene::Settings,
+    out: &Path,
+    png: Option<&Path>,
+) -> anyhow::Result<()> {
     image
         .metadata
-        .push(("lucent.scene".into(), args.scene.display().to_string()));
-    lucent_formats::image::write_exr(&args.out, &image)
-        .with_context(|| format!("writing {}", args.out.display()))?;
-    println!(
-        "wrote {} in {:.1} s: {} BSSRDF evaluations, {:.3} M evaluations/s",
-        args.out.display(),
-        stats.seconds,
-        stats.bssrdf_evaluations,
-        stats.bssrdf_evaluations_per_second() * 1e-6
-    );
-    if let Some(p) = &args.png {
-        let ldr = lucent_engine::tonemap::tonemap_image(
-            &image,
-            frame.settings.exposure,
-            frame.settings.tone_map,
-        );
+        .push(("lucent.scene".into(), scene.display().to_string()));
+    lucent_formats::image::write_exr(out, &image)
+        .with_context(|| format!("writing {}", out.display()))?;
+    println!("wrote {}", out.display());
+    if let Some(p) = png {
+        let ldr =
+            lucent_engine::tonemap::tonemap_image(&image, settings.exposure, settings.tone_map);
         lucent_formats::image::write_png(p, &ldr)
             .with_context(|| format!("writing {}", p.display()))?;
         println!("wrote {}", p.display());
