@@ -139,3 +139,44 @@ fn plot_is_written() {
     assert_eq!(&bytes[1..4], b"PNG");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The energy audit prints each model beside the photon simulation and names the closest, and
+/// `lucent check` warns about the scene's model with the same figures.
+#[test]
+fn energy_audit_prints_models_beside_monte_carlo_and_check_warns() {
+    let out = lucent(&["ketchup", "--energy", "4096"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("closest model: standard"), "{text}");
+    let green = text
+        .lines()
+        .find(|l| l.starts_with("| G |"))
+        .expect("a green row");
+    let ratio: f64 = green
+        .split('|')
+        .nth(5)
+        .expect("a ratio column")
+        .trim()
+        .parse()
+        .expect("a number");
+    assert!(ratio > 10.0, "{green}");
+    assert!(!lucent(&["potato", "--energy", "10"]).status.success());
+    let scene = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../content/scenes/sphere_potato.ron"
+    );
+    let out = Command::new(env!("CARGO_BIN_EXE_lucent"))
+        .args(["check", scene])
+        .output()
+        .expect("the lucent binary runs");
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.contains("warning: object \"sphere\": the directional dipole returns")
+            && text.contains("closest model is standard"),
+        "{text}"
+    );
+}

@@ -112,10 +112,16 @@ impl Audit {
         }
     }
 
-    /// Per channel, the model's fraction divided by the simulation's.
+    /// Per channel, the model's fraction divided by the simulation's. A channel that does not
+    /// scatter at all (merlot's green and blue) returns nothing in the simulation: the ratio is
+    /// 1 if the model agrees and infinite if it returns light.
     pub fn ratio(&self, model: BssrdfModel) -> [f64; 3] {
         let m = self.model(model);
-        std::array::from_fn(|c| m[c] / self.monte_carlo[c].0)
+        std::array::from_fn(|c| match (m[c], self.monte_carlo[c].0) {
+            (0.0, 0.0) => 1.0,
+            (_, 0.0) => f64::INFINITY,
+            (m, mc) => m / mc,
+        })
     }
 
     /// The largest relative deviation from the simulation over the channels, `max |ratio - 1|`.
@@ -167,4 +173,49 @@ pub fn chandrasekhar_h(a: f64, mu: f64) -> f64 {
 pub fn chandrasekhar_radiance(a: f64, e: f64, mu0: f64, mu: f64) -> f64 {
     e * a / (4.0 * std::f64::consts::PI) * mu0 * chandrasekhar_h(a, mu) * chandrasekhar_h(a, mu0)
         / (mu + mu0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use lucent_formats::material::preset;
+
+    /// The standard dipole's plane integral is its closed form (Jensen et al. 2001) times the
+    /// common factor `4 pi C_phi(1 / eta) / pi` (R_d = pi S_d).
+    #[test]
+    fn standard_exitant_fraction_is_the_closed_form() {
+        let m = MaterialRaw::new(&preset("skin1").expect("a preset").medium);
+        let got = model_exitant_fraction(BssrdfModel::Standard, &m);
+        for (c, got) in got.iter().enumerate() {
+            let want = super::super::standard_r_total(m.alpha_p[c] as f64, m.eta() as f64)
+                * 4.0
+                * c_phi(1.0 / m.eta()) as f64;
+            assert!(
+                (got / want - 1.0).abs() < 1e-3,
+                "channel {c}: {got} vs {want}"
+            );
+        }
+    }
+
+    /// Ketchup's green and blue barely scatter: the directional dipole returns far more light
+    /// than the simulation (issue 3), the standard dipole is within 25 % and is named closest;
+    /// a medium without absorption returns everything.
+    #[test]
+    fn ketchup_audit_names_the_standard_dipole() {
+        let audit = Audit::new(&preset("ketchup").expect("a preset").medium, 4096, 2);
+        let directional = audit.ratio(BssrdfModel::Directional);
+        assert!(
+            directional[1] > 10.0 && directional[2] > 10.0,
+            "{directional:?}"
+        );
+        assert!(audit.worst_error(BssrdfModel::Standard) < 0.25, "{audit:?}");
+        assert_eq!(audit.closest(), BssrdfModel::Standard);
+        for (mc, err) in audit.monte_carlo {
+            assert!(mc > 0.0 && err > 0.0 && err < 0.05 * mc, "{mc} +- {err}");
+        }
+        let spectralon = Audit::new(&preset("spectralon").expect("a preset").medium, 64, 1);
+        assert_eq!(spectralon.monte_carlo, [(1.0, 0.0); 3]);
+        let merlot = Audit::new(&preset("merlot").expect("a preset").medium, 256, 1);
+        assert!(merlot.ratio(BssrdfModel::Directional)[1].is_infinite());
+    }
 }

@@ -31,6 +31,7 @@
 //! escapes carries nothing, and opaque surfaces are shaded by direct light only (they reflect no
 //! light onto translucent objects; a path that reaches one ends). Objects must not overlap.
 
+pub mod compare;
 pub mod dielectric;
 pub mod phase;
 

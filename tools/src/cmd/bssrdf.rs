@@ -1,6 +1,8 @@
 //! `lucent bssrdf`: the diffusion profile `S_d` of a material along the plane of incidence, for
 //! choosing materials by eye (table, CSV, plot), plus the Monte Carlo comparison of
-//! docs/BSSRDF.md (`--monte-carlo`) and a CPU/GPU evaluation benchmark (`--bench`).
+//! docs/BSSRDF.md (`--monte-carlo`), the energy audit (`--energy`: each model's total diffuse
+//! reflectance beside the photon simulation's, also used by `lucent check`) and a CPU/GPU
+//! evaluation benchmark (`--bench`).
 //!
 //! Geometry: a flat surface at z = 0 with normal +z, light entering at x_i = origin from the
 //! direction w_i = (-sin theta, 0, cos theta), so negative distances lie on the side the light
@@ -10,8 +12,10 @@ mod plot;
 
 use anyhow::{Context, bail};
 use glam::Vec3;
+use lucent_engine::bssrdf::energy::Audit;
 use lucent_engine::bssrdf::{self, MaterialRaw, montecarlo};
 use lucent_formats::material::{Material, Medium, Resolved};
+use lucent_formats::scene::BssrdfModel;
 use plot::{Plot, Series, Style};
 use std::path::PathBuf;
 use std::time::Instant;
@@ -83,9 +87,28 @@ pub struct Args {
     /// when a GPU adapter exists, on the GPU.
     #[arg(long)]
     pub bench: bool,
+    /// Energy audit: print each model's total diffuse reflectance at normal incidence (the
+    /// fraction of the entered light it lets out, 4 pi C_phi(1/eta) times the plane integral of
+    /// S_d) beside the photon simulation's with this many photons per channel. Without a
+    /// material: one row for every preset (the table of docs/BSSRDF.md).
+    #[arg(long, value_name = "PHOTONS")]
+    pub energy: Option<u64>,
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
+    if let Some(photons) = args.energy {
+        if photons < montecarlo::BATCHES {
+            bail!(
+                "--energy {photons} is too few photons (expected at least {})",
+                montecarlo::BATCHES
+            );
+        }
+        if args.material.is_none() && args.sigma_a.is_none() && args.sigma_s.is_none() {
+            return energy_all_presets(photons, args.seed);
+        }
+        let (name, medium) = material(&args)?;
+        return energy(&name, &medium, photons, args.seed);
+    }
     let (name, medium) = material(&args)?;
     if !args.incidence.is_finite() || !(0.0..=90.0).contains(&args.incidence) {
         bail!(
@@ -219,6 +242,122 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             },
         )?;
     }
+    Ok(())
+}
+
+/// Photons per channel of the audit `lucent check` runs: enough for a standard error of about
+/// 1 % of the exitant fraction, far below the 25 % it warns at.
+pub const CHECK_PHOTONS: u64 = 2048;
+
+/// How far a model may be off the simulation in any channel before `lucent check` warns.
+pub const WARN_RELATIVE_ERROR: f64 = 0.25;
+
+fn model_name(model: BssrdfModel) -> &'static str {
+    match model {
+        BssrdfModel::Directional => "directional",
+        BssrdfModel::Standard => "standard",
+    }
+}
+
+/// A warning when `model` returns more than 25 % more or less light than the photon
+/// simulation of `medium` in any channel, naming the closest model.
+pub fn energy_warning(medium: &Medium, model: BssrdfModel) -> Option<String> {
+    let audit = Audit::new(medium, CHECK_PHOTONS, 1);
+    if audit.worst_error(model) <= WARN_RELATIVE_ERROR {
+        return None;
+    }
+    let ratio = audit.ratio(model);
+    let closest = audit.closest();
+    Some(format!(
+        "the {} dipole returns {:.2} / {:.2} / {:.2} times the light the photon simulation of this \
+         medium returns (R / G / B, total diffuse reflectance at normal incidence), more than {:.0} % \
+         off; the closest model is {} (worst channel {:+.0} %); see `lucent bssrdf --energy`",
+        model_name(model),
+        ratio[0],
+        ratio[1],
+        ratio[2],
+        100.0 * WARN_RELATIVE_ERROR,
+        model_name(closest),
+        100.0 * signed_worst(&audit, closest)
+    ))
+}
+
+/// The signed relative error of `model`'s worst channel.
+fn signed_worst(audit: &Audit, model: BssrdfModel) -> f64 {
+    audit
+        .ratio(model)
+        .iter()
+        .map(|r| r - 1.0)
+        .max_by(|a, b| a.abs().total_cmp(&b.abs()))
+        .expect("three channels")
+}
+
+/// The audit of one medium, one row per channel.
+fn energy(name: &str, medium: &Medium, photons: u64, seed: u64) -> anyhow::Result<()> {
+    let start = Instant::now();
+    let audit = Audit::new(medium, photons, seed);
+    println!(
+        "### {name}: total diffuse reflectance at normal incidence, eta = {} ({photons} photons \
+         per channel, seed {seed}, {:.1} s)",
+        medium.eta,
+        start.elapsed().as_secs_f64()
+    );
+    println!();
+    println!(
+        "| channel | directional | standard | Monte Carlo | directional / MC | standard / MC |"
+    );
+    println!("|---|---|---|---|---|---|");
+    let (dr, sr) = (
+        audit.ratio(BssrdfModel::Directional),
+        audit.ratio(BssrdfModel::Standard),
+    );
+    for (c, label) in ["R", "G", "B"].iter().enumerate() {
+        let (mc, err) = audit.monte_carlo[c];
+        println!(
+            "| {label} | {:.4} | {:.4} | {mc:.4} +- {err:.4} | {:.3} | {:.3} |",
+            audit.directional[c], audit.standard[c], dr[c], sr[c]
+        );
+    }
+    println!();
+    let closest = audit.closest();
+    println!(
+        "closest model: {} (worst channel {:+.1} %)",
+        model_name(closest),
+        100.0 * signed_worst(&audit, closest)
+    );
+    Ok(())
+}
+
+/// The audit of every preset, one row each.
+fn energy_all_presets(photons: u64, seed: u64) -> anyhow::Result<()> {
+    let start = Instant::now();
+    println!(
+        "Total diffuse reflectance at normal incidence (R / G / B), {photons} photons per channel, \
+         seed {seed}; ratios are model / Monte Carlo."
+    );
+    println!();
+    println!("| preset | eta | Monte Carlo | directional | ratio | standard | ratio | closest |");
+    println!("|---|---|---|---|---|---|---|---|");
+    let rgb = |v: [f64; 3], digits: usize| {
+        format!("{:.digits$} / {:.digits$} / {:.digits$}", v[0], v[1], v[2])
+    };
+    for p in lucent_formats::material::PRESETS {
+        let audit = Audit::new(&p.medium, photons, seed);
+        let closest = audit.closest();
+        println!(
+            "| {} | {} | {} | {} | {} | {} | {} | {} ({:+.0} %) |",
+            p.name,
+            p.medium.eta,
+            rgb(audit.monte_carlo.map(|m| m.0), 3),
+            rgb(audit.directional, 3),
+            rgb(audit.ratio(BssrdfModel::Directional), 2),
+            rgb(audit.standard, 3),
+            rgb(audit.ratio(BssrdfModel::Standard), 2),
+            model_name(closest),
+            100.0 * signed_worst(&audit, closest)
+        );
+    }
+    eprintln!("{:.1} s", start.elapsed().as_secs_f64());
     Ok(())
 }
 

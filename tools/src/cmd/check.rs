@@ -50,10 +50,14 @@ fn summarise(path: &Path) -> anyhow::Result<()> {
     // Extraction keeps file order, so frame object i is scene object i.
     let frame = lucent_engine::extract::extract(&scene);
     println!("  objects:");
+    let mut energy_warnings = Vec::new();
     for (i, o) in s.objects.iter().enumerate() {
         let mesh = &scene.assets.meshes[frame.objects[i].mesh.0];
         let material = match scene.file.materials[i] {
             Resolved::Translucent { medium, .. } => {
+                if let Some(w) = super::bssrdf::energy_warning(&medium, st.model) {
+                    energy_warnings.push(format!("object \"{}\": {w}", scene.file.object_name(i)));
+                }
                 let tr = medium.sigma_tr();
                 let per_unit = tr.map(|v| v * s.unit_mm);
                 let range = per_unit.map(|v| if v > 0.0 { 1.0 / v } else { f32::INFINITY });
@@ -120,7 +124,7 @@ fn summarise(path: &Path) -> anyhow::Result<()> {
             }
         }
     }
-    for w in &scene.warnings {
+    for w in scene.warnings.iter().chain(&energy_warnings) {
         println!("  warning: {w}");
     }
     Ok(())

@@ -5,8 +5,12 @@
 
 use super::reference::{check_outputs, progress_bar, write_outputs};
 use anyhow::{Context, bail};
-use lucent_engine::truth::{self, TruthOptions};
+use lucent_engine::extract::FrameData;
+use lucent_engine::reference::{self, ReferenceOptions};
+use lucent_engine::truth::{self, TruthOptions, compare};
 use lucent_engine::world::Scene;
+use lucent_formats::image::HdrImage;
+use lucent_formats::scene::BssrdfModel;
 use std::path::PathBuf;
 
 #[derive(clap::Args)]
@@ -30,11 +34,24 @@ pub struct Args {
     /// Also write the image tone mapped with the scene's exposure and tone curve (PNG).
     #[arg(long, value_name = "PNG")]
     pub png: Option<PathBuf>,
+    /// Then render the same frame with the reference renderer (`lucent reference`) for each
+    /// dipole at this many samples per pixel, and print each model's mean ratio to the truth
+    /// per channel and its block error (the table of docs/TRUTH.md).
+    #[arg(long, value_name = "SPP")]
+    pub compare: Option<u32>,
+    /// With --compare: also write the reference renders as `<DIR>/<model>.exr`.
+    #[arg(long, value_name = "DIR", requires = "compare")]
+    pub compare_out: Option<PathBuf>,
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
-    if args.spp == 0 {
-        bail!("--spp 0: at least one sample per pixel is needed");
+    if args.spp == 0 || args.compare == Some(0) {
+        bail!("--spp 0 / --compare 0: at least one sample per pixel is needed");
+    }
+    if let Some(dir) = &args.compare_out
+        && !dir.is_dir()
+    {
+        bail!("--compare-out {}: the folder does not exist", dir.display());
     }
     check_outputs(&args.out, args.png.as_deref(), &args.scene)?;
     let mut scene =
@@ -73,10 +90,62 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         stats.events as f64 / stats.seconds.max(1e-9) * 1e-6
     );
     write_outputs(
-        image,
+        image.clone(),
         &args.scene,
         &frame.settings,
         &args.out,
         args.png.as_deref(),
-    )
+    )?;
+    if let Some(spp) = args.compare {
+        compare(&args, &frame, &scene, &image, spp)?;
+    }
+    Ok(())
+}
+
+/// Renders the frame with the reference renderer for each dipole and prints how far each is
+/// from the truth `image`.
+fn compare(
+    args: &Args,
+    frame: &FrameData,
+    scene: &Scene,
+    image: &HdrImage,
+    spp: u32,
+) -> anyhow::Result<()> {
+    println!("| model | mean ratio R / G / B | block error |");
+    println!("|---|---|---|");
+    for (model, label) in [
+        (BssrdfModel::Directional, "directional"),
+        (BssrdfModel::Standard, "standard"),
+    ] {
+        let mut settings = frame.settings.clone();
+        settings.model = model;
+        let frame = FrameData {
+            settings,
+            ..frame.clone()
+        };
+        let opts = ReferenceOptions {
+            spp,
+            seed: frame.settings.seed,
+        };
+        let (w, h) = frame.settings.size;
+        let bar = progress_bar(u64::from(w) * u64::from(h));
+        let render = reference::render(&frame, &scene.assets, &opts, &|done, _| {
+            bar.set_position(done)
+        });
+        bar.finish_and_clear();
+        let ratio = compare::mean_ratio(&render, image).map_err(anyhow::Error::msg)?;
+        let block = compare::block_error(&render, image).map_err(anyhow::Error::msg)?;
+        println!(
+            "| {label} | {:.3} / {:.3} / {:.3} | {} |",
+            ratio[0],
+            ratio[1],
+            ratio[2],
+            block.map_or("-".into(), |b| format!("{b:.3}"))
+        );
+        if let Some(dir) = &args.compare_out {
+            let path = dir.join(format!("{label}.exr"));
+            write_outputs(render, &args.scene, &frame.settings, &path, None)?;
+        }
+    }
+    Ok(())
 }
