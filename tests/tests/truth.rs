@@ -8,6 +8,7 @@
 use glam::{Mat4, Vec3};
 use lucent_engine::bssrdf::{energy, montecarlo};
 use lucent_engine::extract::{CameraData, FrameData, LightData, ObjectData, ObjectKind};
+use lucent_engine::reference::bvh::{Bvh, Triangle};
 use lucent_engine::reference::sampling::{Rng, basis};
 use lucent_engine::reference::{self, ReferenceOptions};
 use lucent_engine::truth::{self, Truth, TruthOptions};
@@ -228,6 +229,127 @@ fn slab_reflectance_matches_the_photon_simulation() {
     );
 }
 
+/// The flux of radiance leaving the unit sphere at the origin, through an enclosing sphere of
+/// radius 1.05 (uniform points on it, cosine-weighted directions inwards: the flux is
+/// `4 pi R^2 pi E[L]`), with its standard error, from `n` rays.
+fn flux_out(truth: &Truth, n: usize, seed: u64) -> (f64, f64) {
+    let mut rng = Rng::new(seed, 0);
+    let radius = 1.05f32;
+    let mut samples = Vec::with_capacity(n);
+    for _ in 0..n {
+        let z = 1.0 - 2.0 * rng.f32();
+        let phi = 2.0 * std::f32::consts::PI * rng.f32();
+        let s = (1.0 - z * z).max(0.0).sqrt();
+        let outward = Vec3::new(s * phi.cos(), s * phi.sin(), z);
+        let (t, b) = basis(-outward);
+        let (u1, u2) = (rng.f32(), rng.f32());
+        let r = u1.sqrt();
+        let a = 2.0 * std::f32::consts::PI * u2;
+        let dir = (t * (r * a.cos()) + b * (r * a.sin()) - outward * (1.0 - u1).sqrt()).normalize();
+        let l = truth.radiance(outward * radius, dir, &mut rng);
+        samples.push(grey_mean(l) * 4.0 * PI * (radius as f64).powi(2) * PI);
+    }
+    mean_and_error(&samples)
+}
+
+/// The content sphere scaled to radius 1 and the area it shows a light from `wl`.
+fn unit_sphere(wl: Vec3) -> (Mesh, Mat4, f64) {
+    let mesh = sphere_mesh();
+    let model = Mat4::from_scale(Vec3::splat(0.1));
+    let projected: f64 = mesh
+        .indices
+        .iter()
+        .map(|t| {
+            let [a, b, c] =
+                t.map(|i| model.transform_point3(Vec3::from(mesh.positions[i as usize])));
+            0.25 * (b - a).cross(c - a).dot(wl).abs() as f64
+        })
+        .sum();
+    (mesh, model, projected)
+}
+
+/// The path tracer (backwards from the viewer, next-event estimation at every scattering event)
+/// against analog photon tracing forwards from the light (each event absorbs the photon or
+/// scatters it isotropically; it is scored where it leaves), on a sphere of optical radius 7.2
+/// and albedo 0.75 (ketchup's red at 30 mm) and one of optical radius 4 and albedo 0.99: the
+/// flux that leaves after at least one scattering event must agree. Long shadow rays through
+/// the medium, deep scattering events and the sphere's curvature all count here.
+#[test]
+fn sphere_exitance_matches_forward_photon_tracing() {
+    let light = Vec3::new(0.3, 1.0, 0.5).normalize();
+    let (mesh, model, _) = unit_sphere(light);
+    let triangles: Vec<Triangle> = mesh
+        .indices
+        .iter()
+        .map(|t| Triangle {
+            p: t.map(|i| model.transform_point3(Vec3::from(mesh.positions[i as usize]))),
+            n: [Vec3::ZERO; 3],
+            object: 0,
+        })
+        .collect();
+    let bvh = Bvh::new(triangles);
+    let assets = assets(vec![mesh]);
+    for (sigma_t, albedo) in [(7.2f32, 0.75f32), (4.0, 0.99)] {
+        let medium = grey(sigma_t * (1.0 - albedo), sigma_t * albedo, 0.0, 1.0);
+        let objects = vec![translucent("sphere", 0, model, medium, 0.3)];
+        let frame = frame(
+            objects,
+            vec![sun(light, 1.0)],
+            Vec3::new(0.0, 0.0, 5.0),
+            (1, 1),
+        );
+        let truth = Truth::new(&frame, &assets).expect("a valid sphere");
+        let (backward, backward_err) = flux_out(&truth, 20_000, 10);
+        // Forwards: photons over a disk of radius 1.05 facing the light, each carrying
+        // E pi 1.05^2 / photons.
+        let mut rng = Rng::new(11, 0);
+        let (t, b) = basis(light);
+        let photons = 100_000;
+        let mut scored = Vec::with_capacity(photons);
+        for _ in 0..photons {
+            let r = 1.05 * rng.f32().sqrt();
+            let a = 2.0 * std::f32::consts::PI * rng.f32();
+            let start = light * 3.0 + t * (r * a.cos()) + b * (r * a.sin());
+            let mut d = -light;
+            let mut score = 0.0;
+            if let Some(hit) = bvh.closest(start, d, 0.0, f32::INFINITY) {
+                let mut p = start + d * (hit.t + 1e-4);
+                let mut scattered = false;
+                loop {
+                    let s = -(1.0 - rng.f32()).ln() / sigma_t;
+                    if bvh.closest(p, d, 0.0, s).is_some() {
+                        if scattered {
+                            score = PI * 1.05f64.powi(2);
+                        }
+                        break;
+                    }
+                    p += d * s;
+                    if rng.f32() >= albedo {
+                        break;
+                    }
+                    scattered = true;
+                    let z = 1.0 - 2.0 * rng.f32();
+                    let phi = 2.0 * std::f32::consts::PI * rng.f32();
+                    let q = (1.0 - z * z).max(0.0).sqrt();
+                    d = Vec3::new(q * phi.cos(), q * phi.sin(), z);
+                }
+            }
+            scored.push(score);
+        }
+        let (forward, forward_err) = mean_and_error(&scored);
+        eprintln!(
+            "sigma_t {sigma_t}, albedo {albedo}: path tracer {backward:.4} +- {backward_err:.4}, \
+             photons {forward:.4} +- {forward_err:.4}"
+        );
+        let tolerance = 4.0 * (backward_err.powi(2) + forward_err.powi(2)).sqrt() + 2e-3 * forward;
+        assert!(
+            (backward - forward).abs() < tolerance,
+            "sigma_t {sigma_t}, albedo {albedo}: path tracer {backward} +- {backward_err}, \
+             photons {forward} +- {forward_err}"
+        );
+    }
+}
+
 /// A sphere of albedo 1 (no absorption) gives back all the light it intercepts: the flux of
 /// radiance leaving through a slightly larger sphere around it equals the irradiance times the
 /// mesh's projected area. Index-matched, the light that crosses without scattering leaves in the
@@ -241,18 +363,8 @@ fn slab_reflectance_matches_the_photon_simulation() {
 /// no more is lost than that worst single interaction loses.
 #[test]
 fn albedo_one_returns_all_light() {
-    let mesh = sphere_mesh();
-    let model = Mat4::from_scale(Vec3::splat(0.1));
     let light = Vec3::new(0.3, 1.0, 0.5).normalize();
-    let projected: f64 = mesh
-        .indices
-        .iter()
-        .map(|t| {
-            let [a, b, c] =
-                t.map(|i| model.transform_point3(Vec3::from(mesh.positions[i as usize])));
-            0.25 * (b - a).cross(c - a).dot(light).abs() as f64
-        })
-        .sum();
+    let (mesh, model, projected) = unit_sphere(light);
     let assets = assets(vec![mesh]);
     let tau = 5.0f64;
     let unscattered = (1.0 - (-2.0 * tau).exp() * (1.0 + 2.0 * tau)) / (2.0 * tau * tau);
@@ -269,26 +381,7 @@ fn albedo_one_returns_all_light() {
             (1, 1),
         );
         let truth = Truth::new(&frame, &assets).expect("a valid sphere");
-        let mut rng = Rng::new(9, 0);
-        let radius = 1.05f32;
-        let n = 20_000;
-        let mut samples = Vec::with_capacity(n);
-        for _ in 0..n {
-            // A uniform point on the enclosing sphere, a cosine-weighted direction inwards.
-            let z = 1.0 - 2.0 * rng.f32();
-            let phi = 2.0 * std::f32::consts::PI * rng.f32();
-            let s = (1.0 - z * z).max(0.0).sqrt();
-            let outward = Vec3::new(s * phi.cos(), s * phi.sin(), z);
-            let (t, b) = basis(-outward);
-            let (u1, u2) = (rng.f32(), rng.f32());
-            let r = u1.sqrt();
-            let a = 2.0 * std::f32::consts::PI * u2;
-            let dir =
-                (t * (r * a.cos()) + b * (r * a.sin()) - outward * (1.0 - u1).sqrt()).normalize();
-            let l = truth.radiance(outward * radius, dir, &mut rng);
-            samples.push(grey_mean(l) * 4.0 * PI * (radius as f64).powi(2) * PI);
-        }
-        let (flux, err) = mean_and_error(&samples);
+        let (flux, err) = flux_out(&truth, 20_000, 9);
         let (ratio, ratio_err) = (flux / projected, err / projected);
         eprintln!(
             "eta {eta}: flux out {flux:.4} +- {err:.4}, intercepted {projected:.4}, ratio \
