@@ -124,7 +124,11 @@ fn mean_and_error(v: &[f64]) -> (f64, f64) {
     (m, (var / n).sqrt())
 }
 
-/// A slab 600 mean free paths wide and 300 deep: for the centre of its top face, a half-space.
+/// Where the slab tests look: near the centre of the top face, away from the diagonal edge
+/// between its two triangles (a ray through an edge may slip between them).
+const SLAB_POINT: Vec3 = Vec3::new(0.31, 0.17, 0.0);
+
+/// A slab 600 mean free paths wide and 300 deep: near the centre of its top face, a half-space.
 fn slab(medium: Medium) -> (Vec<ObjectData>, Assets) {
     let mesh = box_mesh(
         Vec3::new(-300.0, -300.0, -300.0),
@@ -143,10 +147,10 @@ fn grey_mean(l: Vec3) -> f64 {
     (l.x as f64 + l.y as f64 + l.z as f64) / 3.0
 }
 
-/// Radiance samples seen at the slab's centre from direction `w` (unit, upwards).
+/// Radiance samples seen at [`SLAB_POINT`] from direction `w` (unit, upwards).
 fn slab_samples(truth: &Truth, w: Vec3, n: usize, rng: &mut Rng) -> Vec<f64> {
     (0..n)
-        .map(|_| grey_mean(truth.radiance(w * 10.0, -w, rng)))
+        .map(|_| grey_mean(truth.radiance(SLAB_POINT + w * 10.0, -w, rng)))
         .collect()
 }
 
@@ -201,7 +205,7 @@ fn slab_reflectance_matches_the_photon_simulation() {
         let r = u1.sqrt();
         let phi = 2.0 * std::f32::consts::PI * u2;
         let w = Vec3::new(r * phi.cos(), r * phi.sin(), (1.0 - u1).max(0.0).sqrt());
-        let l = truth.radiance(w * 10.0, -w, &mut rng);
+        let l = truth.radiance(SLAB_POINT + w * 10.0, -w, &mut rng);
         samples.push(grey_mean(l) * PI / theta.cos() as f64);
     }
     let (got, err) = mean_and_error(&samples);

@@ -188,15 +188,20 @@ impl<'a> Truth<'a> {
             })
     }
 
-    /// The point `x` of a surface with geometric normal `n` moved to the side `dir` points to.
-    fn offset(&self, x: Vec3, n: Vec3, dir: Vec3) -> Vec3 {
-        x + n * self.reference.eps().copysign(dir.dot(n))
+    /// How far along a ray that leaves a surface point hits are ignored, so that it does not
+    /// find the triangle it starts on. The ray starts at the point itself: moving the start off
+    /// the surface instead would skip a layer of medium (or add one) and bias what a thin
+    /// layer near the surface scatters, which at grazing angles is most of the light.
+    fn skip(&self) -> f32 {
+        self.reference.eps()
     }
 
     /// One path of channel `c`: the radiance it carries back to `origin` along `-dir`.
     fn trace(&self, origin: Vec3, dir: Vec3, c: usize, rng: &mut Rng, events: &mut u64) -> f32 {
         let bvh = self.reference.bvh();
         let (mut o, mut d) = (origin, dir);
+        // Hits closer than this to `o` are the surface the path is leaving.
+        let mut t_min = 0.0f32;
         let mut weight = 1.0f32;
         let mut radiance = 0.0f32;
         // The medium the path is in (an object index), if any.
@@ -213,7 +218,7 @@ impl<'a> Truth<'a> {
                 },
                 None => f32::INFINITY,
             };
-            let Some(hit) = bvh.closest(o, d, 0.0, free_path) else {
+            let Some(hit) = bvh.closest(o, d, t_min, free_path) else {
                 match inside {
                     Some(k) if free_path.is_finite() => {
                         // A scattering event inside medium k.
@@ -222,6 +227,7 @@ impl<'a> Truth<'a> {
                         };
                         *events += 1;
                         o += d * free_path;
+                        t_min = 0.0;
                         weight *= m.albedo[c];
                         if m.boundary == Boundary::IndexMatched {
                             radiance += weight * self.medium_nee(o, d, m.g[c], c);
@@ -270,7 +276,8 @@ impl<'a> Truth<'a> {
                     }
                     // The side of the boundary the path continues on decides the medium.
                     inside = (d.dot(n) < 0.0).then_some(sp.object as usize);
-                    o = self.offset(sp.x, n, d);
+                    o = sp.x;
+                    t_min = self.skip();
                 }
             }
         }
@@ -285,7 +292,7 @@ impl<'a> Truth<'a> {
             let (wl, e, dist) = shading::incident(light, x);
             let p = phase::hg(d.dot(wl), g);
             if p > 0.0 && e[c] > 0.0 {
-                sum += p * e[c] * self.transmittance(x, wl, dist, c);
+                sum += p * e[c] * self.transmittance(x, 0.0, wl, dist, c);
             }
         }
         sum
@@ -300,23 +307,22 @@ impl<'a> Truth<'a> {
             let (wl, e, dist) = shading::incident(light, sp.x);
             let f = dielectric::eval(n, wi, wl, eta, roughness);
             if f > 0.0 && e[c] > 0.0 {
-                let from = self.offset(sp.x, n, wl);
-                let dist = dist - 2.0 * self.reference.eps();
-                sum += f * n.dot(wl).abs() * e[c] * self.transmittance(from, wl, dist, c);
+                let t = self.transmittance(sp.x, self.skip(), wl, dist, c);
+                sum += f * n.dot(wl).abs() * e[c] * t;
             }
         }
         sum
     }
 
-    /// The fraction of channel `c` that reaches `x + dist dir` from `x` in a straight line:
-    /// `exp(-sigma_t l)` for every index-matched medium crossed, 0 if an opaque surface or a
-    /// refracting boundary is in the way. A surface crossed outwards ends a stretch inside its
-    /// medium, so the start may be inside a medium or outside.
-    fn transmittance(&self, x: Vec3, dir: Vec3, dist: f32, c: usize) -> f32 {
+    /// The fraction of channel `c` that reaches `x + dist dir` from `x` in a straight line
+    /// (hits nearer than `t_min` ignored): `exp(-sigma_t l)` for every index-matched medium
+    /// crossed, 0 if an opaque surface or a refracting boundary is in the way. A surface crossed
+    /// outwards ends a stretch inside its medium, so the start may be inside a medium or outside.
+    fn transmittance(&self, x: Vec3, t_min: f32, dir: Vec3, dist: f32, c: usize) -> f32 {
         let bvh = self.reference.bvh();
-        let (mut o, mut left, mut t) = (x, dist, 1.0f32);
+        let (mut o, mut t_min, mut left, mut t) = (x, t_min, dist - self.skip(), 1.0f32);
         for _ in 0..MAX_CROSSINGS {
-            let Some(hit) = bvh.closest(o, dir, 0.0, left) else {
+            let Some(hit) = bvh.closest(o, dir, t_min, left) else {
                 return t;
             };
             let sp = self.reference.surface_point(&hit);
@@ -334,7 +340,8 @@ impl<'a> Truth<'a> {
                     }
                 }
             }
-            o = self.offset(sp.x, sp.geometric, dir);
+            o = sp.x;
+            t_min = self.skip();
             left -= hit.t;
         }
         0.0
