@@ -256,6 +256,18 @@ fn flux_out(truth: &Truth, n: usize, seed: u64) -> (f64, f64) {
     mean_and_error(&samples)
 }
 
+/// A frame of the sphere (mesh 0 placed by `model`) in `medium` under a directional light from
+/// `light` of irradiance 1.
+fn lit_sphere(model: Mat4, medium: Medium, roughness: f32, light: Vec3) -> FrameData {
+    let objects = vec![translucent("sphere", 0, model, medium, roughness)];
+    frame(
+        objects,
+        vec![sun(light, 1.0)],
+        Vec3::new(0.0, 0.0, 5.0),
+        (1, 1),
+    )
+}
+
 /// The content sphere scaled to radius 1 and the area it shows a light from `wl`.
 fn unit_sphere(wl: Vec3) -> (Mesh, Mat4, f64) {
     let mesh = sphere_mesh();
@@ -295,13 +307,7 @@ fn sphere_exitance_matches_forward_photon_tracing() {
     let assets = assets(vec![mesh]);
     for (sigma_t, albedo) in [(7.2f32, 0.75f32), (4.0, 0.99)] {
         let medium = grey(sigma_t * (1.0 - albedo), sigma_t * albedo, 0.0, 1.0);
-        let objects = vec![translucent("sphere", 0, model, medium, 0.3)];
-        let frame = frame(
-            objects,
-            vec![sun(light, 1.0)],
-            Vec3::new(0.0, 0.0, 5.0),
-            (1, 1),
-        );
+        let frame = lit_sphere(model, medium, 0.3, light);
         let truth = Truth::new(&frame, &assets).expect("a valid sphere");
         let (backward, backward_err) = flux_out(&truth, 20_000, 10);
         // Forwards: photons over a disk of radius 1.05 facing the light, each carrying
@@ -376,14 +382,7 @@ fn albedo_one_returns_all_light() {
         (1.0f32, 0.3, 0.99 - unscattered, 1.01 - unscattered),
         (1.3, 0.5, 0.71, 1.0),
     ] {
-        let medium = grey(0.0, tau as f32, 0.0, eta);
-        let objects = vec![translucent("sphere", 0, model, medium, roughness)];
-        let frame = frame(
-            objects,
-            vec![sun(light, 1.0)],
-            Vec3::new(0.0, 0.0, 5.0),
-            (1, 1),
-        );
+        let frame = lit_sphere(model, grey(0.0, tau as f32, 0.0, eta), roughness, light);
         let truth = Truth::new(&frame, &assets).expect("a valid sphere");
         let (flux, err) = flux_out(&truth, 20_000, 9);
         let (ratio, ratio_err) = (flux / projected, err / projected);
@@ -534,8 +533,7 @@ fn a_smooth_boundary_with_delta_lights_is_refused_by_name() {
         &TruthOptions { spp: 1, seed: 1 },
         &|_, _| {},
     )
-    .err()
-    .expect("a smooth dielectric cannot be rendered under delta lights");
+    .expect_err("a smooth dielectric cannot be rendered under delta lights");
     assert!(
         err.contains("\"ball\"") && err.contains("roughness"),
         "{err}"

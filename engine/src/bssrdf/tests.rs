@@ -108,8 +108,7 @@ fn directional_dipole_conserves_energy_at_normal_incidence() {
     for p in lucent_formats::material::PRESETS {
         let m = MaterialRaw::new(&p.medium);
         let fractions = energy::model_exitant_fraction(BssrdfModel::Directional, &m);
-        for c in 0..3 {
-            let albedo = fractions[c];
+        for (c, &albedo) in fractions.iter().enumerate() {
             eprintln!(
                 "{:<11} channel {c}: alpha' = {:.5}, exitant fraction {albedo:.4}",
                 p.name, m.alpha_p[c]

@@ -9,14 +9,16 @@ use lucent_engine::world::Scene;
 use lucent_formats::scene::BssrdfModel;
 use std::path::{Path, PathBuf};
 
+/// The options of the offline renderers (`reference` and `truth`).
 #[derive(clap::Args)]
-pub struct Args {
+pub struct OfflineArgs {
     /// The scene file (RON).
     pub scene: PathBuf,
-    /// Output EXR (linear radiance; metadata keys lucent.spp, lucent.seed, lucent.seconds, ...).
+    /// Output EXR (linear radiance; metadata keys lucent.renderer, lucent.spp, lucent.seed,
+    /// lucent.seconds, ...).
     #[arg(short, long, value_name = "EXR")]
     pub out: PathBuf,
-    /// Camera samples per pixel (each takes one subsurface sample); error falls as 1/sqrt(spp).
+    /// Camera samples per pixel; error falls as 1/sqrt(spp).
     #[arg(long, default_value_t = 64)]
     pub spp: u32,
     /// Seed of the random numbers [default: the scene's settings.seed].
@@ -25,12 +27,52 @@ pub struct Args {
     /// Image size as WIDTHxHEIGHT [default: the scene's settings.size].
     #[arg(long, value_name = "WxH", value_parser = super::parse_size)]
     pub size: Option<(u32, u32)>,
-    /// BSSRDF model: `directional` or `standard` [default: the scene's settings.model].
-    #[arg(long, value_parser = parse_model)]
-    pub model: Option<BssrdfModel>,
     /// Also write the image tone mapped with the scene's exposure and tone curve (PNG).
     #[arg(long, value_name = "PNG")]
     pub png: Option<PathBuf>,
+}
+
+impl OfflineArgs {
+    /// Checks the options and the outputs before a long render, loads the scene (printing its
+    /// warnings) and applies `--size`.
+    pub fn load(&self) -> anyhow::Result<Scene> {
+        if self.spp == 0 {
+            bail!("--spp 0: at least one sample per pixel is needed");
+        }
+        check_outputs(&self.out, self.png.as_deref(), &self.scene)?;
+        let mut scene = Scene::load(&self.scene)
+            .with_context(|| format!("loading {}", self.scene.display()))?;
+        for w in &scene.warnings {
+            eprintln!("warning: {w}");
+        }
+        if let Some(size) = self.size {
+            scene.settings.size = size;
+        }
+        Ok(scene)
+    }
+
+    /// The seed: `--seed`, or the scene's.
+    pub fn seed(&self, scene: &Scene) -> u64 {
+        self.seed.unwrap_or(scene.settings.seed)
+    }
+
+    /// Writes the rendered image to `--out` (and `--png`).
+    pub fn write(
+        &self,
+        image: lucent_formats::image::HdrImage,
+        settings: &lucent_formats::scene::Settings,
+    ) -> anyhow::Result<()> {
+        write_outputs(image, &self.scene, settings, &self.out, self.png.as_deref())
+    }
+}
+
+#[derive(clap::Args)]
+pub struct Args {
+    #[command(flatten)]
+    pub offline: OfflineArgs,
+    /// BSSRDF model: `directional` or `standard` [default: the scene's settings.model].
+    #[arg(long, value_parser = parse_model)]
+    pub model: Option<BssrdfModel>,
 }
 
 fn parse_model(text: &str) -> Result<BssrdfModel, String> {
@@ -44,24 +86,13 @@ fn parse_model(text: &str) -> Result<BssrdfModel, String> {
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
-    if args.spp == 0 {
-        bail!("--spp 0: at least one sample per pixel is needed");
-    }
-    check_outputs(&args.out, args.png.as_deref(), &args.scene)?;
-    let mut scene =
-        Scene::load(&args.scene).with_context(|| format!("loading {}", args.scene.display()))?;
-    for w in &scene.warnings {
-        eprintln!("warning: {w}");
-    }
-    if let Some(size) = args.size {
-        scene.settings.size = size;
-    }
+    let mut scene = args.offline.load()?;
     if let Some(model) = args.model {
         scene.settings.model = model;
     }
     let opts = ReferenceOptions {
-        spp: args.spp,
-        seed: args.seed.unwrap_or(scene.settings.seed),
+        spp: args.offline.spp,
+        seed: args.offline.seed(&scene),
     };
     let frame = lucent_engine::extract::extract(&scene);
     let (w, h) = frame.settings.size;
@@ -72,7 +103,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .sum();
     println!(
         "{}: {w}x{h}, {} spp, seed {}, {:?} dipole, {} objects ({triangles} triangles), {} lights, {} threads",
-        args.scene.display(),
+        args.offline.scene.display(),
         opts.spp,
         opts.seed,
         frame.settings.model,
@@ -91,14 +122,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         stats.bssrdf_evaluations,
         stats.bssrdf_evaluations_per_second() * 1e-6
     );
-    write_outputs(
-        image,
-        &args.scene,
-        &frame.settings,
-        &args.out,
-        args.png.as_deref(),
-    )?;
-    Ok(())
+    args.offline.write(image, &frame.settings)
 }
 
 /// Checks before a long render that `out` is an EXR and `png` (if any) a PNG in existing

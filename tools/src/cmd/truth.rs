@@ -3,8 +3,8 @@
 //! linear EXR whose metadata records how it was made: the physical truth that the models (and
 //! `lucent reference`, which integrates them) are measured against (docs/TRUTH.md).
 
-use super::reference::{check_outputs, progress_bar, write_outputs};
-use anyhow::{Context, bail};
+use super::reference::{OfflineArgs, progress_bar, write_outputs};
+use anyhow::bail;
 use lucent_engine::extract::FrameData;
 use lucent_engine::reference::{self, ReferenceOptions};
 use lucent_engine::truth::{self, TruthOptions, compare};
@@ -15,25 +15,8 @@ use std::path::PathBuf;
 
 #[derive(clap::Args)]
 pub struct Args {
-    /// The scene file (RON).
-    pub scene: PathBuf,
-    /// Output EXR (linear radiance; metadata keys lucent.renderer, lucent.spp, lucent.seed,
-    /// lucent.seconds, lucent.scattering_events, lucent.scene).
-    #[arg(short, long, value_name = "EXR")]
-    pub out: PathBuf,
-    /// Camera samples per pixel (each traces one path per colour channel); error falls as
-    /// 1/sqrt(spp).
-    #[arg(long, default_value_t = 64)]
-    pub spp: u32,
-    /// Seed of the random numbers [default: the scene's settings.seed].
-    #[arg(long)]
-    pub seed: Option<u64>,
-    /// Image size as WIDTHxHEIGHT [default: the scene's settings.size].
-    #[arg(long, value_name = "WxH", value_parser = super::parse_size)]
-    pub size: Option<(u32, u32)>,
-    /// Also write the image tone mapped with the scene's exposure and tone curve (PNG).
-    #[arg(long, value_name = "PNG")]
-    pub png: Option<PathBuf>,
+    #[command(flatten)]
+    pub offline: OfflineArgs,
     /// Then render the same frame with the reference renderer (`lucent reference`) for each
     /// dipole at this many samples per pixel, and print each model's mean ratio to the truth
     /// per channel and its block error (the table of docs/TRUTH.md).
@@ -45,32 +28,24 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
-    if args.spp == 0 || args.compare == Some(0) {
-        bail!("--spp 0 / --compare 0: at least one sample per pixel is needed");
+    if args.compare == Some(0) {
+        bail!("--compare 0: at least one sample per pixel is needed");
     }
     if let Some(dir) = &args.compare_out
         && !dir.is_dir()
     {
         bail!("--compare-out {}: the folder does not exist", dir.display());
     }
-    check_outputs(&args.out, args.png.as_deref(), &args.scene)?;
-    let mut scene =
-        Scene::load(&args.scene).with_context(|| format!("loading {}", args.scene.display()))?;
-    for w in &scene.warnings {
-        eprintln!("warning: {w}");
-    }
-    if let Some(size) = args.size {
-        scene.settings.size = size;
-    }
+    let scene = args.offline.load()?;
     let opts = TruthOptions {
-        spp: args.spp,
-        seed: args.seed.unwrap_or(scene.settings.seed),
+        spp: args.offline.spp,
+        seed: args.offline.seed(&scene),
     };
     let frame = lucent_engine::extract::extract(&scene);
     let (w, h) = frame.settings.size;
     println!(
         "{}: {w}x{h}, {} spp (one path per channel each), seed {}, {} objects, {} lights, {} threads",
-        args.scene.display(),
+        args.offline.scene.display(),
         opts.spp,
         opts.seed,
         frame.objects.len(),
@@ -82,20 +57,15 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         bar.set_position(done)
     });
     bar.finish_and_clear();
-    let (image, stats) = result.map_err(|e| anyhow::anyhow!("{}: {e}", args.scene.display()))?;
+    let (image, stats) =
+        result.map_err(|e| anyhow::anyhow!("{}: {e}", args.offline.scene.display()))?;
     println!(
         "{:.1} s: {} scattering events, {:.3} M events/s",
         stats.seconds,
         stats.events,
         stats.events as f64 / stats.seconds.max(1e-9) * 1e-6
     );
-    write_outputs(
-        image.clone(),
-        &args.scene,
-        &frame.settings,
-        &args.out,
-        args.png.as_deref(),
-    )?;
+    args.offline.write(image.clone(), &frame.settings)?;
     if let Some(spp) = args.compare {
         compare(&args, &frame, &scene, &image, spp)?;
     }
@@ -144,7 +114,7 @@ fn compare(
         );
         if let Some(dir) = &args.compare_out {
             let path = dir.join(format!("{label}.exr"));
-            write_outputs(render, &args.scene, &frame.settings, &path, None)?;
+            write_outputs(render, &args.offline.scene, &frame.settings, &path, None)?;
         }
     }
     Ok(())
