@@ -284,12 +284,16 @@ fn unit_sphere(wl: Vec3) -> (Mesh, Mat4, f64) {
     (mesh, model, projected)
 }
 
-/// The path tracer (backwards from the viewer, next-event estimation at every scattering event)
-/// against analog photon tracing forwards from the light (each event absorbs the photon or
-/// scatters it isotropically; it is scored where it leaves), on a sphere of optical radius 7.2
-/// and albedo 0.75 (ketchup's red at 30 mm) and one of optical radius 4 and albedo 0.99: the
-/// flux that leaves after at least one scattering event must agree. Long shadow rays through
-/// the medium, deep scattering events and the sphere's curvature all count here.
+/// The path tracer (backwards from the viewer, next-event estimation at every scattering event
+/// or boundary interaction) against analog photon tracing forwards from the light (each event
+/// absorbs the photon or scatters it isotropically; the photon is scored where it leaves), on
+/// the same sphere mesh: the flux that leaves must agree. Index-matched, with optical radius 7.2
+/// and albedo 0.75 (ketchup's red at 30 mm) and optical radius 4 and albedo 0.99, only photons
+/// that scattered count (the unscattered ones leave in the light's own direction, which no
+/// sampled ray sees). Through a rough dielectric (eta 1.3) the photons cross the boundary by
+/// sampling the same BSDF the path tracer samples; the path tracer reaches the light by
+/// evaluating it instead, so this checks next-event estimation at the boundary, the sides of the
+/// boundary and the cancelling of the refraction radiance factors.
 #[test]
 fn sphere_exitance_matches_forward_photon_tracing() {
     let light = Vec3::new(0.3, 1.0, 0.5).normalize();
@@ -305,60 +309,103 @@ fn sphere_exitance_matches_forward_photon_tracing() {
         .collect();
     let bvh = Bvh::new(triangles);
     let assets = assets(vec![mesh]);
-    for (sigma_t, albedo) in [(7.2f32, 0.75f32), (4.0, 0.99)] {
-        let medium = grey(sigma_t * (1.0 - albedo), sigma_t * albedo, 0.0, 1.0);
-        let frame = lit_sphere(model, medium, 0.3, light);
+    let cases = [
+        (7.2f32, 0.75f32, 1.0f32, 0.3f32),
+        (4.0, 0.99, 1.0, 0.3),
+        (4.0, 0.9, 1.3, ROUGH_CASE_ROUGHNESS),
+    ];
+    for (sigma_t, albedo, eta, roughness) in cases {
+        let medium = grey(sigma_t * (1.0 - albedo), sigma_t * albedo, 0.0, eta);
+        let frame = lit_sphere(model, medium, roughness, light);
         let truth = Truth::new(&frame, &assets).expect("a valid sphere");
-        let (backward, backward_err) = flux_out(&truth, 20_000, 10);
+        // The boundary estimator through a rough surface is the noisier one.
+        let rays = if eta == 1.0 { 20_000 } else { 60_000 };
+        let (backward, backward_err) = flux_out(&truth, rays, 10);
         // Forwards: photons over a disk of radius 1.05 facing the light, each carrying
         // E pi 1.05^2 / photons.
         let mut rng = Rng::new(11, 0);
         let (t, b) = basis(light);
         let photons = 100_000;
         let mut scored = Vec::with_capacity(photons);
+        // Crosses the boundary at a hit from direction `d`: the new direction and weight factor,
+        // or None if the photon is lost (a zero-weight sample).
+        let cross = |hit: &lucent_engine::reference::bvh::Hit, d: Vec3, rng: &mut Rng| {
+            if eta == 1.0 {
+                return Some((d, 1.0));
+            }
+            let n = bvh.triangle(hit.triangle).geometric_normal().normalize();
+            let u = [rng.f32(), rng.f32(), rng.f32()];
+            truth::dielectric::sample(n, -d, eta, roughness, u).map(|s| (s.wo, s.weight))
+        };
         for _ in 0..photons {
             let r = 1.05 * rng.f32().sqrt();
             let a = 2.0 * std::f32::consts::PI * rng.f32();
-            let start = light * 3.0 + t * (r * a.cos()) + b * (r * a.sin());
+            let mut p = light * 3.0 + t * (r * a.cos()) + b * (r * a.sin());
             let mut d = -light;
+            let mut weight = PI * 1.05f64.powi(2);
             let mut score = 0.0;
-            if let Some(hit) = bvh.closest(start, d, 0.0, f32::INFINITY) {
-                let mut p = start + d * (hit.t + 1e-4);
-                let mut scattered = false;
-                loop {
-                    let s = -(1.0 - rng.f32()).ln() / sigma_t;
-                    if bvh.closest(p, d, 0.0, s).is_some() {
-                        if scattered {
-                            score = PI * 1.05f64.powi(2);
+            let mut scattered = false;
+            let mut inside = false;
+            let mut t_min = 0.0;
+            for _ in 0..100_000 {
+                let s = if inside {
+                    -(1.0 - rng.f32()).ln() / sigma_t
+                } else {
+                    f32::INFINITY
+                };
+                match bvh.closest(p, d, t_min, s) {
+                    Some(hit) => {
+                        p += d * hit.t;
+                        t_min = 1e-4;
+                        let Some((next, w)) = cross(&hit, d, &mut rng) else {
+                            break;
+                        };
+                        let n = bvh.triangle(hit.triangle).geometric_normal();
+                        weight *= w as f64;
+                        d = next;
+                        inside = d.dot(n) < 0.0;
+                    }
+                    None if inside => {
+                        p += d * s;
+                        t_min = 0.0;
+                        if rng.f32() >= albedo {
+                            break;
+                        }
+                        scattered = true;
+                        let z = 1.0 - 2.0 * rng.f32();
+                        let phi = 2.0 * std::f32::consts::PI * rng.f32();
+                        let q = (1.0 - z * z).max(0.0).sqrt();
+                        d = Vec3::new(q * phi.cos(), q * phi.sin(), z);
+                    }
+                    None => {
+                        // Left the sphere (or missed it): scored if it ever entered and, for
+                        // an index-matched sphere, scattered.
+                        if t_min > 0.0 && (scattered || eta != 1.0) {
+                            score = weight;
                         }
                         break;
                     }
-                    p += d * s;
-                    if rng.f32() >= albedo {
-                        break;
-                    }
-                    scattered = true;
-                    let z = 1.0 - 2.0 * rng.f32();
-                    let phi = 2.0 * std::f32::consts::PI * rng.f32();
-                    let q = (1.0 - z * z).max(0.0).sqrt();
-                    d = Vec3::new(q * phi.cos(), q * phi.sin(), z);
                 }
             }
             scored.push(score);
         }
         let (forward, forward_err) = mean_and_error(&scored);
         eprintln!(
-            "sigma_t {sigma_t}, albedo {albedo}: path tracer {backward:.4} +- {backward_err:.4}, \
-             photons {forward:.4} +- {forward_err:.4}"
+            "sigma_t {sigma_t}, albedo {albedo}, eta {eta}: path tracer {backward:.4} +- \
+             {backward_err:.4}, photons {forward:.4} +- {forward_err:.4}"
         );
         let tolerance = 4.0 * (backward_err.powi(2) + forward_err.powi(2)).sqrt() + 2e-3 * forward;
         assert!(
             (backward - forward).abs() < tolerance,
-            "sigma_t {sigma_t}, albedo {albedo}: path tracer {backward} +- {backward_err}, \
-             photons {forward} +- {forward_err}"
+            "sigma_t {sigma_t}, albedo {albedo}, eta {eta}: path tracer {backward} +- \
+             {backward_err}, photons {forward} +- {forward_err}"
         );
     }
 }
+
+/// Roughness of the rough-boundary case: broad lobes keep the boundary estimator's variance
+/// low enough for a test of this size.
+const ROUGH_CASE_ROUGHNESS: f32 = 0.6;
 
 /// A sphere of albedo 1 (no absorption) gives back all the light it intercepts: the flux of
 /// radiance leaving through a slightly larger sphere around it equals the irradiance times the

@@ -66,8 +66,9 @@ pub struct TruthStats {
 const ROULETTE_WEIGHT: f32 = 0.1;
 
 /// Longest walk (surface interactions plus scattering events): a guard against a path caught
-/// by broken geometry. A walk in a medium of albedo 0.9999 loses half its weight in 7000
-/// events, after which roulette ends it, so no path of a real material comes near this.
+/// by broken geometry. In a medium of albedo 0.9999 a path's weight falls below the roulette
+/// weight after 23 000 events, and roulette then ends it after about 10 000 more, so no path
+/// of a real material comes near this.
 const MAX_VERTICES: u32 = 1 << 22;
 
 /// Most surfaces a shadow ray crosses before it is counted as blocked (broken geometry).
