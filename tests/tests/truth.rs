@@ -154,30 +154,36 @@ fn slab_samples(truth: &Truth, w: Vec3, n: usize, rng: &mut Rng) -> Vec<f64> {
         .collect()
 }
 
-/// Index-matched half-space of isotropic scatterers (albedo 0.9) under a collimated beam at
-/// normal incidence: the radiance in each direction is Chandrasekhar's exact
-/// `E (a / 4 pi) H(mu) H(1) / (mu + 1)`.
+/// Index-matched half-space of isotropic scatterers under a collimated beam from the direction
+/// cosine `mu0`: the radiance in each direction is Chandrasekhar's exact
+/// `E (a / 4 pi) mu0 H(mu) H(mu0) / (mu + mu0)`, whatever the azimuth. Albedo 0.9 at normal
+/// incidence, and albedo 0.75 (ketchup's red) lit at 60 degrees.
 #[test]
 fn slab_radiance_matches_chandrasekhar() {
-    let a = 0.9;
-    let (objects, assets) = slab(grey(1.0 - a, a, 0.0, 1.0));
-    let frame = frame(
-        objects,
-        vec![sun(Vec3::Z, 1.0)],
-        Vec3::new(0.0, 0.0, 10.0),
-        (1, 1),
-    );
-    let truth = Truth::new(&frame, &assets).expect("an index-matched slab");
-    let mut rng = Rng::new(7, 0);
-    for mu in [1.0f64, 0.5, 0.2] {
-        let w = Vec3::new((1.0 - mu * mu).sqrt() as f32, 0.0, mu as f32);
-        let (got, err) = mean_and_error(&slab_samples(&truth, w, 20_000, &mut rng));
-        let exact = energy::chandrasekhar_radiance(a as f64, 1.0, 1.0, mu);
-        eprintln!("mu {mu}: truth {got:.5} +- {err:.5}, Chandrasekhar {exact:.5}");
-        assert!(
-            (got - exact).abs() < 4.0 * err + 2e-3 * exact,
-            "mu {mu}: truth {got} +- {err}, Chandrasekhar {exact}"
+    for (a, mu0) in [(0.9f64, 1.0f64), (0.75, 0.5)] {
+        let (objects, assets) = slab(grey((1.0 - a) as f32, a as f32, 0.0, 1.0));
+        let light = Vec3::new(-(1.0 - mu0 * mu0).sqrt() as f32, 0.0, mu0 as f32);
+        let frame = frame(
+            objects,
+            vec![sun(light, 1.0)],
+            Vec3::new(0.0, 0.0, 10.0),
+            (1, 1),
         );
+        let truth = Truth::new(&frame, &assets).expect("an index-matched slab");
+        let mut rng = Rng::new(7, 0);
+        for mu in [1.0f64, 0.5, 0.2] {
+            let w = Vec3::new((1.0 - mu * mu).sqrt() as f32, 0.0, mu as f32);
+            let (got, err) = mean_and_error(&slab_samples(&truth, w, 20_000, &mut rng));
+            let exact = energy::chandrasekhar_radiance(a, 1.0, mu0, mu);
+            eprintln!(
+                "albedo {a}, mu0 {mu0}, mu {mu}: truth {got:.5} +- {err:.5}, Chandrasekhar \
+                 {exact:.5}"
+            );
+            assert!(
+                (got - exact).abs() < 4.0 * err + 2e-3 * exact,
+                "albedo {a}, mu0 {mu0}, mu {mu}: truth {got} +- {err}, Chandrasekhar {exact}"
+            );
+        }
     }
 }
 
