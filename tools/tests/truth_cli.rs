@@ -94,7 +94,8 @@ fn a_smooth_boundary_and_bad_options_fail_clearly() {
         "-o",
         png.to_str().expect("UTF-8"),
     ]);
-    assert!(String::from_utf8_lossy(&wrong.stderr).contains("must end in .exr"));
+    assert!(!wrong.status.success());
+    assert!(String::from_utf8_lossy(&wrong.stderr).contains(".exr"));
     let zero = lucent(&[
         &content("scenes/sphere_potato.ron"),
         "-o",
@@ -102,5 +103,5 @@ fn a_smooth_boundary_and_bad_options_fail_clearly() {
         "--compare",
         "0",
     ]);
-    assert!(String::from_utf8_lossy(&zero.stderr).contains("--compare 0"));
+    assert!(String::from_utf8_lossy(&zero.stderr).contains("--compare 0: expected 1 to"));
 }

@@ -5,9 +5,9 @@
 //! (METHOD.md section 3: `S = T(eta, w_i) S_d T(eta, w_o)`, so integrating over the outgoing
 //! hemisphere gives `S_d` times `H = Integral T(eta, w_o) cos dw_o`). The directional dipole
 //! normalises with `H ~ 4 pi C_phi(1 / eta)` (the fit agrees with exact quadrature to 2e-3), and
-//! the same factor is used for every model here, so the numbers are the ones the issue tracker
-//! and docs/BSSRDF.md quote. The photon simulation ([`super::montecarlo`]) scores the same
-//! quantity: everything that leaves, per entered photon.
+//! the same factor is used for every model here (the numbers docs/BSSRDF.md quotes). The photon
+//! simulation ([`super::montecarlo`]) scores the same quantity: everything that leaves, per
+//! entered photon.
 
 use super::{MaterialRaw, c_phi, montecarlo, sd_directional, sd_standard};
 use glam::Vec3;
@@ -199,7 +199,7 @@ mod tests {
     }
 
     /// Ketchup's green and blue barely scatter: the directional dipole returns far more light
-    /// than the simulation (issue 3), the standard dipole is within 25 % and is named closest;
+    /// than the simulation, the standard dipole is within 25 % and is named closest;
     /// a medium without absorption returns everything.
     #[test]
     fn ketchup_audit_names_the_standard_dipole() {

@@ -8,7 +8,7 @@ use crate::bench::report::{self, Results};
 use crate::bench::{plot, speedup};
 use anyhow::{Context, bail};
 use clap::ValueEnum;
-use indicatif::{ProgressBar, ProgressStyle};
+use indicatif::ProgressStyle;
 use lucent_engine::gpu::context::GpuContext;
 use lucent_engine::world::Scene;
 use std::path::{Path, PathBuf};
@@ -229,7 +229,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             }
         }
     }
-    let bar = ProgressBar::new(jobs.len() as u64 + 1 + u64::from(!args.skip_speedup));
+    let bar = super::progress_bar(jobs.len() as u64 + 1 + u64::from(!args.skip_speedup));
     bar.set_style(
         ProgressStyle::with_template("{msg} [{bar:30}] {pos}/{len} ({elapsed})")
             .expect("the progress template is valid")
@@ -317,11 +317,19 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     print!("{}", report::markdown(&results));
     isolated_evaluations()?;
     if let Some(p) = &args.csv {
-        lucent_formats::atomic::write_bytes(p, report::csv(&results).as_bytes())?;
+        lucent_formats::atomic::write_bytes(
+            p,
+            lucent_formats::atomic::Kind::Text,
+            report::csv(&results).as_bytes(),
+        )?;
         eprintln!("wrote {}", p.display());
     }
     if let Some(p) = &args.json {
-        lucent_formats::atomic::write_bytes(p, report::json(&results).as_bytes())?;
+        lucent_formats::atomic::write_bytes(
+            p,
+            lucent_formats::atomic::Kind::Text,
+            report::json(&results).as_bytes(),
+        )?;
         eprintln!("wrote {}", p.display());
     }
     if let Some(p) = &args.plot {
@@ -344,20 +352,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Appends helper A's bare S_d benchmark (`lucent bssrdf potato --bench`: evaluations per second
-/// of both dipoles on the CPU and the GPU, without texture reads) to the report, parsed as its
-/// own command line so that it runs exactly as documented.
+/// Appends the bare S_d benchmark (what `lucent bssrdf potato --bench` prints: evaluations per
+/// second of both dipoles on the CPU and the GPU, without texture reads) to the report.
 fn isolated_evaluations() -> anyhow::Result<()> {
-    #[derive(clap::Parser)]
-    struct Bssrdf {
-        #[command(flatten)]
-        args: crate::cmd::bssrdf::Args,
-    }
-    use clap::Parser;
-    let parsed = Bssrdf::try_parse_from(["bssrdf", "potato", "--bench"])
-        .context("the arguments of `lucent bssrdf potato --bench`")?;
+    let potato = lucent_formats::material::preset("potato").context("the potato preset")?;
     println!("\n## Isolated S_d evaluations (`lucent bssrdf potato --bench`)\n\n```");
-    crate::cmd::bssrdf::run(parsed.args)?;
+    crate::cmd::bssrdf::bench(&lucent_engine::bssrdf::MaterialRaw::new(&potato.medium))?;
     println!("```");
     Ok(())
 }

@@ -7,7 +7,7 @@
 //! `lucent quality` from the workspace root.
 
 use anyhow::{Context, bail};
-use indicatif::{ProgressBar, ProgressStyle};
+use indicatif::ProgressStyle;
 use lucent_engine::gpu::context::GpuContext;
 use lucent_engine::imagediff::{self, FlipResult, HdrMetrics};
 use lucent_engine::reference::ReferenceOptions;
@@ -127,7 +127,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             model,
         });
     }
-    let bar = ProgressBar::new((cases.len() * configs.len()) as u64);
+    let bar = super::progress_bar((cases.len() * configs.len()) as u64);
     bar.set_style(
         ProgressStyle::with_template(
             "{bar:40} {pos}/{len} renders, {elapsed} elapsed, ~{eta} left  {msg}",
@@ -210,7 +210,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     bar.finish_and_clear();
     let image_link = relative_link(&args.out, &args.images);
     let page = render_page(&args, &ctx.adapter_name(), &reports, &image_link);
-    lucent_formats::atomic::write_bytes(&args.out, page.as_bytes())?;
+    lucent_formats::atomic::write_bytes(
+        &args.out,
+        lucent_formats::atomic::Kind::Text,
+        page.as_bytes(),
+    )?;
     println!(
         "wrote {} and {} strips in {}",
         args.out.display(),

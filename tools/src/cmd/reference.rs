@@ -1,13 +1,20 @@
 //! `lucent reference`: renders a scene offline on the CPU with the reference renderer (exact
 //! visibility, the BSSRDF integrated over each object's whole surface) and writes a linear EXR
 //! whose metadata records how it was made, as the truth that real-time images are measured against.
+//! Its options, output checks, progress bar and writing are shared with `lucent truth`
+//! ([`OfflineArgs`]).
 
 use anyhow::{Context, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use lucent_engine::reference::{self, ReferenceOptions};
 use lucent_engine::world::Scene;
-use lucent_formats::scene::BssrdfModel;
+use lucent_formats::atomic::{self, Kind};
+use lucent_formats::image::HdrImage;
+use lucent_formats::scene::{BssrdfModel, Settings};
 use std::path::{Path, PathBuf};
+
+/// Most samples per pixel: a million already takes days on a desktop CPU.
+const MAX_SPP: u32 = 1 << 20;
 
 /// The options of the offline renderers (`reference` and `truth`).
 #[derive(clap::Args)]
@@ -16,7 +23,12 @@ pub struct OfflineArgs {
     pub scene: PathBuf,
     /// Output EXR (linear radiance; metadata keys lucent.renderer, lucent.spp, lucent.seed,
     /// lucent.seconds, ...).
-    #[arg(short, long, value_name = "EXR")]
+    #[arg(
+        short = 'o',
+        long = "out",
+        visible_alias = "output",
+        value_name = "EXR"
+    )]
     pub out: PathBuf,
     /// Camera samples per pixel; error falls as 1/sqrt(spp).
     #[arg(long, default_value_t = 64)]
@@ -33,15 +45,18 @@ pub struct OfflineArgs {
 }
 
 impl OfflineArgs {
-    /// Checks the options and the outputs before a long render, loads the scene (printing its
-    /// warnings) and applies `--size`.
+    /// Checks `--spp`, loads the scene, checks the outputs before a long render (kinds, folders,
+    /// never one of the scene's own files), prints the scene's warnings and applies `--size`.
     pub fn load(&self) -> anyhow::Result<Scene> {
-        if self.spp == 0 {
-            bail!("--spp 0: at least one sample per pixel is needed");
-        }
-        check_outputs(&self.out, self.png.as_deref(), &self.scene)?;
+        check_spp("--spp", self.spp)?;
         let mut scene = Scene::load(&self.scene)
             .with_context(|| format!("loading {}", self.scene.display()))?;
+        let inputs = scene.file.inputs();
+        atomic::check_output(&self.out, &[Kind::Exr], &inputs)?;
+        if let Some(p) = &self.png {
+            atomic::check_output(p, &[Kind::Png], &inputs)?;
+            atomic::check_distinct(&[&self.out, p])?;
+        }
         for w in &scene.warnings {
             eprintln!("warning: {w}");
         }
@@ -56,14 +71,57 @@ impl OfflineArgs {
         self.seed.unwrap_or(scene.settings.seed)
     }
 
-    /// Writes the rendered image to `--out` (and `--png`).
-    pub fn write(
-        &self,
-        image: lucent_formats::image::HdrImage,
-        settings: &lucent_formats::scene::Settings,
-    ) -> anyhow::Result<()> {
+    /// Writes the rendered image to `--out` (and tone mapped to `--png`).
+    pub fn write(&self, image: HdrImage, settings: &Settings) -> anyhow::Result<()> {
         write_outputs(image, &self.scene, settings, &self.out, self.png.as_deref())
     }
+}
+
+/// `--spp` (or another samples-per-pixel option named `flag`): 1 to [`MAX_SPP`].
+pub fn check_spp(flag: &str, spp: u32) -> anyhow::Result<()> {
+    if spp == 0 || spp > MAX_SPP {
+        bail!("{flag} {spp}: expected 1 to {MAX_SPP} samples per pixel");
+    }
+    Ok(())
+}
+
+/// A progress bar over `total` pixels with the time elapsed and left (hidden with --quiet).
+pub fn progress_bar(total: u64) -> ProgressBar {
+    let bar = super::progress_bar(total);
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{spinner} [{bar:40}] {percent:>3}% {elapsed_precise} elapsed, {eta_precise} left",
+        )
+        .expect("the progress template is valid")
+        .progress_chars("=> "),
+    );
+    bar.enable_steady_tick(std::time::Duration::from_millis(200));
+    bar
+}
+
+/// Writes `image` (with the scene's path in its metadata) to `out`, and tone mapped with the
+/// frame's exposure and tone curve to `png` if asked.
+pub fn write_outputs(
+    mut image: HdrImage,
+    scene: &Path,
+    settings: &Settings,
+    out: &Path,
+    png: Option<&Path>,
+) -> anyhow::Result<()> {
+    image
+        .metadata
+        .push(("lucent.scene".into(), scene.display().to_string()));
+    lucent_formats::image::write_exr(out, &image)
+        .with_context(|| format!("writing {}", out.display()))?;
+    println!("wrote {}", out.display());
+    if let Some(p) = png {
+        let ldr =
+            lucent_engine::tonemap::tonemap_image(&image, settings.exposure, settings.tone_map);
+        lucent_formats::image::write_png(p, &ldr)
+            .with_context(|| format!("writing {}", p.display()))?;
+        println!("wrote {}", p.display());
+    }
+    Ok(())
 }
 
 #[derive(clap::Args)]
@@ -71,18 +129,8 @@ pub struct Args {
     #[command(flatten)]
     pub offline: OfflineArgs,
     /// BSSRDF model: `directional` or `standard` [default: the scene's settings.model].
-    #[arg(long, value_parser = parse_model)]
+    #[arg(long, value_parser = super::parse_model)]
     pub model: Option<BssrdfModel>,
-}
-
-fn parse_model(text: &str) -> Result<BssrdfModel, String> {
-    match text.to_ascii_lowercase().as_str() {
-        "directional" => Ok(BssrdfModel::Directional),
-        "standard" => Ok(BssrdfModel::Standard),
-        _ => Err(format!(
-            "unknown model `{text}` (expected `directional` or `standard`)"
-        )),
-    }
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
@@ -123,92 +171,4 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         stats.bssrdf_evaluations_per_second() * 1e-6
     );
     args.offline.write(image, &frame.settings)
-}
-
-/// Checks before a long render that `out` is an EXR and `png` (if any) a PNG in existing
-/// folders, and that neither is the scene file itself.
-pub fn check_outputs(out: &Path, png: Option<&Path>, scene: &Path) -> anyhow::Result<()> {
-    let is_ext = |p: &Path, ext: &str| {
-        p.extension()
-            .is_some_and(|e| e.to_string_lossy().eq_ignore_ascii_case(ext))
-    };
-    if !is_ext(out, "exr") {
-        bail!(
-            "output {} must end in .exr (the image is linear HDR)",
-            out.display()
-        );
-    }
-    if let Some(p) = png
-        && !is_ext(p, "png")
-    {
-        bail!("--png {} must end in .png", p.display());
-    }
-    // A long render must not end in "folder does not exist": check the outputs' folders first.
-    for out in std::iter::once(out).chain(png) {
-        let folder = match out.parent() {
-            Some(p) if !p.as_os_str().is_empty() => p,
-            _ => Path::new("."),
-        };
-        if !folder.is_dir() {
-            bail!(
-                "output folder {} of {} does not exist",
-                folder.display(),
-                out.display()
-            );
-        }
-    }
-    if same_file(out, scene) {
-        bail!(
-            "output {} is the scene file itself; choose another path",
-            out.display()
-        );
-    }
-    Ok(())
-}
-
-/// A progress bar over `total` pixels with the time elapsed and left.
-pub fn progress_bar(total: u64) -> ProgressBar {
-    let bar = ProgressBar::new(total);
-    bar.set_style(
-        ProgressStyle::with_template(
-            "{spinner} [{bar:40}] {percent:>3}% {elapsed_precise} elapsed, {eta_precise} left",
-        )
-        .expect("the progress template is valid")
-        .progress_chars("=> "),
-    );
-    bar.enable_steady_tick(std::time::Duration::from_millis(200));
-    bar
-}
-
-/// Writes `image` (with the scene's path in its metadata) to `out`, and tone mapped with the
-/// frame's exposure and tone curve to `png` if asked.
-pub fn write_outputs(
-    mut image: lucent_formats::image::HdrImage,
-    scene: &Path,
-    settings: &lucent_formats::scene::Settings,
-    out: &Path,
-    png: Option<&Path>,
-) -> anyhow::Result<()> {
-    image
-        .metadata
-        .push(("lucent.scene".into(), scene.display().to_string()));
-    lucent_formats::image::write_exr(out, &image)
-        .with_context(|| format!("writing {}", out.display()))?;
-    println!("wrote {}", out.display());
-    if let Some(p) = png {
-        let ldr =
-            lucent_engine::tonemap::tonemap_image(&image, settings.exposure, settings.tone_map);
-        lucent_formats::image::write_png(p, &ldr)
-            .with_context(|| format!("writing {}", p.display()))?;
-        println!("wrote {}", p.display());
-    }
-    Ok(())
-}
-
-/// Whether two paths name the same existing file (so an output never replaces the input).
-fn same_file(a: &Path, b: &Path) -> bool {
-    match (a.canonicalize(), b.canonicalize()) {
-        (Ok(x), Ok(y)) => x == y,
-        _ => false,
-    }
 }

@@ -2,11 +2,12 @@
 //! of frames, and writes a tone-mapped PNG or a linear EXR.
 
 use anyhow::{Context, bail};
-use indicatif::{ProgressBar, ProgressStyle};
+use indicatif::ProgressStyle;
 use lucent_engine::gpu::context::GpuContext;
 use lucent_engine::gpu::renderer::Renderer;
 use lucent_engine::world::Scene;
-use std::path::{Path, PathBuf};
+use lucent_formats::atomic::{self, Kind};
+use std::path::PathBuf;
 use std::time::Instant;
 
 #[derive(clap::Args)]
@@ -14,7 +15,12 @@ pub struct Args {
     /// Scene file (RON).
     pub scene: PathBuf,
     /// Output image: `.png` (tone mapped with the scene's exposure and curve) or `.exr` (linear HDR).
-    #[arg(short, long)]
+    #[arg(
+        short = 'o',
+        long = "out",
+        visible_alias = "output",
+        value_name = "IMAGE"
+    )]
     pub output: PathBuf,
     #[command(flatten)]
     pub settings: super::SettingsArgs,
@@ -32,33 +38,31 @@ pub struct Args {
     /// waits for its timestamps; the image is unchanged).
     #[arg(long)]
     pub timings: bool,
-}
-
-enum Format {
-    Png,
-    Exr,
-}
-
-fn output_format(path: &Path) -> anyhow::Result<Format> {
-    match path
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(str::to_ascii_lowercase)
-        .as_deref()
-    {
-        Some("png") => Ok(Format::Png),
-        Some("exr") => Ok(Format::Exr),
-        _ => bail!(
-            "output {}: unknown image type (expected a .png or .exr file name)",
-            path.display()
-        ),
-    }
+    /// Turn off the light with this index (file order, from 0, as `lucent check` lists them and
+    /// the player's panel shows them); repeat for several.
+    #[arg(long, value_name = "INDEX")]
+    pub light_off: Vec<usize>,
+    /// Print the summary (output, settings, times, memory, pass timings) as one JSON object on
+    /// stdout instead of text on stderr.
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// Applies the command-line overrides to the loaded scene (clap has checked their ranges, the
 /// same as the scene file's).
-fn apply_overrides(scene: &mut Scene, args: &Args) {
+fn apply_overrides(scene: &mut Scene, args: &Args) -> anyhow::Result<()> {
     args.settings.overrides().apply(scene);
+    for &i in &args.light_off {
+        if !lucent_engine::systems::set_light_enabled(scene, i, false) {
+            bail!(
+                "--light-off {i}: the scene has {} lights (indices 0 to {})",
+                lucent_engine::systems::lights(scene).len(),
+                lucent_engine::systems::lights(scene)
+                    .len()
+                    .saturating_sub(1)
+            );
+        }
+    }
     let s = &mut scene.settings;
     if let Some(f) = args.frames {
         s.frames = f;
@@ -69,24 +73,17 @@ fn apply_overrides(scene: &mut Scene, args: &Args) {
     if let Some(seed) = args.seed {
         s.seed = seed;
     }
+    Ok(())
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let format = output_format(&args.output)?;
-    if let (Ok(a), Ok(b)) = (args.scene.canonicalize(), args.output.canonicalize())
-        && a == b
-    {
-        bail!(
-            "output {} is the scene file itself; choose another name",
-            args.output.display()
-        );
-    }
     let mut scene =
         Scene::load(&args.scene).with_context(|| format!("loading {}", args.scene.display()))?;
+    let format = atomic::check_output(&args.output, &[Kind::Png, Kind::Exr], &scene.file.inputs())?;
     for w in &scene.warnings {
         eprintln!("warning: {w}");
     }
-    apply_overrides(&mut scene, &args);
+    apply_overrides(&mut scene, &args)?;
     let ctx = GpuContext::new_headless()?;
     let cap = lucent_engine::gpu::renderer::MAX_ACCUMULATED_FRAMES;
     if scene.settings.frames > cap {
@@ -97,7 +94,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         scene.settings.frames = cap;
     }
     let frames = scene.settings.frames;
-    let bar = ProgressBar::new(frames as u64);
+    let bar = super::progress_bar(frames as u64);
     bar.set_style(
         ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} frames ({elapsed}, eta {eta})")
             .expect("the progress template is valid")
@@ -147,46 +144,83 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         ("lucent.samples".to_string(), s.samples.to_string()),
         ("lucent.seed".to_string(), s.seed.to_string()),
     ]);
-    match format {
-        Format::Png => {
-            let ldr = lucent_engine::tonemap::tonemap_image(&hdr, s.exposure, s.tone_map);
-            lucent_formats::image::write_png(&args.output, &ldr)?;
-        }
-        Format::Exr => lucent_formats::image::write_exr(&args.output, &hdr)?,
+    if format == Kind::Png {
+        let ldr = lucent_engine::tonemap::tonemap_image(&hdr, s.exposure, s.tone_map);
+        lucent_formats::image::write_png(&args.output, &ldr)?;
+    } else {
+        lucent_formats::image::write_exr(&args.output, &hdr)?;
     }
     let memory = renderer.memory();
-    if args.timings {
-        let later = start.elapsed().as_secs_f64() - first_wall;
-        eprintln!("first frame: {:.1} ms wall", 1000.0 * first_wall);
-        if frames > 1 {
-            eprintln!(
-                "later frames: {:.1} ms wall each",
-                1000.0 * later / (frames - 1) as f64
-            );
-        }
-        for (g, name) in lucent_engine::gpu::timing::PASSES.iter().enumerate() {
-            let first = first_frame.and_then(|t| t.ms[g]);
+    let later_wall = (frames > 1)
+        .then(|| 1000.0 * (start.elapsed().as_secs_f64() - first_wall) / (frames - 1) as f64);
+    let passes: Vec<(&str, Option<f64>, Option<f64>)> = lucent_engine::gpu::timing::PASSES
+        .iter()
+        .enumerate()
+        .map(|(g, name)| {
             let (sum, n) = pass_sums[g];
-            let later = (n > 0).then(|| sum / n as f64);
-            let show = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.2} ms"));
+            (
+                *name,
+                first_frame.and_then(|t| t.ms[g]),
+                (n > 0).then(|| sum / n as f64),
+            )
+        })
+        .collect();
+    if args.json {
+        let mut summary = serde_json::json!({
+            "output": args.output.display().to_string(),
+            "scene": args.scene.display().to_string(),
+            "adapter": ctx.adapter_name(),
+            "width": s.size.0,
+            "height": s.size.1,
+            "frames": frames,
+            "samples": s.samples,
+            "seed": s.seed,
+            "model": format!("{:?}", s.model),
+            "seconds": elapsed,
+            "ms_per_frame": 1000.0 * elapsed / frames as f64,
+            "gpu_memory_bytes": memory.total(),
+            "map_memory_bytes": memory.maps(),
+        });
+        if args.timings {
+            summary["first_frame_wall_ms"] = (1000.0 * first_wall).into();
+            summary["later_frame_wall_ms"] = later_wall.into();
+            summary["passes"] = passes
+                .iter()
+                .map(|(name, first, later)| {
+                    serde_json::json!({"pass": name, "first_frame_ms": first, "later_frames_ms": later})
+                })
+                .collect();
+        }
+        println!("{summary}");
+        return Ok(());
+    }
+    if args.timings {
+        eprintln!("first frame: {:.1} ms wall", 1000.0 * first_wall);
+        if let Some(ms) = later_wall {
+            eprintln!("later frames: {ms:.1} ms wall each");
+        }
+        let show = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.2} ms"));
+        for (name, first, later) in &passes {
             eprintln!(
                 "  {name:<18} first frame {:>12}, later frames {:>12}",
-                show(first),
-                show(later)
+                show(*first),
+                show(*later)
             );
         }
         eprintln!("{memory}");
     }
-    eprintln!(
-        "wrote {} ({}x{}, {frames} frames, N = {}) in {elapsed:.2} s ({:.1} ms/frame) on {}; GPU memory {:.1} MiB (maps {:.1} MiB)",
-        args.output.display(),
-        s.size.0,
-        s.size.1,
-        s.samples,
-        1000.0 * elapsed / frames as f64,
-        ctx.adapter_name(),
-        memory.total() as f64 / 1048576.0,
-        memory.maps() as f64 / 1048576.0,
-    );
+    if !crate::quiet() {
+        eprintln!(
+            "wrote {} ({}x{}, {frames} frames, N = {}) in {elapsed:.2} s ({:.1} ms/frame) on {}; GPU memory {:.1} MiB (maps {:.1} MiB)",
+            args.output.display(),
+            s.size.0,
+            s.size.1,
+            s.samples,
+            1000.0 * elapsed / frames as f64,
+            ctx.adapter_name(),
+            memory.total() as f64 / 1048576.0,
+            memory.maps() as f64 / 1048576.0,
+        );
+    }
     Ok(())
 }

@@ -3,7 +3,7 @@
 //! linear EXR whose metadata records how it was made: the physical truth that the models (and
 //! `lucent reference`, which integrates them) are measured against (docs/TRUTH.md).
 
-use super::reference::{OfflineArgs, progress_bar, write_outputs};
+use super::reference::{OfflineArgs, check_spp, progress_bar, write_outputs};
 use anyhow::bail;
 use lucent_engine::extract::FrameData;
 use lucent_engine::reference::{self, ReferenceOptions};
@@ -28,8 +28,8 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
-    if args.compare == Some(0) {
-        bail!("--compare 0: at least one sample per pixel is needed");
+    if let Some(spp) = args.compare {
+        check_spp("--compare", spp)?;
     }
     if let Some(dir) = &args.compare_out
         && !dir.is_dir()
