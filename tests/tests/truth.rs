@@ -128,14 +128,21 @@ fn mean_and_error(v: &[f64]) -> (f64, f64) {
 /// between its two triangles (a ray through an edge may slip between them).
 const SLAB_POINT: Vec3 = Vec3::new(0.31, 0.17, 0.0);
 
-/// A slab 600 mean free paths wide and 300 deep: near the centre of its top face, a half-space.
-fn slab(medium: Medium) -> (Vec<ObjectData>, Assets) {
+/// A slab 600 mean free paths wide and 300 deep under a directional light of irradiance 1 from
+/// `light`: near the centre of its top face, a half-space.
+fn slab(medium: Medium, light: Vec3) -> (FrameData, Assets) {
     let mesh = box_mesh(
         Vec3::new(-300.0, -300.0, -300.0),
         Vec3::new(300.0, 300.0, 0.0),
     );
+    let objects = vec![translucent("slab", 0, Mat4::IDENTITY, medium, 0.3)];
     (
-        vec![translucent("slab", 0, Mat4::IDENTITY, medium, 0.3)],
+        frame(
+            objects,
+            vec![sun(light, 1.0)],
+            Vec3::new(0.0, 0.0, 10.0),
+            (1, 1),
+        ),
         assets(vec![mesh]),
     )
 }
@@ -161,14 +168,8 @@ fn slab_samples(truth: &Truth, w: Vec3, n: usize, rng: &mut Rng) -> Vec<f64> {
 #[test]
 fn slab_radiance_matches_chandrasekhar() {
     for (a, mu0) in [(0.9f64, 1.0f64), (0.75, 0.5)] {
-        let (objects, assets) = slab(grey((1.0 - a) as f32, a as f32, 0.0, 1.0));
         let light = Vec3::new(-(1.0 - mu0 * mu0).sqrt() as f32, 0.0, mu0 as f32);
-        let frame = frame(
-            objects,
-            vec![sun(light, 1.0)],
-            Vec3::new(0.0, 0.0, 10.0),
-            (1, 1),
-        );
+        let (frame, assets) = slab(grey((1.0 - a) as f32, a as f32, 0.0, 1.0), light);
         let truth = Truth::new(&frame, &assets).expect("an index-matched slab");
         let mut rng = Rng::new(7, 0);
         for mu in [1.0f64, 0.5, 0.2] {
@@ -194,14 +195,8 @@ fn slab_radiance_matches_chandrasekhar() {
 fn slab_reflectance_matches_the_photon_simulation() {
     let (sigma_a, sigma_s, g) = (0.05, 1.0, 0.7);
     let theta = 60f32.to_radians();
-    let (objects, assets) = slab(grey(sigma_a, sigma_s, g, 1.0));
     let light = Vec3::new(-theta.sin(), 0.0, theta.cos());
-    let frame = frame(
-        objects,
-        vec![sun(light, 1.0)],
-        Vec3::new(0.0, 0.0, 10.0),
-        (1, 1),
-    );
+    let (frame, assets) = slab(grey(sigma_a, sigma_s, g, 1.0), light);
     let truth = Truth::new(&frame, &assets).expect("an index-matched slab");
     let mut rng = Rng::new(8, 0);
     let n = 20_000;
