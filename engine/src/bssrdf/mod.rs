@@ -16,6 +16,7 @@ mod fresnel;
 pub mod gpu;
 pub mod montecarlo;
 mod standard;
+pub mod tabulated;
 
 pub use directional::sd_directional;
 pub use fresnel::{
