@@ -11,10 +11,12 @@
 //! Fresnel factors at entry and exit are excluded (`S = T(eta, w_i) S_d T(eta, w_o)`).
 
 mod directional;
+pub mod energy;
 mod fresnel;
 pub mod gpu;
 pub mod montecarlo;
 mod standard;
+pub mod tabulated;
 
 pub use directional::sd_directional;
 pub use fresnel::{

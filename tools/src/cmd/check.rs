@@ -95,6 +95,7 @@ fn summarise(path: &Path) -> anyhow::Result<Summary> {
     let frame = lucent_engine::extract::extract(&scene);
     writeln!(text, "  objects:")?;
     let mut objects = Vec::new();
+    let mut energy_warnings = Vec::new();
     for (i, o) in s.objects.iter().enumerate() {
         let mesh = &scene.assets.meshes[frame.objects[i].mesh.0];
         let name = scene.file.object_name(i);
@@ -106,6 +107,9 @@ fn summarise(path: &Path) -> anyhow::Result<Summary> {
         });
         let material = match scene.file.materials[i] {
             Resolved::Translucent { medium, .. } => {
+                if let Some(w) = super::bssrdf::energy_warning(&medium, st.model) {
+                    energy_warnings.push(format!("object \"{name}\": {w}"));
+                }
                 let tr = medium.sigma_tr();
                 let per_unit = tr.map(|v| v * s.unit_mm);
                 let range = per_unit.map(|v| if v > 0.0 { 1.0 / v } else { f32::INFINITY });
@@ -209,7 +213,13 @@ fn summarise(path: &Path) -> anyhow::Result<Summary> {
             }
         }
     }
-    for w in &scene.warnings {
+    let warnings: Vec<String> = scene
+        .warnings
+        .iter()
+        .map(|w| w.to_string())
+        .chain(energy_warnings)
+        .collect();
+    for w in &warnings {
         writeln!(text, "  warning: {w}")?;
     }
     let json = json!({
@@ -227,7 +237,7 @@ fn summarise(path: &Path) -> anyhow::Result<Summary> {
         }),
         "objects": objects,
         "lights": lights,
-        "warnings": scene.warnings.iter().map(|w| w.to_string()).collect::<Vec<_>>(),
+        "warnings": warnings,
     });
     Ok(Summary { text, json })
 }

@@ -11,6 +11,7 @@ pub mod play;
 pub mod quality;
 pub mod reference;
 pub mod render;
+pub mod truth;
 
 use lucent_formats::scene::{BssrdfModel, ToneMap};
 

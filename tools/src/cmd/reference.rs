@@ -1,23 +1,28 @@
 //! `lucent reference`: renders a scene offline on the CPU with the reference renderer (exact
 //! visibility, the BSSRDF integrated over each object's whole surface) and writes a linear EXR
 //! whose metadata records how it was made, as the truth that real-time images are measured against.
+//! Its options, output checks, progress bar and writing are shared with `lucent truth`
+//! ([`OfflineArgs`]).
 
 use anyhow::{Context, bail};
-use indicatif::ProgressStyle;
+use indicatif::{ProgressBar, ProgressStyle};
 use lucent_engine::reference::{self, ReferenceOptions};
 use lucent_engine::world::Scene;
 use lucent_formats::atomic::{self, Kind};
-use lucent_formats::scene::BssrdfModel;
-use std::path::PathBuf;
+use lucent_formats::image::HdrImage;
+use lucent_formats::scene::{BssrdfModel, Settings};
+use std::path::{Path, PathBuf};
 
 /// Most samples per pixel: a million already takes days on a desktop CPU.
 const MAX_SPP: u32 = 1 << 20;
 
+/// The options of the offline renderers (`reference` and `truth`).
 #[derive(clap::Args)]
-pub struct Args {
+pub struct OfflineArgs {
     /// The scene file (RON).
     pub scene: PathBuf,
-    /// Output EXR (linear radiance; metadata keys lucent.spp, lucent.seed, lucent.seconds, ...).
+    /// Output EXR (linear radiance; metadata keys lucent.renderer, lucent.spp, lucent.seed,
+    /// lucent.seconds, ...).
     #[arg(
         short = 'o',
         long = "out",
@@ -25,7 +30,7 @@ pub struct Args {
         value_name = "EXR"
     )]
     pub out: PathBuf,
-    /// Camera samples per pixel (each takes one subsurface sample); error falls as 1/sqrt(spp).
+    /// Camera samples per pixel; error falls as 1/sqrt(spp).
     #[arg(long, default_value_t = 64)]
     pub spp: u32,
     /// Seed of the random numbers [default: the scene's settings.seed].
@@ -34,41 +39,108 @@ pub struct Args {
     /// Image size as WIDTHxHEIGHT [default: the scene's settings.size].
     #[arg(long, value_name = "WxH", value_parser = super::parse_size)]
     pub size: Option<(u32, u32)>,
-    /// BSSRDF model: `directional` or `standard` [default: the scene's settings.model].
-    #[arg(long, value_parser = super::parse_model)]
-    pub model: Option<BssrdfModel>,
     /// Also write the image tone mapped with the scene's exposure and tone curve (PNG).
     #[arg(long, value_name = "PNG")]
     pub png: Option<PathBuf>,
 }
 
+impl OfflineArgs {
+    /// Checks `--spp`, loads the scene, checks the outputs before a long render (kinds, folders,
+    /// never one of the scene's own files), prints the scene's warnings and applies `--size`.
+    pub fn load(&self) -> anyhow::Result<Scene> {
+        check_spp("--spp", self.spp)?;
+        let mut scene = Scene::load(&self.scene)
+            .with_context(|| format!("loading {}", self.scene.display()))?;
+        let inputs = scene.file.inputs();
+        atomic::check_output(&self.out, &[Kind::Exr], &inputs)?;
+        if let Some(p) = &self.png {
+            atomic::check_output(p, &[Kind::Png], &inputs)?;
+            atomic::check_distinct(&[&self.out, p])?;
+        }
+        for w in &scene.warnings {
+            eprintln!("warning: {w}");
+        }
+        if let Some(size) = self.size {
+            scene.settings.size = size;
+        }
+        Ok(scene)
+    }
+
+    /// The seed: `--seed`, or the scene's.
+    pub fn seed(&self, scene: &Scene) -> u64 {
+        self.seed.unwrap_or(scene.settings.seed)
+    }
+
+    /// Writes the rendered image to `--out` (and tone mapped to `--png`).
+    pub fn write(&self, image: HdrImage, settings: &Settings) -> anyhow::Result<()> {
+        write_outputs(image, &self.scene, settings, &self.out, self.png.as_deref())
+    }
+}
+
+/// `--spp` (or another samples-per-pixel option named `flag`): 1 to [`MAX_SPP`].
+pub fn check_spp(flag: &str, spp: u32) -> anyhow::Result<()> {
+    if spp == 0 || spp > MAX_SPP {
+        bail!("{flag} {spp}: expected 1 to {MAX_SPP} samples per pixel");
+    }
+    Ok(())
+}
+
+/// A progress bar over `total` pixels with the time elapsed and left (hidden with --quiet).
+pub fn progress_bar(total: u64) -> ProgressBar {
+    let bar = super::progress_bar(total);
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{spinner} [{bar:40}] {percent:>3}% {elapsed_precise} elapsed, {eta_precise} left",
+        )
+        .expect("the progress template is valid")
+        .progress_chars("=> "),
+    );
+    bar.enable_steady_tick(std::time::Duration::from_millis(200));
+    bar
+}
+
+/// Writes `image` (with the scene's path in its metadata) to `out`, and tone mapped with the
+/// frame's exposure and tone curve to `png` if asked.
+pub fn write_outputs(
+    mut image: HdrImage,
+    scene: &Path,
+    settings: &Settings,
+    out: &Path,
+    png: Option<&Path>,
+) -> anyhow::Result<()> {
+    image
+        .metadata
+        .push(("lucent.scene".into(), scene.display().to_string()));
+    lucent_formats::image::write_exr(out, &image)
+        .with_context(|| format!("writing {}", out.display()))?;
+    println!("wrote {}", out.display());
+    if let Some(p) = png {
+        let ldr =
+            lucent_engine::tonemap::tonemap_image(&image, settings.exposure, settings.tone_map);
+        lucent_formats::image::write_png(p, &ldr)
+            .with_context(|| format!("writing {}", p.display()))?;
+        println!("wrote {}", p.display());
+    }
+    Ok(())
+}
+
+#[derive(clap::Args)]
+pub struct Args {
+    #[command(flatten)]
+    pub offline: OfflineArgs,
+    /// BSSRDF model: `directional` or `standard` [default: the scene's settings.model].
+    #[arg(long, value_parser = super::parse_model)]
+    pub model: Option<BssrdfModel>,
+}
+
 pub fn run(args: Args) -> anyhow::Result<()> {
-    if args.spp == 0 || args.spp > MAX_SPP {
-        bail!(
-            "--spp {}: expected 1 to {MAX_SPP} samples per pixel",
-            args.spp
-        );
-    }
-    let mut scene =
-        Scene::load(&args.scene).with_context(|| format!("loading {}", args.scene.display()))?;
-    let inputs = scene.file.inputs();
-    atomic::check_output(&args.out, &[Kind::Exr], &inputs)?;
-    if let Some(p) = &args.png {
-        atomic::check_output(p, &[Kind::Png], &inputs)?;
-        atomic::check_distinct(&[&args.out, p])?;
-    }
-    for w in &scene.warnings {
-        eprintln!("warning: {w}");
-    }
-    if let Some(size) = args.size {
-        scene.settings.size = size;
-    }
+    let mut scene = args.offline.load()?;
     if let Some(model) = args.model {
         scene.settings.model = model;
     }
     let opts = ReferenceOptions {
-        spp: args.spp,
-        seed: args.seed.unwrap_or(scene.settings.seed),
+        spp: args.offline.spp,
+        seed: args.offline.seed(&scene),
     };
     let frame = lucent_engine::extract::extract(&scene);
     let (w, h) = frame.settings.size;
@@ -79,7 +151,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .sum();
     println!(
         "{}: {w}x{h}, {} spp, seed {}, {:?} dipole, {} objects ({triangles} triangles), {} lights, {} threads",
-        args.scene.display(),
+        args.offline.scene.display(),
         opts.spp,
         opts.seed,
         frame.settings.model,
@@ -87,41 +159,16 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         frame.lights.len(),
         std::thread::available_parallelism().map_or(1, |n| n.get())
     );
-    let bar = super::progress_bar(u64::from(w) * u64::from(h));
-    bar.set_style(
-        ProgressStyle::with_template(
-            "{spinner} [{bar:40}] {percent:>3}% {elapsed_precise} elapsed, {eta_precise} left",
-        )
-        .expect("the progress template is valid")
-        .progress_chars("=> "),
-    );
-    bar.enable_steady_tick(std::time::Duration::from_millis(200));
-    let (mut image, stats) =
-        reference::render_with_stats(&frame, &scene.assets, &opts, &|done, _| {
-            bar.set_position(done)
-        });
+    let bar = progress_bar(u64::from(w) * u64::from(h));
+    let (image, stats) = reference::render_with_stats(&frame, &scene.assets, &opts, &|done, _| {
+        bar.set_position(done)
+    });
     bar.finish_and_clear();
-    image
-        .metadata
-        .push(("lucent.scene".into(), args.scene.display().to_string()));
-    lucent_formats::image::write_exr(&args.out, &image)
-        .with_context(|| format!("writing {}", args.out.display()))?;
     println!(
-        "wrote {} in {:.1} s: {} BSSRDF evaluations, {:.3} M evaluations/s",
-        args.out.display(),
+        "{:.1} s: {} BSSRDF evaluations, {:.3} M evaluations/s",
         stats.seconds,
         stats.bssrdf_evaluations,
         stats.bssrdf_evaluations_per_second() * 1e-6
     );
-    if let Some(p) = &args.png {
-        let ldr = lucent_engine::tonemap::tonemap_image(
-            &image,
-            frame.settings.exposure,
-            frame.settings.tone_map,
-        );
-        lucent_formats::image::write_png(p, &ldr)
-            .with_context(|| format!("writing {}", p.display()))?;
-        println!("wrote {}", p.display());
-    }
-    Ok(())
+    args.offline.write(image, &frame.settings)
 }

@@ -1,0 +1,121 @@
+//! `lucent truth`: renders a scene with the volumetric path tracer (`lucent_engine::truth`),
+//! every translucent object a closed homogeneous medium with its full coefficients, and writes a
+//! linear EXR whose metadata records how it was made: the physical truth that the models (and
+//! `lucent reference`, which integrates them) are measured against (docs/TRUTH.md).
+
+use super::reference::{OfflineArgs, check_spp, progress_bar, write_outputs};
+use anyhow::bail;
+use lucent_engine::extract::FrameData;
+use lucent_engine::reference::{self, ReferenceOptions};
+use lucent_engine::truth::{self, TruthOptions, compare};
+use lucent_engine::world::Scene;
+use lucent_formats::image::HdrImage;
+use lucent_formats::scene::BssrdfModel;
+use std::path::PathBuf;
+
+#[derive(clap::Args)]
+pub struct Args {
+    #[command(flatten)]
+    pub offline: OfflineArgs,
+    /// Then render the same frame with the reference renderer (`lucent reference`) for each
+    /// dipole at this many samples per pixel, and print each model's mean ratio to the truth
+    /// per channel and its block error (the table of docs/TRUTH.md).
+    #[arg(long, value_name = "SPP")]
+    pub compare: Option<u32>,
+    /// With --compare: also write the reference renders as `<DIR>/<model>.exr`.
+    #[arg(long, value_name = "DIR", requires = "compare")]
+    pub compare_out: Option<PathBuf>,
+}
+
+pub fn run(args: Args) -> anyhow::Result<()> {
+    if let Some(spp) = args.compare {
+        check_spp("--compare", spp)?;
+    }
+    if let Some(dir) = &args.compare_out
+        && !dir.is_dir()
+    {
+        bail!("--compare-out {}: the folder does not exist", dir.display());
+    }
+    let scene = args.offline.load()?;
+    let opts = TruthOptions {
+        spp: args.offline.spp,
+        seed: args.offline.seed(&scene),
+    };
+    let frame = lucent_engine::extract::extract(&scene);
+    let (w, h) = frame.settings.size;
+    println!(
+        "{}: {w}x{h}, {} spp (one path per channel each), seed {}, {} objects, {} lights, {} threads",
+        args.offline.scene.display(),
+        opts.spp,
+        opts.seed,
+        frame.objects.len(),
+        frame.lights.len(),
+        rayon::current_num_threads()
+    );
+    let bar = progress_bar(u64::from(w) * u64::from(h));
+    let result = truth::render(&frame, &scene.assets, &opts, &|done, _| {
+        bar.set_position(done)
+    });
+    bar.finish_and_clear();
+    let (image, stats) =
+        result.map_err(|e| anyhow::anyhow!("{}: {e}", args.offline.scene.display()))?;
+    println!(
+        "{:.1} s: {} scattering events, {:.3} M events/s",
+        stats.seconds,
+        stats.events,
+        stats.events as f64 / stats.seconds.max(1e-9) * 1e-6
+    );
+    args.offline.write(image.clone(), &frame.settings)?;
+    if let Some(spp) = args.compare {
+        compare(&args, &frame, &scene, &image, spp)?;
+    }
+    Ok(())
+}
+
+/// Renders the frame with the reference renderer for each dipole and prints how far each is
+/// from the truth `image`.
+fn compare(
+    args: &Args,
+    frame: &FrameData,
+    scene: &Scene,
+    image: &HdrImage,
+    spp: u32,
+) -> anyhow::Result<()> {
+    println!("| model | mean ratio R / G / B | block error |");
+    println!("|---|---|---|");
+    for (model, label) in [
+        (BssrdfModel::Directional, "directional"),
+        (BssrdfModel::Standard, "standard"),
+    ] {
+        let mut settings = frame.settings.clone();
+        settings.model = model;
+        let frame = FrameData {
+            settings,
+            ..frame.clone()
+        };
+        let opts = ReferenceOptions {
+            spp,
+            seed: frame.settings.seed,
+        };
+        let (w, h) = frame.settings.size;
+        let bar = progress_bar(u64::from(w) * u64::from(h));
+        let render = reference::render(&frame, &scene.assets, &opts, &|done, _| {
+            bar.set_position(done)
+        });
+        bar.finish_and_clear();
+        let ratio = compare::mean_ratio(&render, image).map_err(anyhow::Error::msg)?;
+        let block = compare::block_error(&render, image).map_err(anyhow::Error::msg)?;
+        println!(
+            "| {label} | {:.3} / {:.3} / {:.3} | {} |",
+            ratio[0],
+            ratio[1],
+            ratio[2],
+            block.map_or("-".into(), |b| format!("{b:.3}"))
+        );
+        if let Some(dir) = &args.compare_out {
+            let path = dir.join(format!("{label}.exr"));
+            write_outputs(render, &args.offline.scene, &frame.settings, &path, None)?;
+        }
+    }
+    Ok(())
+}
