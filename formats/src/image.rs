@@ -53,6 +53,68 @@ pub fn read_exr(path: &Path) -> Result<HdrImage> {
     decode_exr(&crate::scene::read_regular(path)?, path)
 }
 
+/// Refuses DWA-compressed blocks whose header declares sections larger than any block of the
+/// layer can be: the `exr` crate's DWA decoder allocates what a block's header declares before it
+/// inflates, so one damaged counter would abort the process on an impossible allocation. Each
+/// block starts with eleven little-endian u64 counters (OpenEXR's DwaCompressor: version, then
+/// the unknown section's uncompressed and compressed sizes, the AC, DC and RLE compressed sizes,
+/// the RLE uncompressed and raw sizes, the AC and DC value counts, the AC coder); a block stored
+/// raw (as long as its uncompressed size) has none.
+fn check_dwa_blocks(bytes: &[u8], meta: &exr::meta::MetaData, path: &Path) -> Result<()> {
+    use exr::block::chunk::CompressedBlock;
+    use exr::compression::Compression;
+    let unreadable =
+        |e: exr::error::Error| crate::Error::image(path, format!("not a readable EXR file: {e}"));
+    let chunks = exr::block::read(std::io::Cursor::new(bytes), false)
+        .and_then(|r| r.all_chunks(false))
+        .map_err(unreadable)?;
+    for chunk in chunks {
+        let chunk = chunk.map_err(unreadable)?;
+        let Some(header) = meta.headers.get(chunk.layer_index) else {
+            continue;
+        };
+        if !matches!(
+            header.compression,
+            Compression::DWAA(_) | Compression::DWAB(_)
+        ) {
+            continue;
+        }
+        let data = match &chunk.compressed_block {
+            CompressedBlock::ScanLine(b) => &b.compressed_pixels_le,
+            CompressedBlock::Tile(t) => &t.compressed_pixels_le,
+            _ => continue,
+        };
+        let block_bytes = header.max_block_byte_size();
+        if data.is_empty() || data.len() == block_bytes || data.len() < 88 {
+            continue;
+        }
+        let counter =
+            |i: usize| u64::from_le_bytes(data[8 * i..8 * i + 8].try_into().expect("8 bytes"));
+        // What a section can hold for a block of `block_bytes` bytes: every value count and
+        // uncompressed size is at most the block's bytes (twice that for RLE tokens), with
+        // room for the sections' own framing.
+        let bound = 4 * block_bytes as u64 + 1024;
+        for (i, what) in [
+            (1, "unknown-section size"),
+            (6, "RLE size"),
+            (7, "RLE raw size"),
+            (8, "AC count"),
+            (9, "DC count"),
+        ] {
+            let v = counter(i);
+            if v > bound {
+                return Err(crate::Error::image(
+                    path,
+                    format!(
+                        "damaged DWA block: its {what} is {v}, more than a block of {block_bytes} bytes can hold"
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
 /// Decodes EXR bytes as [`read_exr`] does; `path` is only used in messages. The header is read
 /// first, so a file claiming more than [`limits::MAX_IMAGE_SIDE`] pixels a side is refused
 /// before anything is allocated for it.
@@ -76,6 +138,13 @@ pub fn decode_exr(bytes: &[u8], path: &Path) -> Result<HdrImage> {
                     ),
                 ));
             }
+        }
+        if meta
+            .headers
+            .iter()
+            .any(|h| matches!(h.compression, Compression::DWAA(_) | Compression::DWAB(_)))
+        {
+            check_dwa_blocks(bytes, &meta, path)?;
         }
         read()
             .no_deep_data()
@@ -236,6 +305,37 @@ pub fn check_map(image: &HdrImage, path: &Path) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A shipped DWAB map whose first block claims 2^50 AC values: refused by name instead of
+    /// aborting the process on the decoder's allocation; the undamaged file still decodes.
+    #[test]
+    fn a_dwa_block_with_an_impossible_count_is_refused() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../content/envmaps/studio.exr");
+        let bytes = std::fs::read(&path).unwrap();
+        assert!(decode_exr(&bytes, &path).is_ok());
+        let first = exr::block::read(std::io::Cursor::new(&bytes[..]), false)
+            .and_then(|r| r.all_chunks(false))
+            .unwrap()
+            .next()
+            .unwrap()
+            .unwrap();
+        let exr::block::chunk::CompressedBlock::ScanLine(block) = first.compressed_block else {
+            panic!("studio.exr is a scan-line file");
+        };
+        let data = &block.compressed_pixels_le;
+        assert!(data.len() >= 88, "the first block is DWA-compressed");
+        let at = bytes
+            .windows(88)
+            .position(|w| w == &data[..88])
+            .expect("the block's header is in the file");
+        let mut damaged = bytes.clone();
+        damaged[at + 64..at + 72].copy_from_slice(&(1u64 << 50).to_le_bytes());
+        let e = decode_exr(&damaged, &path).unwrap_err().to_string();
+        assert!(
+            e.contains("damaged DWA block") && e.contains("AC count"),
+            "{e}"
+        );
+    }
 
     #[test]
     fn exr_write_then_read_is_exact() {

@@ -12,8 +12,8 @@
 
 pub mod atomic;
 pub mod envlights;
-pub mod gltf_scene;
 pub mod error;
+pub mod gltf_scene;
 mod guard;
 pub mod image;
 pub mod limits;

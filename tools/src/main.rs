@@ -1,6 +1,16 @@
 //! `lucent`: the command line over Lucent's formats and engine. Each subcommand lives in its own
 //! module under `cmd/`; this file only parses arguments and reports errors.
 
+/// `println!` unless `--quiet`: for informational lines (what a command is about to do, what it
+/// wrote, how long it took), as opposed to the results a command exists to print.
+macro_rules! info {
+    ($($arg:tt)*) => {
+        if !$crate::quiet() {
+            println!($($arg)*);
+        }
+    };
+}
+
 mod bench;
 mod cmd;
 mod player;

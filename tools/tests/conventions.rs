@@ -166,6 +166,25 @@ fn render_is_quiet_headless_and_takes_the_player_settings() {
 
     let quiet = render(scene, &dir.join("quiet.png"), &["--quiet"]);
     assert!(quiet.stderr.is_empty(), "{}", text(&quiet.stderr));
+    let exr = dir.join("quiet.exr");
+    let offline = lucent(&[
+        "reference",
+        scene,
+        "-o",
+        exr.to_str().unwrap(),
+        "--size",
+        "8x8",
+        "--spp",
+        "1",
+        "-q",
+    ]);
+    assert!(offline.status.success(), "{}", text(&offline.stderr));
+    assert!(
+        offline.stdout.is_empty() && offline.stderr.is_empty(),
+        "reference --quiet printed:\n{}{}",
+        text(&offline.stdout),
+        text(&offline.stderr)
+    );
 
     // `--output` is the old spelling of `--out`; both are accepted.
     let bright = dir.join("bright.png");

@@ -311,8 +311,12 @@ fn check_lists_objects_lights_camera_and_eta_computed_by_hand() {
         assert_close(&sun, &[0.0, 0.8660254, 0.5, 1.0, 0.9, 0.8, 2.0], "sun");
         let bulb = numbers_after(out, "point at");
         assert_close(&bulb, &[1.0, 1.5, 1.0, 1.0, 1.0, 1.0, 5.0], "bulb");
+        // The only warning is the energy audit's about the dipole (a property of the medium, not
+        // of the file): nothing in this file is ignored.
         assert!(
-            !out.contains("warning"),
+            out.lines()
+                .filter(|l| l.contains("warning"))
+                .all(|l| l.contains("the directional dipole returns")),
             "nothing in this file is ignored:\n{out}"
         );
     }

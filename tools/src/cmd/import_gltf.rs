@@ -28,7 +28,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             args.input.display()
         );
     }
-    atomic::check_output(&args.output, &[Kind::Scene], std::slice::from_ref(&args.input))?;
+    atomic::check_output(
+        &args.output,
+        &[Kind::Scene],
+        std::slice::from_ref(&args.input),
+    )?;
     // Loading the whole scene checks every primitive's geometry, not only the JSON.
     let loaded =
         Scene::load(&args.input).with_context(|| format!("importing {}", args.input.display()))?;
@@ -51,7 +55,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     for w in &loaded.warnings {
         eprintln!("warning: {w}");
     }
-    println!(
+    info!(
         "{}: {} objects, {} lights from {}",
         args.output.display(),
         out.objects.len(),

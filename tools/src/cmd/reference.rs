@@ -113,13 +113,13 @@ pub fn write_outputs(
         .push(("lucent.scene".into(), scene.display().to_string()));
     lucent_formats::image::write_exr(out, &image)
         .with_context(|| format!("writing {}", out.display()))?;
-    println!("wrote {}", out.display());
+    info!("wrote {}", out.display());
     if let Some(p) = png {
         let ldr =
             lucent_engine::tonemap::tonemap_image(&image, settings.exposure, settings.tone_map);
         lucent_formats::image::write_png(p, &ldr)
             .with_context(|| format!("writing {}", p.display()))?;
-        println!("wrote {}", p.display());
+        info!("wrote {}", p.display());
     }
     Ok(())
 }
@@ -149,7 +149,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .iter()
         .map(|o| scene.assets.meshes[o.mesh.0].indices.len())
         .sum();
-    println!(
+    info!(
         "{}: {w}x{h}, {} spp, seed {}, {:?} dipole, {} objects ({triangles} triangles), {} lights, {} threads",
         args.offline.scene.display(),
         opts.spp,
@@ -164,7 +164,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         bar.set_position(done)
     });
     bar.finish_and_clear();
-    println!(
+    info!(
         "{:.1} s: {} BSSRDF evaluations, {:.3} M evaluations/s",
         stats.seconds,
         stats.bssrdf_evaluations,

@@ -43,7 +43,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     };
     let frame = lucent_engine::extract::extract(&scene);
     let (w, h) = frame.settings.size;
-    println!(
+    info!(
         "{}: {w}x{h}, {} spp (one path per channel each), seed {}, {} objects, {} lights, {} threads",
         args.offline.scene.display(),
         opts.spp,
@@ -59,7 +59,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     bar.finish_and_clear();
     let (image, stats) =
         result.map_err(|e| anyhow::anyhow!("{}: {e}", args.offline.scene.display()))?;
-    println!(
+    info!(
         "{:.1} s: {} scattering events, {:.3} M events/s",
         stats.seconds,
         stats.events,
