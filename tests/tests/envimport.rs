@@ -456,8 +456,8 @@ fn invalid_pixels_read_as_zero_and_are_counted() {
     // The signed integral of the cleaned image, summed here texel by texel.
     let mut total = [0.0f64; 3];
     for (k, _, omega) in texels(clean.width, clean.height) {
-        for c in 0..3 {
-            total[c] += f64::from(clean.pixels[k][c]) * omega;
+        for (t, &v) in total.iter_mut().zip(&clean.pixels[k]) {
+            *t += f64::from(v) * omega;
         }
     }
     for c in 0..3 {
