@@ -4,12 +4,14 @@
 //! values computed by hand, rendered, imported to RON and rendered again to the same image; and
 //! hostile variants of it end in clear errors.
 
+mod common;
+
+use common::Outcome;
 use lucent_formats::material::Material;
 use lucent_formats::mesh::Loader;
 use lucent_formats::scene::{self, Light};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 /// A temporary folder, removed on drop.
 struct Folder {
@@ -37,41 +39,9 @@ impl Drop for Folder {
     }
 }
 
-struct Outcome {
-    ok: bool,
-    stdout: String,
-    stderr: String,
-}
-
+/// Runs `lucent` with a deadline of 300 s (see `common::run_lucent`).
 fn lucent(args: &[&dyn AsRef<std::ffi::OsStr>]) -> Outcome {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_lucent"))
-        .args(args.iter().map(|a| a.as_ref()))
-        .env("XDG_RUNTIME_DIR", std::env::temp_dir())
-        .stdin(Stdio::null())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let start = Instant::now();
-    while child.try_wait().unwrap().is_none() {
-        if start.elapsed() > Duration::from_secs(300) {
-            let _ = child.kill();
-            panic!("lucent still ran after 300 s");
-        }
-        std::thread::sleep(Duration::from_millis(20));
-    }
-    let out = child.wait_with_output().unwrap();
-    let o = Outcome {
-        ok: out.status.success(),
-        stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
-        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
-    };
-    assert!(
-        !o.stderr.contains("panicked"),
-        "lucent panicked:\n{}",
-        o.stderr
-    );
-    o
+    common::run_lucent(args, Duration::from_secs(300))
 }
 
 /// Standard base64 with padding (RFC 4648), for `data:` URIs.

@@ -3,8 +3,11 @@
 //! never a panic, a hang, a NaN or a destroyed input. Each case works in its own temporary
 //! folder; none of them needs a GPU (outputs are refused before any rendering starts).
 
+mod common;
+
+use common::Outcome;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
+use std::process::Command;
 use std::time::{Duration, Instant};
 
 /// A temporary folder with a triangle mesh, removed on drop.
@@ -79,45 +82,9 @@ impl Default for Parts {
     }
 }
 
-struct Outcome {
-    ok: bool,
-    stdout: String,
-    stderr: String,
-}
-
-/// Runs `lucent` with a deadline: a command that hangs is killed and fails the test.
+/// Runs `lucent` with a deadline of 60 s (see `common::run_lucent`).
 fn lucent(args: &[&dyn AsRef<std::ffi::OsStr>]) -> Outcome {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_lucent"))
-        .args(args.iter().map(|a| a.as_ref()))
-        .env("XDG_RUNTIME_DIR", std::env::temp_dir())
-        .stdin(Stdio::null())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let start = Instant::now();
-    while child.try_wait().unwrap().is_none() {
-        if start.elapsed() > Duration::from_secs(60) {
-            let _ = child.kill();
-            panic!(
-                "lucent {:?} still ran after 60 s",
-                args.iter().map(|a| a.as_ref()).collect::<Vec<_>>()
-            );
-        }
-        std::thread::sleep(Duration::from_millis(20));
-    }
-    let out = child.wait_with_output().unwrap();
-    let outcome = Outcome {
-        ok: out.status.success(),
-        stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
-        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
-    };
-    assert!(
-        !outcome.stderr.contains("panicked") && out.status.code() != Some(101),
-        "lucent panicked:\n{}",
-        outcome.stderr
-    );
-    outcome
+    common::run_lucent(args, Duration::from_secs(60))
 }
 
 /// Runs `lucent`, expects a failure and returns stderr.
