@@ -89,7 +89,7 @@ pub enum ImportError {
     #[error(transparent)]
     File(#[from] lucent_formats::Error),
     #[error(
-        "{}: the map is {width} x {height} pixels; an equirectangular map must be exactly twice as wide as it is tall (pass --allow-aspect to import it anyway)",
+        "{}: the map is {width} x {height} pixels; an equirectangular map must be exactly twice as wide as it is tall",
         path.display()
     )]
     Aspect {

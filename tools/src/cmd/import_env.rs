@@ -104,7 +104,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         bar.set_position(done);
     });
     bar.finish_and_clear();
-    let file = result?;
+    let file = result.map_err(aspect_hint)?;
     if file.negative_pixels > 0 {
         let [r, g, b] = file.negative_energy_change.map(|v| 100.0 * v);
         eprintln!(
@@ -165,7 +165,7 @@ fn compare(args: &Args, options: &Options) -> anyhow::Result<()> {
         "map", "method", "lights", "rms %", "mean %", "max %", "total %"
     );
     for path in &args.maps {
-        let map = envimport::read_map(path, args.allow_aspect)?;
+        let map = envimport::read_map(path, args.allow_aspect).map_err(aspect_hint)?;
         let name = path
             .file_stem()
             .map(|s| s.to_string_lossy().into_owned())
@@ -298,6 +298,16 @@ fn bench(options: &Options) -> anyhow::Result<()> {
     // Best effort: the folder is ours and only held the synthetic maps.
     let _ = std::fs::remove_dir_all(&dir);
     result
+}
+
+/// The engine's aspect error, with the option that imports such a map anyway.
+fn aspect_hint(e: envimport::ImportError) -> anyhow::Error {
+    match e {
+        envimport::ImportError::Aspect { .. } => {
+            anyhow::anyhow!("{e} (pass --allow-aspect to import it anyway)")
+        }
+        other => other.into(),
+    }
 }
 
 #[cfg(test)]
