@@ -14,6 +14,17 @@ pub const MAX_COORDINATE: f32 = 1e7;
 /// Smallest length of a direction as written (directions need not be unit vectors).
 pub const MIN_DIRECTION: f32 = 1e-6;
 
+/// N: most BSSRDF samples per radiance-map texel, per light, per frame.
+pub const MAX_SAMPLES: u32 = 4096;
+
+/// K: most radiance-map directions of one translucent object.
+pub const MAX_DIRECTIONS: u32 = 64;
+
+/// Smallest side of a radiance or light map, and the largest of each (W_s, W_l), in texels.
+pub const MIN_MAP_SIZE: u32 = 8;
+pub const MAX_RADIANCE_SIZE: u32 = 4096;
+pub const MAX_LIGHT_SIZE: u32 = 8192;
+
 /// `unit_mm` range: millimetres per scene unit.
 pub const UNIT_MM: (f32, f32) = (1e-6, 1e6);
 

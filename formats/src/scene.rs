@@ -525,9 +525,10 @@ pub fn validate(path: &Path, scene: Scene) -> Result<SceneFile> {
         check_transform(&what, &o.transform).map_err(bad)?;
         if matches!(m, Resolved::Translucent { .. }) {
             let k = o.directions.count();
-            if k == 0 || k > 64 {
+            if k == 0 || k > limits::MAX_DIRECTIONS as usize {
                 return Err(bad(format!(
-                    "{what} directions: K = {k} (expected 1 to 64 radiance-map directions)"
+                    "{what} directions: K = {k} (expected 1 to {} radiance-map directions)",
+                    limits::MAX_DIRECTIONS
                 )));
             }
             if let Directions::Authored(v) = &o.directions
@@ -845,25 +846,28 @@ fn check_camera(c: &Camera) -> std::result::Result<(), String> {
 
 fn check_settings(s: &Settings) -> std::result::Result<(), String> {
     let (w, h) = s.size;
-    if w == 0 || h == 0 || w > 16384 || h > 16384 {
+    let max = limits::MAX_IMAGE_SIDE as u32;
+    if w == 0 || h == 0 || w > max || h > max {
         return Err(format!(
-            "settings: size = ({w}, {h}) (expected 1 to 16384 pixels each)"
+            "settings: size = ({w}, {h}) (expected 1 to {max} pixels each)"
         ));
     }
     for (name, v, max) in [
-        ("radiance_size", s.radiance_size, 4096),
-        ("light_size", s.light_size, 8192),
+        ("radiance_size", s.radiance_size, limits::MAX_RADIANCE_SIZE),
+        ("light_size", s.light_size, limits::MAX_LIGHT_SIZE),
     ] {
-        if v < 8 || v > max {
+        if !(limits::MIN_MAP_SIZE..=max).contains(&v) {
             return Err(format!(
-                "settings: {name} = {v} (expected 8 to {max} texels)"
+                "settings: {name} = {v} (expected {} to {max} texels)",
+                limits::MIN_MAP_SIZE
             ));
         }
     }
-    if s.samples == 0 || s.samples > 4096 {
+    if s.samples == 0 || s.samples > limits::MAX_SAMPLES {
         return Err(format!(
-            "settings: samples = {} (expected 1 to 4096 per texel per frame)",
-            s.samples
+            "settings: samples = {} (expected 1 to {} per texel per frame)",
+            s.samples,
+            limits::MAX_SAMPLES
         ));
     }
     if s.frames == 0 {

@@ -13,6 +13,7 @@ pub mod reference;
 pub mod render;
 pub mod truth;
 
+use lucent_formats::limits;
 use lucent_formats::scene::{BssrdfModel, ToneMap};
 
 /// A command that ran to the end but whose verdict is negative: a threshold exceeded
@@ -31,15 +32,17 @@ pub struct SettingsArgs {
     #[arg(long, value_parser = parse_size)]
     pub size: Option<(u32, u32)>,
     /// N: BSSRDF samples per radiance-map texel, per light, per frame (default: the scene's).
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=4096))]
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=i64::from(limits::MAX_SAMPLES)))]
     pub samples: Option<u32>,
     /// K: radiance-map directions of every translucent object, as a Fibonacci lattice
     /// (default: each object's own directions).
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=64))]
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=i64::from(limits::MAX_DIRECTIONS)))]
     pub directions: Option<u32>,
     /// W_s: radiance-map size in texels (default: the scene's). Smaller is faster; on a CPU
     /// driver (lavapipe) 128 or 256 keeps the player responsive.
-    #[arg(long, value_parser = clap::value_parser!(u32).range(8..=4096))]
+    #[arg(long, value_parser = clap::value_parser!(u32).range(
+        i64::from(limits::MIN_MAP_SIZE)..=i64::from(limits::MAX_RADIANCE_SIZE)
+    ))]
     pub radiance_size: Option<u32>,
     /// BSSRDF model: `directional` or `standard` (default: the scene's `model`).
     #[arg(long, value_parser = parse_model)]
@@ -125,15 +128,16 @@ pub fn progress_bar(len: u64) -> indicatif::ProgressBar {
     }
 }
 
-/// Parses an image size `WIDTHxHEIGHT` (for example `256x256`), 1 to 16384 pixels each, for the
+/// Parses an image size `WIDTHxHEIGHT` (for example `256x256`), 1 to `MAX_IMAGE_SIDE` pixels each, for the
 /// `--size` options of render, play and reference.
 pub fn parse_size(text: &str) -> Result<(u32, u32), String> {
     let bad = || format!("`{text}` is not a size (expected WIDTHxHEIGHT, for example 256x256)");
     let (w, h) = text.split_once(['x', 'X']).ok_or_else(bad)?;
     let w: u32 = w.trim().parse().map_err(|_| bad())?;
     let h: u32 = h.trim().parse().map_err(|_| bad())?;
-    if w == 0 || h == 0 || w > 16384 || h > 16384 {
-        return Err(format!("size {w}x{h} must be between 1x1 and 16384x16384"));
+    let max = limits::MAX_IMAGE_SIDE as u32;
+    if w == 0 || h == 0 || w > max || h > max {
+        return Err(format!("size {w}x{h} must be between 1x1 and {max}x{max}"));
     }
     Ok((w, h))
 }
