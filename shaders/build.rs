@@ -1,4 +1,9 @@
 //! Embeds every `.wgsl` file under `wgsl/` into the crate, so adding a shader needs no list edit.
+//!
+//! Paths are written relative to the package (`rerun-if-changed`) and to `CARGO_MANIFEST_DIR`
+//! (`include_str!`), never as this checkout's absolute path: cargo's hashes of a workspace
+//! package do not depend on where the checkout is, so a target folder reused by another checkout
+//! must still watch and embed that checkout's files.
 
 use std::path::{Path, PathBuf};
 
@@ -24,17 +29,16 @@ fn collect(dir: &Path, root: &Path, out: &mut Vec<(String, PathBuf)>) {
 
 fn main() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("wgsl");
-    println!("cargo:rerun-if-changed={}", root.display());
+    println!("cargo:rerun-if-changed=wgsl");
     let mut files = Vec::new();
     collect(&root, &root, &mut files);
     let mut code = String::from(
         "/// Every WGSL file, by path relative to `shaders/wgsl/`.\npub static FILES: &[(&str, &str)] = &[\n",
     );
-    for (name, path) in &files {
-        println!("cargo:rerun-if-changed={}", path.display());
+    for (name, _) in &files {
+        println!("cargo:rerun-if-changed=wgsl/{name}");
         code.push_str(&format!(
-            "    ({name:?}, include_str!({:?})),\n",
-            path.display().to_string()
+            "    ({name:?}, include_str!(concat!(env!(\"CARGO_MANIFEST_DIR\"), \"/wgsl/\", {name:?}))),\n"
         ));
     }
     code.push_str("];\n");
