@@ -121,7 +121,7 @@ impl Scene {
         let mut world = hecs::World::new();
         let mut assets = Assets::default();
         let mut warnings = file.warnings.clone();
-        let mut meshes = lucent_formats::mesh::Loader::default();
+        let mut meshes = lucent_formats::mesh::Loader::for_scene(&file);
         let mut loaded: std::collections::HashMap<(&Path, Option<GltfPrimitive>), usize> =
             Default::default();
         let s = &file.scene;

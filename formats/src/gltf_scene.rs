@@ -44,6 +44,11 @@ pub fn load(path: &Path) -> Result<SceneFile> {
     let (scene, warnings) = convert(&file, &json, path)?;
     let mut scene_file = scene::validate(path, scene)?;
     scene_file.warnings = warnings;
+    // Every object's mesh is this file, under the path the objects resolve to.
+    if let Some(mesh_path) = scene_file.mesh_paths.first() {
+        scene_file.parsed_gltf =
+            crate::mesh::ParsedGltf(Some((mesh_path.clone(), std::sync::Arc::new(file))));
+    }
     Ok(scene_file)
 }
 

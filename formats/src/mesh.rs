@@ -7,6 +7,7 @@ use crate::error::{Error, Result};
 use crate::{guard, limits};
 use std::collections::HashMap;
 use std::path::Path;
+use std::sync::Arc;
 
 /// An indexed triangle mesh in its file's coordinates.
 #[derive(Debug, Clone, PartialEq)]
@@ -266,14 +267,37 @@ pub fn parse_gltf(bytes: &[u8], folder: Option<&Path>, path: &Path) -> Result<Me
     Mesh::with_normals(path, positions, normals, indices)
 }
 
+/// A glTF file parsed while a glTF scene was loaded (its resolved path and the parse), kept in
+/// the [`crate::scene::SceneFile`] so that [`Loader::for_scene`] does not parse it again.
+#[derive(Clone, Default)]
+pub struct ParsedGltf(pub(crate) Option<(std::path::PathBuf, Arc<GltfFile>)>);
+
+impl std::fmt::Debug for ParsedGltf {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_tuple("ParsedGltf")
+            .field(&self.0.as_ref().map(|(path, _)| path))
+            .finish()
+    }
+}
+
 /// Loads the meshes of a scene's objects: a whole OBJ or glTF file, or one primitive of a glTF
 /// file, parsing each glTF file once however many of its primitives the scene uses.
 #[derive(Default)]
 pub struct Loader {
-    gltf: HashMap<std::path::PathBuf, GltfFile>,
+    gltf: HashMap<std::path::PathBuf, Arc<GltfFile>>,
 }
 
 impl Loader {
+    /// A loader that starts with the glTF file the scene itself was read from (a glTF scene),
+    /// so its meshes come from that parse.
+    pub fn for_scene(scene: &crate::scene::SceneFile) -> Loader {
+        let mut loader = Loader::default();
+        if let Some((path, file)) = &scene.parsed_gltf.0 {
+            loader.gltf.insert(path.clone(), file.clone());
+        }
+        loader
+    }
+
     /// The mesh of `path`, or of its primitive `primitive` (glTF and GLB only).
     pub fn load(
         &mut self,
@@ -291,7 +315,9 @@ impl Loader {
         }
         let file = match self.gltf.entry(path.to_path_buf()) {
             std::collections::hash_map::Entry::Occupied(e) => e.into_mut(),
-            std::collections::hash_map::Entry::Vacant(e) => e.insert(GltfFile::open(path)?),
+            std::collections::hash_map::Entry::Vacant(e) => {
+                e.insert(Arc::new(GltfFile::open(path)?))
+            }
         };
         file.primitive(p.node, p.index, path)
     }

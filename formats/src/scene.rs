@@ -422,6 +422,8 @@ pub struct SceneFile {
     pub environments: Vec<Option<EnvironmentLights>>,
     /// What the file holds that the scene leaves out (a glTF file's textures, spot cones, ...).
     pub warnings: Vec<String>,
+    /// A glTF scene's own parsed file, for [`crate::mesh::Loader::for_scene`].
+    pub(crate) parsed_gltf: crate::mesh::ParsedGltf,
 }
 
 impl SceneFile {
@@ -556,6 +558,7 @@ pub fn validate(path: &Path, scene: Scene) -> Result<SceneFile> {
         mesh_paths,
         environments,
         warnings: Vec::new(),
+        parsed_gltf: Default::default(),
     })
 }
 

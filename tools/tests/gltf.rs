@@ -376,6 +376,28 @@ fn transforms_materials_and_hard_normals_match_hand_computation() {
     );
 }
 
+/// A glTF scene's meshes come from the parse made when the scene was read: with the file gone
+/// afterwards they still load.
+#[test]
+fn a_gltf_scene_is_parsed_once() {
+    let f = Folder::new("once");
+    let path = f.write("scene.gltf", gltf_text());
+    let file = scene::load(&path).unwrap();
+    std::fs::remove_file(&path).unwrap();
+    let mut loader = Loader::for_scene(&file);
+    for (i, o) in file.scene.objects.iter().enumerate() {
+        let mesh = loader.load(&file.mesh_paths[i], o.primitive);
+        assert!(mesh.is_ok(), "object {i}: {:?}", mesh.err());
+    }
+    // Without the scene's parse, the file is read again (and is not there).
+    let o = &file.scene.objects[0];
+    assert!(
+        Loader::default()
+            .load(&file.mesh_paths[0], o.primitive)
+            .is_err()
+    );
+}
+
 #[test]
 fn obj_normals_are_kept() {
     let f = Folder::new("obj");

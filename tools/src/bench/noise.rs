@@ -101,39 +101,37 @@ pub fn measure(ctx: &GpuContext, content: &Path, name: &str, plan: &Plan) -> any
     s.samples = plan.samples;
     s.radiance_size = plan.radiance_size;
     s.light_size = plan.light_size;
-    let a = render(ctx, &scene, 1, 1)?.read_hdr(ctx);
-    let b = render(ctx, &scene, 2, 1)?.read_hdr(ctx);
-    let relative_rms = relative_rms(&a, &b);
-
     let display =
         |hdr: &HdrImage| tonemap_image(hdr, scene.settings.exposure, scene.settings.tone_map);
+    let second = render(ctx, &scene, 2, 1)?.read_hdr(ctx);
     let converged = display(&render(ctx, &scene, 3, plan.converged_frames)?.read_hdr(ctx));
+    // One run of seed 1 gives both the first one-frame image and the checkpoints.
     let frame = frame_with_seed(&scene, 1);
     let mut renderer = Renderer::new(ctx, &scene)?;
-    let mut flip_at = f32::INFINITY;
+    let (mut relative_rms_1, mut flip_at, mut frames_to_target) = (0.0, f32::INFINITY, None);
     for i in 1..=plan.max_frames.max(1) {
         renderer.render_frame(ctx, &frame)?;
         if i.is_power_of_two() || i == plan.max_frames {
             ctx.device
                 .poll(wgpu::PollType::wait_indefinitely())
                 .context("the GPU stopped while rendering")?;
-            flip_at = flip_ldr(&converged, &display(&renderer.read_hdr(ctx)))
+            let hdr = renderer.read_hdr(ctx);
+            if i == 1 {
+                relative_rms_1 = relative_rms(&hdr, &second);
+            }
+            flip_at = flip_ldr(&converged, &display(&hdr))
                 .map_err(|e| anyhow::anyhow!("FLIP: {e}"))?
                 .mean;
             if flip_at <= plan.flip_target {
-                return Ok(Row {
-                    scene: name.into(),
-                    relative_rms,
-                    frames_to_target: Some(i),
-                    flip_at,
-                });
+                frames_to_target = Some(i);
+                break;
             }
         }
     }
     Ok(Row {
         scene: name.into(),
-        relative_rms,
-        frames_to_target: None,
+        relative_rms: relative_rms_1,
+        frames_to_target,
         flip_at,
     })
 }
