@@ -1,4 +1,6 @@
-//! Embeds every `.wgsl` file under `wgsl/` into the crate, so adding a shader needs no list edit.
+//! Embeds every `.wgsl` file under `wgsl/` into the crate, so adding a shader needs no list edit,
+//! and names each pass file (outside `inc/`) by a variant of the `Shader` enum, so that code
+//! naming a shader that does not exist fails to compile rather than at run time.
 //!
 //! Paths are written relative to the package (`rerun-if-changed`) and to `CARGO_MANIFEST_DIR`
 //! (`include_str!`), never as this checkout's absolute path: cargo's hashes of a workspace
@@ -27,6 +29,19 @@ fn collect(dir: &Path, root: &Path, out: &mut Vec<(String, PathBuf)>) {
     }
 }
 
+/// `radiance_geometry.wgsl` -> `RadianceGeometry`.
+fn variant(file: &str) -> String {
+    file.trim_end_matches(".wgsl")
+        .split('_')
+        .map(|word| {
+            let mut c = word.chars();
+            c.next()
+                .map(|f| f.to_ascii_uppercase().to_string() + c.as_str())
+                .unwrap_or_default()
+        })
+        .collect()
+}
+
 fn main() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("wgsl");
     println!("cargo:rerun-if-changed=wgsl");
@@ -42,6 +57,28 @@ fn main() {
         ));
     }
     code.push_str("];\n");
+    let passes: Vec<(String, &str)> = files
+        .iter()
+        .map(|(name, _)| name.as_str())
+        .filter(|name| !name.starts_with("inc/"))
+        .map(|name| (variant(name), name))
+        .collect();
+    code.push_str(
+        "\n/// A pass shader: a complete module, one file of `shaders/wgsl/` outside `inc/`.\n\
+         #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]\npub enum Shader {\n",
+    );
+    for (v, name) in &passes {
+        code.push_str(&format!("    /// `{name}`\n    {v},\n"));
+    }
+    code.push_str("}\n\nimpl Shader {\n    /// Every pass shader, in file-name order.\n    pub const ALL: &[Shader] = &[\n");
+    for (v, _) in &passes {
+        code.push_str(&format!("        Shader::{v},\n"));
+    }
+    code.push_str("    ];\n\n    /// The file name, relative to `shaders/wgsl/`.\n    pub fn file(self) -> &'static str {\n        match self {\n");
+    for (v, name) in &passes {
+        code.push_str(&format!("            Shader::{v} => {name:?},\n"));
+    }
+    code.push_str("        }\n    }\n}\n");
     let out = PathBuf::from(std::env::var("OUT_DIR").expect("cargo sets OUT_DIR")).join("files.rs");
     std::fs::write(out, code).expect("OUT_DIR is writable");
 }

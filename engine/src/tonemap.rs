@@ -8,9 +8,10 @@ use lucent_formats::scene::ToneMap;
 
 /// GPU encoding of [`ToneMap`]: (kind, gamma) as the WGSL `tonemap` function takes them.
 pub fn gpu_params(tone_map: ToneMap) -> (u32, f32) {
+    use lucent_shaders::constants::{TONE_MAP_EXPONENTIAL, TONE_MAP_SRGB};
     match tone_map {
-        ToneMap::Exponential { gamma } => (0, gamma),
-        ToneMap::Srgb => (1, 2.4),
+        ToneMap::Exponential { gamma } => (TONE_MAP_EXPONENTIAL, gamma),
+        ToneMap::Srgb => (TONE_MAP_SRGB, 2.4),
     }
 }
 

@@ -18,7 +18,7 @@
 // Camera layers (one per translucent object, seen from the camera) accumulate only the texels
 // that no fixed layer fully sees, where the combination pass may need them; the others are
 // marked unused (spare half = 0) on the camera layer's first frame and skipped after it. Their
-// running mean restarts whenever the camera moves (FrameRaw.views.z frames before this one).
+// running mean restarts whenever the camera moves (FrameRaw.camera_frames_before frames before this one).
 
 #include "inc/lights.wgsl"
 #include "inc/bssrdf.wgsl"
@@ -52,11 +52,11 @@ fn basis(a: vec3<f32>) -> mat2x3<f32> {
 fn entry_point(light: LightRaw, p: vec3<f32>, xt: vec3<f32>, nt: vec3<f32>) -> vec3<f32> {
     var origin = p;
     var dir = -light.dir.xyz;
-    var texel = light.params.x;
-    if (light.info.x == 1u) {
+    var texel = light.texel;
+    if (light.kind == LIGHT_POINT) {
         origin = light.dir.xyz;
         dir = normalize(p - origin);
-        texel *= length(xt - origin) / light.params.y;
+        texel *= length(xt - origin) / light.focus_distance;
     }
     let denom = dot(dir, nt);
     if (denom > -0.05) {
@@ -71,10 +71,10 @@ fn entry_point(light: LightRaw, p: vec3<f32>, xt: vec3<f32>, nt: vec3<f32>) -> v
 
 fn light_contribution(li: u32, obj_id: u32, m: MaterialRaw, xo: vec3<f32>, no: vec3<f32>, key: u32) -> vec3<f32> {
     let light = lights[li];
-    let wl_size = frame.size.z;
+    let wl_size = frame.light_size;
     var axis: vec3<f32>;
     var d_o = 0.0;
-    if (light.info.x == 0u) {
+    if (light.kind == LIGHT_DIRECTIONAL) {
         axis = -light.dir.xyz;
     } else {
         let to_x = xo - light.dir.xyz;
@@ -83,11 +83,11 @@ fn light_contribution(li: u32, obj_id: u32, m: MaterialRaw, xo: vec3<f32>, no: v
     }
     let uv = basis(axis);
     let sigma = m.misc.z;
-    let radius = frame.params.y / sigma;
+    let radius = frame.disk_radius / sigma;
     let c = 1.0 - exp(-sigma * radius);
-    // N samples, split among an environment's lights (LightRaw.params.z).
-    let n = u32(light.params.z);
-    let count = frame.counts.z;
+    // N samples, split among an environment's lights (LightRaw.samples).
+    let n = light.samples;
+    let count = frame.pattern_points;
     let h0 = pcg(key ^ pcg(li + 0x68e31da4u));
     let start = pcg(h0);
     let shift = vec2<f32>(to_unit(pcg(start)), to_unit(pcg(start ^ 0x5bd1e995u)));
@@ -99,8 +99,8 @@ fn light_contribution(li: u32, obj_id: u32, m: MaterialRaw, xo: vec3<f32>, no: v
         let phi = 2.0 * PI * u.y;
         let p = xo + r * (cos(phi) * uv[0] + sin(phi) * uv[1]);
         let face = light_face(light, p);
-        let layer = i32(light.info.z + face);
-        let q = project(views[light.info.y + face].view_proj, p);
+        let layer = i32(light.first_layer + face);
+        let q = project(views[light.first_view + face].view_proj, p);
         if (q.w <= 0.0) {
             continue;
         }
@@ -117,7 +117,7 @@ fn light_contribution(li: u32, obj_id: u32, m: MaterialRaw, xo: vec3<f32>, no: v
         let xi = entry_point(light, p, pos_id.xyz, ni);
         var wl: vec3<f32>;
         var e: vec3<f32>;
-        if (light.info.x == 0u) {
+        if (light.kind == LIGHT_DIRECTIONAL) {
             wl = light.dir.xyz;
             e = light.colour.xyz;
         } else {
@@ -126,7 +126,7 @@ fn light_contribution(li: u32, obj_id: u32, m: MaterialRaw, xo: vec3<f32>, no: v
             e = light.colour.xyz * d_o / (lp * lp * lp);
         }
         var sd: vec3<f32>;
-        if (frame.counts.w == 0u) {
+        if (frame.model == MODEL_DIRECTIONAL) {
             sd = sd_directional(m, xi, ni, wl, xo, no);
         } else {
             sd = sd_standard(m, xi, xo);
@@ -143,13 +143,13 @@ fn light_contribution(li: u32, obj_id: u32, m: MaterialRaw, xo: vec3<f32>, no: v
 // test is stricter than the combination's (any tap of any facing layer) so that pixels near the
 // edge of what the fixed layers see still find accumulated camera texels.
 fn fixed_layers_see(first: u32, k: u32, x: vec3<f32>, n: vec3<f32>) -> bool {
-    let ws = frame.size.w;
+    let ws = frame.radiance_size;
     for (var j = 0u; j < k; j += 1u) {
-        let v = views[frame.views.x + first + j];
-        if (dot(n, v.axis.xyz) > 0.0) {
+        let v = views[frame.first_layer_view + first + j];
+        if (dot(n, v.axis) > 0.0) {
             continue;
         }
-        let taps = layer_taps(geometry, v, first + j, x, ws, frame.params.x, 2.0);
+        let taps = layer_taps(geometry, v, first + j, x, ws, frame.depth_bias, 2.0);
         if (dot(taps.weight, vec4<f32>(1.0)) >= 0.999) {
             return true;
         }
@@ -159,17 +159,17 @@ fn fixed_layers_see(first: u32, k: u32, x: vec3<f32>, n: vec3<f32>) -> bool {
 
 @compute @workgroup_size(8, 8, 1)
 fn cs_main(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let ws = frame.size.w;
+    let ws = frame.radiance_size;
     if (gid.x >= ws || gid.y >= ws) {
         return;
     }
-    let layer = gid.z + frame.views.w;
+    let layer = gid.z + frame.first_dispatch_layer;
     let texel = textureLoad(geometry, vec2<i32>(gid.xy), i32(layer), 0).x;
     if (texel == EMPTY_TEXEL) {
         return;
     }
-    let view = views[frame.views.x + layer];
-    let obj = view.info.x;
+    let view = views[frame.first_layer_view + layer];
+    let obj = view.object;
     let m = materials[obj];
     let ndc = vec2<f32>(
         (f32(gid.x) + 0.5) / f32(ws) * 2.0 - 1.0,
@@ -178,27 +178,27 @@ fn cs_main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let xo = layer_point(view, ndc, geometry_depth(texel));
     let no = geometry_normal(texel);
     let index = (layer * ws + gid.y) * ws + gid.x;
-    let camera = view.info.w == 1u;
-    let before = select(frame.seed.z, frame.views.z, camera);
+    let camera = view.layer_kind == LAYER_CAMERA;
+    let before = select(frame.frames_before, frame.camera_frames_before, camera);
     if (camera) {
         if (before > 0u) {
             if (unpack2x16float(accum[index].y).y == 0.0) {
                 return;
             }
-        } else if (fixed_layers_see(view.info.y, view.info.z, xo, no)) {
+        } else if (fixed_layers_see(view.object_first_layer, view.object_layers, xo, no)) {
             accum[index] = vec2<u32>(0u, 0u);
             return;
         }
     }
     // One key per texel and frame, from the seed: rotations differ per texel and per frame.
-    let key = pcg(index ^ pcg(frame.seed.x ^ pcg(frame.seed.y ^ pcg(before))));
+    let key = pcg(index ^ pcg(frame.seed_low ^ pcg(frame.seed_high ^ pcg(before))));
     var l = vec3<f32>(0.0);
-    for (var li = 0u; li < frame.counts.x; li += 1u) {
+    for (var li = 0u; li < frame.lights; li += 1u) {
         l += light_contribution(li, obj + 1u, m, xo, no, key);
     }
     // Running mean in half precision, of radiance / scale: mean += (x - mean) / (n + 1), n frames
     // before this one. The spare half is 1: the texel is in use.
-    l /= frame.params.z;
+    l /= frame.accumulation_scale;
     let n = f32(before);
     var mean = vec3<f32>(0.0);
     if (before > 0u) {

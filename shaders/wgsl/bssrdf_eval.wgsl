@@ -2,9 +2,10 @@
 // (lucent_engine::bssrdf::gpu) and benchmarks can time them. One invocation per case.
 
 #include "inc/bssrdf.wgsl"
+#include "inc/constants.wgsl"
 
-// One evaluation: material index and model (0 = directional, 1 = standard) ride in the vec3s'
-// padding.
+// One evaluation: material index and model (MODEL_DIRECTIONAL or MODEL_STANDARD) ride in the
+// vec3s' padding.
 struct EvalCase {
     xi: vec3<f32>,
     material: u32,
@@ -28,7 +29,7 @@ fn cs_main(@builtin(global_invocation_id) id: vec3<u32>) {
     let c = cases[i];
     let m = materials[c.material];
     var s: vec3<f32>;
-    if (c.model == 0u) {
+    if (c.model == MODEL_DIRECTIONAL) {
         s = sd_directional(m, c.xi, c.ni, c.wi.xyz, c.xo.xyz, c.no.xyz);
     } else {
         s = sd_standard(m, c.xi, c.xo.xyz);

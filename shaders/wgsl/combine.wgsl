@@ -23,25 +23,25 @@
 fn visibility(li: u32, x: vec3<f32>, n_l: f32) -> f32 {
     let light = lights[li];
     let face = light_face(light, x);
-    let lview = views[light.info.y + face];
+    let lview = views[light.first_view + face];
     let q = project(lview.view_proj, x);
     if (q.w <= 0.0) {
         return 1.0;
     }
-    let t = ndc_to_texel(q.xy, frame.size.z);
-    if (!in_map(t, frame.size.z)) {
+    let t = ndc_to_texel(q.xy, frame.light_size);
+    if (!in_map(t, frame.light_size)) {
         return 1.0;
     }
-    let s = textureLoad(lightmap_pos, t, i32(light.info.z + face), 0);
+    let s = textureLoad(lightmap_pos, t, i32(light.first_layer + face), 0);
     if (s.w == 0.0) {
         return 1.0;
     }
-    var texel = light.params.x;
-    if (light.info.x == 1u) {
-        texel *= length(x - light.dir.xyz) / light.params.y;
+    var texel = light.texel;
+    if (light.kind == LIGHT_POINT) {
+        texel *= length(x - light.dir.xyz) / light.focus_distance;
     }
     // Constant bias plus a slope term: a texel spans texel / cos of depth on a tilted surface.
-    let bias = frame.params.x + 2.0 * texel / max(n_l, 0.25);
+    let bias = frame.depth_bias + 2.0 * texel / max(n_l, 0.25);
     return select(0.0, 1.0, light_depth(light, lview, x) <= light_depth(light, lview, s.xyz) + bias);
 }
 
@@ -51,21 +51,21 @@ fn tap_radiance(layer: u32, t: vec2<i32>, w: f32) -> vec4<f32> {
     if (w <= 0.0) {
         return vec4<f32>(0.0);
     }
-    let ws = frame.size.w;
+    let ws = frame.radiance_size;
     let a = accum[(layer * ws + u32(t.y)) * ws + u32(t.x)];
     let spare = unpack2x16float(a.y);
     if (spare.y == 0.0) {
         return vec4<f32>(0.0);
     }
-    return vec4<f32>(w * vec3<f32>(unpack2x16float(a.x), spare.x) * frame.params.z, w);
+    return vec4<f32>(w * vec3<f32>(unpack2x16float(a.x), spare.x) * frame.accumulation_scale, w);
 }
 
 // The bilinearly interpolated accumulated radiance of one layer (view v) at x (rgb) and the
 // weight of the taps that hold x's surface (a), with a depth tolerance of `texels` texels
 // (layer_taps).
 fn layer_radiance(v: ViewRaw, layer: u32, x: vec3<f32>, texels: f32) -> vec4<f32> {
-    let ws = frame.size.w;
-    let taps = layer_taps(geometry, v, layer, x, ws, frame.params.x, texels);
+    let ws = frame.radiance_size;
+    let taps = layer_taps(geometry, v, layer, x, ws, frame.depth_bias, texels);
     if (all(taps.weight == vec4<f32>(0.0))) {
         return vec4<f32>(0.0);
     }
@@ -75,38 +75,34 @@ fn layer_radiance(v: ViewRaw, layer: u32, x: vec3<f32>, texels: f32) -> vec4<f32
         + tap_radiance(layer, taps.base + vec2<i32>(1, 1), taps.weight.w);
 }
 
-// Which layers gave a translucent pixel its subsurface light (the coverage target's codes,
-// counted by coverage.wgsl): the fixed layers, only the camera layer, or none (a hole).
-const SEEN_FIXED: u32 = 1u;
-const SEEN_CAMERA: u32 = 2u;
-const SEEN_NONE: u32 = 3u;
-
 struct Subsurface {
     radiance: vec3<f32>,
+    // Which layers gave the light (the coverage target's codes, counted by coverage.wgsl): the
+    // fixed layers (SEEN_FIXED), only the camera layer (SEEN_CAMERA) or none, a hole (SEEN_NONE).
     seen: u32,
 }
 
 // Average over the fixed radiance-map layers that see x (normal n); where none does, the
 // object's camera layer, which sees what the camera sees.
 fn subsurface(x: vec3<f32>, n: vec3<f32>) -> Subsurface {
-    let first = frame.views.x + object.info.z;
+    let first = frame.first_layer_view + object.first_layer;
     var sum = vec4<f32>(0.0);
-    for (var k = 0u; k < object.info.w; k += 1u) {
+    for (var k = 0u; k < object.layers; k += 1u) {
         let v = views[first + k];
         if (faces_layer(v, x, n)) {
-            sum += layer_radiance(v, object.info.z + k, x, 2.0);
+            sum += layer_radiance(v, object.first_layer + k, x, 2.0);
         }
     }
     if (sum.w > 0.0) {
         return Subsurface(sum.xyz / sum.w, SEEN_FIXED);
     }
-    let camera_view = views[frame.views.x + object.camera.x];
+    let camera_view = views[frame.first_layer_view + object.camera_layer];
     let texels = camera_layer_texels(camera_view, x, n);
-    let camera = layer_radiance(camera_view, object.camera.x, x, texels);
+    let camera = layer_radiance(camera_view, object.camera_layer, x, texels);
     if (camera.w > 0.0) {
         return Subsurface(camera.xyz / camera.w, SEEN_CAMERA);
     }
-    let near = camera_texels_around(camera_view, object.camera.x, x, texels);
+    let near = camera_texels_around(camera_view, object.camera_layer, x, texels);
     if (near.w > 0.0) {
         return Subsurface(near.xyz / near.w, SEEN_CAMERA);
     }
@@ -117,10 +113,10 @@ fn subsurface(x: vec3<f32>, n: vec3<f32>) -> Subsurface {
 // projection: for parts thinner than a texel (horns, claws), whose pixel centre the camera hits
 // while the four nearest texel centres miss them.
 fn camera_texels_around(v: ViewRaw, layer: u32, x: vec3<f32>, texels: f32) -> vec4<f32> {
-    let ws = frame.size.w;
+    let ws = frame.radiance_size;
     let q = project(v.view_proj, x);
     let depth = layer_depth(v, x);
-    let bias = (frame.params.x + texels * v.axis.w) / v.extent.x;
+    let bias = (frame.depth_bias + texels * v.texel) / v.depth_range;
     let f = vec2<f32>(q.x * 0.5 + 0.5, 0.5 - q.y * 0.5) * f32(ws) - vec2<f32>(0.5);
     let base = vec2<i32>(floor(f)) - vec2<i32>(1);
     var sum = vec4<f32>(0.0);
@@ -133,7 +129,7 @@ fn camera_texels_around(v: ViewRaw, layer: u32, x: vec3<f32>, texels: f32) -> ve
 
 struct CombineOut {
     @location(0) colour: vec4<f32>,
-    // 0 for opaque objects and the background, else SEEN_FIXED, SEEN_CAMERA or SEEN_NONE.
+    // SEEN_OPAQUE for opaque objects and the background, else Subsurface.seen.
     @location(1) seen: u32,
 }
 
@@ -141,7 +137,7 @@ struct CombineOut {
 fn fs_main(in: VertexOut, @builtin(front_facing) front: bool) -> CombineOut {
     let x = in.world;
     var n = normalize(in.normal);
-    let wo = normalize(view.eye.xyz - x);
+    let wo = normalize(view.eye - x);
     // The back of a triangle (an open mesh seen from behind) is shaded with the normal turned
     // towards the viewer, unless the vertex normal already faces the viewer: then the triangle's
     // winding is inverted (scanned meshes have such triangles at non-manifold edges) and turning
@@ -150,15 +146,14 @@ fn fs_main(in: VertexOut, @builtin(front_facing) front: bool) -> CombineOut {
         n = -n;
     }
     var colour = vec3<f32>(0.0);
-    var seen = 0u;
-    let translucent = object.info.y == 1u;
+    var seen = SEEN_OPAQUE;
+    let translucent = object.kind == OBJECT_TRANSLUCENT;
     if (translucent) {
-        let eta = object.surface.x;
-        let s = subsurface(x, n);
-        colour = fresnel_t(clamp(dot(n, wo), 0.0, 1.0), eta) * s.radiance;
+                let s = subsurface(x, n);
+        colour = fresnel_t(clamp(dot(n, wo), 0.0, 1.0), object.eta) * s.radiance;
         seen = s.seen;
     }
-    for (var li = 0u; li < frame.counts.x; li += 1u) {
+    for (var li = 0u; li < frame.lights; li += 1u) {
         let inc = incident(lights[li], x);
         let n_l = dot(n, inc.wl);
         if (n_l <= 0.0) {
@@ -166,9 +161,9 @@ fn fs_main(in: VertexOut, @builtin(front_facing) front: bool) -> CombineOut {
         }
         let lit = inc.e * n_l * visibility(li, x, n_l);
         if (translucent) {
-            colour += specular(n, wo, inc.wl, object.surface.y, object.surface.x) * lit;
+            colour += specular(n, wo, inc.wl, object.roughness, object.eta) * lit;
         } else {
-            colour += lambert(object.surface.xyz) * lit;
+            colour += lambert(object.albedo) * lit;
         }
     }
     return CombineOut(vec4<f32>(colour, 1.0), seen);
@@ -213,12 +208,12 @@ fn sample_background(uv: vec2<f32>) -> vec3<f32> {
 
 @fragment
 fn fs_background(in: BackgroundOut) -> CombineOut {
-    if (frame.seed.w == 0u) {
-        return CombineOut(vec4<f32>(frame.background.xyz, 1.0), 0u);
+    if ((frame.flags & FRAME_BACKGROUND_MAP) == 0u) {
+        return CombineOut(vec4<f32>(frame.background.xyz, 1.0), SEEN_OPAQUE);
     }
-    let ndc = vec2<f32>(in.clip.x / f32(frame.size.x) * 2.0 - 1.0, 1.0 - in.clip.y / f32(frame.size.y) * 2.0);
+    let ndc = vec2<f32>(in.clip.x / f32(frame.width) * 2.0 - 1.0, 1.0 - in.clip.y / f32(frame.height) * 2.0);
     let camera = views[0];
     let far = unproject(camera.inv_view_proj, vec3<f32>(ndc, 0.5));
-    let d = normalize(far - camera.eye.xyz);
-    return CombineOut(vec4<f32>(sample_background(direction_to_uv(d)), 1.0), 0u);
+    let d = normalize(far - camera.eye);
+    return CombineOut(vec4<f32>(sample_background(direction_to_uv(d)), 1.0), SEEN_OPAQUE);
 }

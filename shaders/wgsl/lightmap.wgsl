@@ -11,7 +11,7 @@ struct LightMapOut {
 @fragment
 fn fs_main(in: VertexOut) -> LightMapOut {
     var out: LightMapOut;
-    out.position_id = vec4<f32>(in.world, f32(object.info.x));
+    out.position_id = vec4<f32>(in.world, f32(object.id));
     out.normal = pack_normal(normalize(in.normal));
     return out;
 }

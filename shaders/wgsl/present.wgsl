@@ -1,21 +1,31 @@
 // The player's presentation pass (lucent_engine::gpu::present): draws one of the renderer's
 // images into a rectangle of the window's surface.
-//   mode 0: the final linear HDR image, tone mapped like every other Lucent image;
-//   mode 1: a light map layer: the stored surface normal as colour, black where no surface;
-//   mode 2: a radiance map layer: the accumulated radiance, tone mapped, black where empty.
+//   PRESENT_FINAL: the final linear HDR image, tone mapped like every other Lucent image;
+//   PRESENT_LIGHT_MAP: a light map layer: the stored surface normal as colour, black where no surface;
+//   PRESENT_RADIANCE_MAP: a radiance map layer: the accumulated radiance, tone mapped, black where empty.
 // The rectangle is set with the pass viewport; fragments map to source texels by nearest
 // neighbour, so what is shown is exactly what is stored.
 
 #include "inc/frame.wgsl"
 #include "inc/tonemap.wgsl"
 
+// The twin of lucent_engine::gpu::present::PresentRaw.
 struct PresentRaw {
     // Target rectangle in framebuffer pixels: (x, y, width, height).
     rect: vec4<f32>,
-    // (source width, source height, mode, layer)
-    source: vec4<u32>,
-    // (exposure, tone map gamma, tone map kind as f32, 1 if the target re-encodes to sRGB)
-    params: vec4<f32>,
+    // Size of the source image or layer in texels.
+    source_width: u32,
+    source_height: u32,
+    // PRESENT_FINAL, PRESENT_LIGHT_MAP or PRESENT_RADIANCE_MAP, and the layer shown.
+    mode: u32,
+    layer: u32,
+    exposure: f32,
+    // Gamma of TONE_MAP_EXPONENTIAL.
+    gamma: f32,
+    // TONE_MAP_EXPONENTIAL or TONE_MAP_SRGB.
+    tone_map: u32,
+    // 1 if the target re-encodes to sRGB on write.
+    srgb_target: u32,
 }
 
 @group(0) @binding(0) var<uniform> p: PresentRaw;
@@ -42,24 +52,23 @@ fn srgb_decode(c: f32) -> f32 {
 
 fn display(rgb: vec3<f32>) -> vec4<f32> {
     var v = rgb;
-    if (p.params.w > 0.5) {
+    if (p.srgb_target == 1u) {
         v = vec3<f32>(srgb_decode(v.x), srgb_decode(v.y), srgb_decode(v.z));
     }
     return vec4<f32>(v, 1.0);
 }
 
 fn tone(rgb: vec3<f32>) -> vec3<f32> {
-    return tonemap(rgb, p.params.x, u32(p.params.z), p.params.y);
+    return tonemap(rgb, p.exposure, p.tone_map, p.gamma);
 }
 
 @fragment
 fn fs_main(@builtin(position) pos: vec4<f32>) -> @location(0) vec4<f32> {
     let local = (pos.xy - p.rect.xy) / p.rect.zw;
-    let size = vec2<f32>(p.source.xy);
+    let size = vec2<f32>(f32(p.source_width), f32(p.source_height));
     let t = vec2<i32>(clamp(floor(local * size), vec2<f32>(0.0), size - 1.0));
-    let mode = p.source.z;
-    let layer = i32(p.source.w);
-    if (mode == 1u) {
+    let layer = i32(p.layer);
+    if (p.mode == PRESENT_LIGHT_MAP) {
         let pos_id = textureLoad(lightmap_pos, t, layer, 0);
         if (pos_id.w < 0.5) {
             return display(vec3<f32>(0.0));
@@ -67,11 +76,11 @@ fn fs_main(@builtin(position) pos: vec4<f32>) -> @location(0) vec4<f32> {
         let n = unpack_normal(textureLoad(lightmap_normal, t, layer, 0).x);
         return display(n * 0.5 + 0.5);
     }
-    if (mode == 2u) {
+    if (p.mode == PRESENT_RADIANCE_MAP) {
         if (textureLoad(geometry, t, layer, 0).x == EMPTY_TEXEL) {
             return display(vec3<f32>(0.0));
         }
-        let ws = p.source.x;
+        let ws = p.source_width;
         let a = accum[(u32(layer) * ws + u32(t.y)) * ws + u32(t.x)];
         let l = vec3<f32>(unpack2x16float(a.x), unpack2x16float(a.y).x);
         return display(tone(l));

@@ -593,7 +593,7 @@ fn agrees_with_the_reference_renderer() {
 fn wgsl_shading_matches_the_cpu_twin() {
     use glam::Vec3;
     use lucent_engine::extract::LightData;
-    use lucent_engine::gpu::raw::LightRaw;
+    use lucent_engine::gpu::raw::{LightRaw, constants};
     use lucent_engine::gpu::twin::{ShadingCaseRaw, eval_shading};
     use lucent_engine::shading;
     let mut state = 0x2545_f491_4f6c_dd1du64;
@@ -627,10 +627,16 @@ fn wgsl_shading_matches_the_cpu_twin() {
                     irradiance: colour,
                 }),
                 LightRaw {
-                    info: [0; 4],
+                    kind: constants::LIGHT_DIRECTIONAL,
+                    first_view: 0,
+                    first_layer: 0,
+                    faces: 1,
                     dir: d.extend(0.0).to_array(),
                     colour: colour.extend(0.0).to_array(),
-                    params: [0.0; 4],
+                    texel: 0.0,
+                    focus_distance: 0.0,
+                    samples: 0,
+                    pad0: 0.0,
                 },
             )
         } else {
@@ -641,10 +647,16 @@ fn wgsl_shading_matches_the_cpu_twin() {
                     intensity: colour,
                 }),
                 LightRaw {
-                    info: [1, 0, 0, 0],
+                    kind: constants::LIGHT_POINT,
+                    first_view: 0,
+                    first_layer: 0,
+                    faces: 1,
                     dir: p.extend(1.0).to_array(),
                     colour: colour.extend(0.0).to_array(),
-                    params: [0.0; 4],
+                    texel: 0.0,
+                    focus_distance: 0.0,
+                    samples: 0,
+                    pad0: 0.0,
                 },
             )
         };

@@ -5,9 +5,8 @@ use super::MaterialRaw;
 use crate::gpu::context::{GpuContext, GpuError};
 use crate::gpu::twin::EvalPass;
 
-/// Which dipole a case evaluates (the shader's `model` field).
-pub const MODEL_DIRECTIONAL: u32 = 0;
-pub const MODEL_STANDARD: u32 = 1;
+/// Which dipole a case evaluates (the shader's `model` field; `gpu::raw::model_code`).
+pub use lucent_shaders::constants::{MODEL_DIRECTIONAL, MODEL_STANDARD};
 
 /// One evaluation, laid out as `struct EvalCase` in the shader (vec3 + u32 share 16 bytes).
 #[repr(C)]
@@ -42,7 +41,7 @@ impl GpuEvaluator {
         }
         let pass = EvalPass::new(
             ctx,
-            "bssrdf_eval.wgsl",
+            lucent_shaders::Shader::BssrdfEval,
             &[bytemuck::cast_slice(materials), bytemuck::cast_slice(cases)],
             cases.len(),
             16,

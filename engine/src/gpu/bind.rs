@@ -7,13 +7,14 @@ use super::raw::{SLOT, SceneRaw};
 use super::targets::Targets;
 use super::timing::Profiler;
 use crate::extract::FrameData;
+use lucent_shaders::Shader;
 use std::num::NonZeroU64;
 
-/// A shader module from a file of `shaders/wgsl/` with its includes expanded.
-pub fn shader(device: &wgpu::Device, name: &str) -> wgpu::ShaderModule {
+/// A shader module from a pass file of `shaders/wgsl/` with its includes expanded.
+pub fn shader(device: &wgpu::Device, shader: Shader) -> wgpu::ShaderModule {
     device.create_shader_module(wgpu::ShaderModuleDescriptor {
-        label: Some(name),
-        source: wgpu::ShaderSource::Wgsl(lucent_shaders::compose(name).into()),
+        label: Some(shader.file()),
+        source: wgpu::ShaderSource::Wgsl(lucent_shaders::compose(shader).into()),
     })
 }
 
@@ -126,13 +127,14 @@ pub fn view(binding: u32, v: &wgpu::TextureView) -> wgpu::BindGroupEntry<'_> {
     }
 }
 
-/// A compute pipeline for entry point `cs_main` of shader file `name`, with one bind group.
+/// A compute pipeline for entry point `cs_main` of a shader, with one bind group.
 pub fn compute_pipeline(
     device: &wgpu::Device,
-    name: &str,
+    source: Shader,
     layout: &wgpu::BindGroupLayout,
 ) -> wgpu::ComputePipeline {
-    let module = shader(device, name);
+    let module = shader(device, source);
+    let name = source.file();
     let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
         label: Some(name),
         bind_group_layouts: &[Some(layout)],

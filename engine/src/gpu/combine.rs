@@ -5,6 +5,7 @@
 
 use super::bind::{self, Inputs, clear_colour, mesh_pipeline, shader, slots, target};
 use super::targets::{COVERAGE, HDR, Targets};
+use super::timing::Pass;
 
 pub struct CombinePass {
     objects: wgpu::RenderPipeline,
@@ -27,7 +28,7 @@ impl CombinePass {
                 bind::texture(6, f, bind::FLOAT, bind::PLAIN),
             ],
         });
-        let module = shader(device, "combine.wgsl");
+        let module = shader(device, lucent_shaders::Shader::Combine);
         let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("combine"),
             bind_group_layouts: &[Some(draw), Some(&layout)],
@@ -108,7 +109,7 @@ impl CombinePass {
                 clear_colour(&targets.coverage, wgpu::Color::TRANSPARENT),
             ],
             depth_stencil_attachment: Some(bind::clear_depth(&targets.camera_depth)),
-            timestamp_writes: timing.and_then(|t| t.render(3, true, true)),
+            timestamp_writes: timing.and_then(|t| t.render(Pass::Combine, true, true)),
             ..Default::default()
         });
         pass.set_bind_group(0, draw, &slots(0, 0));

@@ -67,7 +67,7 @@ impl CoveragePass {
                 bind::storage(1, c, false),
             ],
         });
-        let pipeline = bind::compute_pipeline(device, "coverage.wgsl", &layout);
+        let pipeline = bind::compute_pipeline(device, lucent_shaders::Shader::Coverage, &layout);
         CoveragePass { pipeline, layout }
     }
 

@@ -4,6 +4,7 @@
 
 use super::bind::{Inputs, clear_colour, clear_depth, mesh_pipeline, shader, slots, target};
 use super::targets::{LIGHTMAP_NORMAL, LIGHTMAP_POSITION};
+use super::timing::Pass;
 
 pub struct LightMapPass {
     pipeline: wgpu::RenderPipeline,
@@ -11,7 +12,7 @@ pub struct LightMapPass {
 
 impl LightMapPass {
     pub fn new(device: &wgpu::Device, draw: &wgpu::BindGroupLayout) -> LightMapPass {
-        let module = shader(device, "lightmap.wgsl");
+        let module = shader(device, lucent_shaders::Shader::Lightmap);
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("light map"),
             bind_group_layouts: &[Some(draw)],
@@ -41,10 +42,7 @@ impl LightMapPass {
         let maps: Vec<(u32, u32)> = scene
             .lights
             .iter()
-            .flat_map(|l| {
-                let [_, view, layer, faces] = l.info;
-                (0..faces).map(move |f| (view + f, layer + f))
-            })
+            .flat_map(|l| (0..l.faces).map(move |f| (l.first_view + f, l.first_layer + f)))
             .collect();
         let n = maps.len();
         for (li, &(view, layer)) in maps.iter().enumerate() {
@@ -61,7 +59,8 @@ impl LightMapPass {
                     ),
                 ],
                 depth_stencil_attachment: Some(clear_depth(&targets.lightmap_depth)),
-                timestamp_writes: timing.and_then(|t| t.render(0, li == 0, li + 1 == n)),
+                timestamp_writes: timing
+                    .and_then(|t| t.render(Pass::LightMaps, li == 0, li + 1 == n)),
                 ..Default::default()
             });
             pass.set_pipeline(&self.pipeline);

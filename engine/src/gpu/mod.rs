@@ -10,6 +10,8 @@ mod bind;
 mod combine;
 pub mod context;
 pub mod coverage;
+#[cfg(test)]
+mod layout_tests;
 mod lightmap;
 pub mod memory;
 mod mesh;

@@ -7,6 +7,8 @@
 //! and the uniform is written only when what it holds changes.
 
 use lucent_formats::scene::ToneMap;
+use lucent_shaders::Shader;
+use lucent_shaders::constants::{PRESENT_FINAL, PRESENT_LIGHT_MAP, PRESENT_RADIANCE_MAP};
 
 /// What to show.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -47,12 +49,22 @@ pub struct Params {
     pub rect: [f32; 4],
 }
 
+/// The uniform of one draw (`PresentRaw` in `present.wgsl`).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
-struct PresentRaw {
-    rect: [f32; 4],
-    source: [u32; 4],
-    params: [f32; 4],
+pub(super) struct PresentRaw {
+    pub rect: [f32; 4],
+    pub source_width: u32,
+    pub source_height: u32,
+    /// `PRESENT_FINAL`, `PRESENT_LIGHT_MAP` or `PRESENT_RADIANCE_MAP`.
+    pub mode: u32,
+    pub layer: u32,
+    pub exposure: f32,
+    pub gamma: f32,
+    /// `TONE_MAP_EXPONENTIAL` or `TONE_MAP_SRGB` ([`crate::tonemap::gpu_params`]).
+    pub tone_map: u32,
+    /// 1 where the target re-encodes to sRGB on write.
+    pub srgb_target: u32,
 }
 
 /// The presentation pass.
@@ -68,11 +80,7 @@ pub struct Present {
 impl Present {
     /// A pass drawing into targets of `format` (a surface format).
     pub fn new(device: &wgpu::Device, format: wgpu::TextureFormat) -> Present {
-        let source = lucent_shaders::compose("present.wgsl");
-        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("present"),
-            source: wgpu::ShaderSource::Wgsl(source.into()),
-        });
+        let module = super::bind::shader(device, Shader::Present);
         let texture = |binding, sample_type, view_dimension| wgpu::BindGroupLayoutEntry {
             binding,
             visibility: wgpu::ShaderStages::FRAGMENT,
@@ -207,21 +215,26 @@ impl Present {
             });
             self.bound = Some((inputs.clone(), group));
         }
-        let (mode, layer, (sw, sh)) = match params.view {
-            View::Final => (0, 0, inputs.hdr_size),
-            View::LightMap(l) => (1, l, (inputs.light_size, inputs.light_size)),
-            View::RadianceMap(l) => (2, l, (inputs.radiance_size, inputs.radiance_size)),
+        let (mode, layer, (source_width, source_height)) = match params.view {
+            View::Final => (PRESENT_FINAL, 0, inputs.hdr_size),
+            View::LightMap(l) => (PRESENT_LIGHT_MAP, l, (inputs.light_size, inputs.light_size)),
+            View::RadianceMap(l) => (
+                PRESENT_RADIANCE_MAP,
+                l,
+                (inputs.radiance_size, inputs.radiance_size),
+            ),
         };
-        let (kind, gamma) = crate::tonemap::gpu_params(params.tone_map);
+        let (tone_map, gamma) = crate::tonemap::gpu_params(params.tone_map);
         let raw = PresentRaw {
             rect: params.rect,
-            source: [sw, sh, mode, layer],
-            params: [
-                params.exposure,
-                gamma,
-                kind as f32,
-                if self.srgb_target { 1.0 } else { 0.0 },
-            ],
+            source_width,
+            source_height,
+            mode,
+            layer,
+            exposure: params.exposure,
+            gamma,
+            tone_map,
+            srgb_target: self.srgb_target as u32,
         };
         if self.written != Some(raw) {
             queue.write_buffer(&self.uniform, 0, bytemuck::bytes_of(&raw));

@@ -6,15 +6,16 @@
 
 use super::bind::{self, Inputs, clear_colour, clear_depth, mesh_pipeline, shader, slots, target};
 use super::targets::{GEOMETRY, Targets};
-use super::timing::Profiler;
+use super::timing::{Pass, Profiler};
+use lucent_shaders::constants::{EMPTY_TEXEL, OBJECT_TRANSLUCENT};
 
 pub struct GeometryPass {
     pipeline: wgpu::RenderPipeline,
 }
 
-/// Clear value of geometry texels no surface covers (`EMPTY_TEXEL` in `inc/frame.wgsl`).
+/// Clear value of geometry texels no surface covers.
 const EMPTY: wgpu::Color = wgpu::Color {
-    r: u32::MAX as f64,
+    r: EMPTY_TEXEL as f64,
     g: 0.0,
     b: 0.0,
     a: 0.0,
@@ -22,7 +23,7 @@ const EMPTY: wgpu::Color = wgpu::Color {
 
 impl GeometryPass {
     pub fn new(device: &wgpu::Device, draw: &wgpu::BindGroupLayout) -> GeometryPass {
-        let module = shader(device, "radiance_geometry.wgsl");
+        let module = shader(device, lucent_shaders::Shader::RadianceGeometry);
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("radiance geometry"),
             bind_group_layouts: &[Some(draw)],
@@ -56,11 +57,11 @@ impl GeometryPass {
         } = *inputs;
         let first_view = scene.first_layer_view;
         for (i, o) in scene.objects.iter().enumerate() {
-            let [_, kind, first, count] = o.info;
-            if kind != 1 {
+            if o.kind != OBJECT_TRANSLUCENT {
                 continue;
             }
-            let object_layers = (first..first + count).chain([o.camera[0]]);
+            let fixed = o.first_layer..o.first_layer + o.layers;
+            let object_layers = fixed.chain([o.camera_layer]);
             for layer in object_layers.filter(|l| layers.contains(l)) {
                 let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                     label: Some("radiance geometry"),
@@ -69,8 +70,13 @@ impl GeometryPass {
                         EMPTY,
                     )],
                     depth_stencil_attachment: Some(clear_depth(&targets.geometry_depth)),
-                    timestamp_writes: timing
-                        .and_then(|t| t.render(1, layer == layers.start, layer + 1 == layers.end)),
+                    timestamp_writes: timing.and_then(|t| {
+                        t.render(
+                            Pass::RadianceGeometry,
+                            layer == layers.start,
+                            layer + 1 == layers.end,
+                        )
+                    }),
                     ..Default::default()
                 });
                 pass.set_pipeline(&self.pipeline);
@@ -106,7 +112,7 @@ impl AccumulatePass {
                 bind::storage(9, c, false),
             ],
         });
-        let pipeline = bind::compute_pipeline(device, "accumulate.wgsl", &layout);
+        let pipeline = bind::compute_pipeline(device, lucent_shaders::Shader::Accumulate, &layout);
         AccumulatePass { pipeline, layout }
     }
 
@@ -143,7 +149,7 @@ impl AccumulatePass {
         }
         let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
             label: Some("accumulate"),
-            timestamp_writes: timing.map(|t| t.compute(2)),
+            timestamp_writes: timing.map(|t| t.compute(Pass::Accumulate)),
         });
         pass.set_pipeline(&self.pipeline);
         pass.set_bind_group(0, group, &[]);

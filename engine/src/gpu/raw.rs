@@ -8,24 +8,53 @@
 use crate::bssrdf::MaterialRaw;
 use crate::extract::{CameraData, FrameData, LightData, ObjectKind};
 use glam::{Mat4, Vec3};
+use lucent_formats::scene::BssrdfModel;
+/// The kind and flag codes the structs below carry (defined with their WGSL twins).
+pub use lucent_shaders::constants;
+use lucent_shaders::constants::{
+    LAYER_CAMERA, LAYER_FIXED, LIGHT_DIRECTIONAL, LIGHT_POINT, MODEL_DIRECTIONAL, MODEL_STANDARD,
+    OBJECT_OPAQUE, OBJECT_TRANSLUCENT, VIEW_ORTHOGRAPHIC, VIEW_PERSPECTIVE,
+};
 
 /// Global constants of one frame (see `FrameRaw` in `inc/frame.wgsl`).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct FrameRaw {
-    /// (output width, output height, W_l, W_s)
-    pub size: [u32; 4],
-    /// (lights, samples N, pattern points M, model: 0 directional, 1 standard)
-    pub counts: [u32; 4],
-    /// (seed low bits, seed high bits, frames accumulated before this one, background map bound)
-    pub seed: [u32; 4],
-    /// (depth bias in scene units, disk radius in units of 1 / sigma, accumulation scale, 0):
-    /// the radiance maps hold radiance / scale in half floats (see [`accumulation_scale`]).
-    pub params: [f32; 4],
+    /// Output size in pixels.
+    pub width: u32,
+    pub height: u32,
+    /// W_l and W_s in texels.
+    pub light_size: u32,
+    pub radiance_size: u32,
+    pub lights: u32,
+    /// N per texel per light.
+    pub samples: u32,
+    /// M, the points of the disk pattern.
+    pub pattern_points: u32,
+    /// [`model_code`] of the dipole.
+    pub model: u32,
+    pub seed_low: u32,
+    pub seed_high: u32,
+    /// Frames accumulated in the fixed layers before this one.
+    pub frames_before: u32,
+    /// `FRAME_BACKGROUND_MAP` where an environment map is bound.
+    pub flags: u32,
+    /// Depth bias in scene units.
+    pub depth_bias: f32,
+    /// Disk radius in units of 1 / sigma ([`DISK_RADIUS_SIGMAS`]).
+    pub disk_radius: f32,
+    /// The radiance maps hold radiance / scale in half floats (see [`accumulation_scale`]).
+    pub accumulation_scale: f32,
+    pub pad0: f32,
+    /// Linear RGB, w = 1.
     pub background: [f32; 4],
-    /// (index of the first radiance-layer view, light-map layers, frames accumulated in the
-    /// camera layers before this one, first layer of the accumulation dispatch)
-    pub views: [u32; 4],
+    /// Index in the view table of the first radiance-layer view.
+    pub first_layer_view: u32,
+    pub light_layers: u32,
+    /// Frames accumulated in the camera layers before this one.
+    pub camera_frames_before: u32,
+    /// First layer of the accumulation dispatch.
+    pub first_dispatch_layer: u32,
 }
 
 /// A camera, light-map or radiance-layer view; 256 bytes so that one buffer serves as a
@@ -35,15 +64,23 @@ pub struct FrameRaw {
 pub struct ViewRaw {
     pub view_proj: [[f32; 4]; 4],
     pub inv_view_proj: [[f32; 4]; 4],
-    /// Eye position (w = 1 for perspective views, 0 for orthographic ones).
-    pub eye: [f32; 4],
-    /// Unit viewing direction; w = world units per texel at the view's focus.
-    pub axis: [f32; 4],
-    /// Radiance layers: (object index, the object's first fixed layer, its K, 1 for the camera
-    /// layer and 0 for a fixed one).
-    pub info: [u32; 4],
-    /// (far - near, near: distances along `axis` from the eye, in world units, 0, 0)
-    pub extent: [f32; 4],
+    pub eye: [f32; 3],
+    /// `VIEW_ORTHOGRAPHIC` or `VIEW_PERSPECTIVE`.
+    pub projection: u32,
+    /// Unit viewing direction.
+    pub axis: [f32; 3],
+    /// World units per texel at the view's focus.
+    pub texel: f32,
+    /// Radiance layers: the object's index, its first fixed layer and its K.
+    pub object: u32,
+    pub object_first_layer: u32,
+    pub object_layers: u32,
+    /// `LAYER_FIXED` or `LAYER_CAMERA`.
+    pub layer_kind: u32,
+    /// far - near and near: distances along `axis` from the eye, in world units.
+    pub depth_range: f32,
+    pub near: f32,
+    pub pad0: [f32; 2],
     pub pad: [[f32; 4]; 4],
 }
 
@@ -52,27 +89,52 @@ pub struct ViewRaw {
 #[derive(Debug, Clone, Copy, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct ObjectRaw {
     pub model: [[f32; 4]; 4],
-    /// (object id = index + 1, kind: 0 opaque 1 translucent, first radiance layer, layer count K)
-    pub info: [u32; 4],
-    /// Opaque: albedo. Translucent: (eta, roughness, 0, 0).
-    pub surface: [f32; 4],
-    /// (the translucent object's camera layer, 0, 0, 0)
-    pub camera: [u32; 4],
+    /// Index + 1 (0 marks an empty light-map texel).
+    pub id: u32,
+    /// `OBJECT_OPAQUE` or `OBJECT_TRANSLUCENT`.
+    pub kind: u32,
+    /// Translucent: the first fixed radiance layer and K.
+    pub first_layer: u32,
+    pub layers: u32,
+    /// Opaque: the albedo.
+    pub albedo: [f32; 3],
+    /// Translucent: the camera layer.
+    pub camera_layer: u32,
+    /// Translucent: relative index of refraction and GGX roughness.
+    pub eta: f32,
+    pub roughness: f32,
+    pub pad0: [f32; 2],
     pub pad: [[f32; 4]; 9],
 }
 
-/// A light: kind 0 directional (`dir` towards the light, `colour` irradiance), kind 1 point
+/// A light: `LIGHT_DIRECTIONAL` (`dir` towards the light, `colour` irradiance) or `LIGHT_POINT`
 /// (`dir` = position, `colour` = intensity).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct LightRaw {
-    /// (kind, first view index, first light-map layer, faces: 1, or 6 for a cube map)
-    pub info: [u32; 4],
+    pub kind: u32,
+    /// Its first view in the view table and its first light-map layer.
+    pub first_view: u32,
+    pub first_layer: u32,
+    /// 1, or 6 for a cube map.
+    pub faces: u32,
     pub dir: [f32; 4],
     pub colour: [f32; 4],
-    /// (light-map texel size in world units at the focus, distance to the focus, samples per
-    /// texel for this light: N, or its share of N for an environment's lights, 0)
-    pub params: [f32; 4],
+    /// Light-map texel size in world units at the focus.
+    pub texel: f32,
+    /// Distance to the focus.
+    pub focus_distance: f32,
+    /// Samples per texel for this light: N, or its share of N for an environment's lights.
+    pub samples: u32,
+    pub pad0: f32,
+}
+
+/// The shaders' code of a dipole model (`FrameRaw.model`, the BSSRDF evaluator's cases).
+pub fn model_code(model: BssrdfModel) -> u32 {
+    match model {
+        BssrdfModel::Directional => MODEL_DIRECTIONAL,
+        BssrdfModel::Standard => MODEL_STANDARD,
+    }
 }
 
 /// Byte stride of views and objects in their buffers (the dynamic-offset alignment).
@@ -94,10 +156,10 @@ pub fn accumulation_scale(scene: &SceneRaw) -> f32 {
         .iter()
         .map(|l| {
             let c = l.colour[0].max(l.colour[1]).max(l.colour[2]);
-            if l.info[0] == 0 {
+            if l.kind == LIGHT_DIRECTIONAL {
                 c
             } else {
-                c / (l.params[1] * l.params[1]).max(1e-30)
+                c / (l.focus_distance * l.focus_distance).max(1e-30)
             }
         })
         .fold(0.0f32, f32::max)
@@ -192,13 +254,21 @@ fn view_raw(view_proj: Mat4, f: Frustum) -> ViewRaw {
     ViewRaw {
         view_proj: view_proj.to_cols_array_2d(),
         inv_view_proj: view_proj.inverse().to_cols_array_2d(),
-        eye: f
-            .eye
-            .extend(if f.perspective { 1.0 } else { 0.0 })
-            .to_array(),
-        axis: f.axis.extend(f.texel).to_array(),
-        info: [0; 4],
-        extent: [f.far - f.near, f.near, 0.0, 0.0],
+        eye: f.eye.to_array(),
+        projection: if f.perspective {
+            VIEW_PERSPECTIVE
+        } else {
+            VIEW_ORTHOGRAPHIC
+        },
+        axis: f.axis.to_array(),
+        texel: f.texel,
+        object: 0,
+        object_first_layer: 0,
+        object_layers: 0,
+        layer_kind: LAYER_FIXED,
+        depth_range: f.far - f.near,
+        near: f.near,
+        pad0: [0.0; 2],
         pad: [[0.0; 4]; 4],
     }
 }
@@ -364,15 +434,21 @@ pub fn build(frame: &FrameData, mesh_bounds: &[(Vec3, Vec3)]) -> SceneRaw {
     for (l, &group) in frame.lights.iter().zip(&frame.light_groups) {
         let view_index = views.len() as u32;
         // This light's share of the N samples per texel (an environment's lights split them).
-        let samples = s.samples.div_ceil(group.max(1)).max(1) as f32;
+        let samples = s.samples.div_ceil(group.max(1)).max(1);
         match l {
             LightData::Directional(d) => {
                 let v = ortho_view(scene, d.direction, s.light_size);
                 lights.push(LightRaw {
-                    info: [0, view_index, light_layers, 1],
+                    kind: LIGHT_DIRECTIONAL,
+                    first_view: view_index,
+                    first_layer: light_layers,
+                    faces: 1,
                     dir: d.direction.extend(0.0).to_array(),
                     colour: d.irradiance.extend(0.0).to_array(),
-                    params: [v.axis[3], 0.0, samples, 0.0],
+                    texel: v.texel,
+                    focus_distance: 0.0,
+                    samples,
+                    pad0: 0.0,
                 });
                 views.push(v);
                 light_layers += 1;
@@ -380,10 +456,16 @@ pub fn build(frame: &FrameData, mesh_bounds: &[(Vec3, Vec3)]) -> SceneRaw {
             LightData::Point(p) => {
                 let (faces, dist) = point_views(p.position, scene, s.light_size);
                 lights.push(LightRaw {
-                    info: [1, view_index, light_layers, faces.len() as u32],
+                    kind: LIGHT_POINT,
+                    first_view: view_index,
+                    first_layer: light_layers,
+                    faces: faces.len() as u32,
                     dir: p.position.extend(1.0).to_array(),
                     colour: p.intensity.extend(0.0).to_array(),
-                    params: [faces[0].axis[3], dist, samples, 0.0],
+                    texel: faces[0].texel,
+                    focus_distance: dist,
+                    samples,
+                    pad0: 0.0,
                 });
                 light_layers += faces.len() as u32;
                 views.extend(faces);
@@ -397,27 +479,38 @@ pub fn build(frame: &FrameData, mesh_bounds: &[(Vec3, Vec3)]) -> SceneRaw {
     for (i, o) in frame.objects.iter().enumerate() {
         let mut raw = ObjectRaw {
             model: o.model.to_cols_array_2d(),
-            info: [i as u32 + 1, 0, 0, 0],
-            surface: [0.0; 4],
-            camera: [0; 4],
+            id: i as u32 + 1,
+            kind: OBJECT_OPAQUE,
+            first_layer: 0,
+            layers: 0,
+            albedo: [0.0; 3],
+            camera_layer: 0,
+            eta: 0.0,
+            roughness: 0.0,
+            pad0: [0.0; 2],
             pad: [[0.0; 4]; 9],
         };
         match &o.kind {
             ObjectKind::Opaque(op) => {
-                raw.surface = op.albedo.extend(0.0).to_array();
+                raw.albedo = op.albedo.to_array();
                 materials.push(bytemuck::Zeroable::zeroed());
             }
             ObjectKind::Translucent {
                 material,
                 directions,
             } => {
-                raw.info = [i as u32 + 1, 1, layers, directions.len() as u32];
-                raw.surface = [material.medium.eta, material.roughness, 0.0, 0.0];
-                materials.push(MaterialRaw::new(&material.medium));
                 let k = directions.len() as u32;
+                raw.kind = OBJECT_TRANSLUCENT;
+                raw.first_layer = layers;
+                raw.layers = k;
+                raw.eta = material.medium.eta;
+                raw.roughness = material.roughness;
+                materials.push(MaterialRaw::new(&material.medium));
                 for d in directions {
                     let mut v = ortho_view(spheres[i], *d, s.radiance_size);
-                    v.info = [i as u32, layers, k, 0];
+                    v.object = i as u32;
+                    v.object_first_layer = layers;
+                    v.object_layers = k;
                     views.push(v);
                 }
                 layers += k;
@@ -428,13 +521,16 @@ pub fn build(frame: &FrameData, mesh_bounds: &[(Vec3, Vec3)]) -> SceneRaw {
     // The camera layers follow every fixed layer, in object order.
     let first_camera_layer = layers;
     for (i, raw) in objects.iter_mut().enumerate() {
-        if raw.info[1] != 1 {
+        if raw.kind != OBJECT_TRANSLUCENT {
             continue;
         }
         let mut v = camera_layer_view(cam, spheres[i], s.radiance_size);
-        v.info = [i as u32, raw.info[2], raw.info[3], 1];
+        v.object = i as u32;
+        v.object_first_layer = raw.first_layer;
+        v.object_layers = raw.layers;
+        v.layer_kind = LAYER_CAMERA;
         views.push(v);
-        raw.camera[0] = layers;
+        raw.camera_layer = layers;
         layers += 1;
     }
     SceneRaw {
@@ -486,8 +582,8 @@ mod tests {
         };
         let v = camera_layer_view(&cam, s, 64);
         let vp = Mat4::from_cols_array_2d(&v.view_proj);
-        let axis = Vec3::from_slice(&v.axis[..3]);
-        let eye = Vec3::from_slice(&v.eye[..3]);
+        let axis = Vec3::from_array(v.axis);
+        let eye = Vec3::from_array(v.eye);
         let mut reach = 0.0f32;
         for i in 0..400 {
             // Fibonacci points on the sphere.
@@ -498,7 +594,7 @@ mod tests {
             let c = vp.project_point3(p);
             assert!(c.x.abs() <= 1.0 + 1e-4 && c.y.abs() <= 1.0 + 1e-4, "{c}");
             assert!(c.z > 0.0 && c.z < 1.0, "{c}");
-            let depth = ((p - eye).dot(axis) - v.extent[1]) / v.extent[0];
+            let depth = ((p - eye).dot(axis) - v.near) / v.depth_range;
             assert!(depth > 0.0 && depth < 1.0, "{depth}");
             // The point back from the ray through its projection at that linear depth.
             let inv = Mat4::from_cols_array_2d(&v.inv_view_proj);

@@ -22,13 +22,14 @@ use super::mesh::GpuMesh;
 use super::radiance::{AccumulatePass, GeometryPass};
 use super::raw::{self, DISK_RADIUS_SIGMAS, FrameRaw, SLOT, SceneRaw};
 use super::targets::{ACCUM_TEXEL_BYTES, Layout, Targets, padded_row_bytes};
-use super::timing::{PassTimings, Profiler};
+use super::timing::{Pass, PassTimings, PerPass, Profiler};
 use crate::extract::FrameData;
 use crate::sampling::{PatternKind, disk_pattern};
 use crate::world::Scene;
 use glam::Vec3;
 use lucent_formats::image::HdrImage;
 use lucent_formats::scene::BssrdfModel;
+use lucent_shaders::constants::FRAME_BACKGROUND_MAP;
 
 /// Frames after which the accumulation stops: the half-float running mean can no longer resolve
 /// a 1 / n update much beyond a thousand frames (32 768 samples per texel at N = 32), and the
@@ -298,35 +299,31 @@ impl Renderer {
             (false, false) => 0..0,
         };
         let frame_raw = FrameRaw {
-            size: [s.size.0, s.size.1, s.light_size, s.radiance_size],
-            counts: [
-                scene.lights.len() as u32,
-                s.samples,
-                s.disk_points,
-                match s.model {
-                    BssrdfModel::Directional => 0,
-                    BssrdfModel::Standard => 1,
-                },
-            ],
-            seed: [
-                s.seed as u32,
-                (s.seed >> 32) as u32,
-                self.accumulated,
-                frame.background.is_some() as u32,
-            ],
-            params: [
-                s.depth_bias,
-                DISK_RADIUS_SIGMAS,
-                raw::accumulation_scale(&scene),
-                0.0,
-            ],
+            width: s.size.0,
+            height: s.size.1,
+            light_size: s.light_size,
+            radiance_size: s.radiance_size,
+            lights: scene.lights.len() as u32,
+            samples: s.samples,
+            pattern_points: s.disk_points,
+            model: raw::model_code(s.model),
+            seed_low: s.seed as u32,
+            seed_high: (s.seed >> 32) as u32,
+            frames_before: self.accumulated,
+            flags: if frame.background.is_some() {
+                FRAME_BACKGROUND_MAP
+            } else {
+                0
+            },
+            depth_bias: s.depth_bias,
+            disk_radius: DISK_RADIUS_SIGMAS,
+            accumulation_scale: raw::accumulation_scale(&scene),
+            pad0: 0.0,
             background: [s.background[0], s.background[1], s.background[2], 1.0],
-            views: [
-                scene.first_layer_view,
-                scene.light_layers,
-                self.camera_accumulated,
-                accumulate_layers.start,
-            ],
+            first_layer_view: scene.first_layer_view,
+            light_layers: scene.light_layers,
+            camera_frames_before: self.camera_accumulated,
+            first_dispatch_layer: accumulate_layers.start,
         };
         queue.write_buffer(&t.frame, 0, bytemuck::bytes_of(&frame_raw));
 
@@ -383,7 +380,13 @@ impl Renderer {
             self.coverage_readback.submitted();
         }
         if let Some(p) = timing {
-            self.timings = Some(p.read(ctx, [light_maps, geometry, accumulate, true]));
+            let ran = PerPass::from_fn(|pass| match pass {
+                Pass::LightMaps => light_maps,
+                Pass::RadianceGeometry => geometry,
+                Pass::Accumulate => accumulate,
+                Pass::Combine => true,
+            });
+            self.timings = Some(p.read(ctx, ran));
         }
 
         if fixed_refine {

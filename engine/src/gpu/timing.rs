@@ -3,19 +3,120 @@
 //! (a benchmark, `lucent render --timings`) turns them on.
 
 use super::context::GpuContext;
+use std::ops::{Index, IndexMut};
 
-/// The pass groups of one frame, in order.
-pub const PASSES: [&str; 4] = ["light maps", "radiance geometry", "accumulate", "combine"];
+/// The pass groups of one frame, in the order they run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Pass {
+    LightMaps,
+    RadianceGeometry,
+    Accumulate,
+    /// The combination and the coverage count.
+    Combine,
+}
+
+impl Pass {
+    pub const COUNT: usize = 4;
+    /// Every pass, in order.
+    pub const ALL: [Pass; Pass::COUNT] = [
+        Pass::LightMaps,
+        Pass::RadianceGeometry,
+        Pass::Accumulate,
+        Pass::Combine,
+    ];
+
+    pub fn iter() -> std::array::IntoIter<Pass, { Pass::COUNT }> {
+        Pass::ALL.into_iter()
+    }
+
+    /// The name reports and the player's panel show.
+    pub fn name(self) -> &'static str {
+        match self {
+            Pass::LightMaps => "light maps",
+            Pass::RadianceGeometry => "radiance geometry",
+            Pass::Accumulate => "accumulate",
+            Pass::Combine => "combine",
+        }
+    }
+
+    fn index(self) -> usize {
+        self as usize
+    }
+}
+
+/// One value per pass, indexed by [`Pass`].
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct PerPass<T>([T; Pass::COUNT]);
+
+impl<T> PerPass<T> {
+    pub fn from_fn(mut f: impl FnMut(Pass) -> T) -> PerPass<T> {
+        PerPass(Pass::ALL.map(&mut f))
+    }
+
+    /// Each pass with its value, in pass order.
+    pub fn iter(&self) -> impl Iterator<Item = (Pass, &T)> {
+        Pass::iter().zip(self.0.iter())
+    }
+
+    /// The values, in pass order.
+    pub fn values(&self) -> impl Iterator<Item = &T> {
+        self.0.iter()
+    }
+
+    pub fn map<U>(self, f: impl FnMut(T) -> U) -> PerPass<U> {
+        PerPass(self.0.map(f))
+    }
+}
+
+impl<T> Index<Pass> for PerPass<T> {
+    type Output = T;
+    fn index(&self, pass: Pass) -> &T {
+        &self.0[pass.index()]
+    }
+}
+
+impl<T> IndexMut<Pass> for PerPass<T> {
+    fn index_mut(&mut self, pass: Pass) -> &mut T {
+        &mut self.0[pass.index()]
+    }
+}
 
 /// GPU time of each pass group of the last frame in milliseconds (`None`: it did not run).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct PassTimings {
-    pub ms: [Option<f64>; 4],
+    pub ms: PerPass<Option<f64>>,
 }
 
 impl PassTimings {
     pub fn total_ms(&self) -> f64 {
-        self.ms.iter().flatten().sum()
+        self.ms.values().flatten().sum()
+    }
+}
+
+/// Per-pass GPU times over many frames: each pass's time in every frame it ran, for the means
+/// of `lucent render --timings` and the player, and the benchmark's medians and ranges.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct PassStats {
+    ms: PerPass<Vec<f64>>,
+}
+
+impl PassStats {
+    /// Adds one frame's timings.
+    pub fn add(&mut self, t: &PassTimings) {
+        for (pass, ms) in t.ms.iter() {
+            self.ms[pass].extend(*ms);
+        }
+    }
+
+    /// The times of `pass` in ms, one per frame it ran in, in frame order.
+    pub fn times(&self, pass: Pass) -> &[f64] {
+        &self.ms[pass]
+    }
+
+    /// The mean time of `pass` over the frames it ran in (`None`: it never ran).
+    pub fn mean(&self, pass: Pass) -> Option<f64> {
+        let t = self.times(pass);
+        (!t.is_empty()).then(|| t.iter().sum::<f64>() / t.len() as f64)
     }
 }
 
@@ -26,7 +127,8 @@ pub struct Profiler {
     period_ns: f64,
 }
 
-const COUNT: u32 = 2 * PASSES.len() as u32;
+/// Two timestamps (start, end) per pass.
+const COUNT: u32 = 2 * Pass::COUNT as u32;
 
 impl Profiler {
     /// `None` where the device has no timestamp queries.
@@ -62,22 +164,24 @@ impl Profiler {
     /// its start, the last its end.
     pub fn render(
         &self,
-        group: usize,
+        group: Pass,
         first: bool,
         last: bool,
     ) -> Option<wgpu::RenderPassTimestampWrites<'_>> {
+        let start = 2 * group.index() as u32;
         (first || last).then(|| wgpu::RenderPassTimestampWrites {
             query_set: &self.queries,
-            beginning_of_pass_write_index: first.then_some(2 * group as u32),
-            end_of_pass_write_index: last.then_some(2 * group as u32 + 1),
+            beginning_of_pass_write_index: first.then_some(start),
+            end_of_pass_write_index: last.then_some(start + 1),
         })
     }
 
-    pub fn compute(&self, group: usize) -> wgpu::ComputePassTimestampWrites<'_> {
+    pub fn compute(&self, group: Pass) -> wgpu::ComputePassTimestampWrites<'_> {
+        let start = 2 * group.index() as u32;
         wgpu::ComputePassTimestampWrites {
             query_set: &self.queries,
-            beginning_of_pass_write_index: Some(2 * group as u32),
-            end_of_pass_write_index: Some(2 * group as u32 + 1),
+            beginning_of_pass_write_index: Some(start),
+            end_of_pass_write_index: Some(start + 1),
         }
     }
 
@@ -87,7 +191,7 @@ impl Profiler {
     }
 
     /// Waits for the frame and reads its timings; `ran` says which groups were encoded.
-    pub fn read(&self, ctx: &GpuContext, ran: [bool; 4]) -> PassTimings {
+    pub fn read(&self, ctx: &GpuContext, ran: PerPass<bool>) -> PassTimings {
         let slice = self.readback.slice(..);
         slice.map_async(wgpu::MapMode::Read, |r| {
             r.expect("the timestamp readback buffer maps")
@@ -101,14 +205,51 @@ impl Profiler {
                 .get_mapped_range()
                 .expect("the mapped timestamp readback covers the whole buffer");
             let ticks: &[u64] = bytemuck::cast_slice(&data);
-            for g in 0..PASSES.len() {
-                if ran[g] {
+            for (pass, &ran) in ran.iter() {
+                if ran {
+                    let g = pass.index();
                     let dt = ticks[2 * g + 1].wrapping_sub(ticks[2 * g]) as f64;
-                    t.ms[g] = Some(dt * self.period_ns * 1e-6);
+                    t.ms[pass] = Some(dt * self.period_ns * 1e-6);
                 }
             }
         }
         self.readback.unmap();
         t
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn frame(ms: [Option<f64>; Pass::COUNT]) -> PassTimings {
+        PassTimings {
+            ms: PerPass::from_fn(|p| ms[p as usize]),
+        }
+    }
+
+    #[test]
+    fn pass_stats_count_only_the_frames_a_pass_ran_in() {
+        let mut s = PassStats::default();
+        s.add(&frame([Some(9.0), None, Some(3.0), Some(1.0)]));
+        s.add(&frame([None, None, Some(1.0), Some(2.0)]));
+        s.add(&frame([None, None, Some(8.0), Some(4.0)]));
+        assert_eq!(s.times(Pass::LightMaps), &[9.0]);
+        assert_eq!(s.mean(Pass::RadianceGeometry), None);
+        assert_eq!(s.times(Pass::Accumulate), &[3.0, 1.0, 8.0]);
+        assert_eq!(s.mean(Pass::Accumulate), Some(4.0));
+        s.add(&frame([None, None, None, Some(5.0)]));
+        assert_eq!(s.mean(Pass::Combine), Some(3.0));
+    }
+
+    #[test]
+    fn passes_are_named_in_order() {
+        let names: Vec<&str> = Pass::iter().map(Pass::name).collect();
+        assert_eq!(
+            names,
+            ["light maps", "radiance geometry", "accumulate", "combine"]
+        );
+        let p = PerPass::from_fn(|p| p.name().len());
+        assert_eq!(p[Pass::Accumulate], "accumulate".len());
     }
 }

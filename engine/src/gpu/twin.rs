@@ -22,11 +22,10 @@ pub struct EvalPass {
 }
 
 impl EvalPass {
-    /// `shader` is a file of `shaders/wgsl/` with entry point `cs_main`; `result_bytes` is the
-    /// size of one case's results.
+    /// `shader` has entry point `cs_main`; `result_bytes` is the size of one case's results.
     pub fn new(
         ctx: &GpuContext,
-        shader: &str,
+        shader: lucent_shaders::Shader,
         inputs: &[&[u8]],
         count: usize,
         result_bytes: u64,
@@ -43,7 +42,7 @@ impl EvalPass {
         let device = &ctx.device;
         let module = super::bind::shader(device, shader);
         let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-            label: Some(shader),
+            label: Some(shader.file()),
             layout: None,
             module: &module,
             entry_point: Some("cs_main"),
@@ -54,7 +53,7 @@ impl EvalPass {
             .iter()
             .map(|bytes| {
                 device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                    label: Some(shader),
+                    label: Some(shader.file()),
                     contents: bytes,
                     usage: wgpu::BufferUsages::STORAGE,
                 })
@@ -62,13 +61,13 @@ impl EvalPass {
             .collect();
         let size = count as u64 * result_bytes;
         let results = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some(shader),
+            label: Some(shader.file()),
             size,
             usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
             mapped_at_creation: false,
         });
         let readback = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some(shader),
+            label: Some(shader.file()),
             size,
             usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
@@ -80,7 +79,7 @@ impl EvalPass {
             .map(|(i, b)| super::bind::whole(i as u32, b))
             .collect();
         let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some(shader),
+            label: Some(shader.file()),
             layout: &pipeline.get_bind_group_layout(0),
             entries: &entries,
         });
@@ -158,7 +157,7 @@ pub fn eval_shading(
 ) -> Result<Vec<[[f32; 4]; 3]>, GpuError> {
     let pass = EvalPass::new(
         ctx,
-        "shading_eval.wgsl",
+        lucent_shaders::Shader::ShadingEval,
         &[bytemuck::cast_slice(cases)],
         cases.len(),
         48,

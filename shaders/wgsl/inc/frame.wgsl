@@ -1,22 +1,48 @@
 // Per-frame and per-scene data shared by every pass, the WGSL twin of
-// lucent_engine::gpu::raw (same names, same field order), plus the packings the maps use.
+// lucent_engine::gpu::raw (same names, same field order, checked by a test there), plus the
+// packings the maps use. The kind and flag codes are the constants of inc/constants.wgsl.
+
+#include "inc/constants.wgsl"
 
 // Global constants of one frame.
 struct FrameRaw {
-    // (output width, output height, light-map size W_l, radiance-map size W_s)
-    size: vec4<u32>,
-    // (number of lights, samples N per texel per light, pattern points M, model: 0 directional, 1 standard)
-    counts: vec4<u32>,
-    // (seed low bits, seed high bits, frames accumulated before this one, 1 if a background map is bound)
-    seed: vec4<u32>,
-    // (depth bias in scene units, disk radius in units of 1/sigma, accumulation scale, 0): the
-    // radiance maps hold radiance / scale, which keeps half floats in range for any light strength.
-    params: vec4<f32>,
-    // Background colour (linear RGB) where no object and no map is seen.
+    // Output size in pixels.
+    width: u32,
+    height: u32,
+    // Light-map size W_l and radiance-map size W_s in texels.
+    light_size: u32,
+    radiance_size: u32,
+    lights: u32,
+    // Samples N per texel per light.
+    samples: u32,
+    // Points M of the disk pattern.
+    pattern_points: u32,
+    // MODEL_DIRECTIONAL or MODEL_STANDARD.
+    model: u32,
+    // The 64-bit seed.
+    seed_low: u32,
+    seed_high: u32,
+    // Frames accumulated in the fixed layers before this one.
+    frames_before: u32,
+    // FRAME_BACKGROUND_MAP.
+    flags: u32,
+    // Depth bias in scene units.
+    depth_bias: f32,
+    // Disk radius in units of 1/sigma.
+    disk_radius: f32,
+    // The radiance maps hold radiance / accumulation_scale, which keeps half floats in range
+    // for any light strength.
+    accumulation_scale: f32,
+    pad0: f32,
+    // Background colour (linear RGB, w = 1) where no object and no map is seen.
     background: vec4<f32>,
-    // (index of the first radiance-layer view, light-map layers, frames accumulated in the
-    //  camera layers before this one, first layer of the accumulation dispatch)
-    views: vec4<u32>,
+    // Index in `views` of the first radiance-layer view.
+    first_layer_view: u32,
+    light_layers: u32,
+    // Frames accumulated in the camera layers before this one.
+    camera_frames_before: u32,
+    // First layer of the accumulation dispatch (its z = 0).
+    first_dispatch_layer: u32,
 }
 
 // A view: the camera, a light map or one radiance-map layer (256 bytes, so that it can be bound
@@ -24,46 +50,69 @@ struct FrameRaw {
 struct ViewRaw {
     view_proj: mat4x4<f32>,
     inv_view_proj: mat4x4<f32>,
-    // Camera or light position (w = 1), or for orthographic views the eye point (w = 0).
-    eye: vec4<f32>,
-    // Unit viewing direction (xyz); w = world units per texel at the view's focus.
-    axis: vec4<f32>,
-    // Radiance layers: (object index, the object's first fixed layer, its K, 1 for the camera
-    // layer and 0 for a fixed one).
-    info: vec4<u32>,
-    // (far - near, near: distances along axis from the eye in world units, 0, 0)
-    extent: vec4<f32>,
+    // Camera or light position, or for orthographic views the eye point.
+    eye: vec3<f32>,
+    // VIEW_ORTHOGRAPHIC or VIEW_PERSPECTIVE.
+    projection: u32,
+    // Unit viewing direction.
+    axis: vec3<f32>,
+    // World units per texel at the view's focus.
+    texel: f32,
+    // Radiance layers: the object's index, its first fixed layer and its K, and LAYER_FIXED or
+    // LAYER_CAMERA.
+    object: u32,
+    object_first_layer: u32,
+    object_layers: u32,
+    layer_kind: u32,
+    // far - near and near: distances along axis from the eye in world units.
+    depth_range: f32,
+    near: f32,
+    pad0: vec2<f32>,
     pad: array<vec4<f32>, 4>,
 }
 
 // An object instance (256 bytes for the same reason as ViewRaw).
 struct ObjectRaw {
     model: mat4x4<f32>,
-    // (object id = index + 1, kind: 0 opaque 1 translucent, first radiance layer, layer count K)
-    info: vec4<u32>,
-    // Opaque: albedo (xyz). Translucent: (eta, roughness, 0, 0).
-    surface: vec4<f32>,
-    // (the translucent object's camera layer, 0, 0, 0)
-    camera: vec4<u32>,
+    // Object index + 1 (0 marks an empty light-map texel).
+    id: u32,
+    // OBJECT_OPAQUE or OBJECT_TRANSLUCENT.
+    kind: u32,
+    // Translucent: the first fixed radiance layer and the layer count K.
+    first_layer: u32,
+    layers: u32,
+    // Opaque: the albedo.
+    albedo: vec3<f32>,
+    // Translucent: the camera layer.
+    camera_layer: u32,
+    // Translucent: the relative index of refraction and the GGX roughness.
+    eta: f32,
+    roughness: f32,
+    pad0: vec2<f32>,
     pad: array<vec4<f32>, 9>,
 }
 
-// A light: kind 0 directional (dir = unit vector towards the light, colour = irradiance),
-// kind 1 point (dir = position, colour = intensity per steradian).
+// A light: LIGHT_DIRECTIONAL (dir = unit vector towards the light, colour = irradiance) or
+// LIGHT_POINT (dir = position, colour = intensity per steradian).
 struct LightRaw {
-    // (kind, first view index, first light-map layer, faces: 1, or 6 for a point light's cube map)
-    info: vec4<u32>,
+    kind: u32,
+    // Index in `views` of its first light-map view, and its first light-map layer.
+    first_view: u32,
+    first_layer: u32,
+    // Light maps: 1, or 6 for a point light's cube map.
+    faces: u32,
     dir: vec4<f32>,
     colour: vec4<f32>,
-    // (light-map texel size in world units at the focus, distance to the focus,
-    //  samples per texel for this light: N, or its share for an environment's lights, 0)
-    params: vec4<f32>,
+    // Light-map texel size in world units at the focus.
+    texel: f32,
+    // Distance to the focus.
+    focus_distance: f32,
+    // Samples per texel for this light: N, or its share for an environment's lights.
+    samples: u32,
+    pad0: f32,
 }
 
 const PI: f32 = 3.14159265358979;
-
-// Radiance-map geometry texel value of a texel no surface covers.
-const EMPTY_TEXEL: u32 = 0xffffffffu;
 
 // Octahedral map of a unit vector to [-1, 1]^2 (Meyer et al. 2010).
 fn oct_encode(n: vec3<f32>) -> vec2<f32> {
@@ -131,7 +180,7 @@ fn unproject(m: mat4x4<f32>, ndc: vec3<f32>) -> vec3<f32> {
 // plane, 1 at the far one. For orthographic layers it equals the projected depth; for the
 // perspective camera layers it keeps the 16-bit depth as fine at the back as at the front.
 fn layer_depth(v: ViewRaw, x: vec3<f32>) -> f32 {
-    return (dot(x - v.eye.xyz, v.axis.xyz) - v.extent.y) / v.extent.x;
+    return (dot(x - v.eye, v.axis) - v.near) / v.depth_range;
 }
 
 // The point of a radiance layer at normalised device coordinates xy and layer depth d: on the

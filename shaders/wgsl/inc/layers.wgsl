@@ -18,9 +18,9 @@ struct Taps {
 // radiance. The margin allows for interpolated normals near silhouettes. Perspective (camera)
 // layers look along the ray from their eye.
 fn faces_layer(v: ViewRaw, x: vec3<f32>, n: vec3<f32>) -> bool {
-    var d = v.axis.xyz;
-    if (v.eye.w == 1.0) {
-        d = normalize(x - v.eye.xyz);
+    var d = v.axis;
+    if (v.projection == VIEW_PERSPECTIVE) {
+        d = normalize(x - v.eye);
     }
     return dot(n, d) <= 0.2;
 }
@@ -46,7 +46,7 @@ fn layer_taps(geometry: texture_2d_array<u32>, v: ViewRaw, layer: u32, x: vec3<f
     }
     let fr = f - floor(f);
     let depth = layer_depth(v, x);
-    let bias = (depth_bias + texels * v.axis.w) / v.extent.x;
+    let bias = (depth_bias + texels * v.texel) / v.depth_range;
     let valid = vec4<f32>(
         tap_valid(geometry, layer, base, ws, depth, bias),
         tap_valid(geometry, layer, base + vec2<i32>(1, 0), ws, depth, bias),
@@ -69,6 +69,6 @@ fn layer_taps(geometry: texture_2d_array<u32>, v: ViewRaw, layer: u32, x: vec3<f
 // camera layer sees the surface at any slope, and its taps are of the same surface the camera
 // sees, so a tolerance growing towards grazing angles keeps silhouettes from being holes.
 fn camera_layer_texels(v: ViewRaw, x: vec3<f32>, n: vec3<f32>) -> f32 {
-    let c = max(abs(dot(n, normalize(x - v.eye.xyz))), 0.05);
+    let c = max(abs(dot(n, normalize(x - v.eye))), 0.05);
     return 2.0 + 2.0 * sqrt(1.0 - c * c) / c;
 }

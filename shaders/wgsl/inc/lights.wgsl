@@ -14,7 +14,7 @@ struct Incident {
 }
 
 fn incident(light: LightRaw, x: vec3<f32>) -> Incident {
-    if (light.info.x == 0u) {
+    if (light.kind == LIGHT_DIRECTIONAL) {
         return Incident(light.dir.xyz, light.colour.xyz, 1e30);
     }
     let to = light.dir.xyz - x;
@@ -26,7 +26,7 @@ fn incident(light: LightRaw, x: vec3<f32>) -> Incident {
 // Which of the light's maps sees x: 0 for a single map; for a cube map the face of x's major
 // axis seen from the light, in the order +x, -x, +y, -y, +z, -z (lucent_engine::gpu::raw::CUBE_FACES).
 fn light_face(light: LightRaw, x: vec3<f32>) -> u32 {
-    if (light.info.w <= 1u) {
+    if (light.faces <= 1u) {
         return 0u;
     }
     let d = x - light.dir.xyz;
@@ -43,8 +43,8 @@ fn light_face(light: LightRaw, x: vec3<f32>) -> u32 {
 // Distance of x from the light along what the light map measures: along the light's axis for a
 // directional light, from the light for a point light.
 fn light_depth(light: LightRaw, view: ViewRaw, x: vec3<f32>) -> f32 {
-    if (light.info.x == 0u) {
-        return dot(x - view.eye.xyz, view.axis.xyz);
+    if (light.kind == LIGHT_DIRECTIONAL) {
+        return dot(x - view.eye, view.axis);
     }
     return length(x - light.dir.xyz);
 }

@@ -13,7 +13,7 @@ use lucent_engine::gpu::context::GpuContext;
 use lucent_engine::gpu::coverage::Coverage;
 use lucent_engine::gpu::memory::MemoryReport;
 use lucent_engine::gpu::renderer::Renderer;
-use lucent_engine::gpu::timing::PASSES;
+use lucent_engine::gpu::timing::{Pass, PassStats, PerPass};
 use lucent_engine::world::Scene;
 use lucent_formats::material::Material;
 use lucent_formats::scene;
@@ -92,11 +92,11 @@ pub struct Measurement {
     /// Wall time of the first (full) frame, submit to device idle.
     pub first_wall_ms: f64,
     /// GPU time of each pass of the first frame (timestamp queries; `None` without them).
-    pub first_passes: [Option<f64>; 4],
+    pub first_passes: PerPass<Option<f64>>,
     /// Wall time of the steady-state frames after warm-up.
     pub steady_wall: Summary,
     /// GPU time of each pass of the steady-state frames (`None`: not run, or no timestamps).
-    pub steady_passes: [Option<Summary>; 4],
+    pub steady_passes: PerPass<Option<Summary>>,
     /// Steady-state frames measured.
     pub frames: usize,
     pub memory: MemoryReport,
@@ -110,7 +110,7 @@ impl Measurement {
     /// texels return early, so this counts the work of a fully covered map: it is the rate the
     /// pass sustains per slot, an upper bound on the S_d evaluations actually made.
     pub fn accumulation_rate(&self) -> Option<f64> {
-        let ms = self.steady_passes[2]?.median;
+        let ms = self.steady_passes[Pass::Accumulate]?.median;
         let s = &self.setup;
         let evaluations = s.k as f64 * (s.ws as f64).powi(2) * s.n as f64;
         Some(evaluations / (ms * 1e-3))
@@ -200,18 +200,17 @@ pub fn measure(
         timed_frame(ctx, &mut renderer, &frame)?;
     }
     let mut wall = Vec::new();
-    let mut passes: [Vec<f64>; 4] = Default::default();
+    let mut passes = PassStats::default();
     for _ in 0..frames.measured.max(1) {
         wall.push(timed_frame(ctx, &mut renderer, &frame)?);
         if let Some(t) = renderer.last_timings() {
-            for (p, ms) in passes.iter_mut().zip(t.ms) {
-                p.extend(ms);
-            }
+            passes.add(&t);
         }
     }
-    let steady_passes: [Option<Summary>; 4] =
-        std::array::from_fn(|g| (!passes[g].is_empty()).then(|| summarise(&passes[g])));
-    debug_assert_eq!(PASSES.len(), 4);
+    let steady_passes = PerPass::from_fn(|pass| {
+        let t = passes.times(pass);
+        (!t.is_empty()).then(|| summarise(t))
+    });
     Ok(Measurement {
         sweep,
         class: model.class,

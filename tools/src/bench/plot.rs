@@ -2,20 +2,23 @@
 //! radiance geometry, accumulation, combination), drawn pixel by pixel with a built-in 5x7 font
 //! so that the PNG explains itself without a plotting or font dependency.
 
+use lucent_engine::gpu::timing::{Pass, PerPass};
 use lucent_formats::image::LdrImage;
 
-/// The colours of the four passes, in `lucent_engine::gpu::timing::PASSES` order.
-pub const COLOURS: [[u8; 3]; 4] = [
-    [230, 140, 40],
-    [70, 170, 90],
-    [60, 110, 200],
-    [170, 80, 170],
-];
+/// The colour of each pass's part of a bar.
+fn colour(pass: Pass) -> [u8; 3] {
+    match pass {
+        Pass::LightMaps => [230, 140, 40],
+        Pass::RadianceGeometry => [70, 170, 90],
+        Pass::Accumulate => [60, 110, 200],
+        Pass::Combine => [170, 80, 170],
+    }
+}
 
-/// One bar: a label of up to two lines (`\n`) under it and the four pass times in ms.
+/// One bar: a label of up to two lines (`\n`) under it and the pass times in ms.
 pub struct Bar {
     pub label: String,
-    pub ms: [f64; 4],
+    pub ms: PerPass<f64>,
 }
 
 const SCALE: i64 = 2;
@@ -88,7 +91,7 @@ pub fn render(title: &str, bars: &[Bar]) -> LdrImage {
     let plot_h = h - top - bottom;
     let max = bars
         .iter()
-        .map(|b| b.ms.iter().sum::<f64>())
+        .map(|b| b.ms.values().sum::<f64>())
         .fold(0.0f64, f64::max)
         .max(1e-6);
     let step = tick_step(max);
@@ -116,9 +119,9 @@ pub fn render(title: &str, bars: &[Bar]) -> LdrImage {
     for (i, bar) in bars.iter().enumerate() {
         let x = left + gap / 2 + i as i64 * (bar_w + gap);
         let mut base = 0.0;
-        for (g, &ms) in bar.ms.iter().enumerate() {
+        for (pass, &ms) in bar.ms.iter() {
             let (y0, y1) = (y_of(base + ms), y_of(base));
-            c.rect(x, y0, x + bar_w, y1, COLOURS[g]);
+            c.rect(x, y0, x + bar_w, y1, colour(pass));
             base += ms;
         }
         for (line, s) in bar.label.to_uppercase().lines().enumerate() {
@@ -131,15 +134,10 @@ pub fn render(title: &str, bars: &[Bar]) -> LdrImage {
     c.rect(left, top + plot_h, left + plot_w, top + plot_h + 2, black);
     // Legend, top pass first so it reads like the stack.
     let lx = left + plot_w + right;
-    for (row, g) in (0..4).rev().enumerate() {
+    for (row, pass) in Pass::iter().rev().enumerate() {
         let y = top + row as i64 * 2 * LINE_H;
-        c.rect(lx, y, lx + 24, y + 16, COLOURS[g]);
-        c.text(
-            lx + 32,
-            y + 1,
-            &lucent_engine::gpu::timing::PASSES[g].to_uppercase(),
-            black,
-        );
+        c.rect(lx, y, lx + 24, y + 16, colour(pass));
+        c.text(lx + 32, y + 1, &pass.name().to_uppercase(), black);
     }
     LdrImage {
         width: w as usize,
@@ -212,7 +210,7 @@ mod tests {
             "t",
             &[Bar {
                 label: "A".into(),
-                ms: [1.0, 2.0, 3.0, 4.0],
+                ms: PerPass::from_fn(|p| (p as usize + 1) as f64),
             }],
         );
         // Count each pass colour's pixels in the bar's column (the legend is right of it).
@@ -222,11 +220,11 @@ mod tests {
                 .filter(|&y| img.pixels[y * img.width + x] == c)
                 .count() as f64
         };
-        let unit = count(COLOURS[0]);
+        let unit = count(colour(Pass::LightMaps));
         assert!(unit > 10.0);
-        for (g, &col) in COLOURS.iter().enumerate() {
-            let ratio = count(col) / unit;
-            assert!((ratio - (g + 1) as f64).abs() < 0.1, "pass {g}: {ratio}");
+        for (g, pass) in Pass::iter().enumerate() {
+            let ratio = count(colour(pass)) / unit;
+            assert!((ratio - (g + 1) as f64).abs() < 0.1, "{pass:?}: {ratio}");
         }
     }
 

@@ -6,7 +6,7 @@ use super::seed;
 use super::speedup::{Bound, Speedup};
 use super::stats::{Line, Summary, fit_line};
 use lucent_engine::gpu::memory::{Category, MemoryReport};
-use lucent_engine::gpu::timing::PASSES;
+use lucent_engine::gpu::timing::Pass;
 use std::fmt::Write;
 
 /// The memory target at K = 16, W_s = W_l = 512, one light (the issue's), in MiB.
@@ -207,13 +207,13 @@ pub fn markdown(r: &Results) -> String {
                 m.triangles,
                 sweep.value(&m.setup),
                 m.first_wall_ms,
-                opt(m.first_passes[0]),
-                opt(m.first_passes[1]),
-                opt(m.first_passes[2]),
-                opt(m.first_passes[3]),
+                opt(m.first_passes[Pass::LightMaps]),
+                opt(m.first_passes[Pass::RadianceGeometry]),
+                opt(m.first_passes[Pass::Accumulate]),
+                opt(m.first_passes[Pass::Combine]),
                 spread(&m.steady_wall),
-                m.steady_passes[2].map_or("-".into(), |s| spread(&s)),
-                m.steady_passes[3].map_or("-".into(), |s| spread(&s)),
+                m.steady_passes[Pass::Accumulate].map_or("-".into(), |s| spread(&s)),
+                m.steady_passes[Pass::Combine].map_or("-".into(), |s| spread(&s)),
                 uncovered(m),
             );
         }
@@ -493,21 +493,21 @@ pub fn csv(r: &Results) -> String {
             s.size.0.to_string(),
             s.size.1.to_string(),
             csv_num(Some(m.first_wall_ms)),
-            csv_num(m.first_passes[0]),
-            csv_num(m.first_passes[1]),
-            csv_num(m.first_passes[2]),
-            csv_num(m.first_passes[3]),
+            csv_num(m.first_passes[Pass::LightMaps]),
+            csv_num(m.first_passes[Pass::RadianceGeometry]),
+            csv_num(m.first_passes[Pass::Accumulate]),
+            csv_num(m.first_passes[Pass::Combine]),
             csv_num(Some(m.steady_wall.median)),
             csv_num(Some(m.steady_wall.min)),
             csv_num(Some(m.steady_wall.max)),
-            csv_num(sp[0].map(|s| s.median)),
-            csv_num(sp[1].map(|s| s.median)),
-            csv_num(sp[2].map(|s| s.median)),
-            csv_num(sp[2].map(|s| s.min)),
-            csv_num(sp[2].map(|s| s.max)),
-            csv_num(sp[3].map(|s| s.median)),
-            csv_num(sp[3].map(|s| s.min)),
-            csv_num(sp[3].map(|s| s.max)),
+            csv_num(sp[Pass::LightMaps].map(|s| s.median)),
+            csv_num(sp[Pass::RadianceGeometry].map(|s| s.median)),
+            csv_num(sp[Pass::Accumulate].map(|s| s.median)),
+            csv_num(sp[Pass::Accumulate].map(|s| s.min)),
+            csv_num(sp[Pass::Accumulate].map(|s| s.max)),
+            csv_num(sp[Pass::Combine].map(|s| s.median)),
+            csv_num(sp[Pass::Combine].map(|s| s.min)),
+            csv_num(sp[Pass::Combine].map(|s| s.max)),
             m.frames.to_string(),
             csv_num(Some(mib(m.memory.maps() as f64))),
             csv_num(Some(mib(m.memory.total() as f64))),
@@ -586,8 +586,8 @@ pub fn json(r: &Results) -> String {
         .iter()
         .map(|m| {
             let s = &m.setup;
-            let first: Vec<String> = m.first_passes.iter().map(|v| json_num(*v)).collect();
-            let steady: Vec<String> = m.steady_passes.iter().map(|v| json_summary(*v)).collect();
+            let first: Vec<String> = m.first_passes.values().map(|v| json_num(*v)).collect();
+            let steady: Vec<String> = m.steady_passes.values().map(|v| json_summary(*v)).collect();
             format!(
                 "{{\"sweep\":{},\"model\":{},\"mesh\":{},\"triangles\":{},\"n\":{},\"ws\":{},\"k\":{},\"wl\":{},\"size\":[{},{}],\"first_wall_ms\":{},\"first_passes_ms\":[{}],\"steady_wall_ms\":{},\"steady_passes_ms\":[{}],\"frames\":{},\"seed_ms\":{},\"uncovered_fraction\":{},\"memory\":{}}}",
                 json_str(m.sweep.name()),
@@ -650,9 +650,8 @@ pub fn json(r: &Results) -> String {
         json_str(&r.adapter),
         r.timestamps,
         r.release,
-        PASSES
-            .iter()
-            .map(|p| json_str(p))
+        Pass::iter()
+            .map(|p| json_str(p.name()))
             .collect::<Vec<_>>()
             .join(","),
         json_num(Some(r.seconds)),
@@ -664,6 +663,7 @@ pub fn json(r: &Results) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use lucent_engine::gpu::timing::PerPass;
 
     #[test]
     fn json_strings_are_escaped() {
@@ -692,9 +692,17 @@ mod tests {
                 size: (64, 64),
             },
             first_wall_ms: 2.0 * ms,
-            first_passes: [Some(1.0), Some(1.0), Some(ms), Some(0.5)],
+            first_passes: PerPass::from_fn(|p| {
+                Some(match p {
+                    Pass::Accumulate => ms,
+                    Pass::Combine => 0.5,
+                    _ => 1.0,
+                })
+            }),
             steady_wall: s,
-            steady_passes: [None, None, Some(s), Some(s)],
+            steady_passes: PerPass::from_fn(|p| {
+                matches!(p, Pass::Accumulate | Pass::Combine).then_some(s)
+            }),
             frames: 3,
             memory: MemoryReport::default(),
             coverage: None,

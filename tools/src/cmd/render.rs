@@ -5,6 +5,7 @@ use anyhow::{Context, bail};
 use indicatif::ProgressStyle;
 use lucent_engine::gpu::context::GpuContext;
 use lucent_engine::gpu::renderer::Renderer;
+use lucent_engine::gpu::timing::{Pass, PassStats};
 use lucent_engine::world::Scene;
 use lucent_formats::atomic::{self, Kind};
 use std::path::PathBuf;
@@ -112,8 +113,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         );
     }
     let frame = lucent_engine::extract::extract(&scene);
-    // Per pass: (sum of ms, frames) over the frames after the first, and the first frame's.
-    let mut pass_sums = [(0.0f64, 0u32); 4];
+    // Per pass: the frames after the first, and the first frame.
+    let mut later = PassStats::default();
     let mut first_frame = None;
     let mut first_wall = 0.0;
     for i in 0..frames {
@@ -126,12 +127,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             first_wall = t0.elapsed().as_secs_f64();
             first_frame = renderer.last_timings();
         } else if let Some(t) = renderer.last_timings() {
-            for (sum, ms) in pass_sums.iter_mut().zip(t.ms) {
-                if let Some(ms) = ms {
-                    sum.0 += ms;
-                    sum.1 += 1;
-                }
-            }
+            later.add(&t);
         }
         bar.inc(1);
     }
@@ -155,15 +151,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let memory = renderer.memory();
     let later_wall = (frames > 1)
         .then(|| 1000.0 * (start.elapsed().as_secs_f64() - first_wall) / (frames - 1) as f64);
-    let passes: Vec<(&str, Option<f64>, Option<f64>)> = lucent_engine::gpu::timing::PASSES
-        .iter()
-        .enumerate()
-        .map(|(g, name)| {
-            let (sum, n) = pass_sums[g];
+    let passes: Vec<(&str, Option<f64>, Option<f64>)> = Pass::iter()
+        .map(|pass| {
             (
-                *name,
-                first_frame.and_then(|t| t.ms[g]),
-                (n > 0).then(|| sum / n as f64),
+                pass.name(),
+                first_frame.and_then(|t| t.ms[pass]),
+                later.mean(pass),
             )
         })
         .collect();

@@ -15,6 +15,7 @@ use lucent_engine::extract::extract;
 use lucent_engine::gpu::context::GpuContext;
 use lucent_engine::gpu::present::{self, Present, View};
 use lucent_engine::gpu::renderer::Renderer;
+use lucent_engine::gpu::timing::{Pass, PassStats};
 use lucent_engine::systems::{self, FrameClock, Overrides, Reload, SceneWatcher};
 use lucent_engine::world::{Camera, Scene};
 use std::path::{Path, PathBuf};
@@ -139,8 +140,8 @@ struct Running {
     exit_after: Option<u64>,
     /// When the first frame was drawn (for the frame-time summary of scripted runs).
     first_frame: Option<Instant>,
-    /// Sums and counts of per-pass GPU milliseconds since timings were turned on.
-    pass_sums: [(f64, u32); 4],
+    /// Per-pass GPU milliseconds since timings were turned on.
+    pass_stats: PassStats,
 }
 
 impl Running {
@@ -261,7 +262,7 @@ impl Running {
             screenshot_due: args.screenshot_at,
             exit_after: args.exit_after,
             first_frame: None,
-            pass_sums: [(0.0, 0); 4],
+            pass_stats: PassStats::default(),
         };
         if args.timings {
             running.set_timings(true);
@@ -640,12 +641,7 @@ impl Running {
 
         self.clock.tick(Instant::now());
         if let Some(t) = self.renderer.last_timings() {
-            for (sum, ms) in self.pass_sums.iter_mut().zip(t.ms) {
-                if let Some(ms) = ms {
-                    sum.0 += ms;
-                    sum.1 += 1;
-                }
-            }
+            self.pass_stats.add(&t);
         }
         if let Some(due) = self.screenshot_due
             && self.renderer.accumulated_frames() >= due
@@ -664,14 +660,12 @@ impl Running {
                 self.clock.smoothed * 1e3,
                 self.renderer.accumulated_frames()
             );
-            for (name, (sum, n)) in lucent_engine::gpu::timing::PASSES
-                .iter()
-                .zip(self.pass_sums)
-            {
-                if n > 0 {
+            for pass in Pass::iter() {
+                if let Some(mean) = self.pass_stats.mean(pass) {
                     eprintln!(
-                        "  {name:<18} {:8.1} ms mean GPU time over {n} frames",
-                        sum / n as f64
+                        "  {:<18} {mean:8.1} ms mean GPU time over {} frames",
+                        pass.name(),
+                        self.pass_stats.times(pass).len()
                     );
                 }
             }

@@ -2,6 +2,7 @@
 //! It only reads [`Info`] and edits its own widget values; the player applies the actions.
 
 use lucent_engine::gpu::present::View;
+use lucent_engine::gpu::timing::PerPass;
 use lucent_engine::systems::{LightInfo, LightKind};
 use lucent_formats::scene::BssrdfModel;
 
@@ -58,7 +59,7 @@ pub struct Info<'a> {
     /// A passing message (screenshot written, scene reloaded).
     pub status: Option<&'a str>,
     /// GPU time per pass group of the last frame, when timings are on.
-    pub pass_ms: Option<[Option<f64>; 4]>,
+    pub pass_ms: Option<PerPass<Option<f64>>>,
     /// Pixel coverage of a recent frame (holes), once counts have come back.
     pub coverage: Option<lucent_engine::gpu::coverage::Coverage>,
 }
@@ -117,9 +118,9 @@ fn contents(ui: &mut egui::Ui, w: &mut Widgets, info: &Info, actions: &mut Vec<A
         actions.push(Action::Timings(w.timings));
     }
     if let Some(ms) = info.pass_ms {
-        for (name, t) in lucent_engine::gpu::timing::PASSES.iter().zip(ms) {
+        for (pass, t) in ms.iter() {
             let t = t.map_or("       -".to_string(), |t| format!("{t:8.1}"));
-            ui.monospace(format!("  {name:<18}{t} ms"));
+            ui.monospace(format!("  {:<18}{t} ms", pass.name()));
         }
     }
     if let Some(e) = info.error {

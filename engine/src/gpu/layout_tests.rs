@@ -1,0 +1,163 @@
+//! The GPU structs checked against their WGSL twins: naga lays out each WGSL struct (member
+//! offsets and size, WGSL's alignment rules), and every Rust field must have the WGSL member's
+//! name, in the same order, at the same byte offset, with the same total size. A field added,
+//! renamed, moved or resized on one side only fails here rather than as wrong pixels.
+
+use super::present::PresentRaw;
+use super::raw::{FrameRaw, LightRaw, ObjectRaw, ViewRaw};
+use crate::bssrdf::gpu::EvalCaseRaw;
+use lucent_shaders::{Shader, compose};
+
+/// A Rust struct's name, size and `(field, offset)` list.
+macro_rules! rust_layout {
+    ($t:ty { $($field:ident),+ $(,)? }) => {
+        (
+            std::mem::size_of::<$t>(),
+            vec![$((stringify!($field).to_string(), std::mem::offset_of!($t, $field))),+],
+        )
+    };
+}
+
+/// The size and `(member, offset)` list of struct `name` in a composed shader.
+fn wgsl_layout(shader: Shader, name: &str) -> (usize, Vec<(String, usize)>) {
+    let source = compose(shader);
+    let module = naga::front::wgsl::parse_str(&source).expect("the shader parses");
+    let ty = module
+        .types
+        .iter()
+        .find(|(_, t)| t.name.as_deref() == Some(name))
+        .unwrap_or_else(|| panic!("{} has no struct {name}", shader.file()))
+        .1;
+    let naga::TypeInner::Struct { members, span } = &ty.inner else {
+        panic!("{name} is not a struct");
+    };
+    let fields = members
+        .iter()
+        .map(|m| (m.name.clone().expect("named member"), m.offset as usize))
+        .collect();
+    (*span as usize, fields)
+}
+
+fn check(shader: Shader, name: &str, rust: (usize, Vec<(String, usize)>)) {
+    assert_eq!(
+        wgsl_layout(shader, name),
+        rust,
+        "{name}: WGSL (left) vs Rust (right)"
+    );
+}
+
+#[test]
+fn frame_structs_match_frame_wgsl() {
+    check(
+        Shader::Combine,
+        "FrameRaw",
+        rust_layout!(FrameRaw {
+            width,
+            height,
+            light_size,
+            radiance_size,
+            lights,
+            samples,
+            pattern_points,
+            model,
+            seed_low,
+            seed_high,
+            frames_before,
+            flags,
+            depth_bias,
+            disk_radius,
+            accumulation_scale,
+            pad0,
+            background,
+            first_layer_view,
+            light_layers,
+            camera_frames_before,
+            first_dispatch_layer,
+        }),
+    );
+    check(
+        Shader::Combine,
+        "ViewRaw",
+        rust_layout!(ViewRaw {
+            view_proj,
+            inv_view_proj,
+            eye,
+            projection,
+            axis,
+            texel,
+            object,
+            object_first_layer,
+            object_layers,
+            layer_kind,
+            depth_range,
+            near,
+            pad0,
+            pad,
+        }),
+    );
+    check(
+        Shader::Combine,
+        "ObjectRaw",
+        rust_layout!(ObjectRaw {
+            model,
+            id,
+            kind,
+            first_layer,
+            layers,
+            albedo,
+            camera_layer,
+            eta,
+            roughness,
+            pad0,
+            pad,
+        }),
+    );
+    check(
+        Shader::Combine,
+        "LightRaw",
+        rust_layout!(LightRaw {
+            kind,
+            first_view,
+            first_layer,
+            faces,
+            dir,
+            colour,
+            texel,
+            focus_distance,
+            samples,
+            pad0,
+        }),
+    );
+}
+
+#[test]
+fn pass_uniforms_match_their_shaders() {
+    check(
+        Shader::Present,
+        "PresentRaw",
+        rust_layout!(PresentRaw {
+            rect,
+            source_width,
+            source_height,
+            mode,
+            layer,
+            exposure,
+            gamma,
+            tone_map,
+            srgb_target,
+        }),
+    );
+    check(
+        Shader::BssrdfEval,
+        "EvalCase",
+        rust_layout!(EvalCaseRaw {
+            xi,
+            material,
+            ni,
+            model,
+            wi,
+            xo,
+            no,
+        }),
+    );
+}

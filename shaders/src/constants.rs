@@ -1,0 +1,68 @@
+//! The integer codes and flags that the GPU structs carry (`lucent_engine::gpu::raw`,
+//! `inc/frame.wgsl`), defined once: the Rust constants below, and the same names and values as
+//! WGSL `const` declarations in the virtual file `inc/constants.wgsl`, which [`crate::compose`]
+//! generates from this list. Neither side can drift from the other.
+
+macro_rules! gpu_constants {
+    ($($(#[doc = $doc:expr])+ $name:ident = $value:expr;)+) => {
+        $($(#[doc = $doc])+ pub const $name: u32 = $value;)+
+
+        /// Every constant as `(name, value)`, in declaration order.
+        pub const ALL: &[(&str, u32)] = &[$((stringify!($name), $name)),+];
+    };
+}
+
+gpu_constants! {
+    /// `ObjectRaw.kind` of an opaque (Lambertian) object.
+    OBJECT_OPAQUE = 0;
+    /// `ObjectRaw.kind` of a translucent object, which owns radiance-map layers.
+    OBJECT_TRANSLUCENT = 1;
+    /// `LightRaw.kind` of a directional light (`dir` towards the light, `colour` irradiance).
+    LIGHT_DIRECTIONAL = 0;
+    /// `LightRaw.kind` of a point light (`dir` its position, `colour` its intensity).
+    LIGHT_POINT = 1;
+    /// `ViewRaw.projection` of an orthographic view (fixed layers, directional light maps).
+    VIEW_ORTHOGRAPHIC = 0;
+    /// `ViewRaw.projection` of a perspective view (the camera, its layers, point-light maps).
+    VIEW_PERSPECTIVE = 1;
+    /// `ViewRaw.layer_kind` of one of an object's K fixed radiance-map layers.
+    LAYER_FIXED = 0;
+    /// `ViewRaw.layer_kind` of an object's camera layer.
+    LAYER_CAMERA = 1;
+    /// `FrameRaw.model`: the directional dipole (Frisvad et al. 2014).
+    MODEL_DIRECTIONAL = 0;
+    /// `FrameRaw.model`: the standard dipole (Jensen et al. 2001).
+    MODEL_STANDARD = 1;
+    /// Bit of `FrameRaw.flags`: an environment map is bound as the background.
+    FRAME_BACKGROUND_MAP = 1;
+    /// Tone curve `1 - exp(-x)` followed by `x^(1/gamma)` (`lucent_engine::tonemap`).
+    TONE_MAP_EXPONENTIAL = 0;
+    /// Tone curve: clamp to 1 and sRGB-encode.
+    TONE_MAP_SRGB = 1;
+    /// `PresentRaw.mode`: the final image, tone mapped.
+    PRESENT_FINAL = 0;
+    /// `PresentRaw.mode`: a light-map layer's normals as colour.
+    PRESENT_LIGHT_MAP = 1;
+    /// `PresentRaw.mode`: a radiance-map layer's accumulated radiance, tone mapped.
+    PRESENT_RADIANCE_MAP = 2;
+    /// Coverage code of an opaque or background pixel.
+    SEEN_OPAQUE = 0;
+    /// Coverage code of a translucent pixel lit through the fixed layers.
+    SEEN_FIXED = 1;
+    /// Coverage code of a translucent pixel only its camera layer sees.
+    SEEN_CAMERA = 2;
+    /// Coverage code of a translucent pixel no layer sees (a hole).
+    SEEN_NONE = 3;
+    /// Radiance-map geometry texel value of a texel no surface covers.
+    EMPTY_TEXEL = 0xffff_ffff;
+}
+
+/// The WGSL text of `inc/constants.wgsl`.
+pub fn wgsl() -> String {
+    let mut out =
+        String::from("// Generated from lucent_shaders::constants, which documents each.\n");
+    for (name, value) in ALL {
+        out.push_str(&format!("const {name}: u32 = {value}u;\n"));
+    }
+    out
+}
