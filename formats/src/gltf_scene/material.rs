@@ -1,0 +1,240 @@
+//! glTF materials as Lucent materials: KHR_materials_volume (absorption), KHR_materials_ior,
+//! KHR_materials_transmission and KHR_materials_diffuse_transmission make a material
+//! translucent, `extras.lucent` adds a preset or scattering coefficients (docs/SCENE.md,
+//! section 11); everything else is opaque with the base colour as albedo.
+
+use super::DEFAULT_SIGMA_S;
+use super::warnings::{Warnings, lucent_extras, number_field, rgb_field};
+use crate::limits::show3;
+use crate::material::{Material, Rgb};
+use serde::Deserialize;
+use serde_json::Value;
+
+/// `extras.lucent` of a material.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct MaterialExtras {
+    /// A measured preset (`lucent materials`).
+    preset: Option<String>,
+    /// Scattering coefficient, mm^-1: one number or three.
+    sigma_s: Option<Channels>,
+    /// Henyey-Greenstein asymmetry: one number or three.
+    g: Option<Channels>,
+    /// Multiplies sigma_a and sigma_s.
+    density: Option<f32>,
+}
+
+/// One value for every channel, or one per channel.
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(untagged)]
+enum Channels {
+    One(f32),
+    Three([f32; 3]),
+}
+
+impl Channels {
+    fn rgb(self) -> Rgb {
+        match self {
+            Channels::One(v) => [v; 3],
+            Channels::Three(v) => v,
+        }
+    }
+}
+
+/// The material of a primitive (`None`: the glTF default material, opaque white).
+pub(super) fn convert_material(
+    json: &Value,
+    index: Option<usize>,
+    unit_mm: f32,
+    warnings: &mut Warnings,
+) -> std::result::Result<Material, String> {
+    let Some(index) = index else {
+        return Ok(Material::Opaque { albedo: [1.0; 3] });
+    };
+    let m = &json["materials"][index];
+    if !m.is_object() {
+        return Err(format!("material {index} does not exist"));
+    }
+    let what = match m.get("name").and_then(Value::as_str) {
+        Some(n) => format!("material {index} \"{n}\""),
+        None => format!("material {index}"),
+    };
+    let err = |e: String| format!("{what}: {e}");
+    warnings.unknown_keys(
+        m,
+        &what,
+        &["name", "pbrMetallicRoughness", "extensions", "extras"],
+    );
+    let pbr = &m["pbrMetallicRoughness"];
+    warnings.unknown_keys(
+        pbr,
+        &format!("{what}: pbrMetallicRoughness"),
+        &[
+            "baseColorFactor",
+            "roughnessFactor",
+            "metallicFactor",
+            "extras",
+        ],
+    );
+    let base = match pbr.get("baseColorFactor") {
+        None => [1.0; 4],
+        Some(v) => serde_json::from_value::<[f32; 4]>(v.clone())
+            .map_err(|e| err(format!("baseColorFactor {v}: {e} (expected 4 numbers)")))?,
+    };
+    let roughness = number_field(pbr, "roughnessFactor", 1.0).map_err(err)?;
+    let metallic = number_field(pbr, "metallicFactor", 1.0).map_err(err)?;
+    if metallic != 0.0 {
+        warnings.push(format!(
+            "{what}: metallicFactor {metallic} ignored (Lucent's surfaces are dielectric)"
+        ));
+    }
+    if base[3] != 1.0 {
+        warnings.push(format!("{what}: base colour alpha {} ignored", base[3]));
+    }
+    let ext = &m["extensions"];
+    if let Some(map) = ext.as_object() {
+        for key in map.keys() {
+            if !KNOWN_MATERIAL_EXTENSIONS.contains(&key.as_str()) {
+                warnings.push(format!("{what}: extension {key} ignored"));
+            }
+        }
+    }
+    let volume = &ext["KHR_materials_volume"];
+    let transmission = &ext["KHR_materials_transmission"];
+    let diffuse = &ext["KHR_materials_diffuse_transmission"];
+    let ior = &ext["KHR_materials_ior"];
+    for (obj, name, known) in [
+        (
+            volume,
+            "KHR_materials_volume",
+            &["attenuationColor", "attenuationDistance"][..],
+        ),
+        (
+            transmission,
+            "KHR_materials_transmission",
+            &["transmissionFactor"][..],
+        ),
+        (
+            diffuse,
+            "KHR_materials_diffuse_transmission",
+            &["diffuseTransmissionFactor"][..],
+        ),
+        (ior, "KHR_materials_ior", &["ior"][..]),
+    ] {
+        warnings.unknown_keys(obj, &format!("{what}: {name}"), known);
+    }
+    let extras: MaterialExtras = lucent_extras(m)
+        .map(|v| serde_json::from_value(v.clone()).map_err(|e| err(format!("extras.lucent: {e}"))))
+        .transpose()?
+        .unwrap_or_default();
+    let transmits = number_field(transmission, "transmissionFactor", 0.0).map_err(err)? > 0.0
+        || number_field(diffuse, "diffuseTransmissionFactor", 0.0).map_err(err)? > 0.0;
+    let translucent = transmits || extras.preset.is_some() || extras.sigma_s.is_some();
+    let density = extras.density.unwrap_or(1.0);
+    if !translucent {
+        for (obj, name) in [(volume, "KHR_materials_volume"), (ior, "KHR_materials_ior")] {
+            if obj.is_object() {
+                warnings.push(format!(
+                    "{what}: {name} ignored (the material neither transmits light nor has extras.lucent, so it is opaque)"
+                ));
+            }
+        }
+        if extras.g.is_some() || extras.density.is_some() {
+            warnings.push(format!(
+                "{what}: extras.lucent g and density ignored (the material is opaque without sigma_s or a preset)"
+            ));
+        }
+        return Ok(Material::Opaque {
+            albedo: [base[0], base[1], base[2]],
+        });
+    }
+    if let Some(name) = extras.preset {
+        if extras.sigma_s.is_some() || extras.g.is_some() {
+            return Err(err(
+                "extras.lucent gives both a preset and sigma_s or g (a preset has its own)".into(),
+            ));
+        }
+        for (obj, name) in [(volume, "KHR_materials_volume"), (ior, "KHR_materials_ior")] {
+            if obj.is_object() {
+                warnings.push(format!(
+                    "{what}: {name} ignored (extras.lucent names a preset, which has its own coefficients)"
+                ));
+            }
+        }
+        return Ok(Material::Preset {
+            name,
+            density,
+            roughness,
+        });
+    }
+    let sigma_a = absorption(volume, unit_mm).map_err(err)?;
+    let sigma_s = match extras.sigma_s {
+        Some(s) => s.rgb(),
+        None => {
+            warnings.push(format!(
+                "{what}: translucent without extras.lucent.sigma_s (glTF has no scattering coefficient); sigma_s = {DEFAULT_SIGMA_S} per mm is used"
+            ));
+            [DEFAULT_SIGMA_S; 3]
+        }
+    };
+    Ok(Material::Coefficients {
+        sigma_a,
+        sigma_s,
+        g: extras.g.map_or([0.0; 3], Channels::rgb),
+        eta: number_field(ior, "ior", 1.5).map_err(err)?,
+        density,
+        roughness,
+    })
+}
+
+/// The material extensions [`convert_material`] reads.
+pub(super) const KNOWN_MATERIAL_EXTENSIONS: [&str; 4] = [
+    "KHR_materials_volume",
+    "KHR_materials_ior",
+    "KHR_materials_transmission",
+    "KHR_materials_diffuse_transmission",
+];
+
+/// KHR_materials_volume's absorption, per mm: light keeps the fraction `attenuationColor` of
+/// itself over `attenuationDistance` (in the file's units), so sigma_a = -ln(color) / distance
+/// per file unit, divided by `unit_mm`. No extension, or an infinite distance: no absorption.
+fn absorption(volume: &Value, unit_mm: f32) -> std::result::Result<Rgb, String> {
+    let color = rgb_field(volume, "attenuationColor", [1.0; 3])?;
+    let distance = number_field(volume, "attenuationDistance", f32::INFINITY)?;
+    if distance.is_nan() || distance <= 0.0 {
+        return Err(format!(
+            "KHR_materials_volume.attenuationDistance = {distance} (expected > 0)"
+        ));
+    }
+    if !color.iter().all(|c| *c > 0.0 && *c <= 1.0) {
+        return Err(format!(
+            "KHR_materials_volume.attenuationColor = {} (expected each channel in (0, 1]: the fraction of light left after attenuationDistance)",
+            show3(&color)
+        ));
+    }
+    Ok(color.map(|c| -c.ln() / (distance * unit_mm)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn volume_absorption_is_minus_log_colour_over_distance() {
+        let v: Value =
+            serde_json::json!({"attenuationColor": [0.5, 1.0, 0.25], "attenuationDistance": 0.02});
+        let a = absorption(&v, 1000.0).unwrap();
+        // ln 2 / (0.02 m = 20 mm) and ln 4 / 20 mm.
+        let expect = [2f32.ln() / 20.0, 0.0, 4f32.ln() / 20.0];
+        for c in 0..3 {
+            assert!((a[c] - expect[c]).abs() < 1e-7, "{a:?} vs {expect:?}");
+        }
+        assert_eq!(absorption(&Value::Null, 1000.0).unwrap(), [0.0; 3]);
+        let zero: Value = serde_json::json!({"attenuationColor": [0.0, 1.0, 1.0]});
+        assert!(
+            absorption(&zero, 1.0)
+                .unwrap_err()
+                .contains("attenuationColor")
+        );
+    }
+}

@@ -1,0 +1,421 @@
+//! glTF and GLB geometry: the document and its buffers (GLB chunk, `data:` URIs or regular files
+//! beside it), the node hierarchy walked to world matrices (trees only), and every accessor
+//! checked to lie inside its buffer before it is read.
+
+use super::{Mesh, check_elements, offset};
+use crate::error::{Error, Result};
+use crate::guard;
+use std::path::Path;
+
+/// Parses glTF (JSON) or GLB bytes into one mesh: every triangle primitive of the file's scene,
+/// in world coordinates, merged; external buffers are resolved against `folder` (none: only
+/// embedded buffers are allowed). See [`GltfFile::parse`] for what is checked.
+pub fn parse_gltf(bytes: &[u8], folder: Option<&Path>, path: &Path) -> Result<Mesh> {
+    let file = GltfFile::parse(bytes, folder, path)?;
+    let mut positions = Vec::new();
+    let mut normals = Vec::new();
+    let mut indices = Vec::new();
+    for &(node, _) in &file.nodes {
+        let Some(mesh) = file.gltf.document.nodes().nth(node).and_then(|n| n.mesh()) else {
+            continue;
+        };
+        for prim in mesh.primitives() {
+            if prim.mode() != gltf::mesh::Mode::Triangles
+                || prim.get(&gltf::Semantic::Positions).is_none()
+            {
+                continue;
+            }
+            let part = file.primitive_parts(node, prim.index(), path)?;
+            check_elements(path, positions.len() + part.positions.len(), "vertices")?;
+            check_elements(path, indices.len() + part.indices.len(), "triangles")?;
+            let base = positions.len() as u32;
+            positions.extend(part.positions);
+            normals.extend(part.normals);
+            indices.extend(part.indices.iter().map(|t| offset(t, base)));
+        }
+    }
+    Mesh::with_normals(path, positions, normals, indices)
+}
+
+/// A parsed glTF or GLB file: its document, its buffers, and the nodes of its scene (the default
+/// scene, else the first) with their world matrices, parents before children.
+pub(crate) struct GltfFile {
+    pub(crate) gltf: gltf::Gltf,
+    buffers: Vec<Vec<u8>>,
+    /// The scene's index in the file's `scenes`.
+    pub(crate) scene: usize,
+    /// `(node index, world matrix)` in depth-first order from the scene's roots.
+    pub(crate) nodes: Vec<(usize, glam::Mat4)>,
+}
+
+/// One primitive's vertices and triangles in world coordinates; a zero normal stands for a
+/// vertex the file gives no normal (see [`Mesh::with_normals`]).
+pub(crate) struct Part {
+    pub(crate) positions: Vec<[f32; 3]>,
+    pub(crate) normals: Vec<[f32; 3]>,
+    pub(crate) indices: Vec<[u32; 3]>,
+}
+
+impl GltfFile {
+    /// Reads a glTF or GLB file; external buffers are looked up beside it.
+    pub(crate) fn open(path: &Path) -> Result<GltfFile> {
+        let bytes = crate::scene::read_regular(path)?;
+        let folder = path.parent().unwrap_or_else(|| Path::new("."));
+        GltfFile::parse(&bytes, Some(folder), path)
+    }
+
+    /// Parses glTF (JSON) or GLB bytes; external buffers are resolved against `folder` (none:
+    /// only embedded buffers are allowed). Images are never read. The node hierarchy must be a
+    /// forest (glTF 2.0, section 3.5.3).
+    pub(crate) fn parse(bytes: &[u8], folder: Option<&Path>, path: &Path) -> Result<GltfFile> {
+        let bad = |m: String| Error::mesh(path, format!("glTF: {m}"));
+        let gltf = guard::decode(path, "glTF", || {
+            gltf::Gltf::from_slice(bytes).map_err(|e| bad(e.to_string()))
+        })?;
+        let buffers = gltf_buffers(&gltf, folder, path)?;
+        let doc = &gltf.document;
+        let scene = doc
+            .default_scene()
+            .or_else(|| doc.scenes().next())
+            .ok_or_else(|| bad("the file has no scene".into()))?;
+        let mut seen = vec![false; doc.nodes().count()];
+        let mut stack = Vec::new();
+        let roots: Vec<gltf::Node> = scene.nodes().collect();
+        for n in roots.into_iter().rev() {
+            visit(n, glam::Mat4::IDENTITY, &mut seen, &mut stack, path)?;
+        }
+        let mut nodes = Vec::new();
+        while let Some((node, parent)) = stack.pop() {
+            let local = glam::Mat4::from_cols_array_2d(&node.transform().matrix());
+            let world = parent * local;
+            nodes.push((node.index(), world));
+            let children: Vec<gltf::Node> = node.children().collect();
+            for c in children.into_iter().rev() {
+                visit(c, world, &mut seen, &mut stack, path)?;
+            }
+        }
+        let scene = scene.index();
+        Ok(GltfFile {
+            gltf,
+            buffers,
+            scene,
+            nodes,
+        })
+    }
+
+    /// The world matrix of node `node`, if it is in the scene.
+    pub(crate) fn world(&self, node: usize) -> Option<glam::Mat4> {
+        self.nodes.iter().find(|(n, _)| *n == node).map(|(_, m)| *m)
+    }
+
+    /// Primitive `index` of node `node`'s mesh as a checked mesh in world coordinates.
+    pub(crate) fn primitive(&self, node: usize, index: usize, path: &Path) -> Result<Mesh> {
+        let part = self.primitive_parts(node, index, path)?;
+        Mesh::with_normals(path, part.positions, part.normals, part.indices)
+    }
+
+    /// Reads primitive `index` of node `node`'s mesh: positions moved by the node's world matrix,
+    /// the file's normals (if any) by its inverse transpose, and the triangles turned around
+    /// where the matrix mirrors (a negative determinant, glTF 2.0 section 3.7.4), so they stay
+    /// counter-clockwise. Only plain accessors of the types the specification allows are read.
+    pub(crate) fn primitive_parts(&self, node: usize, index: usize, path: &Path) -> Result<Part> {
+        use gltf::accessor::{DataType, Dimensions};
+        let bad = |m: String| Error::mesh(path, format!("glTF: node {node}: {m}"));
+        let world = self
+            .world(node)
+            .ok_or_else(|| bad("is not in the file's scene".into()))?;
+        let n = self
+            .gltf
+            .document
+            .nodes()
+            .nth(node)
+            .ok_or_else(|| bad("does not exist".into()))?;
+        let mesh = n.mesh().ok_or_else(|| bad("has no mesh".into()))?;
+        let bad = |m: String| bad(format!("mesh {} primitive {index}: {m}", mesh.index()));
+        let prim = mesh.primitives().nth(index).ok_or_else(|| {
+            bad(format!(
+                "does not exist (the mesh has {} primitives)",
+                mesh.primitives().count()
+            ))
+        })?;
+        if prim.mode() != gltf::mesh::Mode::Triangles {
+            return Err(bad(format!("mode {:?} (expected Triangles)", prim.mode())));
+        }
+        let pos = prim
+            .get(&gltf::Semantic::Positions)
+            .ok_or_else(|| bad("has no POSITION attribute".into()))?;
+        check_accessor(&pos, &self.buffers, &[DataType::F32], Dimensions::Vec3)
+            .map_err(|m| bad(format!("POSITION accessor {}: {m}", pos.index())))?;
+        check_elements(path, pos.count(), "vertices")?;
+        let normal_acc = prim.get(&gltf::Semantic::Normals);
+        if let Some(a) = &normal_acc {
+            check_accessor(a, &self.buffers, &[DataType::F32], Dimensions::Vec3)
+                .map_err(|m| bad(format!("NORMAL accessor {}: {m}", a.index())))?;
+            if a.count() != pos.count() {
+                return Err(bad(format!(
+                    "NORMAL accessor {} has {} elements for {} positions",
+                    a.index(),
+                    a.count(),
+                    pos.count()
+                )));
+            }
+        }
+        let idx_acc = prim.indices();
+        if let Some(a) = &idx_acc {
+            check_accessor(
+                a,
+                &self.buffers,
+                &[DataType::U8, DataType::U16, DataType::U32],
+                Dimensions::Scalar,
+            )
+            .map_err(|m| bad(format!("index accessor {}: {m}", a.index())))?;
+            check_elements(path, a.count() / 3, "triangles")?;
+        }
+        let reader = prim.reader(|b| self.buffers.get(b.index()).map(Vec::as_slice));
+        let read = reader
+            .read_positions()
+            .ok_or_else(|| bad("positions could not be read".into()))?;
+        let positions: Vec<[f32; 3]> = read
+            .map(|p| world.transform_point3(glam::Vec3::from(p)).to_array())
+            .collect();
+        let normal_matrix = glam::Mat3::from_mat4(world).inverse().transpose();
+        let normals: Vec<[f32; 3]> = match reader.read_normals() {
+            Some(read) => read
+                .map(|v| {
+                    (normal_matrix * glam::Vec3::from(v))
+                        .normalize_or_zero()
+                        .to_array()
+                })
+                .collect(),
+            None if normal_acc.is_none() => vec![[0.0; 3]; positions.len()],
+            None => return Err(bad("normals could not be read".into())),
+        };
+        let count = positions.len() as u32;
+        let idx: Vec<u32> = match reader.read_indices() {
+            Some(i) => i.into_u32().collect(),
+            None if idx_acc.is_none() => (0..count).collect(),
+            None => return Err(bad("indices could not be read".into())),
+        };
+        let mirrored = glam::Mat3::from_mat4(world).determinant() < 0.0;
+        let indices = idx
+            .chunks_exact(3)
+            .map(|t| {
+                if mirrored {
+                    [t[0], t[2], t[1]]
+                } else {
+                    [t[0], t[1], t[2]]
+                }
+            })
+            .collect();
+        Ok(Part {
+            positions,
+            normals,
+            indices,
+        })
+    }
+}
+
+/// A node waiting in the hierarchy walk, with its parent's world matrix.
+type Pending<'a> = (gltf::Node<'a>, glam::Mat4);
+
+/// Queues a node of the hierarchy walk; a node reached a second time means a cycle or a node
+/// with two parents, which glTF forbids (and which would make the walk endless).
+fn visit<'a>(
+    node: gltf::Node<'a>,
+    parent: glam::Mat4,
+    seen: &mut [bool],
+    stack: &mut Vec<Pending<'a>>,
+    path: &Path,
+) -> Result<()> {
+    if std::mem::replace(&mut seen[node.index()], true) {
+        return Err(Error::mesh(
+            path,
+            format!(
+                "glTF: node {} is reached twice in the scene's hierarchy (a cycle, or a node with two parents): glTF nodes form trees",
+                node.index()
+            ),
+        ));
+    }
+    stack.push((node, parent));
+    Ok(())
+}
+
+/// The buffers of a glTF document: the GLB binary chunk, `data:` URIs, or files beside the mesh
+/// (regular files only, within the size limit; no other URI scheme).
+fn gltf_buffers(gltf: &gltf::Gltf, folder: Option<&Path>, path: &Path) -> Result<Vec<Vec<u8>>> {
+    let bad = |m: String| Error::mesh(path, format!("glTF: {m}"));
+    let mut blob = gltf.blob.clone();
+    let mut out = Vec::new();
+    for buffer in gltf.document.buffers() {
+        let i = buffer.index();
+        let data = match buffer.source() {
+            gltf::buffer::Source::Bin => blob.take().ok_or_else(|| {
+                bad(format!(
+                    "buffer {i} refers to a binary chunk the file does not have"
+                ))
+            })?,
+            gltf::buffer::Source::Uri(uri) if uri.starts_with("data:") => {
+                gltf::buffer::Data::from_source(buffer.source(), None)
+                    .map_err(|e| bad(format!("buffer {i}: {e}")))?
+                    .0
+            }
+            gltf::buffer::Source::Uri(uri) => {
+                if uri.contains(':') {
+                    return Err(bad(format!(
+                        "buffer {i}: URI `{uri}` is not supported (expected a data: URI or a file name relative to the mesh)"
+                    )));
+                }
+                let name = percent_decode(uri).ok_or_else(|| {
+                    bad(format!(
+                        "buffer {i}: URI `{uri}` is not valid percent-encoded UTF-8"
+                    ))
+                })?;
+                let folder = folder.ok_or_else(|| {
+                    bad(format!(
+                        "buffer {i}: external file `{name}` where only embedded buffers are allowed"
+                    ))
+                })?;
+                crate::scene::read_regular(&folder.join(name))?
+            }
+        };
+        if data.len() < buffer.length() {
+            return Err(bad(format!(
+                "buffer {i} holds {} bytes but declares {}",
+                data.len(),
+                buffer.length()
+            )));
+        }
+        out.push(data);
+    }
+    Ok(out)
+}
+
+/// Decodes `%XX` escapes of a URI reference; `None` when the result is not UTF-8.
+fn percent_decode(uri: &str) -> Option<String> {
+    let b = uri.as_bytes();
+    let mut out = Vec::with_capacity(b.len());
+    let mut i = 0;
+    while i < b.len() {
+        let hex = |c: u8| (c as char).to_digit(16);
+        if b[i] == b'%'
+            && i + 2 < b.len()
+            && let (Some(h), Some(l)) = (hex(b[i + 1]), hex(b[i + 2]))
+        {
+            out.push((h * 16 + l) as u8);
+            i += 3;
+        } else {
+            out.push(b[i]);
+            i += 1;
+        }
+    }
+    String::from_utf8(out).ok()
+}
+
+/// Checks that an accessor can be read without surprises: a plain (not sparse) accessor of one
+/// of `types` and `dims`, whose elements all lie inside its buffer view and buffer.
+fn check_accessor(
+    a: &gltf::Accessor,
+    buffers: &[Vec<u8>],
+    types: &[gltf::accessor::DataType],
+    dims: gltf::accessor::Dimensions,
+) -> std::result::Result<(), String> {
+    if !types.contains(&a.data_type()) || a.dimensions() != dims {
+        return Err(format!(
+            "component type {:?} {:?} (expected {types:?} {dims:?})",
+            a.data_type(),
+            a.dimensions()
+        ));
+    }
+    if a.sparse().is_some() {
+        return Err("sparse accessors are not supported".into());
+    }
+    let view = a.view().ok_or("has no buffer view")?;
+    let count = a.count() as u64;
+    if count == 0 {
+        return Err("has no elements".into());
+    }
+    let elem = a.size() as u64;
+    let stride = view.stride().map_or(elem, |s| s as u64);
+    if stride < elem {
+        return Err(format!(
+            "byte stride {stride} is smaller than an element ({elem} bytes)"
+        ));
+    }
+    let end = stride
+        .checked_mul(count - 1)
+        .and_then(|v| v.checked_add(elem))
+        .and_then(|v| v.checked_add(a.offset() as u64));
+    if end.is_none_or(|e| e > view.length() as u64) {
+        return Err(format!(
+            "{count} elements at offset {} with stride {stride} do not fit in buffer view {} ({} bytes)",
+            a.offset(),
+            view.index(),
+            view.length()
+        ));
+    }
+    let buffer_len = buffers
+        .get(view.buffer().index())
+        .map_or(0, |b| b.len() as u64);
+    if (view.offset() as u64)
+        .checked_add(view.length() as u64)
+        .is_none_or(|e| e > buffer_len)
+    {
+        return Err(format!(
+            "buffer view {} (offset {}, {} bytes) does not fit in buffer {} ({buffer_len} bytes)",
+            view.index(),
+            view.offset(),
+            view.length(),
+            view.buffer().index()
+        ));
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// One triangle in a node scaled by 2 and moved to z = 5: the loader applies node transforms.
+    const GLTF_TRIANGLE: &str = r#"{"asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}], "nodes": [{"mesh": 0, "translation": [0, 0, 5], "scale": [2, 2, 2]}], "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]}], "buffers": [{"byteLength": 44, "uri": "data:application/octet-stream;base64,AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAAAAABAAIAAAA="}], "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 36}, {"buffer": 0, "byteOffset": 36, "byteLength": 6}], "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0, 0, 0], "max": [1, 1, 0]}, {"bufferView": 1, "componentType": 5123, "count": 3, "type": "SCALAR"}]}"#;
+
+    #[test]
+    fn gltf_triangle_loads_with_node_transform() {
+        let dir = std::env::temp_dir().join(format!("lucent-gltf-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("tri.gltf");
+        std::fs::write(&path, GLTF_TRIANGLE).unwrap();
+        let m = crate::mesh::load(&path).unwrap();
+        assert_eq!(m.indices, vec![[0, 1, 2]]);
+        assert_eq!(
+            m.positions,
+            vec![[0.0, 0.0, 5.0], [2.0, 0.0, 5.0], [0.0, 2.0, 5.0]]
+        );
+        assert_eq!(m.normals[0], [0.0, 0.0, 1.0]);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn a_huge_gltf_index_in_a_second_primitive_is_out_of_range_not_an_overflow() {
+        // A second primitive whose indices (0xffffffff, 0, 1) live in a second buffer: the
+        // first index plus the first primitive's three vertices would overflow a u32.
+        let json = GLTF_TRIANGLE
+            .replace(
+                r#"{"attributes": {"POSITION": 0}, "indices": 1}"#,
+                r#"{"attributes": {"POSITION": 0}, "indices": 1}, {"attributes": {"POSITION": 0}, "indices": 2}"#,
+            )
+            .replace(
+                r#""count": 3, "type": "SCALAR"}"#,
+                r#""count": 3, "type": "SCALAR"}, {"bufferView": 2, "componentType": 5125, "count": 3, "type": "SCALAR"}"#,
+            )
+            .replace(
+                r#""byteLength": 6}"#,
+                r#""byteLength": 6}, {"buffer": 1, "byteOffset": 0, "byteLength": 12}"#,
+            )
+            .replace(
+                r#"AAAA="}"#,
+                r#"AAAA="}, {"byteLength": 12, "uri": "data:application/octet-stream;base64,/////wAAAAABAAAA"}"#,
+            );
+        let e = parse_gltf(json.as_bytes(), None, Path::new("two.gltf")).unwrap_err();
+        assert!(e.to_string().contains("out of range"), "{e}");
+    }
+}
