@@ -2,10 +2,11 @@
 //! sizes: every content scene renders; physics checks against closed forms and the CPU BSSRDF;
 //! convergence and determinism of the progressive accumulation.
 
-use lucent_engine::gpu::context::GpuContext;
-use lucent_engine::gpu::render_headless;
+use lucent_engine::gpu::context::{GpuContext, GpuError};
+use lucent_engine::gpu::{headless, render_headless};
 use lucent_engine::world::Scene;
 use lucent_formats::image::HdrImage;
+use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
@@ -748,9 +749,10 @@ fn environment_lights_sharing_n_converge_to_the_same_image() {
     own.light_groups = vec![1; own.lights.len()];
     let mean = |frame: &lucent_engine::extract::FrameData, frames: u32| {
         let mut r = Renderer::new(ctx(), &scene).expect("renderer");
-        for _ in 0..frames {
-            r.render_frame(ctx(), frame).expect("frame");
-        }
+        headless::run(ctx(), &mut r, frame, frames, |_, _| {
+            Ok::<_, GpuError>(ControlFlow::Continue(()))
+        })
+        .expect("frames");
         let img = r.read_hdr(ctx());
         img.pixels.iter().map(|p| luminance(*p)).sum::<f64>() / img.pixels.len() as f64
     };
@@ -759,4 +761,33 @@ fn environment_lights_sharing_n_converge_to_the_same_image() {
         (a / b - 1.0).abs() < 0.02,
         "shared N: mean {a}, own N per light: mean {b}"
     );
+}
+
+/// The frame loop calls back once per frame, in order, and stops where the callback breaks:
+/// the renderer has accumulated exactly the frames the loop reports.
+#[test]
+fn the_frame_loop_stops_where_the_callback_breaks() {
+    use lucent_engine::gpu::renderer::Renderer;
+    let mut scene = Scene::load(&content().join("scenes/bunny_potato.ron")).expect("scene loads");
+    small(&mut scene);
+    let frame = lucent_engine::extract::extract(&scene);
+    let mut r = Renderer::new(ctx(), &scene).expect("renderer");
+    let mut seen = Vec::new();
+    let ran = headless::run(ctx(), &mut r, &frame, 10, |r, done| {
+        seen.push((done.count, r.accumulated_frames()));
+        assert!(done.wall_ms > 0.0);
+        Ok::<_, GpuError>(if done.count == 3 {
+            ControlFlow::Break(())
+        } else {
+            ControlFlow::Continue(())
+        })
+    })
+    .expect("frames");
+    assert_eq!(ran, 3);
+    assert_eq!(seen, vec![(1, 1), (2, 2), (3, 3)]);
+    let all = headless::run(ctx(), &mut r, &frame, 2, |_, _| {
+        Ok::<_, GpuError>(ControlFlow::Continue(()))
+    })
+    .expect("frames");
+    assert_eq!((all, r.accumulated_frames()), (2, 5));
 }

@@ -2,7 +2,8 @@
 //! accumulation in a compute pass, and the combination from the camera into linear HDR.
 //!
 //! - [`context`]: the device; [`renderer::Renderer`]: the passes and their state;
-//! - [`render_headless`]: a whole off-screen render, for `lucent render` and the tests;
+//! - [`headless`]: the one off-screen frame loop, with a per-frame callback (progress,
+//!   timings, checkpoints), and [`render_headless`], a whole off-screen render, over it;
 //! - [`memory`]: what the GPU allocations add up to; [`raw`]: the GPU layouts;
 //! - [`coverage`]: how many visible translucent pixels no radiance layer sees.
 
@@ -10,6 +11,7 @@ mod bind;
 mod combine;
 pub mod context;
 pub mod coverage;
+pub mod headless;
 #[cfg(test)]
 mod layout_tests;
 mod lightmap;
@@ -23,27 +25,4 @@ pub mod targets;
 pub mod timing;
 pub mod twin;
 
-use context::{GpuContext, GpuError};
-use lucent_formats::image::HdrImage;
-
-/// Renders `frames` accumulated frames of the scene as it was loaded (its `settings` drive sizes
-/// and sample counts) and returns the linear HDR image. `progress` is called after each frame
-/// with the number of frames done.
-pub fn render_headless(
-    ctx: &GpuContext,
-    scene: &crate::world::Scene,
-    frames: u32,
-    progress: &mut dyn FnMut(u32),
-) -> Result<HdrImage, GpuError> {
-    let mut renderer = renderer::Renderer::new(ctx, scene)?;
-    let frame = crate::extract::extract(scene);
-    for i in 0..frames.max(1) {
-        renderer.render_frame(ctx, &frame)?;
-        // Wait for each frame so that progress is real and queued work stays bounded.
-        ctx.device
-            .poll(wgpu::PollType::wait_indefinitely())
-            .map_err(|e| GpuError::Device(format!("the GPU stopped while rendering: {e}")))?;
-        progress(i + 1);
-    }
-    Ok(renderer.read_hdr(ctx))
-}
+pub use headless::render_headless;

@@ -11,14 +11,15 @@ use super::stats::{Summary, summarise};
 use anyhow::{Context, bail};
 use lucent_engine::gpu::context::GpuContext;
 use lucent_engine::gpu::coverage::Coverage;
+use lucent_engine::gpu::headless;
 use lucent_engine::gpu::memory::MemoryReport;
 use lucent_engine::gpu::renderer::Renderer;
 use lucent_engine::gpu::timing::{Pass, PassStats, PerPass};
 use lucent_engine::world::Scene;
 use lucent_formats::material::Material;
 use lucent_formats::scene;
+use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
-use std::time::Instant;
 
 /// One of the seed's model sizes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -168,20 +169,6 @@ pub struct Frames {
     pub measured: u32,
 }
 
-/// Renders one frame and waits for the device: the frame's wall time in ms.
-fn timed_frame(
-    ctx: &GpuContext,
-    renderer: &mut Renderer,
-    frame: &lucent_engine::extract::FrameData,
-) -> anyhow::Result<f64> {
-    let t = Instant::now();
-    renderer.render_frame(ctx, frame)?;
-    ctx.device
-        .poll(wgpu::PollType::wait_indefinitely())
-        .context("the GPU stopped while rendering")?;
-    Ok(t.elapsed().as_secs_f64() * 1e3)
-}
-
 /// Measures one setup on a scene already set up with [`apply`].
 pub fn measure(
     ctx: &GpuContext,
@@ -194,19 +181,26 @@ pub fn measure(
     let mut renderer = Renderer::new(ctx, scene)?;
     renderer.set_timing(ctx, true);
     let frame = lucent_engine::extract::extract(scene);
-    let first_wall_ms = timed_frame(ctx, &mut renderer, &frame)?;
-    let first_passes = renderer.last_timings().map(|t| t.ms).unwrap_or_default();
-    for _ in 0..frames.warmup {
-        timed_frame(ctx, &mut renderer, &frame)?;
-    }
+    // The first frame, the warm-up frames, then the measured ones.
+    let measured_from = 2 + frames.warmup;
+    let total = measured_from - 1 + frames.measured.max(1);
+    let mut first_wall_ms = 0.0;
+    let mut first_passes = PerPass::default();
     let mut wall = Vec::new();
     let mut passes = PassStats::default();
-    for _ in 0..frames.measured.max(1) {
-        wall.push(timed_frame(ctx, &mut renderer, &frame)?);
-        if let Some(t) = renderer.last_timings() {
-            passes.add(&t);
+    headless::run(ctx, &mut renderer, &frame, total, |renderer, done| {
+        let timings = renderer.last_timings();
+        if done.count == 1 {
+            first_wall_ms = done.wall_ms;
+            first_passes = timings.map(|t| t.ms).unwrap_or_default();
+        } else if done.count >= measured_from {
+            wall.push(done.wall_ms);
+            if let Some(t) = timings {
+                passes.add(&t);
+            }
         }
-    }
+        Ok::<_, anyhow::Error>(ControlFlow::Continue(()))
+    })?;
     let steady_passes = PerPass::from_fn(|pass| {
         let t = passes.times(pass);
         (!t.is_empty()).then(|| summarise(t))
@@ -230,10 +224,10 @@ pub fn measure(
 /// The GPU memory of one setup: a renderer's allocations after its first frame.
 pub fn memory_of(ctx: &GpuContext, scene: &Scene) -> anyhow::Result<MemoryReport> {
     let mut renderer = Renderer::new(ctx, scene)?;
-    renderer.render_frame(ctx, &lucent_engine::extract::extract(scene))?;
-    ctx.device
-        .poll(wgpu::PollType::wait_indefinitely())
-        .context("the GPU stopped while rendering")?;
+    let frame = lucent_engine::extract::extract(scene);
+    headless::run(ctx, &mut renderer, &frame, 1, |_, _| {
+        Ok::<_, anyhow::Error>(ControlFlow::Continue(()))
+    })?;
     Ok(renderer.memory())
 }
 

@@ -11,11 +11,13 @@
 
 use anyhow::Context;
 use lucent_engine::gpu::context::GpuContext;
+use lucent_engine::gpu::headless;
 use lucent_engine::gpu::renderer::Renderer;
 use lucent_engine::imagediff::flip_ldr;
 use lucent_engine::tonemap::tonemap_image;
 use lucent_engine::world::Scene;
 use lucent_formats::image::HdrImage;
+use std::ops::ControlFlow;
 use std::path::Path;
 
 /// What one measurement renders.
@@ -83,12 +85,9 @@ fn frame_with_seed(scene: &Scene, seed: u64) -> lucent_engine::extract::FrameDat
 fn render(ctx: &GpuContext, scene: &Scene, seed: u64, frames: u32) -> anyhow::Result<Renderer> {
     let frame = frame_with_seed(scene, seed);
     let mut renderer = Renderer::new(ctx, scene)?;
-    for _ in 0..frames {
-        renderer.render_frame(ctx, &frame)?;
-    }
-    ctx.device
-        .poll(wgpu::PollType::wait_indefinitely())
-        .context("the GPU stopped while rendering")?;
+    headless::run(ctx, &mut renderer, &frame, frames, |_, _| {
+        Ok::<_, anyhow::Error>(ControlFlow::Continue(()))
+    })?;
     Ok(renderer)
 }
 
@@ -109,25 +108,29 @@ pub fn measure(ctx: &GpuContext, content: &Path, name: &str, plan: &Plan) -> any
     let frame = frame_with_seed(&scene, 1);
     let mut renderer = Renderer::new(ctx, &scene)?;
     let (mut relative_rms_1, mut flip_at, mut frames_to_target) = (0.0, f32::INFINITY, None);
-    for i in 1..=plan.max_frames.max(1) {
-        renderer.render_frame(ctx, &frame)?;
-        if i.is_power_of_two() || i == plan.max_frames {
-            ctx.device
-                .poll(wgpu::PollType::wait_indefinitely())
-                .context("the GPU stopped while rendering")?;
-            let hdr = renderer.read_hdr(ctx);
-            if i == 1 {
-                relative_rms_1 = relative_rms(&hdr, &second);
+    headless::run(
+        ctx,
+        &mut renderer,
+        &frame,
+        plan.max_frames,
+        |renderer, done| {
+            let i = done.count;
+            if i.is_power_of_two() || i == plan.max_frames {
+                let hdr = renderer.read_hdr(ctx);
+                if i == 1 {
+                    relative_rms_1 = relative_rms(&hdr, &second);
+                }
+                flip_at = flip_ldr(&converged, &display(&hdr))
+                    .map_err(|e| anyhow::anyhow!("FLIP: {e}"))?
+                    .mean;
+                if flip_at <= plan.flip_target {
+                    frames_to_target = Some(i);
+                    return Ok(ControlFlow::Break(()));
+                }
             }
-            flip_at = flip_ldr(&converged, &display(&hdr))
-                .map_err(|e| anyhow::anyhow!("FLIP: {e}"))?
-                .mean;
-            if flip_at <= plan.flip_target {
-                frames_to_target = Some(i);
-                break;
-            }
-        }
-    }
+            Ok::<_, anyhow::Error>(ControlFlow::Continue(()))
+        },
+    )?;
     Ok(Row {
         scene: name.into(),
         relative_rms: relative_rms_1,

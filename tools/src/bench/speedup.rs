@@ -14,15 +14,15 @@
 //! The ratio of the two times is the speed-up at equal quality.
 
 use super::stats::fit_line;
-use anyhow::Context;
 use lucent_engine::gpu::context::GpuContext;
+use lucent_engine::gpu::headless;
 use lucent_engine::gpu::renderer::Renderer;
 use lucent_engine::imagediff::flip_ldr;
 use lucent_engine::reference::{self, ReferenceOptions};
 use lucent_engine::tonemap::tonemap_image;
 use lucent_engine::world::Scene;
 use lucent_formats::image::{HdrImage, LdrImage};
-use std::time::Instant;
+use std::ops::ControlFlow;
 
 /// How much work the comparison does.
 #[derive(Debug, Clone)]
@@ -110,18 +110,16 @@ pub fn run(
     let mut renderer = Renderer::new(ctx, scene)?;
     let mut realtime = Vec::new();
     let mut seconds = 0.0;
-    for i in 1..=plan.frames.max(1) {
-        let t = Instant::now();
-        renderer.render_frame(ctx, &frame)?;
-        ctx.device
-            .poll(wgpu::PollType::wait_indefinitely())
-            .context("the GPU stopped while rendering")?;
-        seconds += t.elapsed().as_secs_f64();
-        if i.is_power_of_two() || i == plan.frames.max(1) {
+    let frames = plan.frames.max(1);
+    headless::run(ctx, &mut renderer, &frame, frames, |renderer, done| {
+        seconds += done.wall_ms * 1e-3;
+        let i = done.count;
+        if i.is_power_of_two() || i == frames {
             let e = flip(&truth, &display(scene, &renderer.read_hdr(ctx)))?;
             realtime.push((i, seconds, e));
         }
-    }
+        Ok::<_, anyhow::Error>(ControlFlow::Continue(()))
+    })?;
     let final_flip = realtime.last().expect("at least one checkpoint").2;
     let &(converged_frames, converged_seconds, _) = realtime
         .iter()

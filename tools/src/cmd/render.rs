@@ -4,10 +4,12 @@
 use anyhow::{Context, bail};
 use indicatif::ProgressStyle;
 use lucent_engine::gpu::context::GpuContext;
+use lucent_engine::gpu::headless;
 use lucent_engine::gpu::renderer::Renderer;
 use lucent_engine::gpu::timing::{Pass, PassStats};
 use lucent_engine::world::Scene;
 use lucent_formats::atomic::{self, Kind};
+use std::ops::ControlFlow;
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -117,20 +119,16 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let mut later = PassStats::default();
     let mut first_frame = None;
     let mut first_wall = 0.0;
-    for i in 0..frames {
-        let t0 = Instant::now();
-        renderer.render_frame(&ctx, &frame)?;
-        ctx.device
-            .poll(wgpu::PollType::wait_indefinitely())
-            .context("the GPU stopped while rendering")?;
-        if i == 0 {
-            first_wall = t0.elapsed().as_secs_f64();
+    headless::run(&ctx, &mut renderer, &frame, frames, |renderer, done| {
+        if done.count == 1 {
+            first_wall = done.wall_ms * 1e-3;
             first_frame = renderer.last_timings();
         } else if let Some(t) = renderer.last_timings() {
             later.add(&t);
         }
         bar.inc(1);
-    }
+        Ok::<_, anyhow::Error>(ControlFlow::Continue(()))
+    })?;
     let mut hdr = renderer.read_hdr(&ctx);
     bar.finish_and_clear();
     let elapsed = start.elapsed().as_secs_f64();
