@@ -14,6 +14,7 @@
 //! The orientation convention is the one of [`lucent_formats::envlights`] (+y up, the map's
 //! centre looks along +z), shared with the renderers' background lookup.
 
+use crate::rng::sobol_points;
 use glam::{DVec3, Vec3};
 use lucent_formats::envlights::{EnvLight, EnvironmentLights, IrradianceError, Method};
 use lucent_formats::image::{HdrImage, LdrImage};
@@ -417,47 +418,6 @@ pub fn irradiance_error(truth: &[f64], lights: &[EnvLight]) -> IrradianceError {
         max_relative: max_rel as f32,
         rms_normalised: (sum_sq / truth.len() as f64).sqrt() as f32,
     }
-}
-
-/// SplitMix64: turns the user's seed into well-mixed scramble masks.
-fn splitmix64(state: &mut u64) -> u64 {
-    *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-    let mut z = *state;
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
-}
-
-/// Second dimension of the Sobol' sequence (generator matrix: Pascal's triangle mod 2).
-fn sobol2(mut i: u32) -> u32 {
-    let mut v = 1u32 << 31;
-    let mut r = 0;
-    while i != 0 {
-        if i & 1 != 0 {
-            r ^= v;
-        }
-        i >>= 1;
-        v ^= v >> 1;
-    }
-    r
-}
-
-/// `count` points of the 2D Sobol' (0, 2)-sequence in [0, 1)^2 with a digital (XOR) shift
-/// from `seed`. The shift keeps the net property: the first 2^m points put exactly one point in
-/// every elementary box of area 2^-m, whatever the seed.
-pub fn sobol_points(count: usize, seed: u64) -> Vec<[f64; 2]> {
-    let mut state = seed;
-    let m1 = splitmix64(&mut state) as u32;
-    let m2 = splitmix64(&mut state) as u32;
-    let scale = 1.0 / 4_294_967_296.0;
-    (0..count as u32)
-        .map(|i| {
-            [
-                f64::from(i.reverse_bits() ^ m1) * scale,
-                f64::from(sobol2(i) ^ m2) * scale,
-            ]
-        })
-        .collect()
 }
 
 /// The discrete sampling density over texels: luminance times texel solid angle.
@@ -998,24 +958,6 @@ mod tests {
         }
         let sphere: f64 = g.omega.iter().sum::<f64>() * 16.0;
         assert!((sphere - 4.0 * PI).abs() < 1e-9, "{sphere}");
-    }
-
-    #[test]
-    fn sobol_points_are_a_net_for_every_seed() {
-        // 16 points: one in each of the 4 x 4 boxes (and each 16 x 1, 1 x 16 strip).
-        for seed in [0, 1, 77] {
-            let pts = sobol_points(16, seed);
-            for (bx, by) in [(4, 4), (16, 1), (1, 16), (2, 8), (8, 2)] {
-                let mut seen = vec![0; 16];
-                for p in &pts {
-                    seen[(p[0] * bx as f64) as usize * by + (p[1] * by as f64) as usize] += 1;
-                }
-                assert!(
-                    seen.iter().all(|&c| c == 1),
-                    "seed {seed} boxes {bx}x{by}: {seen:?}"
-                );
-            }
-        }
     }
 
     #[test]

@@ -4,7 +4,8 @@
 //! - [`world`]: the hecs world a scene file spawns; [`extract`]: plain per-frame data from it;
 //! - [`tonemap`]: the one tone curve every image goes through;
 //! - [`reference`]: the offline CPU renderer of the models; [`truth`]: the volumetric path
-//!   tracer the models are measured against.
+//!   tracer the models are measured against;
+//! - [`rng`]: the one implementation of each random generator and low-discrepancy sequence.
 
 pub mod bssrdf;
 pub mod envimport;
@@ -12,6 +13,7 @@ pub mod extract;
 pub mod gpu;
 pub mod imagediff;
 pub mod reference;
+pub mod rng;
 pub mod sampling;
 pub mod shading;
 pub mod systems;

@@ -53,6 +53,7 @@
 //! `samples` N = 32), and there Halton wins, so it is the default. A pass that uses the whole
 //! pattern every frame (M = N) does better with [`PatternKind::BlueNoise`].
 
+use crate::rng::{SplitMix64, radical_inverse};
 use spade::{DelaunayTriangulation, HasPosition, Point2, Triangulation};
 use std::f64::consts::PI;
 
@@ -124,19 +125,6 @@ pub fn disk_pattern(kind: PatternKind, m: usize, seed: u64) -> Vec<[f32; 2]> {
 fn to_unit_f32(x: f64) -> f32 {
     let v = x.rem_euclid(1.0) as f32;
     if v >= 1.0 { 0.0 } else { v }
-}
-
-/// Van der Corput radical inverse of `i` in `base`.
-fn radical_inverse(mut i: u64, base: u64) -> f64 {
-    let inv = 1.0 / base as f64;
-    let mut f = inv;
-    let mut x = 0.0;
-    while i > 0 {
-        x += (i % base) as f64 * f;
-        i /= base;
-        f *= inv;
-    }
-    x
 }
 
 /// A site of the periodic triangulation (an original point or one of its translated copies).
@@ -333,29 +321,6 @@ pub fn estimate(
 /// = 2 pi / a^2 (1 - e^(-a R) (1 + a R))` (integration by parts of `2 pi r e^(-a r)`).
 pub fn exp_disk_integral(a: f64, radius: f64) -> f64 {
     2.0 * PI / (a * a) * (1.0 - (-a * radius).exp() * (1.0 + a * radius))
-}
-
-/// SplitMix64: a small, fast, well-mixed generator for reproducible patterns and tests.
-#[derive(Debug, Clone)]
-pub struct SplitMix64(u64);
-
-impl SplitMix64 {
-    pub fn new(seed: u64) -> SplitMix64 {
-        SplitMix64(seed)
-    }
-
-    pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in `[0, 1)` with 53 random bits.
-    pub fn next_f64(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
-    }
 }
 
 #[cfg(test)]

@@ -8,7 +8,8 @@
 //! - [`image`]: EXR and PNG reading and writing;
 //! - [`atomic`]: the output rule every written file follows (never onto an input, the extension
 //!   decides the format, only regular files of the same kind replaced, atomic rename);
-//! - [`limits`]: the documented upper limits of every input value.
+//! - [`limits`]: the documented upper limits of every input value;
+//! - [`lowdiscrepancy`]: the radical inverse of the Halton direction lattice.
 
 pub mod atomic;
 pub mod envlights;
@@ -17,6 +18,7 @@ pub mod gltf_scene;
 mod guard;
 pub mod image;
 pub mod limits;
+pub mod lowdiscrepancy;
 pub mod material;
 pub mod mesh;
 pub mod scene;

@@ -7,6 +7,7 @@
 use crate::envlights::EnvironmentLights;
 use crate::error::{Error, Result};
 use crate::limits::{self, show, show3};
+use crate::lowdiscrepancy::radical_inverse;
 use crate::material::{Material, Resolved, Rgb};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -215,8 +216,8 @@ impl Directions {
             }
             Directions::Halton(k) => (0..*k as usize)
                 .map(|i| {
-                    let y = 1.0 - 2.0 * radical_inverse(i + 1, 2);
-                    let phi = 2.0 * std::f64::consts::PI * radical_inverse(i + 1, 3);
+                    let y = 1.0 - 2.0 * radical_inverse(i as u64 + 1, 2);
+                    let phi = 2.0 * std::f64::consts::PI * radical_inverse(i as u64 + 1, 3);
                     sphere_point(y, phi)
                 })
                 .collect(),
@@ -227,17 +228,6 @@ impl Directions {
 fn sphere_point(y: f64, phi: f64) -> [f32; 3] {
     let r = (1.0 - y * y).max(0.0).sqrt();
     [(r * phi.cos()) as f32, y as f32, (r * phi.sin()) as f32]
-}
-
-fn radical_inverse(mut i: usize, base: usize) -> f64 {
-    let mut inv = 1.0 / base as f64;
-    let mut result = 0.0;
-    while i > 0 {
-        result += (i % base) as f64 * inv;
-        i /= base;
-        inv /= base as f64;
-    }
-    result
 }
 
 fn normalize(v: [f32; 3]) -> [f32; 3] {

@@ -16,8 +16,8 @@ use glam::{Mat4, Vec3};
 use lucent_engine::bssrdf::{self, MaterialRaw};
 use lucent_engine::extract::{CameraData, FrameData, LightData, ObjectData, ObjectKind};
 use lucent_engine::reference::bvh::{Bvh, Triangle};
-use lucent_engine::reference::sampling::Rng;
 use lucent_engine::reference::{Reference, ReferenceOptions};
+use lucent_engine::rng::Pcg32;
 use lucent_engine::shading;
 use lucent_engine::world::{Assets, Camera, DirectionalLight, MeshHandle, Scene, Translucent};
 use lucent_formats::material::preset;
@@ -188,7 +188,7 @@ fn flat_slab_matches_the_plane_integral_of_sd() {
         let spec = shading::specular(Vec3::Y, wo, Vec3::Y, roughness, medium.eta);
         let expected = light.irradiance * (integral * t + Vec3::splat(spec));
         let n = 400_000;
-        let mut rng = Rng::new(11, 0);
+        let mut rng = Pcg32::new(11, 0);
         // f64 sums: adding 10^5 values in f32 would itself bias the mean by percents.
         let (mut sum, mut sum2) = (glam::DVec3::ZERO, glam::DVec3::ZERO);
         let mut evaluations = 0;
@@ -296,7 +296,7 @@ fn brute_hit(tri: &Triangle, o: Vec3, d: Vec3) -> Option<f32> {
 
 #[test]
 fn bvh_hits_match_brute_force_on_random_rays() {
-    let mut rng = Rng::new(7, 0);
+    let mut rng = Pcg32::new(7, 0);
     let mut v3 = |s: f32| Vec3::new(rng.f32(), rng.f32(), rng.f32()) * s;
     let soup: Vec<Triangle> = (0..3000)
         .map(|k| {
@@ -311,7 +311,7 @@ fn bvh_hits_match_brute_force_on_random_rays() {
         .collect();
     let bvh = Bvh::new(soup.clone());
     assert_eq!(bvh.triangles().len(), soup.len());
-    let mut rng = Rng::new(8, 0);
+    let mut rng = Pcg32::new(8, 0);
     let (mut hits, mut rays) = (0, 0);
     for _ in 0..3000 {
         let o = Vec3::new(rng.f32(), rng.f32(), rng.f32()) * 14.0 - 2.0;

@@ -9,8 +9,9 @@
 //!
 //! `cargo test -p lucent-tests --test sampling -- --nocapture` prints the variance table.
 
+use lucent_engine::rng::SplitMix64;
 use lucent_engine::sampling::{
-    FrameOffset, PatternKind, SplitMix64, disk_pattern, estimate, exp_disk_integral,
+    FrameOffset, PatternKind, disk_pattern, estimate, exp_disk_integral,
 };
 
 /// Potato, red channel (METHOD.md section 4), per mm.

@@ -9,8 +9,9 @@ use glam::{Mat4, Vec3};
 use lucent_engine::bssrdf::{energy, montecarlo};
 use lucent_engine::extract::{CameraData, FrameData, LightData, ObjectData, ObjectKind};
 use lucent_engine::reference::bvh::{Bvh, Triangle};
-use lucent_engine::reference::sampling::{Rng, basis};
+use lucent_engine::reference::sampling::basis;
 use lucent_engine::reference::{self, ReferenceOptions};
+use lucent_engine::rng::Pcg32;
 use lucent_engine::truth::{self, Truth, TruthOptions};
 use lucent_engine::world::{
     Assets, Camera, DirectionalLight, MeshHandle, Opaque, PointLight, Translucent,
@@ -155,7 +156,7 @@ fn grey_mean(l: Vec3) -> f64 {
 }
 
 /// Radiance samples seen at [`SLAB_POINT`] from direction `w` (unit, upwards).
-fn slab_samples(truth: &Truth, w: Vec3, n: usize, rng: &mut Rng) -> Vec<f64> {
+fn slab_samples(truth: &Truth, w: Vec3, n: usize, rng: &mut Pcg32) -> Vec<f64> {
     (0..n)
         .map(|_| grey_mean(truth.radiance(SLAB_POINT + w * 10.0, -w, rng)))
         .collect()
@@ -171,7 +172,7 @@ fn slab_radiance_matches_chandrasekhar() {
         let light = Vec3::new(-(1.0 - mu0 * mu0).sqrt() as f32, 0.0, mu0 as f32);
         let (frame, assets) = slab(grey((1.0 - a) as f32, a as f32, 0.0, 1.0), light);
         let truth = Truth::new(&frame, &assets).expect("an index-matched slab");
-        let mut rng = Rng::new(7, 0);
+        let mut rng = Pcg32::new(7, 0);
         for mu in [1.0f64, 0.5, 0.2] {
             let w = Vec3::new((1.0 - mu * mu).sqrt() as f32, 0.0, mu as f32);
             let (got, err) = mean_and_error(&slab_samples(&truth, w, 20_000, &mut rng));
@@ -198,7 +199,7 @@ fn slab_reflectance_matches_the_photon_simulation() {
     let light = Vec3::new(-theta.sin(), 0.0, theta.cos());
     let (frame, assets) = slab(grey(sigma_a, sigma_s, g, 1.0), light);
     let truth = Truth::new(&frame, &assets).expect("an index-matched slab");
-    let mut rng = Rng::new(8, 0);
+    let mut rng = Pcg32::new(8, 0);
     let n = 20_000;
     let mut samples = Vec::with_capacity(n);
     for _ in 0..n {
@@ -238,7 +239,7 @@ fn slab_reflectance_matches_the_photon_simulation() {
 /// radius 1.05 (uniform points on it, cosine-weighted directions inwards: the flux is
 /// `4 pi R^2 pi E[L]`), with its standard error, from `n` rays.
 fn flux_out(truth: &Truth, n: usize, seed: u64) -> (f64, f64) {
-    let mut rng = Rng::new(seed, 0);
+    let mut rng = Pcg32::new(seed, 0);
     let radius = 1.05f32;
     let mut samples = Vec::with_capacity(n);
     for _ in 0..n {
@@ -324,13 +325,13 @@ fn sphere_exitance_matches_forward_photon_tracing() {
         let (backward, backward_err) = flux_out(&truth, rays, 10);
         // Forwards: photons over a disk of radius 1.05 facing the light, each carrying
         // E pi 1.05^2 / photons.
-        let mut rng = Rng::new(11, 0);
+        let mut rng = Pcg32::new(11, 0);
         let (t, b) = basis(light);
         let photons = 100_000;
         let mut scored = Vec::with_capacity(photons);
         // Crosses the boundary at a hit from direction `d`: the new direction and weight factor,
         // or None if the photon is lost (a zero-weight sample).
-        let cross = |hit: &lucent_engine::reference::bvh::Hit, d: Vec3, rng: &mut Rng| {
+        let cross = |hit: &lucent_engine::reference::bvh::Hit, d: Vec3, rng: &mut Pcg32| {
             if eta == 1.0 {
                 return Some((d, 1.0));
             }

@@ -13,21 +13,18 @@
 //! `LUCENT_FUZZ_SECONDS=600 cargo test -p lucent-tools --test fuzz -- --nocapture`.
 //! A failing input is written to the temporary folder and its path printed.
 
+use lucent_engine::rng::SplitMix64;
 use lucent_formats::{envlights, image, mesh, scene};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-/// A small deterministic generator (splitmix64).
-struct Rng(u64);
+/// The mutations' deterministic random numbers.
+struct Rng(SplitMix64);
 
 impl Rng {
     fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
+        self.0.next_u64()
     }
 
     fn below(&mut self, n: usize) -> usize {
@@ -386,7 +383,7 @@ fn loaders_survive_mutated_content() {
         if only.as_deref().is_some_and(|o| o != t.name) {
             continue;
         }
-        let mut rng = Rng(seed ^ (t.name.len() as u64 * 0x1000_0001));
+        let mut rng = Rng(SplitMix64::new(seed ^ (t.name.len() as u64 * 0x1000_0001)));
         let start = Instant::now();
         let (mut n, mut accepted) = (0, 0);
         loop {

@@ -4,19 +4,16 @@
 use super::gpu::{EvalCaseRaw, GpuEvaluator, MODEL_DIRECTIONAL, MODEL_STANDARD};
 use super::{MaterialRaw, sd_directional, sd_standard};
 use crate::gpu::context::GpuContext;
+use crate::rng::Pcg32;
 use glam::Vec3;
 use lucent_formats::material::preset;
 
-/// Tiny deterministic generator for test geometry.
-struct Lcg(u64);
+/// Deterministic random test geometry.
+struct GeometryRng(Pcg32);
 
-impl Lcg {
+impl GeometryRng {
     fn f(&mut self) -> f32 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (self.0 >> 40) as f32 / (1u64 << 24) as f32
+        self.0.f32()
     }
     fn unit(&mut self) -> Vec3 {
         loop {
@@ -37,7 +34,7 @@ impl Lcg {
 /// A geometric configuration `(x_i, n_i, w_i, x_o, n_o)` and a label for failures.
 type Geometry = (Vec3, Vec3, Vec3, Vec3, Vec3, &'static str);
 
-fn geometries(rng: &mut Lcg, range: f32) -> Vec<Geometry> {
+fn geometries(rng: &mut GeometryRng, range: f32) -> Vec<Geometry> {
     let mut out = Vec::new();
     // Random planes: both points on one plane, light from the upper hemisphere.
     for _ in 0..150 {
@@ -135,7 +132,7 @@ fn gpu_matches_cpu() {
         preset("potato").expect("preset").medium.scaled(100.0),
     ));
     let materials: Vec<MaterialRaw> = media.iter().map(|(_, m)| MaterialRaw::new(m)).collect();
-    let mut rng = Lcg(7);
+    let mut rng = GeometryRng(Pcg32::new(7, 0));
     let mut cases = Vec::new();
     let mut labels = Vec::new();
     for (k, m) in materials.iter().enumerate() {

@@ -22,6 +22,7 @@
 //! (single scattering too), which is what a real material does.
 
 use super::{MaterialRaw, hemispherical_transmittance};
+use crate::rng::Xoshiro256StarStar;
 use glam::Vec3;
 use lucent_formats::material::Medium;
 use rayon::prelude::*;
@@ -63,40 +64,6 @@ pub struct McResult {
 /// the statistical error.
 pub const BATCHES: u64 = 64;
 
-/// xoshiro256** seeded through SplitMix64: small, fast, and reproducible (no dependency).
-struct Rng {
-    s: [u64; 4],
-}
-
-impl Rng {
-    fn new(seed: u64, stream: u64) -> Rng {
-        let mut z = seed ^ stream.wrapping_mul(0x9E37_79B9_7F4A_7C15);
-        let mut next = || {
-            z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
-            let mut x = z;
-            x = (x ^ (x >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-            x = (x ^ (x >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-            x ^ (x >> 31)
-        };
-        Rng {
-            s: [next(), next(), next(), next()],
-        }
-    }
-
-    /// Uniform in [0, 1).
-    fn next_f64(&mut self) -> f64 {
-        let result = self.s[1].wrapping_mul(5).rotate_left(7).wrapping_mul(9);
-        let t = self.s[1] << 17;
-        self.s[2] ^= self.s[0];
-        self.s[3] ^= self.s[1];
-        self.s[1] ^= self.s[2];
-        self.s[0] ^= self.s[3];
-        self.s[2] ^= t;
-        self.s[3] = self.s[3].rotate_left(45);
-        (result >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
-    }
-}
-
 /// Exact unpolarised Fresnel reflectance in f64 for light inside the medium hitting the
 /// boundary (relative index of the far side to this side `n = 1 / eta`).
 fn fresnel_inside(cos_i: f64, eta: f64) -> f64 {
@@ -112,7 +79,7 @@ fn fresnel_inside(cos_i: f64, eta: f64) -> f64 {
 }
 
 /// Samples a Henyey-Greenstein direction around `d`.
-fn scatter(d: [f64; 3], g: f64, rng: &mut Rng) -> [f64; 3] {
+fn scatter(d: [f64; 3], g: f64, rng: &mut Xoshiro256StarStar) -> [f64; 3] {
     let u = rng.next_f64();
     let cos_t = if g.abs() < 1e-4 {
         2.0 * u - 1.0
@@ -156,7 +123,7 @@ pub fn simulate(setup: &McSetup) -> McResult {
     let batches: Vec<(Vec<f64>, Vec<f64>, u64, f64)> = (0..BATCHES)
         .into_par_iter()
         .map(|batch| {
-            let mut rng = Rng::new(setup.seed, batch);
+            let mut rng = Xoshiro256StarStar::new(setup.seed, batch);
             let mut fwd = vec![0.0; nbins];
             let mut bwd = vec![0.0; nbins];
             let mut events = 0u64;

@@ -22,6 +22,7 @@ pub mod sampling;
 
 use crate::bssrdf::{self, MaterialRaw};
 use crate::extract::{FrameData, ObjectKind};
+use crate::rng::Pcg32;
 use crate::shading;
 use crate::world::Assets;
 use bvh::{Bvh, Hit, Triangle};
@@ -29,7 +30,6 @@ use glam::Vec3;
 use lucent_formats::image::HdrImage;
 use lucent_formats::scene::BssrdfModel;
 use rayon::prelude::*;
-use sampling::Rng;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
 
@@ -303,10 +303,10 @@ impl<'a> Reference<'a> {
         x: u32,
         y: u32,
         opts: &ReferenceOptions,
-        radiance: &mut dyn FnMut(Vec3, Vec3, &mut Rng) -> Vec3,
+        radiance: &mut dyn FnMut(Vec3, Vec3, &mut Pcg32) -> Vec3,
     ) -> Vec3 {
         let (w, h) = self.frame.settings.size;
-        let mut rng = Rng::new(opts.seed, u64::from(y) * u64::from(w) + u64::from(x));
+        let mut rng = Pcg32::new(opts.seed, u64::from(y) * u64::from(w) + u64::from(x));
         // An f64 sum: thousands of f32 additions would round the mean noticeably.
         let mut sum = glam::DVec3::ZERO;
         for _ in 0..opts.spp {
@@ -319,7 +319,13 @@ impl<'a> Reference<'a> {
     }
 
     /// One-sample estimate of the radiance arriving at `origin` from direction `-dir`.
-    pub fn radiance(&self, origin: Vec3, dir: Vec3, rng: &mut Rng, evaluations: &mut u64) -> Vec3 {
+    pub fn radiance(
+        &self,
+        origin: Vec3,
+        dir: Vec3,
+        rng: &mut Pcg32,
+        evaluations: &mut u64,
+    ) -> Vec3 {
         let Some(hit) = self.bvh.closest(origin, dir, 0.0, f32::INFINITY) else {
             return self.background(dir);
         };
@@ -370,7 +376,7 @@ impl<'a> Reference<'a> {
         &self,
         xo: &SurfacePoint,
         m: &Medium,
-        rng: &mut Rng,
+        rng: &mut Pcg32,
         evaluations: &mut u64,
     ) -> Vec3 {
         let (t, b) = sampling::basis(xo.shading);
@@ -562,7 +568,7 @@ mod tests {
             settings: Settings::default(),
         };
         let reference = Reference::new(&frame, &Assets::default());
-        let mut rng = Rng::new(1, 1);
+        let mut rng = Pcg32::new(1, 1);
         let mut evaluations = 0;
         for y in 0..h {
             for x in 0..w {

@@ -117,7 +117,7 @@ pub fn eval(n: Vec3, wi: Vec3, wo: Vec3, eta: f32, roughness: f32) -> f32 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::reference::sampling::Rng;
+    use crate::rng::Pcg32;
     use std::f32::consts::PI;
 
     /// The sampled weights, histogrammed by the cosine of the new direction, equal the
@@ -130,7 +130,7 @@ mod tests {
         for (eta, roughness) in [(1.3f32, 0.5f32), (1.0 / 1.3, 0.5), (1.5, 0.3)] {
             for theta in [0.1f32, 0.9, 1.3] {
                 let wi = Vec3::new(theta.sin(), 0.0, theta.cos());
-                let mut rng = Rng::new(9, 1);
+                let mut rng = Pcg32::new(9, 1);
                 let count = 400_000;
                 let mut sampled = vec![0.0f64; bands];
                 for _ in 0..count {

@@ -36,8 +36,8 @@ pub mod dielectric;
 pub mod phase;
 
 use crate::extract::{FrameData, ObjectKind};
-use crate::reference::sampling::Rng;
 use crate::reference::{self, Reference, ReferenceOptions, SurfacePoint};
+use crate::rng::Pcg32;
 use crate::shading;
 use crate::world::Assets;
 use glam::Vec3;
@@ -166,12 +166,12 @@ impl<'a> Truth<'a> {
 
     /// One-sample estimate of the radiance arriving at `origin` from direction `-dir` (one path
     /// per channel).
-    pub fn radiance(&self, origin: Vec3, dir: Vec3, rng: &mut Rng) -> Vec3 {
+    pub fn radiance(&self, origin: Vec3, dir: Vec3, rng: &mut Pcg32) -> Vec3 {
         let mut events = 0;
         self.radiance_counted(origin, dir, rng, &mut events)
     }
 
-    fn radiance_counted(&self, origin: Vec3, dir: Vec3, rng: &mut Rng, events: &mut u64) -> Vec3 {
+    fn radiance_counted(&self, origin: Vec3, dir: Vec3, rng: &mut Pcg32, events: &mut u64) -> Vec3 {
         Vec3::from_array(std::array::from_fn(|c| {
             self.trace(origin, dir, c, rng, events)
         }))
@@ -198,7 +198,7 @@ impl<'a> Truth<'a> {
     }
 
     /// One path of channel `c`: the radiance it carries back to `origin` along `-dir`.
-    fn trace(&self, origin: Vec3, dir: Vec3, c: usize, rng: &mut Rng, events: &mut u64) -> f32 {
+    fn trace(&self, origin: Vec3, dir: Vec3, c: usize, rng: &mut Pcg32, events: &mut u64) -> f32 {
         let bvh = self.reference.bvh();
         let (mut o, mut d) = (origin, dir);
         // Hits closer than this to `o` are the surface the path is leaving.

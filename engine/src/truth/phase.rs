@@ -35,7 +35,7 @@ pub fn sample_hg(d: Vec3, g: f32, u1: f32, u2: f32) -> Vec3 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::reference::sampling::Rng;
+    use crate::rng::Pcg32;
 
     /// Samples land in each band of the scattering angle as often as the integral of `hg` over
     /// the band says, and their mean cosine is `g`.
@@ -43,7 +43,7 @@ mod tests {
     fn samples_follow_the_phase_function() {
         let d = Vec3::new(0.3, -0.5, 0.8).normalize();
         for g in [-0.6f32, 0.0, 0.4, 0.9] {
-            let mut rng = Rng::new(5, 0);
+            let mut rng = Pcg32::new(5, 0);
             let bands = 10;
             let n = 200_000;
             let mut count = vec![0u32; bands];
