@@ -5,7 +5,7 @@
 use glam::{EulerRot, Mat4, Quat, Vec3};
 use lucent_formats::material::{Medium, Resolved};
 use lucent_formats::mesh::{Mesh, Topology};
-use lucent_formats::scene::{self, GltfPrimitive, Light, SceneFile, Settings};
+use lucent_formats::scene::{self, BssrdfModel, GltfPrimitive, Light, SceneFile, Settings};
 use std::path::Path;
 use std::sync::Arc;
 
@@ -267,6 +267,22 @@ impl Scene {
             file,
             warnings,
         })
+    }
+
+    /// Whether `model` can render every translucent object (the tabulated model covers a range
+    /// of albedos and indices): an error naming an object it cannot, and why.
+    pub fn check_model(&self, model: BssrdfModel) -> Result<(), String> {
+        for (name, t) in self.world.query::<(&Name, &Translucent)>().iter() {
+            crate::bssrdf::check_model(model, &t.medium).map_err(|e| {
+                format!(
+                    "object \"{}\": material: {e}; model {} cannot render it (the dipoles \
+                     can)",
+                    name.0,
+                    model.name()
+                )
+            })?;
+        }
+        Ok(())
     }
 
     /// The camera component (every scene has exactly one).

@@ -32,6 +32,8 @@ pub enum Kind {
     Scene,
     /// A text report (CSV, JSON, Markdown): any extension but the ones above.
     Text,
+    /// The tabulated BSSRDF's table (`.sdtable`, starts with `LUCENTSD`).
+    SdTable,
 }
 
 impl Kind {
@@ -41,6 +43,7 @@ impl Kind {
             Kind::Png => Some("png"),
             Kind::Exr => Some("exr"),
             Kind::LightList | Kind::Scene => Some("ron"),
+            Kind::SdTable => Some("sdtable"),
             Kind::Text => None,
         }
     }
@@ -52,6 +55,7 @@ impl Kind {
             Kind::LightList => "a light list",
             Kind::Scene => "a scene",
             Kind::Text => "a text report",
+            Kind::SdTable => "an S_d table",
         }
     }
 
@@ -60,10 +64,16 @@ impl Kind {
         let ext = path
             .extension()
             .map(|e| e.to_string_lossy().to_ascii_lowercase());
-        let named: Vec<Kind> = [Kind::Png, Kind::Exr, Kind::LightList, Kind::Scene]
-            .into_iter()
-            .filter(|k| k.extension() == ext.as_deref())
-            .collect();
+        let named: Vec<Kind> = [
+            Kind::Png,
+            Kind::Exr,
+            Kind::LightList,
+            Kind::Scene,
+            Kind::SdTable,
+        ]
+        .into_iter()
+        .filter(|k| k.extension() == ext.as_deref())
+        .collect();
         if named.is_empty() {
             return allowed.contains(&Kind::Text).then_some(Kind::Text);
         }
@@ -81,6 +91,7 @@ enum Contents {
     LightList,
     Scene,
     Text,
+    SdTable,
     Binary,
 }
 
@@ -93,6 +104,7 @@ impl Contents {
             Contents::LightList => "a light list",
             Contents::Scene => "a scene",
             Contents::Text => "a text file",
+            Contents::SdTable => "an S_d table",
             Contents::Binary => "a binary file of unknown type",
         }
     }
@@ -106,6 +118,7 @@ impl Contents {
                 | (Contents::LightList, Kind::LightList)
                 | (Contents::Scene, Kind::Scene)
                 | (Contents::Text, Kind::Text)
+                | (Contents::SdTable, Kind::SdTable)
         )
     }
 }
@@ -127,6 +140,9 @@ fn sniff(path: &Path) -> Result<Contents> {
     }
     if head.starts_with(&[0x76, 0x2f, 0x31, 0x01]) {
         return Ok(Contents::Exr);
+    }
+    if head.starts_with(b"LUCENTSD") {
+        return Ok(Contents::SdTable);
     }
     // The head may end inside a multi-byte character: judge the valid prefix.
     let text = match std::str::from_utf8(&head) {

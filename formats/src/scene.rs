@@ -126,6 +126,32 @@ pub enum BssrdfModel {
     Directional,
     /// Jensen et al. 2001, for comparison.
     Standard,
+    /// `S_d` from a table of the half-space photon simulation (docs/BSSRDF.md). Only the
+    /// offline renderers read it, so a scene file cannot choose it (`serde(skip)`: the parser
+    /// lists the two dipoles) and the command line does not offer it.
+    #[serde(skip)]
+    Tabulated,
+}
+
+impl BssrdfModel {
+    /// Every model, in the order reports list them.
+    pub const ALL: [BssrdfModel; 3] = [
+        BssrdfModel::Directional,
+        BssrdfModel::Standard,
+        BssrdfModel::Tabulated,
+    ];
+
+    /// The models a scene file, the command line and the player choose from.
+    pub const CHOICES: [BssrdfModel; 2] = [BssrdfModel::Directional, BssrdfModel::Standard];
+
+    /// The name the command line, file metadata and reports use.
+    pub fn name(self) -> &'static str {
+        match self {
+            BssrdfModel::Directional => "directional",
+            BssrdfModel::Standard => "standard",
+            BssrdfModel::Tabulated => "tabulated",
+        }
+    }
 }
 
 /// A mesh instance with a material.

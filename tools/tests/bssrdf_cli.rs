@@ -156,14 +156,17 @@ fn energy_audit_prints_models_beside_monte_carlo_and_check_warns() {
         .lines()
         .find(|l| l.starts_with("| G |"))
         .expect("a green row");
-    let ratio: f64 = green
-        .split('|')
-        .nth(5)
-        .expect("a ratio column")
-        .trim()
-        .parse()
-        .expect("a number");
-    assert!(ratio > 10.0, "{green}");
+    let column = |k: usize| -> f64 {
+        green
+            .split('|')
+            .nth(k)
+            .expect("a ratio column")
+            .trim()
+            .parse()
+            .expect("a number")
+    };
+    assert!(column(6) > 10.0, "directional / MC: {green}");
+    assert!((column(8) - 1.0).abs() < 0.1, "tabulated / MC: {green}");
     assert!(!lucent(&["potato", "--energy", "10"]).status.success());
     let scene = concat!(
         env!("CARGO_MANIFEST_DIR"),

@@ -9,7 +9,7 @@
 //! simulation ([`super::montecarlo`]) scores the same quantity: everything that leaves, per
 //! entered photon.
 
-use super::{MaterialRaw, c_phi, montecarlo, sd_directional, sd_standard};
+use super::{MaterialRaw, c_phi, montecarlo};
 use glam::Vec3;
 use lucent_formats::material::Medium;
 use lucent_formats::scene::BssrdfModel;
@@ -48,11 +48,7 @@ pub fn model_exitant_fraction(model: BssrdfModel, m: &MaterialRaw) -> [f64; 3] {
     std::array::from_fn(|c| {
         let f = |r: f32| {
             let xo = Vec3::new(r, 0.0, 0.0);
-            let sd = match model {
-                BssrdfModel::Directional => sd_directional(m, Vec3::ZERO, n, n, xo, n),
-                BssrdfModel::Standard => sd_standard(m, Vec3::ZERO, xo),
-            };
-            sd[c] as f64
+            super::sd(model, m, Vec3::ZERO, n, n, xo, n)[c] as f64
         };
         let (lo, hi) = integration_range(m, c);
         norm * plane_integral(&f, lo, hi)
@@ -89,6 +85,8 @@ pub fn monte_carlo_exitant_fraction(medium: &Medium, photons: u64, seed: u64) ->
 pub struct Audit {
     pub directional: [f64; 3],
     pub standard: [f64; 3],
+    /// None where the shipped table does not cover the medium.
+    pub tabulated: Option<[f64; 3]>,
     /// Monte Carlo mean and standard error per channel.
     pub monte_carlo: [(f64, f64); 3],
 }
@@ -100,44 +98,51 @@ impl Audit {
         Audit {
             directional: model_exitant_fraction(BssrdfModel::Directional, &m),
             standard: model_exitant_fraction(BssrdfModel::Standard, &m),
+            tabulated: super::tabulated::check_medium(medium)
+                .ok()
+                .map(|()| model_exitant_fraction(BssrdfModel::Tabulated, &m)),
             monte_carlo: monte_carlo_exitant_fraction(medium, photons, seed),
         }
     }
 
-    /// The model's exitant fractions.
-    pub fn model(&self, model: BssrdfModel) -> [f64; 3] {
+    /// The model's exitant fractions (None: the tabulated model does not cover the medium).
+    pub fn model(&self, model: BssrdfModel) -> Option<[f64; 3]> {
         match model {
-            BssrdfModel::Directional => self.directional,
-            BssrdfModel::Standard => self.standard,
+            BssrdfModel::Directional => Some(self.directional),
+            BssrdfModel::Standard => Some(self.standard),
+            BssrdfModel::Tabulated => self.tabulated,
         }
     }
 
     /// Per channel, the model's fraction divided by the simulation's. A channel that does not
     /// scatter at all (merlot's green and blue) returns nothing in the simulation: the ratio is
     /// 1 if the model agrees and infinite if it returns light.
-    pub fn ratio(&self, model: BssrdfModel) -> [f64; 3] {
-        let m = self.model(model);
-        std::array::from_fn(|c| match (m[c], self.monte_carlo[c].0) {
-            (0.0, 0.0) => 1.0,
-            (_, 0.0) => f64::INFINITY,
-            (m, mc) => m / mc,
-        })
+    pub fn ratio(&self, model: BssrdfModel) -> Option<[f64; 3]> {
+        let m = self.model(model)?;
+        Some(std::array::from_fn(|c| {
+            match (m[c], self.monte_carlo[c].0) {
+                (0.0, 0.0) => 1.0,
+                (_, 0.0) => f64::INFINITY,
+                (m, mc) => m / mc,
+            }
+        }))
     }
 
-    /// The largest relative deviation from the simulation over the channels, `max |ratio - 1|`.
-    pub fn worst_error(&self, model: BssrdfModel) -> f64 {
-        self.ratio(model)
-            .iter()
-            .map(|r| (r - 1.0).abs())
-            .fold(0.0, f64::max)
+    /// The largest relative deviation from the simulation over the channels, `max |ratio - 1|`
+    /// (None where the model does not cover the medium).
+    pub fn worst_error(&self, model: BssrdfModel) -> Option<f64> {
+        let ratio = self.ratio(model)?;
+        Some(ratio.iter().map(|r| (r - 1.0).abs()).fold(0.0, f64::max))
     }
 
-    /// The model whose worst channel is closest to the simulation.
+    /// Among the models a scene can choose ([`BssrdfModel::CHOICES`]) and that cover the medium,
+    /// the one whose worst channel is closest to the simulation.
     pub fn closest(&self) -> BssrdfModel {
-        [BssrdfModel::Directional, BssrdfModel::Standard]
+        BssrdfModel::CHOICES
             .into_iter()
-            .min_by(|a, b| self.worst_error(*a).total_cmp(&self.worst_error(*b)))
-            .expect("two models")
+            .filter_map(|m| Some((m, self.worst_error(m)?)))
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .map_or(BssrdfModel::Directional, |(m, _)| m)
     }
 }
 
@@ -204,12 +209,15 @@ mod tests {
     #[test]
     fn ketchup_audit_names_the_standard_dipole() {
         let audit = Audit::new(&preset("ketchup").expect("a preset").medium, 4096, 2);
-        let directional = audit.ratio(BssrdfModel::Directional);
+        let directional = audit.ratio(BssrdfModel::Directional).expect("every medium");
         assert!(
             directional[1] > 10.0 && directional[2] > 10.0,
             "{directional:?}"
         );
-        assert!(audit.worst_error(BssrdfModel::Standard) < 0.25, "{audit:?}");
+        let standard = audit
+            .worst_error(BssrdfModel::Standard)
+            .expect("every medium");
+        assert!(standard < 0.25, "{audit:?}");
         assert_eq!(audit.closest(), BssrdfModel::Standard);
         for (mc, err) in audit.monte_carlo {
             assert!(mc > 0.0 && err > 0.0 && err < 0.05 * mc, "{mc} +- {err}");
@@ -217,6 +225,11 @@ mod tests {
         let spectralon = Audit::new(&preset("spectralon").expect("a preset").medium, 64, 1);
         assert_eq!(spectralon.monte_carlo, [(1.0, 0.0); 3]);
         let merlot = Audit::new(&preset("merlot").expect("a preset").medium, 256, 1);
-        assert!(merlot.ratio(BssrdfModel::Directional)[1].is_infinite());
+        assert!(
+            merlot
+                .ratio(BssrdfModel::Directional)
+                .expect("every medium")[1]
+                .is_infinite()
+        );
     }
 }

@@ -1,5 +1,6 @@
 //! The BSSRDF diffusion term `S_d`: the directional dipole (Frisvad et al. 2014) and the standard
-//! dipole (Jensen et al. 2001), exactly as in METHOD.md sections 3 and 4.
+//! dipole (Jensen et al. 2001), exactly as in METHOD.md sections 3 and 4, and the tabulated
+//! model read from the half-space photon simulation ([`tabulated`]).
 //!
 //! A material's per-channel constants are computed once into [`MaterialRaw`], a plain struct that
 //! is also the GPU layout of `struct MaterialRaw` in `shaders/wgsl/inc/bssrdf.wgsl`, so the CPU and
@@ -122,7 +123,8 @@ impl MaterialRaw {
     }
 }
 
-/// `S_d` of the chosen model (`w_i`, `n_o` are ignored by the standard dipole).
+/// `S_d` of the chosen model (`w_i`, `n_o` are ignored by the standard dipole, `n_o` by the
+/// tabulated model).
 pub fn sd(
     model: BssrdfModel,
     m: &MaterialRaw,
@@ -135,6 +137,16 @@ pub fn sd(
     match model {
         BssrdfModel::Directional => sd_directional(m, xi, ni, wi, xo, no),
         BssrdfModel::Standard => sd_standard(m, xi, xo),
+        BssrdfModel::Tabulated => tabulated::sd_tabulated(m, xi, ni, wi, xo),
+    }
+}
+
+/// Whether `model` can render `medium`: every medium for the dipoles, those the shipped table
+/// covers for the tabulated model (an error naming the field and the table's range).
+pub fn check_model(model: BssrdfModel, medium: &Medium) -> Result<(), String> {
+    match model {
+        BssrdfModel::Directional | BssrdfModel::Standard => Ok(()),
+        BssrdfModel::Tabulated => tabulated::check_medium(medium),
     }
 }
 

@@ -100,48 +100,30 @@ fn scatter(d: [f64; 3], g: f64, rng: &mut Xoshiro256StarStar) -> [f64; 3] {
     std::array::from_fn(|k| x * t[k] + y * bt[k] + cos_t * d[k])
 }
 
-/// Runs the simulation (in parallel; deterministic for a given seed).
-pub fn simulate(setup: &McSetup) -> McResult {
-    let nbins = setup.edges.len() - 1;
+/// The random walk of every photon of `setup` (its bins and sector are not used here), in
+/// [`BATCHES`] parallel batches, each with its own random stream and scoring state from `init`:
+/// `score(state, x, y, w)` is called wherever the weight `w` leaves the medium at `(x, y, 0)`.
+/// A photon farther than `r_kill` from the point of incidence is ended. Returns each batch's
+/// state and scattering-event count, and the photons per batch. Deterministic for a given seed.
+pub fn walk<S: Send>(
+    setup: &McSetup,
+    r_kill: f64,
+    init: &(dyn Fn() -> S + Sync),
+    score: &(dyn Fn(&mut S, f64, f64, f64) + Sync),
+) -> (Vec<(S, u64)>, u64) {
     let theta = setup.incidence_deg.to_radians();
     // Snell: the refracted ray travels towards +x and down.
     let sin_t = theta.sin() / setup.eta;
     let dir0 = [sin_t, 0.0, -(1.0 - sin_t * sin_t).sqrt()];
     let sigma_t = setup.sigma_a + setup.sigma_s;
     let albedo = setup.sigma_s / sigma_t;
-    let sigma_tr = (3.0 * setup.sigma_a * (setup.sigma_a + setup.sigma_s * (1.0 - setup.g))).sqrt();
-    let r_outer = *setup.edges.last().expect("at least one bin edge");
-    // Photons this far from the origin return to the bins with negligible weight (the diffusion
-    // Green's function falls as exp(-sigma_tr d)); without absorption nothing is killed.
-    let r_kill = if sigma_tr > 0.0 {
-        r_outer + 12.0 / sigma_tr
-    } else {
-        f64::INFINITY
-    };
     let per_batch = setup.photons.div_ceil(BATCHES);
-    let cos_sector = setup.sector.cos();
-    let batches: Vec<(Vec<f64>, Vec<f64>, u64, f64)> = (0..BATCHES)
+    let batches = (0..BATCHES)
         .into_par_iter()
         .map(|batch| {
             let mut rng = Xoshiro256StarStar::new(setup.seed, batch);
-            let mut fwd = vec![0.0; nbins];
-            let mut bwd = vec![0.0; nbins];
+            let mut state = init();
             let mut events = 0u64;
-            let mut total = 0.0f64;
-            let mut score = |x: f64, y: f64, w: f64| {
-                total += w;
-                let r = (x * x + y * y).sqrt();
-                if r < setup.edges[0] || r >= r_outer {
-                    return;
-                }
-                let bin = setup.edges.partition_point(|&e| e <= r) - 1;
-                let c = x / r;
-                if c >= cos_sector {
-                    fwd[bin] += w;
-                } else if -c >= cos_sector {
-                    bwd[bin] += w;
-                }
-            };
             for _ in 0..per_batch {
                 let mut p = [0.0f64; 3];
                 let mut d = dir0;
@@ -154,7 +136,7 @@ pub fn simulate(setup: &McSetup) -> McResult {
                         let t = -p[2] / d[2];
                         p = [p[0] + t * d[0], p[1] + t * d[1], 0.0];
                         let f = fresnel_inside(d[2], setup.eta);
-                        score(p[0], p[1], w * (1.0 - f));
+                        score(&mut state, p[0], p[1], w * (1.0 - f));
                         w *= f;
                         d[2] = -d[2];
                     } else {
@@ -175,8 +157,45 @@ pub fn simulate(setup: &McSetup) -> McResult {
                     }
                 }
             }
-            (fwd, bwd, events, total)
+            (state, events)
         })
+        .collect();
+    (batches, per_batch)
+}
+
+/// Runs the simulation (in parallel; deterministic for a given seed).
+pub fn simulate(setup: &McSetup) -> McResult {
+    let nbins = setup.edges.len() - 1;
+    let sigma_tr = (3.0 * setup.sigma_a * (setup.sigma_a + setup.sigma_s * (1.0 - setup.g))).sqrt();
+    let r_outer = *setup.edges.last().expect("at least one bin edge");
+    // Photons this far from the origin return to the bins with negligible weight (the diffusion
+    // Green's function falls as exp(-sigma_tr d)); without absorption nothing is killed.
+    let r_kill = if sigma_tr > 0.0 {
+        r_outer + 12.0 / sigma_tr
+    } else {
+        f64::INFINITY
+    };
+    let cos_sector = setup.sector.cos();
+    let init = || (vec![0.0; nbins], vec![0.0; nbins], 0.0f64);
+    let score = |state: &mut (Vec<f64>, Vec<f64>, f64), x: f64, y: f64, w: f64| {
+        let (fwd, bwd, total) = state;
+        *total += w;
+        let r = (x * x + y * y).sqrt();
+        if r < setup.edges[0] || r >= r_outer {
+            return;
+        }
+        let bin = setup.edges.partition_point(|&e| e <= r) - 1;
+        let c = x / r;
+        if c >= cos_sector {
+            fwd[bin] += w;
+        } else if -c >= cos_sector {
+            bwd[bin] += w;
+        }
+    };
+    let (walked, per_batch) = walk(setup, r_kill, &init, &score);
+    let batches: Vec<(Vec<f64>, Vec<f64>, u64, f64)> = walked
+        .into_iter()
+        .map(|((fwd, bwd, total), events)| (fwd, bwd, events, total))
         .collect();
     let h = hemispherical_transmittance(setup.eta as f32);
     let n_batch = per_batch as f64;

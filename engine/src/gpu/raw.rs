@@ -129,11 +129,13 @@ pub struct LightRaw {
     pub pad0: f32,
 }
 
-/// The shaders' code of a dipole model (`FrameRaw.model`, the BSSRDF evaluator's cases).
-pub fn model_code(model: BssrdfModel) -> u32 {
+/// The shaders' code of a dipole model (`FrameRaw.model`, the BSSRDF evaluator's cases); None
+/// for the tabulated model, which the shaders do not read (only the offline renderers do).
+pub fn model_code(model: BssrdfModel) -> Option<u32> {
     match model {
-        BssrdfModel::Directional => MODEL_DIRECTIONAL,
-        BssrdfModel::Standard => MODEL_STANDARD,
+        BssrdfModel::Directional => Some(MODEL_DIRECTIONAL),
+        BssrdfModel::Standard => Some(MODEL_STANDARD),
+        BssrdfModel::Tabulated => None,
     }
 }
 

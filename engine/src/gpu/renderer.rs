@@ -161,6 +161,13 @@ impl Renderer {
     /// Renders one frame: refreshes what changed, adds one frame of samples to the radiance
     /// maps and combines them into the HDR target.
     pub fn render_frame(&mut self, ctx: &GpuContext, frame: &FrameData) -> Result<(), GpuError> {
+        let model = raw::model_code(frame.settings.model).ok_or_else(|| {
+            GpuError::Unsupported(
+                "the real-time renderer does not read the tabulated model's table (the CPU \
+                 reference renderer does, docs/BSSRDF.md)"
+                    .into(),
+            )
+        })?;
         let device = &ctx.device;
         let queue = &ctx.queue;
         let bounds: Vec<(Vec3, Vec3)> = self.meshes.iter().map(|m| m.bounds).collect();
@@ -306,7 +313,7 @@ impl Renderer {
             lights: scene.lights.len() as u32,
             samples: s.samples,
             pattern_points: s.disk_points,
-            model: raw::model_code(s.model),
+            model,
             seed_low: s.seed as u32,
             seed_high: (s.seed >> 32) as u32,
             frames_before: self.accumulated,

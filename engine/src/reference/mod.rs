@@ -87,10 +87,7 @@ pub fn render_with_stats(
         seconds: start.elapsed().as_secs_f64(),
         bssrdf_evaluations: evaluations.into_inner(),
     };
-    let model = match frame.settings.model {
-        BssrdfModel::Directional => "directional",
-        BssrdfModel::Standard => "standard",
-    };
+    let model = frame.settings.model.name();
     image.metadata = vec![
         ("lucent.renderer".into(), "cpu-reference".into()),
         ("lucent.spp".into(), opts.spp.to_string()),

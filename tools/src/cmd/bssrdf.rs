@@ -9,6 +9,7 @@
 //! comes from. Values are S_d in mm^-2 sr^-1 with the Fresnel factors excluded.
 
 mod plot;
+mod tabulate;
 
 use anyhow::{Context, bail};
 use glam::Vec3;
@@ -93,9 +94,19 @@ pub struct Args {
     /// material: one row for every preset (the table of docs/BSSRDF.md).
     #[arg(long, value_name = "PHOTONS")]
     pub energy: Option<u64>,
+    /// Regenerate the tabulated model's table (docs/BSSRDF.md) into this file, with
+    /// `--photons` photons per slice and `--seed`.
+    #[arg(long, value_name = "OUT")]
+    pub tabulate: Option<PathBuf>,
+    /// Photons per slice of `--tabulate`.
+    #[arg(long, default_value_t = 200_000, requires = "tabulate")]
+    pub photons: u64,
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
+    if let Some(out) = &args.tabulate {
+        return tabulate::run(out, args.photons, args.seed);
+    }
     if let Some(photons) = args.energy {
         if photons < montecarlo::BATCHES {
             bail!(
@@ -252,44 +263,51 @@ pub const CHECK_PHOTONS: u64 = 2048;
 /// How far a model may be off the simulation in any channel before `lucent check` warns.
 pub const WARN_RELATIVE_ERROR: f64 = 0.25;
 
-fn model_name(model: BssrdfModel) -> &'static str {
+/// The model as a sentence names it.
+fn model_label(model: BssrdfModel) -> String {
     match model {
-        BssrdfModel::Directional => "directional",
-        BssrdfModel::Standard => "standard",
+        BssrdfModel::Directional | BssrdfModel::Standard => format!("{} dipole", model.name()),
+        BssrdfModel::Tabulated => "tabulated model".into(),
     }
 }
 
 /// A warning when `model` returns more than 25 % more or less light than the photon
-/// simulation of `medium` in any channel, naming the closest model.
+/// simulation of `medium` in any channel, naming the closest model a scene can choose (none
+/// for a medium the tabulated model does not cover).
 pub fn energy_warning(medium: &Medium, model: BssrdfModel) -> Option<String> {
     let audit = Audit::new(medium, CHECK_PHOTONS, 1);
-    if audit.worst_error(model) <= WARN_RELATIVE_ERROR {
+    if audit.worst_error(model)? <= WARN_RELATIVE_ERROR {
         return None;
     }
-    let ratio = audit.ratio(model);
+    let ratio = audit.ratio(model)?;
     let closest = audit.closest();
     Some(format!(
-        "the {} dipole returns {:.2} / {:.2} / {:.2} times the light the photon simulation of this \
+        "the {} returns {:.2} / {:.2} / {:.2} times the light the photon simulation of this \
          medium returns (R / G / B, total diffuse reflectance at normal incidence), more than {:.0} % \
          off; the closest model is {} (worst channel {:+.0} %); see `lucent bssrdf --energy`",
-        model_name(model),
+        model_label(model),
         ratio[0],
         ratio[1],
         ratio[2],
         100.0 * WARN_RELATIVE_ERROR,
-        model_name(closest),
-        100.0 * signed_worst(&audit, closest)
+        closest.name(),
+        100.0 * signed_worst(&audit, closest).unwrap_or(0.0)
     ))
 }
 
-/// The signed relative error of `model`'s worst channel.
-fn signed_worst(audit: &Audit, model: BssrdfModel) -> f64 {
+/// The signed relative error of `model`'s worst channel (None where it does not cover the
+/// medium).
+fn signed_worst(audit: &Audit, model: BssrdfModel) -> Option<f64> {
     audit
-        .ratio(model)
+        .ratio(model)?
         .iter()
         .map(|r| r - 1.0)
         .max_by(|a, b| a.abs().total_cmp(&b.abs()))
-        .expect("three channels")
+}
+
+/// `digits` decimals, or `-` where the model does not cover the medium.
+fn value_or_dash(v: Option<f64>, digits: usize) -> String {
+    v.map_or("-".into(), |v| format!("{v:.digits$}"))
 }
 
 /// The audit of one medium, one row per channel.
@@ -304,26 +322,31 @@ fn energy(name: &str, medium: &Medium, photons: u64, seed: u64) -> anyhow::Resul
     );
     println!();
     println!(
-        "| channel | directional | standard | Monte Carlo | directional / MC | standard / MC |"
+        "| channel | directional | standard | tabulated | Monte Carlo | directional / MC | \
+         standard / MC | tabulated / MC |"
     );
-    println!("|---|---|---|---|---|---|");
-    let (dr, sr) = (
-        audit.ratio(BssrdfModel::Directional),
-        audit.ratio(BssrdfModel::Standard),
-    );
+    println!("|---|---|---|---|---|---|---|---|");
+    let ratios = BssrdfModel::ALL.map(|m| audit.ratio(m));
     for (c, label) in ["R", "G", "B"].iter().enumerate() {
         let (mc, err) = audit.monte_carlo[c];
+        let fraction = |m: BssrdfModel| value_or_dash(audit.model(m).map(|v| v[c]), 4);
+        let ratio = |k: usize| value_or_dash(ratios[k].map(|v| v[c]), 3);
         println!(
-            "| {label} | {:.4} | {:.4} | {mc:.4} +- {err:.4} | {:.3} | {:.3} |",
-            audit.directional[c], audit.standard[c], dr[c], sr[c]
+            "| {label} | {} | {} | {} | {mc:.4} +- {err:.4} | {} | {} | {} |",
+            fraction(BssrdfModel::Directional),
+            fraction(BssrdfModel::Standard),
+            fraction(BssrdfModel::Tabulated),
+            ratio(0),
+            ratio(1),
+            ratio(2)
         );
     }
     println!();
     let closest = audit.closest();
     println!(
         "closest model: {} (worst channel {:+.1} %)",
-        model_name(closest),
-        100.0 * signed_worst(&audit, closest)
+        closest.name(),
+        100.0 * signed_worst(&audit, closest).unwrap_or(0.0)
     );
     Ok(())
 }
@@ -336,25 +359,31 @@ fn energy_all_presets(photons: u64, seed: u64) -> anyhow::Result<()> {
          seed {seed}; ratios are model / Monte Carlo."
     );
     println!();
-    println!("| preset | eta | Monte Carlo | directional | ratio | standard | ratio | closest |");
-    println!("|---|---|---|---|---|---|---|---|");
-    let rgb = |v: [f64; 3], digits: usize| {
-        format!("{:.digits$} / {:.digits$} / {:.digits$}", v[0], v[1], v[2])
+    println!(
+        "| preset | eta | Monte Carlo | directional | ratio | standard | ratio | tabulated | ratio \
+         | closest |"
+    );
+    println!("|---|---|---|---|---|---|---|---|---|---|");
+    let rgb = |v: Option<[f64; 3]>, digits: usize| {
+        v.map_or("-".into(), |v| {
+            format!("{:.digits$} / {:.digits$} / {:.digits$}", v[0], v[1], v[2])
+        })
     };
     for p in lucent_formats::material::PRESETS {
         let audit = Audit::new(&p.medium, photons, seed);
         let closest = audit.closest();
+        let columns: Vec<String> = BssrdfModel::ALL
+            .iter()
+            .map(|&m| format!("{} | {}", rgb(audit.model(m), 3), rgb(audit.ratio(m), 2)))
+            .collect();
         println!(
-            "| {} | {} | {} | {} | {} | {} | {} | {} ({:+.0} %) |",
+            "| {} | {} | {} | {} | {} ({:+.0} %) |",
             p.name,
             p.medium.eta,
-            rgb(audit.monte_carlo.map(|m| m.0), 3),
-            rgb(audit.directional, 3),
-            rgb(audit.ratio(BssrdfModel::Directional), 2),
-            rgb(audit.standard, 3),
-            rgb(audit.ratio(BssrdfModel::Standard), 2),
-            model_name(closest),
-            100.0 * signed_worst(&audit, closest)
+            rgb(Some(audit.monte_carlo.map(|m| m.0)), 3),
+            columns.join(" | "),
+            closest.name(),
+            100.0 * signed_worst(&audit, closest).unwrap_or(0.0)
         );
     }
     eprintln!("{:.1} s", start.elapsed().as_secs_f64());

@@ -118,7 +118,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         configs.push(Config {
             label: format!(
                 "{} dipole, N = {} x {} frames",
-                model_name(model),
+                BssrdfModel::name(model),
                 args.converged_samples,
                 args.converged_frames
             ),
@@ -267,13 +267,6 @@ fn find_cases(references: &Path, scenes: &Path) -> anyhow::Result<Vec<(String, P
         );
     }
     Ok(cases)
-}
-
-fn model_name(m: BssrdfModel) -> &'static str {
-    match m {
-        BssrdfModel::Directional => "directional",
-        BssrdfModel::Standard => "standard",
-    }
 }
 
 /// What the reference's metadata says about how it was made.

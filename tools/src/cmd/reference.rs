@@ -150,11 +150,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .map(|o| scene.assets.meshes[o.mesh.0].indices.len())
         .sum();
     info!(
-        "{}: {w}x{h}, {} spp, seed {}, {:?} dipole, {} objects ({triangles} triangles), {} lights, {} threads",
+        "{}: {w}x{h}, {} spp, seed {}, model {}, {} objects ({triangles} triangles), {} lights, {} threads",
         args.offline.scene.display(),
         opts.spp,
         opts.seed,
-        frame.settings.model,
+        frame.settings.model.name(),
         frame.objects.len(),
         frame.lights.len(),
         std::thread::available_parallelism().map_or(1, |n| n.get())

@@ -18,13 +18,18 @@ pub struct Args {
     #[command(flatten)]
     pub offline: OfflineArgs,
     /// Then render the same frame with the reference renderer (`lucent reference`) for each
-    /// dipole at this many samples per pixel, and print each model's mean ratio to the truth
-    /// per channel and its block error (the table of docs/TRUTH.md).
+    /// model (both dipoles and the tabulated model) at this many samples per pixel, and print
+    /// each model's mean ratio to the truth per channel and its block error (the table of
+    /// docs/TRUTH.md).
     #[arg(long, value_name = "SPP")]
     pub compare: Option<u32>,
     /// With --compare: also write the reference renders as `<DIR>/<model>.exr`.
     #[arg(long, value_name = "DIR", requires = "compare")]
     pub compare_out: Option<PathBuf>,
+    /// With --compare: read the truth from the existing `--out` EXR (a `lucent truth` render
+    /// of the same size) instead of rendering it again.
+    #[arg(long, requires = "compare")]
+    pub reuse: bool,
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
@@ -52,28 +57,62 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         frame.lights.len(),
         rayon::current_num_threads()
     );
-    let bar = progress_bar(u64::from(w) * u64::from(h));
-    let result = truth::render(&frame, &scene.assets, &opts, &|done, _| {
-        bar.set_position(done)
-    });
-    bar.finish_and_clear();
-    let (image, stats) =
-        result.map_err(|e| anyhow::anyhow!("{}: {e}", args.offline.scene.display()))?;
-    info!(
-        "{:.1} s: {} scattering events, {:.3} M events/s",
-        stats.seconds,
-        stats.events,
-        stats.events as f64 / stats.seconds.max(1e-9) * 1e-6
-    );
-    args.offline.write(image.clone(), &frame.settings)?;
+    let image = if args.reuse {
+        reused_truth(&args, &frame)?
+    } else {
+        let bar = progress_bar(u64::from(w) * u64::from(h));
+        let result = truth::render(&frame, &scene.assets, &opts, &|done, _| {
+            bar.set_position(done)
+        });
+        bar.finish_and_clear();
+        let (image, stats) =
+            result.map_err(|e| anyhow::anyhow!("{}: {e}", args.offline.scene.display()))?;
+        info!(
+            "{:.1} s: {} scattering events, {:.3} M events/s",
+            stats.seconds,
+            stats.events,
+            stats.events as f64 / stats.seconds.max(1e-9) * 1e-6
+        );
+        args.offline.write(image.clone(), &frame.settings)?;
+        image
+    };
     if let Some(spp) = args.compare {
         compare(&args, &frame, &scene, &image, spp)?;
     }
     Ok(())
 }
 
-/// Renders the frame with the reference renderer for each dipole and prints how far each is
-/// from the truth `image`.
+/// The truth image `--reuse` reads: the `--out` EXR, which must be a truth render of the frame's
+/// size.
+fn reused_truth(args: &Args, frame: &FrameData) -> anyhow::Result<HdrImage> {
+    let path = &args.offline.out;
+    let image = lucent_formats::image::read_exr(path)?;
+    let renderer = image
+        .metadata
+        .iter()
+        .find(|(k, _)| k == "lucent.renderer")
+        .map(|(_, v)| v.as_str());
+    if renderer != Some("cpu-truth") {
+        bail!(
+            "--reuse: {} is not a `lucent truth` render (lucent.renderer = {})",
+            path.display(),
+            renderer.unwrap_or("missing")
+        );
+    }
+    let (w, h) = frame.settings.size;
+    if (image.width, image.height) != (w as usize, h as usize) {
+        bail!(
+            "--reuse: {} is {}x{}, the frame {w}x{h}",
+            path.display(),
+            image.width,
+            image.height
+        );
+    }
+    Ok(image)
+}
+
+/// Renders the frame with the reference renderer for each model and prints how far each is
+/// from the truth `image` (a row saying why for a model that cannot render the scene).
 fn compare(
     args: &Args,
     frame: &FrameData,
@@ -83,10 +122,12 @@ fn compare(
 ) -> anyhow::Result<()> {
     println!("| model | mean ratio R / G / B | block error |");
     println!("|---|---|---|");
-    for (model, label) in [
-        (BssrdfModel::Directional, "directional"),
-        (BssrdfModel::Standard, "standard"),
-    ] {
+    for model in BssrdfModel::ALL {
+        let label = model.name();
+        if let Err(e) = scene.check_model(model) {
+            println!("| {label} | - | - ({e}) |");
+            continue;
+        }
         let mut settings = frame.settings.clone();
         settings.model = model;
         let frame = FrameData {

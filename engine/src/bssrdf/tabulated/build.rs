@@ -1,0 +1,194 @@
+//! Filling the table: one photon simulation ([`crate::bssrdf::montecarlo::walk`]) per node of
+//! (eta, albedo, cos theta_i), scored into the slice's (radius, azimuth) bins, then scaled so that
+//! the plane integral of the slice's interpolant is the simulated total exitant fraction over
+//! `H(eta)` (the module header's convention).
+
+use super::Table;
+use crate::bssrdf::hemispherical_transmittance;
+use crate::bssrdf::montecarlo::{self, McSetup};
+
+/// What to tabulate.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BuildOptions {
+    pub etas: Vec<f32>,
+    /// Albedo nodes `s = sqrt(1 - alpha')`, increasing, in (0, 1).
+    pub s: Vec<f32>,
+    /// `cos theta_i` nodes, increasing, in (0, 1].
+    pub cos_i: Vec<f32>,
+    pub radial: usize,
+    pub azimuth: usize,
+    pub photons: u64,
+    pub seed: u64,
+}
+
+impl BuildOptions {
+    /// The shipped table's axes: eta 1 to 1.3 (index-matched to the presets' 1.3); albedo nodes
+    /// from `alpha' = 0.00998` (`s = 0.995`, below ketchup's blue) to `alpha' = 0.9991`
+    /// (`s = 0.03`, beyond potato's red), dense towards albedo 1 where the profile widens
+    /// fastest; `theta_i` from 0 to 84 deg.
+    pub fn shipped(photons: u64) -> BuildOptions {
+        BuildOptions {
+            etas: vec![1.0, 1.15, 1.3],
+            s: vec![
+                0.03, 0.045, 0.065, 0.09, 0.12, 0.16, 0.2, 0.26, 0.33, 0.41, 0.5, 0.6, 0.7, 0.8,
+                0.9, 0.95, 0.995,
+            ],
+            cos_i: vec![0.1, 0.3, 0.55, 0.8, 1.0],
+            radial: 40,
+            azimuth: 8,
+            photons,
+            seed: 1,
+        }
+    }
+}
+
+/// Origin of the radial log coordinate, in mean free paths.
+const INNER_MFP: f32 = 0.01;
+/// The radial grid ends `OUTER_MFP` mean free paths plus `OUTER_RANGES` scattering ranges from
+/// the point of incidence: the profile falls as `exp(-sigma_tr r)`, so what lies beyond is below
+/// 1e-7 of the total.
+const OUTER_MFP: f32 = 2.0;
+const OUTER_RANGES: f32 = 16.0;
+
+/// Simulates every slice (`progress(done, total)` after each) and returns the table; the same
+/// options give the same bytes (each slice's random streams follow from the seed and its node).
+pub fn build(opts: &BuildOptions, progress: &dyn Fn(usize, usize)) -> Table {
+    let mut table = Table {
+        etas: opts.etas.clone(),
+        s: opts.s.clone(),
+        cos_i: opts.cos_i.clone(),
+        radial: opts.radial,
+        azimuth: opts.azimuth,
+        inner: INNER_MFP,
+        outer_mfp: OUTER_MFP,
+        outer_ranges: OUTER_RANGES,
+        photons: opts.photons,
+        values: Vec::new(),
+    };
+    let total = opts.etas.len() * opts.s.len() * opts.cos_i.len();
+    let mut done = 0;
+    for e in 0..opts.etas.len() {
+        for a in 0..opts.s.len() {
+            for c in 0..opts.cos_i.len() {
+                let slice = simulate_slice(&table, opts, [e, a, c]);
+                table.values.extend(slice);
+                done += 1;
+                progress(done, total);
+            }
+        }
+    }
+    table
+}
+
+/// The radial bin edges of albedo node `s` (mean free paths): 0, then log-spaced.
+fn edges(table: &Table, s: f32) -> Vec<f64> {
+    let (inner, outer) = (table.inner as f64, table.outer(s) as f64);
+    let mut edges = vec![0.0];
+    edges.extend(
+        (1..=table.radial).map(|k| inner * (outer / inner).powf(k as f64 / table.radial as f64)),
+    );
+    edges
+}
+
+/// The slice of node `[eta, albedo, cos_i]` of `opts` on the radial grid of `table`: bin
+/// averages of `S_d` from `opts.photons` photons, normalised (module header).
+pub fn simulate_slice(table: &Table, opts: &BuildOptions, node: [usize; 3]) -> Vec<f32> {
+    let [e, a, c] = node;
+    let (eta, s, cos_i, photons) = (opts.etas[e], opts.s[a], opts.cos_i[c], opts.photons);
+    let seed = opts
+        .seed
+        .wrapping_mul(1_000_003)
+        .wrapping_add(((e * 1000 + a) * 1000 + c) as u64);
+    let (nr, np) = (table.radial, table.azimuth);
+    let alpha = 1.0 - (s as f64).powi(2);
+    let edges = edges(table, s);
+    let outer = edges[nr];
+    let setup = McSetup {
+        sigma_a: 1.0 - alpha,
+        sigma_s: alpha,
+        g: 0.0,
+        eta: eta as f64,
+        incidence_deg: (cos_i as f64).clamp(-1.0, 1.0).acos().to_degrees(),
+        photons,
+        seed,
+        edges: edges.clone(),
+        sector: std::f64::consts::PI,
+    };
+    let sigma_tr = 3f64.sqrt() * s as f64;
+    let init = || (vec![0.0f64; nr * np], 0.0f64);
+    let score = |state: &mut (Vec<f64>, f64), x: f64, y: f64, w: f64| {
+        state.1 += w;
+        let r = (x * x + y * y).sqrt();
+        if r >= outer {
+            return;
+        }
+        let k = edges.partition_point(|&e| e <= r) - 1;
+        let phi = y.abs().atan2(x);
+        let j = ((phi / std::f64::consts::PI * np as f64) as usize).min(np - 1);
+        state.0[k * np + j] += w;
+    };
+    let (batches, per_batch) = montecarlo::walk(&setup, outer + 4.0 / sigma_tr, &init, &score);
+    let n = (per_batch * montecarlo::BATCHES) as f64;
+    let mut sums = vec![0.0f64; nr * np];
+    let mut exitant = 0.0;
+    for ((bins, out), _) in &batches {
+        for (sum, b) in sums.iter_mut().zip(bins) {
+            *sum += b;
+        }
+        exitant += out;
+    }
+    exitant /= n;
+    let h = hemispherical_transmittance(eta);
+    // Each azimuth bin stands for the sectors at +phi and -phi: area (pi / np)(r1^2 - r0^2).
+    let mut values: Vec<f64> = (0..nr * np)
+        .map(|i| {
+            let k = i / np;
+            let area = std::f64::consts::PI / np as f64 * (edges[k + 1].powi(2) - edges[k].powi(2));
+            sums[i] / (n * area * h)
+        })
+        .collect();
+    if cos_i >= 1.0 {
+        // At normal incidence there is no preferred azimuth: the bins of a ring are one estimate.
+        for ring in values.chunks_mut(np) {
+            let mean = ring.iter().sum::<f64>() / np as f64;
+            ring.fill(mean);
+        }
+    }
+    let slice: Vec<f32> = values.iter().map(|&v| (v / alpha) as f32).collect();
+    let integral = alpha * slice_plane_integral(table, s, &slice);
+    let scale = if integral > 0.0 {
+        exitant / h / integral
+    } else {
+        0.0
+    };
+    slice.iter().map(|&v| (v as f64 * scale) as f32).collect()
+}
+
+/// `Integral over the plane dA` of one slice's interpolant ([`Table::slice_value`]), in
+/// squared mean free paths: midpoint rule in (log r, phi), eight steps per bin in each, plus the
+/// disk inside the first centre where the interpolant is constant in r.
+pub fn slice_plane_integral(table: &Table, s: f32, slice: &[f32]) -> f64 {
+    let (inner, outer) = (table.inner as f64, table.outer(s) as f64);
+    let log_span = (outer / inner).ln();
+    let steps_r = table.radial * 8;
+    let steps_phi = table.azimuth * 8;
+    let dphi = std::f64::consts::PI / steps_phi as f64;
+    let ring = |u: f64| -> f64 {
+        (0..steps_phi)
+            .map(|j| table.slice_value(slice, u as f32, ((j as f64 + 0.5) * dphi) as f32) as f64)
+            .sum::<f64>()
+            * dphi
+            * 2.0
+    };
+    // Inside the first bin centre (u < 0.5) the value does not depend on r.
+    let r_half = inner * (0.5 / table.radial as f64 * log_span).exp();
+    let mut sum = 0.5 * r_half * r_half * ring(0.25);
+    let du = (table.radial as f64 - 0.5) / steps_r as f64;
+    for i in 0..steps_r {
+        let u = 0.5 + (i as f64 + 0.5) * du;
+        let r = inner * (u / table.radial as f64 * log_span).exp();
+        // dA = r dr dphi, dr = r (log_span / radial) du.
+        sum += ring(u) * r * r * log_span / table.radial as f64 * du;
+    }
+    sum
+}

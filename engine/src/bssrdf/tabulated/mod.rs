@@ -1,0 +1,292 @@
+//! The tabulated model: `S_d` read from a table filled by the engine's own half-space photon
+//! simulation ([`super::montecarlo`]), over the relative index `eta`, the reduced albedo
+//! `alpha'`, the cosine of the angle of incidence, the distance from the point of incidence and
+//! the azimuth of the exit point around it, so that the directional effects the simulation shows
+//! stay in the model and its plane integral is the simulated total diffuse reflectance (the
+//! property both dipoles lack, docs/BSSRDF.md "Energy").
+//!
+//! **Units.** The table is dimensionless: lengths in reduced mean free paths `1 / sigma_t'` and
+//! `S_d` per squared mean free path, simulated with `sigma_t' = 1`, `sigma_s = alpha'` and
+//! `g = 0` (the presets are Jensen's reduced coefficients with g = 0). A medium with another `g`
+//! is looked up through its reduced coefficients (the similarity relation of METHOD.md
+//! section 3). `S_d(r) = sigma_t'^2 S_table(sigma_t' r)`.
+//!
+//! **Convention** (the one the renderers use for both dipoles, `S = T(eta, w_i) S_d T(eta, w_o)`):
+//! the simulation starts photons with weight 1 after they have entered, so `T(eta, w_i)` is not
+//! in the table; it scores the radiant exitance per entered photon, which is divided by
+//! `H(eta) = Integral T(eta, w_o) cos dw_o` (exact quadrature, `pi` at eta = 1) so that the
+//! renderers' outgoing `T(eta, w_o)` restores it. Each slice is scaled so that `H` times the plane
+//! integral of its interpolant equals the simulated total exitant fraction (the bins hold
+//! bin averages; the scale corrects only the piecewise-linear reading of them, by under 1 %).
+//!
+//! **Layout and reading** ([`Table::eval`]): multilinear in `eta`, `s = sqrt(1 - alpha')` (the
+//! scattering range in mean free paths is `1 / (sqrt(3) s)`: nodes in `s` are dense where the
+//! albedo is near 1) and `cos theta_i`. Each albedo node has its own radial grid, log-spaced from
+//! [`Table::inner`] to `outer(s) = outer_mfp + outer_ranges / (sqrt(3) s)`, read linearly between
+//! bin centres in the log coordinate; the azimuth `phi` (0: the exit point lies where the refracted
+//! light travels, away from the light) covers `[0, pi]` (the profile is symmetric about the plane
+//! of incidence), read linearly between bin centres.
+//!
+//! On a curved surface the distance is the chord `|x_o - x_i|`, `theta_i` is measured from the
+//! normal at `x_i` and `phi` in its tangent plane: the table describes a flat half-space, so thin
+//! parts and curvature are where it departs from the truth (docs/TRUTH.md).
+
+mod build;
+mod file;
+
+pub use build::{BuildOptions, build, simulate_slice};
+pub use file::{FORMAT_VERSION, decode, encode};
+
+use super::MaterialRaw;
+use glam::Vec3;
+use lucent_formats::material::Medium;
+use std::sync::OnceLock;
+
+/// The shipped table (`lucent bssrdf --tabulate` regenerates it; docs/BSSRDF.md).
+const SHIPPED: &[u8] = include_bytes!("shipped.sdtable");
+
+/// A tabulated `S_d` in reduced mean free paths.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Table {
+    /// Relative indices of refraction, increasing.
+    pub etas: Vec<f32>,
+    /// Albedo nodes `s = sqrt(1 - alpha')`, increasing (the albedo decreasing).
+    pub s: Vec<f32>,
+    /// `cos theta_i` nodes, increasing.
+    pub cos_i: Vec<f32>,
+    /// Radial bins per slice.
+    pub radial: usize,
+    /// Azimuth bins over `[0, pi]` per radial bin.
+    pub azimuth: usize,
+    /// Origin of the radial log coordinate, in mean free paths: bin `k >= 1` spans
+    /// `inner (outer / inner)^(k / radial)` to the next such radius; bin 0 is the whole disk
+    /// inside bin 1.
+    pub inner: f32,
+    /// `outer(s) = outer_mfp + outer_ranges / (sqrt(3) s)`, in mean free paths.
+    pub outer_mfp: f32,
+    pub outer_ranges: f32,
+    /// Photons simulated per slice.
+    pub photons: u64,
+    /// `S_d / alpha'` per squared mean free path, indexed `[eta][s][cos_i][radial][azimuth]`.
+    /// Divided by the albedo because at low albedo the profile is nearly proportional to it
+    /// (single scattering dominates), so interpolating between albedo nodes stays accurate there.
+    pub values: Vec<f32>,
+}
+
+/// Where a point falls between two nodes of an axis: the lower node and the weight of the upper.
+fn bracket(nodes: &[f32], x: f32) -> (usize, f32) {
+    let n = nodes.len();
+    // NaN is read as the first node.
+    if n == 1 || x.is_nan() || x <= nodes[0] {
+        return (0, 0.0);
+    }
+    if x >= nodes[n - 1] {
+        return (n - 2, 1.0);
+    }
+    let k = nodes.partition_point(|&v| v <= x) - 1;
+    (k, (x - nodes[k]) / (nodes[k + 1] - nodes[k]))
+}
+
+impl Table {
+    /// Outer edge of the radial grid of albedo node `s`, in mean free paths.
+    pub fn outer(&self, s: f32) -> f32 {
+        self.outer_mfp + self.outer_ranges / (3f32.sqrt() * s)
+    }
+
+    /// The values of slice (eta node, s node, cos node).
+    pub fn slice(&self, e: usize, a: usize, c: usize) -> &[f32] {
+        let len = self.radial * self.azimuth;
+        let start = ((e * self.s.len() + a) * self.cos_i.len() + c) * len;
+        &self.values[start..start + len]
+    }
+
+    /// The radial bin position of `r` (mean free paths) on the grid of albedo node `s`, in bin
+    /// units: bin `k` spans `[k, k + 1)`, its centre at `k + 0.5`.
+    pub fn radial_position(&self, s: f32, r: f32) -> f32 {
+        let r = r.max(self.inner * 1e-3);
+        (r / self.inner).ln() / (self.outer(s) / self.inner).ln() * self.radial as f32
+    }
+
+    /// One slice's value at radial position `u` (bin units) and azimuth `phi` in `[0, pi]`:
+    /// log-linear in r and linear in phi between bin centres, constant inside the first
+    /// centre, zero from the outer edge.
+    pub fn slice_value(&self, slice: &[f32], u: f32, phi: f32) -> f32 {
+        let nr = self.radial;
+        if u.is_nan() || u >= nr as f32 {
+            return 0.0;
+        }
+        let t = (u - 0.5).max(0.0);
+        let k0 = (t as usize).min(nr - 1);
+        let fk = t - k0 as f32;
+        let v = (phi / std::f32::consts::PI * self.azimuth as f32 - 0.5)
+            .clamp(0.0, (self.azimuth - 1) as f32);
+        let j0 = (v as usize).min(self.azimuth - 1);
+        let j1 = (j0 + 1).min(self.azimuth - 1);
+        let fj = v - j0 as f32;
+        let at = |k: usize, j: usize| {
+            if k < nr {
+                slice[k * self.azimuth + j]
+            } else {
+                0.0
+            }
+        };
+        let row = |k: usize| at(k, j0) * (1.0 - fj) + at(k, j1) * fj;
+        let (near, far) = (row(k0), row(k0 + 1));
+        // Log-linear in r between centres where both are lit: the profile falls exponentially,
+        // and a straight line between two points of a convex curve overestimates the tail.
+        if near > 0.0 && far > 0.0 {
+            near * (far / near).powf(fk)
+        } else {
+            near * (1.0 - fk) + far * fk
+        }
+    }
+
+    /// `S_d` per squared mean free path at distance `r` (mean free paths) and azimuth `phi`
+    /// (radians, `[0, pi]`) for light entering at `cos_i` into a medium of reduced albedo
+    /// `alpha` and index `eta`. Inputs outside the table are clamped to its edges
+    /// ([`check_medium`] refuses such media before a render).
+    pub fn eval(&self, eta: f32, alpha: f32, cos_i: f32, r: f32, phi: f32) -> f32 {
+        let alpha = if alpha.is_nan() {
+            0.0
+        } else {
+            alpha.clamp(0.0, 1.0)
+        };
+        let s = (1.0 - alpha).sqrt();
+        let (e0, fe) = bracket(&self.etas, eta);
+        let (a0, fa) = bracket(&self.s, s);
+        let (c0, fc) = bracket(&self.cos_i, cos_i);
+        let phi = if phi.is_nan() {
+            0.5 * std::f32::consts::PI
+        } else {
+            phi
+        };
+        let mut sum = 0.0;
+        for (de, we) in [(0, 1.0 - fe), (1, fe)] {
+            for (da, wa) in [(0, 1.0 - fa), (1, fa)] {
+                let a = (a0 + da).min(self.s.len() - 1);
+                let u = self.radial_position(self.s[a], r);
+                for (dc, wc) in [(0, 1.0 - fc), (1, fc)] {
+                    let w = we * wa * wc;
+                    if w > 0.0 {
+                        let e = (e0 + de).min(self.etas.len() - 1);
+                        let c = (c0 + dc).min(self.cos_i.len() - 1);
+                        sum += w * self.slice_value(self.slice(e, a, c), u, phi);
+                    }
+                }
+            }
+        }
+        sum * alpha
+    }
+
+    /// The largest reduced extinction (per length unit) whose `S_d = sigma_t'^2 S_table`
+    /// stays a thousand times below the largest f32, so that the renderers' products with
+    /// areas and irradiance stay finite too.
+    pub fn max_sigma_t_prime(&self) -> f32 {
+        let peak = self.values.iter().fold(f32::MIN_POSITIVE, |m, &v| m.max(v));
+        (f32::MAX / 1e3 / peak).sqrt()
+    }
+
+    /// The reduced albedos the table covers, `[lowest, highest]`.
+    pub fn albedo_range(&self) -> [f32; 2] {
+        let s = |k: usize| self.s[k];
+        [1.0 - s(self.s.len() - 1).powi(2), 1.0 - s(0).powi(2)]
+    }
+}
+
+/// The shipped table, decoded once.
+pub fn shipped() -> Result<&'static Table, String> {
+    static TABLE: OnceLock<Result<Table, String>> = OnceLock::new();
+    TABLE
+        .get_or_init(|| decode(SHIPPED).map_err(|e| format!("the shipped S_d table: {e}")))
+        .as_ref()
+        .map_err(Clone::clone)
+}
+
+/// Whether the shipped table covers `medium`, as an error naming the field, its value and the
+/// limit: the index and every channel's reduced albedo inside the table's nodes (which also
+/// refuses `sigma_t' = 0`, albedo 0 or 1 and `g = 1`), `-1 < g < 1`, finite coefficients, and a
+/// reduced extinction low enough that `S_d = sigma_t'^2 S_table` stays finite in f32.
+pub fn check_medium(medium: &Medium) -> Result<(), String> {
+    check_medium_against(shipped()?, medium)
+}
+
+/// [`check_medium`] against `table`.
+pub fn check_medium_against(table: &Table, medium: &Medium) -> Result<(), String> {
+    let [lo, hi] = table.albedo_range();
+    let (e_lo, e_hi) = (table.etas[0], table.etas[table.etas.len() - 1]);
+    if !(e_lo..=e_hi).contains(&medium.eta) {
+        return Err(format!(
+            "eta = {} is outside the tabulated model's range {e_lo} to {e_hi}",
+            medium.eta
+        ));
+    }
+    let sp = medium.sigma_s_prime();
+    let limit = table.max_sigma_t_prime();
+    for (c, name) in ["red", "green", "blue"].iter().enumerate() {
+        let (sigma_a, sigma_s, g) = (medium.sigma_a[c], medium.sigma_s[c], medium.g[c]);
+        if !(g > -1.0 && g < 1.0) {
+            return Err(format!(
+                "g = {g} ({name}) is not a Henyey-Greenstein asymmetry (expected -1 < g < 1)"
+            ));
+        }
+        if !(sigma_a >= 0.0 && sigma_s >= 0.0 && sigma_a.is_finite() && sigma_s.is_finite()) {
+            return Err(format!(
+                "sigma_a = {sigma_a}, sigma_s = {sigma_s} ({name}) are not coefficients \
+                 (expected finite values >= 0)"
+            ));
+        }
+        let sigma_t_p = sigma_a + sp[c];
+        if sigma_t_p <= 0.0 {
+            return Err(format!(
+                "sigma_a + sigma_s' = 0 ({name}): light would never interact (expected a \
+                 positive extinction)"
+            ));
+        }
+        if sigma_t_p > limit {
+            return Err(format!(
+                "sigma_a + sigma_s' = {sigma_t_p} ({name}) is too dense for the tabulated model \
+                 (expected at most {limit} per length unit: S_d = sigma_t'^2 S_table would \
+                 overflow)"
+            ));
+        }
+        let alpha = sp[c] / sigma_t_p;
+        if !(lo..=hi).contains(&alpha) {
+            return Err(format!(
+                "the reduced albedo sigma_s' / (sigma_a + sigma_s') = {alpha} ({name}; sigma_a = \
+                 {sigma_a}, sigma_s = {sigma_s}, g = {g}) is outside the tabulated model's range \
+                 {lo} to {hi}"
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Tabulated `S_d(x_i, w_i; x_o)` per channel, Fresnel factors excluded (the same inputs and
+/// units as [`super::sd_directional`]; `n_o` is not used: the table is of a flat half-space).
+/// Zero if the shipped table cannot be read ([`check_medium`] reports why before a render).
+pub fn sd_tabulated(m: &MaterialRaw, xi: Vec3, ni: Vec3, wi: Vec3, xo: Vec3) -> Vec3 {
+    let Ok(table) = shipped() else {
+        return Vec3::ZERO;
+    };
+    let x = xo - xi;
+    let r = x.length();
+    let cos_i = wi.dot(ni).clamp(0.0, 1.0);
+    // Azimuth in the tangent plane at x_i from the direction the refracted light travels.
+    let forward = ni * cos_i - wi;
+    let across = x - ni * x.dot(ni);
+    let lengths = forward.length() * across.length();
+    let phi = if lengths > 1e-12 * (1.0 + r * r) {
+        (forward.dot(across) / lengths).clamp(-1.0, 1.0).acos()
+    } else {
+        0.5 * std::f32::consts::PI
+    };
+    let eta = m.eta();
+    let channel = |c: usize| {
+        let sigma_t_p = 1.0 / m.z_r[c];
+        sigma_t_p * sigma_t_p * table.eval(eta, m.alpha_p[c], cos_i, r * sigma_t_p, phi)
+    };
+    Vec3::new(channel(0), channel(1), channel(2))
+}
+
+#[cfg(test)]
+mod tests;

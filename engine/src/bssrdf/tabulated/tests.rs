@@ -1,0 +1,254 @@
+//! The tabulated model: its file, its build, its energy and profile against independent photon
+//! simulations, and its refusals.
+
+use super::*;
+
+fn small_options() -> BuildOptions {
+    BuildOptions {
+        etas: vec![1.0, 1.3],
+        s: vec![0.2, 0.5],
+        cos_i: vec![0.5, 1.0],
+        radial: 16,
+        azimuth: 4,
+        photons: 2_000,
+        seed: 3,
+    }
+}
+
+fn small_table() -> Table {
+    build(&small_options(), &|_, _| {})
+}
+
+#[test]
+fn the_file_round_trips_and_damage_is_named() {
+    let table = small_table();
+    let bytes = encode(&table);
+    assert_eq!(decode(&bytes).expect("its own encoding"), table);
+    let err = |bytes: &[u8]| decode(bytes).expect_err("damaged");
+    assert!(err(&bytes[..bytes.len() - 3]).contains("truncated"));
+    assert!(err(b"\x89PNG\r\n\x1a\n....").contains("LUCENTSD"));
+    let mut version = bytes.clone();
+    version[8] = 9;
+    assert!(
+        err(&version).contains("format version 9"),
+        "{}",
+        err(&version)
+    );
+    let mut flipped = bytes.clone();
+    let last_value = bytes.len() - 12;
+    flipped[last_value] ^= 0x10;
+    assert!(err(&flipped).contains("checksum"), "{}", err(&flipped));
+    let mut longer = bytes.clone();
+    longer.push(0);
+    assert!(err(&longer).contains("after the checksum"));
+}
+
+/// The same options give the same bytes, another seed other values.
+#[test]
+fn building_is_deterministic() {
+    let table = small_table();
+    assert_eq!(encode(&small_table()), encode(&table));
+    let opts = BuildOptions {
+        seed: 4,
+        ..small_options()
+    };
+    assert_ne!(build(&opts, &|_, _| {}).values, table.values);
+}
+
+/// The shipped file is what `lucent bssrdf --tabulate` writes: its axes are those of
+/// `BuildOptions::shipped`, and slices simulated again from its seed and photon count are
+/// identical to the stored ones, bit for bit.
+#[test]
+fn the_shipped_table_is_what_the_build_writes() {
+    let table = shipped().expect("the shipped table decodes");
+    let opts = BuildOptions::shipped(table.photons);
+    assert_eq!(
+        (
+            &table.etas,
+            &table.s,
+            &table.cos_i,
+            table.radial,
+            table.azimuth
+        ),
+        (&opts.etas, &opts.s, &opts.cos_i, opts.radial, opts.azimuth)
+    );
+    // Moderate albedos (few scattering events per photon), oblique and normal incidence.
+    for node in [[2, 10, 2], [0, 12, 4]] {
+        let [e, a, c] = node;
+        assert_eq!(
+            simulate_slice(table, &opts, node),
+            table.slice(e, a, c),
+            "slice {node:?}"
+        );
+    }
+}
+
+/// The shipped table's plane integral (`energy::model_exitant_fraction`) is the total diffuse
+/// reflectance of an independent simulation (another seed, no bins), at albedos on and between
+/// the table's nodes, index-matched and at the presets' eta 1.3.
+#[test]
+fn plane_integral_is_the_simulated_total_diffuse_reflectance() {
+    use crate::bssrdf::energy::{model_exitant_fraction, monte_carlo_exitant_fraction};
+    use lucent_formats::material::preset;
+    use lucent_formats::scene::BssrdfModel;
+    let mut cases: Vec<(String, Medium)> = Vec::new();
+    for name in ["potato", "ketchup", "skin1"] {
+        let medium = preset(name).expect("a preset").medium;
+        cases.push((format!("{name}, eta 1.3"), medium));
+        cases.push((format!("{name}, eta 1"), Medium { eta: 1.0, ..medium }));
+    }
+    for (name, medium) in cases {
+        let got = model_exitant_fraction(BssrdfModel::Tabulated, &MaterialRaw::new(&medium));
+        let want = monte_carlo_exitant_fraction(&medium, 20_000, 7);
+        for c in 0..3 {
+            let (want, err) = want[c];
+            eprintln!(
+                "{name} channel {c}: table {:.4}, simulation {want:.4} +- {err:.4}",
+                got[c]
+            );
+            assert!(
+                (got[c] - want).abs() < 4.0 * err + 0.02 * want,
+                "{name} channel {c}: table {}, simulation {want} +- {err}",
+                got[c]
+            );
+        }
+    }
+}
+
+/// At 60 deg incidence the table keeps the simulation's asymmetry: binned like
+/// `montecarlo::compare` (0.5 to 5 scattering ranges, 30 deg sectors towards and away from the
+/// light), every bin is within 10 % (plus four standard errors) of an independent simulation,
+/// and the table is closer to it than either dipole.
+#[test]
+fn oblique_incidence_profile_matches_the_simulation() {
+    use crate::bssrdf::montecarlo::{self, McSetup, RANGE_EDGES, SECTOR_DEG};
+    let medium = Medium {
+        eta: 1.0,
+        ..lucent_formats::material::preset("skin1")
+            .expect("a preset")
+            .medium
+    };
+    let m = MaterialRaw::new(&medium);
+    let theta = 60f32.to_radians();
+    let wi = Vec3::new(-theta.sin(), 0.0, theta.cos());
+    for c in 0..3 {
+        let setup = McSetup {
+            sigma_a: medium.sigma_a[c] as f64,
+            sigma_s: medium.sigma_s[c] as f64,
+            g: 0.0,
+            eta: 1.0,
+            incidence_deg: 60.0,
+            photons: 40_000,
+            seed: 99 + c as u64,
+            edges: RANGE_EDGES
+                .iter()
+                .map(|e| e / m.sigma_tr[c] as f64)
+                .collect(),
+            sector: SECTOR_DEG.to_radians(),
+        };
+        let mc = montecarlo::simulate(&setup);
+        let f = |p: Vec3| sd_tabulated(&m, Vec3::ZERO, Vec3::Z, wi, p)[c];
+        let bins = |forward: bool| -> Vec<f64> {
+            setup
+                .edges
+                .windows(2)
+                .map(|e| montecarlo::model_bin_average(&f, e[0], e[1], setup.sector, forward))
+                .collect()
+        };
+        let table: Vec<f64> = bins(true).into_iter().chain(bins(false)).collect();
+        let truth: Vec<f64> = mc.forward.iter().chain(&mc.backward).copied().collect();
+        let [df, db, sf, sb] = montecarlo::model_bins(&m, c, &setup);
+        let dd: Vec<f64> = df.into_iter().chain(db).collect();
+        let sd: Vec<f64> = sf.into_iter().chain(sb).collect();
+        let (rt, rd, rs) = (
+            montecarlo::rms_relative_error(&table, &truth),
+            montecarlo::rms_relative_error(&dd, &truth),
+            montecarlo::rms_relative_error(&sd, &truth),
+        );
+        eprintln!(
+            "channel {c}: rms relative error tabulated {rt:.3}, directional {rd:.3}, standard {rs:.3}"
+        );
+        // Forward (away from the light) is brighter than backward at one range, as simulated.
+        assert!(table[2] > table[RANGE_EDGES.len() + 1], "{table:?}");
+        assert!(rt < rd && rt < rs, "channel {c}: {rt} {rd} {rs}");
+        let errors = mc.forward_err.iter().chain(&mc.backward_err);
+        for (k, ((t, m), e)) in table.iter().zip(&truth).zip(errors).enumerate() {
+            assert!(
+                (t - m).abs() < 4.0 * e + 0.1 * m,
+                "channel {c} bin {k}: table {t}, simulation {m} +- {e}"
+            );
+        }
+    }
+}
+
+/// Media outside the table are refused naming the field, the value and the range; lookups far
+/// outside the table stay finite.
+#[test]
+fn refusals_and_finite_lookups() {
+    use lucent_formats::material::preset;
+    let medium = |name: &str| preset(name).expect("a preset").medium;
+    let err = check_medium(&medium("marble")).expect_err("eta 1.5");
+    assert!(
+        err.contains("eta = 1.5") && err.contains("1 to 1.3"),
+        "{err}"
+    );
+    for (name, value) in [
+        ("cream", "0.99997"),
+        ("spectralon", "= 1"),
+        ("merlot", "= 0"),
+    ] {
+        let err = check_medium(&medium(name)).expect_err(name);
+        assert!(
+            err.contains("reduced albedo") && err.contains(value),
+            "{name}: {err}"
+        );
+    }
+    let skin1 = medium("skin1");
+    assert!(check_medium(&skin1).is_ok());
+    let table = shipped().expect("the shipped table decodes");
+    let limit = table.max_sigma_t_prime();
+    let base = Medium { eta: 1.0, ..skin1 };
+    let changed = |f: fn(&mut Medium, f32)| {
+        let mut m = base;
+        f(&mut m, limit);
+        m
+    };
+    for (m, expected) in [
+        (
+            changed(|m, _| (m.sigma_a[1], m.sigma_s[1]) = (0.0, 0.0)),
+            "sigma_a + sigma_s' = 0 (green)",
+        ),
+        (changed(|m, _| m.g[2] = 1.0), "g = 1 (blue)"),
+        (changed(|m, _| m.g[0] = -1.0), "g = -1 (red)"),
+        (
+            changed(|m, _| m.sigma_s[0] = f32::NAN),
+            "sigma_s = NaN (red)",
+        ),
+        (changed(|m, _| m.eta = f32::NAN), "eta = NaN"),
+        (changed(|m, limit| *m = m.scaled(2.0 * limit)), "too dense"),
+    ] {
+        let err = check_medium(&m).expect_err(expected);
+        assert!(err.contains(expected), "{expected}: {err}");
+    }
+    // Just below the density limit the model is accepted and finite near the point of incidence.
+    let sp = base.sigma_s_prime();
+    let densest = (0..3).map(|c| base.sigma_a[c] + sp[c]).fold(0.0, f32::max);
+    let dense = base.scaled(0.9 * limit / densest);
+    assert!(check_medium(&dense).is_ok());
+    let m = MaterialRaw::new(&dense);
+    let near = Vec3::new(1e-3 * m.z_r[0], 0.0, 0.0);
+    let sd = sd_tabulated(&m, Vec3::ZERO, Vec3::Z, Vec3::Z, near);
+    assert!(sd.is_finite() && sd.min_element() > 0.0, "{sd}");
+    for (eta, alpha, cos_i, r, phi) in [
+        (0.5, 1.5, -1.0, 0.0, f32::NAN),
+        (9.0, -2.0, 2.0, f32::INFINITY, 10.0),
+        (1.0, 0.5, 1.0, f32::NAN, 0.0),
+        (1.0, 0.5, 1.0, 1e-30, 0.0),
+    ] {
+        let v = table.eval(eta, alpha, cos_i, r, phi);
+        assert!(
+            v.is_finite() && v >= 0.0,
+            "{eta} {alpha} {cos_i} {r} {phi}: {v}"
+        );
+    }
+}

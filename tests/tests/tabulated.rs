@@ -1,0 +1,46 @@
+//! The tabulated model against physical truth: the committed `lucent truth` renders of the
+//! index-matched ketchup and skin1 spheres (tests/truth/, docs/TRUTH.md), compared with
+//! `lucent reference` renders of each model at low spp. The tabulated model must be closer to
+//! the truth than both dipoles in every channel's mean ratio and in block error.
+
+use lucent_engine::reference::{self, ReferenceOptions};
+use lucent_engine::truth::compare;
+use lucent_engine::world::Scene;
+use lucent_formats::scene::BssrdfModel;
+
+/// Samples per pixel of the model renders: each 4 x 4 block averages 256 samples.
+const SPP: u32 = 16;
+
+/// (worst channel's |mean ratio - 1|, block error) of `model` on the scene `name`.
+fn against_truth(name: &str, model: BssrdfModel) -> (f64, f64, [f64; 3]) {
+    let root = lucent_tests::workspace_root().join("tests/truth");
+    let mut scene = Scene::load(&root.join(format!("{name}.ron"))).expect("the scene loads");
+    scene.settings.model = model;
+    let truth = lucent_formats::image::read_exr(&root.join(format!("{name}.exr")))
+        .expect("the truth image reads");
+    let frame = lucent_engine::extract::extract(&scene);
+    let opts = ReferenceOptions { spp: SPP, seed: 5 };
+    let image = reference::render(&frame, &scene.assets, &opts, &|_, _| {});
+    let ratio = compare::mean_ratio(&image, &truth).expect("same size");
+    let block = compare::block_error(&image, &truth)
+        .expect("same size")
+        .expect("the truth has lit blocks");
+    let worst = ratio.iter().map(|r| (r - 1.0).abs()).fold(0.0, f64::max);
+    (worst, block, ratio)
+}
+
+#[test]
+fn tabulated_is_closer_to_truth_than_both_dipoles_on_ketchup_and_skin1() {
+    for name in ["sphere_ketchup", "sphere_skin1"] {
+        let [dd, sd, tab] = BssrdfModel::ALL.map(|m| against_truth(name, m));
+        eprintln!("{name}: directional {dd:?}, standard {sd:?}, tabulated {tab:?}");
+        assert!(
+            tab.0 < dd.0 && tab.0 < sd.0,
+            "{name}: mean ratio {tab:?} vs {dd:?} {sd:?}"
+        );
+        assert!(
+            tab.1 < dd.1 && tab.1 < sd.1,
+            "{name}: block error {tab:?} vs {dd:?} {sd:?}"
+        );
+    }
+}
