@@ -1,10 +1,12 @@
 //! The combination pass (METHOD.md section 5, step 3): background, then every object from the
 //! camera into the linear HDR target (translucent: radiance maps times T(eta, w_o) plus
 //! specular; opaque: Lambertian), with light-map shadows, and per pixel which radiance layers
-//! gave the subsurface light into the coverage target (counted by [`super::coverage`]).
+//! gave the subsurface light into the coverage target (counted by [`super::coverage`]). The
+//! colour and depth targets are the renderer's own or the host's (`Renderer::encode`); the
+//! depth is kept for the host to draw into after the pass.
 
 use super::bind::{self, Inputs, clear_colour, mesh_pipeline, shader, slots, target};
-use super::targets::{COVERAGE, HDR, Targets};
+use super::targets::{COVERAGE, Targets};
 use super::timing::Pass;
 
 pub struct CombinePass {
@@ -14,7 +16,12 @@ pub struct CombinePass {
 }
 
 impl CombinePass {
-    pub fn new(device: &wgpu::Device, draw: &wgpu::BindGroupLayout) -> CombinePass {
+    /// A pass drawing into colour targets of `format` (linear HDR radiance).
+    pub fn new(
+        device: &wgpu::Device,
+        draw: &wgpu::BindGroupLayout,
+        format: wgpu::TextureFormat,
+    ) -> CombinePass {
         let f = wgpu::ShaderStages::FRAGMENT;
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("combine"),
@@ -39,7 +46,7 @@ impl CombinePass {
             "combine objects",
             &module,
             &pipeline_layout,
-            &[target(HDR), target(COVERAGE)],
+            &[target(format), target(COVERAGE)],
         );
         let background = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
             label: Some("combine background"),
@@ -60,7 +67,7 @@ impl CombinePass {
                 module: &module,
                 entry_point: Some("fs_background"),
                 compilation_options: Default::default(),
-                targets: &[target(HDR), target(COVERAGE)],
+                targets: &[target(format), target(COVERAGE)],
             }),
             multiview_mask: None,
             cache: None,
@@ -88,11 +95,15 @@ impl CombinePass {
         })
     }
 
+    /// Records the pass into `colour` (of the format given to [`CombinePass::new`]) and `depth`
+    /// ([`super::targets::DEPTH`]), both of the output size.
     pub fn encode(
         &self,
         encoder: &mut wgpu::CommandEncoder,
         inputs: &Inputs<'_>,
         group: &wgpu::BindGroup,
+        colour: &wgpu::TextureView,
+        depth: &wgpu::TextureView,
     ) {
         let Inputs {
             targets,
@@ -105,10 +116,17 @@ impl CombinePass {
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("combine"),
             color_attachments: &[
-                clear_colour(&targets.hdr_view, wgpu::Color::BLACK),
+                clear_colour(colour, wgpu::Color::BLACK),
                 clear_colour(&targets.coverage, wgpu::Color::TRANSPARENT),
             ],
-            depth_stencil_attachment: Some(bind::clear_depth(&targets.camera_depth)),
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: depth,
+                depth_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(1.0),
+                    store: wgpu::StoreOp::Store,
+                }),
+                stencil_ops: None,
+            }),
             timestamp_writes: timing.and_then(|t| t.render(Pass::Combine, true, true)),
             ..Default::default()
         });

@@ -11,10 +11,13 @@ mod bind;
 mod combine;
 pub mod context;
 pub mod coverage;
+#[cfg(test)]
+mod encode_tests;
 pub mod headless;
 #[cfg(test)]
 mod layout_tests;
 mod lightmap;
+mod limits;
 pub mod memory;
 mod mesh;
 pub mod present;
@@ -26,3 +29,14 @@ pub mod timing;
 pub mod twin;
 
 pub use headless::render_headless;
+
+/// One device for every GPU test of the engine (creating a lavapipe device costs a second or
+/// two).
+#[cfg(test)]
+pub(crate) fn test_context() -> &'static context::GpuContext {
+    static CTX: std::sync::OnceLock<context::GpuContext> = std::sync::OnceLock::new();
+    CTX.get_or_init(|| {
+        context::GpuContext::new_headless()
+            .expect("the test machine has a Vulkan driver (lavapipe)")
+    })
+}

@@ -39,6 +39,20 @@ pub struct Inputs {
     pub radiance_size: u32,
 }
 
+/// One view of the renderer's last frame, ready for [`Present::draw`]
+/// (`Renderer::debug_view`).
+#[derive(Debug, Clone)]
+pub struct DebugView {
+    /// The view asked for, its layer kept inside what the renderer holds.
+    pub view: View,
+    /// The size in texels of the image the view shows.
+    pub source: (u32, u32),
+    /// The light maps and radiance-map layers there are to choose from.
+    pub light_maps: u32,
+    pub radiance_layers: u32,
+    pub inputs: Inputs,
+}
+
 /// Tone mapping and target rectangle of one draw.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Params {

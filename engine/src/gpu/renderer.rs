@@ -1,6 +1,8 @@
 //! The real-time renderer: owns the passes (pipelines made once), the size-dependent targets
 //! (made again only when their layout changes) and the progressive accumulation state, and
-//! renders one frame of [`FrameData`] top to bottom in [`Renderer::render_frame`].
+//! records one frame of [`FrameData`] top to bottom: into a host's command encoder and targets
+//! with [`Renderer::encode`], or into its own HDR target with [`Renderer::render_frame`], a thin
+//! wrapper that also submits, reads the pass timings and starts the coverage read-back.
 //!
 //! What is re-done when: light maps when a light or an object moves; radiance geometry when an
 //! object or its directions change; the accumulation restarts whenever anything that changes its
@@ -17,11 +19,13 @@ use super::combine::CombinePass;
 use super::context::{GpuContext, GpuError};
 use super::coverage::{Coverage, CoveragePass, CoverageReadback};
 use super::lightmap::LightMapPass;
+use super::limits::{check_host_target, check_limits};
 use super::memory::MemoryReport;
 use super::mesh::GpuMesh;
+use super::present::{self, DebugView, View};
 use super::radiance::{AccumulatePass, GeometryPass};
 use super::raw::{self, DISK_RADIUS_SIGMAS, FrameRaw, SLOT, SceneRaw};
-use super::targets::{ACCUM_TEXEL_BYTES, Layout, Targets, padded_row_bytes};
+use super::targets::{DEPTH, HDR, Layout, Targets, padded_row_bytes};
 use super::timing::{Pass, PassTimings, PerPass, Profiler};
 use crate::extract::FrameData;
 use crate::sampling::{PatternKind, disk_pattern};
@@ -35,6 +39,35 @@ use lucent_shaders::constants::FRAME_BACKGROUND_MAP;
 /// a 1 / n update much beyond a thousand frames (32 768 samples per texel at N = 32), and the
 /// maps are converged far earlier.
 pub const MAX_ACCUMULATED_FRAMES: u32 = 1024;
+
+/// How a renderer is built.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct RendererOptions {
+    /// The format of the colour targets the combination draws into: the renderer's own
+    /// [`HDR`] target (`Rgba32Float`, the default, which [`Renderer::render_frame`] and
+    /// [`Renderer::read_hdr`] use), or the host's targets given to [`Renderer::encode`]. Any
+    /// float-sampled format the device renders to: the values are linear HDR radiance, with no
+    /// exposure or tone curve, so float formats (`Rgba16Float`, `Rgba32Float`) keep them and
+    /// 8-bit ones clamp them to [0, 1] (`*Srgb` formats encode them on write).
+    pub target_format: wgpu::TextureFormat,
+}
+
+impl Default for RendererOptions {
+    fn default() -> RendererOptions {
+        RendererOptions { target_format: HDR }
+    }
+}
+
+/// Where the combination draws.
+#[derive(Clone, Copy)]
+enum Output<'a> {
+    /// The renderer's HDR target and camera depth.
+    Own,
+    Host {
+        target: &'a wgpu::TextureView,
+        depth: &'a wgpu::TextureView,
+    },
+}
 
 /// Settings that change what the accumulation pass computes.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -64,6 +97,7 @@ struct State {
 }
 
 pub struct Renderer {
+    target_format: wgpu::TextureFormat,
     meshes: Vec<GpuMesh>,
     mesh_memory: MemoryReport,
     draw_layout: wgpu::BindGroupLayout,
@@ -82,9 +116,33 @@ pub struct Renderer {
 }
 
 impl Renderer {
-    /// Uploads the scene's meshes and builds every pipeline.
+    /// Uploads the scene's meshes and builds every pipeline, drawing into [`HDR`] targets.
     pub fn new(ctx: &GpuContext, scene: &Scene) -> Result<Renderer, GpuError> {
+        Renderer::with_options(ctx, scene, RendererOptions::default())
+    }
+
+    /// [`Renderer::new`] with a choice of target format.
+    pub fn with_options(
+        ctx: &GpuContext,
+        scene: &Scene,
+        options: RendererOptions,
+    ) -> Result<Renderer, GpuError> {
         let device = &ctx.device;
+        let format = options.target_format;
+        let float = matches!(
+            format.sample_type(None, Some(device.features())),
+            Some(wgpu::TextureSampleType::Float { .. })
+        );
+        let renderable = ctx
+            .adapter
+            .get_texture_format_features(format)
+            .allowed_usages
+            .contains(wgpu::TextureUsages::RENDER_ATTACHMENT);
+        if !float || !renderable {
+            return Err(GpuError::Unsupported(format!(
+                "the renderer cannot draw into {format:?} targets (expected a colour format this adapter renders to with float values, such as Rgba16Float, Rgba32Float or Bgra8UnormSrgb)"
+            )));
+        }
         let mut mesh_memory = MemoryReport::default();
         let meshes = scene
             .assets
@@ -94,12 +152,13 @@ impl Renderer {
             .collect();
         let draw_layout = super::bind::draw_layout(device);
         Ok(Renderer {
+            target_format: format,
             meshes,
             mesh_memory,
             lightmap: LightMapPass::new(device, &draw_layout),
             geometry: GeometryPass::new(device, &draw_layout),
             accumulate: AccumulatePass::new(device),
-            combine: CombinePass::new(device, &draw_layout),
+            combine: CombinePass::new(device, &draw_layout, format),
             coverage: CoveragePass::new(device),
             coverage_readback: CoverageReadback::new(device),
             draw_layout,
@@ -152,15 +211,120 @@ impl Renderer {
         m
     }
 
-    /// The light-map position texture array, radiance geometry array and accumulation buffer
-    /// (for the player's debug views), once a frame has been rendered.
-    pub fn targets(&self) -> Option<&Targets> {
-        self.state.as_ref().map(|s| &s.targets)
+    /// What [`Present`](super::present::Present) draws to show `view` of the last frame
+    /// rendered by [`Renderer::render_frame`] (`None` before the first): the final image or one
+    /// light-map or radiance-map layer, the layer kept inside what the renderer holds (the final
+    /// image where it holds none of that kind).
+    pub fn debug_view(&self, view: View) -> Option<DebugView> {
+        let t = &self.state.as_ref()?.targets;
+        let l = &t.layout;
+        let (view, source) = match view {
+            View::LightMap(i) if l.light_layers > 0 => (
+                View::LightMap(i.min(l.light_layers - 1)),
+                (l.light_size, l.light_size),
+            ),
+            View::RadianceMap(i) if l.layers > 0 => (
+                View::RadianceMap(i.min(l.layers - 1)),
+                (l.radiance_size, l.radiance_size),
+            ),
+            _ => (View::Final, l.size),
+        };
+        Some(DebugView {
+            view,
+            source,
+            light_maps: l.light_layers,
+            radiance_layers: l.layers,
+            inputs: present::Inputs {
+                hdr: t.hdr_view.clone(),
+                hdr_size: l.size,
+                lightmap_position: t.lightmap_position.all.clone(),
+                lightmap_normal: t.lightmap_normal.all.clone(),
+                light_size: l.light_size,
+                geometry: t.geometry.all.clone(),
+                accum: t.accum.clone(),
+                radiance_size: l.radiance_size,
+            },
+        })
     }
 
-    /// Renders one frame: refreshes what changed, adds one frame of samples to the radiance
-    /// maps and combines them into the HDR target.
+    /// Renders one frame into the renderer's own HDR target (for [`Renderer::read_hdr`] and the
+    /// player's views) and submits it: [`Renderer::encode`] into an encoder of its own, then
+    /// the coverage copy, and the pass timings read back when timing is on. Needs a renderer
+    /// made for [`HDR`] targets (the default).
     pub fn render_frame(&mut self, ctx: &GpuContext, frame: &FrameData) -> Result<(), GpuError> {
+        if self.target_format != HDR {
+            return Err(GpuError::Unsupported(format!(
+                "render_frame draws into the renderer's own {HDR:?} target, and this renderer was made for {:?} targets; draw with Renderer::encode",
+                self.target_format
+            )));
+        }
+        // The passes carry labels; encoder debug groups are left out because lavapipe crashes in
+        // vkCmdBeginDebugUtilsLabelEXT when no debugging layer is present.
+        let mut encoder = ctx
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("frame"),
+            });
+        let ran = self.record(ctx, &mut encoder, frame, Output::Own)?;
+        let counts = &self
+            .state
+            .as_ref()
+            .expect("recorded")
+            .targets
+            .coverage_counts;
+        let copied = self.coverage_readback.copy(&mut encoder, counts);
+        ctx.queue.submit([encoder.finish()]);
+        if copied {
+            self.coverage_readback.submitted();
+        }
+        if let Some(p) = &self.profiler {
+            self.timings = Some(p.read(ctx, ran));
+        }
+        Ok(())
+    }
+
+    /// Records one frame into the host's `encoder`: refreshes what changed (buffer writes go
+    /// through `ctx.queue`, so they land before the host's next submit), adds one frame of
+    /// samples to the radiance maps and draws the combination, in linear HDR, into `target`
+    /// (of [`RendererOptions::target_format`]) and `depth` ([`DEPTH`], `Depth32Float`), both
+    /// the frame's output size with one sample, cleared here. The depth is stored (the
+    /// renderer's depth test is `Less`, 1 = far), so the host can draw over the image with
+    /// depth testing. Submit once per call. Pass timings and [`Renderer::read_hdr`] come only
+    /// from [`Renderer::render_frame`]; [`Renderer::coverage`] with `wait` reads this frame's.
+    ///
+    /// ```ignore
+    /// let options = RendererOptions { target_format: surface_format };
+    /// let mut renderer = Renderer::with_options(&ctx, &scene, options)?;
+    /// // Every frame:
+    /// let frame = lucent_engine::extract::extract(&scene);
+    /// let mut encoder = ctx.device.create_command_encoder(&Default::default());
+    /// renderer.encode(&ctx, &mut encoder, &frame, &surface_view, &depth_view)?;
+    /// // ... the host's own passes, loading the colour and depth the renderer left ...
+    /// ctx.queue.submit([encoder.finish()]);
+    /// ```
+    pub fn encode(
+        &mut self,
+        ctx: &GpuContext,
+        encoder: &mut wgpu::CommandEncoder,
+        frame: &FrameData,
+        target: &wgpu::TextureView,
+        depth: &wgpu::TextureView,
+    ) -> Result<(), GpuError> {
+        let size = frame.settings.size;
+        check_host_target("target", target, self.target_format, size)?;
+        check_host_target("depth", depth, DEPTH, size)?;
+        self.record(ctx, encoder, frame, Output::Host { target, depth })?;
+        Ok(())
+    }
+
+    /// Records one frame; returns which passes ran.
+    fn record(
+        &mut self,
+        ctx: &GpuContext,
+        encoder: &mut wgpu::CommandEncoder,
+        frame: &FrameData,
+        output: Output<'_>,
+    ) -> Result<PerPass<bool>, GpuError> {
         let device = &ctx.device;
         let queue = &ctx.queue;
         let bounds: Vec<(Vec3, Vec3)> = self.meshes.iter().map(|m| m.bounds).collect();
@@ -327,11 +491,6 @@ impl Renderer {
         };
         queue.write_buffer(&t.frame, 0, bytemuck::bytes_of(&frame_raw));
 
-        // The passes carry labels; encoder debug groups are left out because lavapipe crashes in
-        // vkCmdBeginDebugUtilsLabelEXT when no debugging layer is present.
-        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-            label: Some("frame"),
-        });
         let timing = self.profiler.as_ref();
         let light_maps = redo_light_maps && !scene.lights.is_empty();
         // The layers whose geometry is made again: all, or only the camera layers.
@@ -352,42 +511,37 @@ impl Renderer {
             timing,
         };
         if light_maps {
-            self.lightmap.encode(&mut encoder, &inputs);
+            self.lightmap.encode(encoder, &inputs);
         }
         if geometry {
-            self.geometry.encode(&mut encoder, &inputs, geometry_layers);
+            self.geometry.encode(encoder, &inputs, geometry_layers);
         }
         let accumulate = !accumulate_layers.is_empty();
         if accumulate {
             self.accumulate.encode(
-                &mut encoder,
+                encoder,
                 &state.accumulate,
                 s.radiance_size,
                 accumulate_layers,
                 timing,
             );
         }
-        self.combine.encode(&mut encoder, &inputs, &state.combine);
-        self.coverage.encode(&mut encoder, &state.coverage, t);
-        let copied = self
-            .coverage_readback
-            .copy(&mut encoder, &t.coverage_counts);
+        let (colour, depth) = match output {
+            Output::Own => (&t.hdr_view, &t.camera_depth),
+            Output::Host { target, depth } => (target, depth),
+        };
+        self.combine
+            .encode(encoder, &inputs, &state.combine, colour, depth);
+        self.coverage.encode(encoder, &state.coverage, t);
         if let Some(p) = timing {
-            p.resolve(&mut encoder);
+            p.resolve(encoder);
         }
-        queue.submit([encoder.finish()]);
-        if copied {
-            self.coverage_readback.submitted();
-        }
-        if let Some(p) = timing {
-            let ran = PerPass::from_fn(|pass| match pass {
-                Pass::LightMaps => light_maps,
-                Pass::RadianceGeometry => geometry,
-                Pass::Accumulate => accumulate,
-                Pass::Combine => true,
-            });
-            self.timings = Some(p.read(ctx, ran));
-        }
+        let ran = PerPass::from_fn(|pass| match pass {
+            Pass::LightMaps => light_maps,
+            Pass::RadianceGeometry => geometry,
+            Pass::Accumulate => accumulate,
+            Pass::Combine => true,
+        });
 
         if fixed_refine {
             self.accumulated += 1;
@@ -400,7 +554,7 @@ impl Renderer {
             accum: accum_key,
             background: background_key,
         });
-        Ok(())
+        Ok(ran)
     }
 
     /// The HDR target of the last frame (linear radiance, before tone mapping); an empty image
@@ -484,48 +638,4 @@ fn upload_background(queue: &wgpu::Queue, texture: &wgpu::Texture, bg: &HdrImage
             depth_or_array_layers: 1,
         },
     );
-}
-
-fn check_limits(device: &wgpu::Device, l: &Layout) -> Result<(), GpuError> {
-    let lim = device.limits();
-    let too = |what: String| Err(GpuError::Unsupported(what));
-    let max2d = lim.max_texture_dimension_2d;
-    for (name, v) in [
-        ("output width", l.size.0),
-        ("output height", l.size.1),
-        ("light_size", l.light_size),
-        ("radiance_size", l.radiance_size),
-        ("background map width", l.background.0),
-        ("background map height", l.background.1),
-    ] {
-        if v > max2d {
-            return too(format!(
-                "{name} = {v} exceeds this adapter's largest texture ({max2d} texels)"
-            ));
-        }
-    }
-    let max_layers = lim.max_texture_array_layers;
-    if l.layers > max_layers {
-        return too(format!(
-            "the translucent objects need {} radiance-map layers in all (sum of their K), more than this adapter's {max_layers}; lower K",
-            l.layers
-        ));
-    }
-    if l.light_layers > max_layers {
-        return too(format!(
-            "{} lights need {} light maps (environments count 16, point lights inside the scene 6), more than this adapter's {max_layers} texture layers",
-            l.lights, l.light_layers
-        ));
-    }
-    let accum =
-        l.layers as u64 * l.radiance_size as u64 * l.radiance_size as u64 * ACCUM_TEXEL_BYTES;
-    let max_binding = lim.max_storage_buffer_binding_size.min(lim.max_buffer_size);
-    if accum > max_binding {
-        return too(format!(
-            "the radiance accumulation needs {} MiB, more than this adapter's {} MiB storage buffers; lower K or radiance_size",
-            accum >> 20,
-            max_binding >> 20
-        ));
-    }
-    Ok(())
 }
