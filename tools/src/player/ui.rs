@@ -1,5 +1,6 @@
-//! The player's control panel (egui): what it shows and which [`Action`]s its widgets ask for.
-//! It only reads [`Info`] and edits its own widget values; the player applies the actions.
+//! The player's control panel and overlay (egui): what they show and which [`Action`]s the
+//! widgets ask for. They only read [`Info`] and edit their own widget values; the player
+//! applies the actions.
 
 use lucent_engine::gpu::present::View;
 use lucent_engine::gpu::timing::PerPass;
@@ -256,4 +257,25 @@ fn contents(ui: &mut egui::Ui, w: &mut Widgets, info: &Info, actions: &mut Vec<A
             }
         });
     }
+}
+
+/// Frame time and accumulated frames over the image's top-left corner.
+pub fn overlay(ui: &mut egui::Ui, info: &Info) {
+    egui::Area::new(egui::Id::unique("lucent overlay"))
+        .fixed_pos(egui::pos2(8.0, 8.0))
+        .interactable(false)
+        .show(ui.ctx(), |ui| {
+            egui::Frame::new()
+                .fill(egui::Color32::from_black_alpha(150))
+                .inner_margin(4.0)
+                .show(ui, |ui| {
+                    let text = egui::RichText::new(format!(
+                        "{:.1} ms  {} frames",
+                        info.frame_time * 1e3,
+                        info.accumulated
+                    ))
+                    .color(egui::Color32::WHITE);
+                    ui.add(egui::Label::new(text).wrap_mode(egui::TextWrapMode::Extend));
+                });
+        });
 }
