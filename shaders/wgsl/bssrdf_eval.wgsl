@@ -1,5 +1,5 @@
 // Evaluates S_d for a list of cases, so tests can compare the WGSL dipoles with the CPU ones
-// (lucent_engine::bssrdf::gpu) and benchmarks can time them. One invocation per case.
+// (lucent_engine::gpu::twin::GpuEvaluator) and benchmarks can time them. One invocation per case.
 
 #include "inc/bssrdf.wgsl"
 #include "inc/constants.wgsl"

@@ -13,7 +13,6 @@
 mod directional;
 pub mod energy;
 mod fresnel;
-pub mod gpu;
 pub mod montecarlo;
 mod standard;
 pub mod tabulated;
@@ -144,7 +143,5 @@ pub fn sampling_sigma(m: &MaterialRaw) -> f32 {
     m.misc[2]
 }
 
-#[cfg(test)]
-mod gpu_tests;
 #[cfg(test)]
 mod tests;

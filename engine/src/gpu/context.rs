@@ -155,13 +155,11 @@ impl GpuContext {
 
 #[cfg(test)]
 mod tests {
-    use super::*;
-
     /// The test machines have a Vulkan driver (lavapipe at least): a context must come up, with
     /// the 32-bit float render targets the passes rely on.
     #[test]
     fn headless_context_has_float_targets() {
-        let ctx = GpuContext::new_headless().expect("the test command installs a Vulkan driver");
+        let ctx = crate::gpu::test_context();
         let f = ctx
             .adapter
             .get_texture_format_features(wgpu::TextureFormat::Rgba32Float);

@@ -5,7 +5,7 @@
 
 use super::present::PresentRaw;
 use super::raw::{FrameRaw, LightRaw, ObjectRaw, ViewRaw};
-use crate::bssrdf::gpu::EvalCaseRaw;
+use super::twin::EvalCaseRaw;
 use lucent_shaders::{Shader, compose};
 
 /// A Rust struct's name, size and `(field, offset)` list.

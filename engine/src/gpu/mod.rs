@@ -27,6 +27,8 @@ pub mod renderer;
 pub mod targets;
 pub mod timing;
 pub mod twin;
+#[cfg(test)]
+mod twin_tests;
 
 pub use headless::render_headless;
 

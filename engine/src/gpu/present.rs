@@ -322,7 +322,7 @@ mod tests {
     /// same HDR pixels, within one 8-bit step, and the letterbox outside the rectangle is kept.
     #[test]
     fn final_view_matches_cpu_tone_mapping() {
-        let ctx = GpuContext::new_headless().expect("the test command installs a Vulkan driver");
+        let ctx = crate::gpu::test_context();
         let (w, h) = (4u32, 2u32);
         let pixels: Vec<[f32; 4]> = (0..w * h)
             .map(|i| {
@@ -331,7 +331,7 @@ mod tests {
             })
             .collect();
         let copy = wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST;
-        let hdr = texture(&ctx, wgpu::TextureFormat::Rgba32Float, (w, h, 1), copy);
+        let hdr = texture(ctx, wgpu::TextureFormat::Rgba32Float, (w, h, 1), copy);
         ctx.queue.write_texture(
             hdr.as_image_copy(),
             bytemuck::cast_slice(&pixels),
@@ -342,9 +342,9 @@ mod tests {
             },
             hdr.size(),
         );
-        let lp = texture(&ctx, wgpu::TextureFormat::Rgba32Float, (1, 1, 1), copy);
-        let ln = texture(&ctx, wgpu::TextureFormat::R32Uint, (1, 1, 1), copy);
-        let geo = texture(&ctx, wgpu::TextureFormat::R32Uint, (1, 1, 1), copy);
+        let lp = texture(ctx, wgpu::TextureFormat::Rgba32Float, (1, 1, 1), copy);
+        let ln = texture(ctx, wgpu::TextureFormat::R32Uint, (1, 1, 1), copy);
+        let geo = texture(ctx, wgpu::TextureFormat::R32Uint, (1, 1, 1), copy);
         let accum = ctx.device.create_buffer(&wgpu::BufferDescriptor {
             label: None,
             size: 8,
@@ -364,7 +364,7 @@ mod tests {
         let format = wgpu::TextureFormat::Rgba8Unorm;
         let (tw, th) = (64u32, 2u32);
         let target = texture(
-            &ctx,
+            ctx,
             format,
             (tw, th, 1),
             wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,

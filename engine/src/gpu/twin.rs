@@ -1,12 +1,17 @@
-//! Evaluation passes for the WGSL-vs-CPU twin tests: a compute shader reads case lists from
-//! storage buffers and writes one result block per case, which is read back. [`EvalPass`] is the
-//! shared mechanism (the BSSRDF evaluator in `crate::bssrdf::gpu` uses it too); [`eval_shading`]
-//! runs `shaders/wgsl/shading_eval.wgsl`, the WGSL shading functions (specular, GGX, Smith,
-//! Lambert, light incidence), against their CPU twins in [`crate::shading`].
+//! Evaluation passes for the WGSL-vs-CPU twin tests (`twin_tests`) and the BSSRDF benchmark: a
+//! compute shader reads case lists from storage buffers and writes one result block per case,
+//! which is read back. [`EvalPass`] is the shared mechanism; [`GpuEvaluator`] runs
+//! `shaders/wgsl/bssrdf_eval.wgsl`, the WGSL dipoles, on a list of cases (twins of
+//! [`crate::bssrdf`]); [`eval_shading`] runs `shaders/wgsl/shading_eval.wgsl`, the WGSL shading
+//! functions (specular, GGX, Smith, Lambert, light incidence), twins of [`crate::shading`].
 
 use super::context::{GpuContext, GpuError};
 use super::raw::LightRaw;
+use crate::bssrdf::MaterialRaw;
 use wgpu::util::DeviceExt;
+
+/// Which dipole a case evaluates (the shader's `model` field; `gpu::raw::model_code`).
+pub use lucent_shaders::constants::{MODEL_DIRECTIONAL, MODEL_STANDARD};
 
 /// Threads per workgroup of every evaluation shader (`@workgroup_size(64)`).
 const WORKGROUP: u32 = 64;
@@ -131,6 +136,58 @@ impl EvalPass {
             .to_vec();
         self.readback.unmap();
         Ok(out)
+    }
+}
+
+/// One evaluation, laid out as `struct EvalCase` in the shader (vec3 + u32 share 16 bytes).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct EvalCaseRaw {
+    pub xi: [f32; 3],
+    /// Index into the material list.
+    pub material: u32,
+    pub ni: [f32; 3],
+    /// [`MODEL_DIRECTIONAL`] or [`MODEL_STANDARD`].
+    pub model: u32,
+    pub wi: [f32; 4],
+    pub xo: [f32; 4],
+    pub no: [f32; 4],
+}
+
+/// The evaluation pass with its buffers, built once for a fixed list of cases.
+pub struct GpuEvaluator {
+    pass: EvalPass,
+}
+
+impl GpuEvaluator {
+    pub fn new(
+        ctx: &GpuContext,
+        materials: &[MaterialRaw],
+        cases: &[EvalCaseRaw],
+    ) -> Result<GpuEvaluator, GpuError> {
+        if materials.is_empty() || cases.iter().any(|c| c.material as usize >= materials.len()) {
+            return Err(GpuError::Unsupported(
+                "a BSSRDF case names a material that is not in the list".into(),
+            ));
+        }
+        let pass = EvalPass::new(
+            ctx,
+            lucent_shaders::Shader::BssrdfEval,
+            &[bytemuck::cast_slice(materials), bytemuck::cast_slice(cases)],
+            cases.len(),
+            16,
+        )?;
+        Ok(GpuEvaluator { pass })
+    }
+
+    /// Evaluates every case `repeats` times in one submission and waits (for timing).
+    pub fn dispatch(&self, ctx: &GpuContext, repeats: u32) -> Result<(), GpuError> {
+        self.pass.dispatch(ctx, repeats)
+    }
+
+    /// Evaluates every case once and reads the results back: `S_d` in xyz, w = 0.
+    pub fn evaluate(&self, ctx: &GpuContext) -> Result<Vec<[f32; 4]>, GpuError> {
+        Ok(bytemuck::pod_collect_to_vec(&self.pass.evaluate(ctx)?))
     }
 }
 

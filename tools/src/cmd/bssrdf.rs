@@ -693,7 +693,7 @@ pub fn bench(raw: &MaterialRaw) -> anyhow::Result<()> {
     match lucent_engine::gpu::context::GpuContext::new_headless() {
         Err(e) => println!("GPU: skipped ({e})"),
         Ok(ctx) => {
-            use lucent_engine::bssrdf::gpu::{
+            use lucent_engine::gpu::twin::{
                 EvalCaseRaw, GpuEvaluator, MODEL_DIRECTIONAL, MODEL_STANDARD,
             };
             println!("GPU: {}, {n} evaluations per dispatch", ctx.adapter_name());

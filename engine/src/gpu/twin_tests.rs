@@ -1,10 +1,17 @@
-//! GPU = CPU: the WGSL dipoles (`inc/bssrdf.wgsl`, run by `bssrdf_eval.wgsl`) against the Rust
-//! ones on random planes and spheres plus the edge cases of the BSSRDF issue.
+//! The WGSL twins against their CPU versions on the same inputs, on the shared test device:
+//! the dipoles (`inc/bssrdf.wgsl`, run by `bssrdf_eval.wgsl`) against `crate::bssrdf` on random
+//! planes and spheres plus the edge cases of the BSSRDF issue, and the shading functions
+//! (`inc/shading.wgsl`, run by `shading_eval.wgsl`) against `crate::shading`.
 
-use super::gpu::{EvalCaseRaw, GpuEvaluator, MODEL_DIRECTIONAL, MODEL_STANDARD};
-use super::{MaterialRaw, sd_directional, sd_standard};
-use crate::gpu::context::GpuContext;
+use super::raw::{LightRaw, constants};
+use super::twin::{
+    EvalCaseRaw, GpuEvaluator, MODEL_DIRECTIONAL, MODEL_STANDARD, ShadingCaseRaw, eval_shading,
+};
+use crate::bssrdf::{MaterialRaw, sampling_sigma, sd_directional, sd_standard};
+use crate::extract::LightData;
 use crate::rng::Pcg32;
+use crate::shading;
+use crate::world::{DirectionalLight, PointLight};
 use glam::Vec3;
 use lucent_formats::material::preset;
 
@@ -110,9 +117,8 @@ fn geometries(rng: &mut GeometryRng, range: f32) -> Vec<Geometry> {
 }
 
 #[test]
-fn gpu_matches_cpu() {
-    let ctx =
-        GpuContext::new_headless().expect("a GPU adapter (lavapipe at least) on test machines");
+fn wgsl_dipoles_match_the_cpu_twins() {
+    let ctx = super::test_context();
     let mut media = Vec::new();
     for name in [
         "potato",
@@ -137,7 +143,7 @@ fn gpu_matches_cpu() {
     let mut labels = Vec::new();
     for (k, m) in materials.iter().enumerate() {
         // Geometry up to a few scattering ranges (spectralon and merlot: their mean free path).
-        let range = (4.0 / super::sampling_sigma(m)).min(200.0 / (3.0 * m.d[0]).max(1e-3));
+        let range = (4.0 / sampling_sigma(m)).min(200.0 / (3.0 * m.d[0]).max(1e-3));
         for (xi, ni, wi, xo, no, label) in geometries(&mut rng, range) {
             for model in [MODEL_DIRECTIONAL, MODEL_STANDARD] {
                 cases.push(EvalCaseRaw {
@@ -153,8 +159,8 @@ fn gpu_matches_cpu() {
             }
         }
     }
-    let evaluator = GpuEvaluator::new(&ctx, &materials, &cases).expect("evaluation pass");
-    let gpu = evaluator.evaluate(&ctx).expect("GPU results");
+    let evaluator = GpuEvaluator::new(ctx, &materials, &cases).expect("evaluation pass");
+    let gpu = evaluator.evaluate(ctx).expect("GPU results");
     let cpu: Vec<Vec3> = cases
         .iter()
         .map(|c| {
@@ -206,4 +212,109 @@ fn gpu_matches_cpu() {
         cases.len(),
         ctx.adapter_name()
     );
+}
+
+/// The WGSL shading functions equal their CPU twins (`crate::shading`) on random cases:
+/// both renderers must shade with the same formulas. Roughness stays >= 0.2: sharper lobes
+/// amplify f32 rounding of `n . h` differently on the two sides.
+#[test]
+fn wgsl_shading_matches_the_cpu_twin() {
+    let mut rng = GeometryRng(Pcg32::new(11, 0));
+    let mut cases = Vec::new();
+    let mut lights = Vec::new();
+    for i in 0..256 {
+        let n = rng.unit();
+        let wo = rng.unit();
+        let wl = rng.unit();
+        let roughness = 0.2 + 0.8 * rng.f();
+        let eta = 1.0 + 0.6 * rng.f();
+        let x = Vec3::new(rng.f(), rng.f(), rng.f()) * 4.0 - Vec3::splat(2.0);
+        let colour = Vec3::new(rng.f(), rng.f(), rng.f()) * 10.0;
+        let (light, raw) = if i % 2 == 0 {
+            let d = rng.unit();
+            (
+                LightData::Directional(DirectionalLight {
+                    direction: d,
+                    irradiance: colour,
+                }),
+                LightRaw {
+                    kind: constants::LIGHT_DIRECTIONAL,
+                    first_view: 0,
+                    first_layer: 0,
+                    faces: 1,
+                    dir: d.extend(0.0).to_array(),
+                    colour: colour.extend(0.0).to_array(),
+                    texel: 0.0,
+                    focus_distance: 0.0,
+                    samples: 0,
+                    pad0: 0.0,
+                },
+            )
+        } else {
+            let p = Vec3::new(rng.f(), rng.f(), rng.f()) * 10.0 - Vec3::splat(5.0);
+            (
+                LightData::Point(PointLight {
+                    position: p,
+                    intensity: colour,
+                }),
+                LightRaw {
+                    kind: constants::LIGHT_POINT,
+                    first_view: 0,
+                    first_layer: 0,
+                    faces: 1,
+                    dir: p.extend(1.0).to_array(),
+                    colour: colour.extend(0.0).to_array(),
+                    texel: 0.0,
+                    focus_distance: 0.0,
+                    samples: 0,
+                    pad0: 0.0,
+                },
+            )
+        };
+        lights.push(light);
+        cases.push(ShadingCaseRaw {
+            n: n.extend(roughness).to_array(),
+            wo: wo.extend(eta).to_array(),
+            wl: wl.extend(0.0).to_array(),
+            x: x.extend(0.0).to_array(),
+            light: raw,
+        });
+    }
+    let gpu = eval_shading(super::test_context(), &cases).expect("the shading cases evaluate");
+    let close = |a: f32, b: f32, what: &str, i: usize| {
+        assert!(
+            (a - b).abs() <= 1e-3 * b.abs().max(a.abs()) + 1e-6,
+            "case {i} {what}: GPU {a} CPU {b}"
+        );
+    };
+    for (i, (c, g)) in cases.iter().zip(&gpu).enumerate() {
+        let (n, wo, wl) = (
+            Vec3::from_slice(&c.n[..3]),
+            Vec3::from_slice(&c.wo[..3]),
+            Vec3::from_slice(&c.wl[..3]),
+        );
+        let (roughness, eta) = (c.n[3], c.wo[3]);
+        let alpha = (roughness * roughness).max(shading::MIN_ALPHA);
+        let h = (wo + wl).normalize();
+        close(
+            g[0][0],
+            shading::specular(n, wo, wl, roughness, eta),
+            "specular",
+            i,
+        );
+        close(g[0][1], shading::ggx_d(n.dot(h), alpha), "ggx_d", i);
+        close(
+            g[0][2],
+            shading::smith_g1(n.dot(wo).max(1e-4), alpha),
+            "smith_g1",
+            i,
+        );
+        close(g[0][3], shading::lambert(Vec3::ONE).x, "lambert", i);
+        let (cwl, ce, cd) = shading::incident(&lights[i], Vec3::from_slice(&c.x[..3]));
+        for k in 0..3 {
+            close(g[1][k], cwl[k], "incident wl", i);
+            close(g[2][k], ce[k], "incident E", i);
+        }
+        close(g[1][3], cd.min(1e30), "incident distance", i);
+    }
 }
