@@ -230,46 +230,34 @@ fn wgsl_shading_matches_the_cpu_twin() {
         let eta = 1.0 + 0.6 * rng.f();
         let x = Vec3::new(rng.f(), rng.f(), rng.f()) * 4.0 - Vec3::splat(2.0);
         let colour = Vec3::new(rng.f(), rng.f(), rng.f()) * 10.0;
-        let (light, raw) = if i % 2 == 0 {
+        // The shader reads a directional light's direction, or a point light's position with
+        // w = 1, from `dir`.
+        let (light, kind, dir) = if i % 2 == 0 {
             let d = rng.unit();
-            (
-                LightData::Directional(DirectionalLight {
-                    direction: d,
-                    irradiance: colour,
-                }),
-                LightRaw {
-                    kind: constants::LIGHT_DIRECTIONAL,
-                    first_view: 0,
-                    first_layer: 0,
-                    faces: 1,
-                    dir: d.extend(0.0).to_array(),
-                    colour: colour.extend(0.0).to_array(),
-                    texel: 0.0,
-                    focus_distance: 0.0,
-                    samples: 0,
-                    pad0: 0.0,
-                },
-            )
+            let light = LightData::Directional(DirectionalLight {
+                direction: d,
+                irradiance: colour,
+            });
+            (light, constants::LIGHT_DIRECTIONAL, d.extend(0.0))
         } else {
             let p = Vec3::new(rng.f(), rng.f(), rng.f()) * 10.0 - Vec3::splat(5.0);
-            (
-                LightData::Point(PointLight {
-                    position: p,
-                    intensity: colour,
-                }),
-                LightRaw {
-                    kind: constants::LIGHT_POINT,
-                    first_view: 0,
-                    first_layer: 0,
-                    faces: 1,
-                    dir: p.extend(1.0).to_array(),
-                    colour: colour.extend(0.0).to_array(),
-                    texel: 0.0,
-                    focus_distance: 0.0,
-                    samples: 0,
-                    pad0: 0.0,
-                },
-            )
+            let light = LightData::Point(PointLight {
+                position: p,
+                intensity: colour,
+            });
+            (light, constants::LIGHT_POINT, p.extend(1.0))
+        };
+        let raw = LightRaw {
+            kind,
+            first_view: 0,
+            first_layer: 0,
+            faces: 1,
+            dir: dir.to_array(),
+            colour: colour.extend(0.0).to_array(),
+            texel: 0.0,
+            focus_distance: 0.0,
+            samples: 0,
+            pad0: 0.0,
         };
         lights.push(light);
         cases.push(ShadingCaseRaw {
