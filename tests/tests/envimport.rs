@@ -1,13 +1,13 @@
 //! The environment importer (`lucent_engine::envimport`) against independent truth:
-//! closed-form irradiance of a constant map, where a sun's power goes, a brute-force irradiance
-//! integral over the shipped maps written here independently of the importer, exact totals,
-//! and bad input of every kind (unreadable maps, NaN pixels, bad sizes and counts, outputs that
-//! would replace an input).
+//! closed-form irradiance of a constant map, where a sun's power goes, the irradiance of the
+//! shipped maps as a brute-force texel sum that shares no code with the importer, exact totals,
+//! and bad maps and options (NaN pixels, wrong aspect, black maps, bad counts). Reading and
+//! writing files is `lucent import-env`'s and is tested with it.
 
 use glam::Vec3;
-use lucent_engine::envimport::{self, EnvMap, FileJob, ImportError, Options};
+use lucent_engine::envimport::{self, EnvMap, ImportError, Options};
 use lucent_formats::envlights::{EnvLight, Method, uv_to_direction};
-use lucent_formats::image::{HdrImage, write_exr};
+use lucent_formats::image::HdrImage;
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 
@@ -17,12 +17,13 @@ fn maps_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../content/envmaps")
 }
 
-/// A fresh temporary folder for one test.
-fn temp_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("lucent-envimport-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).expect("temp dir");
-    d
+/// A shipped map, read and sanitised.
+fn shipped_map(name: &str) -> EnvMap {
+    let path = maps_dir().join(format!("{name}.exr"));
+    let image = lucent_formats::image::read_exr(&path).expect("shipped map reads");
+    let map = EnvMap::new(image).expect("shipped map is valid");
+    map.check_aspect().expect("shipped map is 2:1");
+    map
 }
 
 fn luma(c: [f64; 3]) -> f64 {
@@ -115,7 +116,7 @@ fn rms_normalised(truth: &[f64], lights: &[EnvLight]) -> f64 {
 fn constant(w: usize, h: usize, l: [f32; 3]) -> EnvMap {
     let mut img = HdrImage::new(w, h);
     img.pixels.fill(l);
-    EnvMap::new("constant.exr", img)
+    EnvMap::new(img).expect("a valid map")
 }
 
 /// A black map with a bright disc of `radius_deg` around `centre`.
@@ -127,7 +128,7 @@ fn sun_map(w: usize, h: usize, centre: Vec3, radius_deg: f32) -> EnvMap {
             img.pixels[k] = [3.0e4, 2.8e4, 2.5e4];
         }
     }
-    EnvMap::new("sun.exr", img)
+    EnvMap::new(img).expect("a valid map")
 }
 
 #[test]
@@ -224,8 +225,7 @@ fn lights_point_the_way_the_convention_says() {
 fn shipped_maps_meet_the_accuracy_figures() {
     let n = normals();
     for name in ["studio", "forest", "city", "sunset"] {
-        let path = maps_dir().join(format!("{name}.exr"));
-        let map = envimport::read_map(&path, false).expect("shipped map reads");
+        let map = shipped_map(name);
         let truth = map_irradiance(&map, &n);
         let total = map_total(&map);
         let mut rms = Vec::new();
@@ -282,7 +282,7 @@ fn shipped_maps_meet_the_accuracy_figures() {
 
 #[test]
 fn same_seed_same_lights_other_seed_other_lights() {
-    let map = envimport::read_map(&maps_dir().join("studio.exr"), false).expect("map");
+    let map = shipped_map("studio");
     let a = envimport::import(&map, &Options::default(), &quiet).expect("import");
     let b = envimport::import(&map, &Options::default(), &quiet).expect("import");
     assert_eq!(a.lights, b.lights);
@@ -305,7 +305,7 @@ fn shipped_light_lists_load_and_are_current() {
         let ron = maps_dir().join(format!("{name}_lights.ron"));
         let shipped = lucent_formats::envlights::load(&ron).expect("shipped light list loads");
         assert_eq!(shipped.method, envimport::DEFAULT_METHOD);
-        let map = envimport::read_map(&maps_dir().join(format!("{name}.exr")), false).expect("map");
+        let map = shipped_map(name);
         let opts = Options {
             seed: shipped.seed,
             ..Options::default()
@@ -326,16 +326,6 @@ fn shipped_light_lists_load_and_are_current() {
     }
 }
 
-fn job(dir: &Path, input: &Path) -> FileJob {
-    FileJob {
-        input: input.to_path_buf(),
-        output: dir.join("lights.ron"),
-        preview: None,
-        allow_aspect: false,
-        options: Options::default(),
-    }
-}
-
 fn sky_image(w: usize, h: usize) -> HdrImage {
     let mut img = HdrImage::new(w, h);
     for (k, d, _) in texels(w, h) {
@@ -346,93 +336,28 @@ fn sky_image(w: usize, h: usize) -> HdrImage {
 }
 
 #[test]
-fn file_import_writes_lights_and_preview() {
-    let dir = temp_dir("file");
-    let input = dir.join("sky.exr");
-    write_exr(&input, &sky_image(128, 64)).expect("write");
-    let mut j = job(&dir, &input);
-    j.preview = Some(dir.join("preview.png"));
-    let file = envimport::import_file(&j, &quiet).expect("import");
-    let back = lucent_formats::envlights::load(&j.output).expect("written file loads");
-    assert_eq!(back, file);
-    assert_eq!(back.source, input);
-    assert!(!back.lights.is_empty() && back.lights.len() <= 16);
-    let png = lucent_formats::image::read_png(&dir.join("preview.png")).expect("preview");
-    assert_eq!((png.width, png.height), (128, 64));
-    // Each light is marked by a yellow dot at its direction.
-    for l in &back.lights {
-        let (u, v) = lucent_formats::envlights::direction_to_uv(l.direction);
-        let x = ((u * 128.0) as usize).min(127);
-        let y = ((v * 64.0) as usize).min(63);
-        assert_eq!(
-            png.pixels[y * 128 + x],
-            [255, 230, 0],
-            "no marker at light {l:?}"
-        );
-    }
-    // Region outlines are drawn.
-    assert!(png.pixels.contains(&[0, 255, 255]));
-    let _ = std::fs::remove_dir_all(&dir);
-}
-
-#[test]
-fn not_an_exr_or_truncated_names_the_file() {
-    let dir = temp_dir("badexr");
-    let fake = dir.join("fake.exr");
-    std::fs::write(&fake, b"not an exr at all").expect("write");
-    let e = envimport::import_file(&job(&dir, &fake), &quiet)
-        .unwrap_err()
-        .to_string();
-    assert!(e.contains("fake.exr") && e.contains("EXR"), "{e}");
-    let good = dir.join("good.exr");
-    write_exr(&good, &sky_image(64, 32)).expect("write");
-    let bytes = std::fs::read(&good).expect("read");
-    let cut = dir.join("cut.exr");
-    std::fs::write(&cut, &bytes[..bytes.len() / 2]).expect("write");
-    let e = envimport::import_file(&job(&dir, &cut), &quiet)
-        .unwrap_err()
-        .to_string();
-    assert!(e.contains("cut.exr"), "{e}");
-    assert!(
-        !dir.join("lights.ron").exists(),
-        "no output after a failed import"
-    );
-    let _ = std::fs::remove_dir_all(&dir);
-}
-
-#[test]
 fn wrong_aspect_is_an_error_unless_allowed() {
-    let dir = temp_dir("aspect");
-    let input = dir.join("wide.exr");
-    write_exr(&input, &sky_image(96, 32)).expect("write");
-    let e = envimport::import_file(&job(&dir, &input), &quiet).unwrap_err();
-    assert!(
-        matches!(
-            e,
-            ImportError::Aspect {
-                width: 96,
-                height: 32,
-                ..
-            }
-        ),
-        "{e}"
+    let map = EnvMap::new(sky_image(96, 32)).expect("a valid map");
+    let e = map.check_aspect().unwrap_err();
+    assert_eq!(
+        e,
+        ImportError::Aspect {
+            width: 96,
+            height: 32
+        }
     );
     let msg = e.to_string();
     assert!(
-        msg.contains("96 x 32") && msg.contains("twice as wide") && msg.contains("wide.exr"),
+        msg.contains("96 x 32") && msg.contains("twice as wide"),
         "{msg}"
     );
-    let mut j = job(&dir, &input);
-    j.allow_aspect = true;
-    let file = envimport::import_file(&j, &quiet).expect("allowed");
-    assert!(!file.lights.is_empty());
-    let _ = std::fs::remove_dir_all(&dir);
+    // The aspect check is the caller's: the import itself takes any aspect.
+    let r = envimport::import(&map, &Options::default(), &quiet).expect("import");
+    assert!(!r.lights.is_empty());
 }
 
 #[test]
 fn invalid_pixels_read_as_zero_and_are_counted() {
-    let dir = temp_dir("nan");
-    let input = dir.join("nan.exr");
     let mut img = sky_image(64, 32);
     img.pixels[10] = [f32::NAN, 1.0, 1.0];
     img.pixels[20] = [f32::INFINITY, 1.0, 1.0];
@@ -444,8 +369,9 @@ fn invalid_pixels_read_as_zero_and_are_counted() {
     clean.pixels[10] = [0.0; 3];
     clean.pixels[20] = [0.0; 3];
     clean.pixels[40] = [0.0; 3];
-    write_exr(&input, &img).expect("write");
-    let file = envimport::import_file(&job(&dir, &input), &quiet).expect("import");
+    let map = EnvMap::new(img).expect("a valid map");
+    let r = envimport::import(&map, &Options::default(), &quiet).expect("import");
+    let file = r.to_file(Path::new("nan.exr"), &map, &Options::default());
     assert_eq!(file.invalid_pixels, 3);
     assert_eq!(file.negative_pixels, 1);
     assert!(
@@ -467,53 +393,17 @@ fn invalid_pixels_read_as_zero_and_are_counted() {
             file.total
         );
     }
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
 fn black_map_is_a_clear_error() {
-    let dir = temp_dir("black");
-    let input = dir.join("black.exr");
     let mut img = HdrImage::new(64, 32);
     img.pixels[5] = [-1.0; 3];
-    write_exr(&input, &img).expect("write");
-    let e = envimport::import_file(&job(&dir, &input), &quiet)
-        .unwrap_err()
-        .to_string();
-    assert!(
-        e.contains("black.exr") && e.contains("black everywhere"),
-        "{e}"
-    );
-    assert!(!dir.join("lights.ron").exists());
-    let _ = std::fs::remove_dir_all(&dir);
-}
-
-#[test]
-fn missing_output_folder_or_the_input_as_output_is_refused() {
-    let dir = temp_dir("out");
-    let input = dir.join("sky.exr");
-    write_exr(&input, &sky_image(64, 32)).expect("write");
-    let mut j = job(&dir, &input);
-    j.output = dir.join("missing").join("lights.ron");
-    let e = envimport::import_file(&j, &quiet).unwrap_err().to_string();
-    assert!(e.contains("does not exist") && e.contains("missing"), "{e}");
-    assert!(!dir.join("missing").exists());
-    let before = std::fs::read(&input).expect("read");
-    let mut j = job(&dir, &input);
-    j.output = dir.join(".").join("sky.exr");
-    let e = envimport::import_file(&j, &quiet).unwrap_err().to_string();
-    assert!(e.contains("is an input of this command"), "{e}");
-    let mut j = job(&dir, &input);
-    j.preview = Some(input.clone());
-    assert!(envimport::import_file(&j, &quiet).is_err());
-    assert_eq!(
-        std::fs::read(&input).expect("read"),
-        before,
-        "the input was changed"
-    );
-    let entries = std::fs::read_dir(&dir).expect("dir").count();
-    assert_eq!(entries, 1, "a refused import left files behind");
-    let _ = std::fs::remove_dir_all(&dir);
+    img.pixels[6] = [f32::NAN; 3];
+    let map = EnvMap::new(img).expect("a valid map");
+    let e = envimport::import(&map, &Options::default(), &quiet).unwrap_err();
+    assert_eq!(e, ImportError::Black { invalid: 1 });
+    assert!(e.to_string().contains("black everywhere"), "{e}");
 }
 
 #[test]
@@ -548,7 +438,7 @@ fn large_maps_relax_on_blocks_like_the_full_map() {
     // Maps wider than 1024 run their Lloyd steps on blocks of texels. The studio map repeated
     // 2 x 2 per texel (2048 x 1024, blocks of 2 x 2) must give nearly the lights of the original
     // and the same irradiance error, with the total still exact.
-    let small = envimport::read_map(&maps_dir().join("studio.exr"), false).expect("map");
+    let small = shipped_map("studio");
     let (w, h) = (small.width * 2, small.height * 2);
     let mut img = HdrImage::new(w, h);
     for y in 0..h {
@@ -556,7 +446,7 @@ fn large_maps_relax_on_blocks_like_the_full_map() {
             img.pixels[y * w + x] = small.pixels[(y / 2) * small.width + x / 2];
         }
     }
-    let big = EnvMap::new("studio_x2.exr", img);
+    let big = EnvMap::new(img).expect("a valid map");
     let a = envimport::import(&small, &Options::default(), &quiet).expect("import");
     let b = envimport::import(&big, &Options::default(), &quiet).expect("import");
     assert_eq!(a.lights.len(), b.lights.len());

@@ -1,13 +1,17 @@
 //! `lucent import-env`: turns an equirectangular EXR environment map into the directional
-//! lights a scene's `Environment` light reads (the work is `lucent_engine::envimport`).
-//! `--compare` prints both weightings' irradiance errors for maps; `--bench` times imports.
+//! lights a scene's `Environment` light reads. The work on the pixels is
+//! `lucent_engine::envimport`'s; this command reads the map, writes the light list and the
+//! preview by the output rule (`lucent_formats::atomic`), and names the file and the flag in the
+//! importer's errors. `--compare` prints both weightings' irradiance errors for maps; `--bench`
+//! times imports.
 
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
-use lucent_engine::envimport::{self, EnvMap, FileJob, Options};
-use lucent_formats::envlights::Method;
+use lucent_engine::envimport::{self, EnvMap, ImportError, Options, Progress};
+use lucent_formats::atomic::{self, Kind};
+use lucent_formats::envlights::{EnvironmentLights, Method};
 use lucent_formats::image::HdrImage;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 /// How each light's irradiance is chosen.
@@ -98,13 +102,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         options,
     };
     let bar = progress_bar();
-    let result = envimport::import_file(&job, &|stage, done, total| {
+    let result = import_file(&job, &|stage, done, total| {
         bar.set_message(stage);
         bar.set_length(total);
         bar.set_position(done);
     });
     bar.finish_and_clear();
-    let file = result.map_err(aspect_hint)?;
+    let file = result?;
     if file.negative_pixels > 0 {
         let [r, g, b] = file.negative_energy_change.map(|v| 100.0 * v);
         eprintln!(
@@ -165,7 +169,7 @@ fn compare(args: &Args, options: &Options) -> anyhow::Result<()> {
         "map", "method", "lights", "rms %", "mean %", "max %", "total %"
     );
     for path in &args.maps {
-        let map = envimport::read_map(path, args.allow_aspect).map_err(aspect_hint)?;
+        let map = read_map(path, args.allow_aspect)?;
         let name = path
             .file_stem()
             .map(|s| s.to_string_lossy().into_owned())
@@ -176,8 +180,7 @@ fn compare(args: &Args, options: &Options) -> anyhow::Result<()> {
                 relax,
                 ..*options
             };
-            let r = envimport::import(&map, &o, &|_, _, _| {})
-                .with_context(|| format!("importing {}", path.display()))?;
+            let r = envimport::import(&map, &o, &|_, _, _| {}).map_err(|e| explain(path, e))?;
             let lt = r.lights_total();
             let total_err = (0..3)
                 .map(|k| ((lt[k] - r.total[k]) / r.total[k]).abs())
@@ -257,7 +260,7 @@ fn bench(options: &Options) -> anyhow::Result<()> {
             for method in [Method::Importance, Method::Voronoi] {
                 let o = Options { method, ..*options };
                 let t0 = Instant::now();
-                let map: EnvMap = envimport::read_map(&path, false)?;
+                let map: EnvMap = read_map(&path, false)?;
                 let t1 = Instant::now();
                 // When each stage of the import started, for the breakdown line.
                 let stages = std::sync::Mutex::new(Vec::<(&'static str, Instant)>::new());
@@ -266,7 +269,8 @@ fn bench(options: &Options) -> anyhow::Result<()> {
                     if s.last().is_none_or(|(last, _)| *last != stage) {
                         s.push((stage, Instant::now()));
                     }
-                })?;
+                })
+                .map_err(|e| explain(&path, e))?;
                 let t2 = Instant::now();
                 let _ = envimport::preview(&map, &r.lights, 2048);
                 let t3 = Instant::now();
@@ -300,13 +304,62 @@ fn bench(options: &Options) -> anyhow::Result<()> {
     result
 }
 
-/// The engine's aspect error, with the option that imports such a map anyway.
-fn aspect_hint(e: envimport::ImportError) -> anyhow::Error {
+/// What `lucent import-env` asks for.
+#[derive(Debug, Clone)]
+struct FileJob {
+    input: PathBuf,
+    output: PathBuf,
+    preview: Option<PathBuf>,
+    allow_aspect: bool,
+    options: Options,
+}
+
+/// Reads a map file into a sanitised [`EnvMap`], checking its aspect ratio unless allowed.
+fn read_map(path: &Path, allow_aspect: bool) -> anyhow::Result<EnvMap> {
+    let image = lucent_formats::image::read_exr(path)?;
+    let map = EnvMap::new(image).map_err(|e| explain(path, e))?;
+    if !allow_aspect {
+        map.check_aspect().map_err(|e| explain(path, e))?;
+    }
+    Ok(map)
+}
+
+/// The whole import: every output checked before the map is read, then read, import, and write
+/// the lights (and the preview), each atomically.
+fn import_file(job: &FileJob, progress: Progress) -> anyhow::Result<EnvironmentLights> {
+    job.options.check().map_err(|e| explain(&job.input, e))?;
+    let inputs = std::slice::from_ref(&job.input);
+    atomic::check_output(&job.output, &[Kind::LightList], inputs)?;
+    if let Some(p) = &job.preview {
+        atomic::check_output(p, &[Kind::Png], inputs)?;
+        atomic::check_distinct(&[&job.output, p])?;
+    }
+    progress("reading", 0, 1);
+    let map = read_map(&job.input, job.allow_aspect)?;
+    let result =
+        envimport::import(&map, &job.options, progress).map_err(|e| explain(&job.input, e))?;
+    let file = result.to_file(&job.input, &map, &job.options);
+    lucent_formats::envlights::save(&job.output, &file)?;
+    if let Some(p) = &job.preview {
+        progress("preview", 0, 1);
+        lucent_formats::image::write_png(p, &envimport::preview(&map, &file.lights, 2048))?;
+    }
+    Ok(file)
+}
+
+/// The importer's error in this command's terms: a fault of the map names the map's file, a
+/// value that came from a flag names the flag, and the aspect error the flag that allows it.
+fn explain(map: &Path, e: ImportError) -> anyhow::Error {
     match e {
-        envimport::ImportError::Aspect { .. } => {
-            anyhow::anyhow!("{e} (pass --allow-aspect to import it anyway)")
+        ImportError::Aspect { .. } => anyhow::anyhow!(
+            "{}: {e} (pass --allow-aspect to import it anyway)",
+            map.display()
+        ),
+        ImportError::Count { .. } => anyhow::anyhow!("--count: {e}"),
+        ImportError::Relax { .. } => anyhow::anyhow!("--relax: {e}"),
+        ImportError::Empty { .. } | ImportError::Black { .. } | ImportError::TooBright { .. } => {
+            anyhow::anyhow!("{}: {e}", map.display())
         }
-        other => other.into(),
     }
 }
 
@@ -369,6 +422,143 @@ mod tests {
         .expect("parses");
         let e = run(missing).expect_err("missing folder");
         assert!(format!("{e:#}").contains("does not exist"), "{e:#}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    fn quiet(_: &'static str, _: u64, _: u64) {}
+
+    fn temp_dir(name: &str) -> PathBuf {
+        let d =
+            std::env::temp_dir().join(format!("lucent-import-env-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(&d).expect("temp dir");
+        d
+    }
+
+    fn job(dir: &Path, input: &Path) -> FileJob {
+        FileJob {
+            input: input.to_path_buf(),
+            output: dir.join("lights.ron"),
+            preview: None,
+            allow_aspect: false,
+            options: Options::default(),
+        }
+    }
+
+    fn write_map(path: &Path, image: &HdrImage) {
+        lucent_formats::image::write_exr(path, image).expect("write map");
+    }
+
+    #[test]
+    fn file_import_writes_lights_and_preview() {
+        let dir = temp_dir("file");
+        let input = dir.join("sky.exr");
+        write_map(&input, &synthetic(128, 64));
+        let mut j = job(&dir, &input);
+        j.preview = Some(dir.join("preview.png"));
+        let file = import_file(&j, &quiet).expect("import");
+        let back = lucent_formats::envlights::load(&j.output).expect("written file loads");
+        assert_eq!(back, file);
+        assert_eq!(back.source, input);
+        assert!(!back.lights.is_empty() && back.lights.len() <= 16);
+        let png = lucent_formats::image::read_png(&dir.join("preview.png")).expect("preview");
+        assert_eq!((png.width, png.height), (128, 64));
+        // Each light is marked by a yellow dot at its direction.
+        for l in &back.lights {
+            let (u, v) = lucent_formats::envlights::direction_to_uv(l.direction);
+            let x = ((u * 128.0) as usize).min(127);
+            let y = ((v * 64.0) as usize).min(63);
+            assert_eq!(png.pixels[y * 128 + x], [255, 230, 0], "no marker at {l:?}");
+        }
+        // Region outlines are drawn.
+        assert!(png.pixels.contains(&[0, 255, 255]));
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn not_an_exr_or_truncated_names_the_file() {
+        let dir = temp_dir("badexr");
+        let fake = dir.join("fake.exr");
+        std::fs::write(&fake, b"not an exr at all").expect("write");
+        let e = import_file(&job(&dir, &fake), &quiet)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("fake.exr") && e.contains("EXR"), "{e}");
+        let good = dir.join("good.exr");
+        write_map(&good, &synthetic(64, 32));
+        let bytes = std::fs::read(&good).expect("read");
+        let cut = dir.join("cut.exr");
+        std::fs::write(&cut, &bytes[..bytes.len() / 2]).expect("write");
+        let e = import_file(&job(&dir, &cut), &quiet)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("cut.exr"), "{e}");
+        assert!(
+            !dir.join("lights.ron").exists(),
+            "no output after a failed import"
+        );
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn map_errors_name_the_file_and_the_flag() {
+        let dir = temp_dir("errors");
+        let wide = dir.join("wide.exr");
+        write_map(&wide, &synthetic(96, 32));
+        let e = import_file(&job(&dir, &wide), &quiet)
+            .unwrap_err()
+            .to_string();
+        for part in ["wide.exr", "96 x 32", "twice as wide", "--allow-aspect"] {
+            assert!(e.contains(part), "`{part}` missing: {e}");
+        }
+        let mut j = job(&dir, &wide);
+        j.allow_aspect = true;
+        j.output = dir.join("wide_lights.ron");
+        assert!(!import_file(&j, &quiet).expect("allowed").lights.is_empty());
+        let black = dir.join("black.exr");
+        let mut img = HdrImage::new(64, 32);
+        img.pixels[5] = [-1.0; 3];
+        write_map(&black, &img);
+        let e = import_file(&job(&dir, &black), &quiet)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("black.exr") && e.contains("black everywhere"),
+            "{e}"
+        );
+        let mut j = job(&dir, &black);
+        j.options.count = 0;
+        let e = import_file(&j, &quiet).unwrap_err().to_string();
+        assert!(e.contains("--count") && e.contains("got 0"), "{e}");
+        assert!(!dir.join("lights.ron").exists());
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn missing_output_folder_or_the_input_as_output_is_refused() {
+        let dir = temp_dir("out");
+        let input = dir.join("sky.exr");
+        write_map(&input, &synthetic(64, 32));
+        let mut j = job(&dir, &input);
+        j.output = dir.join("missing").join("lights.ron");
+        let e = import_file(&j, &quiet).unwrap_err().to_string();
+        assert!(e.contains("does not exist") && e.contains("missing"), "{e}");
+        assert!(!dir.join("missing").exists());
+        let before = std::fs::read(&input).expect("read");
+        let mut j = job(&dir, &input);
+        j.output = dir.join(".").join("sky.exr");
+        let e = import_file(&j, &quiet).unwrap_err().to_string();
+        assert!(e.contains("is an input of this command"), "{e}");
+        let mut j = job(&dir, &input);
+        j.preview = Some(input.clone());
+        assert!(import_file(&j, &quiet).is_err());
+        assert_eq!(
+            std::fs::read(&input).expect("read"),
+            before,
+            "the input was changed"
+        );
+        let entries = std::fs::read_dir(&dir).expect("dir").count();
+        assert_eq!(entries, 1, "a refused import left files behind");
         let _ = std::fs::remove_dir_all(&dir);
     }
 }
