@@ -45,17 +45,42 @@ pub struct HdrMetrics {
     pub psnr: f64,
 }
 
+/// Why two images cannot be compared.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum CompareError {
+    #[error(
+        "image sizes differ: reference is {}x{}, test is {}x{}",
+        reference.0, reference.1, test.0, test.1
+    )]
+    Size {
+        reference: (usize, usize),
+        test: (usize, usize),
+    },
+    #[error("the images are empty (0 pixels)")]
+    Empty,
+    /// A non-finite pixel marks a broken render, and would make every figure NaN.
+    #[error(
+        "the {which} image has {count} pixels with NaN or infinite values (first at x = {x}, y = {y})"
+    )]
+    NonFinite {
+        which: &'static str,
+        count: usize,
+        x: usize,
+        y: usize,
+    },
+}
+
 /// Offset in the relative-MSE denominator (see [`HdrMetrics::rel_mse`]).
 const REL_MSE_EPSILON: f64 = 0.01;
 
 /// FLIP of an 8-bit sRGB-encoded test image against its reference.
-pub fn flip_ldr(reference: &LdrImage, test: &LdrImage) -> Result<FlipResult, String> {
+pub fn flip_ldr(reference: &LdrImage, test: &LdrImage) -> Result<FlipResult, CompareError> {
     same_size(
         (reference.width, reference.height),
         (test.width, test.height),
     )?;
     if reference.width == 0 || reference.height == 0 {
-        return Err("the images are empty (0 pixels)".into());
+        return Err(CompareError::Empty);
     }
     let (w, h) = (reference.width as u32, reference.height as u32);
     let flat = |img: &LdrImage| -> Vec<u8> { img.pixels.iter().flatten().copied().collect() };
@@ -92,7 +117,7 @@ pub fn flip_hdr(
     test: &HdrImage,
     exposure: f32,
     tone_map: ToneMap,
-) -> Result<FlipResult, String> {
+) -> Result<FlipResult, CompareError> {
     same_size(
         (reference.width, reference.height),
         (test.width, test.height),
@@ -105,13 +130,13 @@ pub fn flip_hdr(
 
 /// RMSE, relative MSE and PSNR of a linear HDR test image against its reference. A non-finite
 /// pixel in either image is an error: it marks a broken render, and would make every figure NaN.
-pub fn hdr_metrics(reference: &HdrImage, test: &HdrImage) -> Result<HdrMetrics, String> {
+pub fn hdr_metrics(reference: &HdrImage, test: &HdrImage) -> Result<HdrMetrics, CompareError> {
     same_size(
         (reference.width, reference.height),
         (test.width, test.height),
     )?;
     if reference.pixels.is_empty() {
-        return Err("the images are empty (0 pixels)".into());
+        return Err(CompareError::Empty);
     }
     for (what, img) in [("reference", reference), ("test", test)] {
         let bad = img
@@ -125,11 +150,12 @@ pub fn hdr_metrics(reference: &HdrImage, test: &HdrImage) -> Result<HdrMetrics, 
                 .iter()
                 .position(|p| !p.iter().all(|c| c.is_finite()))
                 .expect("there is at least one non-finite pixel");
-            return Err(format!(
-                "the {what} image has {count} pixels with NaN or infinite values (first at x = {}, y = {})",
-                first % img.width,
-                first / img.width
-            ));
+            return Err(CompareError::NonFinite {
+                which: what,
+                count,
+                x: first % img.width,
+                y: first / img.width,
+            });
         }
     }
     let (mut se, mut rel, mut peak) = (0.0f64, 0.0f64, 0.0f64);
@@ -167,14 +193,11 @@ pub fn mean_value(image: &HdrImage) -> f64 {
     sum / image.pixels.len().max(1) as f64
 }
 
-fn same_size(reference: (usize, usize), test: (usize, usize)) -> Result<(), String> {
+fn same_size(reference: (usize, usize), test: (usize, usize)) -> Result<(), CompareError> {
     if reference == test {
         Ok(())
     } else {
-        Err(format!(
-            "image sizes differ: reference is {}x{}, test is {}x{}",
-            reference.0, reference.1, test.0, test.1
-        ))
+        Err(CompareError::Size { reference, test })
     }
 }
 
@@ -260,9 +283,13 @@ mod tests {
 
     #[test]
     fn size_mismatch_is_an_error() {
-        let e = flip_ldr(&test_pattern(8, 8), &test_pattern(8, 9)).unwrap_err();
+        let e = flip_ldr(&test_pattern(8, 8), &test_pattern(8, 9))
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("8x8") && e.contains("8x9"), "{e}");
-        let e = hdr_metrics(&HdrImage::new(4, 4), &HdrImage::new(5, 4)).unwrap_err();
+        let e = hdr_metrics(&HdrImage::new(4, 4), &HdrImage::new(5, 4))
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("4x4") && e.contains("5x4"), "{e}");
     }
 
@@ -301,7 +328,7 @@ mod tests {
         let a = HdrImage::new(4, 4);
         let mut b = a.clone();
         b.pixels[4 * 2 + 1] = [f32::NAN, 0.0, 0.0];
-        let e = hdr_metrics(&a, &b).unwrap_err();
+        let e = hdr_metrics(&a, &b).unwrap_err().to_string();
         assert!(
             e.contains("test image has 1 pixels") && e.contains("x = 1, y = 2"),
             "{e}"

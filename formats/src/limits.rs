@@ -1,5 +1,6 @@
-//! The documented upper limits of Lucent's inputs (README, "Inputs and outputs"), and the
-//! formatting of out-of-range values in messages.
+//! The documented upper limits of Lucent's inputs (README, "Inputs and outputs"), the range
+//! checks that the scene validator and the command line's flags share, and the formatting of
+//! out-of-range values in messages.
 //!
 //! The limits keep every value that reaches a renderer finite in 32-bit floats, products
 //! included: a position within [`MAX_COORDINATE`] has a squared length (and a cross product of
@@ -65,6 +66,70 @@ pub const MAX_FILE_BYTES: u64 = 2 << 30;
 /// Largest image side in pixels (EXR maps and PNG images read).
 pub const MAX_IMAGE_SIDE: usize = 16384;
 
+/// A value outside its documented range, with the range in words. The caller names the field
+/// or flag and shows the value as it was written: the scene validator as
+/// `settings: exposure = 0 (expected ...)`, the command line as `--exposure 0: expected ...`.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("expected {expected}")]
+pub struct OutOfRange {
+    pub expected: String,
+}
+
+/// `Ok` when `ok`, else the range `expected` describes.
+fn in_range(ok: bool, expected: impl FnOnce() -> String) -> Result<(), OutOfRange> {
+    if ok {
+        Ok(())
+    } else {
+        Err(OutOfRange {
+            expected: expected(),
+        })
+    }
+}
+
+/// An image size: 1 to [`MAX_IMAGE_SIDE`] pixels each side.
+pub fn check_size((width, height): (u32, u32)) -> Result<(), OutOfRange> {
+    let max = MAX_IMAGE_SIDE as u32;
+    in_range(
+        (1..=max).contains(&width) && (1..=max).contains(&height),
+        || format!("1 to {max} pixels each"),
+    )
+}
+
+/// N: 1 to [`MAX_SAMPLES`] samples.
+pub fn check_samples(samples: u32) -> Result<(), OutOfRange> {
+    in_range((1..=MAX_SAMPLES).contains(&samples), || {
+        format!("1 to {MAX_SAMPLES} per texel per frame")
+    })
+}
+
+/// K: 1 to [`MAX_DIRECTIONS`] radiance-map directions.
+pub fn check_directions(directions: usize) -> Result<(), OutOfRange> {
+    in_range((1..=MAX_DIRECTIONS as usize).contains(&directions), || {
+        format!("1 to {MAX_DIRECTIONS} radiance-map directions")
+    })
+}
+
+/// A radiance or light map side: [`MIN_MAP_SIZE`] to `max` ([`MAX_RADIANCE_SIZE`] or
+/// [`MAX_LIGHT_SIZE`]) texels.
+pub fn check_map_size(size: u32, max: u32) -> Result<(), OutOfRange> {
+    in_range((MIN_MAP_SIZE..=max).contains(&size), || {
+        format!("{MIN_MAP_SIZE} to {max} texels")
+    })
+}
+
+/// A linear exposure: above 0, at most [`MAX_EXPOSURE`] (NaN fails both).
+pub fn check_exposure(exposure: f32) -> Result<(), OutOfRange> {
+    in_range(exposure > 0.0 && exposure <= MAX_EXPOSURE, || {
+        format!("0 < exposure <= {MAX_EXPOSURE:e}")
+    })
+}
+
+/// The exponential tone map's display gamma, within [`GAMMA`] (NaN fails).
+pub fn check_gamma(gamma: f32) -> Result<(), OutOfRange> {
+    let (lo, hi) = GAMMA;
+    in_range(gamma >= lo && gamma <= hi, || format!("{lo} to {hi}"))
+}
+
 /// A value for a message: an infinity is what a too-large literal (beyond 3.4e38) reads as, so
 /// say so instead of printing `inf`.
 pub fn show(v: f32) -> String {
@@ -100,5 +165,36 @@ mod tests {
         let st = 2.0 * MAX_COEFFICIENT;
         assert!((3.0 * MAX_COEFFICIENT * st).sqrt().is_finite());
         assert!((1.0 / (3.0 * MIN_EXTINCTION)).is_finite());
+    }
+
+    #[test]
+    fn range_checks_take_their_bounds_and_refuse_beyond_them() {
+        let max = MAX_IMAGE_SIDE as u32;
+        assert!(check_size((1, max)).is_ok());
+        for bad in [(0, 5), (5, 0), (max + 1, 5)] {
+            assert!(
+                check_size(bad).unwrap_err().expected.contains("16384"),
+                "{bad:?}"
+            );
+        }
+        assert!(check_samples(1).is_ok() && check_samples(MAX_SAMPLES).is_ok());
+        assert!(check_samples(0).is_err() && check_samples(MAX_SAMPLES + 1).is_err());
+        assert!(check_directions(MAX_DIRECTIONS as usize).is_ok());
+        assert!(check_directions(0).is_err() && check_directions(65).is_err());
+        assert!(check_map_size(MIN_MAP_SIZE, MAX_RADIANCE_SIZE).is_ok());
+        assert!(check_map_size(MIN_MAP_SIZE - 1, MAX_RADIANCE_SIZE).is_err());
+        assert!(check_map_size(MAX_LIGHT_SIZE, MAX_RADIANCE_SIZE).is_err());
+        assert!(check_exposure(MAX_EXPOSURE).is_ok() && check_exposure(1e-30).is_ok());
+        for bad in [0.0, -1.0, f32::NAN, f32::INFINITY, 2.0 * MAX_EXPOSURE] {
+            assert!(check_exposure(bad).is_err(), "{bad}");
+        }
+        assert!(check_gamma(GAMMA.0).is_ok() && check_gamma(GAMMA.1).is_ok());
+        for bad in [0.0, f32::NAN, 1000.0] {
+            assert!(check_gamma(bad).is_err(), "{bad}");
+        }
+        assert_eq!(
+            check_gamma(0.0).unwrap_err().to_string(),
+            "expected 0.01 to 100"
+        );
     }
 }

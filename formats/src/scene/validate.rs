@@ -46,11 +46,8 @@ pub fn validate(path: &Path, scene: Scene) -> Result<SceneFile> {
         check_transform(&what, &o.transform).map_err(bad)?;
         if matches!(m, Resolved::Translucent { .. }) {
             let k = o.directions.count();
-            if k == 0 || k > limits::MAX_DIRECTIONS as usize {
-                return Err(bad(format!(
-                    "{what} directions: K = {k} (expected 1 to {} radiance-map directions)",
-                    limits::MAX_DIRECTIONS
-                )));
+            if let Err(e) = limits::check_directions(k) {
+                return Err(bad(format!("{what} directions: K = {k} ({e})")));
             }
             if let Directions::Authored(v) = &o.directions
                 && let Some(d) = v.iter().find(|d| !is_direction(d))
@@ -368,30 +365,15 @@ fn check_camera(c: &Camera) -> std::result::Result<(), String> {
 
 fn check_settings(s: &Settings) -> std::result::Result<(), String> {
     let (w, h) = s.size;
-    let max = limits::MAX_IMAGE_SIDE as u32;
-    if w == 0 || h == 0 || w > max || h > max {
-        return Err(format!(
-            "settings: size = ({w}, {h}) (expected 1 to {max} pixels each)"
-        ));
-    }
+    limits::check_size(s.size).map_err(|e| format!("settings: size = ({w}, {h}) ({e})"))?;
     for (name, v, max) in [
         ("radiance_size", s.radiance_size, limits::MAX_RADIANCE_SIZE),
         ("light_size", s.light_size, limits::MAX_LIGHT_SIZE),
     ] {
-        if !(limits::MIN_MAP_SIZE..=max).contains(&v) {
-            return Err(format!(
-                "settings: {name} = {v} (expected {} to {max} texels)",
-                limits::MIN_MAP_SIZE
-            ));
-        }
+        limits::check_map_size(v, max).map_err(|e| format!("settings: {name} = {v} ({e})"))?;
     }
-    if s.samples == 0 || s.samples > limits::MAX_SAMPLES {
-        return Err(format!(
-            "settings: samples = {} (expected 1 to {} per texel per frame)",
-            s.samples,
-            limits::MAX_SAMPLES
-        ));
-    }
+    limits::check_samples(s.samples)
+        .map_err(|e| format!("settings: samples = {} ({e})", s.samples))?;
     if s.frames == 0 {
         return Err("settings: frames must be at least 1".into());
     }
@@ -401,13 +383,8 @@ fn check_settings(s: &Settings) -> std::result::Result<(), String> {
             s.disk_points
         ));
     }
-    if !(s.exposure > 0.0 && s.exposure <= limits::MAX_EXPOSURE) {
-        return Err(format!(
-            "settings: exposure = {} (expected 0 < exposure <= {:e})",
-            show(s.exposure),
-            limits::MAX_EXPOSURE
-        ));
-    }
+    limits::check_exposure(s.exposure)
+        .map_err(|e| format!("settings: exposure = {} ({e})", show(s.exposure)))?;
     if !(s.depth_bias >= 0.0 && s.depth_bias <= limits::MAX_COORDINATE) {
         return Err(format!(
             "settings: depth_bias = {} (expected 0 to {:e} scene units)",
@@ -416,13 +393,8 @@ fn check_settings(s: &Settings) -> std::result::Result<(), String> {
         ));
     }
     if let ToneMap::Exponential { gamma } = s.tone_map {
-        let (lo, hi) = limits::GAMMA;
-        if !(gamma >= lo && gamma <= hi) {
-            return Err(format!(
-                "settings: tone_map gamma = {} (expected {lo} to {hi})",
-                show(gamma)
-            ));
-        }
+        limits::check_gamma(gamma)
+            .map_err(|e| format!("settings: tone_map gamma = {} ({e})", show(gamma)))?;
     }
     let b = &s.background;
     if !b.iter().all(|v| *v >= 0.0 && *v <= limits::MAX_RADIOMETRIC) {

@@ -32,17 +32,15 @@ pub struct SettingsArgs {
     #[arg(long, value_parser = parse_size)]
     pub size: Option<(u32, u32)>,
     /// N: BSSRDF samples per radiance-map texel, per light, per frame (default: the scene's).
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=i64::from(limits::MAX_SAMPLES)))]
+    #[arg(long, value_parser = parse_samples)]
     pub samples: Option<u32>,
     /// K: radiance-map directions of every translucent object, as a Fibonacci lattice
     /// (default: each object's own directions).
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=i64::from(limits::MAX_DIRECTIONS)))]
+    #[arg(long, value_parser = parse_directions)]
     pub directions: Option<u32>,
     /// W_s: radiance-map size in texels (default: the scene's). Smaller is faster; on a CPU
     /// driver (lavapipe) 128 or 256 keeps the player responsive.
-    #[arg(long, value_parser = clap::value_parser!(u32).range(
-        i64::from(limits::MIN_MAP_SIZE)..=i64::from(limits::MAX_RADIANCE_SIZE)
-    ))]
+    #[arg(long, value_parser = parse_radiance_size)]
     pub radiance_size: Option<u32>,
     /// BSSRDF model: `directional` or `standard` (default: the scene's `model`).
     #[arg(long, value_parser = parse_model)]
@@ -81,12 +79,47 @@ pub fn parse_model(text: &str) -> Result<BssrdfModel, String> {
     }
 }
 
-/// Parses a linear exposure: a finite number > 0.
+/// A flag's value checked against the scene format's range for the same setting
+/// (`lucent_formats::limits`), so that a flag accepts what a scene file accepts.
+fn checked<T>(
+    text: &str,
+    value: Option<T>,
+    check: impl FnOnce(&T) -> Result<(), limits::OutOfRange>,
+) -> Result<T, String> {
+    let v = value.ok_or_else(|| format!("`{text}` is not a number"))?;
+    check(&v).map_err(|e| format!("`{text}`: {e}"))?;
+    Ok(v)
+}
+
+/// Parses N, the samples per texel per light per frame.
+fn parse_samples(text: &str) -> Result<u32, String> {
+    checked(text, text.parse().ok(), |&n| limits::check_samples(n))
+}
+
+/// Parses K, the radiance-map directions of every translucent object.
+fn parse_directions(text: &str) -> Result<u32, String> {
+    checked(text, text.parse().ok(), |&k| {
+        limits::check_directions(k as usize)
+    })
+}
+
+/// Parses W_s, the radiance-map size in texels.
+fn parse_radiance_size(text: &str) -> Result<u32, String> {
+    checked(text, text.parse().ok(), |&w| {
+        limits::check_map_size(w, limits::MAX_RADIANCE_SIZE)
+    })
+}
+
+/// Parses W_l, the light-map size in texels.
+pub fn parse_light_size(text: &str) -> Result<u32, String> {
+    checked(text, text.parse().ok(), |&w| {
+        limits::check_map_size(w, limits::MAX_LIGHT_SIZE)
+    })
+}
+
+/// Parses a linear exposure.
 pub fn parse_exposure(text: &str) -> Result<f32, String> {
-    match text.parse::<f32>() {
-        Ok(e) if e.is_finite() && e > 0.0 => Ok(e),
-        _ => Err(format!("exposure `{text}` must be a number > 0")),
-    }
+    checked(text, text.parse().ok(), |&e| limits::check_exposure(e))
 }
 
 /// Parses `exp`, `exp:GAMMA` or `srgb` (case-insensitive) into a [`ToneMap`].
@@ -99,12 +132,11 @@ pub fn parse_tone_map(text: &str) -> Result<ToneMap, String> {
     match (kind, arg) {
         ("srgb", None) => Ok(ToneMap::Srgb),
         ("exp" | "exponential", None) => Ok(ToneMap::default()),
-        ("exp" | "exponential", Some(g)) => match g.parse::<f32>() {
-            Ok(gamma) if gamma.is_finite() && gamma > 0.0 => Ok(ToneMap::Exponential { gamma }),
-            _ => Err(format!(
-                "gamma `{g}` must be a number > 0 (for example exp:1.8)"
-            )),
-        },
+        ("exp" | "exponential", Some(g)) => {
+            checked(g, g.parse().ok(), |&gamma| limits::check_gamma(gamma))
+                .map(|gamma| ToneMap::Exponential { gamma })
+                .map_err(|e| format!("gamma {e} (for example exp:1.8)"))
+        }
         _ => Err(format!(
             "unknown tone map `{text}` (expected `exp:GAMMA`, for example exp:1.8, or `srgb`)"
         )),
@@ -128,17 +160,14 @@ pub fn progress_bar(len: u64) -> indicatif::ProgressBar {
     }
 }
 
-/// Parses an image size `WIDTHxHEIGHT` (for example `256x256`), 1 to `MAX_IMAGE_SIDE` pixels each, for the
-/// `--size` options of render, play and reference.
+/// Parses an image size `WIDTHxHEIGHT` (for example `256x256`), in the range of a scene's `size`
+/// (`limits::check_size`), for the `--size` options of render, play and reference.
 pub fn parse_size(text: &str) -> Result<(u32, u32), String> {
     let bad = || format!("`{text}` is not a size (expected WIDTHxHEIGHT, for example 256x256)");
     let (w, h) = text.split_once(['x', 'X']).ok_or_else(bad)?;
     let w: u32 = w.trim().parse().map_err(|_| bad())?;
     let h: u32 = h.trim().parse().map_err(|_| bad())?;
-    let max = limits::MAX_IMAGE_SIDE as u32;
-    if w == 0 || h == 0 || w > max || h > max {
-        return Err(format!("size {w}x{h} must be between 1x1 and {max}x{max}"));
-    }
+    limits::check_size((w, h)).map_err(|e| format!("`{text}`: {e}"))?;
     Ok((w, h))
 }
 
@@ -154,7 +183,12 @@ mod tests {
             Ok(ToneMap::Exponential { gamma: 2.2 })
         );
         assert_eq!(parse_tone_map("exp"), Ok(ToneMap::default()));
-        assert!(parse_tone_map("exp:-1").unwrap_err().contains("> 0"));
+        assert!(
+            parse_tone_map("exp:-1")
+                .unwrap_err()
+                .contains("0.01 to 100")
+        );
+        assert!(parse_tone_map("exp:1000").is_err());
         assert!(parse_tone_map("aces").unwrap_err().contains("expected"));
     }
 
@@ -163,9 +197,10 @@ mod tests {
         assert_eq!(parse_model("Standard"), Ok(BssrdfModel::Standard));
         assert!(parse_model("jensen").unwrap_err().contains("expected"));
         assert_eq!(parse_exposure("2.5"), Ok(2.5));
-        for bad in ["0", "-1", "inf", "NaN", "x"] {
+        for bad in ["0", "-1", "inf", "NaN", "x", "1e7"] {
             assert!(parse_exposure(bad).is_err(), "{bad}");
         }
+        assert!(parse_exposure("0").unwrap_err().contains("0 < exposure"));
     }
 
     #[test]
@@ -177,11 +212,24 @@ mod tests {
                 .unwrap_err()
                 .contains("WIDTHxHEIGHT")
         );
-        assert!(super::parse_size("0x5").unwrap_err().contains("between"));
+        assert!(super::parse_size("0x5").unwrap_err().contains("1 to 16384"));
         assert!(
             super::parse_size("99999x5")
                 .unwrap_err()
-                .contains("between")
+                .contains("1 to 16384")
         );
+    }
+
+    #[test]
+    fn setting_flags_take_the_scene_formats_ranges() {
+        assert_eq!(parse_samples("4096"), Ok(limits::MAX_SAMPLES));
+        assert!(parse_samples("0").is_err() && parse_samples("4097").is_err());
+        assert_eq!(parse_directions("64"), Ok(limits::MAX_DIRECTIONS));
+        assert!(parse_directions("65").unwrap_err().contains("1 to 64"));
+        assert_eq!(parse_radiance_size("8"), Ok(limits::MIN_MAP_SIZE));
+        assert!(parse_radiance_size("7").is_err() && parse_radiance_size("8192").is_err());
+        assert_eq!(parse_light_size("8192"), Ok(limits::MAX_LIGHT_SIZE));
+        assert!(parse_light_size("8193").is_err());
+        assert!(parse_samples("many").unwrap_err().contains("not a number"));
     }
 }

@@ -28,9 +28,7 @@ pub struct Args {
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
     pub frames: Option<u32>,
     /// W_l: light-map size in texels (default: the scene's).
-    #[arg(long, value_parser = clap::value_parser!(u32).range(
-        i64::from(lucent_formats::limits::MIN_MAP_SIZE)..=i64::from(lucent_formats::limits::MAX_LIGHT_SIZE)
-    ))]
+    #[arg(long, value_parser = super::parse_light_size)]
     pub light_size: Option<u32>,
     /// Seed of the sample-pattern rotations (default: the scene's); a fixed seed gives the same
     /// image on the same adapter.
