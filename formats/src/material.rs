@@ -212,23 +212,70 @@ pub fn preset_names() -> String {
         .join(", ")
 }
 
+/// What is wrong with a material: each names the material's owner (for example
+/// `object "bunny" material`), the field and its value, and what was expected.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum MaterialError {
+    #[error(
+        "{owner}: unknown preset \"{name}\"; known presets: {}",
+        preset_names()
+    )]
+    UnknownPreset { owner: String, name: String },
+    #[error(
+        "{owner}: {field}[{channel}] = {} is not a coefficient (expected a finite value >= 0, in mm^-1)",
+        show(*.value)
+    )]
+    Coefficient {
+        owner: String,
+        field: &'static str,
+        channel: usize,
+        value: f32,
+    },
+    #[error(
+        "{owner}: g[{channel}] = {} is not a Henyey-Greenstein asymmetry (expected -1 < g < 1)",
+        show(*.value)
+    )]
+    Asymmetry {
+        owner: String,
+        channel: usize,
+        value: f32,
+    },
+    #[error(
+        "{owner}: eta = {} is not a relative index of refraction (expected 0.1 to 10, e.g. 1.3)",
+        show(*.value)
+    )]
+    Eta { owner: String, value: f32 },
+    #[error("{owner}: density = {} is invalid (expected a finite value > 0)", show(*.value))]
+    Density { owner: String, value: f32 },
+    #[error("{owner}: roughness = {} is out of range (expected 0 to 1)", show(*.value))]
+    Roughness { owner: String, value: f32 },
+    #[error("{owner}: albedo[{channel}] = {} is out of range (expected 0 to 1)", show(*.value))]
+    Albedo {
+        owner: String,
+        channel: usize,
+        value: f32,
+    },
+    #[error(
+        "{owner}: channel {channel} has sigma_a + sigma_s' = 0: light would never interact (expected a positive extinction)"
+    )]
+    NoExtinction { owner: String, channel: usize },
+}
+
 impl Material {
     /// Looks up presets and checks every value; `what` names the material's owner in errors
     /// (for example `object "bunny" material`).
-    pub fn resolve(&self, what: &str) -> Result<Resolved, String> {
+    pub fn resolve(&self, what: &str) -> Result<Resolved, MaterialError> {
         match self {
             Material::Preset {
                 name,
                 density,
                 roughness,
             } => {
-                let p = preset(name).ok_or_else(|| {
-                    format!(
-                        "{what}: unknown preset \"{name}\"; known presets: {}",
-                        preset_names()
-                    )
+                let p = preset(name).ok_or_else(|| MaterialError::UnknownPreset {
+                    owner: what.to_string(),
+                    name: name.clone(),
                 })?;
-                check_scalar(what, "density", *density, false)?;
+                check_density(what, *density)?;
                 check_roughness(what, *roughness)?;
                 Ok(Resolved::Translucent {
                     medium: p.medium.scaled(*density),
@@ -247,14 +294,15 @@ impl Material {
                 check_rgb(what, "sigma_s", sigma_s)?;
                 for (c, v) in g.iter().enumerate() {
                     if !v.is_finite() || *v <= -1.0 || *v >= 1.0 {
-                        return Err(format!(
-                            "{what}: g[{c}] = {} is not a Henyey-Greenstein asymmetry (expected -1 < g < 1)",
-                            show(*v)
-                        ));
+                        return Err(MaterialError::Asymmetry {
+                            owner: what.to_string(),
+                            channel: c,
+                            value: *v,
+                        });
                     }
                 }
                 check_eta(what, *eta)?;
-                check_scalar(what, "density", *density, false)?;
+                check_density(what, *density)?;
                 check_roughness(what, *roughness)?;
                 let medium = Medium {
                     sigma_a: *sigma_a,
@@ -278,7 +326,7 @@ impl Material {
                 check_rgb(what, "sigma_s_prime", sigma_s_prime)?;
                 check_rgb(what, "sigma_a", sigma_a)?;
                 check_eta(what, *eta)?;
-                check_scalar(what, "density", *density, false)?;
+                check_density(what, *density)?;
                 check_roughness(what, *roughness)?;
                 let medium = Medium {
                     sigma_a: *sigma_a,
@@ -295,10 +343,11 @@ impl Material {
             Material::Opaque { albedo } => {
                 for (c, v) in albedo.iter().enumerate() {
                     if !v.is_finite() || *v < 0.0 || *v > 1.0 {
-                        return Err(format!(
-                            "{what}: albedo[{c}] = {} is out of range (expected 0 to 1)",
-                            show(*v)
-                        ));
+                        return Err(MaterialError::Albedo {
+                            owner: what.to_string(),
+                            channel: c,
+                            value: *v,
+                        });
                     }
                 }
                 Ok(Resolved::Opaque { albedo: *albedo })
@@ -307,55 +356,58 @@ impl Material {
     }
 }
 
-fn check_rgb(what: &str, field: &str, v: &Rgb) -> Result<(), String> {
+fn check_rgb(what: &str, field: &'static str, v: &Rgb) -> Result<(), MaterialError> {
     for (c, x) in v.iter().enumerate() {
         if !x.is_finite() || *x < 0.0 {
-            return Err(format!(
-                "{what}: {field}[{c}] = {} is not a coefficient (expected a finite value >= 0, in mm^-1)",
-                show(*x)
-            ));
+            return Err(MaterialError::Coefficient {
+                owner: what.to_string(),
+                field,
+                channel: c,
+                value: *x,
+            });
         }
     }
     Ok(())
 }
 
-fn check_scalar(what: &str, field: &str, v: f32, zero_ok: bool) -> Result<(), String> {
-    if !v.is_finite() || v < 0.0 || (!zero_ok && v == 0.0) {
-        return Err(format!(
-            "{what}: {field} = {} is invalid (expected a finite value > 0)",
-            show(v)
-        ));
+fn check_density(what: &str, v: f32) -> Result<(), MaterialError> {
+    if !v.is_finite() || v <= 0.0 {
+        return Err(MaterialError::Density {
+            owner: what.to_string(),
+            value: v,
+        });
     }
     Ok(())
 }
 
-fn check_eta(what: &str, eta: f32) -> Result<(), String> {
+fn check_eta(what: &str, eta: f32) -> Result<(), MaterialError> {
     if !(0.1..=10.0).contains(&eta) {
-        return Err(format!(
-            "{what}: eta = {} is not a relative index of refraction (expected 0.1 to 10, e.g. 1.3)",
-            show(eta)
-        ));
+        return Err(MaterialError::Eta {
+            owner: what.to_string(),
+            value: eta,
+        });
     }
     Ok(())
 }
 
-fn check_roughness(what: &str, r: f32) -> Result<(), String> {
+fn check_roughness(what: &str, r: f32) -> Result<(), MaterialError> {
     if !r.is_finite() || !(0.0..=1.0).contains(&r) {
-        return Err(format!(
-            "{what}: roughness = {} is out of range (expected 0 to 1)",
-            show(r)
-        ));
+        return Err(MaterialError::Roughness {
+            owner: what.to_string(),
+            value: r,
+        });
     }
     Ok(())
 }
 
-fn check_extinction(what: &str, m: &Medium) -> Result<(), String> {
+fn check_extinction(what: &str, m: &Medium) -> Result<(), MaterialError> {
     let sp = m.sigma_s_prime();
     for (c, (a, s)) in m.sigma_a.iter().zip(sp).enumerate() {
         if a + s <= 0.0 {
-            return Err(format!(
-                "{what}: channel {c} has sigma_a + sigma_s' = 0: light would never interact (expected a positive extinction)"
-            ));
+            return Err(MaterialError::NoExtinction {
+                owner: what.to_string(),
+                channel: c,
+            });
         }
     }
     Ok(())
@@ -397,7 +449,10 @@ mod tests {
             density: 1.0,
             roughness: 0.3,
         };
-        let err = m.resolve("object \"bunny\" material").unwrap_err();
+        let err = m
+            .resolve("object \"bunny\" material")
+            .unwrap_err()
+            .to_string();
         assert!(err.contains("object \"bunny\""), "{err}");
         assert!(err.contains("potato, skimmilk"), "{err}");
     }
@@ -411,7 +466,15 @@ mod tests {
             density: 1.0,
             roughness: 0.3,
         };
-        assert!(bad.resolve("m").unwrap_err().contains("sigma_a[1]"));
+        assert_eq!(
+            bad.resolve("m"),
+            Err(MaterialError::Coefficient {
+                owner: "m".into(),
+                field: "sigma_a",
+                channel: 1,
+                value: -0.1
+            })
+        );
         let bad = Material::Coefficients {
             sigma_a: [0.1; 3],
             sigma_s: [1.0, f32::NAN, 1.0],
@@ -420,7 +483,8 @@ mod tests {
             density: 1.0,
             roughness: 0.3,
         };
-        assert!(bad.resolve("m").unwrap_err().contains("sigma_s[1]"));
+        let e = bad.resolve("m").unwrap_err().to_string();
+        assert!(e.contains("sigma_s[1] = NaN"), "{e}");
         let bad = Material::Reduced {
             sigma_s_prime: [1.0; 3],
             sigma_a: [0.1; 3],
@@ -428,6 +492,10 @@ mod tests {
             density: 1.0,
             roughness: 0.3,
         };
-        assert!(bad.resolve("m").unwrap_err().contains("eta"));
+        let e = bad.resolve("m").unwrap_err().to_string();
+        assert!(
+            e.starts_with("m: eta = 0 ") && e.contains("0.1 to 10"),
+            "{e}"
+        );
     }
 }

@@ -39,7 +39,7 @@ pub fn validate(path: &Path, scene: Scene) -> Result<SceneFile> {
         let m = o
             .material
             .resolve(&format!("{what} material"))
-            .map_err(bad)?;
+            .map_err(|e| bad(e.to_string()))?;
         if let Resolved::Translucent { medium, .. } = m {
             check_medium_in_scene_units(&what, &medium, scene.unit_mm).map_err(bad)?;
         }
