@@ -1,6 +1,18 @@
-//! Helpers shared by Lucent's integration tests: where the workspace and its content are.
+//! Helpers shared by Lucent's integration tests: where the workspace and its content are, and
+//! the one GPU device of a test binary.
 
+use lucent_engine::gpu::context::GpuContext;
 use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+/// The test binary's one device (lavapipe on CPU-only machines), made on first use: creating a
+/// device costs a second or two, and every GPU test of a binary shares it.
+pub fn gpu() -> &'static GpuContext {
+    static CTX: OnceLock<GpuContext> = OnceLock::new();
+    CTX.get_or_init(|| {
+        GpuContext::new_headless().expect("the test machine has a Vulkan driver (lavapipe)")
+    })
+}
 
 /// The workspace root (the folder holding `content/` and `tests/`).
 pub fn workspace_root() -> PathBuf {

@@ -7,19 +7,11 @@
 //! - by the renderer's own coverage count: for every shipped mesh, K = 1, 4 and 16 and several
 //!   cameras, no visible translucent pixel may be left unseen by every radiance layer.
 
-use lucent_engine::gpu::context::GpuContext;
 use lucent_engine::gpu::coverage::Coverage;
 use lucent_engine::gpu::renderer::Renderer;
 use lucent_engine::world::Scene;
 use lucent_formats::image::{HdrImage, read_exr};
-use std::sync::OnceLock;
-
-fn ctx() -> &'static GpuContext {
-    static CTX: OnceLock<GpuContext> = OnceLock::new();
-    CTX.get_or_init(|| {
-        GpuContext::new_headless().expect("the test machine has a Vulkan driver (lavapipe)")
-    })
-}
+use lucent_tests::gpu;
 
 fn luminance(p: [f32; 3]) -> f64 {
     0.2126 * p[0] as f64 + 0.7152 * p[1] as f64 + 0.0722 * p[2] as f64
@@ -27,7 +19,7 @@ fn luminance(p: [f32; 3]) -> f64 {
 
 /// Renders `frames` frames with one renderer and returns the image and the last frame's counts.
 fn render(scene: &Scene, frames: u32) -> (HdrImage, Coverage) {
-    let c = ctx();
+    let c = gpu();
     let mut renderer = Renderer::new(c, scene).expect("the renderer starts");
     let frame = lucent_engine::extract::extract(scene);
     for _ in 0..frames {
@@ -143,7 +135,7 @@ const MAX_UNCOVERED: f64 = 0.002;
 /// Every content scene at its own settings but a small image: no pixel left unseen.
 #[test]
 fn content_scenes_leave_no_pixel_unseen() {
-    let c = ctx();
+    let c = gpu();
     for path in lucent_tests::content_scenes() {
         let mut scene = Scene::load(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         scene.settings.size = (128, 128);
@@ -189,7 +181,7 @@ fn no_shipped_mesh_leaves_pixels_unseen() {
         );
         let centre = (lo + hi) * 0.5;
         let radius = (hi - lo).length() * 0.5;
-        let c = ctx();
+        let c = gpu();
         let mut renderer = Renderer::new(c, &scene).expect("the renderer starts");
         for k in [1, 4, 16] {
             lucent_engine::systems::set_radiance_directions(&mut scene, k);

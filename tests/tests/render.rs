@@ -2,24 +2,16 @@
 //! sizes: every content scene renders; physics checks against closed forms and the CPU BSSRDF;
 //! convergence and determinism of the progressive accumulation.
 
-use lucent_engine::gpu::context::{GpuContext, GpuError};
+use lucent_engine::gpu::context::GpuError;
 use lucent_engine::gpu::{headless, render_headless};
 use lucent_engine::world::Scene;
 use lucent_formats::image::HdrImage;
+use lucent_tests::gpu;
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
-use std::sync::OnceLock;
 
 fn content() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../content")
-}
-
-/// One device for every test of this file (creating a lavapipe device costs a second or two).
-fn ctx() -> &'static GpuContext {
-    static CTX: OnceLock<GpuContext> = OnceLock::new();
-    CTX.get_or_init(|| {
-        GpuContext::new_headless().expect("the test machine has a Vulkan driver (lavapipe)")
-    })
 }
 
 /// Small settings: 96 px output, 64-texel maps, 8 samples.
@@ -32,7 +24,7 @@ fn small(scene: &mut Scene) {
 }
 
 fn render(scene: &Scene, frames: u32) -> HdrImage {
-    render_headless(ctx(), scene, frames, &mut |_| {}).expect("the scene renders")
+    render_headless(gpu(), scene, frames, &mut |_| {}).expect("the scene renders")
 }
 
 /// Writes a tone-mapped copy of a test image next to the other test outputs, for inspection.
@@ -450,9 +442,9 @@ fn changes_restart_accumulation_only_when_they_change_the_result() {
     let mut scene = Scene::load(&content().join("scenes/shadow.ron")).expect("shadow scene loads");
     small(&mut scene);
     let mut frame = extract(&scene);
-    let mut r = Renderer::new(ctx(), &scene).expect("renderer");
+    let mut r = Renderer::new(gpu(), &scene).expect("renderer");
     for _ in 0..3 {
-        r.render_frame(ctx(), &frame).expect("frame");
+        r.render_frame(gpu(), &frame).expect("frame");
     }
     assert_eq!(r.accumulated_frames(), 3);
     let eye = frame.camera.eye + glam::Vec3::new(2.0, 0.0, 0.0);
@@ -466,7 +458,7 @@ fn changes_restart_accumulation_only_when_they_change_the_result() {
         96,
         96,
     );
-    r.render_frame(ctx(), &frame).expect("frame");
+    r.render_frame(gpu(), &frame).expect("frame");
     assert_eq!(
         r.accumulated_frames(),
         4,
@@ -476,30 +468,30 @@ fn changes_restart_accumulation_only_when_they_change_the_result() {
         panic!("the shadow scene has a directional light")
     };
     l.direction = glam::Vec3::new(0.5, 1.0, 0.3).normalize();
-    r.render_frame(ctx(), &frame).expect("frame");
+    r.render_frame(gpu(), &frame).expect("frame");
     assert_eq!(
         r.accumulated_frames(),
         1,
         "a light move did not restart the accumulation"
     );
-    let moved = r.read_hdr(ctx());
-    let mut fresh = Renderer::new(ctx(), &scene).expect("renderer");
-    fresh.render_frame(ctx(), &frame).expect("frame");
+    let moved = r.read_hdr(gpu());
+    let mut fresh = Renderer::new(gpu(), &scene).expect("renderer");
+    fresh.render_frame(gpu(), &frame).expect("frame");
     assert_eq!(
         moved.pixels,
-        fresh.read_hdr(ctx()).pixels,
+        fresh.read_hdr(gpu()).pixels,
         "stale maps after a light move"
     );
     // A new output size (a window resize) keeps the accumulated maps.
     frame.settings.size = (80, 64);
     frame.camera.aspect = 80.0 / 64.0;
-    r.render_frame(ctx(), &frame).expect("frame");
+    r.render_frame(gpu(), &frame).expect("frame");
     assert_eq!(
         r.accumulated_frames(),
         2,
         "a resize restarted the accumulation"
     );
-    let resized = r.read_hdr(ctx());
+    let resized = r.read_hdr(gpu());
     assert_eq!((resized.width, resized.height), (80, 64));
     assert!(resized.pixels.iter().any(|p| luminance(*p) > 1e-3));
 }
@@ -602,8 +594,8 @@ fn maps_at_the_seed_sizes_fit_in_64_mib() {
         (512, 512)
     );
     let frame = lucent_engine::extract::extract(&scene);
-    let mut r = lucent_engine::gpu::renderer::Renderer::new(ctx(), &scene).expect("renderer");
-    r.render_frame(ctx(), &frame).expect("frame");
+    let mut r = lucent_engine::gpu::renderer::Renderer::new(gpu(), &scene).expect("renderer");
+    r.render_frame(gpu(), &frame).expect("frame");
     let texels = 512u64 * 512;
     let expected = (16 + 1) * texels * (4 + 8) + texels * 4 + texels * (16 + 4 + 4);
     let maps = r.memory().maps();
@@ -626,12 +618,12 @@ fn environment_lights_sharing_n_converge_to_the_same_image() {
     let mut own = shared.clone();
     own.light_groups = vec![1; own.lights.len()];
     let mean = |frame: &lucent_engine::extract::FrameData, frames: u32| {
-        let mut r = Renderer::new(ctx(), &scene).expect("renderer");
-        headless::run(ctx(), &mut r, frame, frames, |_, _| {
+        let mut r = Renderer::new(gpu(), &scene).expect("renderer");
+        headless::run(gpu(), &mut r, frame, frames, |_, _| {
             Ok::<_, GpuError>(ControlFlow::Continue(()))
         })
         .expect("frames");
-        let img = r.read_hdr(ctx());
+        let img = r.read_hdr(gpu());
         img.pixels.iter().map(|p| luminance(*p)).sum::<f64>() / img.pixels.len() as f64
     };
     let (a, b) = (mean(&shared, 16), mean(&own, 2));
@@ -649,9 +641,9 @@ fn the_frame_loop_stops_where_the_callback_breaks() {
     let mut scene = Scene::load(&content().join("scenes/bunny_potato.ron")).expect("scene loads");
     small(&mut scene);
     let frame = lucent_engine::extract::extract(&scene);
-    let mut r = Renderer::new(ctx(), &scene).expect("renderer");
+    let mut r = Renderer::new(gpu(), &scene).expect("renderer");
     let mut seen = Vec::new();
-    let ran = headless::run(ctx(), &mut r, &frame, 10, |r, done| {
+    let ran = headless::run(gpu(), &mut r, &frame, 10, |r, done| {
         seen.push((done.count, r.accumulated_frames()));
         assert!(done.wall_ms > 0.0);
         Ok::<_, GpuError>(if done.count == 3 {
@@ -663,7 +655,7 @@ fn the_frame_loop_stops_where_the_callback_breaks() {
     .expect("frames");
     assert_eq!(ran, 3);
     assert_eq!(seen, vec![(1, 1), (2, 2), (3, 3)]);
-    let all = headless::run(ctx(), &mut r, &frame, 2, |_, _| {
+    let all = headless::run(gpu(), &mut r, &frame, 2, |_, _| {
         Ok::<_, GpuError>(ControlFlow::Continue(()))
     })
     .expect("frames");
