@@ -193,7 +193,11 @@ pub fn mean_value(image: &HdrImage) -> f64 {
     sum / image.pixels.len().max(1) as f64
 }
 
-fn same_size(reference: (usize, usize), test: (usize, usize)) -> Result<(), CompareError> {
+/// The test image must be the reference's size (`(width, height)` of each).
+pub(crate) fn same_size(
+    reference: (usize, usize),
+    test: (usize, usize),
+) -> Result<(), CompareError> {
     if reference == test {
         Ok(())
     } else {

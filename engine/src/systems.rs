@@ -246,8 +246,8 @@ pub enum Reload {
 /// returns the error. What the user changed interactively survives: `overrides` are applied to
 /// the new scene, the camera is kept if the file's camera did not change, and light toggles are
 /// kept for lights the file did not change (same index, same definition).
-pub fn reload(scene: &mut Scene, path: &Path, overrides: &Overrides) -> Result<(), String> {
-    let mut new = Scene::load(path).map_err(|e| e.to_string())?;
+pub fn reload(scene: &mut Scene, path: &Path, overrides: &Overrides) -> lucent_formats::Result<()> {
+    let mut new = Scene::load(path)?;
     if new.file.scene.camera == scene.file.scene.camera {
         let camera = *scene.camera_mut();
         *new.camera_mut() = camera;
@@ -288,8 +288,9 @@ pub fn reload_if_changed(
             Reload::Reloaded
         }
         Err(e) => {
-            watcher.error = Some(e.clone());
-            Reload::Failed(e)
+            let message = e.to_string();
+            watcher.error = Some(message.clone());
+            Reload::Failed(message)
         }
     }
 }

@@ -582,7 +582,8 @@ fn a_smooth_boundary_with_delta_lights_is_refused_by_name() {
         &TruthOptions { spp: 1, seed: 1 },
         &|_, _| {},
     )
-    .expect_err("a smooth dielectric cannot be rendered under delta lights");
+    .expect_err("a smooth dielectric cannot be rendered under delta lights")
+    .to_string();
     assert!(
         err.contains("\"ball\"") && err.contains("roughness"),
         "{err}"

@@ -4,24 +4,19 @@
 //! luminance error (blocks the truth leaves black are skipped). docs/TRUTH.md reports both.
 
 use crate::envimport::luminance;
+use crate::imagediff::{self, CompareError};
 use lucent_formats::image::HdrImage;
 
 /// Side of the blocks of [`block_error`], in pixels.
 pub const BLOCK: usize = 4;
 
-fn same_size(model: &HdrImage, truth: &HdrImage) -> Result<(), String> {
-    if (model.width, model.height) == (truth.width, truth.height) {
-        Ok(())
-    } else {
-        Err(format!(
-            "image sizes differ: the model's is {}x{}, the truth's {}x{}",
-            model.width, model.height, truth.width, truth.height
-        ))
-    }
+/// The model's image must be the truth's size (the truth is the reference of the comparison).
+fn same_size(model: &HdrImage, truth: &HdrImage) -> Result<(), CompareError> {
+    imagediff::same_size((truth.width, truth.height), (model.width, model.height))
 }
 
 /// Per channel, the model image's sum divided by the truth's (NaN where the truth is black).
-pub fn mean_ratio(model: &HdrImage, truth: &HdrImage) -> Result<[f64; 3], String> {
+pub fn mean_ratio(model: &HdrImage, truth: &HdrImage) -> Result<[f64; 3], CompareError> {
     same_size(model, truth)?;
     let sum = |img: &HdrImage, c: usize| img.pixels.iter().map(|p| p[c] as f64).sum::<f64>();
     Ok(std::array::from_fn(|c| sum(model, c) / sum(truth, c)))
@@ -29,7 +24,7 @@ pub fn mean_ratio(model: &HdrImage, truth: &HdrImage) -> Result<[f64; 3], String
 
 /// The median over [`BLOCK`] x [`BLOCK`]-pixel blocks of `|L_model - L_truth| / L_truth`, with `L`
 /// the block's mean luminance; blocks where the truth is black are left out (None if all are).
-pub fn block_error(model: &HdrImage, truth: &HdrImage) -> Result<Option<f64>, String> {
+pub fn block_error(model: &HdrImage, truth: &HdrImage) -> Result<Option<f64>, CompareError> {
     same_size(model, truth)?;
     let block_luminance = |img: &HdrImage, bx: usize, by: usize| {
         let mut sum = 0.0;
@@ -84,7 +79,13 @@ mod tests {
             .expect("same size")
             .expect("a lit block");
         assert!((got - want).abs() < 1e-9, "{got} vs {want}");
-        assert!(mean_ratio(&HdrImage::new(2, 2), &truth).is_err());
+        assert_eq!(
+            mean_ratio(&HdrImage::new(2, 2), &truth),
+            Err(CompareError::Size {
+                reference: (8, 4),
+                test: (2, 2)
+            })
+        );
         assert_eq!(
             block_error(&model, &HdrImage::new(8, 4)).expect("same size"),
             None

@@ -96,6 +96,22 @@ enum Surface {
     Translucent(Medium),
 }
 
+/// A frame the path tracer cannot render.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum TruthError {
+    #[error(
+        "object \"{object}\": roughness 0 with eta = {eta} is a smooth dielectric boundary, \
+         through which the path tracer cannot reach the frame's {lights} delta light(s) (a \
+         refracted shadow ray from inside hits a light with probability 0); give the material a \
+         roughness > 0 (for example roughness: 0.3) or eta = 1 (index-matched)"
+    )]
+    SmoothBoundary {
+        object: String,
+        eta: f32,
+        lights: usize,
+    },
+}
+
 /// A frame prepared for volumetric path tracing. Tests use [`Truth::radiance`] to estimate
 /// single rays.
 pub struct Truth<'a> {
@@ -107,7 +123,7 @@ pub struct Truth<'a> {
 impl<'a> Truth<'a> {
     /// Prepares `frame`; fails for a smooth dielectric boundary in a frame with lights, naming
     /// the object.
-    pub fn new(frame: &'a FrameData, assets: &Assets) -> Result<Truth<'a>, String> {
+    pub fn new(frame: &'a FrameData, assets: &Assets) -> Result<Truth<'a>, TruthError> {
         let mut surfaces = Vec::with_capacity(frame.objects.len());
         for o in &frame.objects {
             surfaces.push(match &o.kind {
@@ -129,16 +145,11 @@ impl<'a> Truth<'a> {
                             roughness: 0.0,
                         }
                     } else {
-                        return Err(format!(
-                            "object \"{}\": roughness 0 with eta = {} is a smooth dielectric \
-                             boundary, through which the path tracer cannot reach the frame's {} \
-                             delta light(s) (a refracted shadow ray from inside hits a light with \
-                             probability 0); give the material a roughness > 0 (for example \
-                             roughness: 0.3) or eta = 1 (index-matched)",
-                            o.name,
-                            m.eta,
-                            frame.lights.len()
-                        ));
+                        return Err(TruthError::SmoothBoundary {
+                            object: o.name.clone(),
+                            eta: m.eta,
+                            lights: frame.lights.len(),
+                        });
                     };
                     let sigma_t: [f32; 3] =
                         std::array::from_fn(|c| m.sigma_a[c].max(0.0) + m.sigma_s[c].max(0.0));
@@ -356,7 +367,7 @@ pub fn render(
     assets: &Assets,
     opts: &TruthOptions,
     progress: &(dyn Fn(u64, u64) + Sync),
-) -> Result<(HdrImage, TruthStats), String> {
+) -> Result<(HdrImage, TruthStats), TruthError> {
     let start = Instant::now();
     let truth = Truth::new(frame, assets)?;
     let events = AtomicU64::new(0);
