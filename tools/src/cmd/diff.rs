@@ -113,16 +113,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         Format::Png => {
             let expected = read_png(&args.expected)?;
             let actual = read_png(&args.actual)?;
-            imagediff::flip_ldr(&expected, &actual)
-                .map_err(anyhow::Error::msg)
-                .with_context(pair)?
+            imagediff::flip_ldr(&expected, &actual).with_context(pair)?
         }
         Format::Exr => {
             let expected = read_exr(&args.expected)?;
             let actual = read_exr(&args.actual)?;
-            let m = imagediff::hdr_metrics(&expected, &actual)
-                .map_err(anyhow::Error::msg)
-                .with_context(pair)?;
+            let m = imagediff::hdr_metrics(&expected, &actual).with_context(pair)?;
             let (mean_expected, mean_actual) = (
                 imagediff::mean_value(&expected),
                 imagediff::mean_value(&actual),
@@ -144,9 +140,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             report["mean_actual"] = mean_actual.into();
             report["tone_map"] = tone_map_name(tone_map).into();
             report["exposure"] = exposure.into();
-            imagediff::flip_hdr(&expected, &actual, exposure, tone_map)
-                .map_err(anyhow::Error::msg)
-                .with_context(pair)?
+            imagediff::flip_hdr(&expected, &actual, exposure, tone_map).with_context(pair)?
         }
     };
     if let Some(out) = &args.out {

@@ -300,8 +300,8 @@ fn compare(
     seconds: f64,
     (exposure, tone_map): (f32, ToneMap),
 ) -> anyhow::Result<Row> {
-    let flip = imagediff::flip_hdr(truth, image, exposure, tone_map).map_err(anyhow::Error::msg)?;
-    let hdr = imagediff::hdr_metrics(truth, image).map_err(anyhow::Error::msg)?;
+    let flip = imagediff::flip_hdr(truth, image, exposure, tone_map)?;
+    let hdr = imagediff::hdr_metrics(truth, image)?;
     Ok(Row {
         label,
         against,

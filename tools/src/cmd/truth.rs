@@ -103,8 +103,8 @@ fn compare(
             bar.set_position(done)
         });
         bar.finish_and_clear();
-        let ratio = compare::mean_ratio(&render, image).map_err(anyhow::Error::msg)?;
-        let block = compare::block_error(&render, image).map_err(anyhow::Error::msg)?;
+        let ratio = compare::mean_ratio(&render, image)?;
+        let block = compare::block_error(&render, image)?;
         println!(
             "| {label} | {:.3} / {:.3} / {:.3} | {} |",
             ratio[0],
