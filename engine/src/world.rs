@@ -259,14 +259,21 @@ impl Scene {
             up: Vec3::from(c.up),
             fov_y_deg: c.fov_y_deg,
         },));
-        Ok(Scene {
+        let scene = Scene {
             world,
             assets,
             settings: s.settings.clone(),
             unit_mm: s.unit_mm,
             file,
             warnings,
-        })
+        };
+        scene.check_model(scene.settings.model).map_err(|message| {
+            lucent_formats::Error::Invalid {
+                path: scene.file.path.clone(),
+                message,
+            }
+        })?;
+        Ok(scene)
     }
 
     /// Whether `model` can render every translucent object (the tabulated model covers a range

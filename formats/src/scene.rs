@@ -126,23 +126,17 @@ pub enum BssrdfModel {
     Directional,
     /// Jensen et al. 2001, for comparison.
     Standard,
-    /// `S_d` from a table of the half-space photon simulation (docs/BSSRDF.md). Only the
-    /// offline renderers read it, so a scene file cannot choose it (`serde(skip)`: the parser
-    /// lists the two dipoles) and the command line does not offer it.
-    #[serde(skip)]
+    /// `S_d` from a table of the half-space photon simulation (docs/BSSRDF.md).
     Tabulated,
 }
 
 impl BssrdfModel {
-    /// Every model, in the order reports list them.
+    /// Every model, in the order the command line, the player and reports list them.
     pub const ALL: [BssrdfModel; 3] = [
         BssrdfModel::Directional,
         BssrdfModel::Standard,
         BssrdfModel::Tabulated,
     ];
-
-    /// The models a scene file, the command line and the player choose from.
-    pub const CHOICES: [BssrdfModel; 2] = [BssrdfModel::Directional, BssrdfModel::Standard];
 
     /// The name the command line, file metadata and reports use.
     pub fn name(self) -> &'static str {

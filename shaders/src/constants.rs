@@ -33,6 +33,8 @@ gpu_constants! {
     MODEL_DIRECTIONAL = 0;
     /// `FrameRaw.model`: the standard dipole (Jensen et al. 2001).
     MODEL_STANDARD = 1;
+    /// `FrameRaw.model`: the tabulated model (`lucent_engine::bssrdf::tabulated`).
+    MODEL_TABULATED = 2;
     /// Bit of `FrameRaw.flags`: an environment map is bound as the background.
     FRAME_BACKGROUND_MAP = 1;
     /// Tone curve `1 - exp(-x)` followed by `x^(1/gamma)` (`lucent_engine::tonemap`).

@@ -22,6 +22,7 @@
 
 #include "inc/lights.wgsl"
 #include "inc/bssrdf.wgsl"
+#include "inc/tabulated.wgsl"
 #include "inc/layers.wgsl"
 
 @group(0) @binding(0) var<uniform> frame: FrameRaw;
@@ -128,8 +129,10 @@ fn light_contribution(li: u32, obj_id: u32, m: MaterialRaw, xo: vec3<f32>, no: v
         var sd: vec3<f32>;
         if (frame.model == MODEL_DIRECTIONAL) {
             sd = sd_directional(m, xi, ni, wl, xo, no);
-        } else {
+        } else if (frame.model == MODEL_STANDARD) {
             sd = sd_standard(m, xi, xo);
+        } else {
+            sd = sd_tabulated(m, xi, ni, wl, xo);
         }
         let weight = 2.0 * PI * r * c * exp(sigma * r) / sigma;
         sum += weight * fresnel_t(max(dot(ni, wl), 0.0), eta) * sd * e;

@@ -2,10 +2,12 @@
 // (lucent_engine::gpu::twin::GpuEvaluator) and benchmarks can time them. One invocation per case.
 
 #include "inc/bssrdf.wgsl"
+#include "inc/tabulated.wgsl"
 #include "inc/constants.wgsl"
 
-// One evaluation: material index and model (MODEL_DIRECTIONAL or MODEL_STANDARD) ride in the
-// vec3s' padding.
+// One evaluation: material index and model (MODEL_DIRECTIONAL, MODEL_STANDARD or
+// MODEL_TABULATED) ride in the vec3s' padding. The tabulated model's table is at binding 3
+// (inc/tabulated.wgsl).
 struct EvalCase {
     xi: vec3<f32>,
     material: u32,
@@ -31,8 +33,10 @@ fn cs_main(@builtin(global_invocation_id) id: vec3<u32>) {
     var s: vec3<f32>;
     if (c.model == MODEL_DIRECTIONAL) {
         s = sd_directional(m, c.xi, c.ni, c.wi.xyz, c.xo.xyz, c.no.xyz);
-    } else {
+    } else if (c.model == MODEL_STANDARD) {
         s = sd_standard(m, c.xi, c.xo.xyz);
+    } else {
+        s = sd_tabulated(m, c.xi, c.ni, c.wi.xyz, c.xo.xyz);
     }
     results[i] = vec4<f32>(s, 0.0);
 }

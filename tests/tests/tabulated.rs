@@ -1,7 +1,8 @@
 //! The tabulated model against physical truth: the committed `lucent truth` renders of the
 //! index-matched ketchup and skin1 spheres (tests/truth/, docs/TRUTH.md), compared with
 //! `lucent reference` renders of each model at low spp. The tabulated model must be closer to
-//! the truth than both dipoles in every channel's mean ratio and in block error.
+//! the truth than both dipoles in every channel's mean ratio and in block error. And a scene file
+//! choosing the model, refused for a medium outside the table.
 
 use lucent_engine::reference::{self, ReferenceOptions};
 use lucent_engine::truth::compare;
@@ -43,4 +44,37 @@ fn tabulated_is_closer_to_truth_than_both_dipoles_on_ketchup_and_skin1() {
             "{name}: block error {tab:?} vs {dd:?} {sd:?}"
         );
     }
+}
+
+/// `model: Tabulated` in a scene file: accepted for a medium inside the table, refused naming the
+/// object, the field and the table's range for one outside.
+#[test]
+fn a_scene_file_chooses_the_model_and_out_of_range_media_are_named() {
+    let root = lucent_tests::workspace_root();
+    let text = std::fs::read_to_string(root.join("tests/truth/sphere_skin1.ron"))
+        .expect("the scene reads");
+    let mesh = root.join("content/meshes/sphere_1848.obj");
+    let text = text
+        .replace(
+            "../../content/meshes/sphere_1848.obj",
+            &mesh.display().to_string(),
+        )
+        .replace("settings: (", "settings: (model: Tabulated, ");
+    let dir = std::env::temp_dir().join(format!("lucent-tabulated-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("a scratch folder");
+    let good = dir.join("good.ron");
+    std::fs::write(&good, &text).expect("written");
+    let scene = Scene::load(&good).expect("skin1 at eta 1 is inside the table");
+    assert_eq!(scene.settings.model, BssrdfModel::Tabulated);
+    let bad = dir.join("bad.ron");
+    std::fs::write(&bad, text.replace("eta: 1.0", "eta: 1.45")).expect("written");
+    let err = Scene::load(&bad)
+        .err()
+        .expect("eta 1.45 is outside the table")
+        .to_string();
+    std::fs::remove_dir_all(&dir).ok();
+    assert!(
+        err.contains("object \"sphere\"") && err.contains("eta = 1.45") && err.contains("1 to 1.3"),
+        "{err}"
+    );
 }

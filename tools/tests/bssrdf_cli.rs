@@ -151,7 +151,7 @@ fn energy_audit_prints_models_beside_monte_carlo_and_check_warns() {
         String::from_utf8_lossy(&out.stderr)
     );
     let text = String::from_utf8_lossy(&out.stdout);
-    assert!(text.contains("closest model: standard"), "{text}");
+    assert!(text.contains("closest model: tabulated"), "{text}");
     let green = text
         .lines()
         .find(|l| l.starts_with("| G |"))
@@ -179,7 +179,7 @@ fn energy_audit_prints_models_beside_monte_carlo_and_check_warns() {
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(
         text.contains("warning: object \"sphere\": the directional dipole returns")
-            && text.contains("closest model is standard"),
+            && text.contains("closest model is tabulated"),
         "{text}"
     );
 }

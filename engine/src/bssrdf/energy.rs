@@ -135,10 +135,10 @@ impl Audit {
         Some(ratio.iter().map(|r| (r - 1.0).abs()).fold(0.0, f64::max))
     }
 
-    /// Among the models a scene can choose ([`BssrdfModel::CHOICES`]) and that cover the medium,
-    /// the one whose worst channel is closest to the simulation.
+    /// Among the models that cover the medium, the one whose worst channel is closest to the
+    /// simulation.
     pub fn closest(&self) -> BssrdfModel {
-        BssrdfModel::CHOICES
+        BssrdfModel::ALL
             .into_iter()
             .filter_map(|m| Some((m, self.worst_error(m)?)))
             .min_by(|a, b| a.1.total_cmp(&b.1))
@@ -218,7 +218,7 @@ mod tests {
             .worst_error(BssrdfModel::Standard)
             .expect("every medium");
         assert!(standard < 0.25, "{audit:?}");
-        assert_eq!(audit.closest(), BssrdfModel::Standard);
+        assert_eq!(audit.closest(), BssrdfModel::Tabulated);
         for (mc, err) in audit.monte_carlo {
             assert!(mc > 0.0 && err > 0.0 && err < 0.05 * mc, "{mc} +- {err}");
         }

@@ -13,7 +13,7 @@ use lucent_formats::scene::BssrdfModel;
 pub use lucent_shaders::constants;
 use lucent_shaders::constants::{
     LAYER_CAMERA, LAYER_FIXED, LIGHT_DIRECTIONAL, LIGHT_POINT, MODEL_DIRECTIONAL, MODEL_STANDARD,
-    OBJECT_OPAQUE, OBJECT_TRANSLUCENT, VIEW_ORTHOGRAPHIC, VIEW_PERSPECTIVE,
+    MODEL_TABULATED, OBJECT_OPAQUE, OBJECT_TRANSLUCENT, VIEW_ORTHOGRAPHIC, VIEW_PERSPECTIVE,
 };
 
 /// Global constants of one frame (see `FrameRaw` in `inc/frame.wgsl`).
@@ -129,13 +129,12 @@ pub struct LightRaw {
     pub pad0: f32,
 }
 
-/// The shaders' code of a dipole model (`FrameRaw.model`, the BSSRDF evaluator's cases); None
-/// for the tabulated model, which the shaders do not read (only the offline renderers do).
-pub fn model_code(model: BssrdfModel) -> Option<u32> {
+/// The shaders' code of a model (`FrameRaw.model`, the BSSRDF evaluator's cases).
+pub fn model_code(model: BssrdfModel) -> u32 {
     match model {
-        BssrdfModel::Directional => Some(MODEL_DIRECTIONAL),
-        BssrdfModel::Standard => Some(MODEL_STANDARD),
-        BssrdfModel::Tabulated => None,
+        BssrdfModel::Directional => MODEL_DIRECTIONAL,
+        BssrdfModel::Standard => MODEL_STANDARD,
+        BssrdfModel::Tabulated => MODEL_TABULATED,
     }
 }
 

@@ -325,13 +325,6 @@ impl Renderer {
         frame: &FrameData,
         output: Output<'_>,
     ) -> Result<PerPass<bool>, GpuError> {
-        let model = raw::model_code(frame.settings.model).ok_or_else(|| {
-            GpuError::Unsupported(
-                "the real-time renderer does not read the tabulated model's table (the CPU \
-                 reference renderer does, docs/BSSRDF.md)"
-                    .into(),
-            )
-        })?;
         let device = &ctx.device;
         let queue = &ctx.queue;
         let bounds: Vec<(Vec3, Vec3)> = self.meshes.iter().map(|m| m.bounds).collect();
@@ -452,6 +445,8 @@ impl Renderer {
         }
         if materials_changed {
             queue.write_buffer(&t.materials, 0, bytemuck::cast_slice(&scene.materials));
+            let table = crate::bssrdf::tabulated::shipped_gpu_words();
+            queue.write_buffer(&t.sd_table, 0, bytemuck::cast_slice(table));
         }
         if pattern_changed {
             let pattern = disk_pattern(PatternKind::default(), s.disk_points as usize, s.seed);
@@ -477,7 +472,7 @@ impl Renderer {
             lights: scene.lights.len() as u32,
             samples: s.samples,
             pattern_points: s.disk_points,
-            model,
+            model: raw::model_code(s.model),
             seed_low: s.seed as u32,
             seed_high: (s.seed >> 32) as u32,
             frames_before: self.accumulated,

@@ -164,6 +164,8 @@ pub struct Targets {
     pub objects: wgpu::Buffer,
     pub lights: wgpu::Buffer,
     pub materials: wgpu::Buffer,
+    /// The tabulated model's table (`bssrdf::tabulated::shipped_gpu_words`, `inc/tabulated.wgsl`).
+    pub sd_table: wgpu::Buffer,
     pub pattern: wgpu::Buffer,
     pub background: wgpu::Texture,
     pub background_view: wgpu::TextureView,
@@ -349,6 +351,14 @@ impl Targets {
             layout.objects as u64 * std::mem::size_of::<MaterialRaw>() as u64,
             wgpu::BufferUsages::STORAGE | upload,
         );
+        let sd_table = buffer(
+            device,
+            m,
+            Category::Scene,
+            "tabulated S_d",
+            std::mem::size_of_val(crate::bssrdf::tabulated::shipped_gpu_words()) as u64,
+            wgpu::BufferUsages::STORAGE | upload,
+        );
         let pattern = buffer(
             device,
             m,
@@ -384,6 +394,7 @@ impl Targets {
             objects,
             lights,
             materials,
+            sd_table,
             pattern,
             background,
             background_view,

@@ -1,23 +1,25 @@
 //! Evaluation passes for the WGSL-vs-CPU twin tests (`twin_tests`) and the BSSRDF benchmark: a
 //! compute shader reads case lists from storage buffers and writes one result block per case,
 //! which is read back. [`EvalPass`] is the shared mechanism; [`GpuEvaluator`] runs
-//! `shaders/wgsl/bssrdf_eval.wgsl`, the WGSL dipoles, on a list of cases (twins of
-//! [`crate::bssrdf`]); [`eval_shading`] runs `shaders/wgsl/shading_eval.wgsl`, the WGSL shading
+//! `shaders/wgsl/bssrdf_eval.wgsl`, the WGSL dipoles and tabulated model, on a list of cases
+//! (twins of [`crate::bssrdf`]); [`eval_shading`] runs `shaders/wgsl/shading_eval.wgsl`, the WGSL shading
 //! functions (specular, GGX, Smith, Lambert, light incidence), twins of [`crate::shading`].
 
 use super::context::{GpuContext, GpuError};
 use super::raw::LightRaw;
 use crate::bssrdf::MaterialRaw;
+use crate::bssrdf::tabulated::shipped_gpu_words;
 use wgpu::util::DeviceExt;
 
-/// Which dipole a case evaluates (the shader's `model` field; `gpu::raw::model_code`).
-pub use lucent_shaders::constants::{MODEL_DIRECTIONAL, MODEL_STANDARD};
+/// Which model a case evaluates (the shader's `model` field; `gpu::raw::model_code`).
+pub use lucent_shaders::constants::{MODEL_DIRECTIONAL, MODEL_STANDARD, MODEL_TABULATED};
 
 /// Threads per workgroup of every evaluation shader (`@workgroup_size(64)`).
 const WORKGROUP: u32 = 64;
 
 /// A compute pass over `count` cases, built once: inputs bound at 0, 1, ... in order, the
-/// results buffer bound after them.
+/// results buffer bound after them ([`EvalPass::new`]), or each at its own binding
+/// ([`EvalPass::with_bindings`]).
 pub struct EvalPass {
     pipeline: wgpu::ComputePipeline,
     bind_group: wgpu::BindGroup,
@@ -32,6 +34,31 @@ impl EvalPass {
         ctx: &GpuContext,
         shader: lucent_shaders::Shader,
         inputs: &[&[u8]],
+        count: usize,
+        result_bytes: u64,
+    ) -> Result<EvalPass, GpuError> {
+        let bound: Vec<(u32, &[u8])> = inputs
+            .iter()
+            .enumerate()
+            .map(|(i, bytes)| (i as u32, *bytes))
+            .collect();
+        EvalPass::with_bindings(
+            ctx,
+            shader,
+            &bound,
+            inputs.len() as u32,
+            count,
+            result_bytes,
+        )
+    }
+
+    /// [`EvalPass::new`] with each input at its own binding and the results at `results_at`
+    /// (for a shader whose shared include fixes a binding, such as `inc/tabulated.wgsl`'s).
+    pub fn with_bindings(
+        ctx: &GpuContext,
+        shader: lucent_shaders::Shader,
+        inputs: &[(u32, &[u8])],
+        results_at: u32,
         count: usize,
         result_bytes: u64,
     ) -> Result<EvalPass, GpuError> {
@@ -54,14 +81,15 @@ impl EvalPass {
             compilation_options: Default::default(),
             cache: None,
         });
-        let buffers: Vec<wgpu::Buffer> = inputs
+        let buffers: Vec<(u32, wgpu::Buffer)> = inputs
             .iter()
-            .map(|bytes| {
-                device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            .map(|(binding, bytes)| {
+                let buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                     label: Some(shader.file()),
                     contents: bytes,
                     usage: wgpu::BufferUsages::STORAGE,
-                })
+                });
+                (*binding, buffer)
             })
             .collect();
         let size = count as u64 * result_bytes;
@@ -79,9 +107,8 @@ impl EvalPass {
         });
         let entries: Vec<wgpu::BindGroupEntry> = buffers
             .iter()
-            .chain(std::iter::once(&results))
-            .enumerate()
-            .map(|(i, b)| super::bind::whole(i as u32, b))
+            .map(|(binding, b)| super::bind::whole(*binding, b))
+            .chain(std::iter::once(super::bind::whole(results_at, &results)))
             .collect();
         let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some(shader.file()),
@@ -147,7 +174,7 @@ pub struct EvalCaseRaw {
     /// Index into the material list.
     pub material: u32,
     pub ni: [f32; 3],
-    /// [`MODEL_DIRECTIONAL`] or [`MODEL_STANDARD`].
+    /// [`MODEL_DIRECTIONAL`], [`MODEL_STANDARD`] or [`MODEL_TABULATED`].
     pub model: u32,
     pub wi: [f32; 4],
     pub xo: [f32; 4],
@@ -170,10 +197,15 @@ impl GpuEvaluator {
                 "a BSSRDF case names a material that is not in the list".into(),
             ));
         }
-        let pass = EvalPass::new(
+        let pass = EvalPass::with_bindings(
             ctx,
             lucent_shaders::Shader::BssrdfEval,
-            &[bytemuck::cast_slice(materials), bytemuck::cast_slice(cases)],
+            &[
+                (0, bytemuck::cast_slice(materials)),
+                (1, bytemuck::cast_slice(cases)),
+                (3, bytemuck::cast_slice(shipped_gpu_words())),
+            ],
+            2,
             cases.len(),
             16,
         )?;

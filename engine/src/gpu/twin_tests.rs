@@ -1,12 +1,15 @@
 //! The WGSL twins against their CPU versions on the same inputs, on the shared test device:
 //! the dipoles (`inc/bssrdf.wgsl`, run by `bssrdf_eval.wgsl`) against `crate::bssrdf` on random
-//! planes and spheres plus the edge cases of the BSSRDF issue, and the shading functions
+//! planes and spheres plus the edge cases of the BSSRDF issue, the tabulated model
+//! (`inc/tabulated.wgsl`) against `crate::bssrdf::tabulated` on the same geometry, and the shading functions
 //! (`inc/shading.wgsl`, run by `shading_eval.wgsl`) against `crate::shading`.
 
 use super::raw::{LightRaw, constants};
 use super::twin::{
-    EvalCaseRaw, GpuEvaluator, MODEL_DIRECTIONAL, MODEL_STANDARD, ShadingCaseRaw, eval_shading,
+    EvalCaseRaw, GpuEvaluator, MODEL_DIRECTIONAL, MODEL_STANDARD, MODEL_TABULATED, ShadingCaseRaw,
+    eval_shading,
 };
+use crate::bssrdf::tabulated::sd_tabulated;
 use crate::bssrdf::{MaterialRaw, sampling_sigma, sd_directional, sd_standard};
 use crate::extract::LightData;
 use crate::rng::Pcg32;
@@ -207,6 +210,93 @@ fn wgsl_dipoles_match_the_cpu_twins() {
             }
         }
     }
+    eprintln!(
+        "{} cases on {}: {compared} values compared, worst relative difference {worst:e}",
+        cases.len(),
+        ctx.adapter_name()
+    );
+}
+
+/// The WGSL tabulated model equals its CPU twin on the dipoles' geometry, for media inside the
+/// table at its eta nodes and between them, in millimetres and in scene units of 100 mm.
+#[test]
+fn wgsl_tabulated_matches_the_cpu_twin() {
+    let ctx = super::test_context();
+    let mut media = Vec::new();
+    for (name, eta) in [
+        ("potato", 1.3),
+        ("ketchup", 1.3),
+        ("skin1", 1.0),
+        ("skin2", 1.2),
+    ] {
+        let medium = preset(name).expect("preset").medium;
+        media.push(lucent_formats::material::Medium { eta, ..medium });
+    }
+    media.push(media[0].scaled(100.0));
+    for m in &media {
+        crate::bssrdf::tabulated::check_medium(m).expect("inside the table");
+    }
+    let materials: Vec<MaterialRaw> = media.iter().map(MaterialRaw::new).collect();
+    let mut rng = GeometryRng(Pcg32::new(11, 0));
+    let mut cases = Vec::new();
+    for (k, m) in materials.iter().enumerate() {
+        for (xi, ni, wi, xo, no, _) in geometries(&mut rng, 4.0 / sampling_sigma(m)) {
+            cases.push(EvalCaseRaw {
+                xi: xi.to_array(),
+                material: k as u32,
+                ni: ni.to_array(),
+                model: MODEL_TABULATED,
+                wi: wi.extend(0.0).to_array(),
+                xo: xo.extend(0.0).to_array(),
+                no: no.extend(0.0).to_array(),
+            });
+        }
+    }
+    let evaluator = GpuEvaluator::new(ctx, &materials, &cases).expect("evaluation pass");
+    let gpu = evaluator.evaluate(ctx).expect("GPU results");
+    let v = |a: [f32; 4]| Vec3::new(a[0], a[1], a[2]);
+    let cpu: Vec<Vec3> = cases
+        .iter()
+        .map(|c| {
+            sd_tabulated(
+                &materials[c.material as usize],
+                c.xi.into(),
+                c.ni.into(),
+                v(c.wi),
+                v(c.xo),
+            )
+        })
+        .collect();
+    let mut max = vec![[0f32; 3]; materials.len()];
+    for (c, s) in cases.iter().zip(&cpu) {
+        for ch in 0..3 {
+            max[c.material as usize][ch] = max[c.material as usize][ch].max(s[ch]);
+        }
+    }
+    let (mut worst, mut compared) = (0f32, 0);
+    for (i, c) in cases.iter().enumerate() {
+        for ch in 0..3 {
+            let (g, s) = (gpu[i][ch], cpu[i][ch]);
+            assert!(g.is_finite() && g >= 0.0, "case {i}: GPU {g}");
+            if s > 1e-6 * max[c.material as usize][ch] {
+                let rel = (g - s).abs() / s;
+                worst = worst.max(rel);
+                compared += 1;
+                // f32 rounding of log, pow and acos differs between the two sides.
+                assert!(
+                    rel <= 2e-3,
+                    "case {i}, channel {ch}: CPU {s:e}, GPU {g:e}\n{c:?}"
+                );
+            }
+        }
+    }
+    // Values below a millionth of the material's largest (far from the entry point) are not
+    // compared; a quarter of all must be.
+    assert!(
+        4 * compared >= 3 * cases.len(),
+        "{compared} of {} values compared",
+        3 * cases.len()
+    );
     eprintln!(
         "{} cases on {}: {compared} values compared, worst relative difference {worst:e}",
         cases.len(),

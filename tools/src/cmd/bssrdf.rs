@@ -272,8 +272,8 @@ fn model_label(model: BssrdfModel) -> String {
 }
 
 /// A warning when `model` returns more than 25 % more or less light than the photon
-/// simulation of `medium` in any channel, naming the closest model a scene can choose (none
-/// for a medium the tabulated model does not cover).
+/// simulation of `medium` in any channel, naming the closest model (none for a medium the
+/// tabulated model does not cover: loading the scene refuses that).
 pub fn energy_warning(medium: &Medium, model: BssrdfModel) -> Option<String> {
     let audit = Audit::new(medium, CHECK_PHOTONS, 1);
     if audit.worst_error(model)? <= WARN_RELATIVE_ERROR {

@@ -42,7 +42,7 @@ pub struct SettingsArgs {
     /// driver (lavapipe) 128 or 256 keeps the player responsive.
     #[arg(long, value_parser = parse_radiance_size)]
     pub radiance_size: Option<u32>,
-    /// BSSRDF model: `directional` or `standard` (default: the scene's `model`).
+    /// BSSRDF model: `directional`, `standard` or `tabulated` (default: the scene's `model`).
     #[arg(long, value_parser = parse_model)]
     pub model: Option<BssrdfModel>,
     /// Linear exposure applied before the tone curve, > 0 (default: the scene's `exposure`).
@@ -73,8 +73,9 @@ pub fn parse_model(text: &str) -> Result<BssrdfModel, String> {
     match text.to_ascii_lowercase().as_str() {
         "directional" => Ok(BssrdfModel::Directional),
         "standard" => Ok(BssrdfModel::Standard),
+        "tabulated" => Ok(BssrdfModel::Tabulated),
         _ => Err(format!(
-            "unknown model `{text}` (expected `directional` or `standard`)"
+            "unknown model `{text}` (expected `directional`, `standard` or `tabulated`)"
         )),
     }
 }

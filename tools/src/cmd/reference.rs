@@ -128,7 +128,8 @@ pub fn write_outputs(
 pub struct Args {
     #[command(flatten)]
     pub offline: OfflineArgs,
-    /// BSSRDF model: `directional` or `standard` [default: the scene's settings.model].
+    /// BSSRDF model: `directional`, `standard` or `tabulated` [default: the scene's
+    /// settings.model].
     #[arg(long, value_parser = super::parse_model)]
     pub model: Option<BssrdfModel>,
 }
@@ -136,6 +137,9 @@ pub struct Args {
 pub fn run(args: Args) -> anyhow::Result<()> {
     let mut scene = args.offline.load()?;
     if let Some(model) = args.model {
+        scene
+            .check_model(model)
+            .map_err(|e| anyhow::anyhow!("--model {}: {e}", model.name()))?;
         scene.settings.model = model;
     }
     let opts = ReferenceOptions {

@@ -54,6 +54,11 @@ pub struct Args {
 /// Applies the command-line overrides to the loaded scene (clap has checked their ranges, the
 /// same as the scene file's).
 fn apply_overrides(scene: &mut Scene, args: &Args) -> anyhow::Result<()> {
+    if let Some(model) = args.settings.model {
+        scene
+            .check_model(model)
+            .map_err(|e| anyhow::anyhow!("--model {}: {e}", model.name()))?;
+    }
     args.settings.overrides().apply(scene);
     for &i in &args.light_off {
         if !lucent_engine::systems::set_light_enabled(scene, i, false) {

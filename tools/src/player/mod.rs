@@ -229,6 +229,13 @@ impl Running {
     }
 
     fn apply(&mut self, action: ui::Action) {
+        if let ui::Action::Model(m) = action
+            && let Err(e) = self.scene.check_model(m)
+        {
+            self.gui.widgets.model = self.scene.settings.model;
+            self.gui.set_status(e);
+            return;
+        }
         let o = &mut self.overrides;
         match action {
             ui::Action::Samples(n) => o.samples = Some(n),

@@ -178,6 +178,7 @@ fn contents(ui: &mut egui::Ui, w: &mut Widgets, info: &Info, actions: &mut Vec<A
         for (m, name) in [
             (BssrdfModel::Directional, "directional"),
             (BssrdfModel::Standard, "standard"),
+            (BssrdfModel::Tabulated, "tabulated"),
         ] {
             if ui.selectable_value(&mut w.model, m, name).changed() {
                 actions.push(Action::Model(m));

@@ -193,6 +193,36 @@ impl Table {
     }
 }
 
+impl Table {
+    /// The words `inc/tabulated.wgsl` reads: the node counts, bin counts and radial grid (eight
+    /// words, counts as exact f32 integers), the eta, s and cos_i nodes, then the values.
+    pub fn gpu_words(&self) -> Vec<f32> {
+        let counts = [
+            self.etas.len(),
+            self.s.len(),
+            self.cos_i.len(),
+            self.radial,
+            self.azimuth,
+        ];
+        let mut words: Vec<f32> = counts.iter().map(|&n| n as f32).collect();
+        words.extend([self.inner, self.outer_mfp, self.outer_ranges]);
+        for part in [&self.etas, &self.s, &self.cos_i, &self.values] {
+            words.extend(part.iter());
+        }
+        words
+    }
+}
+
+/// The shipped table's [`Table::gpu_words`], made once. Where the table does not decode, one
+/// slice of zeros: [`check_medium`] then refuses the model, so no shader reads it.
+pub fn shipped_gpu_words() -> &'static [f32] {
+    static WORDS: OnceLock<Vec<f32>> = OnceLock::new();
+    WORDS.get_or_init(|| match shipped() {
+        Ok(table) => table.gpu_words(),
+        Err(_) => vec![1.0, 1.0, 1.0, 1.0, 1.0, 0.01, 2.0, 16.0, 1.0, 0.5, 1.0, 0.0],
+    })
+}
+
 /// The shipped table, decoded once.
 pub fn shipped() -> Result<&'static Table, String> {
     static TABLE: OnceLock<Result<Table, String>> = OnceLock::new();

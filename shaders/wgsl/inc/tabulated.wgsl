@@ -1,0 +1,140 @@
+// The tabulated S_d: the WGSL twin of lucent_engine::bssrdf::tabulated (Table::eval,
+// Table::slice_value, sd_tabulated), same names and order of operations; a test compares the
+// two. The table is Table::gpu_words in a storage buffer: a header of eight words (node counts
+// of eta, s and cos_i, radial and azimuth bins, inner, outer_mfp, outer_ranges), the three axes'
+// nodes, then the values [eta][s][cos_i][radial][azimuth] (S_d / alpha' per squared mean free
+// path; docs/BSSRDF.md "The tabulated model").
+
+#include "inc/bssrdf.wgsl"
+
+@group(0) @binding(3) var<storage, read> sd_table: array<f32>;
+
+const TAB_PI: f32 = 3.14159265358979;
+// Words before the nodes.
+const TAB_HEADER: u32 = 8u;
+
+// Where x falls between the n nodes from word `first`: the lower node and the upper's weight.
+struct TabBracket {
+    k: u32,
+    f: f32,
+}
+
+fn tab_bracket(first: u32, n: u32, x: f32) -> TabBracket {
+    if (n == 1u || x <= sd_table[first]) {
+        return TabBracket(0u, 0.0);
+    }
+    if (x >= sd_table[first + n - 1u]) {
+        return TabBracket(n - 2u, 1.0);
+    }
+    var k = 0u;
+    for (var i = 1u; i + 1u < n; i += 1u) {
+        if (sd_table[first + i] <= x) {
+            k = i;
+        }
+    }
+    let lo = sd_table[first + k];
+    return TabBracket(k, (x - lo) / (sd_table[first + k + 1u] - lo));
+}
+
+// Outer edge of the radial grid of albedo node s, in mean free paths.
+fn tab_outer(s: f32) -> f32 {
+    return sd_table[6] + sd_table[7] / (sqrt(3.0) * s);
+}
+
+// The radial bin position of r (mean free paths) on the grid of albedo node s, in bin units.
+fn tab_radial_position(s: f32, r_in: f32) -> f32 {
+    let inner = sd_table[5];
+    let r = max(r_in, inner * 1e-3);
+    return log(r / inner) / log(tab_outer(s) / inner) * sd_table[3];
+}
+
+fn tab_at(start: u32, k: u32, j: u32, nr: u32, np: u32) -> f32 {
+    if (k < nr) {
+        return sd_table[start + k * np + j];
+    }
+    return 0.0;
+}
+
+// One slice's value at radial position u and azimuth phi in [0, pi]: log-linear in r and linear
+// in phi between bin centres, constant inside the first centre, zero from the outer edge.
+fn tab_slice_value(start: u32, u: f32, phi: f32) -> f32 {
+    let nr = u32(sd_table[3]);
+    let np = u32(sd_table[4]);
+    if (u >= f32(nr)) {
+        return 0.0;
+    }
+    let t = max(u - 0.5, 0.0);
+    let k0 = min(u32(t), nr - 1u);
+    let fk = t - f32(k0);
+    let v = clamp(phi / TAB_PI * f32(np) - 0.5, 0.0, f32(np - 1u));
+    let j0 = min(u32(v), np - 1u);
+    let j1 = min(j0 + 1u, np - 1u);
+    let fj = v - f32(j0);
+    let near = tab_at(start, k0, j0, nr, np) * (1.0 - fj) + tab_at(start, k0, j1, nr, np) * fj;
+    let far = tab_at(start, k0 + 1u, j0, nr, np) * (1.0 - fj) + tab_at(start, k0 + 1u, j1, nr, np) * fj;
+    if (near > 0.0 && far > 0.0) {
+        return near * pow(far / near, fk);
+    }
+    return near * (1.0 - fk) + far * fk;
+}
+
+// S_d per squared mean free path at distance r (mean free paths) and azimuth phi for light
+// entering at cos_i into a medium of reduced albedo alpha and index eta (clamped to the table).
+fn tab_eval(eta: f32, alpha_in: f32, cos_i: f32, r: f32, phi: f32) -> f32 {
+    let ne = u32(sd_table[0]);
+    let ns = u32(sd_table[1]);
+    let nc = u32(sd_table[2]);
+    let len = u32(sd_table[3]) * u32(sd_table[4]);
+    let alpha = clamp(alpha_in, 0.0, 1.0);
+    let s = sqrt(1.0 - alpha);
+    let eb = tab_bracket(TAB_HEADER, ne, eta);
+    let ab = tab_bracket(TAB_HEADER + ne, ns, s);
+    let cb = tab_bracket(TAB_HEADER + ne + ns, nc, cos_i);
+    let values = TAB_HEADER + ne + ns + nc;
+    var sum = 0.0;
+    for (var de = 0u; de < 2u; de += 1u) {
+        let we = select(1.0 - eb.f, eb.f, de == 1u);
+        for (var da = 0u; da < 2u; da += 1u) {
+            let wa = select(1.0 - ab.f, ab.f, da == 1u);
+            let a = min(ab.k + da, ns - 1u);
+            let u = tab_radial_position(sd_table[TAB_HEADER + ne + a], r);
+            for (var dc = 0u; dc < 2u; dc += 1u) {
+                let wc = select(1.0 - cb.f, cb.f, dc == 1u);
+                let w = we * wa * wc;
+                if (w > 0.0) {
+                    let e = min(eb.k + de, ne - 1u);
+                    let c = min(cb.k + dc, nc - 1u);
+                    sum += w * tab_slice_value(values + ((e * ns + a) * nc + c) * len, u, phi);
+                }
+            }
+        }
+    }
+    return sum * alpha;
+}
+
+// S_d of one channel: reduced extinction 1 / z_r, reduced albedo alpha_p.
+fn tab_channel(eta: f32, z_r: f32, alpha_p: f32, cos_i: f32, r: f32, phi: f32) -> f32 {
+    let sigma_t_p = 1.0 / z_r;
+    return sigma_t_p * sigma_t_p * tab_eval(eta, alpha_p, cos_i, r * sigma_t_p, phi);
+}
+
+// Tabulated S_d(x_i, w_i; x_o) per channel, Fresnel factors excluded (n_o is not used).
+fn sd_tabulated(m: MaterialRaw, xi: vec3<f32>, ni: vec3<f32>, wi: vec3<f32>, xo: vec3<f32>) -> vec3<f32> {
+    let x = xo - xi;
+    let r = length(x);
+    let cos_i = clamp(dot(wi, ni), 0.0, 1.0);
+    // Azimuth in the tangent plane at x_i from the direction the refracted light travels.
+    let forward = ni * cos_i - wi;
+    let across = x - ni * dot(x, ni);
+    let lengths = length(forward) * length(across);
+    var phi = 0.5 * TAB_PI;
+    if (lengths > 1e-12 * (1.0 + r * r)) {
+        phi = acos(clamp(dot(forward, across) / lengths, -1.0, 1.0));
+    }
+    let eta = m.fresnel.x;
+    return vec3<f32>(
+        tab_channel(eta, m.z_r.x, m.alpha_p.x, cos_i, r, phi),
+        tab_channel(eta, m.z_r.y, m.alpha_p.y, cos_i, r, phi),
+        tab_channel(eta, m.z_r.z, m.alpha_p.z, cos_i, r, phi),
+    );
+}
