@@ -12,6 +12,7 @@ macro_rules! info {
 }
 
 mod bench;
+mod chart;
 mod cmd;
 mod player;
 

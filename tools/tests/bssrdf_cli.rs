@@ -140,6 +140,64 @@ fn plot_is_written() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// A name ending in .svg gives SVG documents: the profile, and with `--monte-carlo` the
+/// comparison and its `_error` figure beside it; another extension is refused before any work.
+#[test]
+fn svg_plots_are_written_and_other_extensions_refused() {
+    let dir = std::env::temp_dir().join(format!("lucent-bssrdf-svg-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("a temporary folder");
+    let svg = |name: &str| {
+        let text = std::fs::read_to_string(dir.join(name)).expect("the plot exists");
+        assert!(
+            text.starts_with("<svg"),
+            "{name}: {}",
+            &text[..40.min(text.len())]
+        );
+        text
+    };
+    let profile = dir.join("potato.svg");
+    let out = lucent(&["potato", "--plot", profile.to_str().expect("UTF-8 path")]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = svg("potato.svg");
+    assert!(text.contains("potato: diffusion profile S_d"), "no title");
+    assert!(
+        text.contains("distance from the point of incidence (mm)"),
+        "no axis description"
+    );
+    assert!(text.contains("standard dipole"), "no legend");
+
+    let mc = dir.join("mc.svg");
+    let out = lucent(&[
+        "potato",
+        "--monte-carlo",
+        "20000",
+        "--plot",
+        mc.to_str().expect("UTF-8 path"),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(svg("mc.svg").contains("Monte Carlo, 1 standard error"));
+    assert!(svg("mc_error.svg").contains("relative error (%)"));
+
+    let jpg = dir.join("potato.jpg");
+    let out = lucent(&["potato", "--plot", jpg.to_str().expect("UTF-8 path")]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("expected a .png or .svg file name"),
+        "{stderr}"
+    );
+    assert!(!jpg.exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 /// The energy audit prints each model beside the photon simulation and names the closest, and
 /// `lucent check` warns about the scene's model with the same figures.
 #[test]

@@ -1,10 +1,10 @@
-//! Frame-time measurements of the real-time renderer, the way the seed measured them: one model
+//! Frame-time measurements of the real-time renderer, the way the thesis measured them: one model
 //! under one directional light, one parameter varied at a time, time per frame split by pass.
 //!
 //! Each setting gets a fresh [`Renderer`], so its first frame renders everything (light maps,
 //! radiance-map geometry, accumulation, combination). Later frames only accumulate and combine,
 //! because light maps and radiance geometry are re-rendered only when something moves; the
-//! seed re-rendered every map every frame, so its figures compare with our *first* frame, and the
+//! thesis re-rendered every map every frame, so its figures compare with our *first* frame, and the
 //! steady-state frame is what a user sees while the image refines.
 
 use super::stats::{Summary, summarise};
@@ -21,10 +21,10 @@ use lucent_formats::scene;
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 
-/// One of the seed's model sizes.
+/// One of the thesis's model sizes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Model {
-    /// The seed's label for the triangle count: "10^4", "10^5" or "10^6".
+    /// The thesis's label for the triangle count: "10^4", "10^5" or "10^6".
     pub class: &'static str,
     /// File name under `content/meshes/`.
     pub mesh: &'static str,
@@ -45,7 +45,7 @@ pub struct Setup {
     pub size: (u32, u32),
 }
 
-/// Which of the seed's tables a measurement belongs to.
+/// Which of the thesis's tables a measurement belongs to.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Sweep {
     /// Potato, varying N.
@@ -149,7 +149,7 @@ pub fn load_scene(content: &Path, model: &Model, material: &str) -> anyhow::Resu
     Scene::from_file(file).with_context(|| format!("loading mesh {}", model.mesh))
 }
 
-/// Sets N, W_s, W_l, the image size and K (a Fibonacci lattice, as the seed's directions) on
+/// Sets N, W_s, W_l, the image size and K (a Fibonacci lattice, as the thesis's directions) on
 /// every translucent object.
 pub fn apply(scene: &mut Scene, setup: &Setup) {
     let s = &mut scene.settings;

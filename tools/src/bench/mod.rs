@@ -1,4 +1,4 @@
-//! `lucent bench`'s machinery: the seed's published figures ([`seed`]), statistics ([`stats`]),
+//! `lucent bench`'s machinery: the thesis's published figures ([`thesis`]), statistics ([`stats`]),
 //! the measurements themselves ([`measure`]), the speed-up against the reference renderer
 //! ([`speedup`]), the estimator's noise at equal N ([`noise`]), the Markdown/CSV/JSON reports
 //! ([`report`]) and the pass-split chart ([`plot`]).
@@ -7,6 +7,6 @@ pub mod measure;
 pub mod noise;
 pub mod plot;
 pub mod report;
-pub mod seed;
 pub mod speedup;
 pub mod stats;
+pub mod thesis;

@@ -1,13 +1,17 @@
-//! `lucent bench`'s reports: the Markdown printed to stdout (the seed's figures beside ours,
-//! scaling fits, memory, throughput, speed-up and the targets), and the CSV and JSON files.
+//! `lucent bench`'s reports: the Markdown printed to stdout (the thesis's figures beside ours,
+//! scaling fits, memory, throughput, speed-up and the targets), and the CSV and JSON files
+//! ([`files`]).
 
 use super::measure::{Measurement, Setup, Sweep};
-use super::seed;
 use super::speedup::{Bound, Speedup};
 use super::stats::{Line, Summary, fit_line};
+use super::thesis;
 use lucent_engine::gpu::memory::{Category, MemoryReport};
 use lucent_engine::gpu::timing::Pass;
 use std::fmt::Write;
+
+mod files;
+pub use files::{csv, json};
 
 /// The memory target at K = 16, W_s = W_l = 512, one light (the issue's), in MiB.
 pub const MEMORY_TARGET_MIB: f64 = 64.0;
@@ -45,19 +49,19 @@ fn mib(bytes: f64) -> f64 {
     bytes / (1024.0 * 1024.0)
 }
 
-/// The seed's figure for a measurement, where the seed measured that model and value.
-pub fn seed_ms(m: &Measurement) -> Option<f64> {
+/// The thesis's figure for a measurement, where the thesis measured that model and value.
+pub fn thesis_ms(m: &Measurement) -> Option<f64> {
     let v = m.sweep.value(&m.setup);
     match m.sweep {
-        Sweep::N => seed::lookup(seed::BY_N, &seed::N_VALUES, m.class, v),
-        Sweep::Ws => seed::lookup(seed::BY_WS, &seed::WS_VALUES, m.class, v),
-        Sweep::K => seed::lookup(seed::BY_K, &seed::K_VALUES, m.class, v),
+        Sweep::N => thesis::lookup(thesis::BY_N, &thesis::N_VALUES, m.class, v),
+        Sweep::Ws => thesis::lookup(thesis::BY_WS, &thesis::WS_VALUES, m.class, v),
+        Sweep::K => thesis::lookup(thesis::BY_K, &thesis::K_VALUES, m.class, v),
     }
 }
 
-/// Whether a measurement used the seed's own settings for its table (only the varied parameter
+/// Whether a measurement used the thesis's own settings for its table (only the varied parameter
 /// differs from N = 50, K = 16, W_s = 512), so that its figure is directly comparable.
-pub fn at_seed_settings(m: &Measurement) -> bool {
+pub fn at_thesis_settings(m: &Measurement) -> bool {
     let s = &m.setup;
     match m.sweep {
         Sweep::N => s.k == 16 && s.ws == 512,
@@ -161,7 +165,7 @@ pub fn markdown(r: &Results) -> String {
     );
     let _ = writeln!(
         w,
-        "Times in ms. *first* = first frame (every map rendered: light maps, radiance geometry, accumulation, combination), wall clock to device idle. *steady* = later frames (accumulation + combination only; the maps are re-rendered only on change), median [min, max] of the measured frames. Pass times are GPU timestamps. *seed* = the seed's GTX 780 Ti figure (it re-rendered every map every frame, so it compares with *first*).\n"
+        "Times in ms. *first* = first frame (every map rendered: light maps, radiance geometry, accumulation, combination), wall clock to device idle. *steady* = later frames (accumulation + combination only; the maps are re-rendered only on change), median [min, max] of the measured frames. Pass times are GPU timestamps. *thesis* = the thesis's GTX 780 Ti figure (it re-rendered every map every frame, so it compares with *first*).\n"
     );
     for sweep in [Sweep::N, Sweep::Ws, Sweep::K] {
         let ms: Vec<&Measurement> = r.measurements.iter().filter(|m| m.sweep == sweep).collect();
@@ -185,7 +189,7 @@ pub fn markdown(r: &Results) -> String {
         );
         let _ = writeln!(
             w,
-            "| model | triangles | {} | first | light maps | radiance geom. | accumulate | combine | steady | steady accumulate | steady combine | seed | uncovered |",
+            "| model | triangles | {} | first | light maps | radiance geom. | accumulate | combine | steady | steady accumulate | steady combine | thesis | uncovered |",
             sweep.name()
         );
         let _ = writeln!(
@@ -193,8 +197,8 @@ pub fn markdown(r: &Results) -> String {
             "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
         );
         for m in &ms {
-            let seed = seed_ms(m).map_or("-".into(), |v| {
-                if at_seed_settings(m) {
+            let thesis = thesis_ms(m).map_or("-".into(), |v| {
+                if at_thesis_settings(m) {
                     format!("{v:.1}")
                 } else {
                     format!("({v:.1})")
@@ -202,7 +206,7 @@ pub fn markdown(r: &Results) -> String {
             });
             let _ = writeln!(
                 w,
-                "| {} | {} | {} | {:.2} | {} | {} | {} | {} | {} | {} | {} | {seed} | {} |",
+                "| {} | {} | {} | {:.2} | {} | {} | {} | {} | {} | {} | {} | {thesis} | {} |",
                 m.class,
                 m.triangles,
                 sweep.value(&m.setup),
@@ -222,10 +226,10 @@ pub fn markdown(r: &Results) -> String {
             w,
             "Uncovered: the visible translucent pixels of the last frame that no radiance layer sees (holes), in percent.\n"
         );
-        if ms.iter().any(|m| !at_seed_settings(m)) {
+        if ms.iter().any(|m| !at_thesis_settings(m)) {
             let _ = writeln!(
                 w,
-                "Seed figures in parentheses were measured at the seed's settings (N = 50, K = 16, W_s = 512), not these.\n"
+                "Thesis figures in parentheses were measured at the thesis's settings (N = 50, K = 16, W_s = 512), not these.\n"
             );
         }
         let _ = writeln!(w, "Scaling in {} (least squares):\n", x_name(sweep));
@@ -239,35 +243,38 @@ pub fn markdown(r: &Results) -> String {
                 line_text(first, x_name(sweep))
             );
         }
-        let mut seed_fit = |table: &[(&str, Vec<f64>)], xs: &[f64]| {
+        let mut thesis_fit = |table: &[(&str, Vec<f64>)], xs: &[f64]| {
             for (class, row) in table {
                 let pts: Vec<(f64, f64)> = xs.iter().copied().zip(row.iter().copied()).collect();
                 let _ = writeln!(
                     w,
-                    "- seed {class}: {}",
+                    "- thesis {class}: {}",
                     line_text(fit_line(&pts), x_name(sweep))
                 );
             }
         };
         let table: Vec<(&str, Vec<f64>)> = match sweep {
-            Sweep::N => seed::BY_N.iter().map(|(c, v)| (*c, v.to_vec())).collect(),
-            Sweep::Ws => seed::BY_WS.iter().map(|(c, v)| (*c, v.to_vec())).collect(),
-            Sweep::K => seed::BY_K.iter().map(|(c, v)| (*c, v.to_vec())).collect(),
+            Sweep::N => thesis::BY_N.iter().map(|(c, v)| (*c, v.to_vec())).collect(),
+            Sweep::Ws => thesis::BY_WS
+                .iter()
+                .map(|(c, v)| (*c, v.to_vec()))
+                .collect(),
+            Sweep::K => thesis::BY_K.iter().map(|(c, v)| (*c, v.to_vec())).collect(),
         };
         let xs: Vec<f64> = match sweep {
-            Sweep::N => seed::N_VALUES.iter().map(|&v| v as f64).collect(),
-            Sweep::Ws => seed::WS_VALUES
+            Sweep::N => thesis::N_VALUES.iter().map(|&v| v as f64).collect(),
+            Sweep::Ws => thesis::WS_VALUES
                 .iter()
                 .map(|&v| (v as f64).powi(2))
                 .collect(),
-            Sweep::K => seed::K_VALUES.iter().map(|&v| v as f64).collect(),
+            Sweep::K => thesis::K_VALUES.iter().map(|&v| v as f64).collect(),
         };
-        seed_fit(&table, &xs);
+        thesis_fit(&table, &xs);
         let _ = writeln!(w);
     }
 
     if let Some((s, mem)) = &r.memory {
-        let formula = seed::memory_bytes(s.k, s.ws, 1, s.wl);
+        let formula = thesis::memory_bytes(s.k, s.ws, 1, s.wl);
         let _ = writeln!(
             w,
             "## GPU memory (K = {}, W_s = {}, W_l = {}, one light, {}x{} image)\n",
@@ -299,7 +306,7 @@ pub fn markdown(r: &Results) -> String {
         );
         let _ = writeln!(
             w,
-            "| seed's formula 4{{[(4+4) 4/3 + 1] K W_s^2 + 7 L W_l^2}} | | {:.2} |\n",
+            "| thesis's formula 4{{[(4+4) 4/3 + 1] K W_s^2 + 7 L W_l^2}} | | {:.2} |\n",
             mib(formula)
         );
     }
@@ -398,8 +405,8 @@ pub fn targets(r: &Results) -> Vec<String> {
                 format!("MISSED by {:.1} MiB", maps - MEMORY_TARGET_MIB)
             };
             t.push(format!(
-                "Memory at K = 16, W_s = W_l = 512, one light <= {MEMORY_TARGET_MIB:.0} MiB: maps {maps:.1} MiB, everything {total:.1} MiB: {verdict} (seed: {:.1} MiB).",
-                mib(seed::memory_bytes(16, 512, 1, 512))
+                "Memory at K = 16, W_s = W_l = 512, one light <= {MEMORY_TARGET_MIB:.0} MiB: maps {maps:.1} MiB, everything {total:.1} MiB: {verdict} (thesis: {:.1} MiB).",
+                mib(thesis::memory_bytes(16, 512, 1, 512))
             ));
         }
         _ => t.push("Memory target: not measured at K = 16, W_s = W_l = 512.".into()),
@@ -429,11 +436,11 @@ pub fn targets(r: &Results) -> Vec<String> {
         }
     }
     let bunny = r.measurements.iter().find(|m| {
-        m.sweep == Sweep::N && m.class == "10^4" && m.setup.n == 50 && at_seed_settings(m)
+        m.sweep == Sweep::N && m.class == "10^4" && m.setup.n == 50 && at_thesis_settings(m)
     });
     match bunny {
         Some(m) => t.push(format!(
-            "10^4 model at N = 50, K = 16, W_s = 512 well under the seed's 19.8 ms: first frame {:.2} ms, steady {:.2} ms on {}: {}.",
+            "10^4 model at N = 50, K = 16, W_s = 512 well under the thesis's 19.8 ms: first frame {:.2} ms, steady {:.2} ms on {}: {}.",
             m.first_wall_ms,
             m.steady_wall.median,
             r.adapter,
@@ -444,7 +451,7 @@ pub fn targets(r: &Results) -> Vec<String> {
             }
         )),
         None => t.push(
-            "10^4 model at N = 50, K = 16, W_s = 512 under 19.8 ms: not measured at those settings by this preset (run --preset seed on a GPU).".into(),
+            "10^4 model at N = 50, K = 16, W_s = 512 under 19.8 ms: not measured at those settings by this preset (run --preset thesis on a GPU).".into(),
         ),
     }
     match &r.speedup {
@@ -468,212 +475,12 @@ pub fn targets(r: &Results) -> Vec<String> {
     t
 }
 
-const CSV_HEADER: &str = "sweep,model,mesh,triangles,n,ws,k,wl,width,height,first_wall_ms,first_light_maps_ms,first_radiance_geometry_ms,first_accumulate_ms,first_combine_ms,steady_wall_median_ms,steady_wall_min_ms,steady_wall_max_ms,steady_light_maps_ms,steady_radiance_geometry_ms,steady_accumulate_median_ms,steady_accumulate_min_ms,steady_accumulate_max_ms,steady_combine_median_ms,steady_combine_min_ms,steady_combine_max_ms,frames,maps_mib,total_mib,seed_ms,uncovered_fraction";
-
-fn csv_num(v: Option<f64>) -> String {
-    v.map_or(String::new(), |v| format!("{v:.4}"))
-}
-
-/// One CSV row per measurement (empty cells where a pass did not run or was not timed).
-pub fn csv(r: &Results) -> String {
-    let mut o = String::from(CSV_HEADER);
-    o.push('\n');
-    for m in &r.measurements {
-        let s = &m.setup;
-        let sp = &m.steady_passes;
-        let cells: Vec<String> = vec![
-            m.sweep.name().into(),
-            m.class.into(),
-            m.mesh.into(),
-            m.triangles.to_string(),
-            s.n.to_string(),
-            s.ws.to_string(),
-            s.k.to_string(),
-            s.wl.to_string(),
-            s.size.0.to_string(),
-            s.size.1.to_string(),
-            csv_num(Some(m.first_wall_ms)),
-            csv_num(m.first_passes[Pass::LightMaps]),
-            csv_num(m.first_passes[Pass::RadianceGeometry]),
-            csv_num(m.first_passes[Pass::Accumulate]),
-            csv_num(m.first_passes[Pass::Combine]),
-            csv_num(Some(m.steady_wall.median)),
-            csv_num(Some(m.steady_wall.min)),
-            csv_num(Some(m.steady_wall.max)),
-            csv_num(sp[Pass::LightMaps].map(|s| s.median)),
-            csv_num(sp[Pass::RadianceGeometry].map(|s| s.median)),
-            csv_num(sp[Pass::Accumulate].map(|s| s.median)),
-            csv_num(sp[Pass::Accumulate].map(|s| s.min)),
-            csv_num(sp[Pass::Accumulate].map(|s| s.max)),
-            csv_num(sp[Pass::Combine].map(|s| s.median)),
-            csv_num(sp[Pass::Combine].map(|s| s.min)),
-            csv_num(sp[Pass::Combine].map(|s| s.max)),
-            m.frames.to_string(),
-            csv_num(Some(mib(m.memory.maps() as f64))),
-            csv_num(Some(mib(m.memory.total() as f64))),
-            csv_num(seed_ms(m)),
-            csv_num(m.coverage.map(|c| c.uncovered_fraction())),
-        ];
-        o.push_str(&cells.join(","));
-        o.push('\n');
-    }
-    o
-}
-
-/// A JSON string literal.
-pub fn json_str(s: &str) -> String {
-    let mut o = String::from("\"");
-    for c in s.chars() {
-        match c {
-            '"' => o.push_str("\\\""),
-            '\\' => o.push_str("\\\\"),
-            '\n' => o.push_str("\\n"),
-            c if (c as u32) < 0x20 => {
-                let _ = write!(o, "\\u{:04x}", c as u32);
-            }
-            c => o.push(c),
-        }
-    }
-    o.push('"');
-    o
-}
-
-/// A JSON number, `null` for a missing or non-finite value.
-pub fn json_num(v: Option<f64>) -> String {
-    match v {
-        Some(v) if v.is_finite() => format!("{v}"),
-        _ => "null".into(),
-    }
-}
-
-fn json_summary(s: Option<Summary>) -> String {
-    match s {
-        None => "null".into(),
-        Some(s) => format!(
-            "{{\"median\":{},\"min\":{},\"max\":{}}}",
-            json_num(Some(s.median)),
-            json_num(Some(s.min)),
-            json_num(Some(s.max))
-        ),
-    }
-}
-
-fn json_memory(m: &MemoryReport) -> String {
-    let items: Vec<String> = m
-        .allocations
-        .iter()
-        .map(|a| {
-            format!(
-                "{{\"category\":{},\"label\":{},\"bytes\":{}}}",
-                json_str(&format!("{:?}", a.category)),
-                json_str(&a.label),
-                a.bytes
-            )
-        })
-        .collect();
-    format!(
-        "{{\"maps_bytes\":{},\"total_bytes\":{},\"allocations\":[{}]}}",
-        m.maps(),
-        m.total(),
-        items.join(",")
-    )
-}
-
-/// The whole run as one JSON object.
-pub fn json(r: &Results) -> String {
-    let ms: Vec<String> = r
-        .measurements
-        .iter()
-        .map(|m| {
-            let s = &m.setup;
-            let first: Vec<String> = m.first_passes.values().map(|v| json_num(*v)).collect();
-            let steady: Vec<String> = m.steady_passes.values().map(|v| json_summary(*v)).collect();
-            format!(
-                "{{\"sweep\":{},\"model\":{},\"mesh\":{},\"triangles\":{},\"n\":{},\"ws\":{},\"k\":{},\"wl\":{},\"size\":[{},{}],\"first_wall_ms\":{},\"first_passes_ms\":[{}],\"steady_wall_ms\":{},\"steady_passes_ms\":[{}],\"frames\":{},\"seed_ms\":{},\"uncovered_fraction\":{},\"memory\":{}}}",
-                json_str(m.sweep.name()),
-                json_str(m.class),
-                json_str(m.mesh),
-                m.triangles,
-                s.n,
-                s.ws,
-                s.k,
-                s.wl,
-                s.size.0,
-                s.size.1,
-                json_num(Some(m.first_wall_ms)),
-                first.join(","),
-                json_summary(Some(m.steady_wall)),
-                steady.join(","),
-                m.frames,
-                json_num(seed_ms(m)),
-                json_num(m.coverage.map(|c| c.uncovered_fraction())),
-                json_memory(&m.memory),
-            )
-        })
-        .collect();
-    let memory = r.memory.as_ref().map_or("null".into(), |(s, m)| {
-        format!(
-            "{{\"k\":{},\"ws\":{},\"wl\":{},\"report\":{},\"seed_formula_bytes\":{}}}",
-            s.k,
-            s.ws,
-            s.wl,
-            json_memory(m),
-            json_num(Some(seed::memory_bytes(s.k, s.ws, 1, s.wl)))
-        )
-    });
-    let speedup = r.speedup.as_ref().map_or("null".into(), |(_, sp)| {
-        let curve = |c: &[(u32, f64, f32)]| -> String {
-            c.iter()
-                .map(|(n, t, e)| format!("[{n},{},{}]", json_num(Some(*t)), json_num(Some(*e as f64))))
-                .collect::<Vec<_>>()
-                .join(",")
-        };
-        format!(
-            "{{\"truth_spp\":{},\"truth_seconds\":{},\"cpu_evaluations_per_second\":{},\"realtime\":[{}],\"reference\":[{}],\"final_flip\":{},\"converged_frames\":{},\"converged_seconds\":{},\"reference_seconds\":{},\"bound\":{},\"ratio\":{}}}",
-            sp.truth_spp,
-            json_num(Some(sp.truth_seconds)),
-            json_num(Some(sp.cpu_evaluations_per_second)),
-            curve(&sp.realtime),
-            curve(&sp.reference),
-            json_num(Some(sp.final_flip as f64)),
-            sp.converged_frames,
-            json_num(Some(sp.converged_seconds)),
-            json_num(Some(sp.reference_seconds)),
-            json_str(&format!("{:?}", sp.bound)),
-            json_num(Some(sp.ratio())),
-        )
-    });
-    let targets: Vec<String> = targets(r).iter().map(|t| json_str(t)).collect();
-    format!(
-        "{{\"preset\":{},\"adapter\":{},\"timestamps\":{},\"release\":{},\"passes\":[{}],\"seconds\":{},\"measurements\":[{}],\"memory\":{memory},\"speedup\":{speedup},\"targets\":[{}]}}\n",
-        json_str(&r.preset),
-        json_str(&r.adapter),
-        r.timestamps,
-        r.release,
-        Pass::iter()
-            .map(|p| json_str(p.name()))
-            .collect::<Vec<_>>()
-            .join(","),
-        json_num(Some(r.seconds)),
-        ms.join(","),
-        targets.join(",")
-    )
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use lucent_engine::gpu::timing::PerPass;
 
-    #[test]
-    fn json_strings_are_escaped() {
-        assert_eq!(json_str("a\"b\\c\nd\u{1}"), "\"a\\\"b\\\\c\\nd\\u0001\"");
-        assert_eq!(json_num(Some(f64::NAN)), "null");
-        assert_eq!(json_num(None), "null");
-        assert_eq!(json_num(Some(1.5)), "1.5");
-    }
-
-    fn measurement(sweep: Sweep, class: &'static str, n: u32, ms: f64) -> Measurement {
+    pub(super) fn measurement(sweep: Sweep, class: &'static str, n: u32, ms: f64) -> Measurement {
         let s = Summary {
             median: ms,
             min: ms,
@@ -710,46 +517,28 @@ mod tests {
     }
 
     #[test]
-    fn seed_figures_are_found_for_the_measured_value() {
+    fn thesis_figures_are_found_for_the_measured_value() {
         let m = measurement(Sweep::N, "10^5", 50, 1.0);
-        assert_eq!(seed_ms(&m), Some(140.6));
-        assert!(at_seed_settings(&m));
+        assert_eq!(thesis_ms(&m), Some(140.6));
+        assert!(at_thesis_settings(&m));
         let mut k = measurement(Sweep::K, "10^6", 50, 1.0);
         k.setup.k = 32;
-        assert_eq!(seed_ms(&k), Some(363.5));
+        assert_eq!(thesis_ms(&k), Some(363.5));
         k.setup.k = 5;
-        assert_eq!(seed_ms(&k), None);
+        assert_eq!(thesis_ms(&k), None);
     }
 
-    #[test]
-    fn csv_rows_have_as_many_cells_as_the_header() {
-        let r = Results {
-            preset: "t".into(),
+    pub(super) fn results(measurements: Vec<Measurement>) -> Results {
+        Results {
+            preset: "t \"q\"\n".into(),
             adapter: "a".into(),
             timestamps: true,
             release: false,
             warmup: 1,
-            measurements: vec![
-                measurement(Sweep::N, "10^4", 1, 1.0),
-                measurement(Sweep::N, "10^4", 10, 2.0),
-            ],
+            measurements,
             memory: None,
             speedup: None,
             seconds: 1.0,
-        };
-        let text = csv(&r);
-        let columns = CSV_HEADER.split(',').count();
-        assert!(
-            text.lines().all(|l| l.split(',').count() == columns),
-            "{text}"
-        );
-        assert_eq!(text.lines().count(), 3);
-        // A perfectly linear N sweep is reported as linear.
-        assert!(
-            targets(&r)
-                .iter()
-                .any(|t| t.contains("linear in N") && t.contains("met"))
-        );
-        assert!(markdown(&r).contains("| 10^4 | 10 | 10 | 4.00 |"));
+        }
     }
 }

@@ -1,7 +1,7 @@
 //! Small statistics for benchmark reports: medians with their spread, and least-squares lines.
 
 /// Median, minimum and maximum of a sample.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Summary {
     pub median: f64,
     pub min: f64,

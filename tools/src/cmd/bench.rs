@@ -1,7 +1,7 @@
-//! `lucent bench`: the seed's benchmark tables (frame time by N, W_s and K for three model
-//! sizes, split by pass), GPU memory by category against the seed's formula, BSSRDF throughput,
+//! `lucent bench`: the thesis's benchmark tables (frame time by N, W_s and K for three model
+//! sizes, split by pass), GPU memory by category against the thesis's formula, BSSRDF throughput,
 //! scaling fits and the speed-up over the CPU reference at equal quality. Markdown to stdout,
-//! optionally CSV, JSON and a PNG chart of the pass split.
+//! optionally CSV, JSON and a chart of the pass split (PNG or SVG).
 
 use crate::bench::measure::{self, Frames, Measurement, Model, Setup, Sweep};
 use crate::bench::report::{self, Results};
@@ -11,6 +11,7 @@ use clap::ValueEnum;
 use indicatif::ProgressStyle;
 use lucent_engine::gpu::context::GpuContext;
 use lucent_engine::world::Scene;
+use lucent_formats::atomic::{self, Kind};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -18,11 +19,12 @@ use std::time::Instant;
 pub enum Preset {
     /// A reduced grid (small maps and image, few frames, the 10^6 model in the N table only)
     /// that finishes within minutes on a CPU-only machine (lavapipe); not comparable with the
-    /// seed's absolute figures.
+    /// thesis's absolute figures.
     Quick,
-    /// The seed's full grid: three models, N in {1, 10, 50, 100}, W_s in {256, 512, 1024},
-    /// K in {4, 8, 16, 32}, 512x512 image; for a real GPU.
-    Seed,
+    /// The thesis's full grid: three models, N in {1, 10, 50, 100}, W_s in {256, 512, 1024},
+    /// K in {4, 8, 16, 32}, 512x512 image; for a real GPU. `seed` names it too.
+    #[value(alias = "seed")]
+    Thesis,
 }
 
 #[derive(clap::Args)]
@@ -40,8 +42,8 @@ pub struct Args {
     #[arg(long, value_name = "FILE")]
     pub json: Option<PathBuf>,
     /// Also draw the pass split of the first (full) frames of the N table as a stacked bar
-    /// chart (PNG).
-    #[arg(long, value_name = "FILE.png")]
+    /// chart (PNG, or SVG for a name ending in .svg).
+    #[arg(long, value_name = "FILE.png|FILE.svg")]
     pub plot: Option<PathBuf>,
     /// Steady-state frames measured per setting (default: the preset's).
     #[arg(long)]
@@ -95,7 +97,7 @@ const MODELS: [Model; 3] = [
 ];
 
 /// The noise measurement's settings (both presets: small enough for a CPU driver, so the
-/// figures of every machine compare); the seed preset converges further.
+/// figures of every machine compare); the thesis preset converges further.
 const NOISE: noise::Plan = noise::Plan {
     size: (128, 128),
     samples: 32,
@@ -108,7 +110,7 @@ const NOISE: noise::Plan = noise::Plan {
 
 fn grid(preset: Preset) -> Grid {
     match preset {
-        Preset::Seed => Grid {
+        Preset::Thesis => Grid {
             models_n: MODELS.to_vec(),
             models_ws_k: MODELS.to_vec(),
             size: (512, 512),
@@ -194,7 +196,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         check_output(p, "json", "--json")?;
     }
     if let Some(p) = &args.plot {
-        check_output(p, "png", "--plot")?;
+        crate::chart::check_path(p, "--plot")?;
     }
     if args.frames == Some(0) {
         bail!("--frames 0: at least one steady-state frame is measured");
@@ -213,10 +215,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let ctx = GpuContext::new_headless()?;
     let preset = match args.preset {
         Preset::Quick => "quick",
-        Preset::Seed => "seed",
+        Preset::Thesis => "thesis",
     };
 
-    // Every (sweep, model, setup), N table first as in the seed.
+    // Every (sweep, model, setup), N table first as in the thesis.
     let mut jobs: Vec<(Sweep, Model, Setup)> = Vec::new();
     let setup = |n, ws, k| Setup {
         n,
@@ -355,37 +357,18 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         print!("{}", noise::markdown(&g.noise, &noise_rows));
     }
     isolated_evaluations()?;
+    let text = Kind::Text;
     if let Some(p) = &args.csv {
-        lucent_formats::atomic::write_bytes(
-            p,
-            lucent_formats::atomic::Kind::Text,
-            report::csv(&results).as_bytes(),
-        )?;
+        atomic::write_bytes(p, text, report::csv(&results)?.as_bytes())?;
         eprintln!("wrote {}", p.display());
     }
     if let Some(p) = &args.json {
-        lucent_formats::atomic::write_bytes(
-            p,
-            lucent_formats::atomic::Kind::Text,
-            report::json(&results).as_bytes(),
-        )?;
+        atomic::write_bytes(p, text, report::json(&results)?.as_bytes())?;
         eprintln!("wrote {}", p.display());
     }
     if let Some(p) = &args.plot {
-        let bars: Vec<plot::Bar> = results
-            .measurements
-            .iter()
-            .filter(|m| m.sweep == Sweep::N)
-            .map(|m| plot::Bar {
-                label: format!("{}\nN={}", m.class.replace("10^", "1E"), m.setup.n),
-                ms: m.first_passes.map(|v| v.unwrap_or(0.0)),
-            })
-            .collect();
-        let title = format!(
-            "first frame by pass, potato, K={}, W_s={}, W_l={}\n{}",
-            g.k_fixed, g.ws_fixed, g.wl, results.adapter
-        );
-        lucent_formats::image::write_png(p, &plot::render(&title, &bars))?;
+        let chart = plot::pass_split(&results.measurements, &results.adapter);
+        crate::chart::write(p, &chart)?;
         eprintln!("wrote {}", p.display());
     }
     Ok(())
@@ -396,7 +379,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
 fn isolated_evaluations() -> anyhow::Result<()> {
     let potato = lucent_formats::material::preset("potato").context("the potato preset")?;
     println!("\n## Isolated S_d evaluations (`lucent bssrdf potato --bench`)\n\n```");
-    crate::cmd::bssrdf::bench(&lucent_engine::bssrdf::MaterialRaw::new(&potato.medium))?;
+    crate::cmd::bssrdf::bench::run(&lucent_engine::bssrdf::MaterialRaw::new(&potato.medium))?;
     println!("```");
     Ok(())
 }

@@ -8,17 +8,18 @@
 //! direction w_i = (-sin theta, 0, cos theta), so negative distances lie on the side the light
 //! comes from. Values are S_d in mm^-2 sr^-1 with the Fresnel factors excluded.
 
+pub mod bench;
+mod energy;
+mod monte_carlo;
 mod plot;
 
-use anyhow::{Context, bail};
+pub use energy::energy_warning;
+
+use anyhow::bail;
 use glam::Vec3;
-use lucent_engine::bssrdf::energy::Audit;
 use lucent_engine::bssrdf::{self, MaterialRaw, montecarlo};
 use lucent_formats::material::{Material, Medium, Resolved};
-use lucent_formats::scene::BssrdfModel;
-use plot::{Plot, Series, Style};
 use std::path::PathBuf;
-use std::time::Instant;
 
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum Model {
@@ -59,8 +60,9 @@ pub struct Args {
     pub distances: Vec<f32>,
     #[arg(long, value_enum, default_value_t = Format::Table)]
     pub format: Format,
-    /// Also draw both models' profiles (all three channels, log scale) to this PNG; with
-    /// `--monte-carlo`, the binned comparison instead.
+    /// Also draw both models' profiles (all three channels, log scale) to this file (PNG, or
+    /// SVG for a name ending in .svg); with `--monte-carlo`, the binned comparison instead, and
+    /// the relative errors beside it as `<name>_error.png` (or `.svg`).
     #[arg(long)]
     pub plot: Option<PathBuf>,
     /// Explicit absorption coefficient sigma_a in mm^-1 (r,g,b) instead of a preset.
@@ -104,10 +106,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             );
         }
         if args.material.is_none() && args.sigma_a.is_none() && args.sigma_s.is_none() {
-            return energy_all_presets(photons, args.seed);
+            return energy::all_presets(photons, args.seed);
         }
         let (name, medium) = material(&args)?;
-        return energy(&name, &medium, photons, args.seed);
+        return energy::one(&name, &medium, photons, args.seed);
     }
     let (name, medium) = material(&args)?;
     if !args.incidence.is_finite() || !(0.0..=90.0).contains(&args.incidence) {
@@ -121,20 +123,14 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     if let Some(path) = &args.plot {
         // Fail before minutes of Monte Carlo rather than after.
-        let parent = path.parent().filter(|p| !p.as_os_str().is_empty());
-        if parent.is_some_and(|p| !p.is_dir()) {
-            bail!(
-                "--plot {}: the output folder does not exist",
-                path.display()
-            );
-        }
+        crate::chart::check_path(path, "--plot")?;
     }
     let raw = MaterialRaw::new(&medium);
     if args.bench {
-        return bench(&raw);
+        return bench::run(&raw);
     }
     if let Some(photons) = args.monte_carlo {
-        return monte_carlo(&args, &name, &medium, photons);
+        return monte_carlo::run(&args, &name, &medium, photons);
     }
     if args.distances.is_empty() {
         bail!("--distances is empty (expected at least one distance in mm)");
@@ -205,164 +201,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if let Some(path) = &args.plot {
         let extent = args.distances.iter().fold(0f32, |a, d| a.max(d.abs()));
         let extent = if extent > 0.0 { extent } else { 1.0 };
-        let n = 801;
-        let xs: Vec<f32> = (0..n)
-            .map(|i| -extent + 2.0 * extent * i as f32 / (n - 1) as f32)
-            .collect();
-        let mut series = Vec::new();
-        for (c, &color) in CHANNEL.iter().enumerate() {
-            let curve =
-                |f: &dyn Fn(f32) -> Vec3| xs.iter().map(|&x| (x as f64, f(x)[c] as f64)).collect();
-            series.push(Series {
-                color,
-                style: Style::Solid,
-                points: curve(&dd),
-                errors: None,
-            });
-            series.push(Series {
-                color,
-                style: Style::Dashed,
-                points: curve(&sd),
-                errors: None,
-            });
-        }
-        let title = format!("{name}: S_D, LIGHT AT {} DEG FROM THE LEFT", args.incidence);
-        write_plot(
+        plot::write(
             path,
-            &Plot {
-                title: &title,
-                x_label: "DISTANCE ALONG THE PLANE OF INCIDENCE (MM)",
-                y_label: "S_D (MM^-2 SR^-1)",
-                series,
-                legend: vec![
-                    ("DIRECTIONAL".into(), Style::Solid, [40, 40, 40]),
-                    ("STANDARD".into(), Style::Dashed, [40, 40, 40]),
-                ],
-                log_y: true,
-            },
+            &plot::profile(&name, args.incidence, extent, &dd, &sd),
         )?;
     }
     Ok(())
 }
-
-/// Photons per channel of the audit `lucent check` runs: enough for a standard error of about
-/// 1 % of the exitant fraction, far below the 25 % it warns at.
-pub const CHECK_PHOTONS: u64 = 2048;
-
-/// How far a model may be off the simulation in any channel before `lucent check` warns.
-pub const WARN_RELATIVE_ERROR: f64 = 0.25;
-
-fn model_name(model: BssrdfModel) -> &'static str {
-    match model {
-        BssrdfModel::Directional => "directional",
-        BssrdfModel::Standard => "standard",
-    }
-}
-
-/// A warning when `model` returns more than 25 % more or less light than the photon
-/// simulation of `medium` in any channel, naming the closest model.
-pub fn energy_warning(medium: &Medium, model: BssrdfModel) -> Option<String> {
-    let audit = Audit::new(medium, CHECK_PHOTONS, 1);
-    if audit.worst_error(model) <= WARN_RELATIVE_ERROR {
-        return None;
-    }
-    let ratio = audit.ratio(model);
-    let closest = audit.closest();
-    Some(format!(
-        "the {} dipole returns {:.2} / {:.2} / {:.2} times the light the photon simulation of this \
-         medium returns (R / G / B, total diffuse reflectance at normal incidence), more than {:.0} % \
-         off; the closest model is {} (worst channel {:+.0} %); see `lucent bssrdf --energy`",
-        model_name(model),
-        ratio[0],
-        ratio[1],
-        ratio[2],
-        100.0 * WARN_RELATIVE_ERROR,
-        model_name(closest),
-        100.0 * signed_worst(&audit, closest)
-    ))
-}
-
-/// The signed relative error of `model`'s worst channel.
-fn signed_worst(audit: &Audit, model: BssrdfModel) -> f64 {
-    audit
-        .ratio(model)
-        .iter()
-        .map(|r| r - 1.0)
-        .max_by(|a, b| a.abs().total_cmp(&b.abs()))
-        .expect("three channels")
-}
-
-/// The audit of one medium, one row per channel.
-fn energy(name: &str, medium: &Medium, photons: u64, seed: u64) -> anyhow::Result<()> {
-    let start = Instant::now();
-    let audit = Audit::new(medium, photons, seed);
-    println!(
-        "### {name}: total diffuse reflectance at normal incidence, eta = {} ({photons} photons \
-         per channel, seed {seed}, {:.1} s)",
-        medium.eta,
-        start.elapsed().as_secs_f64()
-    );
-    println!();
-    println!(
-        "| channel | directional | standard | Monte Carlo | directional / MC | standard / MC |"
-    );
-    println!("|---|---|---|---|---|---|");
-    let (dr, sr) = (
-        audit.ratio(BssrdfModel::Directional),
-        audit.ratio(BssrdfModel::Standard),
-    );
-    for (c, label) in ["R", "G", "B"].iter().enumerate() {
-        let (mc, err) = audit.monte_carlo[c];
-        println!(
-            "| {label} | {:.4} | {:.4} | {mc:.4} +- {err:.4} | {:.3} | {:.3} |",
-            audit.directional[c], audit.standard[c], dr[c], sr[c]
-        );
-    }
-    println!();
-    let closest = audit.closest();
-    println!(
-        "closest model: {} (worst channel {:+.1} %)",
-        model_name(closest),
-        100.0 * signed_worst(&audit, closest)
-    );
-    Ok(())
-}
-
-/// The audit of every preset, one row each.
-fn energy_all_presets(photons: u64, seed: u64) -> anyhow::Result<()> {
-    let start = Instant::now();
-    println!(
-        "Total diffuse reflectance at normal incidence (R / G / B), {photons} photons per channel, \
-         seed {seed}; ratios are model / Monte Carlo."
-    );
-    println!();
-    println!("| preset | eta | Monte Carlo | directional | ratio | standard | ratio | closest |");
-    println!("|---|---|---|---|---|---|---|---|");
-    let rgb = |v: [f64; 3], digits: usize| {
-        format!("{:.digits$} / {:.digits$} / {:.digits$}", v[0], v[1], v[2])
-    };
-    for p in lucent_formats::material::PRESETS {
-        let audit = Audit::new(&p.medium, photons, seed);
-        let closest = audit.closest();
-        println!(
-            "| {} | {} | {} | {} | {} | {} | {} | {} ({:+.0} %) |",
-            p.name,
-            p.medium.eta,
-            rgb(audit.monte_carlo.map(|m| m.0), 3),
-            rgb(audit.directional, 3),
-            rgb(audit.ratio(BssrdfModel::Directional), 2),
-            rgb(audit.standard, 3),
-            rgb(audit.ratio(BssrdfModel::Standard), 2),
-            model_name(closest),
-            100.0 * signed_worst(&audit, closest)
-        );
-    }
-    eprintln!("{:.1} s", start.elapsed().as_secs_f64());
-    Ok(())
-}
-
-/// Colours of the R, G, B channels in plots.
-const CHANNEL: [[u8; 3]; 3] = [[200, 30, 30], [20, 140, 40], [30, 60, 210]];
 
 fn fmt3(v: [f32; 3]) -> String {
     format!("{:.3}, {:.3}, {:.3}", v[0], v[1], v[2])
@@ -417,314 +262,4 @@ fn material(args: &Args) -> anyhow::Result<(String, Medium)> {
             }
         }
     }
-}
-
-fn write_plot(path: &std::path::Path, plot: &Plot) -> anyhow::Result<()> {
-    let img = plot::render(plot);
-    lucent_formats::image::write_png(path, &img)
-        .with_context(|| format!("writing the plot {}", path.display()))?;
-    eprintln!(
-        "wrote {} (solid: directional, dashed: standard; red/green/blue: channels)",
-        path.display()
-    );
-    Ok(())
-}
-
-fn monte_carlo(args: &Args, name: &str, medium: &Medium, photons: u64) -> anyhow::Result<()> {
-    if photons < montecarlo::BATCHES {
-        bail!(
-            "--monte-carlo {photons} is too few photons (expected at least {})",
-            montecarlo::BATCHES
-        );
-    }
-    let bar = indicatif::ProgressBar::new(3);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template("{msg} [{bar:30}] {pos}/{len} channels {elapsed}")
-            .expect("a valid progress template")
-            .progress_chars("=> "),
-    );
-    bar.set_message(format!("Monte Carlo, {photons} photons per channel"));
-    let start = Instant::now();
-    let cmp = montecarlo::compare(medium, args.incidence as f64, photons, args.seed, &|done| {
-        bar.set_position(done as u64)
-    })
-    .map_err(|e| anyhow::anyhow!("{name}: {e}"))?;
-    bar.finish_and_clear();
-    let seconds = start.elapsed().as_secs_f64();
-    println!(
-        "### {name}, {} deg incidence: {photons} photons per channel, seed {}, {seconds:.1} s",
-        args.incidence, args.seed
-    );
-    println!();
-    println!(
-        "S_d in mm^-2 sr^-1 averaged over annular sectors of +-{} deg around +x (forward, away \
-         from the light) and -x (backward); MC +- one standard error; dipole columns give the \
-         relative error against MC.",
-        montecarlo::SECTOR_DEG
-    );
-    println!();
-    println!("| channel | r (mm) | r sigma_tr | side | MC | directional | standard |");
-    println!("|---|---|---|---|---|---|---|");
-    let label = ["R", "G", "B"];
-    for ch in &cmp.channels {
-        let str_ = medium.sigma_tr()[ch.channel] as f64;
-        for (side, (mc, err), dd, sd) in [
-            (
-                "fwd",
-                (&ch.mc.forward, &ch.mc.forward_err),
-                &ch.directional[0],
-                &ch.standard[0],
-            ),
-            (
-                "bwd",
-                (&ch.mc.backward, &ch.mc.backward_err),
-                &ch.directional[1],
-                &ch.standard[1],
-            ),
-        ] {
-            for k in 0..mc.len() {
-                let (r0, r1) = (ch.edges[k], ch.edges[k + 1]);
-                println!(
-                    "| {} | {:.2}-{:.2} | {:.2}-{:.2} | {side} | {:.4e} +- {:.1}% | {:+.1}% | {:+.1}% |",
-                    label[ch.channel],
-                    r0,
-                    r1,
-                    r0 * str_,
-                    r1 * str_,
-                    mc[k],
-                    100.0 * err[k] / mc[k],
-                    100.0 * (dd[k] / mc[k] - 1.0),
-                    100.0 * (sd[k] / mc[k] - 1.0)
-                );
-            }
-        }
-    }
-    println!();
-    println!(
-        "| channel | RMS rel. error directional | RMS rel. error standard | scattering events |"
-    );
-    println!("|---|---|---|---|");
-    for ch in &cmp.channels {
-        println!(
-            "| {} | {:.4} | {:.4} | {} |",
-            label[ch.channel], ch.rms_directional, ch.rms_standard, ch.mc.events
-        );
-    }
-    println!(
-        "| all | {:.4} | {:.4} | |",
-        cmp.rms_directional, cmp.rms_standard
-    );
-    if let Some(path) = &args.plot {
-        plot_comparison(path, name, args.incidence, &cmp)?;
-    }
-    Ok(())
-}
-
-/// Two figures of a Monte Carlo comparison: bin-averaged profiles (log scale) at `path`, and
-/// the dipoles' relative errors against the simulation by distance in scattering ranges at
-/// `<stem>_error.png`. Each side of the point of incidence is its own curve.
-fn plot_comparison(
-    path: &std::path::Path,
-    name: &str,
-    incidence: f32,
-    cmp: &montecarlo::Comparison,
-) -> anyhow::Result<()> {
-    let mut profiles = Vec::new();
-    let mut errors = Vec::new();
-    for ch in &cmp.channels {
-        let color = CHANNEL[ch.channel];
-        // The first edge is RANGE_EDGES[0] / sigma_tr.
-        let str_ = montecarlo::RANGE_EDGES[0] / ch.edges[0];
-        let centres: Vec<f64> = ch.edges.windows(2).map(|e| 0.5 * (e[0] + e[1])).collect();
-        for (side, sign) in [(0usize, 1.0), (1, -1.0)] {
-            let mc = if side == 0 {
-                &ch.mc.forward
-            } else {
-                &ch.mc.backward
-            };
-            let mc_err = if side == 0 {
-                &ch.mc.forward_err
-            } else {
-                &ch.mc.backward_err
-            };
-            let at = |v: &[f64]| -> Vec<(f64, f64)> {
-                centres.iter().zip(v).map(|(r, s)| (sign * r, *s)).collect()
-            };
-            profiles.push(Series {
-                color,
-                style: Style::Solid,
-                points: at(&ch.directional[side]),
-                errors: None,
-            });
-            profiles.push(Series {
-                color,
-                style: Style::Dashed,
-                points: at(&ch.standard[side]),
-                errors: None,
-            });
-            profiles.push(Series {
-                color,
-                style: Style::Markers,
-                points: at(mc),
-                errors: Some(mc_err.clone()),
-            });
-            let rel = |model: &[f64]| -> Vec<(f64, f64)> {
-                centres
-                    .iter()
-                    .zip(model.iter().zip(mc))
-                    .map(|(r, (m, t))| (sign * r * str_, 100.0 * (m / t - 1.0)))
-                    .collect()
-            };
-            errors.push(Series {
-                color,
-                style: Style::Solid,
-                points: rel(&ch.directional[side]),
-                errors: None,
-            });
-            errors.push(Series {
-                color,
-                style: Style::Dashed,
-                points: rel(&ch.standard[side]),
-                errors: None,
-            });
-            // The simulation's own standard error, as a band around zero.
-            let noise: Vec<(f64, f64)> = centres.iter().map(|r| (sign * r * str_, 0.0)).collect();
-            let pct: Vec<f64> = mc_err.iter().zip(mc).map(|(e, t)| 100.0 * e / t).collect();
-            errors.push(Series {
-                color,
-                style: Style::Markers,
-                points: noise,
-                errors: Some(pct),
-            });
-        }
-    }
-    let legend = |mc: &str| {
-        vec![
-            ("DIRECTIONAL".to_string(), Style::Solid, [40, 40, 40]),
-            ("STANDARD".to_string(), Style::Dashed, [40, 40, 40]),
-            (mc.to_string(), Style::Markers, [40, 40, 40]),
-        ]
-    };
-    let title = format!("{name}: MONTE CARLO VS DIPOLES, {incidence} DEG FROM THE LEFT");
-    write_plot(
-        path,
-        &Plot {
-            title: &title,
-            x_label: "BIN CENTRE ALONG THE PLANE OF INCIDENCE (MM)",
-            y_label: "BIN-AVERAGED S_D (MM^-2 SR^-1)",
-            series: profiles,
-            legend: legend("MONTE CARLO"),
-            log_y: true,
-        },
-    )?;
-    let stem = path
-        .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let error_path = path.with_file_name(format!("{stem}_error.png"));
-    let title = format!("{name}: DIPOLE ERROR VS MONTE CARLO, {incidence} DEG");
-    write_plot(
-        &error_path,
-        &Plot {
-            title: &title,
-            x_label: "BIN CENTRE IN SCATTERING RANGES (R SIGMA_TR)",
-            y_label: "RELATIVE ERROR (%)",
-            series: errors,
-            legend: legend("MC STD. ERROR"),
-            log_y: false,
-        },
-    )
-}
-
-/// CPU (and GPU, when there is one) evaluations per second of both models on random pairs of
-/// points within a few scattering ranges on a plane.
-pub fn bench(raw: &MaterialRaw) -> anyhow::Result<()> {
-    use rayon::prelude::*;
-    let n = 1 << 20;
-    let range = 4.0 / bssrdf::sampling_sigma(raw);
-    let mut state = 0x2545_F491_4F6C_DD1Du64;
-    let mut next = || {
-        state ^= state << 13;
-        state ^= state >> 7;
-        state ^= state << 17;
-        (state >> 40) as f32 / (1u64 << 24) as f32
-    };
-    let cases: Vec<(Vec3, Vec3)> = (0..n)
-        .map(|_| {
-            let xo = Vec3::new(next() * 2.0 - 1.0, next() * 2.0 - 1.0, 0.0) * range;
-            let phi = next() * std::f32::consts::TAU;
-            let ct = next();
-            let st = (1.0 - ct * ct).sqrt();
-            (xo, Vec3::new(st * phi.cos(), st * phi.sin(), ct))
-        })
-        .collect();
-    let n_ = Vec3::Z;
-    let dd = |c: &(Vec3, Vec3)| bssrdf::sd_directional(raw, Vec3::ZERO, n_, c.1, c.0, n_);
-    let sd = |c: &(Vec3, Vec3)| bssrdf::sd_standard(raw, Vec3::ZERO, c.0);
-    let threads = rayon::current_num_threads();
-    println!(
-        "CPU: {n} evaluations per run, {threads} threads; build profile: {}",
-        if cfg!(debug_assertions) {
-            "dev (opt-level 1 for Lucent's crates)"
-        } else {
-            "release"
-        }
-    );
-    for (label, f) in [
-        (
-            "directional",
-            &dd as &(dyn Fn(&(Vec3, Vec3)) -> Vec3 + Sync),
-        ),
-        ("standard", &sd),
-    ] {
-        let t = Instant::now();
-        let s1: f32 = cases.iter().map(|c| f(c).x).sum();
-        let single = n as f64 / t.elapsed().as_secs_f64();
-        let t = Instant::now();
-        let s2: f32 = cases.par_iter().map(|c| f(c).x).sum();
-        let multi = n as f64 / t.elapsed().as_secs_f64();
-        std::hint::black_box((s1, s2));
-        println!(
-            "  {label:<12} {:>8.2} M evaluations/s (1 thread)  {:>8.2} M evaluations/s ({threads} threads)",
-            single / 1e6,
-            multi / 1e6
-        );
-    }
-    match lucent_engine::gpu::context::GpuContext::new_headless() {
-        Err(e) => println!("GPU: skipped ({e})"),
-        Ok(ctx) => {
-            use lucent_engine::bssrdf::gpu::{
-                EvalCaseRaw, GpuEvaluator, MODEL_DIRECTIONAL, MODEL_STANDARD,
-            };
-            println!("GPU: {}, {n} evaluations per dispatch", ctx.adapter_name());
-            for (label, model) in [
-                ("directional", MODEL_DIRECTIONAL),
-                ("standard", MODEL_STANDARD),
-            ] {
-                let gpu_cases: Vec<EvalCaseRaw> = cases
-                    .iter()
-                    .map(|c| EvalCaseRaw {
-                        xi: [0.0; 3],
-                        material: 0,
-                        ni: [0.0, 0.0, 1.0],
-                        model,
-                        wi: c.1.extend(0.0).to_array(),
-                        xo: c.0.extend(0.0).to_array(),
-                        no: [0.0, 0.0, 1.0, 0.0],
-                    })
-                    .collect();
-                let ev = GpuEvaluator::new(&ctx, std::slice::from_ref(raw), &gpu_cases)?;
-                ev.dispatch(&ctx, 1)?;
-                let repeats = 8;
-                let t = Instant::now();
-                ev.dispatch(&ctx, repeats)?;
-                let rate = (n as f64 * repeats as f64) / t.elapsed().as_secs_f64();
-                println!(
-                    "  {label:<12} {:>8.2} M evaluations/s (wall clock, {repeats} dispatches)",
-                    rate / 1e6
-                );
-            }
-        }
-    }
-    Ok(())
 }

@@ -1,4 +1,4 @@
-//! The seed thesis's published figures (GTX 780 Ti; METHOD.md section 6), printed next to
+//! The thesis's published figures (GTX 780 Ti; METHOD.md section 6), printed next to
 //! Lucent's own measurements, and its memory formula.
 
 /// Frame time in ms, potato, one directional light, K = 16, W_s = 512, by N = 1, 10, 50, 100.
@@ -25,7 +25,7 @@ pub const BY_K: &[(&str, [f64; 4])] = &[
 ];
 pub const K_VALUES: [u32; 4] = [4, 8, 16, 32];
 
-/// The seed's stated memory, `4 {[(4 + 4) 4/3 + 1] K W_s^2 + 7 L W_l^2}` bytes: two RGBA float
+/// The thesis's stated memory, `4 {[(4 + 4) 4/3 + 1] K W_s^2 + 7 L W_l^2}` bytes: two RGBA float
 /// maps with 3 mip levels (the 4/3) plus a depth per radiance texel, and 7 floats per light texel.
 pub fn memory_bytes(k: u32, ws: u32, lights: u32, wl: u32) -> f64 {
     let ws2 = (ws as f64).powi(2);
@@ -33,7 +33,7 @@ pub fn memory_bytes(k: u32, ws: u32, lights: u32, wl: u32) -> f64 {
     4.0 * ((8.0 * 4.0 / 3.0 + 1.0) * k as f64 * ws2 + 7.0 * lights as f64 * wl2)
 }
 
-/// Looks a seed figure up for a model class and a parameter value.
+/// Looks a thesis figure up for a model class and a parameter value.
 pub fn lookup<const C: usize>(
     table: &[(&str, [f64; C])],
     values: &[u32; C],
@@ -50,7 +50,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn memory_formula_gives_the_seeds_193_mb() {
+    fn memory_formula_gives_the_thesis_figure_of_193_mib() {
         let mib = memory_bytes(16, 512, 1, 512) / (1024.0 * 1024.0);
         assert!((mib - 193.5).abs() < 0.5, "{mib}");
     }
