@@ -1,8 +1,9 @@
 //! `lucent bssrdf`: the diffusion profile `S_d` of a material along the plane of incidence, for
 //! choosing materials by eye (table, CSV, plot), plus the Monte Carlo comparison of
 //! docs/BSSRDF.md (`--monte-carlo`), the energy audit (`--energy`: each model's total diffuse
-//! reflectance beside the photon simulation's, also used by `lucent check`) and a CPU/GPU
-//! evaluation benchmark (`--bench`).
+//! reflectance beside the photon simulation's, also used by `lucent check`), a CPU/GPU
+//! evaluation benchmark (`--bench`) and the regeneration of the tabulated model's table
+//! (`--tabulate`).
 //!
 //! Geometry: a flat surface at z = 0 with normal +z, light entering at x_i = origin from the
 //! direction w_i = (-sin theta, 0, cos theta), so negative distances lie on the side the light
@@ -12,6 +13,7 @@ pub mod bench;
 mod energy;
 mod monte_carlo;
 mod plot;
+mod tabulate;
 
 pub use energy::energy_warning;
 
@@ -95,9 +97,19 @@ pub struct Args {
     /// material: one row for every preset (the table of docs/BSSRDF.md).
     #[arg(long, value_name = "PHOTONS")]
     pub energy: Option<u64>,
+    /// Regenerate the tabulated model's table (docs/BSSRDF.md) into this file, with
+    /// `--photons` photons per slice and `--seed`.
+    #[arg(long, value_name = "OUT")]
+    pub tabulate: Option<PathBuf>,
+    /// Photons per slice of `--tabulate`.
+    #[arg(long, default_value_t = 200_000, requires = "tabulate")]
+    pub photons: u64,
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
+    if let Some(out) = &args.tabulate {
+        return tabulate::run(out, args.photons, args.seed);
+    }
     if let Some(photons) = args.energy {
         if photons < montecarlo::BATCHES {
             bail!(

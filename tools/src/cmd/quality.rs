@@ -118,7 +118,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         configs.push(Config {
             label: format!(
                 "{} dipole, N = {} x {} frames",
-                model_name(model),
+                BssrdfModel::name(model),
                 args.converged_samples,
                 args.converged_frames
             ),
@@ -269,13 +269,6 @@ fn find_cases(references: &Path, scenes: &Path) -> anyhow::Result<Vec<(String, P
     Ok(cases)
 }
 
-fn model_name(m: BssrdfModel) -> &'static str {
-    match m {
-        BssrdfModel::Directional => "directional",
-        BssrdfModel::Standard => "standard",
-    }
-}
-
 /// What the reference's metadata says about how it was made.
 fn reference_note(reference: &HdrImage, path: &Path) -> String {
     let get = |k: &str| reference.meta(k).unwrap_or("?").to_string();
@@ -300,8 +293,8 @@ fn compare(
     seconds: f64,
     (exposure, tone_map): (f32, ToneMap),
 ) -> anyhow::Result<Row> {
-    let flip = imagediff::flip_hdr(truth, image, exposure, tone_map).map_err(anyhow::Error::msg)?;
-    let hdr = imagediff::hdr_metrics(truth, image).map_err(anyhow::Error::msg)?;
+    let flip = imagediff::flip_hdr(truth, image, exposure, tone_map)?;
+    let hdr = imagediff::hdr_metrics(truth, image)?;
     Ok(Row {
         label,
         against,
