@@ -15,7 +15,7 @@
 use glam::{Mat4, Vec3};
 use lucent_engine::bssrdf::{self, MaterialRaw};
 use lucent_engine::extract::{CameraData, FrameData, LightData, ObjectData, ObjectKind};
-use lucent_engine::reference::bvh::{Bvh, Triangle};
+use lucent_engine::reference::bvh::{Bvh, Hit, Triangle};
 use lucent_engine::reference::{Reference, ReferenceOptions};
 use lucent_engine::rng::Pcg32;
 use lucent_engine::shading;
@@ -294,6 +294,51 @@ fn brute_hit(tri: &Triangle, o: Vec3, d: Vec3) -> Option<f32> {
     Some(t)
 }
 
+/// Checks the BVH's closest, any and all-hits queries on `rays` (origin, direction, t_min,
+/// t_max) against brute force over every triangle of `soup`; returns how many rays hit.
+fn check_against_brute_force(soup: &[Triangle], rays: &[(Vec3, Vec3, f32, f32)]) -> usize {
+    let bvh = Bvh::new(soup.to_vec());
+    assert_eq!(bvh.triangles().len(), soup.len());
+    let objects = soup.iter().map(|t| t.object).max().map_or(0, |m| m + 1);
+    let mut hits = 0;
+    for &(o, d, t_min, t_max) in rays {
+        let all: Vec<(f32, &Triangle)> = soup
+            .iter()
+            .filter_map(|t| brute_hit(t, o, d).map(|h| (h, t)))
+            .filter(|h| h.0 > t_min && h.0 < t_max)
+            .collect();
+        let nearest = all.iter().min_by(|a, b| a.0.total_cmp(&b.0));
+        match (nearest, bvh.closest(o, d, t_min, t_max)) {
+            (None, None) => {}
+            (Some((t, tri)), Some(h)) => {
+                hits += 1;
+                assert!((t - h.t).abs() < 1e-4, "distance {t} vs BVH {}", h.t);
+                // Equal distances (within rounding) may come from two triangles; otherwise the
+                // very triangle must be found.
+                let found = bvh.triangle(h.triangle);
+                assert!(
+                    found == *tri
+                        || (brute_hit(found, o, d).expect("found is hit") - t).abs() < 1e-4
+                );
+            }
+            other => panic!("brute force and BVH disagree on ray {o} {d}: {other:?}"),
+        }
+        assert_eq!(bvh.occluded(o, d, t_min, t_max), nearest.is_some());
+        for object in 0..objects {
+            let expected = all.iter().filter(|h| h.1.object == object).count();
+            let mut found = Vec::new();
+            bvh.for_each_hit(o, d, t_min, t_max, object, &mut |h: Hit| {
+                found.push(h.triangle)
+            });
+            assert_eq!(found.len(), expected, "hits of object {object} on ray {o} {d}");
+            found.sort_unstable();
+            found.dedup();
+            assert_eq!(found.len(), expected, "a triangle reported twice");
+        }
+    }
+    hits
+}
+
 #[test]
 fn bvh_hits_match_brute_force_on_random_rays() {
     let mut rng = Pcg32::new(7, 0);
@@ -309,47 +354,82 @@ fn bvh_hits_match_brute_force_on_random_rays() {
             }
         })
         .collect();
-    let bvh = Bvh::new(soup.clone());
-    assert_eq!(bvh.triangles().len(), soup.len());
     let mut rng = Pcg32::new(8, 0);
-    let (mut hits, mut rays) = (0, 0);
-    for _ in 0..3000 {
-        let o = Vec3::new(rng.f32(), rng.f32(), rng.f32()) * 14.0 - 2.0;
-        let d = (Vec3::new(rng.f32(), rng.f32(), rng.f32()) - 0.5).normalize();
-        let t_max = 9.0;
-        let all: Vec<(f32, &Triangle)> = soup
-            .iter()
-            .filter_map(|t| brute_hit(t, o, d).map(|h| (h, t)))
-            .filter(|h| h.0 > 0.0 && h.0 < t_max)
-            .collect();
-        let nearest = all.iter().min_by(|a, b| a.0.total_cmp(&b.0));
-        rays += 1;
-        match (nearest, bvh.closest(o, d, 0.0, t_max)) {
-            (None, None) => {}
-            (Some((t, tri)), Some(h)) => {
-                hits += 1;
-                assert!((t - h.t).abs() < 1e-4, "distance {t} vs BVH {}", h.t);
-                // Equal distances (within rounding) may come from two triangles; otherwise the
-                // very triangle must be found.
-                let found = bvh.triangle(h.triangle);
-                assert!(
-                    found == *tri
-                        || (brute_hit(found, o, d).expect("found is hit") - t).abs() < 1e-4
-                );
-            }
-            other => panic!("brute force and BVH disagree: {other:?}"),
-        }
-        assert_eq!(bvh.occluded(o, d, 0.0, t_max), nearest.is_some());
-        let expected = all.iter().filter(|h| h.1.object == 1).count();
-        let mut count = 0;
-        bvh.for_each_hit(o, d, 0.0, t_max, 1, &mut |_| count += 1);
-        assert_eq!(count, expected);
-    }
-    println!("{hits} of {rays} random rays hit the soup; all agree with brute force");
+    let rays: Vec<_> = (0..3000)
+        .map(|_| {
+            let o = Vec3::new(rng.f32(), rng.f32(), rng.f32()) * 14.0 - 2.0;
+            let d = (Vec3::new(rng.f32(), rng.f32(), rng.f32()) - 0.5).normalize();
+            (o, d, 0.0, 9.0)
+        })
+        .collect();
+    let hits = check_against_brute_force(&soup, &rays);
+    println!("{hits} of {} random rays hit the soup; all agree with brute force", rays.len());
     assert!(
-        hits > rays / 4,
-        "the test should exercise hits: {hits} of {rays}"
+        hits > rays.len() / 4,
+        "the test should exercise hits: {hits} of {}",
+        rays.len()
     );
+}
+
+/// Rays along the axes (direction components exactly zero) against triangles in axis planes
+/// (boxes of zero thickness), with segments that start past t = 0; and a stack of identical
+/// triangles, which no split separates (one leaf of many triangles).
+#[test]
+fn bvh_hits_match_brute_force_on_axis_aligned_rays_and_large_leaves() {
+    let mut rng = Pcg32::new(9, 0);
+    let mut flat = Vec::new();
+    for k in 0..600 {
+        let axis = k % 3;
+        let (a, b) = ((axis + 1) % 3, (axis + 2) % 3);
+        let mut c = Vec3::new(rng.f32(), rng.f32(), rng.f32()) * 8.0;
+        // Planes on a coarse grid, so rays start on some of them.
+        c[axis] = (c[axis] * 2.0).round() / 2.0;
+        let mut corner = |da: f32, db: f32| {
+            let mut p = c;
+            p[a] += da * (0.2 + rng.f32());
+            p[b] += db * (0.2 + rng.f32());
+            p
+        };
+        flat.push(Triangle {
+            p: [corner(0.0, 0.0), corner(1.0, 0.0), corner(0.0, 1.0)],
+            n: [Vec3::Y; 3],
+            object: (k % 2) as u32,
+        });
+    }
+    let rays: Vec<_> = (0..3000)
+        .map(|k| {
+            let mut o = Vec3::new(rng.f32(), rng.f32(), rng.f32()) * 9.0 - 0.5;
+            let axis = k % 3;
+            let mut d = Vec3::ZERO;
+            d[axis] = if k % 2 == 0 { 1.0 } else { -1.0 };
+            // Some origins on a grid plane of another axis: a zero direction component exactly
+            // on a box face.
+            if k % 5 == 0 {
+                let other = (axis + 1) % 3;
+                o[other] = (o[other] * 2.0).round() / 2.0;
+            }
+            let t_min = if k % 4 == 0 { rng.f32() * 3.0 } else { 0.0 };
+            (o, d, t_min, t_min + 1.0 + rng.f32() * 9.0)
+        })
+        .collect();
+    let hits = check_against_brute_force(&flat, &rays);
+    println!("{hits} of {} axis-aligned rays hit the flat soup", rays.len());
+    assert!(hits > rays.len() / 10, "{hits} of {}", rays.len());
+
+    let same = Triangle {
+        p: [Vec3::ZERO, Vec3::X, Vec3::Y],
+        n: [Vec3::Z; 3],
+        object: 0,
+    };
+    let mut stack = vec![same; 37];
+    stack.push(Triangle { object: 1, ..same });
+    let rays = [
+        (Vec3::new(0.2, 0.2, 1.0), -Vec3::Z, 0.0, 10.0),
+        (Vec3::new(0.2, 0.2, -1.0), Vec3::Z, 0.0, 10.0),
+        (Vec3::new(0.7, 0.7, 1.0), -Vec3::Z, 0.0, 10.0),
+        (Vec3::new(0.2, 0.2, 1.0), -Vec3::Z, 1.5, 10.0),
+    ];
+    assert_eq!(check_against_brute_force(&stack, &rays), 2);
 }
 
 /// Mean linear value over the image and channels.

@@ -2,11 +2,15 @@
 //! reference renderer's ray casts: closest hit (camera rays), any hit (shadow rays) and every hit
 //! of one object along a segment (the BSSRDF probe rays).
 //!
-//! Built top-down with a binned surface area heuristic (Wald 2007, "On fast construction of
-//! SAH-based bounding volume hierarchies"); nodes are stored depth-first with the left child
-//! directly after its parent, so a node needs only the index of its right child.
+//! Built top-down as a binary tree with a binned surface area heuristic (Wald 2007, "On fast
+//! construction of SAH-based bounding volume hierarchies"), then collapsed into a 4-wide tree
+//! whose nodes hold their children's boxes and whose leaves hold triangles in groups of four,
+//! both laid out one coordinate per SIMD vector, so that a ray tests four boxes or four
+//! triangles at once (Wald et al. 2008, "Getting rid of packets"; Dammertz et al. 2008,
+//! "Shallow bounding volume hierarchies for fast SIMD ray tracing of incoherent rays").
+//! Shadow rays stop at the first hit found; closest-hit rays visit children nearest first.
 
-use glam::Vec3;
+use glam::{Vec3, Vec4};
 
 /// A triangle in world space with what shading needs from it.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -38,6 +42,7 @@ pub struct Hit {
     pub v: f32,
 }
 
+/// A node of the binary hierarchy the builder makes; [`Bvh::new`] collapses it into [`Node4`]s.
 #[derive(Debug, Clone, Copy)]
 struct Node {
     lo: Vec3,
@@ -48,28 +53,55 @@ struct Node {
     count: u32,
 }
 
-/// What the ray-triangle test reads of a triangle, precomputed once (Moeller-Trumbore needs a
-/// vertex and two edges): 40 bytes instead of the 76 of a [`Triangle`], so the leaves a ray
-/// visits stay in cache.
+/// A node of the 4-wide hierarchy the rays traverse: the boxes of up to four children, one
+/// coordinate of all four per vector, so that one SIMD slab test (Wald et al. 2008, "Getting
+/// rid of packets") tests them all.
 #[derive(Debug, Clone, Copy)]
-struct Edges {
-    p0: Vec3,
-    e1: Vec3,
-    e2: Vec3,
-    object: u32,
+struct Node4 {
+    /// `bounds[0]` is the low corner, `bounds[1]` the high one, each as x, y, z of the 4 slots.
+    /// A ray enters a slab through the low plane where its direction is positive and through the
+    /// high one where it is negative ([`Ray4::far_plane`]), so an unused slot, with lo = +inf
+    /// and hi = -inf, is entered at +inf and left at -inf: every ray misses it.
+    bounds: [[Vec4; 3]; 2],
+    /// Interior child: its index in `nodes`; leaf: its first packet.
+    child: [u32; 4],
+    /// Leaf: number of packets (at least 1); interior child or unused slot: 0.
+    packets: [u32; 4],
+}
+
+/// Four triangles for the SIMD ray-triangle test (Moeller-Trumbore needs a vertex and two
+/// edges), one coordinate of all four per vector. A leaf's last packet is padded with
+/// zero-area lanes, which no ray hits.
+#[derive(Debug, Clone, Copy)]
+struct Packet {
+    p0: [Vec4; 3],
+    e1: [Vec4; 3],
+    e2: [Vec4; 3],
+    /// Index in `triangles` of each lane (`u32::MAX` for padding).
+    triangle: [u32; 4],
+    object: [u32; 4],
 }
 
 /// The hierarchy; triangles are reordered so every leaf refers to a contiguous range.
 #[derive(Debug, Clone)]
 pub struct Bvh {
-    nodes: Vec<Node>,
+    nodes: Vec<Node4>,
     triangles: Vec<Triangle>,
-    /// `triangles[i]`'s intersection data, same order.
-    edges: Vec<Edges>,
+    packets: Vec<Packet>,
 }
 
 const BINS: usize = 12;
 const MAX_LEAF: usize = 4;
+
+/// Pending entries of the traversal stack: at most 3 per level of the 4-wide hierarchy, whose
+/// depth is at most the binary one's (`MAX_DEPTH` levels, bounded in `build_node`), plus the 4 children
+/// of the node being expanded.
+const STACK: usize = 3 * MAX_DEPTH as usize + 4;
+
+/// Deepest level of the binary hierarchy: deeper nodes become leaves, however many triangles
+/// they hold (2^32 triangles would need no more levels with balanced splits), so that the
+/// traversal stack, filled anew for every ray, stays small.
+const MAX_DEPTH: u32 = 32;
 
 #[derive(Clone, Copy)]
 struct Aabb {
@@ -99,29 +131,113 @@ impl Aabb {
     }
 }
 
+/// A node or leaf waiting on the traversal stack, with the distance at which the ray enters it.
+#[derive(Clone, Copy)]
+struct Pending {
+    child: u32,
+    packets: u32,
+    near: f32,
+}
+
+/// A ray as the SIMD tests read it: every coordinate splatted over the four lanes.
+struct Ray4 {
+    origin: [Vec4; 3],
+    dir: [Vec4; 3],
+    /// Reciprocal direction for the slab test, of a direction whose zero components are replaced
+    /// by +-1e-20 (the sign kept), so that no 0 * inf makes a NaN; the change moves the ray by
+    /// 1e-20 of the distance travelled, far below rounding.
+    inv: [Vec4; 3],
+    /// Per axis, the index into [`Node4::bounds`] of the plane through which the ray leaves a
+    /// box: 1 (high) where the direction is positive, 0 (low) where it is negative.
+    far_plane: [usize; 3],
+}
+
+impl Ray4 {
+    fn new(origin: Vec3, dir: Vec3) -> Ray4 {
+        let safe = |d: f32| if d.abs() < 1e-20 { 1e-20f32.copysign(d) } else { d };
+        let axis = |k: usize| {
+            (
+                Vec4::splat(origin[k]),
+                Vec4::splat(dir[k]),
+                Vec4::splat(1.0 / safe(dir[k])),
+                usize::from(safe(dir[k]) > 0.0),
+            )
+        };
+        let (x, y, z) = (axis(0), axis(1), axis(2));
+        Ray4 {
+            origin: [x.0, y.0, z.0],
+            dir: [x.1, y.1, z.1],
+            inv: [x.2, y.2, z.2],
+            far_plane: [x.3, y.3, z.3],
+        }
+    }
+
+    /// The bit mask of the slots of `node` whose boxes the ray crosses within `[t_min, t_max]`,
+    /// and the entry distances.
+    #[inline(always)]
+    fn slabs(&self, node: &Node4, t_min: f32, t_max: f32) -> (u32, Vec4) {
+        let mut near = Vec4::splat(t_min);
+        let mut far = Vec4::splat(t_max);
+        for k in 0..3 {
+            let f = self.far_plane[k];
+            near = near.max((node.bounds[1 - f][k] - self.origin[k]) * self.inv[k]);
+            far = far.min((node.bounds[f][k] - self.origin[k]) * self.inv[k]);
+        }
+        (near.cmple(far).bitmask(), near)
+    }
+
+    /// Moeller-Trumbore on the four triangles of `pk` (double-sided), the operations in the
+    /// order of the scalar form (`dir x e2`, `s . p`, `s x e1`, ...), so each lane gives the
+    /// scalar test's distances and barycentrics: the bit mask of the lanes hit with `t` in
+    /// `(t_min, t_max)`, and `t`, `u`, `v` per lane.
+    #[inline(always)]
+    fn triangles(&self, pk: &Packet, t_min: f32, t_max: f32) -> (u32, Vec4, Vec4, Vec4) {
+        let [dx, dy, dz] = self.dir;
+        let [e1x, e1y, e1z] = pk.e1;
+        let [e2x, e2y, e2z] = pk.e2;
+        let px = dy * e2z - e2y * dz;
+        let py = dz * e2x - e2z * dx;
+        let pz = dx * e2y - e2x * dy;
+        let det = e1x * px + e1y * py + e1z * pz;
+        let inv_det = Vec4::ONE / det;
+        let sx = self.origin[0] - pk.p0[0];
+        let sy = self.origin[1] - pk.p0[1];
+        let sz = self.origin[2] - pk.p0[2];
+        let u = (sx * px + sy * py + sz * pz) * inv_det;
+        let qx = sy * e1z - e1y * sz;
+        let qy = sz * e1x - e1z * sx;
+        let qz = sx * e1y - e1x * sy;
+        let v = (dx * qx + dy * qy + dz * qz) * inv_det;
+        let t = (e2x * qx + e2y * qy + e2z * qz) * inv_det;
+        // Padding lanes have det = 0 and fail the first test; NaN fails every comparison.
+        let hit = det.abs().cmpge(Vec4::splat(1e-20))
+            & u.cmpge(Vec4::ZERO)
+            & u.cmple(Vec4::ONE)
+            & v.cmpge(Vec4::ZERO)
+            & (u + v).cmple(Vec4::ONE)
+            & t.cmpgt(Vec4::splat(t_min))
+            & t.cmplt(Vec4::splat(t_max));
+        (hit.bitmask(), t, u, v)
+    }
+}
+
 impl Bvh {
     /// Builds the hierarchy (the triangle order is not kept; use [`Bvh::triangle`] on hits).
     pub fn new(mut triangles: Vec<Triangle>) -> Bvh {
-        let mut nodes = Vec::with_capacity(2 * triangles.len() / MAX_LEAF + 1);
+        let mut binary = Vec::with_capacity(2 * triangles.len() / MAX_LEAF + 1);
+        let mut nodes = Vec::with_capacity(triangles.len() / MAX_LEAF + 1);
+        let mut packets = Vec::with_capacity(triangles.len() / MAX_LEAF + 1);
         if !triangles.is_empty() {
             let centroids: Vec<Vec3> = triangles.iter().map(Triangle::centroid).collect();
             let mut order: Vec<u32> = (0..triangles.len() as u32).collect();
-            build_node(&mut nodes, &triangles, &centroids, &mut order, 0, 0);
+            build_node(&mut binary, &triangles, &centroids, &mut order, 0, 0);
             triangles = order.iter().map(|&i| triangles[i as usize]).collect();
+            collapse(&binary, 0, &triangles, &mut nodes, &mut packets);
         }
-        let edges = triangles
-            .iter()
-            .map(|t| Edges {
-                p0: t.p[0],
-                e1: t.p[1] - t.p[0],
-                e2: t.p[2] - t.p[0],
-                object: t.object,
-            })
-            .collect();
         Bvh {
             nodes,
             triangles,
-            edges,
+            packets,
         }
     }
 
@@ -137,18 +253,19 @@ impl Bvh {
     pub fn closest(&self, origin: Vec3, dir: Vec3, t_min: f32, t_max: f32) -> Option<Hit> {
         let mut best: Option<Hit> = None;
         let mut t_far = t_max;
-        self.traverse(origin, dir, t_min, &mut t_far, |_, hit| {
+        self.traverse::<true>(origin, dir, t_min, &mut t_far, |_, hit| {
             best = Some(hit);
             Visit::Shrink
         });
         best
     }
 
-    /// Whether anything lies on the open segment `origin + t dir`, `t` in `(t_min, t_max)`.
+    /// Whether anything lies on the open segment `origin + t dir`, `t` in `(t_min, t_max)`:
+    /// stops at the first hit found, whatever its distance.
     pub fn occluded(&self, origin: Vec3, dir: Vec3, t_min: f32, t_max: f32) -> bool {
         let mut hit = false;
         let mut t_far = t_max;
-        self.traverse(origin, dir, t_min, &mut t_far, |_, _| {
+        self.traverse::<false>(origin, dir, t_min, &mut t_far, |_, _| {
             hit = true;
             Visit::Stop
         });
@@ -167,7 +284,7 @@ impl Bvh {
         mut f: impl FnMut(Hit),
     ) {
         let mut t_far = t_max;
-        self.traverse(origin, dir, t_min, &mut t_far, |hit_object, hit| {
+        self.traverse::<false>(origin, dir, t_min, &mut t_far, |hit_object, hit| {
             if hit_object == object {
                 f(hit);
             }
@@ -175,7 +292,11 @@ impl Bvh {
         });
     }
 
-    fn traverse(
+    /// Visits the leaves the ray reaches within `(t_min, t_far)`, calling `on_hit` for each
+    /// triangle hit; `Visit::Shrink` makes the hit's distance the new `t_far`. With `ORDERED`
+    /// the children of a node are visited nearest first, so a closest-hit query shrinks `t_far`
+    /// early and skips far boxes; queries that do not shrink it save the sort.
+    fn traverse<const ORDERED: bool>(
         &self,
         origin: Vec3,
         dir: Vec3,
@@ -186,71 +307,67 @@ impl Bvh {
         if self.nodes.is_empty() {
             return;
         }
-        // IEEE division gives +-inf for zero components, which the slab test handles.
-        let inv = Vec3::ONE / dir;
-        let Some(root_near) = slab(&self.nodes[0], origin, inv, t_min, *t_far) else {
-            return;
-        };
-        // Pending nodes with the distance at which the ray enters their box; the nearer child
-        // is visited first, so a closest-hit query shrinks `t_far` early and skips far boxes.
-        let mut stack = [(0u32, 0.0f32); 64];
-        stack[0] = (0, root_near);
+        let ray = Ray4::new(origin, dir);
+        // A constant fill compiles to one memset; the root entry is written after it.
+        let mut stack = [Pending {
+            child: 0,
+            packets: 0,
+            near: 0.0,
+        }; STACK];
+        stack[0].near = t_min;
         let mut top = 1;
         while top > 0 {
             top -= 1;
-            let (index, near) = stack[top];
-            if near > *t_far {
+            let entry = stack[top];
+            if entry.near > *t_far {
                 continue;
             }
-            let node = &self.nodes[index as usize];
-            if node.count > 0 {
-                let first = node.index as usize;
-                for i in first..first + node.count as usize {
-                    let tri = &self.edges[i];
-                    if let Some((t, u, v)) = intersect(tri, origin, dir)
-                        && t > t_min
-                        && t < *t_far
-                    {
+            if entry.packets > 0 {
+                let first = entry.child as usize;
+                for pk in &self.packets[first..first + entry.packets as usize] {
+                    let (mut lanes, t, u, v) = ray.triangles(pk, t_min, *t_far);
+                    while lanes != 0 {
+                        let k = lanes.trailing_zeros() as usize;
+                        lanes &= lanes - 1;
+                        // An earlier lane may have shrunk t_far.
+                        if t[k] >= *t_far {
+                            continue;
+                        }
                         let hit = Hit {
-                            t,
-                            triangle: i as u32,
-                            u,
-                            v,
+                            t: t[k],
+                            triangle: pk.triangle[k],
+                            u: u[k],
+                            v: v[k],
                         };
-                        match on_hit(tri.object, hit) {
+                        match on_hit(pk.object[k], hit) {
                             Visit::Continue => {}
-                            Visit::Shrink => *t_far = t,
+                            Visit::Shrink => *t_far = t[k],
                             Visit::Stop => return,
                         }
                     }
                 }
-            } else {
-                let (left, right) = (index + 1, node.index);
-                let hit_left = slab(&self.nodes[left as usize], origin, inv, t_min, *t_far);
-                let hit_right = slab(&self.nodes[right as usize], origin, inv, t_min, *t_far);
-                // Depth is bounded by the split recursion (at most 60 levels, see `build_node`),
-                // and each level leaves at most one pending node.
-                match (hit_left, hit_right) {
-                    (Some(l), Some(r)) => {
-                        let (first, second) = if l <= r {
-                            ((left, l), (right, r))
-                        } else {
-                            ((right, r), (left, l))
-                        };
-                        stack[top] = second;
-                        stack[top + 1] = first;
-                        top += 2;
+                continue;
+            }
+            let node = &self.nodes[entry.child as usize];
+            let (mut slots, near) = ray.slabs(node, t_min, *t_far);
+            let base = top;
+            while slots != 0 {
+                let k = slots.trailing_zeros() as usize;
+                slots &= slots - 1;
+                let mut at = top;
+                if ORDERED {
+                    // Insertion by decreasing entry distance: the nearest child ends on top.
+                    while at > base && stack[at - 1].near < near[k] {
+                        stack[at] = stack[at - 1];
+                        at -= 1;
                     }
-                    (Some(l), None) => {
-                        stack[top] = (left, l);
-                        top += 1;
-                    }
-                    (None, Some(r)) => {
-                        stack[top] = (right, r);
-                        top += 1;
-                    }
-                    (None, None) => {}
                 }
+                stack[at] = Pending {
+                    child: node.child[k],
+                    packets: node.packets[k],
+                    near: near[k],
+                };
+                top += 1;
             }
         }
     }
@@ -262,37 +379,91 @@ enum Visit {
     Stop,
 }
 
-/// The distance at which the ray enters the node's box within `[t_min, t_max]`, if it does.
-fn slab(node: &Node, origin: Vec3, inv: Vec3, t_min: f32, t_max: f32) -> Option<f32> {
-    let t0 = (node.lo - origin) * inv;
-    let t1 = (node.hi - origin) * inv;
-    // min/max of glam ignore NaN the way we need: 0 * inf = NaN only for a zero-extent slab
-    // exactly at the origin, and then the other component is kept.
-    let near = t0.min(t1).max_element().max(t_min);
-    let far = t0.max(t1).min_element().min(t_max);
-    (near <= far).then_some(near)
+/// Appends to `nodes` the 4-wide node of the binary subtree at `index` (and, depth first, its
+/// descendants), and to `packets` its leaves' triangles; returns the node's index. The slots
+/// start as the binary node's two children; the interior slot of largest surface area is
+/// replaced by its own two children until there are four (or only leaves).
+fn collapse(
+    binary: &[Node],
+    index: usize,
+    triangles: &[Triangle],
+    nodes: &mut Vec<Node4>,
+    packets: &mut Vec<Packet>,
+) -> u32 {
+    let node = &binary[index];
+    let mut slots: Vec<usize> = if node.count > 0 {
+        vec![index]
+    } else {
+        vec![index + 1, node.index as usize]
+    };
+    while slots.len() < 4 {
+        let area = |i: usize| {
+            Aabb {
+                lo: binary[i].lo,
+                hi: binary[i].hi,
+            }
+            .area()
+        };
+        let Some(widest) = (0..slots.len())
+            .filter(|&k| binary[slots[k]].count == 0)
+            .max_by(|&a, &b| area(slots[a]).total_cmp(&area(slots[b])))
+        else {
+            break;
+        };
+        let open = slots[widest];
+        slots[widest] = open + 1;
+        slots.push(binary[open].index as usize);
+    }
+    let me = nodes.len();
+    nodes.push(Node4 {
+        bounds: [
+            [Vec4::splat(f32::INFINITY); 3],
+            [Vec4::splat(f32::NEG_INFINITY); 3],
+        ],
+        child: [0; 4],
+        packets: [0; 4],
+    });
+    for (k, &slot) in slots.iter().enumerate() {
+        let b = &binary[slot];
+        for axis in 0..3 {
+            nodes[me].bounds[0][axis][k] = b.lo[axis];
+            nodes[me].bounds[1][axis][k] = b.hi[axis];
+        }
+        if b.count > 0 {
+            nodes[me].child[k] = packets.len() as u32;
+            let range = b.index as usize..(b.index + b.count) as usize;
+            for chunk in range.collect::<Vec<_>>().chunks(4) {
+                packets.push(packet(triangles, chunk));
+            }
+            nodes[me].packets[k] = (packets.len() as u32) - nodes[me].child[k];
+        } else {
+            nodes[me].child[k] = collapse(binary, slot, triangles, nodes, packets);
+        }
+    }
+    me as u32
 }
 
-/// Moller-Trumbore ray/triangle intersection (double-sided): (t, u, v).
-fn intersect(tri: &Edges, origin: Vec3, dir: Vec3) -> Option<(f32, f32, f32)> {
-    let (e1, e2) = (tri.e1, tri.e2);
-    let p = dir.cross(e2);
-    let det = e1.dot(p);
-    if det.abs() < 1e-20 {
-        return None;
+/// The packet of up to four triangles (by index), padded with zero-area lanes.
+fn packet(triangles: &[Triangle], lanes: &[usize]) -> Packet {
+    let mut pk = Packet {
+        p0: [Vec4::ZERO; 3],
+        e1: [Vec4::ZERO; 3],
+        e2: [Vec4::ZERO; 3],
+        triangle: [u32::MAX; 4],
+        object: [u32::MAX; 4],
+    };
+    for (k, &i) in lanes.iter().enumerate() {
+        let t = &triangles[i];
+        let (e1, e2) = (t.p[1] - t.p[0], t.p[2] - t.p[0]);
+        for axis in 0..3 {
+            pk.p0[axis][k] = t.p[0][axis];
+            pk.e1[axis][k] = e1[axis];
+            pk.e2[axis][k] = e2[axis];
+        }
+        pk.triangle[k] = i as u32;
+        pk.object[k] = t.object;
     }
-    let inv_det = 1.0 / det;
-    let s = origin - tri.p0;
-    let u = s.dot(p) * inv_det;
-    if !(0.0..=1.0).contains(&u) {
-        return None;
-    }
-    let q = s.cross(e1);
-    let v = dir.dot(q) * inv_det;
-    if v < 0.0 || u + v > 1.0 {
-        return None;
-    }
-    Some((e2.dot(q) * inv_det, u, v))
+    pk
 }
 
 fn build_node(
@@ -318,8 +489,8 @@ fn build_node(
         index: first,
         count: order.len() as u32,
     });
-    // The traversal stack holds at most one pending node per level, plus one.
-    if order.len() <= MAX_LEAF || depth >= 60 {
+    // Bounding the depth bounds the traversal stack (`STACK`).
+    if order.len() <= MAX_LEAF || depth >= MAX_DEPTH {
         return;
     }
     let extent = cbounds.hi - cbounds.lo;
