@@ -12,16 +12,18 @@
 //! ```
 //!
 //! over the whole surface of the object `x_o` belongs to (light does not scatter from one object
-//! into another), estimated without bias by probe-ray sampling of `x_i` (see [`Reference::subsurface`]).
+//! into another), estimated without bias by sampling `x_i` with probe rays through the object or
+//! with rays from a directional light, combined by multiple importance sampling (`subsurface`).
 //! Unlike the real-time method there is no light-map resolution, no disk truncation, no
 //! radiance-map directions and no depth bias: every `x_i` of the object can be chosen, and its
 //! visibility from each light is an exact ray cast.
 
 pub mod bvh;
 pub mod sampling;
+mod subsurface;
 
 use crate::bssrdf::{self, MaterialRaw};
-use crate::extract::{FrameData, ObjectKind};
+use crate::extract::{FrameData, LightData, ObjectKind};
 use crate::rng::Pcg32;
 use crate::shading;
 use crate::world::Assets;
@@ -36,7 +38,8 @@ use std::time::Instant;
 /// How much work a reference render does.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct ReferenceOptions {
-    /// Camera samples per pixel; each takes one subsurface sample per translucent hit.
+    /// Camera samples per pixel; each takes 8 entry-point samples per translucent hit (the
+    /// subsurface module's `SAMPLES`).
     pub spp: u32,
     /// Seed of every random number (the same seed gives the same image on any thread count).
     pub seed: u64,
@@ -138,18 +141,6 @@ pub fn parallel_image(
     image
 }
 
-/// Probabilities of the three probe axes: the normal at `x_o`, then its tangent and bitangent
-/// (pbrt-v3's `SeparableBSSRDF::Sample_Sp`): the normal axis finds the nearby surface of a
-/// gently curved object, the tangent axes find it where the surface bends away.
-const AXIS_PROBABILITY: [f32; 3] = [0.5, 0.25, 0.25];
-
-/// Hits farther than this many scattering ranges (of the longest channel) from `x_o` are kept
-/// with a probability that falls like `S_d` itself (Russian roulette, unbiased).
-const ROULETTE_RANGES: f32 = 4.0;
-
-/// Smallest survival probability of Russian roulette (bounds the weight of a survivor).
-const ROULETTE_FLOOR: f32 = 1e-3;
-
 struct Medium {
     raw: MaterialRaw,
     eta: f32,
@@ -170,6 +161,9 @@ struct Object {
     /// Bounding sphere, so a probe line can be made to cross the whole object.
     centre: Vec3,
     radius: f32,
+    /// Whether the mesh is closed (every edge shared by two triangles): then the first surface
+    /// a light's ray meets faces the light.
+    closed: bool,
 }
 
 /// A surface point found by a ray.
@@ -211,6 +205,12 @@ pub struct Reference<'a> {
     /// Ray offset along the geometric normal, relative to the scene's size, so that a shadow
     /// or probe ray does not hit the triangle it starts on.
     eps: f32,
+    /// Index in `frame.lights` and unit direction towards the light of every directional light:
+    /// the lights whose rays sample entry points.
+    directional: Vec<(usize, Vec3)>,
+    /// A sphere around every triangle, from which rays of a directional light start.
+    scene_centre: Vec3,
+    scene_radius: f32,
 }
 
 impl<'a> Reference<'a> {
@@ -218,6 +218,7 @@ impl<'a> Reference<'a> {
         let mut triangles = Vec::new();
         let mut objects = Vec::new();
         let mut scene_extent = 0.0f32;
+        let mut scene_box = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
         for (id, o) in frame.objects.iter().enumerate() {
             let mesh = &assets.meshes[o.mesh.0];
             let normal_matrix = o.model.inverse().transpose();
@@ -242,6 +243,7 @@ impl<'a> Reference<'a> {
             }
             scene_extent = scene_extent.max(lo.abs().max(hi.abs()).max_element());
             scene_extent = scene_extent.max((hi - lo).max_element());
+            scene_box = (scene_box.0.min(lo), scene_box.1.max(hi));
             for t in &mesh.indices {
                 let [a, b, c] = t.map(|i| i as usize);
                 triangles.push(Triangle {
@@ -277,14 +279,34 @@ impl<'a> Reference<'a> {
                 surface,
                 centre,
                 radius: (hi - lo).length() * 0.5,
+                closed: assets.topology.get(o.mesh.0).is_some_and(|t| t.is_closed()),
             });
         }
+        let eps = 2e-5 * scene_extent.max(1e-6);
+        let directional = frame
+            .lights
+            .iter()
+            .enumerate()
+            .filter_map(|(i, l)| match l {
+                LightData::Directional(d) => Some((i, d.direction)),
+                LightData::Point(_) => None,
+            })
+            .collect();
+        let (scene_centre, scene_radius) = if triangles.is_empty() {
+            (Vec3::ZERO, 0.0)
+        } else {
+            let (lo, hi) = scene_box;
+            ((lo + hi) * 0.5, (hi - lo).length() * 0.5 + eps)
+        };
         Reference {
             frame,
             bvh: Bvh::new(triangles),
             objects,
             model: frame.settings.model,
-            eps: 2e-5 * scene_extent.max(1e-6),
+            eps,
+            directional,
+            scene_centre,
+            scene_radius,
         }
     }
 
@@ -351,107 +373,6 @@ impl<'a> Reference<'a> {
                 specular + t_o * self.subsurface(&sp, m, rng, evaluations)
             }
         }
-    }
-
-    /// One-sample, unbiased estimate of the subsurface integral at `x_o` (without the exit
-    /// Fresnel factor): sum over lights of the integral over the object's surface of
-    /// `S_d(x_i, w_l; x_o) T(eta, n_i.w_l) E (n_i.w_l) V dA_i`.
-    ///
-    /// Probe-ray sampling (pbrt-v3, `SeparableBSSRDF::Sample_Sp`): pick an axis among the
-    /// normal, tangent and bitangent at `x_o` and a colour channel, draw a point on the plane
-    /// through `x_o` perpendicular to the axis at an exponentially distributed radius (area pdf
-    /// `sigma e^(-sigma r) / (2 pi r)`, METHOD.md section 5), and intersect the line through it
-    /// along the axis with the object. Every hit is used, weighted by the density with which
-    /// this whole procedure produces a point there: for axis `a` the line density maps to
-    /// surface density by `|n_g . a|`, so
-    ///
-    /// ```text
-    /// q(x_i) = sum_axes P_a |n_g . a| (1/3) sum_channels sigma_c e^(-sigma_c r_a) / (2 pi r_a)
-    /// ```
-    ///
-    /// with `r_a` the distance from `x_o` to `x_i` projected on that axis's plane. Then
-    /// `E[sum_hits f / q] = Integral f dA` exactly (a one-sample MIS estimator with balance
-    /// weights over axes and channels), and no point of the surface has zero density.
-    fn subsurface(
-        &self,
-        xo: &SurfacePoint,
-        m: &Medium,
-        rng: &mut Pcg32,
-        evaluations: &mut u64,
-    ) -> Vec3 {
-        let (t, b) = sampling::basis(xo.shading);
-        let axes = [xo.shading, t, b];
-        let u = rng.f32();
-        let a = if u < AXIS_PROBABILITY[0] {
-            0
-        } else if u < AXIS_PROBABILITY[0] + AXIS_PROBABILITY[1] {
-            1
-        } else {
-            2
-        };
-        let channel = ((rng.f32() * 3.0) as usize).min(2);
-        let r = sampling::sample_exponential(m.sigma[channel], rng.f32());
-        let phi = 2.0 * std::f32::consts::PI * rng.f32();
-        let (p1, p2) = (axes[(a + 1) % 3], axes[(a + 2) % 3]);
-        let on_plane = xo.x + r * (phi.cos() * p1 + phi.sin() * p2);
-        let object = &self.objects[xo.object as usize];
-        // The line `on_plane + s axis` meets the object only inside its bounding sphere:
-        // `s` in [s_lo, s_hi]. A line that misses the sphere finds no surface.
-        let axis = axes[a];
-        let from_centre = on_plane - object.centre;
-        let along = from_centre.dot(axis);
-        let off_axis2 = from_centre.length_squared() - along * along;
-        let reach2 = (object.radius + self.eps).powi(2);
-        if off_axis2 > reach2 {
-            return Vec3::ZERO;
-        }
-        let chord = (reach2 - off_axis2).sqrt();
-        let (s_lo, s_hi) = (-along - chord, -along + chord);
-        let start = on_plane + axis * s_lo;
-        let mut sum = Vec3::ZERO;
-        self.bvh
-            .for_each_hit(start, axis, 0.0, s_hi - s_lo, xo.object, |h| {
-                let xi = self.surface_point(&h);
-                let d = xi.x - xo.x;
-                let dist = d.length();
-                let keep = (-(dist * m.sigma_min - ROULETTE_RANGES).max(0.0))
-                    .exp()
-                    .max(ROULETTE_FLOOR);
-                if keep < 1.0 && rng.f32() >= keep {
-                    return;
-                }
-                let mut q = 0.0;
-                for (k, axis) in axes.iter().enumerate() {
-                    let rk = d.reject_from_normalized(*axis).length();
-                    let radial: f32 = m
-                        .sigma
-                        .iter()
-                        .map(|&s| sampling::exponential_area_pdf(s, rk))
-                        .sum::<f32>()
-                        / 3.0;
-                    q += AXIS_PROBABILITY[k] * xi.geometric.dot(*axis).abs() * radial;
-                }
-                // q is positive for any point a probe can produce; NaN or 0 only from rounding.
-                if q.is_nan() || q <= 0.0 {
-                    return;
-                }
-                let mut f = Vec3::ZERO;
-                for light in &self.frame.lights {
-                    let (wl, e, dist_l) = shading::incident(light, xi.x);
-                    // The area measure's cosine is the triangle's (like the light map's projection
-                    // in the real-time method); Fresnel and S_d see the shading normal.
-                    let cos = xi.geometric.dot(wl);
-                    if cos <= 0.0 || !self.visible(&xi, wl, dist_l) {
-                        continue;
-                    }
-                    *evaluations += 1;
-                    let sd = bssrdf::sd(self.model, &m.raw, xi.x, xi.shading, wl, xo.x, xo.shading);
-                    let t_i = bssrdf::fresnel_t(xi.shading.dot(wl).clamp(0.0, 1.0), m.eta);
-                    f += sd * e * (t_i * cos);
-                }
-                sum += f / (q * keep);
-            });
-        sum
     }
 
     /// Direct light reflected by a Lambertian surface of `albedo` at `seen` (normals facing the
