@@ -13,6 +13,8 @@ use std::fmt::Write;
 pub const MEMORY_TARGET_MIB: f64 = 64.0;
 /// The speed-up target at equal quality.
 pub const SPEEDUP_TARGET: f64 = 1000.0;
+/// The reference renderer's S_d rate as a fraction of the bare directional rate (issue 16).
+pub const EVALUATION_RATIO_TARGET: f64 = 0.2;
 /// R^2 above which a fit counts as linear.
 pub const LINEAR_R2: f64 = 0.98;
 
@@ -326,8 +328,10 @@ pub fn markdown(r: &Results) -> String {
     if let Some((_, sp)) = &r.speedup {
         let _ = writeln!(
             w,
-            "- CPU reference renderer: {:.2} M BSSRDF evaluations/s ({} threads, the truth render of the speed-up below)",
+            "- CPU reference renderer: {:.2} M S_d evaluations/s (the truth render of the speed-up below); bare directional S_d on its material: {:.2} M/s; reference / bare: {:.1} % ({} threads, both in this run; an S_d evaluation is one (x_i, x_o) pair for the three channels)",
             sp.cpu_evaluations_per_second / 1e6,
+            sp.bare_evaluations_per_second / 1e6,
+            100.0 * sp.evaluation_ratio(),
             rayon::current_num_threads()
         );
     }
@@ -464,6 +468,19 @@ pub fn targets(r: &Results) -> Vec<String> {
             }
         )),
         None => t.push("Speed-up: not measured (--skip-speedup).".into()),
+    }
+    if let Some((_, sp)) = &r.speedup {
+        let ratio = sp.evaluation_ratio();
+        t.push(format!(
+            "Reference renderer's S_d rate >= {:.0} % of the bare directional rate: {:.1} %: {}.",
+            100.0 * EVALUATION_RATIO_TARGET,
+            100.0 * ratio,
+            if ratio >= EVALUATION_RATIO_TARGET {
+                "met".to_string()
+            } else {
+                format!("MISSED by a factor {:.1}", EVALUATION_RATIO_TARGET / ratio)
+            }
+        ));
     }
     t
 }
@@ -629,10 +646,12 @@ pub fn json(r: &Results) -> String {
                 .join(",")
         };
         format!(
-            "{{\"truth_spp\":{},\"truth_seconds\":{},\"cpu_evaluations_per_second\":{},\"realtime\":[{}],\"reference\":[{}],\"final_flip\":{},\"converged_frames\":{},\"converged_seconds\":{},\"reference_seconds\":{},\"bound\":{},\"ratio\":{}}}",
+            "{{\"truth_spp\":{},\"truth_seconds\":{},\"cpu_evaluations_per_second\":{},\"bare_evaluations_per_second\":{},\"evaluation_ratio\":{},\"realtime\":[{}],\"reference\":[{}],\"final_flip\":{},\"converged_frames\":{},\"converged_seconds\":{},\"reference_seconds\":{},\"bound\":{},\"ratio\":{}}}",
             sp.truth_spp,
             json_num(Some(sp.truth_seconds)),
             json_num(Some(sp.cpu_evaluations_per_second)),
+            json_num(Some(sp.bare_evaluations_per_second)),
+            json_num(Some(sp.evaluation_ratio())),
             curve(&sp.realtime),
             curve(&sp.reference),
             json_num(Some(sp.final_flip as f64)),

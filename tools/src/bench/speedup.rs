@@ -12,8 +12,18 @@
 //!    interpolated between the two spp that bracket it (log time against log error).
 //!
 //! The ratio of the two times is the speed-up at equal quality.
+//!
+//! Beside it, in the same run: the reference renderer's rate of S_d evaluations (of the truth
+//! render) and the bare rate of the directional dipole on the same material and thread count
+//! ([`bare_rate`], what `lucent bssrdf MATERIAL --bench` prints). An S_d evaluation is one
+//! (x_i, x_o) pair evaluated for the three channels in both; the reference renderer's also
+//! carries the ray that found x_i (a light's or a probe's) and, for a probe's, the shadow ray
+//! that found it lit.
 
 use super::stats::fit_line;
+use glam::Vec3;
+use lucent_engine::bssrdf::{self, MaterialRaw};
+use lucent_engine::extract::ObjectKind;
 use lucent_engine::gpu::context::GpuContext;
 use lucent_engine::gpu::headless;
 use lucent_engine::gpu::renderer::Renderer;
@@ -23,6 +33,7 @@ use lucent_engine::tonemap::tonemap_image;
 use lucent_engine::world::Scene;
 use lucent_formats::image::{HdrImage, LdrImage};
 use std::ops::ControlFlow;
+use std::time::Instant;
 
 /// How much work the comparison does.
 #[derive(Debug, Clone)]
@@ -56,6 +67,9 @@ pub struct Speedup {
     pub truth_seconds: f64,
     /// CPU reference BSSRDF evaluations per second (the truth render's).
     pub cpu_evaluations_per_second: f64,
+    /// Bare directional S_d evaluations per second on the scene's first translucent material,
+    /// with as many threads, measured right after the truth render.
+    pub bare_evaluations_per_second: f64,
     /// (frames, seconds, mean FLIP) of the real-time renderer.
     pub realtime: Vec<(u32, f64, f32)>,
     pub final_flip: f32,
@@ -72,6 +86,63 @@ impl Speedup {
     pub fn ratio(&self) -> f64 {
         self.reference_seconds / self.converged_seconds.max(1e-9)
     }
+
+    /// The reference renderer's S_d rate as a fraction of the bare rate.
+    pub fn evaluation_ratio(&self) -> f64 {
+        self.cpu_evaluations_per_second / self.bare_evaluations_per_second.max(1e-9)
+    }
+}
+
+/// Number of (x_o, w_i) pairs of a bare S_d measurement.
+pub const BARE_CASES: usize = 1 << 20;
+
+/// The pairs of the bare S_d measurement, the same on every run: `x_i` at the origin, `x_o`
+/// uniform on the square of 8 scattering ranges a side around it on the plane z = 0 (both
+/// normals +z), `w_i` uniform over the upper hemisphere.
+pub fn bare_cases(raw: &MaterialRaw, n: usize) -> Vec<(Vec3, Vec3)> {
+    let range = 4.0 / bssrdf::sampling_sigma(raw);
+    let mut state = 0x2545_F491_4F6C_DD1Du64;
+    // xorshift64: any fixed sequence of uniform numbers does here.
+    let mut next = || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 40) as f32 / (1u64 << 24) as f32
+    };
+    (0..n)
+        .map(|_| {
+            let xo = Vec3::new(next() * 2.0 - 1.0, next() * 2.0 - 1.0, 0.0) * range;
+            let phi = next() * std::f32::consts::TAU;
+            let ct = next();
+            let st = (1.0 - ct * ct).sqrt();
+            (xo, Vec3::new(st * phi.cos(), st * phi.sin(), ct))
+        })
+        .collect()
+}
+
+/// Evaluations per second of `sd` over `cases`: on one thread, and on every thread of rayon's
+/// pool. Each call is one S_d evaluation (one pair, three channels).
+pub fn bare_rate(cases: &[(Vec3, Vec3)], sd: &(dyn Fn(&(Vec3, Vec3)) -> Vec3 + Sync)) -> (f64, f64) {
+    use rayon::prelude::*;
+    let n = cases.len() as f64;
+    let t = Instant::now();
+    let s1: f32 = cases.iter().map(|c| sd(c).x).sum();
+    let single = n / t.elapsed().as_secs_f64();
+    let t = Instant::now();
+    let s2: f32 = cases.par_iter().map(|c| sd(c).x).sum();
+    let multi = n / t.elapsed().as_secs_f64();
+    std::hint::black_box((s1, s2));
+    (single, multi)
+}
+
+/// The bare directional S_d rate on every thread for `raw`.
+pub fn bare_directional_rate(raw: &MaterialRaw) -> f64 {
+    let cases = bare_cases(raw, BARE_CASES);
+    let n = Vec3::Z;
+    bare_rate(&cases, &|c| {
+        bssrdf::sd_directional(raw, Vec3::ZERO, n, c.1, c.0, n)
+    })
+    .1
 }
 
 fn display(scene: &Scene, hdr: &HdrImage) -> LdrImage {
@@ -105,6 +176,14 @@ pub fn run(
         &|_, _| {},
     );
     let truth = display(scene, &truth_hdr);
+    let bare_evaluations_per_second = frame
+        .objects
+        .iter()
+        .find_map(|o| match &o.kind {
+            ObjectKind::Translucent { material, .. } => Some(MaterialRaw::new(&material.medium)),
+            ObjectKind::Opaque(_) => None,
+        })
+        .map_or(0.0, |raw| bare_directional_rate(&raw));
 
     progress(format!("real-time renderer, {} frames", plan.frames));
     let mut renderer = Renderer::new(ctx, scene)?;
@@ -148,6 +227,7 @@ pub fn run(
         truth_spp: plan.truth_spp,
         truth_seconds: truth_stats.seconds,
         cpu_evaluations_per_second: truth_stats.bssrdf_evaluations_per_second(),
+        bare_evaluations_per_second,
         realtime,
         final_flip,
         converged_frames,

@@ -639,25 +639,9 @@ fn plot_comparison(
 /// CPU (and GPU, when there is one) evaluations per second of both models on random pairs of
 /// points within a few scattering ranges on a plane.
 pub fn bench(raw: &MaterialRaw) -> anyhow::Result<()> {
-    use rayon::prelude::*;
-    let n = 1 << 20;
-    let range = 4.0 / bssrdf::sampling_sigma(raw);
-    let mut state = 0x2545_F491_4F6C_DD1Du64;
-    let mut next = || {
-        state ^= state << 13;
-        state ^= state >> 7;
-        state ^= state << 17;
-        (state >> 40) as f32 / (1u64 << 24) as f32
-    };
-    let cases: Vec<(Vec3, Vec3)> = (0..n)
-        .map(|_| {
-            let xo = Vec3::new(next() * 2.0 - 1.0, next() * 2.0 - 1.0, 0.0) * range;
-            let phi = next() * std::f32::consts::TAU;
-            let ct = next();
-            let st = (1.0 - ct * ct).sqrt();
-            (xo, Vec3::new(st * phi.cos(), st * phi.sin(), ct))
-        })
-        .collect();
+    use crate::bench::speedup::{BARE_CASES, bare_cases, bare_rate};
+    let n = BARE_CASES;
+    let cases = bare_cases(raw, n);
     let n_ = Vec3::Z;
     let dd = |c: &(Vec3, Vec3)| bssrdf::sd_directional(raw, Vec3::ZERO, n_, c.1, c.0, n_);
     let sd = |c: &(Vec3, Vec3)| bssrdf::sd_standard(raw, Vec3::ZERO, c.0);
@@ -677,13 +661,7 @@ pub fn bench(raw: &MaterialRaw) -> anyhow::Result<()> {
         ),
         ("standard", &sd),
     ] {
-        let t = Instant::now();
-        let s1: f32 = cases.iter().map(|c| f(c).x).sum();
-        let single = n as f64 / t.elapsed().as_secs_f64();
-        let t = Instant::now();
-        let s2: f32 = cases.par_iter().map(|c| f(c).x).sum();
-        let multi = n as f64 / t.elapsed().as_secs_f64();
-        std::hint::black_box((s1, s2));
+        let (single, multi) = bare_rate(&cases, f);
         println!(
             "  {label:<12} {:>8.2} M evaluations/s (1 thread)  {:>8.2} M evaluations/s ({threads} threads)",
             single / 1e6,
