@@ -229,3 +229,57 @@ fn debug_views_keep_their_layer_inside_the_renderer() {
     assert_eq!(light.source, (s.light_size, s.light_size));
     assert_eq!(shown(View::RadianceMap(2)).view, View::RadianceMap(2));
 }
+
+/// An 8-bit sRGB target (what window surfaces offer): the host's texels are the linear
+/// radiance clamped to [0, 1] and sRGB-encoded on write (IEC 61966-2-1), to 8-bit rounding.
+#[test]
+fn encode_into_an_srgb_target_encodes_the_clamped_radiance() {
+    let ctx = super::test_context();
+    let scene = scene();
+    let frame = crate::extract::extract(&scene);
+    let mut own = Renderer::new(ctx, &scene).expect("renderer");
+    let options = RendererOptions {
+        target_format: wgpu::TextureFormat::Rgba8UnormSrgb,
+    };
+    let mut host = Renderer::with_options(ctx, &scene, options).expect("an sRGB target is taken");
+    let colour = target(ctx, options.target_format, SIZE);
+    let depth = target(ctx, DEPTH, SIZE);
+    own.render_frame(ctx, &frame).expect("frame");
+    let mut encoder = ctx.device.create_command_encoder(&Default::default());
+    host.encode(
+        ctx,
+        &mut encoder,
+        &frame,
+        &colour.create_view(&Default::default()),
+        &depth.create_view(&Default::default()),
+    )
+    .expect("the host's targets fit");
+    ctx.queue.submit([encoder.finish()]);
+    let srgb = |linear: f32| {
+        let c = linear.clamp(0.0, 1.0);
+        if c <= 0.003_130_8 {
+            12.92 * c
+        } else {
+            1.055 * c.powf(1.0 / 2.4) - 0.055
+        }
+    };
+    let got = read(ctx, &colour, 4);
+    let want = own.read_hdr(ctx);
+    let mut bright = 0;
+    for (i, p) in want.pixels.iter().enumerate() {
+        for c in 0..3 {
+            let expected = 255.0 * srgb(p[c]);
+            let g = got[4 * i + c] as f32;
+            assert!(
+                (g - expected).abs() <= 1.0,
+                "pixel {i} channel {c}: host texel {g}, sRGB of {} is {expected}",
+                p[c]
+            );
+            bright += (g > 30.0) as usize;
+        }
+    }
+    assert!(
+        bright > 100,
+        "{bright} channels above 30: the image is dark"
+    );
+}
