@@ -325,6 +325,13 @@ impl Renderer {
         frame: &FrameData,
         output: Output<'_>,
     ) -> Result<PerPass<bool>, GpuError> {
+        let model = raw::model_code(frame.settings.model).ok_or_else(|| {
+            GpuError::Unsupported(
+                "the real-time renderer does not read the tabulated model's table (the CPU \
+                 reference renderer does, docs/BSSRDF.md)"
+                    .into(),
+            )
+        })?;
         let device = &ctx.device;
         let queue = &ctx.queue;
         let bounds: Vec<(Vec3, Vec3)> = self.meshes.iter().map(|m| m.bounds).collect();
@@ -470,7 +477,7 @@ impl Renderer {
             lights: scene.lights.len() as u32,
             samples: s.samples,
             pattern_points: s.disk_points,
-            model: raw::model_code(s.model),
+            model,
             seed_low: s.seed as u32,
             seed_high: (s.seed >> 32) as u32,
             frames_before: self.accumulated,
