@@ -17,6 +17,8 @@ pub use files::{csv, json};
 pub const MEMORY_TARGET_MIB: f64 = 64.0;
 /// The speed-up target at equal quality.
 pub const SPEEDUP_TARGET: f64 = 1000.0;
+/// The reference renderer's S_d rate as a fraction of the bare directional rate (issue 16).
+pub const EVALUATION_RATIO_TARGET: f64 = 0.2;
 /// R^2 above which a fit counts as linear.
 pub const LINEAR_R2: f64 = 0.98;
 
@@ -333,8 +335,10 @@ pub fn markdown(r: &Results) -> String {
     if let Some((_, sp)) = &r.speedup {
         let _ = writeln!(
             w,
-            "- CPU reference renderer: {:.2} M BSSRDF evaluations/s ({} threads, the truth render of the speed-up below)",
+            "- CPU reference renderer: {:.2} M S_d evaluations/s (the truth render of the speed-up below); bare directional S_d on its material: {:.2} M/s; reference / bare: {:.1} % ({} threads, both in this run; an S_d evaluation is one (x_i, x_o) pair for the three channels)",
             sp.cpu_evaluations_per_second / 1e6,
+            sp.bare_evaluations_per_second / 1e6,
+            100.0 * sp.evaluation_ratio(),
             rayon::current_num_threads()
         );
     }
@@ -471,6 +475,19 @@ pub fn targets(r: &Results) -> Vec<String> {
             }
         )),
         None => t.push("Speed-up: not measured (--skip-speedup).".into()),
+    }
+    if let Some((_, sp)) = &r.speedup {
+        let ratio = sp.evaluation_ratio();
+        t.push(format!(
+            "Reference renderer's S_d rate >= {:.0} % of the bare directional rate: {:.1} %: {}.",
+            100.0 * EVALUATION_RATIO_TARGET,
+            100.0 * ratio,
+            if ratio >= EVALUATION_RATIO_TARGET {
+                "met".to_string()
+            } else {
+                format!("MISSED by a factor {:.1}", EVALUATION_RATIO_TARGET / ratio)
+            }
+        ));
     }
     t
 }
