@@ -75,7 +75,7 @@ pub enum LightKind {
 /// A light as the player lists it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LightInfo {
-    pub entity: hecs::Entity,
+    pub(crate) entity: hecs::Entity,
     pub kind: LightKind,
     pub enabled: bool,
 }

@@ -99,9 +99,20 @@ pub struct Assets {
     pub topology: Vec<Topology>,
 }
 
+impl Assets {
+    /// Adds a mesh with its edge statistics; its handle is the index it gets.
+    pub(crate) fn push(&mut self, mesh: impl Into<Arc<Mesh>>) {
+        let mesh = mesh.into();
+        self.topology.push(mesh.topology());
+        self.meshes.push(mesh);
+    }
+}
+
 /// A loaded scene: the world plus what is global to it.
 pub struct Scene {
-    pub world: hecs::World,
+    /// The entities; an implementation detail: the renderers read [`crate::extract::extract`],
+    /// hosts change the scene through [`crate::systems`] and the methods here.
+    pub(crate) world: hecs::World,
     pub assets: Assets,
     pub settings: Settings,
     pub unit_mm: f32,
@@ -118,30 +129,41 @@ impl Scene {
 
     /// Spawns the world of an already validated scene file (meshes and maps are loaded here).
     pub fn from_file(file: SceneFile) -> lucent_formats::Result<Scene> {
-        let mut world = hecs::World::new();
         let mut assets = Assets::default();
-        let mut warnings = file.warnings.clone();
+        let mut handles = Vec::with_capacity(file.scene.objects.len());
         let mut meshes = lucent_formats::mesh::Loader::for_scene(&file);
         let mut loaded: std::collections::HashMap<(&Path, Option<GltfPrimitive>), usize> =
             Default::default();
-        let s = &file.scene;
-        for (i, object) in s.objects.iter().enumerate() {
-            let path = &file.mesh_paths[i];
-            let key = (path.as_path(), object.primitive);
+        for (i, object) in file.scene.objects.iter().enumerate() {
+            let key = (file.mesh_paths[i].as_path(), object.primitive);
             let handle = match loaded.get(&key) {
-                Some(&h) => {
-                    file.check_placement(i, assets.meshes[h].bounds())?;
-                    h
-                }
+                Some(&h) => h,
                 None => {
-                    let mesh = meshes.load(path, object.primitive)?;
-                    file.check_placement(i, mesh.bounds())?;
-                    assets.topology.push(mesh.topology());
-                    assets.meshes.push(Arc::new(mesh));
+                    assets.push(meshes.load(key.0, object.primitive)?);
                     loaded.insert(key, assets.meshes.len() - 1);
                     assets.meshes.len() - 1
                 }
             };
+            file.check_placement(i, assets.meshes[handle].bounds())?;
+            handles.push(handle);
+        }
+        Scene::spawn(file, assets, &handles)
+    }
+
+    /// Spawns the world of a validated scene whose object `i` has the mesh
+    /// `assets.meshes[handles[i]]`, already checked by [`SceneFile::check_placement`]: warns
+    /// about open translucent meshes, spawns the entities and loads environment backgrounds.
+    pub(crate) fn spawn(
+        file: SceneFile,
+        assets: Assets,
+        handles: &[usize],
+    ) -> lucent_formats::Result<Scene> {
+        let mut world = hecs::World::new();
+        let mut warnings = file.warnings.clone();
+        let s = &file.scene;
+        for (i, object) in s.objects.iter().enumerate() {
+            let path = &file.mesh_paths[i];
+            let handle = handles[i];
             let t = &object.transform;
             let r = t.rotation_deg.map(f32::to_radians);
             let transform = Transform {
@@ -269,8 +291,18 @@ impl Scene {
         })
     }
 
-    /// The camera component (every scene has exactly one).
-    pub fn camera_mut(&mut self) -> hecs::RefMut<'_, Camera> {
+    /// The camera (every scene has exactly one).
+    pub fn camera(&self) -> Camera {
+        *self
+            .world
+            .query::<&Camera>()
+            .iter()
+            .next()
+            .expect("every loaded scene spawns a camera")
+    }
+
+    /// The camera component, to change in place (every scene has exactly one).
+    pub fn camera_mut(&mut self) -> impl std::ops::DerefMut<Target = Camera> + '_ {
         let entity = self
             .world
             .query::<(hecs::Entity, &Camera)>()

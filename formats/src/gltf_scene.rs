@@ -40,12 +40,23 @@ const IMAGE_HEIGHT: u32 = 512;
 /// `extras.lucent` (glTF has no scattering coefficient).
 pub const DEFAULT_SIGMA_S: f32 = 1.0;
 
+/// Whether the conversion reads extension `name` from the file's JSON: KHR_lights_punctual
+/// and the material extensions.
+pub(crate) fn reads_extension(name: &str) -> bool {
+    name == "KHR_lights_punctual" || material::KNOWN_MATERIAL_EXTENSIONS.contains(&name)
+}
+
 /// Reads a `.gltf` or `.glb` file and validates it as a scene ([`scene::validate`]).
 pub fn load(path: &Path) -> Result<SceneFile> {
-    let bytes = scene::read_regular(path)?;
+    parse(&scene::read_regular(path)?, path)
+}
+
+/// The scene of a `.gltf` or `.glb` file's bytes, as [`load`] makes it; `path` is where the file
+/// would be (external buffers are looked up beside it, objects refer to it, messages name it).
+pub fn parse(bytes: &[u8], path: &Path) -> Result<SceneFile> {
     let folder = path.parent().unwrap_or_else(|| Path::new("."));
-    let file = GltfFile::parse(&bytes, Some(folder), path)?;
-    let json = raw_json(&bytes, path)?;
+    let file = GltfFile::parse(bytes, Some(folder), path)?;
+    let json = raw_json(bytes, path)?;
     let (scene, warnings) = convert(&file, &json, path)?;
     let mut scene_file = scene::validate(path, scene)?;
     scene_file.warnings = warnings;

@@ -56,7 +56,7 @@ impl Mesh {
     }
 
     /// Builds a mesh from positions, the file's normals (one per position) and triangles,
-    /// checking them. The file's normals are kept, normalised; a vertex whose normal is zero or
+    /// checking them (one normal per position). The file's normals are kept, normalised; a vertex whose normal is zero or
     /// not finite (the file gives none) gets the area-weighted normal of [`Mesh::new`].
     pub fn with_normals(
         path: &Path,
@@ -64,7 +64,16 @@ impl Mesh {
         normals: Vec<[f32; 3]>,
         indices: Vec<[u32; 3]>,
     ) -> Result<Mesh> {
-        assert_eq!(positions.len(), normals.len(), "one normal per position");
+        if normals.len() != positions.len() {
+            return Err(Error::mesh(
+                path,
+                format!(
+                    "{} normals for {} vertices (expected one per vertex)",
+                    normals.len(),
+                    positions.len()
+                ),
+            ));
+        }
         let mut mesh = Mesh {
             positions,
             normals,

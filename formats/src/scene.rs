@@ -12,7 +12,7 @@ mod validate;
 
 pub use read::{decode_text, load, parse, to_ron};
 pub(crate) use read::{leading_identifier, read_regular, read_text, ron_options};
-pub use validate::validate;
+pub use validate::{validate, validate_in_memory};
 
 use crate::envlights::EnvironmentLights;
 use crate::material::{Material, Resolved, Rgb};
@@ -318,12 +318,14 @@ pub struct SceneFile {
     pub scene: Scene,
     /// Per object, the resolved material (same order as `scene.objects`).
     pub materials: Vec<Resolved>,
-    /// Per object, the resolved mesh path.
+    /// Per object, the resolved mesh path (the mesh's name where the meshes are in memory).
     pub mesh_paths: Vec<PathBuf>,
     /// Per light, the environment lights it references (None for other kinds).
     pub environments: Vec<Option<EnvironmentLights>>,
     /// What the file holds that the scene leaves out (a glTF file's textures, spot cones, ...).
     pub warnings: Vec<String>,
+    /// The meshes are held by the caller ([`validate_in_memory`]), not read from files.
+    pub meshes_in_memory: bool,
     /// A glTF scene's own parsed file, for [`crate::mesh::Loader::for_scene`].
     pub(crate) parsed_gltf: crate::mesh::ParsedGltf,
 }

@@ -207,32 +207,16 @@ fn back_lit_ears_glow_brighter_than_opaque_ones() {
     let path = content().join("scenes/bunny_potato.ron");
     let mut translucent = Scene::load(&path).expect("bunny scene loads");
     small(&mut translucent);
-    let mut opaque = Scene::load(&path).expect("bunny scene loads");
-    small(&mut opaque);
-    let entities: Vec<hecs::Entity> = opaque
-        .world
-        .query::<(hecs::Entity, &lucent_engine::world::Translucent)>()
-        .iter()
-        .map(|(e, _)| e)
-        .collect();
-    for e in entities {
-        opaque
-            .world
-            .remove::<(
-                lucent_engine::world::Translucent,
-                lucent_engine::world::RadianceDirections,
-            )>(e)
-            .expect("the bunny is translucent");
-        opaque
-            .world
-            .insert_one(
-                e,
-                lucent_engine::world::Opaque {
-                    albedo: glam::Vec3::splat(0.9),
-                },
-            )
-            .expect("the bunny exists");
+    let mut file = lucent_formats::scene::load(&path).expect("bunny scene loads");
+    for m in &mut file.materials {
+        assert!(
+            matches!(m, lucent_formats::material::Resolved::Translucent { .. }),
+            "the bunny is translucent"
+        );
+        *m = lucent_formats::material::Resolved::Opaque { albedo: [0.9; 3] };
     }
+    let mut opaque = Scene::from_file(file).expect("bunny scene loads");
+    small(&mut opaque);
     let a = render(&translucent, 4);
     let b = render(&opaque, 4);
     keep("ears_translucent", &a);
@@ -325,18 +309,10 @@ fn turning_a_light_off_removes_its_contribution() {
     };
     let mut both = scene_from(&text(true));
     let full = render(&both, 2);
-    let points: Vec<hecs::Entity> = both
-        .world
-        .query::<(hecs::Entity, &lucent_engine::world::PointLight)>()
-        .iter()
-        .map(|(e, _)| e)
-        .collect();
-    for e in points {
-        both.world
-            .get::<&mut lucent_engine::world::Enabled>(e)
-            .expect("lights have an Enabled component")
-            .0 = false;
-    }
+    // The point light is the second light of the file.
+    assert!(lucent_engine::systems::set_light_enabled(
+        &mut both, 1, false
+    ));
     let off = render(&both, 2);
     let only = render(&scene_from(&text(false)), 2);
     keep("light_both", &full);
@@ -345,8 +321,8 @@ fn turning_a_light_off_removes_its_contribution() {
         off.pixels, only.pixels,
         "a disabled light still changes the image"
     );
-    for on in both.world.query_mut::<&mut lucent_engine::world::Enabled>() {
-        on.0 = false;
+    for i in 0..lucent_engine::systems::lights(&both).len() {
+        lucent_engine::systems::set_light_enabled(&mut both, i, false);
     }
     let dark = render(&both, 1);
     assert!(
@@ -415,14 +391,14 @@ fn same_seed_gives_identical_images() {
 fn radiance_scales_linearly_with_extreme_light_strengths() {
     let path = content().join("scenes/sphere_potato.ron");
     let run = |factor: f32| {
-        let mut scene = Scene::load(&path).expect("sphere scene loads");
-        small(&mut scene);
-        for l in scene
-            .world
-            .query_mut::<&mut lucent_engine::world::DirectionalLight>()
-        {
-            l.irradiance *= factor;
+        let mut file = lucent_formats::scene::load(&path).expect("sphere scene loads");
+        for l in &mut file.scene.lights {
+            if let lucent_formats::scene::Light::Directional { irradiance, .. } = l {
+                *irradiance *= factor;
+            }
         }
+        let mut scene = Scene::from_file(file).expect("sphere scene loads");
+        small(&mut scene);
         render(&scene, 2)
     };
     let (base, strong, weak) = (run(1.0), run(1e7), run(1e-7));

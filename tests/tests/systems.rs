@@ -36,13 +36,14 @@ fn camera(scene: &mut Scene) -> Camera {
 }
 
 fn directional_irradiance(scene: &Scene) -> Vec3 {
-    let mut q = scene
-        .world
-        .query::<&lucent_engine::world::DirectionalLight>();
-    q.iter()
-        .next()
+    lucent_engine::extract::extract(scene)
+        .lights
+        .iter()
+        .find_map(|l| match l {
+            lucent_engine::extract::LightData::Directional(d) => Some(d.irradiance),
+            _ => None,
+        })
         .expect("the scene has a directional light")
-        .irradiance
 }
 
 /// Writes `text` and makes sure the modification time differs from the previous write (file

@@ -1,7 +1,8 @@
 //! Bounded, deterministic byte-mutation fuzzing of every loader that reads user files: scene
-//! text (decoding, parsing and validation), light lists, OBJ, glTF, GLB and EXR. The seeds are
-//! the files of `content/` (scenes, light lists, meshes, maps) plus a glTF and a GLB triangle
-//! built here, since `content/` has none. Each iteration applies one to four mutations (bit
+//! text (decoding, parsing and validation), light lists, OBJ, glTF, GLB, glTF scenes and EXR. The
+//! seeds are the files of `content/` (scenes, light lists, meshes, maps, the GLB scene Blender
+//! exported) plus a glTF and a GLB triangle built here, and the glTF scene `tests/gltf.rs`
+//! builds. Each iteration applies one to four mutations (bit
 //! flips, byte changes, inserted tokens such as `1e39`, `NaN` or `/dev/zero`, whole numbers
 //! replaced by edge values, deletions, duplications, truncation) to a seed and runs the loader: it must return `Ok` or `Err`, never
 //! panic, and what it accepts must hold only finite values.
@@ -9,14 +10,22 @@
 //! Environment variables: `LUCENT_FUZZ_ITERS` (iterations per target; the default keeps the
 //! whole run to about ten seconds in the debug test profile), `LUCENT_FUZZ_SECONDS` (run each
 //! target for this long instead), `LUCENT_FUZZ_SEED` (default 1) and `LUCENT_FUZZ_TARGET` (run
-//! one target: scene, lights, obj, gltf, glb, exr). A longer run:
+//! one target: scene, lights, obj, gltf, glb, gltf-scene, exr). A longer run:
 //! `LUCENT_FUZZ_SECONDS=600 cargo test -p lucent-tools --test fuzz -- --nocapture`.
 //! A failing input is written to the temporary folder and its path printed.
 
-use lucent_formats::{envlights, image, mesh, scene};
+// The hand-built glTF scene of tests/gltf.rs, as seeds; its geometry constants are not used here.
+#[allow(dead_code)]
+#[path = "gltf/generated.rs"]
+mod generated;
+
+use lucent_formats::{envlights, gltf_scene, image, mesh, scene};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
+
+/// The glTF scene exported by Blender (content/gltf/make_translucent_scene.py).
+const BLENDER_SCENE: &str = "gltf/translucent_scene.glb";
 
 /// A small deterministic generator (splitmix64).
 struct Rng(u64);
@@ -243,6 +252,26 @@ fn run_scene(bytes: &[u8]) -> Verdict {
     let Ok(file) = scene::validate(&path, parsed) else {
         return Ok(false);
     };
+    check_accepted(&file)
+}
+
+/// A glTF or GLB file as a whole scene, then the mesh of every object. The scene's path is
+/// content's Blender file, so that validation finds the file its objects name; their meshes come
+/// from the parse of the mutated bytes, never from the disk.
+fn run_gltf_scene(bytes: &[u8]) -> Verdict {
+    let Ok(file) = gltf_scene::parse(bytes, &content(BLENDER_SCENE)) else {
+        return Ok(false);
+    };
+    check_accepted(&file)?;
+    let mut loader = mesh::Loader::for_scene(&file);
+    for (o, path) in file.scene.objects.iter().zip(&file.mesh_paths) {
+        run_mesh(loader.load(path, o.primitive))?;
+    }
+    Ok(true)
+}
+
+/// What validation accepted must hold only finite values.
+fn check_accepted(file: &scene::SceneFile) -> Verdict {
     let s = &file.scene;
     let c = &s.camera;
     if !(finite3(&c.eye) && finite3(&c.target) && finite3(&s.settings.background)) {
@@ -362,6 +391,19 @@ fn targets() -> Vec<Target> {
             seeds: vec![("triangle.glb".into(), glb)],
             run: run_gltf,
             iterations: 100000,
+        },
+        Target {
+            name: "gltf-scene",
+            seeds: vec![
+                (
+                    BLENDER_SCENE.into(),
+                    std::fs::read(content(BLENDER_SCENE)).unwrap(),
+                ),
+                ("generated.gltf".into(), generated::gltf_text().into_bytes()),
+                ("generated.glb".into(), generated::glb_bytes()),
+            ],
+            run: run_gltf_scene,
+            iterations: 20000,
         },
         Target {
             name: "exr",

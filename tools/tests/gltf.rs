@@ -5,8 +5,11 @@
 //! hostile variants of it end in clear errors.
 
 mod common;
+#[path = "gltf/generated.rs"]
+mod generated;
 
 use common::Outcome;
+use generated::{CUBE_FACES, glb_bytes, gltf_text};
 use lucent_formats::material::Material;
 use lucent_formats::mesh::Loader;
 use lucent_formats::scene::{self, Light};
@@ -42,185 +45,6 @@ impl Drop for Folder {
 /// Runs `lucent` with a deadline of 300 s (see `common::run_lucent`).
 fn lucent(args: &[&dyn AsRef<std::ffi::OsStr>]) -> Outcome {
     common::run_lucent(args, Duration::from_secs(300))
-}
-
-/// Standard base64 with padding (RFC 4648), for `data:` URIs.
-fn base64(bytes: &[u8]) -> String {
-    const ABC: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-    let mut out = String::new();
-    for chunk in bytes.chunks(3) {
-        let b = [
-            chunk[0],
-            *chunk.get(1).unwrap_or(&0),
-            *chunk.get(2).unwrap_or(&0),
-        ];
-        let n = (u32::from(b[0]) << 16) | (u32::from(b[1]) << 8) | u32::from(b[2]);
-        for k in 0..4 {
-            if k <= chunk.len() {
-                out.push(ABC[(n >> (18 - 6 * k) & 63) as usize] as char);
-            } else {
-                out.push('=');
-            }
-        }
-    }
-    out
-}
-
-/// The binary data: a unit cube (24 vertices, one normal per face, so its edges are hard) and
-/// a unit floor quad, each as positions, normals and u16 indices.
-struct Geometry {
-    bytes: Vec<u8>,
-    /// (byte offset, byte length) of each buffer view, in the order the JSON names them.
-    views: Vec<(usize, usize)>,
-}
-
-const CUBE_FACES: [[f32; 3]; 6] = [
-    [1.0, 0.0, 0.0],
-    [-1.0, 0.0, 0.0],
-    [0.0, 1.0, 0.0],
-    [0.0, -1.0, 0.0],
-    [0.0, 0.0, 1.0],
-    [0.0, 0.0, -1.0],
-];
-
-fn geometry() -> Geometry {
-    let mut pos = Vec::new();
-    let mut nrm = Vec::new();
-    let mut idx: Vec<u16> = Vec::new();
-    for n in CUBE_FACES {
-        let n = glam::Vec3::from(n);
-        // Two axes in the face with u x v = n, so the quad is counter-clockwise seen from outside.
-        let u = if n.x.abs() > 0.5 {
-            glam::Vec3::Y
-        } else {
-            glam::Vec3::X
-        };
-        let v = n.cross(u);
-        let base = pos.len() as u16;
-        for (a, b) in [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)] {
-            pos.push(0.5 * (n + a * u + b * v));
-            nrm.push(n);
-        }
-        idx.extend([base, base + 1, base + 2, base, base + 2, base + 3]);
-    }
-    let floor_pos = [
-        [-1.0, 0.0, 1.0],
-        [1.0, 0.0, 1.0],
-        [1.0, 0.0, -1.0],
-        [-1.0, 0.0, -1.0],
-    ];
-    let floor_idx: [u16; 6] = [0, 1, 2, 0, 2, 3];
-    let mut bytes = Vec::new();
-    let mut views = Vec::new();
-    let mut push = |data: Vec<u8>, bytes: &mut Vec<u8>| {
-        views.push((bytes.len(), data.len()));
-        bytes.extend(data);
-        while !bytes.len().is_multiple_of(4) {
-            bytes.push(0);
-        }
-    };
-    let f32s = |v: &[[f32; 3]]| v.iter().flatten().flat_map(|x| x.to_le_bytes()).collect();
-    let vec3 = |v: &[glam::Vec3]| v.iter().map(|p| p.to_array()).collect::<Vec<_>>();
-    push(f32s(&vec3(&pos)), &mut bytes);
-    push(f32s(&vec3(&nrm)), &mut bytes);
-    push(
-        idx.iter().flat_map(|i| i.to_le_bytes()).collect(),
-        &mut bytes,
-    );
-    push(f32s(&floor_pos), &mut bytes);
-    push(f32s(&[[0.0, 1.0, 0.0]; 4]), &mut bytes);
-    push(
-        floor_idx.iter().flat_map(|i| i.to_le_bytes()).collect(),
-        &mut bytes,
-    );
-    Geometry { bytes, views }
-}
-
-/// The test scene's JSON; `buffer` is the buffer object (a data URI, or the GLB chunk).
-fn scene_json(g: &Geometry, buffer: &str) -> String {
-    let views: Vec<String> = g
-        .views
-        .iter()
-        .map(|(o, l)| format!(r#"{{"buffer": 0, "byteOffset": {o}, "byteLength": {l}}}"#))
-        .collect();
-    format!(
-        r#"{{
-  "asset": {{"version": "2.0", "generator": "lucent tools/tests/gltf.rs"}},
-  "extensionsUsed": ["KHR_lights_punctual", "KHR_materials_volume", "KHR_materials_ior", "KHR_materials_transmission"],
-  "scene": 0,
-  "scenes": [{{"nodes": [0, 1, 3, 4, 5, 6]}}],
-  "nodes": [
-    {{"name": "slab", "mesh": 0, "translation": [-0.6, 0.0, 0.0], "rotation": [0.0, 0.25881905, 0.0, 0.9659258], "scale": [0.5, 0.3, 0.4]}},
-    {{"name": "turntable", "rotation": [0.0, 0.70710678, 0.0, 0.70710678], "children": [2]}},
-    {{"name": "gem", "mesh": 1, "translation": [1.0, 0.0, 0.0], "scale": [0.5, 0.5, 0.5]}},
-    {{"name": "floor", "mesh": 2, "translation": [0.0, -0.5, 0.0], "scale": [3.0, 1.0, 3.0]}},
-    {{"name": "cam", "camera": 0, "translation": [0.0, 0.5, 4.0]}},
-    {{"name": "sun", "rotation": [-0.5, 0.0, 0.0, 0.8660254], "extensions": {{"KHR_lights_punctual": {{"light": 0}}}}}},
-    {{"name": "bulb", "translation": [1.0, 1.5, 1.0], "extensions": {{"KHR_lights_punctual": {{"light": 1}}}}}}
-  ],
-  "cameras": [{{"type": "perspective", "perspective": {{"yfov": 0.6, "aspectRatio": 1.0, "znear": 0.01}}}}],
-  "extensions": {{"KHR_lights_punctual": {{"lights": [
-    {{"type": "directional", "color": [1.0, 0.9, 0.8], "intensity": 2.0}},
-    {{"type": "point", "intensity": 5.0}}
-  ]}}}},
-  "materials": [
-    {{"name": "jade", "pbrMetallicRoughness": {{"baseColorFactor": [0.5, 0.8, 0.6, 1.0], "metallicFactor": 0.0, "roughnessFactor": 0.4}},
-      "extensions": {{"KHR_materials_volume": {{"attenuationColor": [0.5, 0.8, 0.6], "attenuationDistance": 0.01}},
-                     "KHR_materials_ior": {{"ior": 1.45}}, "KHR_materials_transmission": {{"transmissionFactor": 1.0}}}},
-      "extras": {{"lucent": {{"sigma_s": [2.0, 2.2, 2.5], "g": 0.1}}}}}},
-    {{"name": "stone", "pbrMetallicRoughness": {{"metallicFactor": 0.0, "roughnessFactor": 0.3}}, "extras": {{"lucent": {{"preset": "marble"}}}}}},
-    {{"name": "ground", "pbrMetallicRoughness": {{"baseColorFactor": [0.6, 0.55, 0.5, 1.0], "metallicFactor": 0.0}}}}
-  ],
-  "meshes": [
-    {{"primitives": [{{"attributes": {{"POSITION": 0, "NORMAL": 1}}, "indices": 2, "material": 0}}]}},
-    {{"primitives": [{{"attributes": {{"POSITION": 0, "NORMAL": 1}}, "indices": 2, "material": 1}}]}},
-    {{"primitives": [{{"attributes": {{"POSITION": 3, "NORMAL": 4}}, "indices": 5, "material": 2}}]}}
-  ],
-  "buffers": [{buffer}],
-  "bufferViews": [{views}],
-  "accessors": [
-    {{"bufferView": 0, "componentType": 5126, "count": 24, "type": "VEC3", "min": [-0.5, -0.5, -0.5], "max": [0.5, 0.5, 0.5]}},
-    {{"bufferView": 1, "componentType": 5126, "count": 24, "type": "VEC3"}},
-    {{"bufferView": 2, "componentType": 5123, "count": 36, "type": "SCALAR"}},
-    {{"bufferView": 3, "componentType": 5126, "count": 4, "type": "VEC3", "min": [-1, 0, -1], "max": [1, 0, 1]}},
-    {{"bufferView": 4, "componentType": 5126, "count": 4, "type": "VEC3"}},
-    {{"bufferView": 5, "componentType": 5123, "count": 6, "type": "SCALAR"}}
-  ]
-}}"#,
-        views = views.join(", ")
-    )
-}
-
-/// The test scene as glTF with its buffer in a data URI.
-fn gltf_text() -> String {
-    let g = geometry();
-    let buffer = format!(
-        r#"{{"byteLength": {}, "uri": "data:application/octet-stream;base64,{}"}}"#,
-        g.bytes.len(),
-        base64(&g.bytes)
-    );
-    scene_json(&g, &buffer)
-}
-
-/// The test scene as GLB: the JSON chunk and the binary chunk (glTF 2.0, section 4.4).
-fn glb_bytes() -> Vec<u8> {
-    let g = geometry();
-    let mut json = scene_json(&g, &format!(r#"{{"byteLength": {}}}"#, g.bytes.len())).into_bytes();
-    while !json.len().is_multiple_of(4) {
-        json.push(b' ');
-    }
-    let total = 12 + 8 + json.len() + 8 + g.bytes.len();
-    let mut out = Vec::new();
-    out.extend(b"glTF");
-    out.extend(2u32.to_le_bytes());
-    out.extend((total as u32).to_le_bytes());
-    out.extend((json.len() as u32).to_le_bytes());
-    out.extend(0x4E4F_534Au32.to_le_bytes());
-    out.extend(json);
-    out.extend((g.bytes.len() as u32).to_le_bytes());
-    out.extend(0x004E_4942u32.to_le_bytes());
-    out.extend(&g.bytes);
-    out
 }
 
 /// The numbers of the first line of `text` containing `marker`, after the marker.
@@ -428,10 +252,9 @@ fn obj_normals_are_kept() {
     );
 }
 
-#[test]
-fn render_and_imported_ron_give_the_same_image() {
-    let f = Folder::new("render");
-    let glb = f.write("scene.glb", glb_bytes());
+/// Renders `scene` to `out` at a small size and few frames.
+fn render_small(scene: &Path, out: &Path) {
+    let mut args: Vec<&dyn AsRef<std::ffi::OsStr>> = vec![&"render", &scene, &"-o", &out];
     let flags = [
         "--size",
         "48x48",
@@ -444,17 +267,16 @@ fn render_and_imported_ron_give_the_same_image() {
         "--radiance-size",
         "32",
     ];
-    let render = |scene: &Path, out: &Path| {
-        let mut args: Vec<&dyn AsRef<std::ffi::OsStr>> = vec![&"render", &scene, &"-o", &out];
-        for a in &flags {
-            args.push(a);
-        }
-        let o = lucent(&args);
-        assert!(o.ok, "{}{}", o.stdout, o.stderr);
-    };
-    let direct = f.dir.join("direct.png");
-    render(&glb, &direct);
-    let image = lucent_formats::image::read_png(&direct).unwrap();
+    for a in &flags {
+        args.push(a);
+    }
+    let o = lucent(&args);
+    assert!(o.ok, "{}{}", o.stdout, o.stderr);
+}
+
+/// Fails unless more than a quarter of the PNG's pixels are lit.
+fn assert_lit(png: &Path) {
+    let image = lucent_formats::image::read_png(png).unwrap();
     let lit = image
         .pixels
         .iter()
@@ -464,21 +286,35 @@ fn render_and_imported_ron_give_the_same_image() {
         lit > image.pixels.len() / 4,
         "the scene is lit: {lit} bright pixels"
     );
+}
 
+/// Imports `gltf` to `ron/scene.ron` in the folder, renders it and fails unless the image is
+/// the direct render `direct` of the glTF file (FLIP mean at most 0.01); returns the RON text.
+fn import_renders_the_same(f: &Folder, gltf: &Path, direct: &Path) -> String {
     std::fs::create_dir_all(f.dir.join("ron")).unwrap();
     let ron = f.dir.join("ron/scene.ron");
-    let o = lucent(&[&"import-gltf", &glb, &"-o", &ron]);
+    let o = lucent(&[&"import-gltf", &gltf, &"-o", &ron]);
     assert!(o.ok, "{}{}", o.stdout, o.stderr);
-    let text = std::fs::read_to_string(&ron).unwrap();
+    let imported = f.dir.join("imported.png");
+    render_small(&ron, &imported);
+    let o = lucent(&[&"diff", &direct, &imported, &"--max-mean", &"0.01"]);
+    assert!(o.ok, "{}{}", o.stdout, o.stderr);
+    std::fs::read_to_string(&ron).unwrap()
+}
+
+#[test]
+fn render_and_imported_ron_give_the_same_image() {
+    let f = Folder::new("render");
+    let glb = f.write("scene.glb", glb_bytes());
+    let direct = f.dir.join("direct.png");
+    render_small(&glb, &direct);
+    assert_lit(&direct);
+    let text = import_renders_the_same(&f, &glb, &direct);
     assert!(
         text.contains("mesh: \"../scene.glb\"")
             && text.contains("primitive: GltfPrimitive(\n                node: 2,"),
         "{text}"
     );
-    let imported = f.dir.join("imported.png");
-    render(&ron, &imported);
-    let o = lucent(&[&"diff", &direct, &imported, &"--max-mean", &"0.01"]);
-    assert!(o.ok, "{}{}", o.stdout, o.stderr);
     // The importer never writes over its input, and writes scenes only.
     let o = lucent(&[&"import-gltf", &glb, &"-o", &f.dir.join("scene.png")]);
     assert!(!o.ok && o.stderr.contains(".ron"), "{}", o.stderr);
@@ -615,4 +451,112 @@ fn ignored_parts_are_warnings() {
             o.stdout
         );
     }
+}
+
+/// content/gltf/translucent_scene.glb, exported by Blender's glTF exporter from
+/// content/gltf/make_translucent_scene.py.
+fn blender_scene() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../content/gltf/translucent_scene.glb")
+}
+
+/// A Blender direction (+Z up, -Y forward) in glTF's frame (+Y up, +Z forward), as the exporter
+/// converts every position and direction.
+fn from_blender(v: glam::Vec3) -> glam::Vec3 {
+    glam::Vec3::new(v.x, v.z, -v.y)
+}
+
+/// Blender's XYZ Euler angles in degrees as a rotation (X first, then Y, then Z).
+fn blender_rotation(deg: [f32; 3]) -> glam::Quat {
+    let [x, y, z] = deg.map(f32::to_radians);
+    glam::Quat::from_euler(glam::EulerRot::ZYX, z, y, x)
+}
+
+#[test]
+fn the_blender_scene_is_checked_as_the_script_built_it() {
+    let o = lucent(&[&"check", &blender_scene()]);
+    assert!(o.ok, "{}{}", o.stdout, o.stderr);
+    let out = &o.stdout;
+    // The script's scene custom property `lucent`, exported as the scene's extras.
+    assert!(out.contains("1 scene unit = 10 mm"), "{out}");
+    // A 4:3 render resolution gives the camera's aspect ratio: 512 rows, 683 columns.
+    assert!(out.contains("output 683x512"), "{out}");
+    // The camera at Blender (0, -6.5, 3.2), turned 66 degrees about X, a 40 mm lens on the
+    // 36 mm sensor: the vertical field of view of a 4:3 image is 2 atan(18 / 40 * 3 / 4).
+    let cam = numbers_after(out, "camera: eye");
+    let turn = blender_rotation([66.0, 0.0, 0.0]);
+    let forward = from_blender(turn * glam::Vec3::NEG_Z);
+    let up = from_blender(turn * glam::Vec3::Y);
+    let eye = from_blender(glam::Vec3::new(0.0, -6.5, 3.2));
+    assert_close(&cam[..3], &eye.to_array(), "eye");
+    let seen = (glam::Vec3::from_slice(&cam[3..6]) - eye).normalize();
+    assert_close(&seen.to_array(), &forward.to_array(), "view direction");
+    assert_close(&cam[6..9], &up.to_array(), "up");
+    let fov = 2.0 * (18.0f32 / 40.0 * 0.75).atan().to_degrees();
+    assert!((cam[9] - fov).abs() < 1e-3, "fov {} vs {fov}", cam[9]);
+    // Smooth icosphere (Blender's 3 subdivisions: 320 faces, 2 + 320 / 2 vertices shared by
+    // their faces), cube with sharp edges (4 vertices per face, 24), floor quad.
+    let marble = lucent_formats::material::preset("marble")
+        .unwrap()
+        .medium
+        .eta;
+    for expect in [
+        "Jade sphere: translucent_scene.glb (162 vertices, 320 triangles): translucent \"coefficients\", eta = 1.4,".to_string(),
+        format!("Marble cube: translucent_scene.glb (24 vertices, 12 triangles): translucent \"marble\", eta = {marble},"),
+        "Floor: translucent_scene.glb (4 vertices, 2 triangles): opaque, albedo [0.5, 0.45, 0.4]".to_string(),
+    ] {
+        assert!(out.contains(&expect), "`{expect}` missing from\n{out}");
+    }
+    // The sun: 3 W/m^2 at 683 lm/W, shining down its local -Z.
+    let sun = numbers_after(out, "directional towards");
+    let towards = from_blender(blender_rotation([40.0, 25.0, 20.0]) * glam::Vec3::Z);
+    assert_close(
+        &sun[..6],
+        &[towards.x, towards.y, towards.z, 1.0, 1.0, 1.0],
+        "sun",
+    );
+    assert!(
+        (sun[6] - 3.0 * 683.0).abs() < 0.5,
+        "sun irradiance {}",
+        sun[6]
+    );
+    // Point and spot: W / (4 pi) at 683 lm/W in candela, divided by (0.01 m per unit)^2.
+    let points: Vec<Vec<f32>> = out
+        .lines()
+        .filter(|l| l.contains("point at"))
+        .map(|l| numbers_after(l, "point at"))
+        .collect();
+    assert_eq!(points.len(), 2, "{out}");
+    for (p, (at, colour, watts)) in points.iter().zip([
+        ([-2.5, -2.0, 2.5], [1.0, 0.85, 0.7], 0.05f32),
+        ([2.0, 2.5, 3.0], [1.0, 1.0, 1.0], 0.03),
+    ]) {
+        let at = from_blender(glam::Vec3::from(at)).to_array();
+        assert_close(&p[..6], &[at, colour].concat(), "point light");
+        let intensity = watts * 683.0 / (4.0 * std::f32::consts::PI) / 1e-4;
+        assert!(
+            (p[6] / intensity - 1.0).abs() < 1e-4,
+            "{} vs {intensity}",
+            p[6]
+        );
+    }
+    // What the scene leaves out is listed.
+    for expect in [
+        "node 7 \"Spot\": light 2: spot light approximated by a point light",
+        "material 0 \"Jade\": KHR_materials_volume: thicknessFactor ignored",
+        "material 0 \"Jade\": translucent without extras.lucent.sigma_s",
+        "material 2 \"Floor\": doubleSided ignored",
+        "camera 0: zfar ignored",
+    ] {
+        assert!(out.contains(expect), "`{expect}` missing from\n{out}");
+    }
+}
+
+#[test]
+fn the_blender_scene_renders_and_its_ron_import_renders_the_same() {
+    let f = Folder::new("blender");
+    let direct = f.dir.join("direct.png");
+    render_small(&blender_scene(), &direct);
+    assert_lit(&direct);
+    let text = import_renders_the_same(&f, &blender_scene(), &direct);
+    assert!(text.contains("exposure: 0.00146"), "{text}");
 }

@@ -1,7 +1,6 @@
 //! What a glTF file holds that the scene leaves out, each kind listed once, and the readers of
 //! the JSON fields the conversion takes (`extras.lucent`, numbers, colours).
 
-use super::material::KNOWN_MATERIAL_EXTENSIONS;
 use crate::material::Rgb;
 use crate::mesh::GltfFile;
 use serde_json::Value;
@@ -102,7 +101,7 @@ impl Warnings {
         }
         if let Some(used) = json.get("extensionsUsed").and_then(Value::as_array) {
             for e in used.iter().filter_map(Value::as_str) {
-                if !KNOWN_MATERIAL_EXTENSIONS.contains(&e) && e != "KHR_lights_punctual" {
+                if !super::reads_extension(e) {
                     self.push(format!("extension {e} ignored"));
                 }
             }

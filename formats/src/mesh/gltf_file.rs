@@ -70,7 +70,10 @@ impl GltfFile {
     pub(crate) fn parse(bytes: &[u8], folder: Option<&Path>, path: &Path) -> Result<GltfFile> {
         let bad = |m: String| Error::mesh(path, format!("glTF: {m}"));
         let gltf = guard::decode(path, "glTF", || {
-            gltf::Gltf::from_slice(bytes).map_err(|e| bad(e.to_string()))
+            let gltf =
+                gltf::Gltf::from_slice_without_validation(bytes).map_err(|e| bad(e.to_string()))?;
+            validate(&gltf).map_err(|e| bad(e.to_string()))?;
+            Ok(gltf)
         })?;
         let buffers = gltf_buffers(&gltf, folder, path)?;
         let doc = &gltf.document;
@@ -212,6 +215,37 @@ impl GltfFile {
             normals,
             indices,
         })
+    }
+}
+
+/// The `gltf` crate's validation of the whole document, except that an extension Lucent reads
+/// from the JSON itself ([`crate::gltf_scene::reads_extension`]) may be listed in
+/// `extensionsRequired`: the crate refuses those it does not implement, and Blender's exporter
+/// requires KHR_lights_punctual in every file with a light.
+fn validate(gltf: &gltf::Gltf) -> std::result::Result<(), gltf::Error> {
+    use gltf::json::validation::{Error as Invalid, Validate};
+    let root = gltf.document.as_json();
+    let mut errors = Vec::new();
+    root.validate(root, gltf::json::Path::new, &mut |path, error| {
+        let path = path();
+        let read_here = matches!(error, Invalid::Unsupported)
+            && root.extensions_required.iter().enumerate().any(|(i, e)| {
+                crate::gltf_scene::reads_extension(e)
+                    && path.as_str()
+                        == gltf::json::Path::new()
+                            .field("extensionsRequired")
+                            .index(i)
+                            .value_str(e)
+                            .as_str()
+            });
+        if !read_here {
+            errors.push((path, error));
+        }
+    });
+    if errors.is_empty() {
+        Ok(())
+    } else {
+        Err(gltf::Error::Validation(errors))
     }
 }
 

@@ -10,8 +10,30 @@ use crate::limits::{self, show, show3};
 use crate::material::{Resolved, Rgb};
 use std::path::{Path, PathBuf};
 
-/// Validates an already parsed scene as [`super::load`] does; `path` locates relative files.
+/// Validates an already parsed scene as [`load`] does; `path` locates relative files.
+///
+/// [`load`]: super::load
 pub fn validate(path: &Path, scene: Scene) -> Result<SceneFile> {
+    check(path, scene, Meshes::Files)
+}
+
+/// Validates a scene whose meshes are held in memory by the caller (a scene built in code):
+/// every check of [`validate`], except that an object's `mesh` is the mesh's name, not a file
+/// that must exist. `path` names the scene in messages and locates environment light lists.
+pub fn validate_in_memory(path: &Path, scene: Scene) -> Result<SceneFile> {
+    check(path, scene, Meshes::InMemory)
+}
+
+/// Where the objects' meshes come from.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Meshes {
+    /// Files named by the objects, relative to the scene.
+    Files,
+    /// Meshes the caller holds; the objects' `mesh` fields are their names.
+    InMemory,
+}
+
+fn check(path: &Path, scene: Scene, meshes: Meshes) -> Result<SceneFile> {
     let bad = |m: String| Error::invalid(path, m);
     let (lo, hi) = limits::UNIT_MM;
     if !(scene.unit_mm >= lo && scene.unit_mm <= hi) {
@@ -62,7 +84,10 @@ pub fn validate(path: &Path, scene: Scene) -> Result<SceneFile> {
                 )));
             }
         }
-        mesh_paths.push(existing(path, "mesh", &o.mesh)?);
+        mesh_paths.push(match meshes {
+            Meshes::Files => existing(path, "mesh", &o.mesh)?,
+            Meshes::InMemory => o.mesh.clone(),
+        });
         materials.push(m);
     }
     let mut environments = Vec::new();
@@ -77,6 +102,7 @@ pub fn validate(path: &Path, scene: Scene) -> Result<SceneFile> {
         mesh_paths,
         environments,
         warnings: Vec::new(),
+        meshes_in_memory: meshes == Meshes::InMemory,
         parsed_gltf: Default::default(),
     })
 }
@@ -147,7 +173,9 @@ impl SceneFile {
     /// (what no output of a command rendering it may replace).
     pub fn inputs(&self) -> Vec<PathBuf> {
         let mut files = vec![self.path.clone()];
-        files.extend(self.mesh_paths.iter().cloned());
+        if !self.meshes_in_memory {
+            files.extend(self.mesh_paths.iter().cloned());
+        }
         for l in &self.scene.lights {
             if let Light::Environment {
                 lights, background, ..

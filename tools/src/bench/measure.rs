@@ -268,20 +268,20 @@ mod tests {
             (s.samples, s.radiance_size, s.light_size, s.size),
             (7, 64, 128, (32, 16))
         );
-        let dirs: Vec<usize> = scene
-            .world
-            .query::<&lucent_engine::world::RadianceDirections>()
+        let frame = lucent_engine::extract::extract(&scene);
+        let (dirs, t): (Vec<usize>, Vec<lucent_engine::world::Translucent>) = frame
+            .objects
             .iter()
-            .map(|d| d.0.len())
-            .collect();
+            .filter_map(|o| match &o.kind {
+                lucent_engine::extract::ObjectKind::Translucent {
+                    material,
+                    directions,
+                } => Some((directions.len(), *material)),
+                lucent_engine::extract::ObjectKind::Opaque(_) => None,
+            })
+            .unzip();
         assert_eq!(dirs, vec![5]);
         // The file's ketchup was swapped for potato, in scene units as the world converts it.
-        let t: Vec<lucent_engine::world::Translucent> = scene
-            .world
-            .query::<&lucent_engine::world::Translucent>()
-            .iter()
-            .copied()
-            .collect();
         let potato = lucent_formats::material::preset("potato").expect("potato is a preset");
         assert_eq!(t[0].medium, potato.medium.scaled(scene.unit_mm));
     }

@@ -723,12 +723,16 @@ fn clamp_view(view: View, light_maps: u32, layers: u32) -> View {
 
 /// The K of the first translucent object (the panel's starting value).
 fn first_direction_count(scene: &Scene) -> u32 {
-    scene
-        .world
-        .query::<&lucent_engine::world::RadianceDirections>()
+    lucent_engine::extract::extract(scene)
+        .objects
         .iter()
-        .next()
-        .map_or(16, |d| d.0.len() as u32)
+        .find_map(|o| match &o.kind {
+            lucent_engine::extract::ObjectKind::Translucent { directions, .. } => {
+                Some(directions.len() as u32)
+            }
+            lucent_engine::extract::ObjectKind::Opaque(_) => None,
+        })
+        .unwrap_or(16)
 }
 
 /// `<dir>/<stem>-NNNN.png` with the first number not taken.
