@@ -7,7 +7,8 @@
 //!   changes it (camera, light switches, radiance-map directions, reload);
 //! - [`gpu`]: the real-time renderer; [`tonemap`]: the one tone curve every image goes through;
 //! - [`reference`]: the offline CPU renderer of the models; [`truth`]: the volumetric path
-//!   tracer the models are measured against.
+//!   tracer the models are measured against;
+//! - [`rng`]: the one implementation of each random generator and low-discrepancy sequence.
 //!
 //! # Use as a library
 //!
@@ -60,6 +61,7 @@ pub mod extract;
 pub mod gpu;
 pub mod imagediff;
 pub mod reference;
+pub mod rng;
 pub mod sampling;
 pub mod shading;
 pub mod systems;

@@ -11,14 +11,15 @@ use super::stats::{Summary, summarise};
 use anyhow::{Context, bail};
 use lucent_engine::gpu::context::GpuContext;
 use lucent_engine::gpu::coverage::Coverage;
+use lucent_engine::gpu::headless;
 use lucent_engine::gpu::memory::MemoryReport;
 use lucent_engine::gpu::renderer::Renderer;
-use lucent_engine::gpu::timing::PASSES;
+use lucent_engine::gpu::timing::{Pass, PassStats, PerPass};
 use lucent_engine::world::Scene;
 use lucent_formats::material::Material;
 use lucent_formats::scene;
+use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
-use std::time::Instant;
 
 /// One of the seed's model sizes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -92,11 +93,11 @@ pub struct Measurement {
     /// Wall time of the first (full) frame, submit to device idle.
     pub first_wall_ms: f64,
     /// GPU time of each pass of the first frame (timestamp queries; `None` without them).
-    pub first_passes: [Option<f64>; 4],
+    pub first_passes: PerPass<Option<f64>>,
     /// Wall time of the steady-state frames after warm-up.
     pub steady_wall: Summary,
     /// GPU time of each pass of the steady-state frames (`None`: not run, or no timestamps).
-    pub steady_passes: [Option<Summary>; 4],
+    pub steady_passes: PerPass<Option<Summary>>,
     /// Steady-state frames measured.
     pub frames: usize,
     pub memory: MemoryReport,
@@ -110,7 +111,7 @@ impl Measurement {
     /// texels return early, so this counts the work of a fully covered map: it is the rate the
     /// pass sustains per slot, an upper bound on the S_d evaluations actually made.
     pub fn accumulation_rate(&self) -> Option<f64> {
-        let ms = self.steady_passes[2]?.median;
+        let ms = self.steady_passes[Pass::Accumulate]?.median;
         let s = &self.setup;
         let evaluations = s.k as f64 * (s.ws as f64).powi(2) * s.n as f64;
         Some(evaluations / (ms * 1e-3))
@@ -168,20 +169,6 @@ pub struct Frames {
     pub measured: u32,
 }
 
-/// Renders one frame and waits for the device: the frame's wall time in ms.
-fn timed_frame(
-    ctx: &GpuContext,
-    renderer: &mut Renderer,
-    frame: &lucent_engine::extract::FrameData,
-) -> anyhow::Result<f64> {
-    let t = Instant::now();
-    renderer.render_frame(ctx, frame)?;
-    ctx.device
-        .poll(wgpu::PollType::wait_indefinitely())
-        .context("the GPU stopped while rendering")?;
-    Ok(t.elapsed().as_secs_f64() * 1e3)
-}
-
 /// Measures one setup on a scene already set up with [`apply`].
 pub fn measure(
     ctx: &GpuContext,
@@ -194,24 +181,30 @@ pub fn measure(
     let mut renderer = Renderer::new(ctx, scene)?;
     renderer.set_timing(ctx, true);
     let frame = lucent_engine::extract::extract(scene);
-    let first_wall_ms = timed_frame(ctx, &mut renderer, &frame)?;
-    let first_passes = renderer.last_timings().map(|t| t.ms).unwrap_or_default();
-    for _ in 0..frames.warmup {
-        timed_frame(ctx, &mut renderer, &frame)?;
-    }
+    // The first frame, the warm-up frames, then the measured ones.
+    let measured_from = 2 + frames.warmup;
+    let total = measured_from - 1 + frames.measured.max(1);
+    let mut first_wall_ms = 0.0;
+    let mut first_passes = PerPass::default();
     let mut wall = Vec::new();
-    let mut passes: [Vec<f64>; 4] = Default::default();
-    for _ in 0..frames.measured.max(1) {
-        wall.push(timed_frame(ctx, &mut renderer, &frame)?);
-        if let Some(t) = renderer.last_timings() {
-            for (p, ms) in passes.iter_mut().zip(t.ms) {
-                p.extend(ms);
+    let mut passes = PassStats::default();
+    headless::run(ctx, &mut renderer, &frame, total, |renderer, done| {
+        let timings = renderer.last_timings();
+        if done.count == 1 {
+            first_wall_ms = done.wall_ms;
+            first_passes = timings.map(|t| t.ms).unwrap_or_default();
+        } else if done.count >= measured_from {
+            wall.push(done.wall_ms);
+            if let Some(t) = timings {
+                passes.add(&t);
             }
         }
-    }
-    let steady_passes: [Option<Summary>; 4] =
-        std::array::from_fn(|g| (!passes[g].is_empty()).then(|| summarise(&passes[g])));
-    debug_assert_eq!(PASSES.len(), 4);
+        Ok::<_, anyhow::Error>(ControlFlow::Continue(()))
+    })?;
+    let steady_passes = PerPass::from_fn(|pass| {
+        let t = passes.times(pass);
+        (!t.is_empty()).then(|| summarise(t))
+    });
     Ok(Measurement {
         sweep,
         class: model.class,
@@ -231,10 +224,10 @@ pub fn measure(
 /// The GPU memory of one setup: a renderer's allocations after its first frame.
 pub fn memory_of(ctx: &GpuContext, scene: &Scene) -> anyhow::Result<MemoryReport> {
     let mut renderer = Renderer::new(ctx, scene)?;
-    renderer.render_frame(ctx, &lucent_engine::extract::extract(scene))?;
-    ctx.device
-        .poll(wgpu::PollType::wait_indefinitely())
-        .context("the GPU stopped while rendering")?;
+    let frame = lucent_engine::extract::extract(scene);
+    headless::run(ctx, &mut renderer, &frame, 1, |_, _| {
+        Ok::<_, anyhow::Error>(ControlFlow::Continue(()))
+    })?;
     Ok(renderer.memory())
 }
 
