@@ -38,8 +38,10 @@
 //!
 //! Rendering it needs a GPU (or Mesa's lavapipe): the renderer accumulates the scene's
 //! `settings.frames` frames into linear HDR, which is tone mapped for a PNG
-//! (`engine/examples/headless.rs` is the whole program; `engine/examples/embed_winit.rs` draws
-//! into a host's own window and render pass):
+//! (`engine/examples/headless.rs` is the whole program). A host with its own wgpu frame has
+//! [`gpu::renderer::Renderer::encode`] record the passes into its command encoder and draw
+//! into its colour and depth targets (`engine/examples/embed_winit.rs`: a winit window, the
+//! host's own geometry and tone map pass; `docs/LIBRARY.md`).
 //!
 //! ```no_run
 //! # fn scene() -> lucent_engine::world::Scene { unimplemented!() }
@@ -68,3 +70,8 @@ pub mod systems;
 pub mod tonemap;
 pub mod truth;
 pub mod world;
+
+/// The examples of docs/LIBRARY.md, compiled and run as doc tests so that the page stays true.
+#[cfg(doctest)]
+#[doc = include_str!("../../docs/LIBRARY.md")]
+pub struct LibraryPage;

@@ -1,7 +1,8 @@
 //! The engine's examples run as a user would run them: `headless` writes a PNG that must be a
 //! real picture (not empty, not one colour), and `embed_winit` draws a few frames into a window
-//! on a virtual display and exits by itself (it needs Xvfb, so it is ignored by default and
-//! `cargo xtask test` includes it where Xvfb is installed).
+//! on a virtual display, Lucent's scene under the host's own geometry, and exits by itself (it
+//! needs Xvfb, so it is ignored by default and `cargo xtask test` includes it where Xvfb is
+//! installed).
 //!
 //! `cargo test` builds the examples of the packages it tests before it runs any test, so the
 //! binaries are found beside the test's own (`target/<profile>/examples/`).
@@ -128,8 +129,27 @@ fn embed_winit_draws_into_the_host_window_and_exits() {
         .env_remove("WAYLAND_DISPLAY")
         .env("XDG_RUNTIME_DIR", &dir);
     run_ok(cmd);
-    // What the host's frame held after Lucent drew into it: the host's clear colour around the
-    // translucent sphere.
+    // What the window showed: Lucent's scene, lit, and the host's own ring drawn over it.
     assert_is_a_picture(&png);
+    assert_ring_behind_sphere_is_hidden(&png);
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The host's orange ring is drawn after Lucent with depth testing against the depth Lucent
+/// left: the image's middle column crosses the ring once (its near side, over the sphere), not
+/// twice, because the sphere hides the far side. Drawn without Lucent's depth, the far side
+/// would show over the sphere as a second crossing; not drawn, there would be none.
+fn assert_ring_behind_sphere_is_hidden(png: &Path) {
+    let image = lucent_formats::image::read_png(png).expect("the example wrote a PNG");
+    // The ring's colour (1.2, 0.45, 0.1) is far redder than the grey floor and white marble.
+    let orange = |p: [u8; 3]| i32::from(p[0]) - i32::from(p[2]) > 80;
+    let x = image.width / 2;
+    let column: Vec<bool> = (0..image.height)
+        .map(|y| orange(image.pixels[y * image.width + x]))
+        .collect();
+    let crossings = column.windows(2).filter(|w| !w[0] && w[1]).count();
+    assert_eq!(
+        crossings, 1,
+        "the middle column should cross the host's ring once (near side only)"
+    );
 }

@@ -1,13 +1,14 @@
 //! `cargo xtask`: the project's two commands, with the set-up they need on a fresh machine.
 //!
 //! - `cargo xtask run [ARGS]`: renders the default scene (the main job);
-//! - `cargo xtask test [ARGS]`: runs every test of the workspace.
+//! - `cargo xtask test [ARGS]`: runs every test of the workspace, the engine's examples too
+//!   (`engine/tests/examples.rs` runs `headless` and, under Xvfb, `embed_winit`).
 //!
 //! Both first check for a Vulkan driver. On a machine without a GPU driver, Mesa's software
 //! driver (lavapipe, Debian/Ubuntu package `mesa-vulkan-drivers`) is installed when running as
 //! root with apt-get; otherwise the command stops and prints the exact command to run. `test`
-//! also installs Xvfb the same way, for the player's real-window test; without it (not root)
-//! that one test is skipped with a message.
+//! also installs Xvfb the same way, for the real-window tests (the player, `embed_winit`);
+//! without it (not root) those tests are skipped with a message.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
@@ -38,14 +39,14 @@ fn main() -> ExitCode {
                 cmd.arg("--workspace");
             }
             cmd.args(&rest);
-            // The player's real-window test is ignored by default because it needs Xvfb.
+            // The real-window tests (player, embed_winit) are ignored by default: they need Xvfb.
             if window {
                 if !rest.iter().any(|a| a == "--") {
                     cmd.arg("--");
                 }
                 cmd.arg("--include-ignored");
             } else {
-                eprintln!("xtask: Xvfb is not installed, so the player's window test is skipped");
+                eprintln!("xtask: Xvfb is not installed, so the real-window tests are skipped");
             }
             run(cmd)
         }
