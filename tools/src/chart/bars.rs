@@ -96,11 +96,14 @@ impl Figure for Chart {
                 ))?;
             }
         }
-        let text = (FONT, LABEL_PX).into_font().color(&INK);
+        let text = (FONT, LABEL_PX)
+            .into_font()
+            .color(&INK)
+            .pos(Pos::new(HPos::Left, VPos::Center));
         for (row, part) in self.parts.iter().rev().enumerate() {
             let y = 40 + row as i32 * 30;
             legend_area.draw(&Rectangle::new([(8, y), (32, y + 16)], part.color.filled()))?;
-            legend_area.draw(&Text::new(part.name.as_str(), (42, y), text.clone()))?;
+            legend_area.draw(&Text::new(part.name.as_str(), (42, y + 8), text.clone()))?;
         }
         Ok(())
     }
