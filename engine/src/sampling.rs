@@ -1,9 +1,9 @@
-//! Precomputed disk sample patterns for the radiance-accumulation pass (METHOD.md section 5).
+//! Precomputed disk sample patterns for the radiance-accumulation pass and the CPU twin of its
+//! disk sampler (METHOD.md section 5).
 //!
 //! The pass integrates `T S_d` over a disk of radius `R` around the light-map projection of each
-//! radiance-map texel, with N samples per texel per light per frame, drawn with the radial pdf
-//! `sigma e^(-sigma r)` (truncated at `R`) and a uniform angle. Instead of drawing fresh random
-//! numbers on the GPU, a pattern of M points is computed once here and uploaded.
+//! radiance-map texel, with N samples per texel per light per frame. Instead of drawing fresh
+//! random numbers on the GPU, a pattern of M points is computed once here and uploaded.
 //!
 //! # The form the shader consumes
 //!
@@ -16,11 +16,13 @@
 //!    `u = fract(p + d)` (a Cranley-Patterson rotation; `d2` is the classic rotation of the disk,
 //!    `d1` makes the radii random too, which is what makes the estimator unbiased for any pattern:
 //!    every shifted point is uniform in `[0, 1)^2`);
-//! 3. warps each point with [`warp`]: `c = 1 - e^(-sigma R)`, `r = -ln(1 - u1 c) / sigma`,
-//!    `phi = 2 pi u2`, weight `2 pi r c e^(sigma r) / sigma` (the inverse area pdf), and sums
-//!    `weight * f(r, phi) / N`.
+//! 3. warps each point with [`Disk::warp`]: `phi = 2 pi u2`, and the radius is the inverse at
+//!    `u1` of the CDF of the equal mixture of the three channels' exponential pdfs
+//!    `sigma_k e^(-sigma_k r) / c_k` on `[0, R)`, `c_k = 1 - e^(-sigma_k R)`; the weight is the
+//!    inverse of the mixture's area density, and the estimate is `sum weight * f(r, phi) / N`.
 //!
-//! [`estimate`] is the CPU twin of those three steps; the measurements and tests use it.
+//! [`estimate`] is the CPU twin of those three steps; the measurements and tests use it, and
+//! `tests/tests/sampling.rs` compares [`Disk::warp`] with the WGSL sampler.
 //!
 //! # Patterns
 //!
@@ -264,22 +266,69 @@ pub struct DiskSample {
     pub r: f32,
     /// Angle in radians, in `[0, 2 pi)`.
     pub phi: f32,
-    /// Inverse of the area pdf at the sample: `2 pi r c e^(sigma r) / sigma`, `c = 1 - e^(-sigma R)`
-    /// (METHOD.md section 5, truncated form). Divide by N for the estimator weight `w_j`.
+    /// Inverse of the mixture's area density at the sample (METHOD.md section 5). Divide by N
+    /// for the estimator weight `w_j`.
     pub weight: f32,
 }
 
-/// Maps `(u1, u2)` in `[0, 1)^2` to the disk of radius `radius` with radial pdf
-/// `sigma e^(-sigma r) / (1 - e^(-sigma R))` and a uniform angle (METHOD.md section 5).
-/// `sigma` must be positive (callers use `bssrdf::sampling_sigma`, which clamps it).
-pub fn warp(u: [f32; 2], sigma: f32, radius: f32) -> DiskSample {
-    let c = 1.0 - (-sigma * radius).exp();
-    let r = -(1.0 - u[0] * c).ln() / sigma;
-    DiskSample {
-        r,
-        phi: std::f32::consts::TAU * u[1],
-        weight: std::f32::consts::TAU * r * c * (sigma * r).exp() / sigma,
+/// Newton steps of the inverse CDF in [`Disk::warp`] (twin of `DISK_NEWTON_STEPS` in
+/// `shaders/wgsl/inc/disk.wgsl`); the tests show the residual at f32 rounding after them.
+pub const DISK_NEWTON_STEPS: usize = 7;
+
+/// The disk sampler of one texel and light (twin of `Disk` in `shaders/wgsl/inc/disk.wgsl`): the
+/// radius from the inverse CDF of the equal mixture of the three channels' truncated exponential
+/// pdfs, a uniform angle (METHOD.md section 5).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Disk {
+    /// The radial pdfs' sigma per channel; each must be positive ([`channel_sigmas`] clamps
+    /// them like `bssrdf::sampling_sigma`).
+    pub sigma: [f32; 3],
+    /// Truncation constants `c_k = 1 - e^(-sigma_k R)`.
+    pub c: [f32; 3],
+    /// The disk radius `R`.
+    pub radius: f32,
+}
+
+impl Disk {
+    pub fn new(sigma: [f32; 3], radius: f32) -> Disk {
+        Disk {
+            sigma,
+            c: sigma.map(|s| 1.0 - (-s * radius).exp()),
+            radius,
+        }
     }
+
+    /// Maps `(u1, u2)` in `[0, 1)^2` to the disk: `phi = 2 pi u2` and `r = F^-1(u1)` with
+    /// `F(r) = (1/3) sum_k (1 - e^(-sigma_k r)) / c_k`, solved by Newton steps from the smallest
+    /// of the channels' own inverses (`F` is concave, so the steps climb monotonically to the
+    /// root, which lies between those inverses).
+    pub fn warp(&self, u: [f32; 2]) -> DiskSample {
+        let own = [0, 1, 2].map(|k| -(1.0 - u[0] * self.c[k]).ln() / self.sigma[k]);
+        let mut r = own[0].min(own[1]).min(own[2]);
+        for _ in 0..DISK_NEWTON_STEPS {
+            let e = self.sigma.map(|s| (-s * r).exp());
+            let cdf: f32 = (0..3).map(|k| (1.0 - e[k]) / self.c[k]).sum();
+            let pdf: f32 = (0..3).map(|k| self.sigma[k] * e[k] / self.c[k]).sum();
+            r = (r + (3.0 * u[0] - cdf) / pdf).clamp(0.0, self.radius);
+        }
+        // Radial density of the mixture at r, times 3.
+        let density: f32 = (0..3)
+            .map(|k| self.sigma[k] * (-self.sigma[k] * r).exp() / self.c[k])
+            .sum();
+        DiskSample {
+            r,
+            phi: std::f32::consts::TAU * u[1],
+            weight: 3.0 * std::f32::consts::TAU * r / density,
+        }
+    }
+}
+
+/// The sigma of each channel's disk-sampling pdf (twin of `channel_sigmas` in
+/// `shaders/wgsl/inc/bssrdf.wgsl`): its `sigma_tr`, but never below the common sampling sigma,
+/// which keeps a channel with `sigma_tr = 0` at a finite range.
+pub fn channel_sigmas(m: &crate::bssrdf::MaterialRaw) -> [f32; 3] {
+    let floor = crate::bssrdf::sampling_sigma(m);
+    [0, 1, 2].map(|c| m.sigma_tr[c].max(floor))
 }
 
 /// The per-texel, per-frame choice of step 1 and 2 of the module header.
@@ -301,32 +350,34 @@ impl FrameOffset {
     }
 }
 
-/// One frame's disk estimate of `Integral over the disk f(r, phi) dA` with `n` points of
-/// `pattern` (the CPU twin of the accumulation shader's loop). An empty pattern or `n = 0`
-/// gives 0.
+/// One frame's disk estimate of `Integral over the disk f(r, phi) dA` per channel with `n`
+/// points of `pattern` (the CPU twin of the accumulation shader's loop). An empty pattern or
+/// `n = 0` gives 0.
 pub fn estimate(
     pattern: &[[f32; 2]],
     n: usize,
     offset: FrameOffset,
-    sigma: f32,
-    radius: f32,
-    f: impl Fn(f32, f32) -> f32,
-) -> f32 {
+    disk: &Disk,
+    f: impl Fn(f32, f32) -> [f32; 3],
+) -> [f32; 3] {
     let m = pattern.len();
     if m == 0 || n == 0 {
-        return 0.0;
+        return [0.0; 3];
     }
-    let mut sum = 0.0;
+    let mut sum = [0.0f32; 3];
     for j in 0..n {
         let p = pattern[(offset.start + j) % m];
         let u = [
             to_unit_f32((p[0] + offset.shift[0]) as f64),
             to_unit_f32((p[1] + offset.shift[1]) as f64),
         ];
-        let s = warp(u, sigma, radius);
-        sum += s.weight * f(s.r, s.phi);
+        let s = disk.warp(u);
+        let v = f(s.r, s.phi);
+        for (acc, x) in sum.iter_mut().zip(v) {
+            *acc += s.weight * x;
+        }
     }
-    sum / n as f32
+    sum.map(|x| x / n as f32)
 }
 
 /// Closed form of `Integral over the disk of radius R of e^(-a r) dA
@@ -402,19 +453,39 @@ mod tests {
         assert!(blue > 5.0 * random, "relaxed {blue} vs random {random}");
     }
 
+    /// The mixture's CDF and area density from their definitions, independent of `warp`.
+    fn mixture(sigma: [f32; 3], radius: f32, r: f64) -> (f64, f64) {
+        let (mut cdf, mut pdf) = (0.0, 0.0);
+        for s in sigma.map(f64::from) {
+            let c = 1.0 - (-s * radius as f64).exp();
+            cdf += (1.0 - (-s * r).exp()) / c / 3.0;
+            pdf += s * (-s * r).exp() / c / 3.0;
+        }
+        (cdf, pdf / (std::f64::consts::TAU * r))
+    }
+
     #[test]
-    fn warp_reaches_the_truncation_radius_and_inverts_the_pdf() {
-        let (sigma, radius) = (2.0, 3.0);
-        let s = warp([0.999_999, 0.25], sigma, radius);
-        assert!(s.r < radius && s.r > 0.99 * radius);
-        assert!((s.phi - std::f32::consts::FRAC_PI_2).abs() < 1e-6);
-        // Area pdf from its definition, independent of `warp`'s weight formula.
-        let r = 0.7;
-        let c = 1.0 - (-sigma * radius).exp();
-        let u1 = (1.0 - (-sigma * r).exp()) / c;
-        let pdf = sigma * (-sigma * r).exp() / c / (std::f32::consts::TAU * r);
-        let w = warp([u1, 0.0], sigma, radius);
-        assert!((w.r - r).abs() < 1e-5);
-        assert!((w.weight * pdf - 1.0).abs() < 1e-4);
+    fn warp_inverts_the_mixture_cdf_and_weights_by_its_density() {
+        let radius = 3.0;
+        // Grey, coloured, and sigma ratios of 12 and 100 (ketchup's is about 12).
+        for sigma in [[2.0; 3], [2.0, 5.0, 9.0], [2.0, 21.0, 24.0], [0.5, 5.0, 50.0]] {
+            let disk = Disk::new(sigma, radius);
+            let s = disk.warp([0.999_999, 0.25]);
+            assert!(s.r < radius && s.r > 0.9 * radius, "{sigma:?}: r {}", s.r);
+            assert!((s.phi - std::f32::consts::FRAC_PI_2).abs() < 1e-6);
+            for i in 1..200 {
+                let u1 = i as f32 / 200.0;
+                let w = disk.warp([u1, 0.0]);
+                let (cdf, pdf) = mixture(sigma, radius, w.r as f64);
+                // The residual of the inverse CDF after the Newton steps: f32 rounding.
+                assert!((cdf - u1 as f64).abs() < 2e-6, "{sigma:?}, u1 {u1}: F(r) = {cdf}");
+                assert!(
+                    (w.weight as f64 * pdf - 1.0).abs() < 1e-4,
+                    "{sigma:?}, u1 {u1}: weight {} against 1 / pdf {}",
+                    w.weight,
+                    1.0 / pdf
+                );
+            }
+        }
     }
 }

@@ -6,9 +6,10 @@
 // previous frames' (progressive refinement); T(eta, w_o) is applied when the maps are viewed.
 //
 // Sampling: M precomputed points u in [0, 1)^2 (lucent_engine::sampling), N consecutive ones from
-// a hashed start with a hashed toroidal shift per texel, light and frame, warped to radius
-// r = -ln(1 - u1 c) / sigma with c = 1 - e^(-sigma R) (pdf sigma e^(-sigma r) / c on [0, R)) and
-// angle 2 pi u2; the area-measure weight is 2 pi r c e^(sigma r) / (sigma N).
+// a hashed start with a hashed toroidal shift per texel, light and frame, warped onto the disk by
+// inc/disk.wgsl: the radius from the inverse CDF of the three channels' exponential pdfs mixed
+// in equal parts, the angle 2 pi u2, and the weight the inverse of the mixture's area density
+// divided by N.
 //
 // Point lights use the exact change of measure to the light's solid angle: with the plane
 // through x_o perpendicular to the light's axis at distance d_o, dOmega = d_o / |p - x_l|^3 dp, so
@@ -22,6 +23,7 @@
 
 #include "inc/lights.wgsl"
 #include "inc/bssrdf.wgsl"
+#include "inc/disk.wgsl"
 #include "inc/layers.wgsl"
 
 @group(0) @binding(0) var<uniform> frame: FrameRaw;
@@ -82,9 +84,7 @@ fn light_contribution(li: u32, obj_id: u32, m: MaterialRaw, xo: vec3<f32>, no: v
         axis = to_x / max(d_o, 1e-20);
     }
     let uv = basis(axis);
-    let sigma = m.misc.z;
-    let radius = frame.params.y / sigma;
-    let c = 1.0 - exp(-sigma * radius);
+    let disk = disk_new(channel_sigmas(m), frame.params.y / sampling_sigma(m));
     // N samples, split among an environment's lights (LightRaw.params.z).
     let n = u32(light.params.z);
     let count = frame.counts.z;
@@ -94,10 +94,8 @@ fn light_contribution(li: u32, obj_id: u32, m: MaterialRaw, xo: vec3<f32>, no: v
     let eta = m.fresnel.x;
     var sum = vec3<f32>(0.0);
     for (var j = 0u; j < n; j += 1u) {
-        let u = fract(pattern[(start + j) % count] + shift);
-        let r = -log(1.0 - u.x * c) / sigma;
-        let phi = 2.0 * PI * u.y;
-        let p = xo + r * (cos(phi) * uv[0] + sin(phi) * uv[1]);
+        let ds = disk_warp(disk, fract(pattern[(start + j) % count] + shift));
+        let p = xo + ds.r * (cos(ds.phi) * uv[0] + sin(ds.phi) * uv[1]);
         let face = light_face(light, p);
         let layer = i32(light.info.z + face);
         let q = project(views[light.info.y + face].view_proj, p);
@@ -131,8 +129,7 @@ fn light_contribution(li: u32, obj_id: u32, m: MaterialRaw, xo: vec3<f32>, no: v
         } else {
             sd = sd_standard(m, xi, xo);
         }
-        let weight = 2.0 * PI * r * c * exp(sigma * r) / sigma;
-        sum += weight * fresnel_t(max(dot(ni, wl), 0.0), eta) * sd * e;
+        sum += ds.weight * fresnel_t(max(dot(ni, wl), 0.0), eta) * sd * e;
     }
     return sum / f32(n);
 }

@@ -1,23 +1,29 @@
-//! The disk sample patterns of `lucent_engine::sampling`: the per-frame estimator is unbiased for
-//! every pattern (its mean converges to closed-form integrals) and the default pattern has lower
-//! per-frame variance than plain random points.
+//! The disk sampler of `lucent_engine::sampling`: the per-frame estimator is unbiased for every
+//! pattern and every channel (its mean converges to closed-form integrals); the default pattern
+//! has lower per-frame variance than plain random points; the channel mixture (METHOD.md section
+//! 5) lowers the variance of a coloured medium's short-range channels; and the WGSL sampler
+//! equals its CPU twin.
 //!
-//! Truth is independent of the code under test: the closed-form disk integral of `e^(-a r)` and
-//! the standard dipole's total diffuse reflectance `R_total` (Jensen et al. 2001; METHOD.md
-//! section 4), whose profile `R_d` is written out here from the paper rather than taken from the
-//! engine.
+//! Truth is independent of the code under test: closed-form disk integrals of `e^(-a r)` and the
+//! standard dipole's total diffuse reflectance `R_total`
+//! (Jensen et al. 2001; METHOD.md section 4), whose profile `R_d` is written out here from the
+//! paper rather than taken from the engine.
 //!
-//! `cargo test -p lucent-tests --test sampling -- --nocapture` prints the variance table.
+//! `cargo test --workspace --test sampling -- --nocapture` prints the variance tables.
 
+use lucent_engine::gpu::context::GpuContext;
+use lucent_engine::gpu::twin::{DiskCaseRaw, eval_disk};
 use lucent_engine::sampling::{
-    FrameOffset, PatternKind, SplitMix64, disk_pattern, estimate, exp_disk_integral,
+    Disk, FrameOffset, PatternKind, SplitMix64, disk_pattern, estimate, exp_disk_integral,
 };
+use std::f64::consts::PI;
 
-/// Potato, red channel (METHOD.md section 4), per mm.
-const SIGMA_A: f64 = 0.0024;
-const SIGMA_S_PRIME: f64 = 0.68;
+/// Potato (METHOD.md section 4), per mm.
+const SIGMA_A: [f64; 3] = [0.0024, 0.0090, 0.12];
+const SIGMA_S_PRIME: [f64; 3] = [0.68, 0.70, 0.55];
 const ETA: f64 = 1.3;
 
+#[derive(Clone, Copy)]
 struct Dipole {
     alpha: f64,
     sigma_tr: f64,
@@ -27,15 +33,16 @@ struct Dipole {
 }
 
 impl Dipole {
-    fn potato_red() -> Dipole {
-        let sigma_t = SIGMA_A + SIGMA_S_PRIME;
+    fn potato(channel: usize) -> Dipole {
+        let (sigma_a, sigma_s) = (SIGMA_A[channel], SIGMA_S_PRIME[channel]);
+        let sigma_t = sigma_a + sigma_s;
         let d = 1.0 / (3.0 * sigma_t);
         let f_dr = -1.440 / (ETA * ETA) + 0.710 / ETA + 0.668 + 0.0636 * ETA;
         let a = (1.0 + f_dr) / (1.0 - f_dr);
         let z_r = 1.0 / sigma_t;
         Dipole {
-            alpha: SIGMA_S_PRIME / sigma_t,
-            sigma_tr: (SIGMA_A / d).sqrt(),
+            alpha: sigma_s / sigma_t,
+            sigma_tr: (sigma_a / d).sqrt(),
             z_r,
             z_v: z_r + 4.0 * a * d,
             a,
@@ -47,7 +54,7 @@ impl Dipole {
         let dr = (r * r + self.z_r * self.z_r).sqrt();
         let dv = (r * r + self.z_v * self.z_v).sqrt();
         let s = self.sigma_tr;
-        self.alpha / (4.0 * std::f64::consts::PI)
+        self.alpha / (4.0 * PI)
             * (self.z_r * (s * dr + 1.0) * (-s * dr).exp() / dr.powi(3)
                 + self.z_v * (s * dv + 1.0) * (-s * dv).exp() / dv.powi(3))
     }
@@ -59,70 +66,85 @@ impl Dipole {
     }
 }
 
-/// An integrand over the disk, the sampling parameters, and its true integral.
+/// An integrand over the disk (per channel), the sampler, and the true integrals.
 struct Case {
     name: &'static str,
-    sigma: f32,
-    radius: f32,
-    truth: f64,
-    f: Box<dyn Fn(f32, f32) -> f32>,
+    disk: Disk,
+    truth: [f64; 3],
+    f: Box<dyn Fn(f32, f32) -> [f32; 3]>,
+}
+
+fn potato() -> [Dipole; 3] {
+    [0, 1, 2].map(Dipole::potato)
 }
 
 fn cases() -> Vec<Case> {
-    let dipole = Dipole::potato_red();
-    let s = dipole.sigma_tr as f32;
-    let truth = dipole.r_total();
+    let dipoles = potato();
+    let sigma = dipoles.map(|d| d.sigma_tr as f32);
+    let grey = |truth: f64| [truth; 3];
+    let rates = [1.0f32, 3.0, 8.0];
     vec![
         Case {
-            name: "std dipole (potato red), R = 30/sigma",
-            sigma: s,
+            name: "std dipole (potato), R = 30/sigma_min",
             // The tail beyond 30 / sigma_tr is below e^-30 of the total.
-            radius: 30.0 / s,
-            truth,
-            f: Box::new(move |r, _| dipole.r_d(r as f64) as f32),
+            disk: Disk::new(sigma, 30.0 / sigma[0]),
+            truth: dipoles.map(|d| d.r_total()),
+            f: Box::new(move |r, _| dipoles.map(|d| d.r_d(r as f64) as f32)),
         },
         Case {
             name: "e^(-2 sigma r), R = 6/sigma",
-            sigma: 1.0,
-            radius: 6.0,
-            truth: exp_disk_integral(2.0, 6.0),
-            f: Box::new(|r, _| (-2.0 * r).exp()),
+            disk: Disk::new([1.0; 3], 6.0),
+            truth: grey(exp_disk_integral(2.0, 6.0)),
+            f: Box::new(|r, _| [(-2.0 * r).exp(); 3]),
         },
         Case {
             name: "e^(-sigma r) (1 + 0.9 cos phi), R = 4/sigma",
-            sigma: 1.0,
-            radius: 4.0,
-            truth: exp_disk_integral(1.0, 4.0),
-            f: Box::new(|r, phi| (-r).exp() * (1.0 + 0.9 * phi.cos())),
+            disk: Disk::new([1.0; 3], 4.0),
+            truth: grey(exp_disk_integral(1.0, 4.0)),
+            f: Box::new(|r, phi| [(-r).exp() * (1.0 + 0.9 * phi.cos()); 3]),
+        },
+        Case {
+            name: "e^(-a_k r), a = (1, 3, 8), R = 8",
+            disk: Disk::new(rates, 8.0),
+            truth: rates.map(|a| exp_disk_integral(a as f64, 8.0)),
+            f: Box::new(move |r, _| rates.map(|a| (-a * r).exp())),
         },
     ]
 }
 
-/// Per-frame statistics over `frames` random frame offsets: the mean, the sample variance, and
-/// the mean squared error against the closed form (the per-frame variance measured from the
-/// independent truth rather than from the estimates' own mean).
+/// Per-frame statistics per channel over `frames` random frame offsets: the mean, the sample
+/// variance, and the mean squared error against the closed form (the per-frame variance measured
+/// from the independent truth rather than from the estimates' own mean).
 struct Stats {
-    mean: f64,
-    var: f64,
-    mse: f64,
+    mean: [f64; 3],
+    var: [f64; 3],
+    mse: [f64; 3],
 }
 
 fn frame_stats(pattern: &[[f32; 2]], n: usize, case: &Case, frames: usize, seed: u64) -> Stats {
     let mut rng = SplitMix64::new(seed);
-    let (mut sum, mut sum2, mut err2) = (0.0, 0.0, 0.0);
+    let (mut sum, mut sum2, mut err2) = ([0.0; 3], [0.0; 3], [0.0; 3]);
     for _ in 0..frames {
         let offset = FrameOffset::random(&mut rng, pattern.len());
-        let e = estimate(pattern, n, offset, case.sigma, case.radius, &case.f) as f64;
-        sum += e;
-        sum2 += e * e;
-        err2 += (e - case.truth).powi(2);
+        let e = estimate(pattern, n, offset, &case.disk, &case.f);
+        for c in 0..3 {
+            let e = e[c] as f64;
+            sum[c] += e;
+            sum2[c] += e * e;
+            err2[c] += (e - case.truth[c]).powi(2);
+        }
     }
-    let mean = sum / frames as f64;
+    let mean = sum.map(|s| s / frames as f64);
     Stats {
         mean,
-        var: (sum2 / frames as f64 - mean * mean).max(0.0),
-        mse: err2 / frames as f64,
+        var: [0, 1, 2].map(|c| (sum2[c] / frames as f64 - mean[c] * mean[c]).max(0.0)),
+        mse: err2.map(|e| e / frames as f64),
     }
+}
+
+/// The relative mean squared error summed over the channels: the figure the comparisons rank by.
+fn relative_mse(case: &Case, s: &Stats) -> f64 {
+    (0..3).map(|c| s.mse[c] / case.truth[c].powi(2)).sum()
 }
 
 const FRAMES: usize = 6000;
@@ -133,16 +155,19 @@ fn every_pattern_is_unbiased() {
         for kind in PatternKind::ALL {
             let pattern = disk_pattern(kind, 1000, 11);
             let Stats { mean, var, .. } = frame_stats(&pattern, 32, &case, FRAMES, 5);
-            let std_err = (var / FRAMES as f64).sqrt();
-            // 5 standard errors, plus f32 rounding of the per-sample arithmetic.
-            let tol = 5.0 * std_err + 1e-4 * case.truth;
-            assert!(
-                (mean - case.truth).abs() < tol,
-                "{} / {}: mean {mean} vs closed form {} (tolerance {tol})",
-                case.name,
-                kind.name(),
-                case.truth
-            );
+            for c in 0..3 {
+                let std_err = (var[c] / FRAMES as f64).sqrt();
+                // 5 standard errors, plus f32 rounding of the per-sample arithmetic.
+                let tol = 5.0 * std_err + 1e-4 * case.truth[c];
+                assert!(
+                    (mean[c] - case.truth[c]).abs() < tol,
+                    "{} / {} / channel {c}: mean {} vs closed form {} (tolerance {tol})",
+                    case.name,
+                    kind.name(),
+                    mean[c],
+                    case.truth[c]
+                );
+            }
         }
     }
 }
@@ -157,14 +182,15 @@ fn default_pattern_beats_random() {
     for (m, n) in [(1000, 32), (1000, 8), (32, 32)] {
         for case in cases() {
             let random = disk_pattern(PatternKind::Random, m, 11);
-            let var_random = frame_stats(&random, n, &case, FRAMES, 5).mse;
+            let var_random = relative_mse(&case, &frame_stats(&random, n, &case, FRAMES, 5));
             let mut line = format!(
-                "  M = {m:4}, N = {n:2}, {:46} (random: {:5.1} % RMS per frame)",
+                "  M = {m:4}, N = {n:2}, {:44} (random: {:5.1} % RMS per frame and channel)",
                 case.name,
-                100.0 * var_random.sqrt() / case.truth
+                100.0 * (var_random / 3.0).sqrt()
             );
             for kind in PatternKind::ALL {
-                let var = frame_stats(&disk_pattern(kind, m, 11), n, &case, FRAMES, 5).mse;
+                let stats = frame_stats(&disk_pattern(kind, m, 11), n, &case, FRAMES, 5);
+                let var = relative_mse(&case, &stats);
                 line += &format!(" {} {:.3}", kind.name(), var / var_random);
                 if kind == default {
                     // Variance estimates from 6000 frames are good to a few percent; demand a
@@ -179,5 +205,92 @@ fn default_pattern_beats_random() {
             }
             println!("{line}");
         }
+    }
+}
+
+/// Per-frame relative RMS per channel of one case with the default pattern (M = 1000, N = 32).
+fn relative_rms(case: &Case) -> [f64; 3] {
+    let pattern = disk_pattern(PatternKind::default(), 1000, 11);
+    let s = frame_stats(&pattern, 32, case, FRAMES, 5);
+    [0, 1, 2].map(|c| s.mse[c].sqrt() / case.truth[c])
+}
+
+/// The channel mixture against sampling every channel with the widest channel's sigma (the
+/// single pdf it replaces), on potato's three dipole profiles: the short-range blue channel,
+/// which the single pdf samples at seven times its range, must gain a factor of several in RMS,
+/// and the widest channel, which keeps a third of the samples at its own range, must not lose
+/// more than the mixture's bound (its density is at least a third of the single pdf's, so the
+/// variance can grow by at most about 3, the RMS by sqrt 3).
+#[test]
+fn channel_mixture_lowers_the_noise_of_short_range_channels() {
+    let dipoles = potato();
+    let sigma = dipoles.map(|d| d.sigma_tr as f32);
+    let radius = 30.0 / sigma[0];
+    let truth = dipoles.map(|d| d.r_total());
+    let profile = move |r: f32, _: f32| dipoles.map(|d| d.r_d(r as f64) as f32);
+    let single = relative_rms(&Case {
+        name: "single pdf",
+        disk: Disk::new([sigma[0]; 3], radius),
+        truth,
+        f: Box::new(profile),
+    });
+    let mixture = relative_rms(&Case {
+        name: "mixture",
+        disk: Disk::new(sigma, radius),
+        truth,
+        f: Box::new(profile),
+    });
+    println!("potato per-frame relative RMS (r, g, b): single pdf {single:.4?}, mixture {mixture:.4?}");
+    assert!(
+        mixture[2] < 0.3 * single[2],
+        "blue: mixture {} against single {}",
+        mixture[2],
+        single[2]
+    );
+    assert!(
+        mixture[0] < 1.8 * single[0],
+        "red: mixture {} against single {}",
+        mixture[0],
+        single[0]
+    );
+}
+
+/// The WGSL sampler (`inc/disk.wgsl`) equals its CPU twin on random cases: grey and coloured
+/// sigmas (ratios up to 40), points over the whole square.
+#[test]
+fn wgsl_disk_sampler_matches_the_cpu_twin() {
+    let ctx = GpuContext::new_headless().expect("the test machine has a Vulkan driver (lavapipe)");
+    let mut rng = SplitMix64::new(17);
+    let mut u = || rng.next_f64() as f32;
+    let cases: Vec<DiskCaseRaw> = (0..4096)
+        .map(|i| {
+            let base = 0.01 + 2.0 * u();
+            let sigma = if i % 4 == 0 {
+                [base; 3]
+            } else {
+                [base, base * (1.0 + 10.0 * u()), base * (1.0 + 40.0 * u())]
+            };
+            DiskCaseRaw {
+                sigma_radius: [sigma[0], sigma[1], sigma[2], 8.0 / base],
+                u: [u(), u(), 0.0, 0.0],
+            }
+        })
+        .collect();
+    let gpu = eval_disk(&ctx, &cases).expect("the disk sampler evaluates");
+    for (case, got) in cases.iter().zip(&gpu) {
+        let [s0, s1, s2, radius] = case.sigma_radius;
+        let disk = Disk::new([s0, s1, s2], radius);
+        let want = disk.warp([case.u[0], case.u[1]]);
+        // Relative to the value, or for values near 0 (u1 near 0, where 1 - u1 c rounds) to
+        // the scale of the quantity: the radius, and the weight at one range 1 / sigma_min.
+        let close = |a: f32, b: f32, scale: f32| (a - b).abs() <= 2e-4 * b.abs() + 1e-5 * scale;
+        let weight_scale = std::f32::consts::TAU / (s0 * s0);
+        assert!(
+            close(got[0], want.r, radius)
+                && close(got[1], want.phi, 1.0)
+                && close(got[2], want.weight, weight_scale),
+            "case {case:?}: WGSL (r, phi, weight) = {:?}, CPU {want:?}",
+            &got[..3]
+        );
     }
 }

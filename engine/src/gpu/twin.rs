@@ -2,7 +2,9 @@
 //! storage buffers and writes one result block per case, which is read back. [`EvalPass`] is the
 //! shared mechanism (the BSSRDF evaluator in `crate::bssrdf::gpu` uses it too); [`eval_shading`]
 //! runs `shaders/wgsl/shading_eval.wgsl`, the WGSL shading functions (specular, GGX, Smith,
-//! Lambert, light incidence), against their CPU twins in [`crate::shading`].
+//! Lambert, light incidence), against their CPU twins in [`crate::shading`]; [`eval_disk`] runs
+//! `shaders/wgsl/disk_eval.wgsl`, the accumulation pass's disk sampler, against
+//! [`crate::sampling::Disk`].
 
 use super::context::{GpuContext, GpuError};
 use super::raw::LightRaw;
@@ -162,6 +164,29 @@ pub fn eval_shading(
         &[bytemuck::cast_slice(cases)],
         cases.len(),
         48,
+    )?;
+    Ok(bytemuck::pod_collect_to_vec(&pass.evaluate(ctx)?))
+}
+
+/// One case of `shaders/wgsl/disk_eval.wgsl`: a disk sampler and a point to warp.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct DiskCaseRaw {
+    /// (sigma per channel, disk radius R)
+    pub sigma_radius: [f32; 4],
+    /// (u1, u2, 0, 0)
+    pub u: [f32; 4],
+}
+
+/// Per case: `[r, phi, weight, 0]` of the WGSL disk sampler (`inc/disk.wgsl`), the twin of
+/// `crate::sampling::Disk::warp`.
+pub fn eval_disk(ctx: &GpuContext, cases: &[DiskCaseRaw]) -> Result<Vec<[f32; 4]>, GpuError> {
+    let pass = EvalPass::new(
+        ctx,
+        "disk_eval.wgsl",
+        &[bytemuck::cast_slice(cases)],
+        cases.len(),
+        16,
     )?;
     Ok(bytemuck::pod_collect_to_vec(&pass.evaluate(ctx)?))
 }
