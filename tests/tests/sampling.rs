@@ -13,8 +13,9 @@
 
 use lucent_engine::gpu::context::GpuContext;
 use lucent_engine::gpu::twin::{DiskCaseRaw, eval_disk};
+use lucent_engine::rng::SplitMix64;
 use lucent_engine::sampling::{
-    Disk, FrameOffset, PatternKind, SplitMix64, disk_pattern, estimate, exp_disk_integral,
+    Disk, FrameOffset, PatternKind, disk_pattern, estimate, exp_disk_integral,
 };
 use std::f64::consts::PI;
 
