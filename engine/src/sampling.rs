@@ -16,10 +16,11 @@
 //!    `u = fract(p + d)` (a Cranley-Patterson rotation; `d2` is the classic rotation of the disk,
 //!    `d1` makes the radii random too, which is what makes the estimator unbiased for any pattern:
 //!    every shifted point is uniform in `[0, 1)^2`);
-//! 3. warps each point with [`Disk::warp`]: `phi = 2 pi u2`, and the radius is the inverse at
-//!    `u1` of the CDF of the equal mixture of the three channels' exponential pdfs
-//!    `sigma_k e^(-sigma_k r) / c_k` on `[0, R)`, `c_k = 1 - e^(-sigma_k R)`; the weight is the
-//!    inverse of the mixture's area density, and the estimate is `sum weight * f(r, phi) / N`.
+//! 3. warps each point with [`Disk::warp`]: `phi = 2 pi u2`, and the radius comes from the
+//!    inverse at `u1` of the CDF of the equal mixture of the three channels' exponential pdfs,
+//!    in the distance from a point at the texel's depth behind the lit surface (see [`Disk`]);
+//!    the weight is the inverse of the area density, and the estimate is
+//!    `sum weight * f(r, phi) / N`.
 //!
 //! [`estimate`] is the CPU twin of those three steps; the measurements and tests use it, and
 //! `tests/tests/sampling.rs` compares [`Disk::warp`] with the WGSL sampler.
@@ -40,16 +41,17 @@
 //! # Which is the default (measured)
 //!
 //! Per-frame mean squared error of [`estimate`] against the closed-form integral, relative to
-//! plain random points, over 6000 random frame offsets (`cargo test -p lucent-tests --test
-//! sampling -- --nocapture`), for the standard dipole `R_d` (potato red) / `e^(-2 sigma r)` /
-//! `e^(-sigma r) (1 + 0.9 cos phi)`. The estimator is unbiased, so this is its variance. Plain
-//! random points at M = 1000, N = 32 give 14 / 8 / 22 % RMS error per frame:
+//! plain random points, over 6000 random frame offsets (`cargo test --workspace --test
+//! sampling -- --nocapture`), for the standard dipole `R_d` (potato, three channels, the
+//! channel mixture) / `e^(-2 sigma r)` / `e^(-sigma r) (1 + 0.9 cos phi)`, relative errors
+//! summed over the channels. The estimator is unbiased, so this is its variance. Plain random
+//! points at M = 1000, N = 32 give 11.6 / 8.0 / 21.8 % RMS error per frame and channel:
 //!
 //! | M, N | Halton | blue noise |
 //! |---|---|---|
-//! | 1000, 32 (thesis defaults) | 0.007 / 0.002 / 0.18 | 0.055 / 0.022 / 0.24 |
-//! | 1000, 8 | 0.15 / 0.035 / 0.43 | 0.19 / 0.061 / 0.45 |
-//! | 32, 32 (whole pattern per frame) | 0.005 / 0.002 / 0.29 | 0.001 / 0.0003 / 0.18 |
+//! | 1000, 32 (thesis defaults) | 0.001 / 0.002 / 0.18 | 0.020 / 0.022 / 0.24 |
+//! | 1000, 8 | 0.030 / 0.035 / 0.43 | 0.057 / 0.061 / 0.45 |
+//! | 32, 32 (whole pattern per frame) | 0.002 / 0.002 / 0.29 | 0.0004 / 0.0003 / 0.18 |
 //!
 //! Windows of N out of a larger M are what the settings ask for (`disk_points` M = 1000,
 //! `samples` N = 32), and there Halton wins, so it is the default. A pass that uses the whole
@@ -263,60 +265,88 @@ pub struct DiskSample {
 /// `shaders/wgsl/inc/disk.wgsl`); the tests show the residual at f32 rounding after them.
 pub const DISK_NEWTON_STEPS: usize = 7;
 
-/// The disk sampler of one texel and light (twin of `Disk` in `shaders/wgsl/inc/disk.wgsl`): the
-/// radius from the inverse CDF of the equal mixture of the three channels' truncated exponential
-/// pdfs, a uniform angle (METHOD.md section 5).
+/// Components of the disk sampler's radial mixture, one per colour channel (twin of
+/// `DISK_COMPONENTS` in `shaders/wgsl/inc/disk.wgsl`).
+pub const DISK_COMPONENTS: usize = 3;
+
+/// The disk sampler of one texel and light (twin of `Disk` in `shaders/wgsl/inc/disk.wgsl`;
+/// METHOD.md section 5): a uniform angle, and a radius `r` whose distance
+/// `s = sqrt(r^2 + d^2)` from a point at depth `d` below the disk centre has, in `t = s - d`,
+/// the equal mixture of [`DISK_COMPONENTS`] truncated exponential pdfs
+/// `sigma_k e^(-sigma_k t) / c_k` on `[0, T)`, `T = sqrt(R^2 + d^2) - d`,
+/// `c_k = 1 - e^(-sigma_k T)`. With `d = 0` that is a mixture of exponentials in `r`.
+///
+/// Why: `S_d` falls off like `e^(-sigma_tr s)` per channel with the distance `s` between entry
+/// and exit points, so the rates are the channels' `sigma_tr` ([`disk_rates`]): a strongly
+/// coloured medium's short-range channels are not left to the widest channel's pdf. Where `x_o` lies a depth `d` behind the lit surface (a back-lit object,
+/// the far side of a sphere), `s` is about `sqrt(r^2 + d^2)`, flat in `r` for `r < d`; the depth
+/// keeps samples off the disk centre there. Because `dA = 2 pi r dr = 2 pi s ds`, the area
+/// density is `q(t) / (2 pi s)` with `q` the mixture's density, positive on the whole disk for
+/// any `d >= 0`, so the estimator stays unbiased whatever depth is chosen.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Disk {
-    /// The radial pdfs' sigma per channel; each must be positive ([`channel_sigmas`] clamps
-    /// them like `bssrdf::sampling_sigma`).
-    pub sigma: [f32; 3],
-    /// Truncation constants `c_k = 1 - e^(-sigma_k R)`.
-    pub c: [f32; 3],
-    /// The disk radius `R`.
-    pub radius: f32,
+    /// The components' rates; each must be positive ([`disk_rates`] clamps them like
+    /// `bssrdf::sampling_sigma`).
+    pub sigma: [f32; DISK_COMPONENTS],
+    /// Truncation constants `c_k = 1 - e^(-sigma_k T)`.
+    pub c: [f32; DISK_COMPONENTS],
+    /// The depth `d >= 0` of the point the distances are measured from.
+    pub depth: f32,
+    /// `T = sqrt(R^2 + d^2) - d`, the largest `t`.
+    pub reach: f32,
 }
 
 impl Disk {
-    pub fn new(sigma: [f32; 3], radius: f32) -> Disk {
+    /// The sampler of the disk of radius `radius` for a point at `depth` below its centre,
+    /// clamped to `[0, radius]`: beyond `R` the pdf is nearly uniform on the disk anyway, and
+    /// `T` would round to 0.
+    pub fn new(sigma: [f32; DISK_COMPONENTS], radius: f32, depth: f32) -> Disk {
+        let depth = depth.clamp(0.0, radius);
+        let reach = (radius * radius + depth * depth).sqrt() - depth;
         Disk {
             sigma,
-            c: sigma.map(|s| 1.0 - (-s * radius).exp()),
-            radius,
+            c: sigma.map(|s| 1.0 - (-s * reach).exp()),
+            depth,
+            reach,
         }
     }
 
-    /// Maps `(u1, u2)` in `[0, 1)^2` to the disk: `phi = 2 pi u2` and `r = F^-1(u1)` with
-    /// `F(r) = (1/3) sum_k (1 - e^(-sigma_k r)) / c_k`, solved by Newton steps from the smallest
-    /// of the channels' own inverses (`F` is concave, so the steps climb monotonically to the
-    /// root, which lies between those inverses).
+    /// Maps `(u1, u2)` in `[0, 1)^2` to the disk: `phi = 2 pi u2`, `t = F^-1(u1)` with
+    /// `F(t) = (1/3) sum_k (1 - e^(-sigma_k t)) / c_k`, solved by Newton steps from the smallest
+    /// of the components' own inverses (`F` is concave, so the steps climb monotonically to the
+    /// root, which lies between those inverses), and `r = sqrt(t (t + 2 d))`. The radius is a
+    /// monotone function of `u1` alone, so the pattern's stratification carries over whole.
     pub fn warp(&self, u: [f32; 2]) -> DiskSample {
-        let own = [0, 1, 2].map(|k| -(1.0 - u[0] * self.c[k]).ln() / self.sigma[k]);
-        let mut r = own[0].min(own[1]).min(own[2]);
+        const K: f32 = DISK_COMPONENTS as f32;
+        let own: [f32; DISK_COMPONENTS] =
+            std::array::from_fn(|k| -(1.0 - u[0] * self.c[k]).ln() / self.sigma[k]);
+        let mut t = own.into_iter().fold(f32::INFINITY, f32::min);
         for _ in 0..DISK_NEWTON_STEPS {
-            let e = self.sigma.map(|s| (-s * r).exp());
-            let cdf: f32 = (0..3).map(|k| (1.0 - e[k]) / self.c[k]).sum();
-            let pdf: f32 = (0..3).map(|k| self.sigma[k] * e[k] / self.c[k]).sum();
-            r = (r + (3.0 * u[0] - cdf) / pdf).clamp(0.0, self.radius);
+            let e = self.sigma.map(|s| (-s * t).exp());
+            let cdf: f32 = (0..DISK_COMPONENTS).map(|k| (1.0 - e[k]) / self.c[k]).sum();
+            let pdf: f32 = (0..DISK_COMPONENTS)
+                .map(|k| self.sigma[k] * e[k] / self.c[k])
+                .sum();
+            t = (t + (K * u[0] - cdf) / pdf).clamp(0.0, self.reach);
         }
-        // Radial density of the mixture at r, times 3.
-        let density: f32 = (0..3)
-            .map(|k| self.sigma[k] * (-self.sigma[k] * r).exp() / self.c[k])
+        // Density of the mixture at t, times K.
+        let density: f32 = (0..DISK_COMPONENTS)
+            .map(|k| self.sigma[k] * (-self.sigma[k] * t).exp() / self.c[k])
             .sum();
         DiskSample {
-            r,
+            r: (t * (t + 2.0 * self.depth)).sqrt(),
             phi: std::f32::consts::TAU * u[1],
-            weight: 3.0 * std::f32::consts::TAU * r / density,
+            weight: K * std::f32::consts::TAU * (t + self.depth) / density,
         }
     }
 }
 
-/// The sigma of each channel's disk-sampling pdf (twin of `channel_sigmas` in
-/// `shaders/wgsl/inc/bssrdf.wgsl`): its `sigma_tr`, but never below the common sampling sigma,
-/// which keeps a channel with `sigma_tr = 0` at a finite range.
-pub fn channel_sigmas(m: &crate::bssrdf::MaterialRaw) -> [f32; 3] {
+/// The rates of the disk sampler's components (twin of `disk_rates` in
+/// `shaders/wgsl/inc/bssrdf.wgsl`): each channel's `sigma_tr`, but never below the common
+/// sampling sigma, which keeps a channel with `sigma_tr = 0` at a finite range.
+pub fn disk_rates(m: &crate::bssrdf::MaterialRaw) -> [f32; DISK_COMPONENTS] {
     let floor = crate::bssrdf::sampling_sigma(m);
-    [0, 1, 2].map(|c| m.sigma_tr[c].max(floor))
+    std::array::from_fn(|k| m.sigma_tr[k].max(floor))
 }
 
 /// The per-texel, per-frame choice of step 1 and 2 of the module header.
@@ -418,39 +448,69 @@ mod tests {
         assert!(blue > 5.0 * random, "relaxed {blue} vs random {random}");
     }
 
-    /// The mixture's CDF and area density from their definitions, independent of `warp`.
-    fn mixture(sigma: [f32; 3], radius: f32, r: f64) -> (f64, f64) {
-        let (mut cdf, mut pdf) = (0.0, 0.0);
-        for s in sigma.map(f64::from) {
-            let c = 1.0 - (-s * radius as f64).exp();
-            cdf += (1.0 - (-s * r).exp()) / c / 3.0;
-            pdf += s * (-s * r).exp() / c / 3.0;
-        }
-        (cdf, pdf / (std::f64::consts::TAU * r))
+    /// The radial CDF `G(r)` of the sampler from its definition (the mixture of exponentials in
+    /// `t = sqrt(r^2 + d^2) - d`, truncated at the disk's edge), and the area density
+    /// `G'(r) / (2 pi r)` by a central difference, independent of `warp`'s weight formula.
+    fn radial(sigma: [f32; DISK_COMPONENTS], radius: f32, depth: f32, r: f64) -> (f64, f64) {
+        let (radius, depth) = (f64::from(radius), f64::from(depth));
+        let t = |r: f64| (r * r + depth * depth).sqrt() - depth;
+        let cdf = |r: f64| -> f64 {
+            sigma
+                .map(f64::from)
+                .iter()
+                .map(|s| (1.0 - (-s * t(r)).exp()) / (1.0 - (-s * t(radius)).exp()) / 3.0)
+                .sum()
+        };
+        let h = 1e-6 * radius;
+        let density = (cdf(r + h) - cdf(r - h)) / (2.0 * h) / (std::f64::consts::TAU * r);
+        (cdf(r), density)
     }
 
     #[test]
-    fn warp_inverts_the_mixture_cdf_and_weights_by_its_density() {
+    fn warp_inverts_the_radial_cdf_and_weights_by_its_density() {
         let radius = 3.0;
-        // Grey, coloured, and sigma ratios of 12 and 100 (ketchup's is about 12).
-        for sigma in [[2.0; 3], [2.0, 5.0, 9.0], [2.0, 21.0, 24.0], [0.5, 5.0, 50.0]] {
-            let disk = Disk::new(sigma, radius);
-            let s = disk.warp([0.999_999, 0.25]);
-            assert!(s.r < radius && s.r > 0.9 * radius, "{sigma:?}: r {}", s.r);
-            assert!((s.phi - std::f32::consts::FRAC_PI_2).abs() < 1e-6);
-            for i in 1..200 {
-                let u1 = i as f32 / 200.0;
-                let w = disk.warp([u1, 0.0]);
-                let (cdf, pdf) = mixture(sigma, radius, w.r as f64);
-                // The residual of the inverse CDF after the Newton steps: f32 rounding.
-                assert!((cdf - u1 as f64).abs() < 2e-6, "{sigma:?}, u1 {u1}: F(r) = {cdf}");
-                assert!(
-                    (w.weight as f64 * pdf - 1.0).abs() < 1e-4,
-                    "{sigma:?}, u1 {u1}: weight {} against 1 / pdf {}",
-                    w.weight,
-                    1.0 / pdf
-                );
+        // Grey, coloured, and rate ratios of 12 to 300 (ketchup's channels differ by about 12);
+        // depths from none to the whole radius.
+        let rates = [
+            [2.0; 3],
+            [2.0, 5.0, 9.0],
+            [2.0, 21.0, 24.0],
+            [0.5, 5.0, 50.0],
+            [0.5, 0.6, 150.0],
+        ];
+        for sigma in rates {
+            for depth in [0.0, 0.2, 1.0, 3.0] {
+                let disk = Disk::new(sigma, radius, depth);
+                let s = disk.warp([0.999_999, 0.25]);
+                assert!(s.r < radius && s.r > 0.9 * radius, "{sigma:?}, d {depth}: r {}", s.r);
+                assert!((s.phi - std::f32::consts::FRAC_PI_2).abs() < 1e-6);
+                for i in 1..200 {
+                    let u1 = i as f32 / 200.0;
+                    let w = disk.warp([u1, 0.0]);
+                    let (cdf, pdf) = radial(sigma, radius, depth, w.r as f64);
+                    // The residual of the inverse CDF after the Newton steps: f32 rounding.
+                    assert!(
+                        (cdf - u1 as f64).abs() < 4e-6,
+                        "{sigma:?}, d {depth}, u1 {u1}: G(r) = {cdf}"
+                    );
+                    assert!(
+                        (w.weight as f64 * pdf - 1.0).abs() < 2e-4,
+                        "{sigma:?}, d {depth}, u1 {u1}: weight {} against 1 / pdf {}",
+                        w.weight,
+                        1.0 / pdf
+                    );
+                }
             }
+        }
+    }
+
+    /// A depth far beyond the radius is clamped to it, so `T` does not round to 0.
+    #[test]
+    fn a_depth_beyond_the_radius_gives_finite_samples() {
+        let disk = Disk::new([1.0, 2.0, 3.0], 2.0, 1e9);
+        for u1 in [0.0, 0.5, 0.999_999] {
+            let s = disk.warp([u1, 0.5]);
+            assert!(s.r.is_finite() && s.weight.is_finite() && s.weight > 0.0, "{s:?}");
         }
     }
 }

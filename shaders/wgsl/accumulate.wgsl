@@ -7,9 +7,9 @@
 //
 // Sampling: M precomputed points u in [0, 1)^2 (lucent_engine::sampling), N consecutive ones from
 // a hashed start with a hashed toroidal shift per texel, light and frame, warped onto the disk by
-// inc/disk.wgsl: the radius from the inverse CDF of the three channels' exponential pdfs mixed
-// in equal parts, the angle 2 pi u2, and the weight the inverse of the mixture's area density
-// divided by N.
+// inc/disk.wgsl: the radius from the inverse CDF of a mixture of exponential pdfs (the three
+// channels' ranges and the near field) in the distance from a point at x_o's depth behind the
+// lit surface, the angle 2 pi u2, and the weight the inverse of the area density divided by N.
 //
 // Point lights use the exact change of measure to the light's solid angle: with the plane
 // through x_o perpendicular to the light's axis at distance d_o, dOmega = d_o / |p - x_l|^3 dp, so
@@ -71,9 +71,31 @@ fn entry_point(light: LightRaw, p: vec3<f32>, xt: vec3<f32>, nt: vec3<f32>) -> v
     return x;
 }
 
+// The light-map texel that the light ray through the plane point p falls on: its texel, layer
+// and stored (entry point, object id + 1); the id is 0 where the ray leaves the map.
+struct LightMapHit {
+    texel: vec2<i32>,
+    layer: i32,
+    pos_id: vec4<f32>,
+}
+
+fn light_map_hit(light: LightRaw, p: vec3<f32>) -> LightMapHit {
+    let wl_size = frame.light_size;
+    let face = light_face(light, p);
+    var hit = LightMapHit(vec2<i32>(0), i32(light.first_layer + face), vec4<f32>(0.0));
+    let q = project(views[light.first_view + face].view_proj, p);
+    if (q.w <= 0.0) {
+        return hit;
+    }
+    hit.texel = ndc_to_texel(q.xy, wl_size);
+    if (in_map(hit.texel, wl_size)) {
+        hit.pos_id = textureLoad(lightmap_pos, hit.texel, hit.layer, 0);
+    }
+    return hit;
+}
+
 fn light_contribution(li: u32, obj_id: u32, m: MaterialRaw, xo: vec3<f32>, no: vec3<f32>, key: u32) -> vec3<f32> {
     let light = lights[li];
-    let wl_size = frame.light_size;
     var axis: vec3<f32>;
     var d_o = 0.0;
     if (light.kind == LIGHT_DIRECTIONAL) {
@@ -84,7 +106,14 @@ fn light_contribution(li: u32, obj_id: u32, m: MaterialRaw, xo: vec3<f32>, no: v
         axis = to_x / max(d_o, 1e-20);
     }
     let uv = basis(axis);
-    let disk = disk_new(channel_sigmas(m), frame.disk_radius / sampling_sigma(m));
+    // The depth of x_o behind the surface the light ray through x_o reaches first (0 where x_o is
+    // lit, or where that ray meets another object or nothing): the disk sampler's depth.
+    let centre = light_map_hit(light, xo);
+    var depth = 0.0;
+    if (u32(centre.pos_id.w) == obj_id) {
+        depth = max(dot(xo - centre.pos_id.xyz, axis), 0.0);
+    }
+    let disk = disk_new(disk_rates(m), frame.disk_radius / sampling_sigma(m), depth);
     // N samples, split among an environment's lights (LightRaw.samples).
     let n = light.samples;
     let count = frame.pattern_points;
@@ -96,23 +125,13 @@ fn light_contribution(li: u32, obj_id: u32, m: MaterialRaw, xo: vec3<f32>, no: v
     for (var j = 0u; j < n; j += 1u) {
         let ds = disk_warp(disk, fract(pattern[(start + j) % count] + shift));
         let p = xo + ds.r * (cos(ds.phi) * uv[0] + sin(ds.phi) * uv[1]);
-        let face = light_face(light, p);
-        let layer = i32(light.first_layer + face);
-        let q = project(views[light.first_view + face].view_proj, p);
-        if (q.w <= 0.0) {
-            continue;
-        }
-        let t = ndc_to_texel(q.xy, wl_size);
-        if (!in_map(t, wl_size)) {
-            continue;
-        }
-        let pos_id = textureLoad(lightmap_pos, t, layer, 0);
+        let hit = light_map_hit(light, p);
         // Samples on empty texels or on another object see no light entering this one.
-        if (u32(pos_id.w) != obj_id) {
+        if (u32(hit.pos_id.w) != obj_id) {
             continue;
         }
-        let ni = unpack_normal(textureLoad(lightmap_normal, t, layer, 0).x);
-        let xi = entry_point(light, p, pos_id.xyz, ni);
+        let ni = unpack_normal(textureLoad(lightmap_normal, hit.texel, hit.layer, 0).x);
+        let xi = entry_point(light, p, hit.pos_id.xyz, ni);
         var wl: vec3<f32>;
         var e: vec3<f32>;
         if (light.kind == LIGHT_DIRECTIONAL) {

@@ -4,10 +4,10 @@
 #include "inc/disk.wgsl"
 
 struct DiskCase {
-    // (sigma per channel, disk radius R)
-    sigma_radius: vec4<f32>,
-    // (u1, u2, 0, 0)
-    u: vec4<f32>,
+    // (the components' rates, 0)
+    sigma: vec4<f32>,
+    // (u1, u2, depth d, disk radius R)
+    u_depth_radius: vec4<f32>,
 }
 
 @group(0) @binding(0) var<storage, read> cases: array<DiskCase>;
@@ -21,7 +21,7 @@ fn cs_main(@builtin(global_invocation_id) id: vec3<u32>) {
         return;
     }
     let c = cases[i];
-    let disk = disk_new(c.sigma_radius.xyz, c.sigma_radius.w);
-    let s = disk_warp(disk, c.u.xy);
+    let disk = disk_new(c.sigma.xyz, c.u_depth_radius.w, c.u_depth_radius.z);
+    let s = disk_warp(disk, c.u_depth_radius.xy);
     results[i] = vec4<f32>(s.r, s.phi, s.weight, 0.0);
 }

@@ -83,34 +83,58 @@ fn cases() -> Vec<Case> {
     let dipoles = potato();
     let sigma = dipoles.map(|d| d.sigma_tr as f32);
     let grey = |truth: f64| [truth; 3];
-    let rates = [1.0f32, 3.0, 8.0];
+    let falloff = [1.0f32, 3.0, 8.0];
     vec![
         Case {
             name: "std dipole (potato), R = 30/sigma_min",
             // The tail beyond 30 / sigma_tr is below e^-30 of the total.
-            disk: Disk::new(sigma, 30.0 / sigma[0]),
+            disk: Disk::new(sigma, 30.0 / sigma[0], 0.0),
             truth: dipoles.map(|d| d.r_total()),
             f: Box::new(move |r, _| dipoles.map(|d| d.r_d(r as f64) as f32)),
         },
         Case {
             name: "e^(-2 sigma r), R = 6/sigma",
-            disk: Disk::new([1.0; 3], 6.0),
+            disk: Disk::new([1.0; 3], 6.0, 0.0),
             truth: grey(exp_disk_integral(2.0, 6.0)),
             f: Box::new(|r, _| [(-2.0 * r).exp(); 3]),
         },
         Case {
             name: "e^(-sigma r) (1 + 0.9 cos phi), R = 4/sigma",
-            disk: Disk::new([1.0; 3], 4.0),
+            disk: Disk::new([1.0; 3], 4.0, 0.0),
             truth: grey(exp_disk_integral(1.0, 4.0)),
             f: Box::new(|r, phi| [(-r).exp() * (1.0 + 0.9 * phi.cos()); 3]),
         },
         Case {
             name: "e^(-a_k r), a = (1, 3, 8), R = 8",
-            disk: Disk::new(rates, 8.0),
-            truth: rates.map(|a| exp_disk_integral(a as f64, 8.0)),
-            f: Box::new(move |r, _| rates.map(|a| (-a * r).exp())),
+            disk: Disk::new(falloff, 8.0, 0.0),
+            truth: falloff.map(|a| exp_disk_integral(a as f64, 8.0)),
+            f: Box::new(move |r, _| falloff.map(|a| (-a * r).exp())),
+        },
+        Case {
+            name: "e^(-a_k s) / s, s = |(r, 2)|, depth 2, R = 8",
+            disk: Disk::new(falloff, 8.0, 2.0),
+            truth: falloff.map(|a| buried_exp_integral(a as f64, 2.0, 8.0)),
+            f: Box::new(move |r, _| {
+                let s = (r * r + 4.0).sqrt();
+                falloff.map(|a| (-a * s).exp() / s)
+            }),
+        },
+        Case {
+            // Any depth keeps the estimator unbiased, even one the integrand does not have.
+            name: "e^(-sigma r), depth 3, R = 8",
+            disk: Disk::new([1.0; 3], 8.0, 3.0),
+            truth: grey(exp_disk_integral(1.0, 8.0)),
+            f: Box::new(|r, _| [(-r).exp(); 3]),
         },
     ]
+}
+
+/// Closed form of `Integral over the disk of radius R of e^(-a s) / s dA` with
+/// `s = sqrt(r^2 + d^2)`: `dA = 2 pi s ds`, so it is `2 pi / a (e^(-a d) - e^(-a S))`,
+/// `S = sqrt(R^2 + d^2)`.
+fn buried_exp_integral(a: f64, depth: f64, radius: f64) -> f64 {
+    let edge = (radius * radius + depth * depth).sqrt();
+    2.0 * PI / a * ((-a * depth).exp() - (-a * edge).exp())
 }
 
 /// Per-frame statistics per channel over `frames` random frame offsets: the mean, the sample
@@ -231,13 +255,13 @@ fn channel_mixture_lowers_the_noise_of_short_range_channels() {
     let profile = move |r: f32, _: f32| dipoles.map(|d| d.r_d(r as f64) as f32);
     let single = relative_rms(&Case {
         name: "single pdf",
-        disk: Disk::new([sigma[0]; 3], radius),
+        disk: Disk::new([sigma[0]; 3], radius, 0.0),
         truth,
         f: Box::new(profile),
     });
     let mixture = relative_rms(&Case {
         name: "mixture",
-        disk: Disk::new(sigma, radius),
+        disk: Disk::new(sigma, radius, 0.0),
         truth,
         f: Box::new(profile),
     });
@@ -256,8 +280,69 @@ fn channel_mixture_lowers_the_noise_of_short_range_channels() {
     );
 }
 
+/// `Integral over the disk of radius R of 2 pi r g(sqrt(r^2 + d^2)) dr
+/// = Integral from d to sqrt(R^2 + d^2) of 2 pi s g(s) ds`, by Simpson's rule in `s`.
+fn buried_integral(g: impl Fn(f64) -> f64, depth: f64, radius: f64) -> f64 {
+    let edge = (radius * radius + depth * depth).sqrt();
+    let steps = 20_000;
+    let h = (edge - depth) / steps as f64;
+    let f = |i: usize| {
+        let s = depth + i as f64 * h;
+        2.0 * PI * s * g(s)
+    };
+    let inner: f64 = (1..steps)
+        .map(|i| if i % 2 == 1 { 4.0 } else { 2.0 } * f(i))
+        .sum();
+    h / 3.0 * (f(0) + inner + f(steps))
+}
+
+/// The depth against none on a back-lit profile: potato's dipole `R_d` seen from a point two red
+/// ranges behind the lit surface, `R_d(sqrt(r^2 + d^2))`, which is flat in `r` out to about `d`.
+/// The exponential pdf in `r` puts most samples where the profile is no higher than at the
+/// disk's middle; the depth must lower the RMS of the red and green channels, which carry the
+/// light through that depth, by a factor of two or more. Blue keeps e^-14 of its surface value
+/// there; its RMS must stay within a few percent (the weighted integrand no longer vanishes at
+/// t = 0, so the pattern's toroidal shift, which wraps u1 around, cuts a jump into it and the
+/// Halton pattern's advantage over random points shrinks).
+#[test]
+fn depth_lowers_the_noise_behind_the_lit_surface() {
+    let dipoles = potato();
+    let sigma = dipoles.map(|d| d.sigma_tr as f32);
+    let radius = 8.0 / sigma[0];
+    let depth = 2.0 / sigma[0];
+    let truth =
+        dipoles.map(|d| buried_integral(|s| d.r_d(s), f64::from(depth), f64::from(radius)));
+    let profile = move |r: f32, _: f32| {
+        let s = f64::from(r).hypot(f64::from(depth));
+        dipoles.map(|d| d.r_d(s) as f32)
+    };
+    let flat = relative_rms(&Case {
+        name: "depth 0",
+        disk: Disk::new(sigma, radius, 0.0),
+        truth,
+        f: Box::new(profile),
+    });
+    let deep = relative_rms(&Case {
+        name: "depth d",
+        disk: Disk::new(sigma, radius, depth),
+        truth,
+        f: Box::new(profile),
+    });
+    println!("potato at depth 2 / sigma_red, relative RMS (r, g, b): depth 0 {flat:.4?}, depth d {deep:.4?}");
+    for c in 0..2 {
+        assert!(
+            deep[c] < 0.5 * flat[c],
+            "channel {c}: depth d {} against depth 0 {}",
+            deep[c],
+            flat[c]
+        );
+    }
+    assert!(deep[2] < 0.05, "blue: depth d {} against depth 0 {}", deep[2], flat[2]);
+}
+
 /// The WGSL sampler (`inc/disk.wgsl`) equals its CPU twin on random cases: grey and coloured
-/// sigmas (ratios up to 40), points over the whole square.
+/// rates (ratios up to 40), depths from none to beyond the radius (where it is clamped), points
+/// over the whole square.
 #[test]
 fn wgsl_disk_sampler_matches_the_cpu_twin() {
     let ctx = GpuContext::new_headless().expect("the test machine has a Vulkan driver (lavapipe)");
@@ -267,25 +352,27 @@ fn wgsl_disk_sampler_matches_the_cpu_twin() {
         .map(|i| {
             let base = 0.01 + 2.0 * u();
             let sigma = if i % 4 == 0 {
-                [base; 3]
+                [base, base, base, 0.0]
             } else {
-                [base, base * (1.0 + 10.0 * u()), base * (1.0 + 40.0 * u())]
+                [base, base * (1.0 + 10.0 * u()), base * (1.0 + 40.0 * u()), 0.0]
             };
+            let radius = 8.0 / base;
+            let depth = if i % 3 == 0 { 0.0 } else { 1.2 * radius * u() };
             DiskCaseRaw {
-                sigma_radius: [sigma[0], sigma[1], sigma[2], 8.0 / base],
-                u: [u(), u(), 0.0, 0.0],
+                sigma,
+                u_depth_radius: [u(), u(), depth, radius],
             }
         })
         .collect();
     let gpu = eval_disk(&ctx, &cases).expect("the disk sampler evaluates");
     for (case, got) in cases.iter().zip(&gpu) {
-        let [s0, s1, s2, radius] = case.sigma_radius;
-        let disk = Disk::new([s0, s1, s2], radius);
-        let want = disk.warp([case.u[0], case.u[1]]);
+        let [u1, u2, depth, radius] = case.u_depth_radius;
+        let [s0, s1, s2, _] = case.sigma;
+        let want = Disk::new([s0, s1, s2], radius, depth).warp([u1, u2]);
         // Relative to the value, or for values near 0 (u1 near 0, where 1 - u1 c rounds) to
         // the scale of the quantity: the radius, and the weight at one range 1 / sigma_min.
         let close = |a: f32, b: f32, scale: f32| (a - b).abs() <= 2e-4 * b.abs() + 1e-5 * scale;
-        let weight_scale = std::f32::consts::TAU / (s0 * s0);
+        let weight_scale = std::f32::consts::TAU / (case.sigma[0] * case.sigma[0]);
         assert!(
             close(got[0], want.r, radius)
                 && close(got[1], want.phi, 1.0)

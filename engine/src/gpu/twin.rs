@@ -171,10 +171,10 @@ pub fn eval_shading(
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct DiskCaseRaw {
-    /// (sigma per channel, disk radius R)
-    pub sigma_radius: [f32; 4],
-    /// (u1, u2, 0, 0)
-    pub u: [f32; 4],
+    /// (the components' rates, 0)
+    pub sigma: [f32; 4],
+    /// (u1, u2, depth d, disk radius R)
+    pub u_depth_radius: [f32; 4],
 }
 
 /// Per case: `[r, phi, weight, 0]` of the WGSL disk sampler (`inc/disk.wgsl`), the twin of

@@ -138,8 +138,8 @@ fn sampling_sigma(m: MaterialRaw) -> f32 {
     return m.misc.z;
 }
 
-// The sigma of each channel's disk-sampling pdf: its sigma_tr, but never below the common
-// sampling sigma (which keeps a channel with sigma_tr = 0 at a finite range).
-fn channel_sigmas(m: MaterialRaw) -> vec3<f32> {
-    return max(m.sigma_tr.xyz, vec3<f32>(m.misc.z));
+// The rates of the disk sampler's components (inc/disk.wgsl): each channel's sigma_tr, but never
+// below the common sampling sigma (which keeps a channel with sigma_tr = 0 at a finite range).
+fn disk_rates(m: MaterialRaw) -> vec3<f32> {
+    return max(m.sigma_tr.xyz, vec3<f32>(sampling_sigma(m)));
 }
