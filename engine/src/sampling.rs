@@ -51,7 +51,7 @@
 //! |---|---|---|
 //! | 1000, 32 (thesis defaults) | 0.001 / 0.002 / 0.18 | 0.020 / 0.022 / 0.24 |
 //! | 1000, 8 | 0.030 / 0.035 / 0.43 | 0.057 / 0.061 / 0.45 |
-//! | 32, 32 (whole pattern per frame) | 0.002 / 0.002 / 0.29 | 0.0004 / 0.0003 / 0.18 |
+//! | 32, 32 (whole pattern per frame) | 0.002 / 0.002 / 0.29 | < 0.001 / < 0.001 / 0.18 |
 //!
 //! Windows of N out of a larger M are what the settings ask for (`disk_points` M = 1000,
 //! `samples` N = 32), and there Halton wins, so it is the default. A pass that uses the whole
