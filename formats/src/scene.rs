@@ -12,7 +12,7 @@ mod validate;
 
 pub use read::{decode_text, load, parse, to_ron};
 pub(crate) use read::{leading_identifier, read_regular, read_text, ron_options};
-pub use validate::validate;
+pub use validate::{validate, validate_in_memory};
 
 use crate::envlights::EnvironmentLights;
 use crate::lowdiscrepancy::radical_inverse;
@@ -126,6 +126,32 @@ pub enum BssrdfModel {
     Directional,
     /// Jensen et al. 2001, for comparison.
     Standard,
+    /// `S_d` from a table of the half-space photon simulation (docs/BSSRDF.md). Only the
+    /// offline renderers read it, so a scene file cannot choose it (`serde(skip)`: the parser
+    /// lists the two dipoles) and the command line does not offer it.
+    #[serde(skip)]
+    Tabulated,
+}
+
+impl BssrdfModel {
+    /// Every model, in the order reports list them.
+    pub const ALL: [BssrdfModel; 3] = [
+        BssrdfModel::Directional,
+        BssrdfModel::Standard,
+        BssrdfModel::Tabulated,
+    ];
+
+    /// The models a scene file, the command line and the player choose from.
+    pub const CHOICES: [BssrdfModel; 2] = [BssrdfModel::Directional, BssrdfModel::Standard];
+
+    /// The name the command line, file metadata and reports use.
+    pub fn name(self) -> &'static str {
+        match self {
+            BssrdfModel::Directional => "directional",
+            BssrdfModel::Standard => "standard",
+            BssrdfModel::Tabulated => "tabulated",
+        }
+    }
 }
 
 /// A mesh instance with a material.
@@ -308,12 +334,14 @@ pub struct SceneFile {
     pub scene: Scene,
     /// Per object, the resolved material (same order as `scene.objects`).
     pub materials: Vec<Resolved>,
-    /// Per object, the resolved mesh path.
+    /// Per object, the resolved mesh path (the mesh's name where the meshes are in memory).
     pub mesh_paths: Vec<PathBuf>,
     /// Per light, the environment lights it references (None for other kinds).
     pub environments: Vec<Option<EnvironmentLights>>,
     /// What the file holds that the scene leaves out (a glTF file's textures, spot cones, ...).
     pub warnings: Vec<String>,
+    /// The meshes are held by the caller ([`validate_in_memory`]), not read from files.
+    pub meshes_in_memory: bool,
     /// A glTF scene's own parsed file, for [`crate::mesh::Loader::for_scene`].
     pub(crate) parsed_gltf: crate::mesh::ParsedGltf,
 }

@@ -2,24 +2,16 @@
 //! sizes: every content scene renders; physics checks against closed forms and the CPU BSSRDF;
 //! convergence and determinism of the progressive accumulation.
 
-use lucent_engine::gpu::context::{GpuContext, GpuError};
+use lucent_engine::gpu::context::GpuError;
 use lucent_engine::gpu::{headless, render_headless};
 use lucent_engine::world::Scene;
 use lucent_formats::image::HdrImage;
+use lucent_tests::gpu;
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
-use std::sync::OnceLock;
 
 fn content() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../content")
-}
-
-/// One device for every test of this file (creating a lavapipe device costs a second or two).
-fn ctx() -> &'static GpuContext {
-    static CTX: OnceLock<GpuContext> = OnceLock::new();
-    CTX.get_or_init(|| {
-        GpuContext::new_headless().expect("the test machine has a Vulkan driver (lavapipe)")
-    })
 }
 
 /// Small settings: 96 px output, 64-texel maps, 8 samples.
@@ -32,7 +24,7 @@ fn small(scene: &mut Scene) {
 }
 
 fn render(scene: &Scene, frames: u32) -> HdrImage {
-    render_headless(ctx(), scene, frames, &mut |_| {}).expect("the scene renders")
+    render_headless(gpu(), scene, frames, &mut |_| {}).expect("the scene renders")
 }
 
 /// Writes a tone-mapped copy of a test image next to the other test outputs, for inspection.
@@ -208,32 +200,16 @@ fn back_lit_ears_glow_brighter_than_opaque_ones() {
     let path = content().join("scenes/bunny_potato.ron");
     let mut translucent = Scene::load(&path).expect("bunny scene loads");
     small(&mut translucent);
-    let mut opaque = Scene::load(&path).expect("bunny scene loads");
-    small(&mut opaque);
-    let entities: Vec<hecs::Entity> = opaque
-        .world
-        .query::<(hecs::Entity, &lucent_engine::world::Translucent)>()
-        .iter()
-        .map(|(e, _)| e)
-        .collect();
-    for e in entities {
-        opaque
-            .world
-            .remove::<(
-                lucent_engine::world::Translucent,
-                lucent_engine::world::RadianceDirections,
-            )>(e)
-            .expect("the bunny is translucent");
-        opaque
-            .world
-            .insert_one(
-                e,
-                lucent_engine::world::Opaque {
-                    albedo: glam::Vec3::splat(0.9),
-                },
-            )
-            .expect("the bunny exists");
+    let mut file = lucent_formats::scene::load(&path).expect("bunny scene loads");
+    for m in &mut file.materials {
+        assert!(
+            matches!(m, lucent_formats::material::Resolved::Translucent { .. }),
+            "the bunny is translucent"
+        );
+        *m = lucent_formats::material::Resolved::Opaque { albedo: [0.9; 3] };
     }
+    let mut opaque = Scene::from_file(file).expect("bunny scene loads");
+    small(&mut opaque);
     let a = render(&translucent, 4);
     let b = render(&opaque, 4);
     keep("ears_translucent", &a);
@@ -326,18 +302,10 @@ fn turning_a_light_off_removes_its_contribution() {
     };
     let mut both = scene_from(&text(true));
     let full = render(&both, 2);
-    let points: Vec<hecs::Entity> = both
-        .world
-        .query::<(hecs::Entity, &lucent_engine::world::PointLight)>()
-        .iter()
-        .map(|(e, _)| e)
-        .collect();
-    for e in points {
-        both.world
-            .get::<&mut lucent_engine::world::Enabled>(e)
-            .expect("lights have an Enabled component")
-            .0 = false;
-    }
+    // The point light is the second light of the file.
+    assert!(lucent_engine::systems::set_light_enabled(
+        &mut both, 1, false
+    ));
     let off = render(&both, 2);
     let only = render(&scene_from(&text(false)), 2);
     keep("light_both", &full);
@@ -346,8 +314,8 @@ fn turning_a_light_off_removes_its_contribution() {
         off.pixels, only.pixels,
         "a disabled light still changes the image"
     );
-    for on in both.world.query_mut::<&mut lucent_engine::world::Enabled>() {
-        on.0 = false;
+    for i in 0..lucent_engine::systems::lights(&both).len() {
+        lucent_engine::systems::set_light_enabled(&mut both, i, false);
     }
     let dark = render(&both, 1);
     assert!(
@@ -416,14 +384,14 @@ fn same_seed_gives_identical_images() {
 fn radiance_scales_linearly_with_extreme_light_strengths() {
     let path = content().join("scenes/sphere_potato.ron");
     let run = |factor: f32| {
-        let mut scene = Scene::load(&path).expect("sphere scene loads");
-        small(&mut scene);
-        for l in scene
-            .world
-            .query_mut::<&mut lucent_engine::world::DirectionalLight>()
-        {
-            l.irradiance *= factor;
+        let mut file = lucent_formats::scene::load(&path).expect("sphere scene loads");
+        for l in &mut file.scene.lights {
+            if let lucent_formats::scene::Light::Directional { irradiance, .. } = l {
+                *irradiance *= factor;
+            }
         }
+        let mut scene = Scene::from_file(file).expect("sphere scene loads");
+        small(&mut scene);
         render(&scene, 2)
     };
     let (base, strong, weak) = (run(1.0), run(1e7), run(1e-7));
@@ -450,9 +418,9 @@ fn changes_restart_accumulation_only_when_they_change_the_result() {
     let mut scene = Scene::load(&content().join("scenes/shadow.ron")).expect("shadow scene loads");
     small(&mut scene);
     let mut frame = extract(&scene);
-    let mut r = Renderer::new(ctx(), &scene).expect("renderer");
+    let mut r = Renderer::new(gpu(), &scene).expect("renderer");
     for _ in 0..3 {
-        r.render_frame(ctx(), &frame).expect("frame");
+        r.render_frame(gpu(), &frame).expect("frame");
     }
     assert_eq!(r.accumulated_frames(), 3);
     let eye = frame.camera.eye + glam::Vec3::new(2.0, 0.0, 0.0);
@@ -466,7 +434,7 @@ fn changes_restart_accumulation_only_when_they_change_the_result() {
         96,
         96,
     );
-    r.render_frame(ctx(), &frame).expect("frame");
+    r.render_frame(gpu(), &frame).expect("frame");
     assert_eq!(
         r.accumulated_frames(),
         4,
@@ -476,30 +444,30 @@ fn changes_restart_accumulation_only_when_they_change_the_result() {
         panic!("the shadow scene has a directional light")
     };
     l.direction = glam::Vec3::new(0.5, 1.0, 0.3).normalize();
-    r.render_frame(ctx(), &frame).expect("frame");
+    r.render_frame(gpu(), &frame).expect("frame");
     assert_eq!(
         r.accumulated_frames(),
         1,
         "a light move did not restart the accumulation"
     );
-    let moved = r.read_hdr(ctx());
-    let mut fresh = Renderer::new(ctx(), &scene).expect("renderer");
-    fresh.render_frame(ctx(), &frame).expect("frame");
+    let moved = r.read_hdr(gpu());
+    let mut fresh = Renderer::new(gpu(), &scene).expect("renderer");
+    fresh.render_frame(gpu(), &frame).expect("frame");
     assert_eq!(
         moved.pixels,
-        fresh.read_hdr(ctx()).pixels,
+        fresh.read_hdr(gpu()).pixels,
         "stale maps after a light move"
     );
     // A new output size (a window resize) keeps the accumulated maps.
     frame.settings.size = (80, 64);
     frame.camera.aspect = 80.0 / 64.0;
-    r.render_frame(ctx(), &frame).expect("frame");
+    r.render_frame(gpu(), &frame).expect("frame");
     assert_eq!(
         r.accumulated_frames(),
         2,
         "a resize restarted the accumulation"
     );
-    let resized = r.read_hdr(ctx());
+    let resized = r.read_hdr(gpu());
     assert_eq!((resized.width, resized.height), (80, 64));
     assert!(resized.pixels.iter().any(|p| luminance(*p) > 1e-3));
 }
@@ -587,128 +555,6 @@ fn agrees_with_the_reference_renderer() {
     }
 }
 
-/// The WGSL shading functions equal their CPU twins (`lucent_engine::shading`) on random cases:
-/// both renderers must shade with the same formulas. Roughness stays >= 0.2: sharper lobes
-/// amplify f32 rounding of `n . h` differently on the two sides.
-#[test]
-fn wgsl_shading_matches_the_cpu_twin() {
-    use glam::Vec3;
-    use lucent_engine::extract::LightData;
-    use lucent_engine::gpu::raw::{LightRaw, constants};
-    use lucent_engine::gpu::twin::{ShadingCaseRaw, eval_shading};
-    use lucent_engine::shading;
-    let mut state = 0x2545_f491_4f6c_dd1du64;
-    let mut rnd = move || {
-        state ^= state << 13;
-        state ^= state >> 7;
-        state ^= state << 17;
-        (state >> 40) as f32 / (1u64 << 24) as f32
-    };
-    let unit = |rnd: &mut dyn FnMut() -> f32| {
-        let z = 2.0 * rnd() - 1.0;
-        let phi = 2.0 * std::f32::consts::PI * rnd();
-        let s = (1.0 - z * z).sqrt();
-        Vec3::new(s * phi.cos(), s * phi.sin(), z)
-    };
-    let mut cases = Vec::new();
-    let mut lights = Vec::new();
-    for i in 0..256 {
-        let n = unit(&mut rnd);
-        let wo = unit(&mut rnd);
-        let wl = unit(&mut rnd);
-        let roughness = 0.2 + 0.8 * rnd();
-        let eta = 1.0 + 0.6 * rnd();
-        let x = Vec3::new(rnd(), rnd(), rnd()) * 4.0 - Vec3::splat(2.0);
-        let colour = Vec3::new(rnd(), rnd(), rnd()) * 10.0;
-        let (light, raw) = if i % 2 == 0 {
-            let d = unit(&mut rnd);
-            (
-                LightData::Directional(lucent_engine::world::DirectionalLight {
-                    direction: d,
-                    irradiance: colour,
-                }),
-                LightRaw {
-                    kind: constants::LIGHT_DIRECTIONAL,
-                    first_view: 0,
-                    first_layer: 0,
-                    faces: 1,
-                    dir: d.extend(0.0).to_array(),
-                    colour: colour.extend(0.0).to_array(),
-                    texel: 0.0,
-                    focus_distance: 0.0,
-                    samples: 0,
-                    pad0: 0.0,
-                },
-            )
-        } else {
-            let p = Vec3::new(rnd(), rnd(), rnd()) * 10.0 - Vec3::splat(5.0);
-            (
-                LightData::Point(lucent_engine::world::PointLight {
-                    position: p,
-                    intensity: colour,
-                }),
-                LightRaw {
-                    kind: constants::LIGHT_POINT,
-                    first_view: 0,
-                    first_layer: 0,
-                    faces: 1,
-                    dir: p.extend(1.0).to_array(),
-                    colour: colour.extend(0.0).to_array(),
-                    texel: 0.0,
-                    focus_distance: 0.0,
-                    samples: 0,
-                    pad0: 0.0,
-                },
-            )
-        };
-        lights.push(light);
-        cases.push(ShadingCaseRaw {
-            n: n.extend(roughness).to_array(),
-            wo: wo.extend(eta).to_array(),
-            wl: wl.extend(0.0).to_array(),
-            x: x.extend(0.0).to_array(),
-            light: raw,
-        });
-    }
-    let gpu = eval_shading(ctx(), &cases).expect("the shading cases evaluate");
-    let close = |a: f32, b: f32, what: &str, i: usize| {
-        assert!(
-            (a - b).abs() <= 1e-3 * b.abs().max(a.abs()) + 1e-6,
-            "case {i} {what}: GPU {a} CPU {b}"
-        );
-    };
-    for (i, (c, g)) in cases.iter().zip(&gpu).enumerate() {
-        let (n, wo, wl) = (
-            Vec3::from_slice(&c.n[..3]),
-            Vec3::from_slice(&c.wo[..3]),
-            Vec3::from_slice(&c.wl[..3]),
-        );
-        let (roughness, eta) = (c.n[3], c.wo[3]);
-        let alpha = (roughness * roughness).max(shading::MIN_ALPHA);
-        let h = (wo + wl).normalize();
-        close(
-            g[0][0],
-            shading::specular(n, wo, wl, roughness, eta),
-            "specular",
-            i,
-        );
-        close(g[0][1], shading::ggx_d(n.dot(h), alpha), "ggx_d", i);
-        close(
-            g[0][2],
-            shading::smith_g1(n.dot(wo).max(1e-4), alpha),
-            "smith_g1",
-            i,
-        );
-        close(g[0][3], shading::lambert(Vec3::ONE).x, "lambert", i);
-        let (cwl, ce, cd) = shading::incident(&lights[i], Vec3::from_slice(&c.x[..3]));
-        for k in 0..3 {
-            close(g[1][k], cwl[k], "incident wl", i);
-            close(g[2][k], ce[k], "incident E", i);
-        }
-        close(g[1][3], cd.min(1e30), "incident distance", i);
-    }
-}
-
 /// The maps at the seed's sizes (K = 16, W_s = W_l = 512, one light) take 58 MiB, against the
 /// 193 MB the seed needed: per radiance texel 4 bytes of geometry and 8 of accumulated radiance,
 /// in the 16 fixed layers and the camera layer, per light-map texel 16 + 4 bytes, plus one depth
@@ -724,8 +570,8 @@ fn maps_at_the_seed_sizes_fit_in_64_mib() {
         (512, 512)
     );
     let frame = lucent_engine::extract::extract(&scene);
-    let mut r = lucent_engine::gpu::renderer::Renderer::new(ctx(), &scene).expect("renderer");
-    r.render_frame(ctx(), &frame).expect("frame");
+    let mut r = lucent_engine::gpu::renderer::Renderer::new(gpu(), &scene).expect("renderer");
+    r.render_frame(gpu(), &frame).expect("frame");
     let texels = 512u64 * 512;
     let expected = (16 + 1) * texels * (4 + 8) + texels * 4 + texels * (16 + 4 + 4);
     let maps = r.memory().maps();
@@ -748,12 +594,12 @@ fn environment_lights_sharing_n_converge_to_the_same_image() {
     let mut own = shared.clone();
     own.light_groups = vec![1; own.lights.len()];
     let mean = |frame: &lucent_engine::extract::FrameData, frames: u32| {
-        let mut r = Renderer::new(ctx(), &scene).expect("renderer");
-        headless::run(ctx(), &mut r, frame, frames, |_, _| {
+        let mut r = Renderer::new(gpu(), &scene).expect("renderer");
+        headless::run(gpu(), &mut r, frame, frames, |_, _| {
             Ok::<_, GpuError>(ControlFlow::Continue(()))
         })
         .expect("frames");
-        let img = r.read_hdr(ctx());
+        let img = r.read_hdr(gpu());
         img.pixels.iter().map(|p| luminance(*p)).sum::<f64>() / img.pixels.len() as f64
     };
     let (a, b) = (mean(&shared, 16), mean(&own, 2));
@@ -771,9 +617,9 @@ fn the_frame_loop_stops_where_the_callback_breaks() {
     let mut scene = Scene::load(&content().join("scenes/bunny_potato.ron")).expect("scene loads");
     small(&mut scene);
     let frame = lucent_engine::extract::extract(&scene);
-    let mut r = Renderer::new(ctx(), &scene).expect("renderer");
+    let mut r = Renderer::new(gpu(), &scene).expect("renderer");
     let mut seen = Vec::new();
-    let ran = headless::run(ctx(), &mut r, &frame, 10, |r, done| {
+    let ran = headless::run(gpu(), &mut r, &frame, 10, |r, done| {
         seen.push((done.count, r.accumulated_frames()));
         assert!(done.wall_ms > 0.0);
         Ok::<_, GpuError>(if done.count == 3 {
@@ -785,7 +631,7 @@ fn the_frame_loop_stops_where_the_callback_breaks() {
     .expect("frames");
     assert_eq!(ran, 3);
     assert_eq!(seen, vec![(1, 1), (2, 2), (3, 3)]);
-    let all = headless::run(ctx(), &mut r, &frame, 2, |_, _| {
+    let all = headless::run(gpu(), &mut r, &frame, 2, |_, _| {
         Ok::<_, GpuError>(ControlFlow::Continue(()))
     })
     .expect("frames");

@@ -1,8 +1,9 @@
 //! The disk sampler of `lucent_engine::sampling`: the per-frame estimator is unbiased for every
 //! pattern and every channel (its mean converges to closed-form integrals); the default pattern
 //! has lower per-frame variance than plain random points; the channel mixture (METHOD.md section
-//! 5) lowers the variance of a coloured medium's short-range channels; and the WGSL sampler
-//! equals its CPU twin.
+//! 5) lowers the variance of a coloured medium's short-range channels, and the depth that of a
+//! point behind the lit surface. (The WGSL sampler against its CPU twin is in
+//! `engine/src/gpu/twin_tests.rs`.)
 //!
 //! Truth is independent of the code under test: closed-form disk integrals of `e^(-a r)` and the
 //! standard dipole's total diffuse reflectance `R_total`
@@ -11,8 +12,6 @@
 //!
 //! `cargo test --workspace --test sampling -- --nocapture` prints the variance tables.
 
-use lucent_engine::gpu::context::GpuContext;
-use lucent_engine::gpu::twin::{DiskCaseRaw, eval_disk};
 use lucent_engine::rng::SplitMix64;
 use lucent_engine::sampling::{
     Disk, FrameOffset, PatternKind, disk_pattern, estimate, exp_disk_integral,
@@ -338,47 +337,4 @@ fn depth_lowers_the_noise_behind_the_lit_surface() {
         );
     }
     assert!(deep[2] < 0.05, "blue: depth d {} against depth 0 {}", deep[2], flat[2]);
-}
-
-/// The WGSL sampler (`inc/disk.wgsl`) equals its CPU twin on random cases: grey and coloured
-/// rates (ratios up to 40), depths from none to beyond the radius (where it is clamped), points
-/// over the whole square.
-#[test]
-fn wgsl_disk_sampler_matches_the_cpu_twin() {
-    let ctx = GpuContext::new_headless().expect("the test machine has a Vulkan driver (lavapipe)");
-    let mut rng = SplitMix64::new(17);
-    let mut u = || rng.next_f64() as f32;
-    let cases: Vec<DiskCaseRaw> = (0..4096)
-        .map(|i| {
-            let base = 0.01 + 2.0 * u();
-            let sigma = if i % 4 == 0 {
-                [base, base, base, 0.0]
-            } else {
-                [base, base * (1.0 + 10.0 * u()), base * (1.0 + 40.0 * u()), 0.0]
-            };
-            let radius = 8.0 / base;
-            let depth = if i % 3 == 0 { 0.0 } else { 1.2 * radius * u() };
-            DiskCaseRaw {
-                sigma,
-                u_depth_radius: [u(), u(), depth, radius],
-            }
-        })
-        .collect();
-    let gpu = eval_disk(&ctx, &cases).expect("the disk sampler evaluates");
-    for (case, got) in cases.iter().zip(&gpu) {
-        let [u1, u2, depth, radius] = case.u_depth_radius;
-        let [s0, s1, s2, _] = case.sigma;
-        let want = Disk::new([s0, s1, s2], radius, depth).warp([u1, u2]);
-        // Relative to the value, or for values near 0 (u1 near 0, where 1 - u1 c rounds) to
-        // the scale of the quantity: the radius, and the weight at one range 1 / sigma_min.
-        let close = |a: f32, b: f32, scale: f32| (a - b).abs() <= 2e-4 * b.abs() + 1e-5 * scale;
-        let weight_scale = std::f32::consts::TAU / (case.sigma[0] * case.sigma[0]);
-        assert!(
-            close(got[0], want.r, radius)
-                && close(got[1], want.phi, 1.0)
-                && close(got[2], want.weight, weight_scale),
-            "case {case:?}: WGSL (r, phi, weight) = {:?}, CPU {want:?}",
-            &got[..3]
-        );
-    }
 }

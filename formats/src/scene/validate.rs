@@ -10,8 +10,30 @@ use crate::limits::{self, show, show3};
 use crate::material::{Resolved, Rgb};
 use std::path::{Path, PathBuf};
 
-/// Validates an already parsed scene as [`super::load`] does; `path` locates relative files.
+/// Validates an already parsed scene as [`load`] does; `path` locates relative files.
+///
+/// [`load`]: super::load
 pub fn validate(path: &Path, scene: Scene) -> Result<SceneFile> {
+    check(path, scene, Meshes::Files)
+}
+
+/// Validates a scene whose meshes are held in memory by the caller (a scene built in code):
+/// every check of [`validate`], except that an object's `mesh` is the mesh's name, not a file
+/// that must exist. `path` names the scene in messages and locates environment light lists.
+pub fn validate_in_memory(path: &Path, scene: Scene) -> Result<SceneFile> {
+    check(path, scene, Meshes::InMemory)
+}
+
+/// Where the objects' meshes come from.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Meshes {
+    /// Files named by the objects, relative to the scene.
+    Files,
+    /// Meshes the caller holds; the objects' `mesh` fields are their names.
+    InMemory,
+}
+
+fn check(path: &Path, scene: Scene, meshes: Meshes) -> Result<SceneFile> {
     let bad = |m: String| Error::invalid(path, m);
     let (lo, hi) = limits::UNIT_MM;
     if !(scene.unit_mm >= lo && scene.unit_mm <= hi) {
@@ -39,18 +61,15 @@ pub fn validate(path: &Path, scene: Scene) -> Result<SceneFile> {
         let m = o
             .material
             .resolve(&format!("{what} material"))
-            .map_err(bad)?;
+            .map_err(|e| bad(e.to_string()))?;
         if let Resolved::Translucent { medium, .. } = m {
             check_medium_in_scene_units(&what, &medium, scene.unit_mm).map_err(bad)?;
         }
         check_transform(&what, &o.transform).map_err(bad)?;
         if matches!(m, Resolved::Translucent { .. }) {
             let k = o.directions.count();
-            if k == 0 || k > limits::MAX_DIRECTIONS as usize {
-                return Err(bad(format!(
-                    "{what} directions: K = {k} (expected 1 to {} radiance-map directions)",
-                    limits::MAX_DIRECTIONS
-                )));
+            if let Err(e) = limits::check_directions(k) {
+                return Err(bad(format!("{what} directions: K = {k} ({e})")));
             }
             if let Directions::Authored(v) = &o.directions
                 && let Some(d) = v.iter().find(|d| !is_direction(d))
@@ -62,7 +81,10 @@ pub fn validate(path: &Path, scene: Scene) -> Result<SceneFile> {
                 )));
             }
         }
-        mesh_paths.push(existing(path, "mesh", &o.mesh)?);
+        mesh_paths.push(match meshes {
+            Meshes::Files => existing(path, "mesh", &o.mesh)?,
+            Meshes::InMemory => o.mesh.clone(),
+        });
         materials.push(m);
     }
     let mut environments = Vec::new();
@@ -77,6 +99,7 @@ pub fn validate(path: &Path, scene: Scene) -> Result<SceneFile> {
         mesh_paths,
         environments,
         warnings: Vec::new(),
+        meshes_in_memory: meshes == Meshes::InMemory,
         parsed_gltf: Default::default(),
     })
 }
@@ -147,7 +170,9 @@ impl SceneFile {
     /// (what no output of a command rendering it may replace).
     pub fn inputs(&self) -> Vec<PathBuf> {
         let mut files = vec![self.path.clone()];
-        files.extend(self.mesh_paths.iter().cloned());
+        if !self.meshes_in_memory {
+            files.extend(self.mesh_paths.iter().cloned());
+        }
         for l in &self.scene.lights {
             if let Light::Environment {
                 lights, background, ..
@@ -368,30 +393,15 @@ fn check_camera(c: &Camera) -> std::result::Result<(), String> {
 
 fn check_settings(s: &Settings) -> std::result::Result<(), String> {
     let (w, h) = s.size;
-    let max = limits::MAX_IMAGE_SIDE as u32;
-    if w == 0 || h == 0 || w > max || h > max {
-        return Err(format!(
-            "settings: size = ({w}, {h}) (expected 1 to {max} pixels each)"
-        ));
-    }
+    limits::check_size(s.size).map_err(|e| format!("settings: size = ({w}, {h}) ({e})"))?;
     for (name, v, max) in [
         ("radiance_size", s.radiance_size, limits::MAX_RADIANCE_SIZE),
         ("light_size", s.light_size, limits::MAX_LIGHT_SIZE),
     ] {
-        if !(limits::MIN_MAP_SIZE..=max).contains(&v) {
-            return Err(format!(
-                "settings: {name} = {v} (expected {} to {max} texels)",
-                limits::MIN_MAP_SIZE
-            ));
-        }
+        limits::check_map_size(v, max).map_err(|e| format!("settings: {name} = {v} ({e})"))?;
     }
-    if s.samples == 0 || s.samples > limits::MAX_SAMPLES {
-        return Err(format!(
-            "settings: samples = {} (expected 1 to {} per texel per frame)",
-            s.samples,
-            limits::MAX_SAMPLES
-        ));
-    }
+    limits::check_samples(s.samples)
+        .map_err(|e| format!("settings: samples = {} ({e})", s.samples))?;
     if s.frames == 0 {
         return Err("settings: frames must be at least 1".into());
     }
@@ -401,13 +411,8 @@ fn check_settings(s: &Settings) -> std::result::Result<(), String> {
             s.disk_points
         ));
     }
-    if !(s.exposure > 0.0 && s.exposure <= limits::MAX_EXPOSURE) {
-        return Err(format!(
-            "settings: exposure = {} (expected 0 < exposure <= {:e})",
-            show(s.exposure),
-            limits::MAX_EXPOSURE
-        ));
-    }
+    limits::check_exposure(s.exposure)
+        .map_err(|e| format!("settings: exposure = {} ({e})", show(s.exposure)))?;
     if !(s.depth_bias >= 0.0 && s.depth_bias <= limits::MAX_COORDINATE) {
         return Err(format!(
             "settings: depth_bias = {} (expected 0 to {:e} scene units)",
@@ -416,13 +421,8 @@ fn check_settings(s: &Settings) -> std::result::Result<(), String> {
         ));
     }
     if let ToneMap::Exponential { gamma } = s.tone_map {
-        let (lo, hi) = limits::GAMMA;
-        if !(gamma >= lo && gamma <= hi) {
-            return Err(format!(
-                "settings: tone_map gamma = {} (expected {lo} to {hi})",
-                show(gamma)
-            ));
-        }
+        limits::check_gamma(gamma)
+            .map_err(|e| format!("settings: tone_map gamma = {} ({e})", show(gamma)))?;
     }
     let b = &s.background;
     if !b.iter().all(|v| *v >= 0.0 && *v <= limits::MAX_RADIOMETRIC) {

@@ -1,10 +1,10 @@
-//! Frame-time measurements of the real-time renderer, the way the seed measured them: one model
+//! Frame-time measurements of the real-time renderer, the way the thesis measured them: one model
 //! under one directional light, one parameter varied at a time, time per frame split by pass.
 //!
 //! Each setting gets a fresh [`Renderer`], so its first frame renders everything (light maps,
 //! radiance-map geometry, accumulation, combination). Later frames only accumulate and combine,
 //! because light maps and radiance geometry are re-rendered only when something moves; the
-//! seed re-rendered every map every frame, so its figures compare with our *first* frame, and the
+//! thesis re-rendered every map every frame, so its figures compare with our *first* frame, and the
 //! steady-state frame is what a user sees while the image refines.
 
 use super::stats::{Summary, summarise};
@@ -21,10 +21,10 @@ use lucent_formats::scene;
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 
-/// One of the seed's model sizes.
+/// One of the thesis's model sizes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Model {
-    /// The seed's label for the triangle count: "10^4", "10^5" or "10^6".
+    /// The thesis's label for the triangle count: "10^4", "10^5" or "10^6".
     pub class: &'static str,
     /// File name under `content/meshes/`.
     pub mesh: &'static str,
@@ -45,7 +45,7 @@ pub struct Setup {
     pub size: (u32, u32),
 }
 
-/// Which of the seed's tables a measurement belongs to.
+/// Which of the thesis's tables a measurement belongs to.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Sweep {
     /// Potato, varying N.
@@ -149,7 +149,7 @@ pub fn load_scene(content: &Path, model: &Model, material: &str) -> anyhow::Resu
     Scene::from_file(file).with_context(|| format!("loading mesh {}", model.mesh))
 }
 
-/// Sets N, W_s, W_l, the image size and K (a Fibonacci lattice, as the seed's directions) on
+/// Sets N, W_s, W_l, the image size and K (a Fibonacci lattice, as the thesis's directions) on
 /// every translucent object.
 pub fn apply(scene: &mut Scene, setup: &Setup) {
     let s = &mut scene.settings;
@@ -261,20 +261,20 @@ mod tests {
             (s.samples, s.radiance_size, s.light_size, s.size),
             (7, 64, 128, (32, 16))
         );
-        let dirs: Vec<usize> = scene
-            .world
-            .query::<&lucent_engine::world::RadianceDirections>()
+        let frame = lucent_engine::extract::extract(&scene);
+        let (dirs, t): (Vec<usize>, Vec<lucent_engine::world::Translucent>) = frame
+            .objects
             .iter()
-            .map(|d| d.0.len())
-            .collect();
+            .filter_map(|o| match &o.kind {
+                lucent_engine::extract::ObjectKind::Translucent {
+                    material,
+                    directions,
+                } => Some((directions.len(), *material)),
+                lucent_engine::extract::ObjectKind::Opaque(_) => None,
+            })
+            .unzip();
         assert_eq!(dirs, vec![5]);
         // The file's ketchup was swapped for potato, in scene units as the world converts it.
-        let t: Vec<lucent_engine::world::Translucent> = scene
-            .world
-            .query::<&lucent_engine::world::Translucent>()
-            .iter()
-            .copied()
-            .collect();
         let potato = lucent_formats::material::preset("potato").expect("potato is a preset");
         assert_eq!(t[0].medium, potato.medium.scaled(scene.unit_mm));
     }
