@@ -19,7 +19,9 @@ use lucent_engine::reference::bvh::{Bvh, Hit, Triangle};
 use lucent_engine::reference::{Reference, ReferenceOptions};
 use lucent_engine::rng::Pcg32;
 use lucent_engine::shading;
-use lucent_engine::world::{Assets, Camera, DirectionalLight, MeshHandle, Scene, Translucent};
+use lucent_engine::world::{
+    Assets, Camera, DirectionalLight, MeshHandle, PointLight, Scene, Translucent,
+};
 use lucent_formats::material::preset;
 use lucent_formats::mesh::Mesh;
 use lucent_formats::scene::{BssrdfModel, Settings};
@@ -163,7 +165,6 @@ fn flat_slab_matches_the_plane_integral_of_sd() {
             0.05,
         );
         frame.settings.model = model;
-        let reference = Reference::new(&frame, &assets);
         let raw = MaterialRaw::new(&medium);
         let integral = plane_integral(&raw, model);
         if model == BssrdfModel::Standard {
@@ -184,39 +185,55 @@ fn flat_slab_matches_the_plane_integral_of_sd() {
             }
         }
         let wo = view;
-        let t = bssrdf::fresnel_t(1.0, medium.eta) * bssrdf::fresnel_t(wo.y, medium.eta);
-        let spec = shading::specular(Vec3::Y, wo, Vec3::Y, roughness, medium.eta);
-        let expected = light.irradiance * (integral * t + Vec3::splat(spec));
-        let n = 400_000;
-        let mut rng = Pcg32::new(11, 0);
-        // f64 sums: adding 10^5 values in f32 would itself bias the mean by percents.
-        let (mut sum, mut sum2) = (glam::DVec3::ZERO, glam::DVec3::ZERO);
-        let mut evaluations = 0;
-        for _ in 0..n {
-            let l = reference
-                .radiance(frame.camera.eye, -wo, &mut rng, &mut evaluations)
-                .as_dvec3();
-            sum += l;
-            sum2 += l * l;
-        }
-        let mean = sum / n as f64;
-        let std_err = ((sum2 / n as f64 - mean * mean).max(glam::DVec3::ZERO) / n as f64)
-            .powf(0.5)
-            .as_vec3();
-        let mean = mean.as_vec3();
-        let rel = (mean - expected) / expected;
-        println!(
-            "{model:?}: reference {mean:?} +- {std_err:?}, E T T Integral S_d + specular {expected:?}, relative error {rel:?}"
-        );
-        for c in 0..3 {
-            assert!(
-                rel[c].abs() < 0.02,
-                "{model:?} channel {c}: reference {} vs plane integral {} ({:+.2} %, standard error {:.2} %)",
-                mean[c],
-                expected[c],
-                100.0 * rel[c],
-                100.0 * std_err[c] / expected[c]
+        // The directional light samples entry points by its own rays, a point light by probe
+        // rays: the same integral through both strategies. The point light straight above is
+        // so far away (100 m) that its direction and irradiance vary by less than 1e-6 over
+        // the scattering ranges around the target.
+        let height = 1e5;
+        let point = LightData::Point(PointLight {
+            position: target + Vec3::Y * height,
+            intensity: light.irradiance * (height * height),
+        });
+        for (lit, lights) in [
+            ("directional light", vec![LightData::Directional(light)]),
+            ("point light", vec![point]),
+        ] {
+            frame.lights = lights;
+            let reference = Reference::new(&frame, &assets);
+            let t = bssrdf::fresnel_t(1.0, medium.eta) * bssrdf::fresnel_t(wo.y, medium.eta);
+            let spec = shading::specular(Vec3::Y, wo, Vec3::Y, roughness, medium.eta);
+            let expected = light.irradiance * (integral * t + Vec3::splat(spec));
+            let n = 400_000;
+            let mut rng = Pcg32::new(11, 0);
+            // f64 sums: adding 10^5 values in f32 would itself bias the mean by percents.
+            let (mut sum, mut sum2) = (glam::DVec3::ZERO, glam::DVec3::ZERO);
+            let mut evaluations = 0;
+            for _ in 0..n {
+                let l = reference
+                    .radiance(frame.camera.eye, -wo, &mut rng, &mut evaluations)
+                    .as_dvec3();
+                sum += l;
+                sum2 += l * l;
+            }
+            let mean = sum / n as f64;
+            let std_err = ((sum2 / n as f64 - mean * mean).max(glam::DVec3::ZERO) / n as f64)
+                .powf(0.5)
+                .as_vec3();
+            let mean = mean.as_vec3();
+            let rel = (mean - expected) / expected;
+            println!(
+                "{model:?}, {lit}: reference {mean:?} +- {std_err:?}, E T T Integral S_d + specular {expected:?}, relative error {rel:?}"
             );
+            for c in 0..3 {
+                assert!(
+                    rel[c].abs() < 0.02,
+                    "{model:?}, {lit}, channel {c}: reference {} vs plane integral {} ({:+.2} %, standard error {:.2} %)",
+                    mean[c],
+                    expected[c],
+                    100.0 * rel[c],
+                    100.0 * std_err[c] / expected[c]
+                );
+            }
         }
     }
 }

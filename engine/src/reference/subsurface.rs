@@ -27,10 +27,15 @@
 //!   sigma_c e^(-sigma_c r_l) / (2 pi r_l)`, `r_l` the distance from `x_o` to `x_i` projected
 //!   on that plane. It reaches only lit points, which are the only ones that contribute.
 //!
-//! With `P` the probability of the light strategy (split evenly among the directional lights)
-//! the estimate is `f(x_i) / q(x_i)` with `q = (1 - P) q_probe + P / L sum_l q_light,l`, summed
-//! over the hits a probe uses, so `E[estimate] = Integral f dA` exactly; `q > 0` wherever
-//! `f > 0` because the probe strategy alone reaches every point.
+//! The light strategy is chosen with probability `P`, the fraction of the frame's lights that
+//! are directional (split evenly among them), the probes otherwise. The estimate is
+//! `f(x_i) / q(x_i)` with `q = (1 - P) q_probe + P / L sum_l q_light,l`, summed over the hits a
+//! probe uses, so `E[estimate] = Integral f dA` exactly, provided `q > 0` wherever `f > 0`: a
+//! point a directional light reaches is the first hit of its line from that light, so the light
+//! strategies reach every point the directional lights contribute at, and the probes (`P < 1`
+//! whenever there is a point light) every point at all. Without point lights no probe is
+//! needed: a probe mostly finds unlit points (the far side of a back-lit object, a shadowed
+//! region), each costing a shadow ray, where a light ray yields a lit one without.
 //!
 //! Entry points far from `x_o` are kept by Russian roulette with a probability that falls like
 //! `S_d` itself, drawn once per sample, so each ray needs to look only as far as the farthest
@@ -51,12 +56,6 @@ const AXIS_PROBABILITY: [f32; 3] = [0.5, 0.25, 0.25];
 /// Entry-point samples per estimate: the camera ray, specular term and exit Fresnel factor of a
 /// translucent hit are shared by this many S_d samples, whose variance dominates.
 const SAMPLES: u32 = 8;
-
-/// Probability of the light strategy in a frame with directional lights. A light ray yields a
-/// lit entry point without a shadow ray, a probe mostly unlit ones (the far side of a back-lit
-/// object, a shadowed region), so most samples go to the lights; the probes keep every point
-/// reachable (and are the only strategy for point lights).
-const LIGHT_PROBABILITY: f32 = 0.9;
 
 /// Hits farther than this many scattering ranges (of the longest channel) from `x_o` are kept
 /// with a probability that falls like `S_d` itself (Russian roulette, unbiased).
@@ -124,11 +123,8 @@ impl Reference<'_> {
             xo: *xo,
             medium,
             axes: [xo.shading, t, b],
-            light_probability: if self.directional.is_empty() {
-                0.0
-            } else {
-                LIGHT_PROBABILITY
-            },
+            light_probability: self.directional.len() as f32
+                / self.frame.lights.len().max(1) as f32,
         };
         let mut sum = Vec3::ZERO;
         for _ in 0..SAMPLES {
@@ -306,12 +302,14 @@ impl Reference<'_> {
                 }
             }
         }
-        let mut q_probe = 0.0;
-        for (k, axis) in exit.axes.iter().enumerate() {
-            let rk = d.reject_from_normalized(*axis).length();
-            q_probe += AXIS_PROBABILITY[k] * xi.geometric.dot(*axis).abs() * disk_pdf(m, rk);
-        }
         let p = exit.light_probability;
+        let mut q_probe = 0.0;
+        if p < 1.0 {
+            for (k, axis) in exit.axes.iter().enumerate() {
+                let rk = d.reject_from_normalized(*axis).length();
+                q_probe += AXIS_PROBABILITY[k] * xi.geometric.dot(*axis).abs() * disk_pdf(m, rk);
+            }
+        }
         let n = self.directional.len().max(1) as f32;
         let q = (1.0 - p) * q_probe + p / n * q_light;
         // q is positive for any point a sample can produce; NaN or 0 only from rounding.
