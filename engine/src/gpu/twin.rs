@@ -3,7 +3,9 @@
 //! which is read back. [`EvalPass`] is the shared mechanism; [`GpuEvaluator`] runs
 //! `shaders/wgsl/bssrdf_eval.wgsl`, the WGSL dipoles, on a list of cases (twins of
 //! [`crate::bssrdf`]); [`eval_shading`] runs `shaders/wgsl/shading_eval.wgsl`, the WGSL shading
-//! functions (specular, GGX, Smith, Lambert, light incidence), twins of [`crate::shading`].
+//! functions (specular, GGX, Smith, Lambert, light incidence), twins of [`crate::shading`];
+//! [`eval_disk`] runs `shaders/wgsl/disk_eval.wgsl`, the accumulation pass's disk sampler, twin
+//! of [`crate::sampling::Disk`].
 
 use super::context::{GpuContext, GpuError};
 use super::raw::LightRaw;
@@ -218,6 +220,29 @@ pub fn eval_shading(
         &[bytemuck::cast_slice(cases)],
         cases.len(),
         48,
+    )?;
+    Ok(bytemuck::pod_collect_to_vec(&pass.evaluate(ctx)?))
+}
+
+/// One case of `shaders/wgsl/disk_eval.wgsl`: a disk sampler and a point to warp.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct DiskCaseRaw {
+    /// (the components' rates, 0)
+    pub sigma: [f32; 4],
+    /// (u1, u2, depth d, disk radius R)
+    pub u_depth_radius: [f32; 4],
+}
+
+/// Per case: `[r, phi, weight, 0]` of the WGSL disk sampler (`inc/disk.wgsl`), the twin of
+/// `crate::sampling::Disk::warp`.
+pub fn eval_disk(ctx: &GpuContext, cases: &[DiskCaseRaw]) -> Result<Vec<[f32; 4]>, GpuError> {
+    let pass = EvalPass::new(
+        ctx,
+        lucent_shaders::Shader::DiskEval,
+        &[bytemuck::cast_slice(cases)],
+        cases.len(),
+        16,
     )?;
     Ok(bytemuck::pod_collect_to_vec(&pass.evaluate(ctx)?))
 }
