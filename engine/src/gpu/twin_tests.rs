@@ -1,18 +1,20 @@
 //! The WGSL twins against their CPU versions on the same inputs, on the shared test device:
 //! the dipoles (`inc/bssrdf.wgsl`, run by `bssrdf_eval.wgsl`) against `crate::bssrdf` on random
 //! planes and spheres plus the edge cases of the BSSRDF issue, the tabulated model
-//! (`inc/tabulated.wgsl`) against `crate::bssrdf::tabulated` on the same geometry, and the shading functions
-//! (`inc/shading.wgsl`, run by `shading_eval.wgsl`) against `crate::shading`.
+//! (`inc/tabulated.wgsl`) against `crate::bssrdf::tabulated` on the same geometry, the shading
+//! functions (`inc/shading.wgsl`, run by `shading_eval.wgsl`) against `crate::shading`, and the
+//! disk sampler (`inc/disk.wgsl`, run by `disk_eval.wgsl`) against `crate::sampling::Disk`.
 
 use super::raw::{LightRaw, constants};
 use super::twin::{
-    EvalCaseRaw, GpuEvaluator, MODEL_DIRECTIONAL, MODEL_STANDARD, MODEL_TABULATED, ShadingCaseRaw,
-    eval_shading,
+    DiskCaseRaw, EvalCaseRaw, GpuEvaluator, MODEL_DIRECTIONAL, MODEL_STANDARD, MODEL_TABULATED,
+    ShadingCaseRaw, eval_disk, eval_shading,
 };
 use crate::bssrdf::tabulated::sd_tabulated;
 use crate::bssrdf::{MaterialRaw, sampling_sigma, sd_directional, sd_standard};
 use crate::extract::LightData;
-use crate::rng::Pcg32;
+use crate::rng::{Pcg32, SplitMix64};
+use crate::sampling::Disk;
 use crate::shading;
 use crate::world::{DirectionalLight, PointLight};
 use glam::Vec3;
@@ -394,5 +396,47 @@ fn wgsl_shading_matches_the_cpu_twin() {
             close(g[2][k], ce[k], "incident E", i);
         }
         close(g[1][3], cd.min(1e30), "incident distance", i);
+    }
+}
+
+/// The WGSL sampler (`inc/disk.wgsl`) equals its CPU twin on random cases: grey and coloured
+/// rates (ratios up to 40), depths from none to beyond the radius (where it is clamped), points
+/// over the whole square.
+#[test]
+fn wgsl_disk_sampler_matches_the_cpu_twin() {
+    let mut rng = SplitMix64::new(17);
+    let mut u = || rng.next_f64() as f32;
+    let cases: Vec<DiskCaseRaw> = (0..4096)
+        .map(|i| {
+            let base = 0.01 + 2.0 * u();
+            let sigma = if i % 4 == 0 {
+                [base, base, base, 0.0]
+            } else {
+                [base, base * (1.0 + 10.0 * u()), base * (1.0 + 40.0 * u()), 0.0]
+            };
+            let radius = 8.0 / base;
+            let depth = if i % 3 == 0 { 0.0 } else { 1.2 * radius * u() };
+            DiskCaseRaw {
+                sigma,
+                u_depth_radius: [u(), u(), depth, radius],
+            }
+        })
+        .collect();
+    let gpu = eval_disk(super::test_context(), &cases).expect("the disk sampler evaluates");
+    for (case, got) in cases.iter().zip(&gpu) {
+        let [u1, u2, depth, radius] = case.u_depth_radius;
+        let [s0, s1, s2, _] = case.sigma;
+        let want = Disk::new([s0, s1, s2], radius, depth).warp([u1, u2]);
+        // Relative to the value, or for values near 0 (u1 near 0, where 1 - u1 c rounds) to
+        // the scale of the quantity: the radius, and the weight at one range 1 / sigma_min.
+        let close = |a: f32, b: f32, scale: f32| (a - b).abs() <= 2e-4 * b.abs() + 1e-5 * scale;
+        let weight_scale = std::f32::consts::TAU / (case.sigma[0] * case.sigma[0]);
+        assert!(
+            close(got[0], want.r, radius)
+                && close(got[1], want.phi, 1.0)
+                && close(got[2], want.weight, weight_scale),
+            "case {case:?}: WGSL (r, phi, weight) = {:?}, CPU {want:?}",
+            &got[..3]
+        );
     }
 }
