@@ -204,10 +204,10 @@ mod tests {
     }
 
     /// Ketchup's green and blue barely scatter: the directional dipole returns far more light
-    /// than the simulation, the standard dipole is within 25 % and is named closest;
-    /// a medium without absorption returns everything.
+    /// than the simulation, the standard dipole is within 25 %, and the tabulated model (the
+    /// simulation's own table) is named closest; a medium without absorption returns everything.
     #[test]
-    fn ketchup_audit_names_the_standard_dipole() {
+    fn ketchup_audit_names_the_tabulated_model_closest() {
         let audit = Audit::new(&preset("ketchup").expect("a preset").medium, 4096, 2);
         let directional = audit.ratio(BssrdfModel::Directional).expect("every medium");
         assert!(
