@@ -555,11 +555,7 @@ impl Targets {
                 })
                 .create_view(&Default::default())
         };
-        let hdr = texture(
-            "host hdr",
-            HOST_HDR,
-            wgpu::TextureUsages::TEXTURE_BINDING,
-        );
+        let hdr = texture("host hdr", HOST_HDR, wgpu::TextureUsages::TEXTURE_BINDING);
         let depth = texture("host depth", DEPTH, wgpu::TextureUsages::empty());
         let frame_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("host frame"),

@@ -482,7 +482,11 @@ mod tests {
             for depth in [0.0, 0.2, 1.0, 3.0] {
                 let disk = Disk::new(sigma, radius, depth);
                 let s = disk.warp([0.999_999, 0.25]);
-                assert!(s.r < radius && s.r > 0.9 * radius, "{sigma:?}, d {depth}: r {}", s.r);
+                assert!(
+                    s.r < radius && s.r > 0.9 * radius,
+                    "{sigma:?}, d {depth}: r {}",
+                    s.r
+                );
                 assert!((s.phi - std::f32::consts::FRAC_PI_2).abs() < 1e-6);
                 for i in 1..200 {
                     let u1 = i as f32 / 200.0;
@@ -510,7 +514,10 @@ mod tests {
         let disk = Disk::new([1.0, 2.0, 3.0], 2.0, 1e9);
         for u1 in [0.0, 0.5, 0.999_999] {
             let s = disk.warp([u1, 0.5]);
-            assert!(s.r.is_finite() && s.weight.is_finite() && s.weight > 0.0, "{s:?}");
+            assert!(
+                s.r.is_finite() && s.weight.is_finite() && s.weight > 0.0,
+                "{s:?}"
+            );
         }
     }
 }

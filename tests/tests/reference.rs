@@ -347,7 +347,11 @@ fn check_against_brute_force(soup: &[Triangle], rays: &[(Vec3, Vec3, f32, f32)])
             bvh.for_each_hit(o, d, t_min, t_max, object, &mut |h: Hit| {
                 found.push(h.triangle)
             });
-            assert_eq!(found.len(), expected, "hits of object {object} on ray {o} {d}");
+            assert_eq!(
+                found.len(),
+                expected,
+                "hits of object {object} on ray {o} {d}"
+            );
             found.sort_unstable();
             found.dedup();
             assert_eq!(found.len(), expected, "a triangle reported twice");
@@ -380,7 +384,10 @@ fn bvh_hits_match_brute_force_on_random_rays() {
         })
         .collect();
     let hits = check_against_brute_force(&soup, &rays);
-    println!("{hits} of {} random rays hit the soup; all agree with brute force", rays.len());
+    println!(
+        "{hits} of {} random rays hit the soup; all agree with brute force",
+        rays.len()
+    );
     assert!(
         hits > rays.len() / 4,
         "the test should exercise hits: {hits} of {}",
@@ -430,7 +437,10 @@ fn bvh_hits_match_brute_force_on_axis_aligned_rays_and_large_leaves() {
         })
         .collect();
     let hits = check_against_brute_force(&flat, &rays);
-    println!("{hits} of {} axis-aligned rays hit the flat soup", rays.len());
+    println!(
+        "{hits} of {} axis-aligned rays hit the flat soup",
+        rays.len()
+    );
     assert!(hits > rays.len() / 10, "{hits} of {}", rays.len());
 
     let same = Triangle {

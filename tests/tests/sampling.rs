@@ -264,7 +264,9 @@ fn channel_mixture_lowers_the_noise_of_short_range_channels() {
         truth,
         f: Box::new(profile),
     });
-    println!("potato per-frame relative RMS (r, g, b): single pdf {single:.4?}, mixture {mixture:.4?}");
+    println!(
+        "potato per-frame relative RMS (r, g, b): single pdf {single:.4?}, mixture {mixture:.4?}"
+    );
     assert!(
         mixture[2] < 0.3 * single[2],
         "blue: mixture {} against single {}",
@@ -309,8 +311,7 @@ fn depth_lowers_the_noise_behind_the_lit_surface() {
     let sigma = dipoles.map(|d| d.sigma_tr as f32);
     let radius = 8.0 / sigma[0];
     let depth = 2.0 / sigma[0];
-    let truth =
-        dipoles.map(|d| buried_integral(|s| d.r_d(s), f64::from(depth), f64::from(radius)));
+    let truth = dipoles.map(|d| buried_integral(|s| d.r_d(s), f64::from(depth), f64::from(radius)));
     let profile = move |r: f32, _: f32| {
         let s = f64::from(r).hypot(f64::from(depth));
         dipoles.map(|d| d.r_d(s) as f32)
@@ -327,7 +328,9 @@ fn depth_lowers_the_noise_behind_the_lit_surface() {
         truth,
         f: Box::new(profile),
     });
-    println!("potato at depth 2 / sigma_red, relative RMS (r, g, b): depth 0 {flat:.4?}, depth d {deep:.4?}");
+    println!(
+        "potato at depth 2 / sigma_red, relative RMS (r, g, b): depth 0 {flat:.4?}, depth d {deep:.4?}"
+    );
     for c in 0..2 {
         assert!(
             deep[c] < 0.5 * flat[c],
@@ -336,5 +339,10 @@ fn depth_lowers_the_noise_behind_the_lit_surface() {
             flat[c]
         );
     }
-    assert!(deep[2] < 0.05, "blue: depth d {} against depth 0 {}", deep[2], flat[2]);
+    assert!(
+        deep[2] < 0.05,
+        "blue: depth d {} against depth 0 {}",
+        deep[2],
+        flat[2]
+    );
 }

@@ -445,8 +445,6 @@ impl Renderer {
         }
         if materials_changed {
             queue.write_buffer(&t.materials, 0, bytemuck::cast_slice(&scene.materials));
-            let table = crate::bssrdf::tabulated::shipped_gpu_words();
-            queue.write_buffer(&t.sd_table, 0, bytemuck::cast_slice(table));
         }
         if pattern_changed {
             let pattern = disk_pattern(PatternKind::default(), s.disk_points as usize, s.seed);

@@ -6,6 +6,7 @@
 use super::memory::{Category, MemoryReport, texel_bytes};
 use super::raw::{FrameRaw, LightRaw, SLOT};
 use crate::bssrdf::MaterialRaw;
+use wgpu::util::DeviceExt;
 
 pub const LIGHTMAP_POSITION: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
 pub const LIGHTMAP_NORMAL: wgpu::TextureFormat = wgpu::TextureFormat::R32Uint;
@@ -351,14 +352,14 @@ impl Targets {
             layout.objects as u64 * std::mem::size_of::<MaterialRaw>() as u64,
             wgpu::BufferUsages::STORAGE | upload,
         );
-        let sd_table = buffer(
-            device,
-            m,
-            Category::Scene,
-            "tabulated S_d",
-            std::mem::size_of_val(crate::bssrdf::tabulated::shipped_gpu_words()) as u64,
-            wgpu::BufferUsages::STORAGE | upload,
-        );
+        // The table is the same for every scene and frame: filled once, when the buffer is made.
+        let table: &[u8] = bytemuck::cast_slice(crate::bssrdf::tabulated::shipped_gpu_words());
+        m.add(Category::Scene, "tabulated S_d", table.len() as u64);
+        let sd_table = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("tabulated S_d"),
+            contents: table,
+            usage: wgpu::BufferUsages::STORAGE,
+        });
         let pattern = buffer(
             device,
             m,

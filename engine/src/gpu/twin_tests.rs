@@ -412,7 +412,12 @@ fn wgsl_disk_sampler_matches_the_cpu_twin() {
             let sigma = if i % 4 == 0 {
                 [base, base, base, 0.0]
             } else {
-                [base, base * (1.0 + 10.0 * u()), base * (1.0 + 40.0 * u()), 0.0]
+                [
+                    base,
+                    base * (1.0 + 10.0 * u()),
+                    base * (1.0 + 40.0 * u()),
+                    0.0,
+                ]
             };
             let radius = 8.0 / base;
             let depth = if i % 3 == 0 { 0.0 } else { 1.2 * radius * u() };

@@ -154,7 +154,13 @@ struct Ray4 {
 
 impl Ray4 {
     fn new(origin: Vec3, dir: Vec3) -> Ray4 {
-        let safe = |d: f32| if d.abs() < 1e-20 { 1e-20f32.copysign(d) } else { d };
+        let safe = |d: f32| {
+            if d.abs() < 1e-20 {
+                1e-20f32.copysign(d)
+            } else {
+                d
+            }
+        };
         let axis = |k: usize| {
             (
                 Vec4::splat(origin[k]),

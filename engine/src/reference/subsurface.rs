@@ -247,7 +247,13 @@ impl Reference<'_> {
             // is unlit, a sample of value zero.
             return Vec3::ZERO;
         }
-        self.entry(exit, &xi, u_keep, Some(self.directional[light].0), evaluations)
+        self.entry(
+            exit,
+            &xi,
+            u_keep,
+            Some(self.directional[light].0),
+            evaluations,
+        )
     }
 
     /// The weighted contribution `f(x_i) / (q(x_i) survival)` of an entry point, or zero when it

@@ -275,18 +275,10 @@ fn declared_in(source: &str, out: &mut Declared) {
     let mut deserialize = false;
     // (type name, is enum, brace depth inside the item, current struct variant)
     let mut item: Option<(String, bool, i32, Option<String>)> = None;
-    // A member marked `#[serde(skip)]` or `#[serde(skip_deserializing)]` is not part of the
-    // file format, so the document need not name it.
-    let mut skipped = false;
     for raw in source.lines() {
         let line = raw.split("//").next().unwrap_or("").trim();
         if let Some((name, is_enum, depth, current)) = item.as_mut() {
-            if *depth == 1 && (line == "#[serde(skip)]" || line == "#[serde(skip_deserializing)]")
-            {
-                skipped = true;
-            } else if *depth == 1 && !line.starts_with("#[") && std::mem::take(&mut skipped) {
-                // The skipped member's own line.
-            } else if *depth == 1 && !line.starts_with("#[") {
+            if *depth == 1 && !line.starts_with("#[") {
                 if *is_enum {
                     if let Some(v) = leading_ident(line) {
                         out.variants.insert((name.clone(), v.clone()));

@@ -122,7 +122,10 @@ pub fn bare_cases(raw: &MaterialRaw, n: usize) -> Vec<(Vec3, Vec3)> {
 
 /// Evaluations per second of `sd` over `cases`: on one thread, and on every thread of rayon's
 /// pool. Each call is one S_d evaluation (one pair, three channels).
-pub fn bare_rate(cases: &[(Vec3, Vec3)], sd: &(dyn Fn(&(Vec3, Vec3)) -> Vec3 + Sync)) -> (f64, f64) {
+pub fn bare_rate(
+    cases: &[(Vec3, Vec3)],
+    sd: &(dyn Fn(&(Vec3, Vec3)) -> Vec3 + Sync),
+) -> (f64, f64) {
     use rayon::prelude::*;
     let n = cases.len() as f64;
     let t = Instant::now();
