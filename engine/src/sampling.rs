@@ -16,9 +16,10 @@
 //!    `u = fract(p + d)` (a Cranley-Patterson rotation; `d2` is the classic rotation of the disk,
 //!    `d1` makes the radii random too, which is what makes the estimator unbiased for any pattern:
 //!    every shifted point is uniform in `[0, 1)^2`);
-//! 3. warps each point with [`Disk::warp`]: `phi = 2 pi u2`, and the radius comes from the
-//!    inverse at `u1` of the CDF of the equal mixture of the three channels' exponential pdfs,
-//!    in the distance from a point at the texel's depth behind the lit surface (see [`Disk`]);
+//! 3. warps each point with [`Disk::warp`]: the angle from `u2`, the radius from the
+//!    inverse at `u1` of the CDF of a mixture of exponential pdfs (the three channels' ranges,
+//!    weighted by their share of the luminance, and the near field), truncated where the
+//!    object's bounding sphere ends (see [`Disk`]);
 //!    the weight is the inverse of the area density, and the estimate is
 //!    `sum weight * f(r, phi) / N`.
 //!
@@ -252,12 +253,12 @@ fn torus_dist2(a: [f64; 2], b: [f64; 2]) -> f64 {
 /// A warped disk sample.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DiskSample {
-    /// Distance from the disk centre, in `[0, R)`.
+    /// Distance from the disk centre, in `[0, R')` (the truncated radius, see [`Disk`]).
     pub r: f32,
-    /// Angle in radians, in `[0, 2 pi)`.
+    /// Angle in radians from the direction of the bounding circle's centre, in `[-pi, pi)`.
     pub phi: f32,
-    /// Inverse of the mixture's area density at the sample (METHOD.md section 5). Divide by N
-    /// for the estimator weight `w_j`.
+    /// Inverse of the area density at the sample (METHOD.md section 5). Divide by N for the
+    /// estimator weight `w_j`.
     pub weight: f32,
 }
 
@@ -265,88 +266,194 @@ pub struct DiskSample {
 /// `shaders/wgsl/inc/disk.wgsl`); the tests show the residual at f32 rounding after them.
 pub const DISK_NEWTON_STEPS: usize = 7;
 
-/// Components of the disk sampler's radial mixture, one per colour channel (twin of
-/// `DISK_COMPONENTS` in `shaders/wgsl/inc/disk.wgsl`).
-pub const DISK_COMPONENTS: usize = 3;
+/// Components of the disk sampler's radial mixture: one per colour channel, and the near field.
+pub const DISK_COMPONENTS: usize = 4;
+
+/// Equal weights of the channels' components, none for the near field.
+pub const EQUAL_MIX: [f32; DISK_COMPONENTS] = [1.0 / 3.0, 1.0 / 3.0, 1.0 / 3.0, 0.0];
+
+/// The circle on the disk's plane outside which the integrand vanishes (the object's bounding
+/// sphere seen along the light, `bounding_circle` in `shaders/wgsl/accumulate.wgsl`): its centre
+/// lies `offset` from the disk's centre, at angle 0, and it has radius `radius`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Bound {
+    pub offset: f32,
+    pub radius: f32,
+}
+
+impl Bound {
+    /// No bound: the whole disk.
+    pub const NONE: Bound = Bound {
+        offset: 0.0,
+        radius: f32::MAX,
+    };
+}
 
 /// The disk sampler of one texel and light (twin of `Disk` in `shaders/wgsl/inc/disk.wgsl`;
-/// METHOD.md section 5): a uniform angle, and a radius `r` whose distance
-/// `s = sqrt(r^2 + d^2)` from a point at depth `d` below the disk centre has, in `t = s - d`,
-/// the equal mixture of [`DISK_COMPONENTS`] truncated exponential pdfs
-/// `sigma_k e^(-sigma_k t) / c_k` on `[0, T)`, `T = sqrt(R^2 + d^2) - d`,
-/// `c_k = 1 - e^(-sigma_k T)`. With `d = 0` that is a mixture of exponentials in `r`.
+/// METHOD.md section 5): a radius `r` from the mixture with weights `w_k` of
+/// [`DISK_COMPONENTS`] truncated exponential pdfs `sigma_k e^(-sigma_k r) / c_k` on `[0, R')`,
+/// `c_k = 1 - e^(-sigma_k R')`, and an angle uniform on the arc of the circle of radius `r`
+/// that lies inside the [`Bound`] (the whole circle where it lies inside).
 ///
-/// Why: `S_d` falls off like `e^(-sigma_tr s)` per channel with the distance `s` between entry
-/// and exit points, so the rates are the channels' `sigma_tr` ([`disk_rates`]): a strongly
-/// coloured medium's short-range channels are not left to the widest channel's pdf. Where `x_o` lies a depth `d` behind the lit surface (a back-lit object,
-/// the far side of a sphere), `s` is about `sqrt(r^2 + d^2)`, flat in `r` for `r < d`; the depth
-/// keeps samples off the disk centre there. Because `dA = 2 pi r dr = 2 pi s ds`, the area
-/// density is `q(t) / (2 pi s)` with `q` the mixture's density, positive on the whole disk for
-/// any `d >= 0`, so the estimator stays unbiased whatever depth is chosen.
+/// Why: `S_d` falls off like `e^(-sigma_tr r)` per channel, so three rates are the channels'
+/// `sigma_tr` ([`disk_rates`]): a strongly coloured medium's short-range channels are not left
+/// to the widest channel's pdf, and the weights ([`disk_mix`]) give each channel its share of
+/// the luminance. Where `x_o` is lit, `S_d` peaks at `x_o` over about a mean free path `z_r`,
+/// the fourth rate's range. No light enters the object outside its bounding circle, so the
+/// radius is truncated at `R' = min(R, b + B)` and the angle kept inside the circle: no sample
+/// is spent where the integrand is 0. Because `dA = r dr dphi`, the area density is
+/// `q(r) / (2 theta(r) r)` with `q` the mixture's density and `theta(r)` the arc's half-width,
+/// positive wherever the integrand can be, so the estimator stays unbiased whatever weights
+/// are chosen.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Disk {
     /// The components' rates; each must be positive ([`disk_rates`] clamps them like
     /// `bssrdf::sampling_sigma`).
     pub sigma: [f32; DISK_COMPONENTS],
-    /// Truncation constants `c_k = 1 - e^(-sigma_k T)`.
+    /// The components' weights `w_k`.
+    pub mix: [f32; DISK_COMPONENTS],
+    /// Truncation constants `c_k = 1 - e^(-sigma_k R')`.
     pub c: [f32; DISK_COMPONENTS],
-    /// The depth `d >= 0` of the point the distances are measured from.
-    pub depth: f32,
-    /// `T = sqrt(R^2 + d^2) - d`, the largest `t`.
+    /// The components' weights over their truncation constants, `w_k / c_k`.
+    pub mix_c: [f32; DISK_COMPONENTS],
+    /// `R'`, the largest radius.
     pub reach: f32,
+    /// The bounding circle's centre's distance `b` from the disk centre and its radius `B`.
+    pub offset: f32,
+    pub bound: f32,
 }
 
 impl Disk {
-    /// The sampler of the disk of radius `radius` for a point at `depth` below its centre,
-    /// clamped to `[0, radius]`: beyond `R` the pdf is nearly uniform on the disk anyway, and
-    /// `T` would round to 0.
-    pub fn new(sigma: [f32; DISK_COMPONENTS], radius: f32, depth: f32) -> Disk {
-        let depth = depth.clamp(0.0, radius);
-        let reach = (radius * radius + depth * depth).sqrt() - depth;
+    /// The sampler of the disk of radius `radius` inside `bound`, with weights `mix`
+    /// (non-negative, summing to 1).
+    pub fn new(
+        sigma: [f32; DISK_COMPONENTS],
+        mix: [f32; DISK_COMPONENTS],
+        radius: f32,
+        bound: Bound,
+    ) -> Disk {
+        let reach = radius.min(bound.offset + bound.radius);
+        let c = sigma.map(|s| 1.0 - (-s * reach).exp());
         Disk {
             sigma,
-            c: sigma.map(|s| 1.0 - (-s * reach).exp()),
-            depth,
+            mix,
+            c,
+            mix_c: std::array::from_fn(|k| mix[k] / c[k]),
             reach,
+            offset: bound.offset,
+            bound: bound.radius,
         }
     }
 
-    /// Maps `(u1, u2)` in `[0, 1)^2` to the disk: `phi = 2 pi u2`, `t = F^-1(u1)` with
-    /// `F(t) = (1/3) sum_k (1 - e^(-sigma_k t)) / c_k`, solved by Newton steps from the smallest
-    /// of the components' own inverses (`F` is concave, so the steps climb monotonically to the
-    /// root, which lies between those inverses), and `r = sqrt(t (t + 2 d))`. The radius is a
-    /// monotone function of `u1` alone, so the pattern's stratification carries over whole.
-    pub fn warp(&self, u: [f32; 2]) -> DiskSample {
-        const K: f32 = DISK_COMPONENTS as f32;
-        let own: [f32; DISK_COMPONENTS] =
-            std::array::from_fn(|k| -(1.0 - u[0] * self.c[k]).ln() / self.sigma[k]);
-        let mut t = own.into_iter().fold(f32::INFINITY, f32::min);
-        for _ in 0..DISK_NEWTON_STEPS {
-            let e = self.sigma.map(|s| (-s * t).exp());
-            let cdf: f32 = (0..DISK_COMPONENTS).map(|k| (1.0 - e[k]) / self.c[k]).sum();
-            let pdf: f32 = (0..DISK_COMPONENTS)
-                .map(|k| self.sigma[k] * e[k] / self.c[k])
-                .sum();
-            t = (t + (K * u[0] - cdf) / pdf).clamp(0.0, self.reach);
+    /// The half-width `theta(r)` of the arc of the circle of radius `r` inside the bounding
+    /// circle: `pi` where the whole circle is inside, else `cos theta = (r^2 + b^2 - B^2) / (2 r b)`.
+    fn arc(&self, r: f32) -> f32 {
+        if r <= self.bound - self.offset {
+            return std::f32::consts::PI;
         }
-        // Density of the mixture at t, times K.
+        let c = (r * r + self.offset * self.offset - self.bound * self.bound)
+            / (2.0 * r * self.offset).max(1e-30);
+        c.clamp(-1.0, 1.0).acos()
+    }
+
+    /// Maps `(u1, u2)` in `[0, 1)^2` to the disk: `r = F^-1(u1)` with
+    /// `F(r) = sum_k w_k (1 - e^(-sigma_k r)) / c_k`, solved by Newton steps from a bound below
+    /// the root (`F` is concave, so the steps climb monotonically to it), and `phi = theta(r) (2 u2 - 1)`. The radius is
+    /// a monotone function of `u1` alone and the angle one of `u2` at a given radius, so the
+    /// pattern's stratification carries over whole.
+    pub fn warp(&self, u: [f32; 2]) -> DiskSample {
+        // Two bounds below the root: the smallest of the weighted components' own inverses
+        // F_k^-1(u), where every F_k is at most u, and F_k^-1((u - 1 + w_k) / w_k), where F is
+        // at most 1 - w_k + w_k F_k = u (the tighter for u near 1).
+        let own: [f32; DISK_COMPONENTS] = std::array::from_fn(|k| {
+            if self.mix[k] <= 0.0 {
+                3.0e38
+            } else {
+                -(1.0 - u[0] * self.c[k]).ln() / self.sigma[k]
+            }
+        });
+        let tail: [f32; DISK_COMPONENTS] = std::array::from_fn(|k| {
+            let v = ((u[0] - 1.0 + self.mix[k]) / self.mix[k].max(1e-30)).max(0.0);
+            -(1.0 - v * self.c[k]).ln() / self.sigma[k]
+        });
+        let mut r = own
+            .into_iter()
+            .fold(f32::INFINITY, f32::min)
+            .max(tail.into_iter().fold(0.0, f32::max));
+        for _ in 0..DISK_NEWTON_STEPS {
+            let e = self.sigma.map(|s| (-s * r).exp());
+            let cdf: f32 = (0..DISK_COMPONENTS)
+                .map(|k| (1.0 - e[k]) * self.mix_c[k])
+                .sum();
+            let pdf: f32 = (0..DISK_COMPONENTS)
+                .map(|k| self.sigma[k] * e[k] * self.mix_c[k])
+                .sum();
+            r = (r + (u[0] - cdf) / pdf).clamp(0.0, self.reach);
+        }
+        // Density of the mixture at r.
         let density: f32 = (0..DISK_COMPONENTS)
-            .map(|k| self.sigma[k] * (-self.sigma[k] * t).exp() / self.c[k])
+            .map(|k| self.sigma[k] * (-self.sigma[k] * r).exp() * self.mix_c[k])
             .sum();
+        let arc = self.arc(r);
         DiskSample {
-            r: (t * (t + 2.0 * self.depth)).sqrt(),
-            phi: std::f32::consts::TAU * u[1],
-            weight: K * std::f32::consts::TAU * (t + self.depth) / density,
+            r,
+            phi: arc * (2.0 * u[1] - 1.0),
+            weight: 2.0 * arc * r / density,
         }
     }
 }
 
 /// The rates of the disk sampler's components (twin of `disk_rates` in
 /// `shaders/wgsl/inc/bssrdf.wgsl`): each channel's `sigma_tr`, but never below the common
-/// sampling sigma, which keeps a channel with `sigma_tr = 0` at a finite range.
+/// sampling sigma, which keeps a channel with `sigma_tr = 0` at a finite range, and the near
+/// field's `1 / z_r` (the shortest mean free path), the range over which `S_d` falls from its
+/// peak at a lit `x_o`.
 pub fn disk_rates(m: &crate::bssrdf::MaterialRaw) -> [f32; DISK_COMPONENTS] {
     let floor = crate::bssrdf::sampling_sigma(m);
-    std::array::from_fn(|k| m.sigma_tr[k].max(floor))
+    let z_r = m.z_r[0].min(m.z_r[1]).min(m.z_r[2]);
+    [
+        m.sigma_tr[0].max(floor),
+        m.sigma_tr[1].max(floor),
+        m.sigma_tr[2].max(floor),
+        1.0 / z_r,
+    ]
+}
+
+/// The smallest weight of a channel's component (twin of `DISK_MIX_FLOOR` in
+/// `shaders/wgsl/inc/bssrdf.wgsl`), so that no channel starves.
+pub const DISK_MIX_FLOOR: f32 = 0.1;
+
+/// The near-field component's weight where `x_o` is lit (twin of `DISK_NEAR_FIELD` in
+/// `shaders/wgsl/inc/bssrdf.wgsl`; 0 elsewhere: behind the lit surface `S_d` has no peak at
+/// `x_o`). Measured: 0.25 gave lower noise on all three scenes of PERFORMANCE.md's "Noise at
+/// equal N" than 0 or 0.45.
+pub const DISK_NEAR_FIELD: f32 = 0.25;
+
+/// Rec. 709 luminance weights, the figure the mixture's weights aim at.
+const LUMINANCE: [f32; 3] = [0.2126, 0.7152, 0.0722];
+
+/// The weights of the disk sampler's components (twin of `disk_mix` in
+/// `shaders/wgsl/inc/bssrdf.wgsl`), summing to 1: the near field's [`DISK_NEAR_FIELD`] where
+/// `x_o` is `lit`, and the rest shared by the channels in proportion to their expected share of
+/// the luminance, the Rec. 709 weight times the standard dipole's total diffuse reflectance
+/// ([`crate::bssrdf::standard_r_total`], Jensen et al. 2001),
+/// each channel's part `DISK_MIX_FLOOR + (1 - 3 DISK_MIX_FLOOR) share` so that none falls below
+/// the floor.
+pub fn disk_mix(m: &crate::bssrdf::MaterialRaw, lit: bool) -> [f32; DISK_COMPONENTS] {
+    let share: [f32; 3] = std::array::from_fn(|k| {
+        let reflectance =
+            crate::bssrdf::standard_r_total(f64::from(m.alpha_p[k]), f64::from(m.eta()));
+        LUMINANCE[k] * reflectance as f32
+    });
+    let total = share.iter().sum::<f32>().max(1e-30);
+    let w = share.map(|x| DISK_MIX_FLOOR + (1.0 - 3.0 * DISK_MIX_FLOOR) * x / total);
+    let near = if lit { DISK_NEAR_FIELD } else { 0.0 };
+    [
+        w[0] * (1.0 - near),
+        w[1] * (1.0 - near),
+        w[2] * (1.0 - near),
+        near,
+    ]
 }
 
 /// The per-texel, per-frame choice of step 1 and 2 of the module header.
@@ -448,76 +555,129 @@ mod tests {
         assert!(blue > 5.0 * random, "relaxed {blue} vs random {random}");
     }
 
-    /// The radial CDF `G(r)` of the sampler from its definition (the mixture of exponentials in
-    /// `t = sqrt(r^2 + d^2) - d`, truncated at the disk's edge), and the area density
-    /// `G'(r) / (2 pi r)` by a central difference, independent of `warp`'s weight formula.
-    fn radial(sigma: [f32; DISK_COMPONENTS], radius: f32, depth: f32, r: f64) -> (f64, f64) {
-        let (radius, depth) = (f64::from(radius), f64::from(depth));
-        let t = |r: f64| (r * r + depth * depth).sqrt() - depth;
+    /// The radial CDF `G(r)` of the sampler from its definition (the mixture of exponentials
+    /// with weights `mix`, truncated at `R'`), and the area density `G'(r) / (2 theta r)` by a
+    /// central difference, with the arc's half-width `theta` from the law of cosines;
+    /// independent of `warp`'s weight formula.
+    fn radial(
+        sigma: [f32; DISK_COMPONENTS],
+        mix: [f32; DISK_COMPONENTS],
+        truncated: f32,
+        bound: Bound,
+        r: f64,
+    ) -> (f64, f64) {
+        let truncated = f64::from(truncated);
         let cdf = |r: f64| -> f64 {
-            sigma
-                .map(f64::from)
-                .iter()
-                .map(|s| (1.0 - (-s * t(r)).exp()) / (1.0 - (-s * t(radius)).exp()) / 3.0)
+            (0..DISK_COMPONENTS)
+                .map(|k| {
+                    let s = f64::from(sigma[k]);
+                    f64::from(mix[k]) * (1.0 - (-s * r).exp()) / (1.0 - (-s * truncated).exp())
+                })
                 .sum()
         };
-        let h = 1e-6 * radius;
-        let density = (cdf(r + h) - cdf(r - h)) / (2.0 * h) / (std::f64::consts::TAU * r);
+        let (b, big) = (f64::from(bound.offset), f64::from(bound.radius));
+        let theta = if r + b <= big {
+            std::f64::consts::PI
+        } else {
+            ((r * r + b * b - big * big) / (2.0 * r * b)).acos()
+        };
+        let h = 1e-6 * truncated;
+        let density = (cdf(r + h) - cdf(r - h)) / (2.0 * h) / (2.0 * theta * r);
         (cdf(r), density)
     }
 
     #[test]
     fn warp_inverts_the_radial_cdf_and_weights_by_its_density() {
         let radius = 3.0;
-        // Grey, coloured, and rate ratios of 12 to 300 (ketchup's channels differ by about 12);
-        // depths from none to the whole radius.
+        // Grey, coloured, and rate ratios of 12 to 300 (ketchup's channels differ by about 12),
+        // with a near field 4 to 40 times shorter than the shortest channel; equal and uneven
+        // weights (down to the floor), with and without the near field; no bound, one that
+        // truncates the radius and one that also cuts the circles' arcs.
         let rates = [
-            [2.0; 3],
-            [2.0, 5.0, 9.0],
-            [2.0, 21.0, 24.0],
-            [0.5, 5.0, 50.0],
-            [0.5, 0.6, 150.0],
+            [2.0, 2.0, 2.0, 8.0],
+            [2.0, 5.0, 9.0, 40.0],
+            [2.0, 21.0, 24.0, 100.0],
+            [0.5, 5.0, 50.0, 200.0],
+            [0.5, 0.6, 150.0, 25.0],
+        ];
+        let mixes = [
+            EQUAL_MIX,
+            [0.8, 0.1, 0.1, 0.0],
+            [0.075, 0.075, 0.6, 0.25],
+            [0.2, 0.5, 0.05, 0.25],
+        ];
+        let bounds = [
+            Bound::NONE,
+            Bound {
+                offset: 0.0,
+                radius: 1.5,
+            },
+            Bound {
+                offset: 1.0,
+                radius: 1.2,
+            },
         ];
         for sigma in rates {
-            for depth in [0.0, 0.2, 1.0, 3.0] {
-                let disk = Disk::new(sigma, radius, depth);
-                let s = disk.warp([0.999_999, 0.25]);
-                assert!(
-                    s.r < radius && s.r > 0.9 * radius,
-                    "{sigma:?}, d {depth}: r {}",
-                    s.r
-                );
-                assert!((s.phi - std::f32::consts::FRAC_PI_2).abs() < 1e-6);
-                for i in 1..200 {
-                    let u1 = i as f32 / 200.0;
-                    let w = disk.warp([u1, 0.0]);
-                    let (cdf, pdf) = radial(sigma, radius, depth, w.r as f64);
-                    // The residual of the inverse CDF after the Newton steps: f32 rounding.
+            for mix in mixes {
+                for bound in bounds {
+                    let disk = Disk::new(sigma, mix, radius, bound);
+                    let truncated = radius.min(bound.offset + bound.radius);
+                    let s = disk.warp([0.999_999, 0.75]);
                     assert!(
-                        (cdf - u1 as f64).abs() < 4e-6,
-                        "{sigma:?}, d {depth}, u1 {u1}: G(r) = {cdf}"
+                        s.r < truncated && s.r > 0.9 * truncated,
+                        "{sigma:?} {mix:?} {bound:?}: r {}",
+                        s.r
                     );
-                    assert!(
-                        (w.weight as f64 * pdf - 1.0).abs() < 2e-4,
-                        "{sigma:?}, d {depth}, u1 {u1}: weight {} against 1 / pdf {}",
-                        w.weight,
-                        1.0 / pdf
-                    );
+                    for i in 1..200 {
+                        let u1 = i as f32 / 200.0;
+                        let w = disk.warp([u1, 0.75]);
+                        let (cdf, pdf) = radial(sigma, mix, truncated, bound, w.r as f64);
+                        // The residual of the inverse CDF after the Newton steps: f32 rounding.
+                        assert!(
+                            (cdf - u1 as f64).abs() < 4e-6,
+                            "{sigma:?} {mix:?} {bound:?}, u1 {u1}: G(r) = {cdf}"
+                        );
+                        assert!(
+                            (w.weight as f64 * pdf - 1.0).abs() < 2e-4,
+                            "{sigma:?} {mix:?} {bound:?}, u1 {u1}: weight {} against 1 / pdf {}",
+                            w.weight,
+                            1.0 / pdf
+                        );
+                        // The sample lies inside the bounding circle, at the arc's three
+                        // quarters.
+                        let (x, y) = (w.r * w.phi.cos(), w.r * w.phi.sin());
+                        let inside = (x - bound.offset).hypot(y);
+                        assert!(
+                            inside <= bound.radius * (1.0 + 1e-5),
+                            "{bound:?}: r {}, phi {} is {inside} from the centre",
+                            w.r,
+                            w.phi
+                        );
+                    }
                 }
             }
         }
     }
 
-    /// A depth far beyond the radius is clamped to it, so `T` does not round to 0.
+    /// The weights: a bright channel takes the samples of a dark one (ketchup: red carries most
+    /// of the luminance), no channel falls below the floor, the near field takes its share only
+    /// where `x_o` is lit, and they sum to 1.
     #[test]
-    fn a_depth_beyond_the_radius_gives_finite_samples() {
-        let disk = Disk::new([1.0, 2.0, 3.0], 2.0, 1e9);
-        for u1 in [0.0, 0.5, 0.999_999] {
-            let s = disk.warp([u1, 0.5]);
-            assert!(
-                s.r.is_finite() && s.weight.is_finite() && s.weight > 0.0,
-                "{s:?}"
-            );
+    fn weights_follow_the_luminance_share() {
+        let ketchup = crate::bssrdf::MaterialRaw::new(
+            &lucent_formats::material::preset("ketchup")
+                .expect("ketchup is a preset")
+                .medium,
+        );
+        for lit in [false, true] {
+            let w = disk_mix(&ketchup, lit);
+            let near = if lit { DISK_NEAR_FIELD } else { 0.0 };
+            assert!((w.iter().sum::<f32>() - 1.0).abs() < 1e-6, "{w:?}");
+            assert_eq!(w[3], near);
+            assert!(w[0] > 0.6 * (1.0 - near), "{w:?}");
+            for k in 1..3 {
+                assert!(w[k] >= DISK_MIX_FLOOR * (1.0 - near) * 0.999, "{w:?}");
+            }
         }
     }
 }

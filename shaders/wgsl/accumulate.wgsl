@@ -8,8 +8,9 @@
 // Sampling: M precomputed points u in [0, 1)^2 (lucent_engine::sampling), N consecutive ones from
 // a hashed start with a hashed toroidal shift per texel, light and frame, warped onto the disk by
 // inc/disk.wgsl: the radius from the inverse CDF of a mixture of exponential pdfs (the three
-// channels' ranges and the near field) in the distance from a point at x_o's depth behind the
-// lit surface, the angle 2 pi u2, and the weight the inverse of the area density divided by N.
+// channels' ranges and the near field), truncated where the object's bounding sphere ends, the
+// angle from the arc that lies inside it, and the weight the inverse of the area density
+// divided by N.
 //
 // Point lights use the exact change of measure to the light's solid angle: with the plane
 // through x_o perpendicular to the light's axis at distance d_o, dOmega = d_o / |p - x_l|^3 dp, so
@@ -95,7 +96,48 @@ fn light_map_hit(light: LightRaw, p: vec3<f32>) -> LightMapHit {
     return hit;
 }
 
-fn light_contribution(li: u32, obj_id: u32, m: MaterialRaw, xo: vec3<f32>, no: vec3<f32>, key: u32) -> vec3<f32> {
+// The circle on the disk's plane (through x_o, perpendicular to the light's axis) outside which
+// no light ray meets the object's bounding sphere (centre, radius), widened by two light-map
+// texels because a sample reads the texel it falls in: the disk sampler's support
+// (inc/disk.wgsl). Its centre lies offset from x_o, in the unit direction towards (0 where it is
+// x_o itself).
+struct BoundingCircle {
+    towards: vec3<f32>,
+    offset: f32,
+    radius: f32,
+}
+
+fn bounding_circle(light: LightRaw, bounds: vec4<f32>, xo: vec3<f32>, axis: vec3<f32>, d_o: f32) -> BoundingCircle {
+    if (light.kind == LIGHT_DIRECTIONAL) {
+        let to_c = bounds.xyz - xo;
+        let across = to_c - dot(to_c, axis) * axis;
+        let offset = length(across);
+        let radius = bounds.w + 2.0 * light.texel;
+        if (offset <= 1e-6 * radius) {
+            return BoundingCircle(vec3<f32>(0.0), 0.0, radius);
+        }
+        return BoundingCircle(across / offset, offset, radius);
+    }
+    // A point light: the rays that meet the sphere lie in the cone of half-angle
+    // asin(radius / |c - x_l|) (plus two texels' angle) around the direction to its centre, so
+    // at most beta + that angle from the axis (beta the angle between them), and they cross the
+    // plane at distance d_o from the light within d_o tan of it of x_o. Without such a bound (the
+    // light inside the sphere, or rays parallel to the plane) the circle is unbounded.
+    let unbounded = BoundingCircle(vec3<f32>(0.0), 0.0, 3.0e38);
+    let to_c = bounds.xyz - light.dir.xyz;
+    let dc = length(to_c);
+    if (dc <= bounds.w) {
+        return unbounded;
+    }
+    let beta = acos(clamp(dot(to_c / dc, axis), -1.0, 1.0));
+    let widest = beta + asin(bounds.w / dc) + 2.0 * light.texel / light.focus_distance;
+    if (widest >= 0.49 * PI) {
+        return unbounded;
+    }
+    return BoundingCircle(vec3<f32>(0.0), 0.0, d_o * tan(widest));
+}
+
+fn light_contribution(li: u32, obj_id: u32, m: MaterialRaw, bounds: vec4<f32>, xo: vec3<f32>, no: vec3<f32>, key: u32) -> vec3<f32> {
     let light = lights[li];
     var axis: vec3<f32>;
     var d_o = 0.0;
@@ -106,15 +148,24 @@ fn light_contribution(li: u32, obj_id: u32, m: MaterialRaw, xo: vec3<f32>, no: v
         d_o = length(to_x);
         axis = to_x / max(d_o, 1e-20);
     }
-    let uv = basis(axis);
-    // The depth of x_o behind the surface the light ray through x_o reaches first (0 where x_o is
-    // lit, or where that ray meets another object or nothing): the disk sampler's depth.
-    let centre = light_map_hit(light, xo);
-    var depth = 0.0;
-    if (u32(centre.pos_id.w) == obj_id) {
-        depth = max(dot(xo - centre.pos_id.xyz, axis), 0.0);
+    let circle = bounding_circle(light, bounds, xo, axis, d_o);
+    var uv = basis(axis);
+    if (circle.offset > 0.0) {
+        uv = mat2x3<f32>(circle.towards, cross(axis, circle.towards));
     }
-    let disk = disk_new(disk_rates(m), frame.disk_radius / sampling_sigma(m), depth);
+    // Whether x_o is lit: the light ray through it reaches this object first, at x_o itself
+    // (within two texels along the axis). Then S_d peaks at x_o, and the disk sampler gives its
+    // near field a component.
+    let centre = light_map_hit(light, xo);
+    let lit = u32(centre.pos_id.w) == obj_id
+        && dot(xo - centre.pos_id.xyz, axis) <= 2.0 * light.texel;
+    let disk = disk_new(
+        disk_rates(m),
+        disk_mix(m, lit),
+        frame.disk_radius / sampling_sigma(m),
+        circle.offset,
+        circle.radius,
+    );
     // N samples, split among an environment's lights (LightRaw.samples).
     let n = light.samples;
     let count = frame.pattern_points;
@@ -213,7 +264,7 @@ fn cs_main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let key = pcg(index ^ pcg(frame.seed_low ^ pcg(frame.seed_high ^ pcg(before))));
     var l = vec3<f32>(0.0);
     for (var li = 0u; li < frame.lights; li += 1u) {
-        l += light_contribution(li, obj + 1u, m, xo, no, key);
+        l += light_contribution(li, obj + 1u, m, view.bounds, xo, no, key);
     }
     // Running mean in half precision, of radiance / scale: mean += (x - mean) / (n + 1), n frames
     // before this one. The spare half is 1: the texel is in use.

@@ -4,10 +4,13 @@
 #include "inc/disk.wgsl"
 
 struct DiskCase {
-    // (the components' rates, 0)
+    // The components' rates and weights.
     sigma: vec4<f32>,
-    // (u1, u2, depth d, disk radius R)
-    u_depth_radius: vec4<f32>,
+    mix: vec4<f32>,
+    // (u1, u2, disk radius R, 0)
+    u_radius: vec4<f32>,
+    // (the bounding circle's offset b, its radius B, 0, 0)
+    bound: vec4<f32>,
 }
 
 @group(0) @binding(0) var<storage, read> cases: array<DiskCase>;
@@ -21,7 +24,7 @@ fn cs_main(@builtin(global_invocation_id) id: vec3<u32>) {
         return;
     }
     let c = cases[i];
-    let disk = disk_new(c.sigma.xyz, c.u_depth_radius.w, c.u_depth_radius.z);
-    let s = disk_warp(disk, c.u_depth_radius.xy);
+    let disk = disk_new(c.sigma, c.mix, c.u_radius.z, c.bound.x, c.bound.y);
+    let s = disk_warp(disk, c.u_radius.xy);
     results[i] = vec4<f32>(s.r, s.phi, s.weight, 0.0);
 }

@@ -1,9 +1,9 @@
 //! The disk sampler of `lucent_engine::sampling`: the per-frame estimator is unbiased for every
 //! pattern and every channel (its mean converges to closed-form integrals); the default pattern
 //! has lower per-frame variance than plain random points; the channel mixture (METHOD.md section
-//! 5) lowers the variance of a coloured medium's short-range channels, and the depth that of a
-//! point behind the lit surface. (The WGSL sampler against its CPU twin is in
-//! `engine/src/gpu/twin_tests.rs`.)
+//! 5) lowers the variance of a coloured medium's short-range channels, and the bound (the
+//! object's bounding circle) that of an integrand which vanishes outside it. (The WGSL sampler
+//! against its CPU twin is in `engine/src/gpu/twin_tests.rs`.)
 //!
 //! Truth is independent of the code under test: closed-form disk integrals of `e^(-a r)` and the
 //! standard dipole's total diffuse reflectance `R_total`
@@ -14,7 +14,7 @@
 
 use lucent_engine::rng::SplitMix64;
 use lucent_engine::sampling::{
-    Disk, FrameOffset, PatternKind, disk_pattern, estimate, exp_disk_integral,
+    Bound, Disk, EQUAL_MIX, FrameOffset, PatternKind, disk_pattern, estimate, exp_disk_integral,
 };
 use std::f64::consts::PI;
 
@@ -78,62 +78,102 @@ fn potato() -> [Dipole; 3] {
     [0, 1, 2].map(Dipole::potato)
 }
 
+/// Rates of three channels and a near field (which the equal mixture gives no weight).
+fn rates(channels: [f32; 3], near: f32) -> [f32; 4] {
+    [channels[0], channels[1], channels[2], near]
+}
+
 fn cases() -> Vec<Case> {
     let dipoles = potato();
     let sigma = dipoles.map(|d| d.sigma_tr as f32);
+    let near = 1.0 / dipoles[0].z_r as f32;
     let grey = |truth: f64| [truth; 3];
     let falloff = [1.0f32, 3.0, 8.0];
+    let soft = [0.3f32, 0.6, 1.0];
     vec![
         Case {
             name: "std dipole (potato), R = 30/sigma_min",
             // The tail beyond 30 / sigma_tr is below e^-30 of the total.
-            disk: Disk::new(sigma, 30.0 / sigma[0], 0.0),
+            disk: Disk::new(rates(sigma, near), EQUAL_MIX, 30.0 / sigma[0], Bound::NONE),
+            truth: dipoles.map(|d| d.r_total()),
+            f: Box::new(move |r, _| dipoles.map(|d| d.r_d(r as f64) as f32)),
+        },
+        Case {
+            name: "std dipole (potato), near field 0.25, R = 30/sigma_min",
+            disk: Disk::new(
+                rates(sigma, near),
+                [0.25, 0.4, 0.1, 0.25],
+                30.0 / sigma[0],
+                Bound::NONE,
+            ),
             truth: dipoles.map(|d| d.r_total()),
             f: Box::new(move |r, _| dipoles.map(|d| d.r_d(r as f64) as f32)),
         },
         Case {
             name: "e^(-2 sigma r), R = 6/sigma",
-            disk: Disk::new([1.0; 3], 6.0, 0.0),
+            disk: Disk::new(rates([1.0; 3], 4.0), EQUAL_MIX, 6.0, Bound::NONE),
             truth: grey(exp_disk_integral(2.0, 6.0)),
             f: Box::new(|r, _| [(-2.0 * r).exp(); 3]),
         },
         Case {
             name: "e^(-sigma r) (1 + 0.9 cos phi), R = 4/sigma",
-            disk: Disk::new([1.0; 3], 4.0, 0.0),
+            disk: Disk::new(rates([1.0; 3], 4.0), EQUAL_MIX, 4.0, Bound::NONE),
             truth: grey(exp_disk_integral(1.0, 4.0)),
             f: Box::new(|r, phi| [(-r).exp() * (1.0 + 0.9 * phi.cos()); 3]),
         },
         Case {
             name: "e^(-a_k r), a = (1, 3, 8), R = 8",
-            disk: Disk::new(falloff, 8.0, 0.0),
+            disk: Disk::new(rates(falloff, 20.0), EQUAL_MIX, 8.0, Bound::NONE),
             truth: falloff.map(|a| exp_disk_integral(a as f64, 8.0)),
             f: Box::new(move |r, _| falloff.map(|a| (-a * r).exp())),
         },
         Case {
-            name: "e^(-a_k s) / s, s = |(r, 2)|, depth 2, R = 8",
-            disk: Disk::new(falloff, 8.0, 2.0),
-            truth: falloff.map(|a| buried_exp_integral(a as f64, 2.0, 8.0)),
-            f: Box::new(move |r, _| {
-                let s = (r * r + 4.0).sqrt();
-                falloff.map(|a| (-a * s).exp() / s)
+            // Uneven weights keep it unbiased for every channel, the starved ones included.
+            name: "e^(-a_k r), a = (1, 3, 8), weights (0.1, 0.1, 0.55, 0.25), R = 8",
+            disk: Disk::new(
+                rates(falloff, 20.0),
+                [0.1, 0.1, 0.55, 0.25],
+                8.0,
+                Bound::NONE,
+            ),
+            truth: falloff.map(|a| exp_disk_integral(a as f64, 8.0)),
+            f: Box::new(move |r, _| falloff.map(|a| (-a * r).exp())),
+        },
+        Case {
+            // An integrand that vanishes outside a circle the disk centre is inside of, but not
+            // at its centre: the bound truncates the radius and cuts the arcs.
+            name: "e^(-a_k q) inside the circle q < 2, q from 1.5 away, a = (0.3, 0.6, 1)",
+            disk: Disk::new(rates(soft, 20.0), EQUAL_MIX, 8.0, OFF_CENTRE),
+            truth: soft.map(|a| exp_disk_integral(a as f64, 2.0)),
+            f: Box::new(move |r, phi| {
+                let q = off_centre(r, phi);
+                soft.map(|a| if q < 2.0 { (-a * q).exp() } else { 0.0 })
             }),
         },
         Case {
-            // Any depth keeps the estimator unbiased, even one the integrand does not have.
-            name: "e^(-sigma r), depth 3, R = 8",
-            disk: Disk::new([1.0; 3], 8.0, 3.0),
-            truth: grey(exp_disk_integral(1.0, 8.0)),
-            f: Box::new(|r, _| [(-r).exp(); 3]),
+            name: "1 inside the circle q < 2, q from 1.5 away, weights (0.45, 0.2, 0.1, 0.25)",
+            disk: Disk::new(
+                rates(falloff, 20.0),
+                [0.45, 0.2, 0.1, 0.25],
+                8.0,
+                OFF_CENTRE,
+            ),
+            truth: grey(4.0 * PI),
+            f: Box::new(|r, phi| [if off_centre(r, phi) < 2.0 { 1.0 } else { 0.0 }; 3]),
         },
     ]
 }
 
-/// Closed form of `Integral over the disk of radius R of e^(-a s) / s dA` with
-/// `s = sqrt(r^2 + d^2)`: `dA = 2 pi s ds`, so it is `2 pi / a (e^(-a d) - e^(-a S))`,
-/// `S = sqrt(R^2 + d^2)`.
-fn buried_exp_integral(a: f64, depth: f64, radius: f64) -> f64 {
-    let edge = (radius * radius + depth * depth).sqrt();
-    2.0 * PI / a * ((-a * depth).exp() - (-a * edge).exp())
+/// The bounding circle of the off-centre cases: radius 2, its centre 1.5 from the disk's along
+/// the angle 0.
+const OFF_CENTRE: Bound = Bound {
+    offset: 1.5,
+    radius: 2.0,
+};
+
+/// The distance `q` of the disk point `(r, phi)` from [`OFF_CENTRE`]'s centre.
+fn off_centre(r: f32, phi: f32) -> f32 {
+    (r * phi.cos() - OFF_CENTRE.offset).hypot(r * phi.sin())
 }
 
 /// Per-frame statistics per channel over `frames` random frame offsets: the mean, the sample
@@ -254,13 +294,13 @@ fn channel_mixture_lowers_the_noise_of_short_range_channels() {
     let profile = move |r: f32, _: f32| dipoles.map(|d| d.r_d(r as f64) as f32);
     let single = relative_rms(&Case {
         name: "single pdf",
-        disk: Disk::new([sigma[0]; 3], radius, 0.0),
+        disk: Disk::new([sigma[0]; 4], EQUAL_MIX, radius, Bound::NONE),
         truth,
         f: Box::new(profile),
     });
     let mixture = relative_rms(&Case {
         name: "mixture",
-        disk: Disk::new(sigma, radius, 0.0),
+        disk: Disk::new(rates(sigma, 1.0), EQUAL_MIX, radius, Bound::NONE),
         truth,
         f: Box::new(profile),
     });
@@ -281,68 +321,39 @@ fn channel_mixture_lowers_the_noise_of_short_range_channels() {
     );
 }
 
-/// `Integral over the disk of radius R of 2 pi r g(sqrt(r^2 + d^2)) dr
-/// = Integral from d to sqrt(R^2 + d^2) of 2 pi s g(s) ds`, by Simpson's rule in `s`.
-fn buried_integral(g: impl Fn(f64) -> f64, depth: f64, radius: f64) -> f64 {
-    let edge = (radius * radius + depth * depth).sqrt();
-    let steps = 20_000;
-    let h = (edge - depth) / steps as f64;
-    let f = |i: usize| {
-        let s = depth + i as f64 * h;
-        2.0 * PI * s * g(s)
-    };
-    let inner: f64 = (1..steps)
-        .map(|i| if i % 2 == 1 { 4.0 } else { 2.0 } * f(i))
-        .sum();
-    h / 3.0 * (f(0) + inner + f(steps))
-}
-
-/// The depth against none on a back-lit profile: potato's dipole `R_d` seen from a point two red
-/// ranges behind the lit surface, `R_d(sqrt(r^2 + d^2))`, which is flat in `r` out to about `d`.
-/// The exponential pdf in `r` puts most samples where the profile is no higher than at the
-/// disk's middle; the depth must lower the RMS of the red and green channels, which carry the
-/// light through that depth, by a factor of two or more. Blue keeps e^-14 of its surface value
-/// there; its RMS must stay within a few percent (the weighted integrand no longer vanishes at
-/// t = 0, so the pattern's toroidal shift, which wraps u1 around, cuts a jump into it and the
-/// Halton pattern's advantage over random points shrinks).
+/// The bound against none on an integrand that vanishes outside a circle of radius 2 whose
+/// centre lies 1.5 from the disk's, inside a disk of radius 8: without the bound most samples
+/// fall where the integrand is 0, with it none does, so the RMS must fall by a factor of two or
+/// more in every channel.
 #[test]
-fn depth_lowers_the_noise_behind_the_lit_surface() {
-    let dipoles = potato();
-    let sigma = dipoles.map(|d| d.sigma_tr as f32);
-    let radius = 8.0 / sigma[0];
-    let depth = 2.0 / sigma[0];
-    let truth = dipoles.map(|d| buried_integral(|s| d.r_d(s), f64::from(depth), f64::from(radius)));
-    let profile = move |r: f32, _: f32| {
-        let s = f64::from(r).hypot(f64::from(depth));
-        dipoles.map(|d| d.r_d(s) as f32)
+fn bound_lowers_the_noise_of_an_integrand_inside_it() {
+    let falloff = [1.0f32, 3.0, 8.0];
+    let truth = falloff.map(|a| exp_disk_integral(a as f64, 2.0));
+    let inside = move |r: f32, phi: f32| {
+        let q = off_centre(r, phi);
+        falloff.map(|a| if q < 2.0 { (-a * q).exp() } else { 0.0 })
     };
-    let flat = relative_rms(&Case {
-        name: "depth 0",
-        disk: Disk::new(sigma, radius, 0.0),
+    let whole = relative_rms(&Case {
+        name: "no bound",
+        disk: Disk::new(rates([0.3; 3], 1.0), EQUAL_MIX, 8.0, Bound::NONE),
         truth,
-        f: Box::new(profile),
+        f: Box::new(inside),
     });
-    let deep = relative_rms(&Case {
-        name: "depth d",
-        disk: Disk::new(sigma, radius, depth),
+    let bounded = relative_rms(&Case {
+        name: "bound",
+        disk: Disk::new(rates([0.3; 3], 1.0), EQUAL_MIX, 8.0, OFF_CENTRE),
         truth,
-        f: Box::new(profile),
+        f: Box::new(inside),
     });
     println!(
-        "potato at depth 2 / sigma_red, relative RMS (r, g, b): depth 0 {flat:.4?}, depth d {deep:.4?}"
+        "off-centre circle, relative RMS (r, g, b): no bound {whole:.4?}, bound {bounded:.4?}"
     );
-    for c in 0..2 {
+    for c in 0..3 {
         assert!(
-            deep[c] < 0.5 * flat[c],
-            "channel {c}: depth d {} against depth 0 {}",
-            deep[c],
-            flat[c]
+            bounded[c] < 0.5 * whole[c],
+            "channel {c}: bound {} against none {}",
+            bounded[c],
+            whole[c]
         );
     }
-    assert!(
-        deep[2] < 0.05,
-        "blue: depth d {} against depth 0 {}",
-        deep[2],
-        flat[2]
-    );
 }

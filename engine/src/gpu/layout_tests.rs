@@ -92,6 +92,7 @@ fn frame_structs_match_frame_wgsl() {
             depth_range,
             near,
             pad0,
+            bounds,
             pad,
         }),
     );

@@ -25,7 +25,16 @@ pub struct GpuMesh {
     pub indices: wgpu::Buffer,
     pub index_count: u32,
     /// Bounds in mesh coordinates.
-    pub bounds: (Vec3, Vec3),
+    pub bounds: MeshBounds,
+}
+
+/// A mesh's bounding box and the largest distance of a vertex from the box's centre (a
+/// bounding sphere that fits a round mesh far tighter than the box's own), in mesh coordinates.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MeshBounds {
+    pub lo: Vec3,
+    pub hi: Vec3,
+    pub reach: f32,
 }
 
 impl GpuMesh {
@@ -50,11 +59,18 @@ impl GpuMesh {
         memory.add(Category::Scene, "mesh vertices", vb.size());
         memory.add(Category::Scene, "mesh indices", ib.size());
         let (lo, hi) = mesh.bounds();
+        let (lo, hi) = (Vec3::from(lo), Vec3::from(hi));
+        let centre = 0.5 * (lo + hi);
+        let reach = mesh
+            .positions
+            .iter()
+            .map(|p| Vec3::from(*p).distance(centre))
+            .fold(0.0, f32::max);
         GpuMesh {
             vertices: vb,
             indices: ib,
             index_count: indices.len() as u32,
-            bounds: (Vec3::from(lo), Vec3::from(hi)),
+            bounds: MeshBounds { lo, hi, reach },
         }
     }
 

@@ -5,6 +5,7 @@
 //! camera itself (fitted to the object's screen rectangle), which fills what the fixed layers
 //! cannot see.
 
+use super::mesh::MeshBounds;
 use crate::bssrdf::MaterialRaw;
 use crate::extract::{CameraData, FrameData, LightData, ObjectKind};
 use glam::{Mat4, Vec3};
@@ -81,7 +82,10 @@ pub struct ViewRaw {
     pub depth_range: f32,
     pub near: f32,
     pub pad0: [f32; 2],
-    pub pad: [[f32; 4]; 4],
+    /// Radiance layers: the object's bounding sphere (centre, radius), which bounds where the
+    /// accumulation pass samples its light maps (`inc/disk.wgsl`).
+    pub bounds: [f32; 4],
+    pub pad: [[f32; 4]; 3],
 }
 
 /// An object instance; 256 bytes like [`ViewRaw`].
@@ -270,7 +274,8 @@ fn view_raw(view_proj: Mat4, f: Frustum) -> ViewRaw {
         depth_range: f.far - f.near,
         near: f.near,
         pad0: [0.0; 2],
-        pad: [[0.0; 4]; 4],
+        bounds: [0.0; 4],
+        pad: [[0.0; 4]; 3],
     }
 }
 
@@ -402,15 +407,42 @@ fn point_views(position: Vec3, s: Sphere, size: u32) -> (Vec<ViewRaw>, f32) {
     (views, dist)
 }
 
-/// Object bounds (per mesh handle) are `(lo, hi)` in mesh coordinates.
-pub fn build(frame: &FrameData, mesh_bounds: &[(Vec3, Vec3)]) -> SceneRaw {
+/// An upper bound of how much the linear part `L` of `model` stretches a vector: the square
+/// root of Gershgorin's bound on the largest eigenvalue of `L^T L` (exact for a rotation times
+/// a scale, whose `L^T L` is diagonal).
+fn linear_norm_bound(model: Mat4) -> f32 {
+    let l = glam::Mat3::from_mat4(model);
+    let g = l.transpose() * l;
+    let rows = [g.row(0), g.row(1), g.row(2)];
+    rows.iter()
+        .map(|r| r.abs().element_sum())
+        .fold(0.0, f32::max)
+        .sqrt()
+}
+
+/// Object bounds are per mesh handle, in mesh coordinates.
+pub fn build(frame: &FrameData, mesh_bounds: &[MeshBounds]) -> SceneRaw {
     let s = &frame.settings;
     let spheres: Vec<Sphere> = frame
         .objects
         .iter()
         .map(|o| {
-            let (lo, hi) = mesh_bounds[o.mesh.0];
-            Sphere::of_box(o.model, lo, hi)
+            let b = mesh_bounds[o.mesh.0];
+            Sphere::of_box(o.model, b.lo, b.hi)
+        })
+        .collect();
+    // The accumulation pass's bound (`ViewRaw::bounds`): the tighter of the box's sphere and
+    // the vertices' sphere around the box centre.
+    let tight: Vec<[f32; 4]> = frame
+        .objects
+        .iter()
+        .zip(&spheres)
+        .map(|(o, box_sphere)| {
+            let b = mesh_bounds[o.mesh.0];
+            let centre = o.model.transform_point3(0.5 * (b.lo + b.hi));
+            let radius = (b.reach * linear_norm_bound(o.model))
+                .min(box_sphere.radius + box_sphere.centre.distance(centre));
+            centre.extend(radius).to_array()
         })
         .collect();
     let scene = spheres
@@ -510,6 +542,7 @@ pub fn build(frame: &FrameData, mesh_bounds: &[(Vec3, Vec3)]) -> SceneRaw {
                 for d in directions {
                     let mut v = ortho_view(spheres[i], *d, s.radiance_size);
                     v.object = i as u32;
+                    v.bounds = tight[i];
                     v.object_first_layer = layers;
                     v.object_layers = k;
                     views.push(v);
@@ -527,6 +560,7 @@ pub fn build(frame: &FrameData, mesh_bounds: &[(Vec3, Vec3)]) -> SceneRaw {
         }
         let mut v = camera_layer_view(cam, spheres[i], s.radiance_size);
         v.object = i as u32;
+        v.bounds = tight[i];
         v.object_first_layer = raw.first_layer;
         v.object_layers = raw.layers;
         v.layer_kind = LAYER_CAMERA;

@@ -21,7 +21,7 @@ use super::coverage::{Coverage, CoveragePass, CoverageReadback};
 use super::lightmap::LightMapPass;
 use super::limits::{check_host_target, check_limits};
 use super::memory::MemoryReport;
-use super::mesh::GpuMesh;
+use super::mesh::{GpuMesh, MeshBounds};
 use super::present::{self, DebugView, View};
 use super::radiance::{AccumulatePass, GeometryPass};
 use super::raw::{self, DISK_RADIUS_SIGMAS, FrameRaw, SLOT, SceneRaw};
@@ -30,7 +30,6 @@ use super::timing::{Pass, PassTimings, PerPass, Profiler};
 use crate::extract::FrameData;
 use crate::sampling::{PatternKind, disk_pattern};
 use crate::world::Scene;
-use glam::Vec3;
 use lucent_formats::image::HdrImage;
 use lucent_formats::scene::BssrdfModel;
 use lucent_shaders::constants::FRAME_BACKGROUND_MAP;
@@ -327,7 +326,7 @@ impl Renderer {
     ) -> Result<PerPass<bool>, GpuError> {
         let device = &ctx.device;
         let queue = &ctx.queue;
-        let bounds: Vec<(Vec3, Vec3)> = self.meshes.iter().map(|m| m.bounds).collect();
+        let bounds: Vec<MeshBounds> = self.meshes.iter().map(|m| m.bounds).collect();
         let scene = raw::build(frame, &bounds);
         let s = &frame.settings;
         let layout = Layout {

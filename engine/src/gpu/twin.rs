@@ -260,10 +260,13 @@ pub fn eval_shading(
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct DiskCaseRaw {
-    /// (the components' rates, 0)
+    /// The components' rates and weights.
     pub sigma: [f32; 4],
-    /// (u1, u2, depth d, disk radius R)
-    pub u_depth_radius: [f32; 4],
+    pub mix: [f32; 4],
+    /// (u1, u2, disk radius R, 0)
+    pub u_radius: [f32; 4],
+    /// (the bounding circle's offset b, its radius B, 0, 0)
+    pub bound: [f32; 4],
 }
 
 /// Per case: `[r, phi, weight, 0]` of the WGSL disk sampler (`inc/disk.wgsl`), the twin of

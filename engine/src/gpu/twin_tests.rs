@@ -14,7 +14,7 @@ use crate::bssrdf::tabulated::sd_tabulated;
 use crate::bssrdf::{MaterialRaw, sampling_sigma, sd_directional, sd_standard};
 use crate::extract::LightData;
 use crate::rng::{Pcg32, SplitMix64};
-use crate::sampling::Disk;
+use crate::sampling::{Bound, Disk, EQUAL_MIX};
 use crate::shading;
 use crate::world::{DirectionalLight, PointLight};
 use glam::Vec3;
@@ -400,8 +400,9 @@ fn wgsl_shading_matches_the_cpu_twin() {
 }
 
 /// The WGSL sampler (`inc/disk.wgsl`) equals its CPU twin on random cases: grey and coloured
-/// rates (ratios up to 40), depths from none to beyond the radius (where it is clamped), points
-/// over the whole square.
+/// rates (ratios up to 40) with a near field up to 50 times shorter, equal and random weights,
+/// no bound or bounding circles that truncate the radius and cut the arcs, points over the
+/// whole square.
 #[test]
 fn wgsl_disk_sampler_matches_the_cpu_twin() {
     let mut rng = SplitMix64::new(17);
@@ -409,29 +410,49 @@ fn wgsl_disk_sampler_matches_the_cpu_twin() {
     let cases: Vec<DiskCaseRaw> = (0..4096)
         .map(|i| {
             let base = 0.01 + 2.0 * u();
+            let near = base * (2.0 + 50.0 * u());
             let sigma = if i % 4 == 0 {
-                [base, base, base, 0.0]
+                [base, base, base, near]
             } else {
                 [
                     base,
                     base * (1.0 + 10.0 * u()),
                     base * (1.0 + 40.0 * u()),
-                    0.0,
+                    near,
                 ]
             };
+            let mix = if i % 5 == 0 {
+                EQUAL_MIX
+            } else {
+                let w = [0.1 + u(), 0.1 + u(), 0.1 + u(), u()];
+                let sum: f32 = w.iter().sum();
+                w.map(|x| x / sum)
+            };
             let radius = 8.0 / base;
-            let depth = if i % 3 == 0 { 0.0 } else { 1.2 * radius * u() };
+            let bound = if i % 2 == 0 {
+                Bound::NONE
+            } else {
+                Bound {
+                    offset: radius * u(),
+                    radius: radius * (0.05 + u()),
+                }
+            };
             DiskCaseRaw {
                 sigma,
-                u_depth_radius: [u(), u(), depth, radius],
+                mix,
+                u_radius: [u(), u(), radius, 0.0],
+                bound: [bound.offset, bound.radius, 0.0, 0.0],
             }
         })
         .collect();
     let gpu = eval_disk(super::test_context(), &cases).expect("the disk sampler evaluates");
     for (case, got) in cases.iter().zip(&gpu) {
-        let [u1, u2, depth, radius] = case.u_depth_radius;
-        let [s0, s1, s2, _] = case.sigma;
-        let want = Disk::new([s0, s1, s2], radius, depth).warp([u1, u2]);
+        let [u1, u2, radius, _] = case.u_radius;
+        let bound = Bound {
+            offset: case.bound[0],
+            radius: case.bound[1],
+        };
+        let want = Disk::new(case.sigma, case.mix, radius, bound).warp([u1, u2]);
         // Relative to the value, or for values near 0 (u1 near 0, where 1 - u1 c rounds) to
         // the scale of the quantity: the radius, and the weight at one range 1 / sigma_min.
         let close = |a: f32, b: f32, scale: f32| (a - b).abs() <= 2e-4 * b.abs() + 1e-5 * scale;

@@ -139,7 +139,34 @@ fn sampling_sigma(m: MaterialRaw) -> f32 {
 }
 
 // The rates of the disk sampler's components (inc/disk.wgsl): each channel's sigma_tr, but never
-// below the common sampling sigma (which keeps a channel with sigma_tr = 0 at a finite range).
-fn disk_rates(m: MaterialRaw) -> vec3<f32> {
-    return max(m.sigma_tr.xyz, vec3<f32>(sampling_sigma(m)));
+// below the common sampling sigma (which keeps a channel with sigma_tr = 0 at a finite range), and
+// the near field's 1 / z_r (the shortest mean free path), the range over which S_d falls from its
+// peak at x_o's own lit surface.
+fn disk_rates(m: MaterialRaw) -> vec4<f32> {
+    let z_r = min(min(m.z_r.x, m.z_r.y), m.z_r.z);
+    return vec4<f32>(max(m.sigma_tr.xyz, vec3<f32>(sampling_sigma(m))), 1.0 / z_r);
+}
+
+// The smallest weight of a channel's component, so that no channel starves.
+const DISK_MIX_FLOOR: f32 = 0.1;
+
+// The weight of the near-field component where x_o is lit (0 elsewhere: behind the lit surface
+// S_d has no peak at x_o).
+const DISK_NEAR_FIELD: f32 = 0.25;
+
+// The weights of the disk sampler's components (inc/disk.wgsl), summing to 1: the near field's
+// DISK_NEAR_FIELD where x_o is lit, and the rest shared by the channels in proportion to their
+// expected share of the luminance, the Rec. 709 weight times the standard dipole's total diffuse
+// reflectance R = alpha'/2 (1 + e^(-4/3 A k)) e^(-k), k = sqrt(3 (1 - alpha')), with the
+// standard dipole's A = (z_v - z_r) / (4 D) (Jensen et al. 2001; standard_r_total in
+// lucent_engine::bssrdf), each channel's part DISK_MIX_FLOOR + (1 - 3 DISK_MIX_FLOOR) share so
+// that none falls below the floor.
+fn disk_mix(m: MaterialRaw, lit: bool) -> vec4<f32> {
+    let k = sqrt(3.0 * max(vec3<f32>(1.0) - m.alpha_p.xyz, vec3<f32>(0.0)));
+    let a = (m.z_v.xyz - m.z_r.xyz) / max(4.0 * m.d.xyz, vec3<f32>(1e-30));
+    let reflectance = 0.5 * m.alpha_p.xyz * (vec3<f32>(1.0) + exp(-4.0 / 3.0 * a * k)) * exp(-k);
+    let share = vec3<f32>(0.2126, 0.7152, 0.0722) * reflectance;
+    let w = DISK_MIX_FLOOR + (1.0 - 3.0 * DISK_MIX_FLOOR) * share / max(dot(share, vec3<f32>(1.0)), 1e-30);
+    let near = select(0.0, DISK_NEAR_FIELD, lit);
+    return vec4<f32>(w * (1.0 - near), near);
 }

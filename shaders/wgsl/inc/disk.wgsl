@@ -1,19 +1,24 @@
 // Disk sampling of the accumulation pass (METHOD.md section 5), the WGSL twin of
 // lucent_engine::sampling::Disk (same names, same order of operations; a test compares them).
 //
-// A point u of [0, 1)^2 becomes a point of the disk of radius R around x_o's projection: the
-// angle is 2 pi u2, and the radius r is such that t = s - d, with s = sqrt(r^2 + d^2) the
-// distance from a point at depth d below the disk centre, is the inverse at u1 of the CDF
-//     F(t) = (1/3) sum_k (1 - e^(-sigma_k t)) / c_k,   c_k = 1 - e^(-sigma_k T),
-//     T = sqrt(R^2 + d^2) - d,
-// the equal mixture of the three channels' truncated exponential pdfs (rates from disk_rates in
-// inc/bssrdf.wgsl), so a strongly coloured medium's short-range channels are not left to the
-// widest channel's pdf. Where x_o
-// lies a depth d behind the lit surface, S_d ~ e^(-sigma s) is flat in r for r < d, and the depth
-// keeps samples off the disk centre. Because dA = 2 pi s ds, the area density is the mixture's
-// density over 2 pi s, positive on the whole disk for any d >= 0 (the estimator stays unbiased).
-// The radius is a monotone function of u1 alone, so the pattern's stratification carries over
-// whole.
+// A point u of [0, 1)^2 becomes a point of the disk of radius R around x_o's projection. The
+// radius r is the inverse at u1 of the CDF
+//     F(r) = sum_k w_k (1 - e^(-sigma_k r)) / c_k,   c_k = 1 - e^(-sigma_k R'),
+// a mixture of four truncated exponential pdfs (rates and weights from disk_rates and disk_mix
+// in inc/bssrdf.wgsl): the three channels' ranges, weighted by each channel's expected share of
+// the luminance, so that a strongly coloured medium's short-range channels are not left to the
+// widest channel's pdf and a dark channel does not take the samples of a bright one, and the
+// near field of S_d at x_o's own lit surface.
+//
+// The support: the integrand vanishes outside the object's bounding circle on the disk's plane
+// (radius B, centre at distance b from the disk centre, along the angle 0), so the radius is
+// truncated at R' = min(R, b + B), and on a circle of radius r > B - b the angle is drawn
+// uniformly from the arc inside the bounding circle, |phi| < theta(r) with
+//     cos theta(r) = (r^2 + b^2 - B^2) / (2 r b),
+// theta = pi where the whole circle is inside. Because dA = r dr dphi, the area density is
+// F'(r) / (2 theta(r) r), positive wherever the integrand can be (the estimator stays
+// unbiased). The radius is a monotone function of u1 alone and the angle one of u2 at a given
+// radius, so the pattern's stratification carries over whole.
 
 #include "inc/frame.wgsl"
 
@@ -21,50 +26,65 @@
 // monotonically; from the smallest of the components' own inverses the residual is at f32
 // rounding after them for rate ratios up to 300 (lucent_engine::sampling tests).
 const DISK_NEWTON_STEPS: u32 = 7u;
-// Components of the mixture, one per colour channel (the vec3 below).
-const DISK_COMPONENTS: f32 = 3.0;
 
 struct Disk {
-    // The components' rates and their truncation constants c_k = 1 - e^(-sigma_k T).
-    sigma: vec3<f32>,
-    c: vec3<f32>,
-    // The depth d >= 0 and T = sqrt(R^2 + d^2) - d, the largest t.
-    depth: f32,
+    // The components' rates, their weights w_k, their truncation constants
+    // c_k = 1 - e^(-sigma_k R') and the weights over those, w_k / c_k.
+    sigma: vec4<f32>,
+    mix: vec4<f32>,
+    c: vec4<f32>,
+    mix_c: vec4<f32>,
+    // R', the largest radius.
     reach: f32,
+    // The bounding circle: its centre's distance b from the disk centre and its radius B.
+    offset: f32,
+    bound: f32,
 }
 
-// The depth is clamped to [0, R]: beyond R the pdf is nearly uniform on the disk anyway, and T
-// would round to 0.
-fn disk_new(sigma: vec3<f32>, radius: f32, depth_in: f32) -> Disk {
-    let depth = clamp(depth_in, 0.0, radius);
-    let reach = sqrt(radius * radius + depth * depth) - depth;
-    return Disk(sigma, vec3<f32>(1.0) - exp(-sigma * reach), depth, reach);
+fn disk_new(sigma: vec4<f32>, mix: vec4<f32>, radius: f32, offset: f32, bound: f32) -> Disk {
+    let reach = min(radius, offset + bound);
+    let c = vec4<f32>(1.0) - exp(-sigma * reach);
+    return Disk(sigma, mix, c, mix / c, reach, offset, bound);
 }
 
 struct DiskSample {
-    // Distance from the centre, in [0, R).
+    // Distance from the centre, in [0, R').
     r: f32,
-    // Angle in radians, in [0, 2 pi).
+    // Angle in radians from the direction of the bounding circle's centre, in [-pi, pi).
     phi: f32,
     // Inverse of the area density at the sample; divide by N for the estimator weight.
     weight: f32,
 }
 
-fn disk_warp(disk: Disk, u: vec2<f32>) -> DiskSample {
-    // The root lies between the components' own inverses; the smallest is below it.
-    let own = -log(vec3<f32>(1.0) - u.x * disk.c) / disk.sigma;
-    var t = min(min(own.x, own.y), own.z);
-    for (var i = 0u; i < DISK_NEWTON_STEPS; i += 1u) {
-        let e = exp(-disk.sigma * t);
-        let cdf = dot((vec3<f32>(1.0) - e) / disk.c, vec3<f32>(1.0));
-        let pdf = dot(disk.sigma * e / disk.c, vec3<f32>(1.0));
-        t = clamp(t + (DISK_COMPONENTS * u.x - cdf) / pdf, 0.0, disk.reach);
+// The half-width theta(r) of the arc of the circle of radius r inside the bounding circle.
+fn disk_arc(disk: Disk, r: f32) -> f32 {
+    if (r <= disk.bound - disk.offset) {
+        return PI;
     }
-    // Density of the mixture at t, times DISK_COMPONENTS.
-    let density = dot(disk.sigma * exp(-disk.sigma * t) / disk.c, vec3<f32>(1.0));
-    return DiskSample(
-        sqrt(t * (t + 2.0 * disk.depth)),
-        2.0 * PI * u.y,
-        DISK_COMPONENTS * 2.0 * PI * (t + disk.depth) / density,
+    let c = (r * r + disk.offset * disk.offset - disk.bound * disk.bound) / max(2.0 * r * disk.offset, 1e-30);
+    return acos(clamp(c, -1.0, 1.0));
+}
+
+fn disk_warp(disk: Disk, u: vec2<f32>) -> DiskSample {
+    // Two bounds below the root: the smallest of the weighted components' own inverses
+    // F_k^-1(u), where every F_k is at most u, and F_k^-1((u - 1 + w_k) / w_k), where F is at
+    // most 1 - w_k + w_k F_k = u (the tighter for u near 1).
+    let own = select(
+        -log(vec4<f32>(1.0) - u.x * disk.c) / disk.sigma,
+        vec4<f32>(3.0e38),
+        disk.mix <= vec4<f32>(0.0),
     );
+    let v = max((u.x - 1.0 + disk.mix) / max(disk.mix, vec4<f32>(1e-30)), vec4<f32>(0.0));
+    let tail = -log(vec4<f32>(1.0) - v * disk.c) / disk.sigma;
+    var r = max(min(min(own.x, own.y), min(own.z, own.w)), max(max(tail.x, tail.y), max(tail.z, tail.w)));
+    for (var i = 0u; i < DISK_NEWTON_STEPS; i += 1u) {
+        let e = exp(-disk.sigma * r);
+        let cdf = dot(vec4<f32>(1.0) - e, disk.mix_c);
+        let pdf = dot(disk.sigma * e, disk.mix_c);
+        r = clamp(r + (u.x - cdf) / pdf, 0.0, disk.reach);
+    }
+    // Density of the mixture at r.
+    let density = dot(disk.sigma * exp(-disk.sigma * r), disk.mix_c);
+    let arc = disk_arc(disk, r);
+    return DiskSample(r, arc * (2.0 * u.y - 1.0), 2.0 * arc * r / density);
 }

@@ -68,7 +68,9 @@ struct ViewRaw {
     depth_range: f32,
     near: f32,
     pad0: vec2<f32>,
-    pad: array<vec4<f32>, 4>,
+    // Radiance layers: the object's bounding sphere (centre, radius).
+    bounds: vec4<f32>,
+    pad: array<vec4<f32>, 3>,
 }
 
 // An object instance (256 bytes for the same reason as ViewRaw).
