@@ -67,14 +67,14 @@ fn a_scene_file_chooses_the_model_and_out_of_range_media_are_named() {
     let scene = Scene::load(&good).expect("skin1 at eta 1 is inside the table");
     assert_eq!(scene.settings.model, BssrdfModel::Tabulated);
     let bad = dir.join("bad.ron");
-    std::fs::write(&bad, text.replace("eta: 1.0", "eta: 1.45")).expect("written");
+    std::fs::write(&bad, text.replace("eta: 1.0", "eta: 1.65")).expect("written");
     let err = Scene::load(&bad)
         .err()
-        .expect("eta 1.45 is outside the table")
+        .expect("eta 1.65 is outside the table")
         .to_string();
     std::fs::remove_dir_all(&dir).ok();
     assert!(
-        err.contains("object \"sphere\"") && err.contains("eta = 1.45") && err.contains("1 to 1.3"),
+        err.contains("object \"sphere\"") && err.contains("eta = 1.65") && err.contains("1 to 1.6"),
         "{err}"
     );
 }

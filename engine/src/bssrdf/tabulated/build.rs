@@ -22,16 +22,17 @@ pub struct BuildOptions {
 }
 
 impl BuildOptions {
-    /// The shipped table's axes: eta 1 to 1.3 (index-matched to the presets' 1.3); albedo nodes
-    /// from `alpha' = 0.00998` (`s = 0.995`, below ketchup's blue) to `alpha' = 0.9991`
-    /// (`s = 0.03`, beyond potato's red), dense towards albedo 1 where the profile widens
-    /// fastest; `theta_i` from 0 to 84 deg.
+    /// The shipped table's axes: eta 1 to 1.6 (index-matched, the presets' 1.3 and marble's 1.5
+    /// are nodes); albedo nodes from `alpha' = 1e-4` (`s = 0.99995`, beer's and merlot's red;
+    /// below it the table reads the single-scattering limit `S_d` proportional to `alpha'`) to
+    /// `alpha' = 0.999975` (`s = 0.005`, beyond cream's red), spaced about 1.45 times in `s`
+    /// towards albedo 1 where the profile widens fastest; `theta_i` from 0 to 84 deg.
     pub fn shipped(photons: u64) -> BuildOptions {
         BuildOptions {
-            etas: vec![1.0, 1.15, 1.3],
+            etas: vec![1.0, 1.15, 1.3, 1.4, 1.5, 1.6],
             s: vec![
-                0.03, 0.045, 0.065, 0.09, 0.12, 0.16, 0.2, 0.26, 0.33, 0.41, 0.5, 0.6, 0.7, 0.8,
-                0.9, 0.95, 0.995,
+                0.005, 0.007, 0.01, 0.014, 0.02, 0.03, 0.045, 0.065, 0.09, 0.12, 0.16, 0.2, 0.26,
+                0.33, 0.41, 0.5, 0.6, 0.7, 0.8, 0.9, 0.95, 0.995, 0.999, 0.99995,
             ],
             cos_i: vec![0.1, 0.3, 0.55, 0.8, 1.0],
             radial: 40,

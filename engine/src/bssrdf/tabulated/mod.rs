@@ -186,10 +186,11 @@ impl Table {
         (f32::MAX / 1e3 / peak).sqrt()
     }
 
-    /// The reduced albedos the table covers, `[lowest, highest]`.
-    pub fn albedo_range(&self) -> [f32; 2] {
-        let s = |k: usize| self.s[k];
-        [1.0 - s(self.s.len() - 1).powi(2), 1.0 - s(0).powi(2)]
+    /// The highest reduced albedo the table covers (its smallest `s` node). Below its lowest
+    /// albedo node [`Table::eval`] reads that node's `S_d / alpha'` times `alpha'`: the
+    /// single-scattering limit, exact as `alpha'` tends to 0, so every albedo from 0 up is read.
+    pub fn max_albedo(&self) -> f32 {
+        1.0 - self.s[0].powi(2)
     }
 }
 
@@ -233,16 +234,19 @@ pub fn shipped() -> Result<&'static Table, String> {
 }
 
 /// Whether the shipped table covers `medium`, as an error naming the field, its value and the
-/// limit: the index and every channel's reduced albedo inside the table's nodes (which also
-/// refuses `sigma_t' = 0`, albedo 0 or 1 and `g = 1`), `-1 < g < 1`, finite coefficients, and a
-/// reduced extinction low enough that `S_d = sigma_t'^2 S_table` stays finite in f32.
+/// limit: the index inside the table's nodes, every channel's reduced albedo at most
+/// [`Table::max_albedo`] (which refuses albedo 1, `sigma_a = 0`: without absorption the profile
+/// has no finite range), some channel that scatters (a medium of albedo 0 in every channel has no
+/// subsurface light; one such channel, merlot's green, is exactly `S_d = 0`), `sigma_t' > 0`,
+/// `-1 < g < 1`, finite coefficients, and a reduced extinction low enough that
+/// `S_d = sigma_t'^2 S_table` stays finite in f32.
 pub fn check_medium(medium: &Medium) -> Result<(), String> {
     check_medium_against(shipped()?, medium)
 }
 
 /// [`check_medium`] against `table`.
 pub fn check_medium_against(table: &Table, medium: &Medium) -> Result<(), String> {
-    let [lo, hi] = table.albedo_range();
+    let hi = table.max_albedo();
     let (e_lo, e_hi) = (table.etas[0], table.etas[table.etas.len() - 1]);
     if !(e_lo..=e_hi).contains(&medium.eta) {
         return Err(format!(
@@ -280,13 +284,27 @@ pub fn check_medium_against(table: &Table, medium: &Medium) -> Result<(), String
             ));
         }
         let alpha = sp[c] / sigma_t_p;
-        if !(lo..=hi).contains(&alpha) {
+        if alpha > hi {
+            let why = if sigma_a == 0.0 {
+                "sigma_a = 0: without absorption the light spreads without bound, and no table of \
+                 finite size holds its profile"
+            } else {
+                "beyond the table's highest albedo node"
+            };
             return Err(format!(
                 "the reduced albedo sigma_s' / (sigma_a + sigma_s') = {alpha} ({name}; sigma_a = \
-                 {sigma_a}, sigma_s = {sigma_s}, g = {g}) is outside the tabulated model's range \
-                 {lo} to {hi}"
+                 {sigma_a}, sigma_s = {sigma_s}, g = {g}) is above the tabulated model's range \
+                 0 to {hi} ({why}; expected sigma_a >= {} sigma_s')",
+                (1.0 - hi) / hi
             ));
         }
+    }
+    if sp.iter().all(|&v| v == 0.0) {
+        return Err(format!(
+            "the reduced albedo is 0 in every channel (sigma_s = {:?}): the medium does not \
+             scatter, so it has no subsurface light to model (expected sigma_s > 0 in some channel)",
+            medium.sigma_s
+        ));
     }
     Ok(())
 }

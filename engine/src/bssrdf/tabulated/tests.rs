@@ -72,8 +72,9 @@ fn the_shipped_table_is_what_the_build_writes() {
         ),
         (&opts.etas, &opts.s, &opts.cos_i, opts.radial, opts.azimuth)
     );
-    // Moderate albedos (few scattering events per photon), oblique and normal incidence.
-    for node in [[2, 10, 2], [0, 12, 4]] {
+    // Moderate albedos (few scattering events per photon), oblique and normal incidence: eta
+    // 1.3, s = 0.5, 57 deg; eta 1, s = 0.7, normal.
+    for node in [[2, 15, 2], [0, 17, 4]] {
         let [e, a, c] = node;
         assert_eq!(
             simulate_slice(table, &opts, node),
@@ -85,29 +86,38 @@ fn the_shipped_table_is_what_the_build_writes() {
 
 /// The shipped table's plane integral (`energy::model_exitant_fraction`) is the total diffuse
 /// reflectance of an independent simulation (another seed, no bins), at albedos on and between
-/// the table's nodes, index-matched and at the presets' eta 1.3.
+/// the table's nodes (from ketchup's blue, 0.02, to whole milk's red, 0.9996), index-matched and
+/// at each preset's own eta (marble's 1.5, the others' 1.3).
 #[test]
 fn plane_integral_is_the_simulated_total_diffuse_reflectance() {
     use crate::bssrdf::energy::{model_exitant_fraction, monte_carlo_exitant_fraction};
     use lucent_formats::material::preset;
     use lucent_formats::scene::BssrdfModel;
     let mut cases: Vec<(String, Medium)> = Vec::new();
-    for name in ["potato", "ketchup", "skin1"] {
+    for name in ["potato", "ketchup", "skin1", "marble", "wholemilk"] {
         let medium = preset(name).expect("a preset").medium;
-        cases.push((format!("{name}, eta 1.3"), medium));
+        cases.push((format!("{name}, eta {}", medium.eta), medium));
         cases.push((format!("{name}, eta 1"), Medium { eta: 1.0, ..medium }));
     }
+    // Below the lowest albedo node (1e-4) the table reads the single-scattering limit.
+    let clear = Medium {
+        sigma_a: [1.0; 3],
+        sigma_s: [5e-5, 2e-4, 0.0],
+        g: [0.0; 3],
+        eta: 1.3,
+    };
+    cases.push(("alpha' 5e-5 / 2e-4 / 0, eta 1.3".into(), clear));
     for (name, medium) in cases {
         let got = model_exitant_fraction(BssrdfModel::Tabulated, &MaterialRaw::new(&medium));
         let want = monte_carlo_exitant_fraction(&medium, 20_000, 7);
         for c in 0..3 {
             let (want, err) = want[c];
             eprintln!(
-                "{name} channel {c}: table {:.4}, simulation {want:.4} +- {err:.4}",
+                "{name} channel {c}: table {:.4e}, simulation {want:.4e} +- {err:.1e}",
                 got[c]
             );
             assert!(
-                (got[c] - want).abs() < 4.0 * err + 0.02 * want,
+                (got[c] - want).abs() <= 4.0 * err + 0.02 * want,
                 "{name} channel {c}: table {}, simulation {want} +- {err}",
                 got[c]
             );
@@ -187,22 +197,41 @@ fn oblique_incidence_profile_matches_the_simulation() {
 fn refusals_and_finite_lookups() {
     use lucent_formats::material::preset;
     let medium = |name: &str| preset(name).expect("a preset").medium;
-    let err = check_medium(&medium("marble")).expect_err("eta 1.5");
+    // Every preset but spectralon is inside, at its own eta and index-matched.
+    for p in lucent_formats::material::PRESETS {
+        for eta in [p.medium.eta, 1.0] {
+            let m = Medium { eta, ..p.medium };
+            let checked = check_medium(&m);
+            if p.name == "spectralon" {
+                let err = checked.expect_err("albedo 1");
+                assert!(
+                    err.contains("reduced albedo")
+                        && err.contains("= 1 (red")
+                        && err.contains("sigma_a = 0: without absorption"),
+                    "{err}"
+                );
+            } else {
+                assert!(checked.is_ok(), "{} at eta {eta}: {checked:?}", p.name);
+            }
+        }
+    }
+    let err = check_medium(&Medium {
+        eta: 1.7,
+        ..medium("marble")
+    })
+    .expect_err("eta 1.7");
     assert!(
-        err.contains("eta = 1.5") && err.contains("1 to 1.3"),
+        err.contains("eta = 1.7") && err.contains("1 to 1.6"),
         "{err}"
     );
-    for (name, value) in [
-        ("cream", "0.99997"),
-        ("spectralon", "= 1"),
-        ("merlot", "= 0"),
-    ] {
-        let err = check_medium(&medium(name)).expect_err(name);
-        assert!(
-            err.contains("reduced albedo") && err.contains(value),
-            "{name}: {err}"
-        );
-    }
+    let mut beyond = medium("cream");
+    beyond.sigma_a[0] *= 0.5;
+    let err = check_medium(&beyond).expect_err("above the highest node");
+    assert!(err.contains("highest albedo node"), "{err}");
+    let mut clear = medium("merlot");
+    clear.sigma_s = [0.0; 3];
+    let err = check_medium(&clear).expect_err("no scattering");
+    assert!(err.contains("0 in every channel"), "{err}");
     let skin1 = medium("skin1");
     assert!(check_medium(&skin1).is_ok());
     let table = shipped().expect("the shipped table decodes");
