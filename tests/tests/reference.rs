@@ -4,6 +4,7 @@
 //! 1. a large flat translucent slab under a directional light at normal incidence: the radiance
 //!    at the centre is `E T(eta, 1) T(eta, n.w_o) Integral_plane S_d dA` plus the specular term,
 //!    with the plane integral computed here by quadrature over the radius;
+//!    the same for each pixel of a tile whose exit points share their entry points;
 //! 2. the error against a high-spp render falls as `1/sqrt(spp)` (slope -1/2 in log-log);
 //! 3. the BVH's closest, any and all-hits queries agree with brute force over every triangle,
 //!    using an intersection routine written here (plane hit, then edge tests);
@@ -65,8 +66,9 @@ fn box_mesh(half: Vec3) -> Mesh {
     mesh
 }
 
-/// A frame with one translucent object of `mesh`, seen from `eye` towards `target` on a
-/// `size` image with a narrow field of view, lit by one directional light.
+/// A frame with one translucent object of `mesh`, seen from `eye` towards `target` on an image
+/// of `size` pixels (width, height) with a narrow field of view, lit by one directional light.
+#[allow(clippy::too_many_arguments)]
 fn frame(
     mesh: Mesh,
     medium: lucent_formats::material::Medium,
@@ -75,9 +77,10 @@ fn frame(
     eye: Vec3,
     target: Vec3,
     fov_y_deg: f32,
+    size: (u32, u32),
 ) -> (FrameData, Assets) {
     let settings = Settings {
-        size: (1, 1),
+        size,
         ..Settings::default()
     };
     let camera = Camera {
@@ -163,6 +166,7 @@ fn flat_slab_matches_the_plane_integral_of_sd() {
             target + view * 300.0,
             target,
             0.05,
+            (1, 1),
         );
         frame.settings.model = model;
         let raw = MaterialRaw::new(&medium);
@@ -232,6 +236,113 @@ fn flat_slab_matches_the_plane_integral_of_sd() {
                     expected[c],
                     100.0 * rel[c],
                     100.0 * std_err[c] / expected[c]
+                );
+            }
+        }
+    }
+}
+
+/// The exit points of a tile share their entry points (`Reference::tile`): spread here over
+/// about two thirds of a scattering range of potato's red channel (over 9 mm, thirty times a
+/// content scene's pixel), each pixel's estimate must still be
+/// `E T(eta, 1) T(eta, n.w_o) Integral_plane S_d dA` plus the specular term, under a directional
+/// light (entry points from its rays) and a point light (from probe rays).
+#[test]
+fn pooled_exit_points_each_match_the_plane_integral_of_sd() {
+    let medium = preset("potato").expect("potato is a preset").medium;
+    let roughness = 0.3;
+    let half = Vec3::new(500.0, 100.0, 500.0);
+    let light = DirectionalLight {
+        direction: Vec3::Y,
+        irradiance: Vec3::new(2.0, 3.0, 4.0),
+    };
+    let target = Vec3::new(37.3, half.y, -21.7);
+    let view = Vec3::new(0.0, 30f32.to_radians().cos(), 30f32.to_radians().sin());
+    // 3 x 3 pixels over about 9 mm of the top face.
+    let size = (3u32, 3u32);
+    let (mut frame, assets) = frame(
+        box_mesh(half),
+        medium,
+        roughness,
+        light,
+        target + view * 300.0,
+        target,
+        1.5,
+        size,
+    );
+    let integral = plane_integral(&MaterialRaw::new(&medium), BssrdfModel::Directional);
+    // Each pixel's expectation: the Fresnel and specular factors of its jittered view
+    // directions, averaged over a grid of points in the pixel.
+    let grid = 16;
+    let expected: Vec<Vec3> = (0..size.0 * size.1)
+        .map(|k| {
+            let (x, y) = ((k % size.0) as f32, (k / size.0) as f32);
+            let mut sum = Vec3::ZERO;
+            for i in 0..grid * grid {
+                let sx = ((i % grid) as f32 + 0.5) / grid as f32;
+                let sy = ((i / grid) as f32 + 0.5) / grid as f32;
+                let ndc_x = (x + sx) / size.0 as f32 * 2.0 - 1.0;
+                let ndc_y = 1.0 - (y + sy) / size.1 as f32 * 2.0;
+                let wo = -frame.camera.ray_direction(ndc_x, ndc_y);
+                let t = bssrdf::fresnel_t(1.0, medium.eta) * bssrdf::fresnel_t(wo.y, medium.eta);
+                let spec = shading::specular(Vec3::Y, wo, Vec3::Y, roughness, medium.eta);
+                sum += light.irradiance * (integral * t + Vec3::splat(spec));
+            }
+            sum / (grid * grid) as f32
+        })
+        .collect();
+    let height = 1e5;
+    let point = LightData::Point(PointLight {
+        position: target + Vec3::Y * height,
+        intensity: light.irradiance * (height * height),
+    });
+    for (lit, lights) in [
+        ("directional light", vec![LightData::Directional(light)]),
+        ("point light", vec![point]),
+    ] {
+        frame.lights = lights;
+        let reference = Reference::new(&frame, &assets);
+        // Independent batches give each pixel's standard error.
+        let (batches, spp) = (40u32, 100u32);
+        let n = expected.len();
+        let (mut sum, mut sum2) = (vec![glam::DVec3::ZERO; n], vec![glam::DVec3::ZERO; n]);
+        let mut evaluations = 0;
+        for b in 0..batches {
+            let opts = ReferenceOptions {
+                spp,
+                seed: 100 + u64::from(b),
+            };
+            let pixels = reference.tile(0, 0, size, &opts, &mut evaluations);
+            for (k, p) in pixels.iter().enumerate() {
+                sum[k] += p.as_dvec3();
+                sum2[k] += (*p * *p).as_dvec3();
+            }
+        }
+        let per_pixel = (batches * spp) as f64 * 8.0;
+        assert!(
+            evaluations as f64 > per_pixel * n as f64,
+            "{lit}: {evaluations} S_d evaluations, fewer than one per pixel and entry point drawn"
+        );
+        for k in 0..n {
+            let mean = sum[k] / f64::from(batches);
+            let std_err = ((sum2[k] / f64::from(batches) - mean * mean).max(glam::DVec3::ZERO)
+                / f64::from(batches - 1))
+            .powf(0.5)
+            .as_vec3();
+            let mean = mean.as_vec3();
+            let rel = (mean - expected[k]) / expected[k];
+            println!(
+                "{lit}, pixel {k}: reference {mean:?} +- {std_err:?}, expected {:?}, relative error {rel:?}",
+                expected[k]
+            );
+            for c in 0..3 {
+                assert!(
+                    rel[c].abs() < 0.02,
+                    "{lit}, pixel {k}, channel {c}: reference {} vs plane integral {} ({:+.2} %, standard error {:.2} %)",
+                    mean[c],
+                    expected[k][c],
+                    100.0 * rel[c],
+                    100.0 * std_err[c] / expected[k][c]
                 );
             }
         }
@@ -531,6 +642,7 @@ fn opaque_surface_is_lambertian_and_shadowed() {
         Vec3::new(0.0, 40.0, 30.0),
         Vec3::new(0.0, 1.0, 0.0),
         0.05,
+        (1, 1),
     );
     frame.objects[0].kind = ObjectKind::Opaque(lucent_engine::world::Opaque { albedo });
     let lit = {

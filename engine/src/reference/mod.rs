@@ -14,6 +14,9 @@
 //! over the whole surface of the object `x_o` belongs to (light does not scatter from one object
 //! into another), estimated without bias by sampling `x_i` with probe rays through the object or
 //! with rays from a directional light, combined by multiple importance sampling (`subsurface`).
+//! The image is rendered in square tiles of `TILE` pixels a side: each round of camera samples
+//! of a tile pools the entry points of its exit points on each object, so one light or probe
+//! ray serves every pixel of the tile (each pixel's estimate stays unbiased).
 //! Unlike the real-time method there is no light-map resolution, no disk truncation, no
 //! radiance-map directions and no depth bias: every `x_i` of the object can be chosen, and its
 //! visibility from each light is an exact ray cast.
@@ -21,6 +24,7 @@
 pub mod bvh;
 pub mod sampling;
 mod subsurface;
+mod tiles;
 
 use crate::bssrdf::{self, MaterialRaw};
 use crate::extract::{FrameData, LightData, ObjectKind};
@@ -31,15 +35,23 @@ use bvh::{Bvh, Hit, Triangle};
 use glam::Vec3;
 use lucent_formats::image::HdrImage;
 use lucent_formats::scene::BssrdfModel;
-use rayon::prelude::*;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
+use subsurface::Pool;
+pub use tiles::parallel_image;
+use tiles::parallel_tiles;
+
+/// Pixels per side of the tiles whose camera samples share their entry points. A 2 x 2 tile
+/// spans a few tenths of a millimetre on the content scenes, far below the media's scattering
+/// ranges, so its pixels' entry points serve each other about as well as their own: four times
+/// the entry points per pixel for four times the S_d evaluations and the same rays.
+const TILE: u32 = 2;
 
 /// How much work a reference render does.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct ReferenceOptions {
-    /// Camera samples per pixel; each takes 8 entry-point samples per translucent hit (the
-    /// subsurface module's `SAMPLES`).
+    /// Camera samples per pixel; each draws 8 entry-point samples per translucent hit (the
+    /// subsurface module's `SAMPLES`), shared with the other pixels of its tile.
     pub spp: u32,
     /// Seed of every random number (the same seed gives the same image on any thread count).
     pub seed: u64,
@@ -80,12 +92,17 @@ pub fn render_with_stats(
     let start = Instant::now();
     let reference = Reference::new(frame, assets);
     let evaluations = AtomicU64::new(0);
-    let mut image = parallel_image(frame.settings.size, progress, &|x, y| {
-        let mut count = 0;
-        let p = reference.pixel(x, y, opts, &mut count);
-        evaluations.fetch_add(count, Ordering::Relaxed);
-        p
-    });
+    let mut image = parallel_tiles(
+        frame.settings.size,
+        (TILE, TILE),
+        progress,
+        &|x, y, size| {
+            let mut count = 0;
+            let p = reference.tile(x, y, size, opts, &mut count);
+            evaluations.fetch_add(count, Ordering::Relaxed);
+            p
+        },
+    );
     let stats = RenderStats {
         seconds: start.elapsed().as_secs_f64(),
         bssrdf_evaluations: evaluations.into_inner(),
@@ -107,35 +124,6 @@ pub fn render_with_stats(
         ),
     ];
     (image, stats)
-}
-
-/// An image of `size` (width, height) whose pixel (x, y) (top-left origin) is `pixel(x, y)`,
-/// computed in parallel by rows; `progress(done, total)` is called with pixel counts as rows
-/// finish. Each pixel must seed its own random numbers, so that the image does not depend on the
-/// thread count.
-pub fn parallel_image(
-    size: (u32, u32),
-    progress: &(dyn Fn(u64, u64) + Sync),
-    pixel: &(dyn Fn(u32, u32) -> Vec3 + Sync),
-) -> HdrImage {
-    let (w, h) = (size.0 as usize, size.1 as usize);
-    let total = (w * h) as u64;
-    let done = AtomicU64::new(0);
-    let mut image = HdrImage::new(w, h);
-    image
-        .pixels
-        .par_chunks_mut(w.max(1))
-        .enumerate()
-        .for_each(|(y, row)| {
-            for (x, p) in row.iter_mut().enumerate() {
-                *p = pixel(x as u32, y as u32).into();
-            }
-            progress(
-                done.fetch_add(w as u64, Ordering::Relaxed) + w as u64,
-                total,
-            );
-        });
-    image
 }
 
 struct Medium {
@@ -161,6 +149,24 @@ struct Object {
     /// Whether the mesh is closed (every edge shared by two triangles): then the first surface
     /// a light's ray meets faces the light.
     closed: bool,
+}
+
+/// What a camera ray sees.
+enum Shade<'r> {
+    /// The whole radiance (background, opaque surface).
+    Done(Vec3),
+    /// A translucent surface, whose subsurface term is still to be estimated.
+    Translucent(TranslucentHit<'r>),
+}
+
+/// A camera ray's translucent hit: `L = specular + t_o * subsurface(sp)`.
+struct TranslucentHit<'r> {
+    specular: Vec3,
+    /// Fresnel transmittance towards the viewer.
+    t_o: f32,
+    /// The hit with the mesh's own normals (the subsurface integral's exit point).
+    sp: SurfacePoint,
+    medium: &'r Medium,
 }
 
 /// A surface point found by a ray.
@@ -307,12 +313,81 @@ impl<'a> Reference<'a> {
         }
     }
 
-    /// The estimate of pixel (x, y) (top-left origin) with `opts.spp` jittered camera samples;
-    /// `evaluations` counts the S_d evaluations.
+    /// The estimate of pixel (x, y) (top-left origin) with `opts.spp` jittered camera samples,
+    /// rendered alone (a tile of one pixel); `evaluations` counts the S_d evaluations.
     pub fn pixel(&self, x: u32, y: u32, opts: &ReferenceOptions, evaluations: &mut u64) -> Vec3 {
-        self.pixel_mean(x, y, opts, &mut |origin, dir, rng| {
-            self.radiance(origin, dir, rng, evaluations)
-        })
+        self.tile(x, y, (1, 1), opts, evaluations)[0]
+    }
+
+    /// The estimates of the `size.0 x size.1` pixels (row by row) of the tile whose top-left
+    /// pixel is (x, y), with `opts.spp` jittered camera samples each. The camera rays of a
+    /// pixel come from its own random stream of `opts.seed` (those of [`Reference::pixel_mean`]),
+    /// the entry points from the tile's. Each round of samples pools the entry points of the
+    /// tile's exit points on each translucent object (the subsurface module); `evaluations`
+    /// counts the S_d evaluations.
+    pub fn tile(
+        &self,
+        x: u32,
+        y: u32,
+        size: (u32, u32),
+        opts: &ReferenceOptions,
+        evaluations: &mut u64,
+    ) -> Vec<Vec3> {
+        let n = (size.0 * size.1) as usize;
+        let pixel = |k: usize| (x + k as u32 % size.0, y + k as u32 / size.0);
+        let mut cameras: Vec<Pcg32> = (0..n)
+            .map(|k| {
+                let (px, py) = pixel(k);
+                self.pixel_rng(px, py, opts)
+            })
+            .collect();
+        let (w, h) = self.frame.settings.size;
+        let tile_stream = u64::from(w) * u64::from(h) + u64::from(y) * u64::from(w) + u64::from(x);
+        let mut rng = Pcg32::new(opts.seed, tile_stream);
+        // f64 sums: thousands of f32 additions would round the mean noticeably.
+        let mut sums = vec![glam::DVec3::ZERO; n];
+        let mut hits: Vec<(usize, TranslucentHit)> = Vec::with_capacity(n);
+        let mut points = Vec::with_capacity(n);
+        let mut out = vec![Vec3::ZERO; n];
+        let mut pool = Pool::default();
+        for _ in 0..opts.spp {
+            hits.clear();
+            for (k, (sum, camera)) in sums.iter_mut().zip(&mut cameras).enumerate() {
+                let (px, py) = pixel(k);
+                let dir = self.camera_ray(px, py, camera);
+                match self.shade(self.frame.camera.eye, dir) {
+                    Shade::Done(l) => *sum += l.as_dvec3(),
+                    Shade::Translucent(t) => hits.push((k, t)),
+                }
+            }
+            hits.sort_by_key(|h| h.1.sp.object);
+            for group in hits.chunk_by(|a, b| a.1.sp.object == b.1.sp.object) {
+                points.clear();
+                points.extend(group.iter().map(|h| h.1.sp));
+                let medium = group[0].1.medium;
+                let out = &mut out[..group.len()];
+                self.subsurface(&points, medium, &mut rng, &mut pool, evaluations, out);
+                for ((k, t), sub) in group.iter().zip(out.iter()) {
+                    sums[*k] += (t.specular + t.t_o * *sub).as_dvec3();
+                }
+            }
+        }
+        let spp = f64::from(opts.spp.max(1));
+        sums.iter().map(|s| (*s / spp).as_vec3()).collect()
+    }
+
+    /// The random stream of pixel (x, y)'s camera samples for `opts.seed`.
+    fn pixel_rng(&self, x: u32, y: u32, opts: &ReferenceOptions) -> Pcg32 {
+        let w = self.frame.settings.size.0;
+        Pcg32::new(opts.seed, u64::from(y) * u64::from(w) + u64::from(x))
+    }
+
+    /// The direction of a camera ray through a uniformly jittered point of pixel (x, y).
+    fn camera_ray(&self, x: u32, y: u32, rng: &mut Pcg32) -> Vec3 {
+        let (w, h) = self.frame.settings.size;
+        let ndc_x = (x as f32 + rng.f32()) / w as f32 * 2.0 - 1.0;
+        let ndc_y = 1.0 - (y as f32 + rng.f32()) / h as f32 * 2.0;
+        self.frame.camera.ray_direction(ndc_x, ndc_y)
     }
 
     /// The mean of `radiance(origin, dir, rng)` over `opts.spp` jittered camera rays through
@@ -324,20 +399,18 @@ impl<'a> Reference<'a> {
         opts: &ReferenceOptions,
         radiance: &mut dyn FnMut(Vec3, Vec3, &mut Pcg32) -> Vec3,
     ) -> Vec3 {
-        let (w, h) = self.frame.settings.size;
-        let mut rng = Pcg32::new(opts.seed, u64::from(y) * u64::from(w) + u64::from(x));
+        let mut rng = self.pixel_rng(x, y, opts);
         // An f64 sum: thousands of f32 additions would round the mean noticeably.
         let mut sum = glam::DVec3::ZERO;
         for _ in 0..opts.spp {
-            let ndc_x = (x as f32 + rng.f32()) / w as f32 * 2.0 - 1.0;
-            let ndc_y = 1.0 - (y as f32 + rng.f32()) / h as f32 * 2.0;
-            let dir = self.frame.camera.ray_direction(ndc_x, ndc_y);
+            let dir = self.camera_ray(x, y, &mut rng);
             sum += radiance(self.frame.camera.eye, dir, &mut rng).as_dvec3();
         }
         (sum / f64::from(opts.spp.max(1))).as_vec3()
     }
 
-    /// One-sample estimate of the radiance arriving at `origin` from direction `-dir`.
+    /// One-sample estimate of the radiance arriving at `origin` from direction `-dir` (a
+    /// translucent hit's subsurface term from its own entry points alone).
     pub fn radiance(
         &self,
         origin: Vec3,
@@ -345,8 +418,22 @@ impl<'a> Reference<'a> {
         rng: &mut Pcg32,
         evaluations: &mut u64,
     ) -> Vec3 {
+        match self.shade(origin, dir) {
+            Shade::Done(l) => l,
+            Shade::Translucent(t) => {
+                let mut sub = [Vec3::ZERO];
+                let mut pool = Pool::default();
+                self.subsurface(&[t.sp], t.medium, rng, &mut pool, evaluations, &mut sub);
+                t.specular + t.t_o * sub[0]
+            }
+        }
+    }
+
+    /// What a ray from `origin` along `dir` sees, but for the subsurface term of a translucent
+    /// surface, which is left to the caller.
+    fn shade(&self, origin: Vec3, dir: Vec3) -> Shade<'_> {
         let Some(hit) = self.bvh.closest(origin, dir, 0.0, f32::INFINITY) else {
-            return self.background(dir);
+            return Shade::Done(self.background(dir));
         };
         let sp = self.surface_point(&hit);
         let wo = -dir;
@@ -355,7 +442,7 @@ impl<'a> Reference<'a> {
         // integral keeps the mesh's outward normals: it describes the object, not the view.
         let seen = sp.facing(wo);
         match &self.objects[sp.object as usize].surface {
-            Surface::Opaque { albedo } => self.lambert_direct(&seen, *albedo),
+            Surface::Opaque { albedo } => Shade::Done(self.lambert_direct(&seen, *albedo)),
             Surface::Translucent(m) => {
                 let mut specular = Vec3::ZERO;
                 for light in &self.frame.lights {
@@ -366,8 +453,12 @@ impl<'a> Reference<'a> {
                         specular += e * (f * cos);
                     }
                 }
-                let t_o = bssrdf::fresnel_t(seen.shading.dot(wo).clamp(0.0, 1.0), m.eta);
-                specular + t_o * self.subsurface(&sp, m, rng, evaluations)
+                Shade::Translucent(TranslucentHit {
+                    specular,
+                    t_o: bssrdf::fresnel_t(seen.shading.dot(wo).clamp(0.0, 1.0), m.eta),
+                    sp,
+                    medium: m,
+                })
             }
         }
     }

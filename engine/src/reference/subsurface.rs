@@ -28,18 +28,36 @@
 //!   on that plane. It reaches only lit points, which are the only ones that contribute.
 //!
 //! The light strategy is chosen with probability `P`, the fraction of the frame's lights that
-//! are directional (split evenly among them), the probes otherwise. The estimate is
-//! `f(x_i) / q(x_i)` with `q = (1 - P) q_probe + P / L sum_l q_light,l`, summed over the hits a
-//! probe uses, so `E[estimate] = Integral f dA` exactly, provided `q > 0` wherever `f > 0`: a
-//! point a directional light reaches is the first hit of its line from that light, so the light
-//! strategies reach every point the directional lights contribute at, and the probes (`P < 1`
-//! whenever there is a point light) every point at all. Without point lights no probe is
+//! are directional (split evenly among them), the probes otherwise. For one exit point the
+//! estimate is `f(x_i) / q(x_i)` with `q = (1 - P) q_probe + P / L sum_l q_light,l`, summed over
+//! the hits a probe uses, so `E[estimate] = Integral f dA` exactly, provided `q > 0` wherever
+//! `f > 0`: a point a directional light reaches is the first hit of its line from that light, so
+//! the light strategies reach every point the directional lights contribute at, and the probes
+//! (`P < 1` whenever there is a point light) every point at all. Without point lights no probe is
 //! needed: a probe mostly finds unlit points (the far side of a back-lit object, a shadowed
 //! region), each costing a shadow ray, where a light ray yields a lit one without.
 //!
-//! Entry points far from `x_o` are kept by Russian roulette with a probability that falls like
-//! `S_d` itself, drawn once per sample, so each ray needs to look only as far as the farthest
-//! distance that can survive.
+//! Entry points far from `x_o` are kept by Russian roulette with a probability `s(x_i)` that
+//! falls like `S_d` itself, drawn once per sample, so each ray needs to look only as far as the
+//! farthest distance that can survive; a kept point's density is then `q s`.
+//!
+//! **Pooled exit points.** The camera samples of neighbouring pixels (one tile of the image, on
+//! one object) share their entry points: each exit point `x_o,j` of the pool draws `SAMPLES`
+//! entry points with its own densities `q_j s_j`, and every exit point `x_o,B` of the pool is
+//! estimated from all of them with the balance heuristic over the pool's strategies (Veach
+//! 1997, section 9.2.2, multi-sample MIS):
+//!
+//! ```text
+//! F_B = sum_i f_B(x_i) / (SAMPLES sum_j q_j(x_i) s_j(x_i))
+//! ```
+//!
+//! `E[F_B] = sum_j SAMPLES Integral q_j s_j f_B / (SAMPLES sum_k q_k s_k) dA = Integral f_B dA`,
+//! unbiased for every exit point wherever the others lie, since its own `q_B s_B` is in the sum.
+//! One ray then serves every exit point of the pool; the lights' visibility and Fresnel factors
+//! at `x_i` are found once, and only S_d and the densities are evaluated per pair. Within a
+//! pixel's footprint of a few scattering ranges the pooled points are as useful to each pixel as
+//! its own; neighbouring pixels' estimates become correlated, each stays unbiased. A pool of one
+//! exit point is the single-point estimate above.
 
 use super::{Medium, Reference, SurfacePoint, sampling};
 use crate::bssrdf;
@@ -53,8 +71,8 @@ use glam::Vec3;
 /// gently curved object, the tangent axes find it where the surface bends away.
 const AXIS_PROBABILITY: [f32; 3] = [0.5, 0.25, 0.25];
 
-/// Entry-point samples per estimate: the camera ray, specular term and exit Fresnel factor of a
-/// translucent hit are shared by this many S_d samples, whose variance dominates.
+/// Entry-point samples per exit point: the camera ray, specular term and exit Fresnel factor of
+/// a translucent hit are shared by this many S_d samples, whose variance dominates.
 const SAMPLES: u32 = 8;
 
 /// Hits farther than this many scattering ranges (of the longest channel) from `x_o` are kept
@@ -64,22 +82,53 @@ const ROULETTE_RANGES: f32 = 4.0;
 /// Smallest survival probability of Russian roulette (bounds the weight of a survivor).
 const ROULETTE_FLOOR: f32 = 1e-3;
 
-/// What every entry point of one estimate shares.
-struct Exit<'m> {
+/// An exit point of a pool with its probe axes (shading normal, tangent, bitangent).
+#[derive(Clone, Copy)]
+struct Exit {
     xo: SurfacePoint,
-    medium: &'m Medium,
-    /// The probe axes at `x_o`: shading normal, tangent, bitangent.
     axes: [Vec3; 3],
-    /// Probability of the light strategy (0 without directional lights).
-    light_probability: f32,
+}
+
+/// An entry point kept by its own sample's roulette and reached by at least one light.
+#[derive(Clone, Copy)]
+struct Entry {
+    xi: SurfacePoint,
+    /// Its lights in [`Pool::lit`]: `lit[first..first + count]`.
+    first: usize,
+    count: usize,
+    /// `SAMPLES sum_j q_j s_j` over the pool's exit points: the estimate of each exit point `B`
+    /// adds `f_B / density`.
+    density: f32,
+}
+
+/// A light that reaches an entry point: its direction and the factors of `f` that do not depend
+/// on the exit point, `E T(eta, n_i.w_l) (n_g.w_l)`.
+#[derive(Clone, Copy)]
+struct Lit {
+    wl: Vec3,
+    weight: Vec3,
+}
+
+/// The buffers of one pool, kept between pools so that no sample allocates.
+#[derive(Default)]
+pub(super) struct Pool {
+    exits: Vec<Exit>,
+    entries: Vec<Entry>,
+    lit: Vec<Lit>,
+    /// Per entry and directional light (`entry * directional + light`): `|n_g . w_l|` where the
+    /// entry point is the first hit of its line from that light, else 0 (the light strategy's
+    /// density without the disk factor).
+    first_hit: Vec<f32>,
 }
 
 /// Survival probability of an entry point at `dist` from `x_o`: 1 within `ROULETTE_RANGES`
 /// ranges, then `exp(-(dist sigma_min - ROULETTE_RANGES))`, at least `ROULETTE_FLOOR`.
 fn survival(medium: &Medium, dist: f32) -> f32 {
-    (-(dist * medium.sigma_min - ROULETTE_RANGES).max(0.0))
-        .exp()
-        .max(ROULETTE_FLOOR)
+    let beyond = dist * medium.sigma_min - ROULETTE_RANGES;
+    if beyond <= 0.0 {
+        return 1.0;
+    }
+    (-beyond).exp().max(ROULETTE_FLOOR)
 }
 
 /// For a roulette number `u`: the distance from `x_o` beyond which no entry point survives
@@ -109,38 +158,111 @@ fn disk_point(medium: &Medium, centre: Vec3, p1: Vec3, p2: Vec3, rng: &mut Pcg32
 }
 
 impl Reference<'_> {
-    /// The subsurface estimate at `xo` (see the module documentation); `evaluations` counts
+    /// The subsurface estimates at the exit points `exits`, all on one object of `medium` (see
+    /// the module documentation), written to `out` (one per exit point); `evaluations` counts
     /// the S_d evaluations.
     pub(super) fn subsurface(
         &self,
-        xo: &SurfacePoint,
+        exits: &[SurfacePoint],
         medium: &Medium,
         rng: &mut Pcg32,
+        pool: &mut Pool,
         evaluations: &mut u64,
-    ) -> Vec3 {
-        let (t, b) = sampling::basis(xo.shading);
-        let exit = Exit {
-            xo: *xo,
-            medium,
-            axes: [xo.shading, t, b],
-            light_probability: self.directional.len() as f32
-                / self.frame.lights.len().max(1) as f32,
-        };
-        let mut sum = Vec3::ZERO;
-        for _ in 0..SAMPLES {
-            sum += if rng.f32() < exit.light_probability {
-                let n = self.directional.len();
-                let light = ((rng.f32() * n as f32) as usize).min(n - 1);
-                self.light_sample(&exit, light, rng, evaluations)
-            } else {
-                self.probe_sample(&exit, rng, evaluations)
-            };
+        out: &mut [Vec3],
+    ) {
+        pool.exits.clear();
+        pool.entries.clear();
+        pool.lit.clear();
+        pool.first_hit.clear();
+        pool.exits.extend(exits.iter().map(|xo| {
+            let (t, b) = sampling::basis(xo.shading);
+            Exit {
+                xo: *xo,
+                axes: [xo.shading, t, b],
+            }
+        }));
+        let light_probability = self.light_probability();
+        for j in 0..exits.len() {
+            let exit = pool.exits[j];
+            for _ in 0..SAMPLES {
+                if rng.f32() < light_probability {
+                    let n = self.directional.len();
+                    let light = ((rng.f32() * n as f32) as usize).min(n - 1);
+                    self.light_sample(&exit, medium, light, rng, pool);
+                } else {
+                    self.probe_sample(&exit, medium, rng, pool);
+                }
+            }
         }
-        sum / SAMPLES as f32
+        let directional = self.directional.len();
+        for (e, entry) in pool.entries.iter_mut().enumerate() {
+            let first_hit = &pool.first_hit[e * directional..(e + 1) * directional];
+            let q: f32 = pool
+                .exits
+                .iter()
+                .map(|exit| self.density(exit, medium, &entry.xi, first_hit))
+                .sum();
+            entry.density = SAMPLES as f32 * q;
+        }
+        for (exit, o) in pool.exits.iter().zip(out.iter_mut()) {
+            let xo = &exit.xo;
+            let mut sum = Vec3::ZERO;
+            for entry in &pool.entries {
+                // q is positive for any point a sample can produce; NaN or 0 only from rounding.
+                if entry.density.is_nan() || entry.density <= 0.0 {
+                    continue;
+                }
+                let xi = &entry.xi;
+                let mut f = Vec3::ZERO;
+                for lit in &pool.lit[entry.first..entry.first + entry.count] {
+                    let sd = bssrdf::sd(
+                        self.model,
+                        &medium.raw,
+                        xi.x,
+                        xi.shading,
+                        lit.wl,
+                        xo.x,
+                        xo.shading,
+                    );
+                    f += sd * lit.weight;
+                }
+                *evaluations += entry.count as u64;
+                sum += f / entry.density;
+            }
+            *o = sum;
+        }
+    }
+
+    /// Probability of the light strategy: the fraction of the lights that are directional.
+    fn light_probability(&self) -> f32 {
+        self.directional.len() as f32 / self.frame.lights.len().max(1) as f32
+    }
+
+    /// `q_j(x_i) s_j(x_i)`: the density with which exit point `exit`'s samples produce and keep
+    /// the entry point `xi`, whose light strategies' factors are `first_hit`.
+    fn density(&self, exit: &Exit, medium: &Medium, xi: &SurfacePoint, first_hit: &[f32]) -> f32 {
+        let d = xi.x - exit.xo.x;
+        let p = self.light_probability();
+        let mut q_light = 0.0;
+        for (&(_, wl), &cos) in self.directional.iter().zip(first_hit) {
+            if cos > 0.0 {
+                q_light += cos * disk_pdf(medium, d.reject_from_normalized(wl).length());
+            }
+        }
+        let mut q_probe = 0.0;
+        if p < 1.0 {
+            for (k, axis) in exit.axes.iter().enumerate() {
+                let rk = d.reject_from_normalized(*axis).length();
+                q_probe +=
+                    AXIS_PROBABILITY[k] * xi.geometric.dot(*axis).abs() * disk_pdf(medium, rk);
+            }
+        }
+        let n = self.directional.len().max(1) as f32;
+        ((1.0 - p) * q_probe + p / n * q_light) * survival(medium, d.length())
     }
 
     /// The probe strategy: every hit of a line along a probe axis.
-    fn probe_sample(&self, exit: &Exit, rng: &mut Pcg32, evaluations: &mut u64) -> Vec3 {
+    fn probe_sample(&self, exit: &Exit, medium: &Medium, rng: &mut Pcg32, pool: &mut Pool) {
         let u = rng.f32();
         let a = if u < AXIS_PROBABILITY[0] {
             0
@@ -150,13 +272,8 @@ impl Reference<'_> {
             2
         };
         let axes = &exit.axes;
-        let (on_plane, r) = disk_point(
-            exit.medium,
-            exit.xo.x,
-            axes[(a + 1) % 3],
-            axes[(a + 2) % 3],
-            rng,
-        );
+        let (on_plane, r) =
+            disk_point(medium, exit.xo.x, axes[(a + 1) % 3], axes[(a + 2) % 3], rng);
         let object = &self.objects[exit.xo.object as usize];
         // The line `on_plane + s axis` meets the object only inside its bounding sphere:
         // `s` in [-along - chord, -along + chord]. A line that misses the sphere finds nothing.
@@ -166,25 +283,24 @@ impl Reference<'_> {
         let off_axis2 = from_centre.length_squared() - along * along;
         let reach2 = (object.radius + self.eps).powi(2);
         if off_axis2 > reach2 {
-            return Vec3::ZERO;
+            return;
         }
         let chord = (reach2 - off_axis2).sqrt();
         // The hits that survive the roulette lie within d_max of x_o, on the part
         // |s| <= sqrt(d_max^2 - r^2) of the line around `on_plane` (s = 0).
         let u_keep = rng.f32();
         let mut reach = chord;
-        if let Some(d_max) = survival_reach(exit.medium, u_keep, self.eps) {
+        if let Some(d_max) = survival_reach(medium, u_keep, self.eps) {
             if d_max <= r {
-                return Vec3::ZERO;
+                return;
             }
             reach = (d_max * d_max - r * r).sqrt();
         }
         let s_lo = (-along - chord).max(-reach);
         let s_hi = (-along + chord).min(reach);
         if s_lo >= s_hi {
-            return Vec3::ZERO;
+            return;
         }
-        let mut sum = Vec3::ZERO;
         self.bvh.for_each_hit(
             on_plane + axis * s_lo,
             axis,
@@ -193,10 +309,9 @@ impl Reference<'_> {
             exit.xo.object,
             |h| {
                 let xi = self.surface_point(&h);
-                sum += self.entry(exit, &xi, u_keep, None, evaluations);
+                self.keep(exit, medium, &xi, u_keep, None, pool);
             },
         );
-        sum
     }
 
     /// The light strategy for `self.directional[light]`: the first hit of a line from the
@@ -204,13 +319,14 @@ impl Reference<'_> {
     fn light_sample(
         &self,
         exit: &Exit,
+        medium: &Medium,
         light: usize,
         rng: &mut Pcg32,
-        evaluations: &mut u64,
-    ) -> Vec3 {
+        pool: &mut Pool,
+    ) {
         let wl = self.directional[light].1;
         let (p1, p2) = sampling::basis(wl);
-        let (y, r) = disk_point(exit.medium, exit.xo.x, p1, p2, rng);
+        let (y, r) = disk_point(medium, exit.xo.x, p1, p2, rng);
         // The line `y + s wl` enters the scene's sphere at s = -along + chord on the light's
         // side; the ray starts there and runs along -wl.
         let from_centre = y - self.scene_centre;
@@ -218,7 +334,7 @@ impl Reference<'_> {
         let off_axis2 = from_centre.length_squared() - along * along;
         let radius2 = self.scene_radius * self.scene_radius;
         if off_axis2 > radius2 {
-            return Vec3::ZERO;
+            return;
         }
         let chord = (radius2 - off_axis2).sqrt();
         let s_start = -along + chord;
@@ -226,102 +342,92 @@ impl Reference<'_> {
         // roulette; nearer ones must all be seen, since any of them hides what lies behind.
         let u_keep = rng.f32();
         let mut s_end = -along - chord;
-        if let Some(d_max) = survival_reach(exit.medium, u_keep, self.eps) {
+        if let Some(d_max) = survival_reach(medium, u_keep, self.eps) {
             if d_max <= r {
-                return Vec3::ZERO;
+                return;
             }
             s_end = s_end.max(-(d_max * d_max - r * r).sqrt());
         }
         if s_start <= s_end {
-            return Vec3::ZERO;
+            return;
         }
         let Some(hit) = self
             .bvh
             .closest(y + wl * s_start, -wl, 0.0, s_start - s_end)
         else {
-            return Vec3::ZERO;
+            return;
         };
         let xi = self.surface_point(&hit);
-        if xi.object != exit.xo.object {
-            // Another object hides the light from this line: the point it would have given
-            // is unlit, a sample of value zero.
-            return Vec3::ZERO;
+        // Another object hiding the light from this line makes the point it would have given
+        // unlit: a sample of value zero.
+        if xi.object == exit.xo.object {
+            let lit_by = self.directional[light].0;
+            self.keep(exit, medium, &xi, u_keep, Some(lit_by), pool);
         }
-        self.entry(
-            exit,
-            &xi,
-            u_keep,
-            Some(self.directional[light].0),
-            evaluations,
-        )
     }
 
-    /// The weighted contribution `f(x_i) / (q(x_i) survival)` of an entry point, or zero when it
-    /// does not survive the roulette number `u_keep` or no light reaches it. `lit_by` is the
-    /// index in `frame.lights` of a light known to reach `xi` (the light strategy's own).
-    fn entry(
+    /// Adds `xi`, drawn by `exit`'s sample with roulette number `u_keep`, to the pool's entry
+    /// points if it survives the roulette and a light reaches it, with the lights that do and
+    /// its first-hit factors. `lit_by` is the index in `frame.lights` of a light known to reach
+    /// `xi` (the light strategy's own).
+    fn keep(
         &self,
         exit: &Exit,
+        medium: &Medium,
         xi: &SurfacePoint,
         u_keep: f32,
         lit_by: Option<usize>,
-        evaluations: &mut u64,
-    ) -> Vec3 {
-        let (xo, m) = (&exit.xo, exit.medium);
-        let d = xi.x - xo.x;
-        let keep = survival(m, d.length());
-        if u_keep >= keep {
-            return Vec3::ZERO;
+        pool: &mut Pool,
+    ) {
+        if u_keep >= survival(medium, (xi.x - exit.xo.x).length()) {
+            return;
         }
-        let mut f = Vec3::ZERO;
-        // The light strategies' densities at xi: for each directional light that reaches xi
-        // (xi is then the first hit of its line from the light), |n_g . w_l| times the disk
-        // density at xi's distance from x_o projected on the light's plane.
-        let mut q_light = 0.0;
+        let first = pool.lit.len();
+        let first_factor = pool.first_hit.len();
+        // The light strategies reach xi from each directional light that lights it (xi is then
+        // the first hit of its line from the light). The first hit from a light faces it on a
+        // closed mesh; on an open one a back face can be the first hit too, and is then produced
+        // by that light's strategy (its visibility is looked up below, once xi is known to
+        // matter).
+        let mut back_faces = false;
         for (l, light) in self.frame.lights.iter().enumerate() {
             let (wl, e, dist_l) = shading::incident(light, xi.x);
             // The area measure's cosine is the triangle's (like the light map's projection in
             // the real-time method); Fresnel and S_d see the shading normal.
             let cos = xi.geometric.dot(wl);
-            if cos <= 0.0 || (lit_by != Some(l) && !self.visible(xi, wl, dist_l)) {
-                continue;
-            }
+            let lit = cos > 0.0 && (lit_by == Some(l) || self.visible(xi, wl, dist_l));
             if let LightData::Directional(_) = light {
-                q_light += cos * disk_pdf(m, d.reject_from_normalized(wl).length());
+                back_faces |= cos < 0.0;
+                pool.first_hit.push(if lit { cos } else { 0.0 });
             }
-            *evaluations += 1;
-            let sd = bssrdf::sd(self.model, &m.raw, xi.x, xi.shading, wl, xo.x, xo.shading);
-            let t_i = bssrdf::fresnel_t(xi.shading.dot(wl).clamp(0.0, 1.0), m.eta);
-            f += sd * e * (t_i * cos);
+            if lit {
+                let t_i = bssrdf::fresnel_t(xi.shading.dot(wl).clamp(0.0, 1.0), medium.eta);
+                pool.lit.push(Lit {
+                    wl,
+                    weight: e * (t_i * cos),
+                });
+            }
         }
+        let count = pool.lit.len() - first;
         // An unlit or shadowed entry point adds nothing: its density is not needed.
-        if f == Vec3::ZERO {
-            return Vec3::ZERO;
+        if pool.lit[first..].iter().all(|l| l.weight == Vec3::ZERO) {
+            pool.lit.truncate(first);
+            pool.first_hit.truncate(first_factor);
+            return;
         }
-        // The first hit from a light faces it on a closed mesh; on an open one a back face can
-        // be the first hit too, and is then produced by that light's strategy.
-        if !self.objects[xo.object as usize].closed {
-            for &(_, wl) in &self.directional {
+        if back_faces && !self.objects[exit.xo.object as usize].closed {
+            for (k, &(_, wl)) in self.directional.iter().enumerate() {
                 let cos = xi.geometric.dot(wl);
                 if cos < 0.0 && self.visible(xi, wl, f32::INFINITY) {
-                    q_light -= cos * disk_pdf(m, d.reject_from_normalized(wl).length());
+                    pool.first_hit[first_factor + k] = -cos;
                 }
             }
         }
-        let p = exit.light_probability;
-        let mut q_probe = 0.0;
-        if p < 1.0 {
-            for (k, axis) in exit.axes.iter().enumerate() {
-                let rk = d.reject_from_normalized(*axis).length();
-                q_probe += AXIS_PROBABILITY[k] * xi.geometric.dot(*axis).abs() * disk_pdf(m, rk);
-            }
-        }
-        let n = self.directional.len().max(1) as f32;
-        let q = (1.0 - p) * q_probe + p / n * q_light;
-        // q is positive for any point a sample can produce; NaN or 0 only from rounding.
-        if q.is_nan() || q <= 0.0 {
-            return Vec3::ZERO;
-        }
-        f / (q * keep)
+        pool.entries.push(Entry {
+            xi: *xi,
+            first,
+            count,
+            density: 0.0,
+        });
     }
 }
