@@ -42,9 +42,10 @@ pub use tiles::parallel_image;
 use tiles::parallel_tiles;
 
 /// Pixels per side of the tiles whose camera samples share their entry points. A 2 x 2 tile
-/// spans a few tenths of a millimetre on the content scenes, far below the media's scattering
+/// spans about a millimetre on the content scenes at 256 x 256, below the media's scattering
 /// ranges, so its pixels' entry points serve each other about as well as their own: four times
-/// the entry points per pixel for four times the S_d evaluations and the same rays.
+/// the entry points per pixel for four times the S_d evaluations and the same rays. The pooled
+/// points lower each pixel's noise, not that of the tile's mean (their number is the tile's).
 const TILE: u32 = 2;
 
 /// How much work a reference render does.

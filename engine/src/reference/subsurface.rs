@@ -72,7 +72,11 @@ use glam::Vec3;
 const AXIS_PROBABILITY: [f32; 3] = [0.5, 0.25, 0.25];
 
 /// Entry-point samples per exit point: the camera ray, specular term and exit Fresnel factor of
-/// a translucent hit are shared by this many S_d samples, whose variance dominates.
+/// a translucent hit are shared by this many S_d samples, and a pool of four exit points (a
+/// 2 x 2 tile) gives each of them four times as many. Pooling lowers each pixel's noise but not
+/// that of a mean over many pixels, which the number of distinct entry points sets: with 4 per
+/// exit point a 64 x 64 bunny_potato image at 32 spp has its mean 0.5 % off the 8-per-point
+/// figure, against 0.1 % for 8 pooled.
 const SAMPLES: u32 = 8;
 
 /// Hits farther than this many scattering ranges (of the longest channel) from `x_o` are kept

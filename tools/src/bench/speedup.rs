@@ -17,8 +17,9 @@
 //! render) and the bare rate of the directional dipole on the same material and thread count
 //! ([`bare_rate`], what `lucent bssrdf MATERIAL --bench` prints). An S_d evaluation is one
 //! (x_i, x_o) pair evaluated for the three channels in both; the reference renderer's also
-//! carries the ray that found x_i (a light's or a probe's) and, for a probe's, the shadow ray
-//! that found it lit.
+//! carry their share of the rays: the ray that found x_i (a light's or a probe's) and, for a
+//! probe's, the shadow ray that found it lit, shared by the exit points of x_i's pool (the camera
+//! hits of a 2 x 2 pixel tile).
 
 use super::stats::fit_line;
 use glam::Vec3;
