@@ -142,32 +142,60 @@ fn plane_integral(m: &MaterialRaw, model: BssrdfModel) -> Vec3 {
     Vec3::new(sum[0] as f32, sum[1] as f32, sum[2] as f32)
 }
 
+/// The flat slab of the closed-form tests: potato, 1000 x 200 x 1000 mm (the half width is 35
+/// scattering ranges of potato's red channel), lit from straight above, seen from 300 mm at 30
+/// degrees off the normal towards a point near the top face's centre (away from the diagonal
+/// shared by its two triangles), on an image of `size` pixels with a vertical field of view of
+/// `fov_y_deg`. Returns the frame, its assets and the two lightings that sample entry points by
+/// different strategies: the directional light by its own rays, a point light by probe rays.
+/// The point light straight above is so far away (100 m) that its direction and irradiance vary
+/// by less than 1e-6 over the scattering ranges around the target.
+fn slab(
+    roughness: f32,
+    fov_y_deg: f32,
+    size: (u32, u32),
+) -> (FrameData, Assets, [(&'static str, Vec<LightData>); 2]) {
+    let medium = preset("potato").expect("potato is a preset").medium;
+    let half = Vec3::new(500.0, 100.0, 500.0);
+    let light = DirectionalLight {
+        direction: Vec3::Y,
+        irradiance: SLAB_IRRADIANCE,
+    };
+    let target = Vec3::new(37.3, half.y, -21.7);
+    let (frame, assets) = frame(
+        box_mesh(half),
+        medium,
+        roughness,
+        light,
+        target + SLAB_VIEW * 300.0,
+        target,
+        fov_y_deg,
+        size,
+    );
+    let height = 1e5;
+    let point = LightData::Point(PointLight {
+        position: target + Vec3::Y * height,
+        intensity: light.irradiance * (height * height),
+    });
+    let lightings = [
+        ("directional light", vec![LightData::Directional(light)]),
+        ("point light", vec![point]),
+    ];
+    (frame, assets, lightings)
+}
+
+/// The slab's irradiance (from straight above) and the direction towards its camera.
+const SLAB_IRRADIANCE: Vec3 = Vec3::new(2.0, 3.0, 4.0);
+const SLAB_VIEW: Vec3 = Vec3::new(0.0, 0.866_025_4, 0.5);
+
 #[test]
 fn flat_slab_matches_the_plane_integral_of_sd() {
     let medium = preset("potato").expect("potato is a preset").medium;
     let roughness = 0.3;
-    // 1000 x 200 x 1000 mm: the half width is 35 scattering ranges of potato's red channel.
-    let half = Vec3::new(500.0, 100.0, 500.0);
-    let light = DirectionalLight {
-        direction: Vec3::Y,
-        irradiance: Vec3::new(2.0, 3.0, 4.0),
-    };
-    // Look at the top face near its centre (away from the diagonal shared by its two
-    // triangles) from 30 degrees off the normal, through a pixel that covers well under a
-    // millimetre there.
-    let target = Vec3::new(37.3, half.y, -21.7);
-    let view = Vec3::new(0.0, 30f32.to_radians().cos(), 30f32.to_radians().sin());
+    let irradiance = SLAB_IRRADIANCE;
     for model in [BssrdfModel::Directional, BssrdfModel::Standard] {
-        let (mut frame, assets) = frame(
-            box_mesh(half),
-            medium,
-            roughness,
-            light,
-            target + view * 300.0,
-            target,
-            0.05,
-            (1, 1),
-        );
+        // One pixel that covers well under a millimetre of the top face.
+        let (mut frame, assets, lightings) = slab(roughness, 0.05, (1, 1));
         frame.settings.model = model;
         let raw = MaterialRaw::new(&medium);
         let integral = plane_integral(&raw, model);
@@ -188,25 +216,14 @@ fn flat_slab_matches_the_plane_integral_of_sd() {
                 );
             }
         }
-        let wo = view;
-        // The directional light samples entry points by its own rays, a point light by probe
-        // rays: the same integral through both strategies. The point light straight above is
-        // so far away (100 m) that its direction and irradiance vary by less than 1e-6 over
-        // the scattering ranges around the target.
-        let height = 1e5;
-        let point = LightData::Point(PointLight {
-            position: target + Vec3::Y * height,
-            intensity: light.irradiance * (height * height),
-        });
-        for (lit, lights) in [
-            ("directional light", vec![LightData::Directional(light)]),
-            ("point light", vec![point]),
-        ] {
+        let wo = SLAB_VIEW;
+        // The same integral through both strategies.
+        for (lit, lights) in lightings {
             frame.lights = lights;
             let reference = Reference::new(&frame, &assets);
             let t = bssrdf::fresnel_t(1.0, medium.eta) * bssrdf::fresnel_t(wo.y, medium.eta);
             let spec = shading::specular(Vec3::Y, wo, Vec3::Y, roughness, medium.eta);
-            let expected = light.irradiance * (integral * t + Vec3::splat(spec));
+            let expected = irradiance * (integral * t + Vec3::splat(spec));
             let n = 400_000;
             let mut rng = Pcg32::new(11, 0);
             // f64 sums: adding 10^5 values in f32 would itself bias the mean by percents.
@@ -251,25 +268,9 @@ fn flat_slab_matches_the_plane_integral_of_sd() {
 fn pooled_exit_points_each_match_the_plane_integral_of_sd() {
     let medium = preset("potato").expect("potato is a preset").medium;
     let roughness = 0.3;
-    let half = Vec3::new(500.0, 100.0, 500.0);
-    let light = DirectionalLight {
-        direction: Vec3::Y,
-        irradiance: Vec3::new(2.0, 3.0, 4.0),
-    };
-    let target = Vec3::new(37.3, half.y, -21.7);
-    let view = Vec3::new(0.0, 30f32.to_radians().cos(), 30f32.to_radians().sin());
     // 3 x 3 pixels over about 9 mm of the top face.
     let size = (3u32, 3u32);
-    let (mut frame, assets) = frame(
-        box_mesh(half),
-        medium,
-        roughness,
-        light,
-        target + view * 300.0,
-        target,
-        1.5,
-        size,
-    );
+    let (mut frame, assets, lightings) = slab(roughness, 1.5, size);
     let integral = plane_integral(&MaterialRaw::new(&medium), BssrdfModel::Directional);
     // Each pixel's expectation: the Fresnel and specular factors of its jittered view
     // directions, averaged over a grid of points in the pixel.
@@ -286,20 +287,12 @@ fn pooled_exit_points_each_match_the_plane_integral_of_sd() {
                 let wo = -frame.camera.ray_direction(ndc_x, ndc_y);
                 let t = bssrdf::fresnel_t(1.0, medium.eta) * bssrdf::fresnel_t(wo.y, medium.eta);
                 let spec = shading::specular(Vec3::Y, wo, Vec3::Y, roughness, medium.eta);
-                sum += light.irradiance * (integral * t + Vec3::splat(spec));
+                sum += SLAB_IRRADIANCE * (integral * t + Vec3::splat(spec));
             }
             sum / (grid * grid) as f32
         })
         .collect();
-    let height = 1e5;
-    let point = LightData::Point(PointLight {
-        position: target + Vec3::Y * height,
-        intensity: light.irradiance * (height * height),
-    });
-    for (lit, lights) in [
-        ("directional light", vec![LightData::Directional(light)]),
-        ("point light", vec![point]),
-    ] {
+    for (lit, lights) in lightings {
         frame.lights = lights;
         let reference = Reference::new(&frame, &assets);
         // Independent batches give each pixel's standard error.
