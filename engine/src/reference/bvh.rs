@@ -332,6 +332,9 @@ impl Bvh {
                 let first = entry.child as usize;
                 for pk in &self.packets[first..first + entry.packets as usize] {
                     let (mut lanes, t, u, v) = ray.triangles(pk, t_min, *t_far);
+                    // Arrays, not vectors: a vector's lane picked by a run-time index compiles to
+                    // a jump table.
+                    let (t, u, v) = (t.to_array(), u.to_array(), v.to_array());
                     while lanes != 0 {
                         let k = lanes.trailing_zeros() as usize;
                         lanes &= lanes - 1;
@@ -356,6 +359,7 @@ impl Bvh {
             }
             let node = &self.nodes[entry.child as usize];
             let (mut slots, near) = ray.slabs(node, t_min, *t_far);
+            let near = near.to_array();
             let base = top;
             while slots != 0 {
                 let k = slots.trailing_zeros() as usize;
