@@ -1,6 +1,8 @@
-// Evaluates the disk sampler of inc/disk.wgsl on a list of cases, so a test can compare it with
-// its CPU twin lucent_engine::sampling::Disk.
+// Evaluates the disk sampler of inc/disk.wgsl and its rates and weights (disk_rates and
+// disk_mix in inc/bssrdf.wgsl) on a list of cases, so a test can compare them with their CPU
+// twins in lucent_engine::sampling.
 
+#include "inc/bssrdf.wgsl"
 #include "inc/disk.wgsl"
 
 struct DiskCase {
@@ -11,11 +13,14 @@ struct DiskCase {
     u_radius: vec4<f32>,
     // (the bounding circle's offset b, its radius B, 0, 0)
     bound: vec4<f32>,
+    // (the material whose rates and weights to give, 1 where x_o is lit, 0, 0)
+    material: vec4<u32>,
 }
 
-@group(0) @binding(0) var<storage, read> cases: array<DiskCase>;
-// Per case: (r, phi, weight, 0).
-@group(0) @binding(1) var<storage, read_write> results: array<vec4<f32>>;
+@group(0) @binding(0) var<storage, read> materials: array<MaterialRaw>;
+@group(0) @binding(1) var<storage, read> cases: array<DiskCase>;
+// Per case: (r, phi, weight, 0) of the case's sampler, then the material's rates and weights.
+@group(0) @binding(2) var<storage, read_write> results: array<vec4<f32>>;
 
 @compute @workgroup_size(64)
 fn cs_main(@builtin(global_invocation_id) id: vec3<u32>) {
@@ -26,5 +31,8 @@ fn cs_main(@builtin(global_invocation_id) id: vec3<u32>) {
     let c = cases[i];
     let disk = disk_new(c.sigma, c.mix, c.u_radius.z, c.bound.x, c.bound.y);
     let s = disk_warp(disk, c.u_radius.xy);
-    results[i] = vec4<f32>(s.r, s.phi, s.weight, 0.0);
+    let m = materials[c.material.x];
+    results[3u * i] = vec4<f32>(s.r, s.phi, s.weight, 0.0);
+    results[3u * i + 1u] = disk_rates(m);
+    results[3u * i + 2u] = disk_mix(m, c.material.y == 1u);
 }

@@ -267,17 +267,24 @@ pub struct DiskCaseRaw {
     pub u_radius: [f32; 4],
     /// (the bounding circle's offset b, its radius B, 0, 0)
     pub bound: [f32; 4],
+    /// (the material whose rates and weights to give, 1 where `x_o` is lit, 0, 0)
+    pub material: [u32; 4],
 }
 
 /// Per case: `[r, phi, weight, 0]` of the WGSL disk sampler (`inc/disk.wgsl`), the twin of
-/// `crate::sampling::Disk::warp`.
-pub fn eval_disk(ctx: &GpuContext, cases: &[DiskCaseRaw]) -> Result<Vec<[f32; 4]>, GpuError> {
+/// `crate::sampling::Disk::warp`, then `disk_rates` and `disk_mix` of the case's material
+/// (twins of `crate::sampling::disk_rates` and `disk_mix`).
+pub fn eval_disk(
+    ctx: &GpuContext,
+    materials: &[MaterialRaw],
+    cases: &[DiskCaseRaw],
+) -> Result<Vec<[[f32; 4]; 3]>, GpuError> {
     let pass = EvalPass::new(
         ctx,
         lucent_shaders::Shader::DiskEval,
-        &[bytemuck::cast_slice(cases)],
+        &[bytemuck::cast_slice(materials), bytemuck::cast_slice(cases)],
         cases.len(),
-        16,
+        48,
     )?;
     Ok(bytemuck::pod_collect_to_vec(&pass.evaluate(ctx)?))
 }

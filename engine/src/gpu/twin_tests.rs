@@ -14,7 +14,7 @@ use crate::bssrdf::tabulated::sd_tabulated;
 use crate::bssrdf::{MaterialRaw, sampling_sigma, sd_directional, sd_standard};
 use crate::extract::LightData;
 use crate::rng::{Pcg32, SplitMix64};
-use crate::sampling::{Bound, Disk, EQUAL_MIX};
+use crate::sampling::{Bound, Disk, EQUAL_MIX, disk_mix, disk_rates};
 use crate::shading;
 use crate::world::{DirectionalLight, PointLight};
 use glam::Vec3;
@@ -402,9 +402,13 @@ fn wgsl_shading_matches_the_cpu_twin() {
 /// The WGSL sampler (`inc/disk.wgsl`) equals its CPU twin on random cases: grey and coloured
 /// rates (ratios up to 40) with a near field up to 50 times shorter, equal and random weights,
 /// no bound or bounding circles that truncate the radius and cut the arcs, points over the
-/// whole square.
+/// whole square; and the rates and weights of every preset, lit and not.
 #[test]
 fn wgsl_disk_sampler_matches_the_cpu_twin() {
+    let materials: Vec<MaterialRaw> = lucent_formats::material::PRESETS
+        .iter()
+        .map(|p| MaterialRaw::new(&p.medium))
+        .collect();
     let mut rng = SplitMix64::new(17);
     let mut u = || rng.next_f64() as f32;
     let cases: Vec<DiskCaseRaw> = (0..4096)
@@ -442,11 +446,24 @@ fn wgsl_disk_sampler_matches_the_cpu_twin() {
                 mix,
                 u_radius: [u(), u(), radius, 0.0],
                 bound: [bound.offset, bound.radius, 0.0, 0.0],
+                material: [i % materials.len() as u32, u32::from(i % 3 == 0), 0, 0],
             }
         })
         .collect();
-    let gpu = eval_disk(super::test_context(), &cases).expect("the disk sampler evaluates");
-    for (case, got) in cases.iter().zip(&gpu) {
+    let gpu =
+        eval_disk(super::test_context(), &materials, &cases).expect("the disk sampler evaluates");
+    for (case, [got, rates, mix]) in cases.iter().zip(&gpu) {
+        let m = &materials[case.material[0] as usize];
+        let lit = case.material[1] == 1;
+        let (want_rates, want_mix) = (disk_rates(m), disk_mix(m, lit));
+        for k in 0..4 {
+            assert!(
+                (rates[k] - want_rates[k]).abs() <= 1e-5 * want_rates[k]
+                    && (mix[k] - want_mix[k]).abs() <= 1e-5,
+                "material {}, lit {lit}: WGSL rates {rates:?}, weights {mix:?}; CPU {want_rates:?}, {want_mix:?}",
+                case.material[0]
+            );
+        }
         let [u1, u2, radius, _] = case.u_radius;
         let bound = Bound {
             offset: case.bound[0],
