@@ -425,8 +425,8 @@ pub const DISK_MIX_FLOOR: f32 = 0.1;
 
 /// The near-field component's weight where `x_o` is lit (twin of `DISK_NEAR_FIELD` in
 /// `shaders/wgsl/inc/bssrdf.wgsl`; 0 elsewhere: behind the lit surface `S_d` has no peak at
-/// `x_o`). Measured: 0.25 gave lower noise on all three scenes of PERFORMANCE.md's "Noise at
-/// equal N" than 0 or 0.45.
+/// `x_o`). Measured (PERFORMANCE.md, "Noise at equal N"): of 0, 0.15, 0.25, 0.35 and 0.45,
+/// 0.25 gave the lowest noise on the bunny and none higher on the grapefruit.
 pub const DISK_NEAR_FIELD: f32 = 0.25;
 
 /// Rec. 709 luminance weights, the figure the mixture's weights aim at.
