@@ -368,21 +368,16 @@ pub fn markdown(r: &Results) -> String {
         for (spp, t, e) in &sp.reference {
             let _ = writeln!(w, "| {spp} | {t:.2} | {e:.4} |");
         }
-        let bound = match sp.bound {
-            Bound::Interpolated => "",
-            Bound::AtMost => "at most ",
-            Bound::AtLeast => "at least ",
-            Bound::Extrapolated => "about (extrapolated) ",
-        };
+        let bound = bound_words(sp.bound);
         let _ = writeln!(
             w,
-            "\nReal-time final FLIP {:.4}; within 10 % of it after {} frames, {:.3} s. Reference reaches FLIP {:.4} in {bound}{:.2} s. **Speed-up: {bound}{:.0}x** (target >= {SPEEDUP_TARGET:.0}x).\n",
+            "\nReal-time final FLIP {:.4}; within 10 % of it after {} frames, {:.3} s. Reference reaches FLIP {:.4} in {bound}{:.2} s. **Speed-up: {}** (target >= {SPEEDUP_TARGET:.0}x).\n",
             sp.final_flip,
             sp.converged_frames,
             sp.converged_seconds,
             sp.final_flip,
             sp.reference_seconds,
-            sp.ratio()
+            speedup_words(sp)
         );
     }
 
@@ -460,14 +455,8 @@ pub fn targets(r: &Results) -> Vec<String> {
     }
     match &r.speedup {
         Some((_, sp)) => t.push(format!(
-            "Speed-up at equal quality >= {SPEEDUP_TARGET:.0}x: {}{:.0}x: {}.",
-            match sp.bound {
-                Bound::Interpolated => "",
-                Bound::AtMost => "at most ",
-                Bound::AtLeast => "at least ",
-                Bound::Extrapolated => "about (extrapolated) ",
-            },
-            sp.ratio(),
+            "Speed-up at equal quality >= {SPEEDUP_TARGET:.0}x: {}: {}.",
+            speedup_words(sp),
             if sp.ratio() >= SPEEDUP_TARGET {
                 "met".to_string()
             } else {
@@ -490,6 +479,30 @@ pub fn targets(r: &Results) -> Vec<String> {
         ));
     }
     t
+}
+
+/// How the speed-up's reference time was found, as words before the figure.
+fn bound_words(bound: Bound) -> &'static str {
+    match bound {
+        Bound::Interpolated => "",
+        Bound::AtMost => "at most ",
+        Bound::AtLeast => "at least ",
+        Bound::Extrapolated => "about (extrapolated) ",
+    }
+}
+
+/// The speed-up with its bound, to two significant digits below 10 (a real-time renderer
+/// slower than the reference reads `0.11x`, not `0x`).
+fn speedup_words(sp: &Speedup) -> String {
+    let ratio = sp.ratio();
+    let digits = if ratio >= 10.0 {
+        0
+    } else if ratio >= 1.0 {
+        1
+    } else {
+        2
+    };
+    format!("{}{ratio:.digits$}x", bound_words(sp.bound))
 }
 
 #[cfg(test)]
@@ -531,6 +544,32 @@ mod tests {
             memory: MemoryReport::default(),
             coverage: None,
         }
+    }
+
+    #[test]
+    fn speedups_below_ten_keep_their_digits() {
+        let speedup = |reference_seconds: f64, bound: Bound| Speedup {
+            truth_spp: 2048,
+            truth_seconds: 1.0,
+            cpu_evaluations_per_second: 1.0,
+            bare_evaluations_per_second: 1.0,
+            realtime: Vec::new(),
+            final_flip: 0.006,
+            converged_frames: 8,
+            converged_seconds: 62.843,
+            reference: Vec::new(),
+            reference_seconds,
+            bound,
+        };
+        assert_eq!(speedup_words(&speedup(6.68, Bound::Interpolated)), "0.11x");
+        assert_eq!(
+            speedup_words(&speedup(314.2, Bound::AtMost)),
+            "at most 5.0x"
+        );
+        assert_eq!(
+            speedup_words(&speedup(62_843.0, Bound::AtLeast)),
+            "at least 1000x"
+        );
     }
 
     #[test]
