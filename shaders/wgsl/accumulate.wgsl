@@ -149,7 +149,7 @@ fn light_contribution(li: u32, obj_id: u32, m: MaterialRaw, xo: vec3<f32>, no: v
         } else if (frame.model == MODEL_STANDARD) {
             sd = sd_standard(m, xi, xo);
         } else {
-            sd = sd_tabulated(m, xi, ni, wl, xo);
+            sd = sd_tabulated(m, xi, ni, wl, xo, no);
         }
         sum += ds.weight * fresnel_t(max(dot(ni, wl), 0.0), eta) * sd * e;
     }

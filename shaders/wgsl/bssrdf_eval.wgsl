@@ -36,7 +36,7 @@ fn cs_main(@builtin(global_invocation_id) id: vec3<u32>) {
     } else if (c.model == MODEL_STANDARD) {
         s = sd_standard(m, c.xi, c.xo.xyz);
     } else {
-        s = sd_tabulated(m, c.xi, c.ni, c.wi.xyz, c.xo.xyz);
+        s = sd_tabulated(m, c.xi, c.ni, c.wi.xyz, c.xo.xyz, c.no.xyz);
     }
     results[i] = vec4<f32>(s, 0.0);
 }

@@ -122,8 +122,7 @@ impl MaterialRaw {
     }
 }
 
-/// `S_d` of the chosen model (`w_i`, `n_o` are ignored by the standard dipole, `n_o` by the
-/// tabulated model).
+/// `S_d` of the chosen model (`w_i`, `n_o` are ignored by the standard dipole).
 pub fn sd(
     model: BssrdfModel,
     m: &MaterialRaw,
@@ -136,7 +135,7 @@ pub fn sd(
     match model {
         BssrdfModel::Directional => sd_directional(m, xi, ni, wi, xo, no),
         BssrdfModel::Standard => sd_standard(m, xi, xo),
-        BssrdfModel::Tabulated => tabulated::sd_tabulated(m, xi, ni, wi, xo),
+        BssrdfModel::Tabulated => tabulated::sd_tabulated(m, xi, ni, wi, xo, no),
     }
 }
 

@@ -266,6 +266,7 @@ fn wgsl_tabulated_matches_the_cpu_twin() {
                 c.ni.into(),
                 v(c.wi),
                 v(c.xo),
+                v(c.no),
             )
         })
         .collect();

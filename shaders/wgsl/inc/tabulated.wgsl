@@ -1,5 +1,5 @@
 // The tabulated S_d: the WGSL twin of lucent_engine::bssrdf::tabulated (Table::eval,
-// Table::slice_value, sd_tabulated), same names and order of operations; a test compares the
+// Table::slice_value, dipole_exitant_flux, thin_correction, any_tangent, sd_tabulated), same names and order of operations; a test compares the
 // two. The table is Table::gpu_words in a storage buffer: a header of eight words (node counts
 // of eta, s and cos_i, radial and azimuth bins, inner, outer_mfp, outer_ranges), the three axes'
 // nodes, then the values [eta][s][cos_i][radial][azimuth] (S_d / alpha' per squared mean free
@@ -118,8 +118,46 @@ fn tab_channel(eta: f32, z_r: f32, alpha_p: f32, cos_i: f32, r: f32, phi: f32) -
     return sigma_t_p * sigma_t_p * tab_eval(eta, alpha_p, cos_i, r * sigma_t_p, phi);
 }
 
-// Tabulated S_d(x_i, w_i; x_o) per channel, Fresnel factors excluded (n_o is not used).
-fn sd_tabulated(m: MaterialRaw, xi: vec3<f32>, ni: vec3<f32>, wi: vec3<f32>, xo: vec3<f32>) -> vec3<f32> {
+// The largest thin_correction factor (MAX_THIN_CORRECTION): keeps S_d finite where x_o comes
+// close to the dipole's real source.
+const TAB_MAX_THIN_CORRECTION: f32 = 100.0;
+
+// The standard dipole's exitant flux at xo through a surface of outward normal no, up to
+// alpha' / (4 pi): the real source z_r below xi and its negative image z_v above it (Jensen et
+// al. 2001), each (xo - xs) . no (1 + sigma_tr d) exp(-sigma_tr d) / d^3.
+fn tab_dipole_source(xo: vec3<f32>, no: vec3<f32>, xs: vec3<f32>, sign: f32, sigma_tr: f32, z_r: f32) -> f32 {
+    let to = xo - xs;
+    let d = max(length(to), 1e-3 * z_r);
+    return sign * dot(to, no) * (1.0 + sigma_tr * d) * exp(-sigma_tr * d) / (d * d * d);
+}
+
+fn tab_dipole_exitant_flux(sigma_tr: f32, z_r: f32, z_v: f32, xi: vec3<f32>, ni: vec3<f32>, xo: vec3<f32>, no: vec3<f32>) -> f32 {
+    return tab_dipole_source(xo, no, xi - ni * z_r, 1.0, sigma_tr, z_r)
+        + tab_dipole_source(xo, no, xi + ni * z_v, -1.0, sigma_tr, z_r);
+}
+
+// The geometry's factor on the half-space table's value for one channel: the dipole's flux at
+// the true xo through no over that at on_plane (xo moved onto xi's tangent plane), applied to the
+// multiply scattered fraction alpha'.
+fn tab_thin_correction(sigma_tr: f32, z_r: f32, z_v: f32, alpha_p: f32, xi: vec3<f32>, ni: vec3<f32>, xo: vec3<f32>, no: vec3<f32>, on_plane: vec3<f32>) -> f32 {
+    let plane = tab_dipole_exitant_flux(sigma_tr, z_r, z_v, xi, ni, on_plane, ni);
+    if (!(plane > 0.0)) {
+        return 1.0;
+    }
+    let ratio = min(max(tab_dipole_exitant_flux(sigma_tr, z_r, z_v, xi, ni, xo, no), 0.0) / plane, TAB_MAX_THIN_CORRECTION);
+    return 1.0 + alpha_p * (ratio - 1.0);
+}
+
+// A unit vector perpendicular to the unit vector n (Duff et al. 2017), n.z = 0 taken as positive.
+fn tab_any_tangent(n: vec3<f32>) -> vec3<f32> {
+    let sign = select(-1.0, 1.0, n.z >= 0.0);
+    let a = -1.0 / (sign + n.z);
+    return vec3<f32>(n.x * n.y * a, sign + n.y * n.y * a, -n.y);
+}
+
+// Tabulated S_d(x_i, w_i; x_o) per channel, Fresnel factors excluded: the half-space table times
+// tab_thin_correction where xo and no leave xi's tangent plane.
+fn sd_tabulated(m: MaterialRaw, xi: vec3<f32>, ni: vec3<f32>, wi: vec3<f32>, xo: vec3<f32>, no: vec3<f32>) -> vec3<f32> {
     let x = xo - xi;
     let r = length(x);
     let cos_i = clamp(dot(wi, ni), 0.0, 1.0);
@@ -131,10 +169,22 @@ fn sd_tabulated(m: MaterialRaw, xi: vec3<f32>, ni: vec3<f32>, wi: vec3<f32>, xo:
     if (lengths > 1e-12 * (1.0 + r * r)) {
         phi = acos(clamp(dot(forward, across) / lengths, -1.0, 1.0));
     }
+    // xo moved onto the tangent plane at the same chord and azimuth.
+    let across_len = length(across);
+    var tangent = tab_any_tangent(ni);
+    if (across_len > 1e-6 * r) {
+        tangent = across / across_len;
+    }
+    let on_plane = xi + tangent * r;
     let eta = m.fresnel.x;
-    return vec3<f32>(
+    let sd = vec3<f32>(
         tab_channel(eta, m.z_r.x, m.alpha_p.x, cos_i, r, phi),
         tab_channel(eta, m.z_r.y, m.alpha_p.y, cos_i, r, phi),
         tab_channel(eta, m.z_r.z, m.alpha_p.z, cos_i, r, phi),
+    );
+    return sd * vec3<f32>(
+        tab_thin_correction(m.sigma_tr.x, m.z_r.x, m.z_v.x, m.alpha_p.x, xi, ni, xo, no, on_plane),
+        tab_thin_correction(m.sigma_tr.y, m.z_r.y, m.z_v.y, m.alpha_p.y, xi, ni, xo, no, on_plane),
+        tab_thin_correction(m.sigma_tr.z, m.z_r.z, m.z_v.z, m.alpha_p.z, xi, ni, xo, no, on_plane),
     );
 }

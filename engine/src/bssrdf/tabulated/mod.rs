@@ -28,8 +28,10 @@
 //! of incidence), read linearly between bin centres.
 //!
 //! On a curved surface the distance is the chord `|x_o - x_i|`, `theta_i` is measured from the
-//! normal at `x_i` and `phi` in its tangent plane: the table describes a flat half-space, so thin
-//! parts and curvature are where it departs from the truth (docs/TRUTH.md).
+//! normal at `x_i` and `phi` in its tangent plane; the table describes a flat half-space, and
+//! where `x_o` leaves `x_i`'s tangent plane (thin parts, curvature) the value is scaled by the
+//! standard dipole's exitant flux through the true `x_o` and `n_o` over that on the plane
+//! ([`sd_tabulated`]; docs/BSSRDF.md, docs/TRUTH.md).
 
 mod build;
 mod file;
@@ -291,10 +293,69 @@ pub fn check_medium_against(table: &Table, medium: &Medium) -> Result<(), String
     Ok(())
 }
 
+/// The largest [`thin_correction`] factor: a bound that keeps `S_d` finite where `x_o` comes
+/// close to the dipole's real source (a part thinner than a mean free path); the table's density
+/// limit ([`Table::max_sigma_t_prime`]) leaves a factor 1000 below the largest f32.
+pub const MAX_THIN_CORRECTION: f32 = 100.0;
+
+/// The standard dipole's exitant flux at `x_o` through a surface of outward normal `n_o`, up to
+/// the factor `alpha' / (4 pi)`: the real source at depth `z_r` below `x_i` and its negative
+/// image at height `z_v` above it (Jensen et al. 2001, eq. 4 and 5; METHOD.md section 4), each
+/// contributing `-D grad(phi) . n_o = (x_o - x_s) . n_o (1 + sigma_tr d) e^(-sigma_tr d) / d^3`.
+/// With `x_o` on the plane of `x_i` and `n_o = n_i` it is the standard dipole's `R_d` profile.
+fn dipole_exitant_flux(m: &MaterialRaw, c: usize, xi: Vec3, ni: Vec3, xo: Vec3, no: Vec3) -> f32 {
+    let sigma_tr = m.sigma_tr[c];
+    let source = |xs: Vec3, sign: f32| {
+        let to = xo - xs;
+        // Never zero: both sources lie off the surface of x_i by z_r > 0 and z_v > 0.
+        let d = to.length().max(1e-3 * m.z_r[c]);
+        sign * to.dot(no) * (1.0 + sigma_tr * d) * (-sigma_tr * d).exp() / (d * d * d)
+    };
+    source(xi - ni * m.z_r[c], 1.0) + source(xi + ni * m.z_v[c], -1.0)
+}
+
+/// The factor by which a curved or thin object's geometry changes the half-space table's value,
+/// per channel: the dipole's exitant flux at the true `x_o` through its true normal `n_o`
+/// divided by the same at `x_o` moved onto `x_i`'s tangent plane at the same chord and azimuth
+/// (`on_plane`, with `n_o = n_i`), so exactly 1 on a plane. Where light has crossed a thin part,
+/// `x_o` lies below `x_i`'s tangent plane facing away from it and the flux is larger than along
+/// the boundary of a half-space, where the image source takes most of it back. Diffusion
+/// describes only the light scattered more than once, a fraction of about `alpha'` of what
+/// scatters (the probability that a scattered photon scatters again), so the factor applies to
+/// that fraction: `1 + alpha' (flux / flux_on_plane - 1)`. Clamped to
+/// `[1 - alpha', 1 + alpha' (MAX_THIN_CORRECTION - 1)]`.
+fn thin_correction(
+    m: &MaterialRaw,
+    c: usize,
+    xi: Vec3,
+    ni: Vec3,
+    xo: Vec3,
+    no: Vec3,
+    on_plane: Vec3,
+) -> f32 {
+    let plane = dipole_exitant_flux(m, c, xi, ni, on_plane, ni);
+    if !(plane > 0.0) {
+        return 1.0;
+    }
+    let ratio =
+        (dipole_exitant_flux(m, c, xi, ni, xo, no).max(0.0) / plane).min(MAX_THIN_CORRECTION);
+    1.0 + m.alpha_p[c] * (ratio - 1.0)
+}
+
+/// A unit vector perpendicular to the unit vector `n` (Duff et al. 2017, "Building an
+/// Orthonormal Basis, Revisited", listing 3), with the sign of `n.z = 0` taken as positive.
+fn any_tangent(n: Vec3) -> Vec3 {
+    let sign = if n.z >= 0.0 { 1.0 } else { -1.0 };
+    let a = -1.0 / (sign + n.z);
+    Vec3::new(n.x * n.y * a, sign + n.y * n.y * a, -n.y)
+}
+
 /// Tabulated `S_d(x_i, w_i; x_o)` per channel, Fresnel factors excluded (the same inputs and
-/// units as [`super::sd_directional`]; `n_o` is not used: the table is of a flat half-space).
-/// Zero if the shipped table cannot be read ([`check_medium`] reports why before a render).
-pub fn sd_tabulated(m: &MaterialRaw, xi: Vec3, ni: Vec3, wi: Vec3, xo: Vec3) -> Vec3 {
+/// units as [`super::sd_directional`]): the half-space table at the chord, the angle of
+/// incidence and the azimuth in `x_i`'s tangent plane, times [`thin_correction`] for where
+/// `x_o` and `n_o` leave that plane. Zero if the shipped table cannot be read ([`check_medium`]
+/// reports why before a render).
+pub fn sd_tabulated(m: &MaterialRaw, xi: Vec3, ni: Vec3, wi: Vec3, xo: Vec3, no: Vec3) -> Vec3 {
     let Ok(table) = shipped() else {
         return Vec3::ZERO;
     };
@@ -310,10 +371,20 @@ pub fn sd_tabulated(m: &MaterialRaw, xi: Vec3, ni: Vec3, wi: Vec3, xo: Vec3) -> 
     } else {
         0.5 * std::f32::consts::PI
     };
+    // x_o moved onto the tangent plane at the same chord and azimuth: along `across`, or where
+    // x_o lies on the normal's line any tangent direction (the dipole is symmetric about n_i).
+    let across_len = across.length();
+    let tangent = if across_len > 1e-6 * r {
+        across / across_len
+    } else {
+        any_tangent(ni)
+    };
+    let on_plane = xi + tangent * r;
     let eta = m.eta();
     let channel = |c: usize| {
         let sigma_t_p = 1.0 / m.z_r[c];
-        sigma_t_p * sigma_t_p * table.eval(eta, m.alpha_p[c], cos_i, r * sigma_t_p, phi)
+        let sd = sigma_t_p * sigma_t_p * table.eval(eta, m.alpha_p[c], cos_i, r * sigma_t_p, phi);
+        sd * thin_correction(m, c, xi, ni, xo, no, on_plane)
     };
     Vec3::new(channel(0), channel(1), channel(2))
 }

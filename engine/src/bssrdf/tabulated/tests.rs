@@ -147,7 +147,7 @@ fn oblique_incidence_profile_matches_the_simulation() {
             sector: SECTOR_DEG.to_radians(),
         };
         let mc = montecarlo::simulate(&setup);
-        let f = |p: Vec3| sd_tabulated(&m, Vec3::ZERO, Vec3::Z, wi, p)[c];
+        let f = |p: Vec3| sd_tabulated(&m, Vec3::ZERO, Vec3::Z, wi, p, Vec3::Z)[c];
         let bins = |forward: bool| -> Vec<f64> {
             setup
                 .edges
@@ -237,7 +237,7 @@ fn refusals_and_finite_lookups() {
     assert!(check_medium(&dense).is_ok());
     let m = MaterialRaw::new(&dense);
     let near = Vec3::new(1e-3 * m.z_r[0], 0.0, 0.0);
-    let sd = sd_tabulated(&m, Vec3::ZERO, Vec3::Z, Vec3::Z, near);
+    let sd = sd_tabulated(&m, Vec3::ZERO, Vec3::Z, Vec3::Z, near, Vec3::Z);
     assert!(sd.is_finite() && sd.min_element() > 0.0, "{sd}");
     for (eta, alpha, cos_i, r, phi) in [
         (0.5, 1.5, -1.0, 0.0, f32::NAN),
