@@ -1,8 +1,9 @@
 //! The tabulated model against physical truth: the committed `lucent truth` renders of the
-//! index-matched ketchup and skin1 spheres (tests/truth/, docs/TRUTH.md), compared with
-//! `lucent reference` renders of each model at low spp. The tabulated model must be closer to
-//! the truth than both dipoles in every channel's mean ratio and in block error. And a scene file
-//! choosing the model, refused for a medium outside the table.
+//! index-matched potato, ketchup and skin1 spheres and the back-lit potato bunny (tests/truth/,
+//! docs/TRUTH.md), compared with `lucent reference` renders of each model at low spp. The
+//! tabulated model must be within issue 10's bounds of the truth and closer to it than both
+//! dipoles in its worst channel's mean ratio and in block error. And a scene file choosing the
+//! model, refused for a medium outside the table.
 
 use lucent_engine::reference::{self, ReferenceOptions};
 use lucent_engine::truth::compare;
@@ -30,11 +31,25 @@ fn against_truth(name: &str, model: BssrdfModel) -> (f64, f64, [f64; 3]) {
     (worst, block, ratio)
 }
 
+/// Each truth scene with the tabulated model's bounds (issue 10): the largest `|mean ratio - 1|`
+/// of any channel and the largest block error. The bunny is back-lit: what the camera sees has
+/// crossed thin parts from the lit side (the thin-part correction of `sd_tabulated`).
+const BOUNDS: [(&str, f64, f64); 4] = [
+    ("sphere_potato", 0.20, 0.20),
+    ("sphere_ketchup", 0.10, 0.15),
+    ("sphere_skin1", 0.10, 0.15),
+    ("bunny_potato", 0.30, 0.50),
+];
+
 #[test]
-fn tabulated_is_closer_to_truth_than_both_dipoles_on_ketchup_and_skin1() {
-    for name in ["sphere_ketchup", "sphere_skin1"] {
+fn tabulated_is_within_bounds_of_truth_and_closer_than_both_dipoles() {
+    for (name, mean_bound, block_bound) in BOUNDS {
         let [dd, sd, tab] = BssrdfModel::ALL.map(|m| against_truth(name, m));
         eprintln!("{name}: directional {dd:?}, standard {sd:?}, tabulated {tab:?}");
+        assert!(
+            tab.0 <= mean_bound && tab.1 <= block_bound,
+            "{name}: tabulated {tab:?} outside ({mean_bound}, {block_bound})"
+        );
         assert!(
             tab.0 < dd.0 && tab.0 < sd.0,
             "{name}: mean ratio {tab:?} vs {dd:?} {sd:?}"
