@@ -1,5 +1,6 @@
 // The tabulated S_d: the WGSL twin of lucent_engine::bssrdf::tabulated (Table::eval,
-// Table::slice_value, dipole_exitant_flux, thin_correction, any_tangent, sd_tabulated), same names and order of operations; a test compares the
+// Table::slice_value, dipole_exitant_flux, thin_correction, any_tangent, sd_tabulated; the
+// mirror closure is tab_mirror), same names and order of operations; a test compares the
 // two. The table is Table::gpu_words in a storage buffer: a header of eight words (node counts
 // of eta, s and cos_i, radial and azimuth bins, inner, outer_mfp, outer_ranges), the three axes'
 // nodes, then the values [eta][s][cos_i][radial][azimuth] (S_d / alpha' per squared mean free
@@ -122,18 +123,32 @@ fn tab_channel(eta: f32, z_r: f32, alpha_p: f32, cos_i: f32, r: f32, phi: f32) -
 // close to the dipole's real source.
 const TAB_MAX_THIN_CORRECTION: f32 = 100.0;
 
-// The standard dipole's exitant flux at xo through a surface of outward normal no, up to
-// alpha' / (4 pi): the real source z_r below xi and its negative image z_v above it (Jensen et
-// al. 2001), each (xo - xs) . no (1 + sigma_tr d) exp(-sigma_tr d) / d^3.
+// The diffusion exitant flux at xo through a surface of outward normal no, up to alpha' / (4 pi)
+// (dipole_exitant_flux): the standard dipole of Jensen et al. 2001 (real source z_r below xi,
+// negative image z_v above it), each source (xo - xs) . no (1 + sigma_tr d) exp(-sigma_tr d) /
+// d^3, plus both mirrored with signs reversed in xo's own extrapolated boundary, weighted by
+// (1 - ni . no) / 2.
 fn tab_dipole_source(xo: vec3<f32>, no: vec3<f32>, xs: vec3<f32>, sign: f32, sigma_tr: f32, z_r: f32) -> f32 {
     let to = xo - xs;
+    // d > 0 even where xo meets a source (a part thinner than z_r).
     let d = max(length(to), 1e-3 * z_r);
     return sign * dot(to, no) * (1.0 + sigma_tr * d) * exp(-sigma_tr * d) / (d * d * d);
 }
 
+// xs mirrored in the plane through `boundary` of normal no.
+fn tab_mirror(xs: vec3<f32>, boundary: vec3<f32>, no: vec3<f32>) -> vec3<f32> {
+    return xs + no * (2.0 * dot(boundary - xs, no));
+}
+
 fn tab_dipole_exitant_flux(sigma_tr: f32, z_r: f32, z_v: f32, xi: vec3<f32>, ni: vec3<f32>, xo: vec3<f32>, no: vec3<f32>) -> f32 {
-    return tab_dipole_source(xo, no, xi - ni * z_r, 1.0, sigma_tr, z_r)
-        + tab_dipole_source(xo, no, xi + ni * z_v, -1.0, sigma_tr, z_r);
+    let real = xi - ni * z_r;
+    let image = xi + ni * z_v;
+    let boundary = xo + no * (0.5 * (z_v - z_r));
+    let dipole = tab_dipole_source(xo, no, real, 1.0, sigma_tr, z_r)
+        + tab_dipole_source(xo, no, image, -1.0, sigma_tr, z_r);
+    let at_xo = tab_dipole_source(xo, no, tab_mirror(real, boundary, no), -1.0, sigma_tr, z_r)
+        + tab_dipole_source(xo, no, tab_mirror(image, boundary, no), 1.0, sigma_tr, z_r);
+    return dipole + 0.5 * (1.0 - dot(ni, no)) * at_xo;
 }
 
 // The geometry's factor on the half-space table's value for one channel: the dipole's flux at

@@ -298,28 +298,41 @@ pub fn check_medium_against(table: &Table, medium: &Medium) -> Result<(), String
 /// limit ([`Table::max_sigma_t_prime`]) leaves a factor 1000 below the largest f32.
 pub const MAX_THIN_CORRECTION: f32 = 100.0;
 
-/// The standard dipole's exitant flux at `x_o` through a surface of outward normal `n_o`, up to
-/// the factor `alpha' / (4 pi)`: the real source at depth `z_r` below `x_i` and its negative
-/// image at height `z_v` above it (Jensen et al. 2001, eq. 4 and 5; METHOD.md section 4), each
-/// contributing `-D grad(phi) . n_o = (x_o - x_s) . n_o (1 + sigma_tr d) e^(-sigma_tr d) / d^3`.
+/// The diffusion exitant flux at `x_o` through a surface of outward normal `n_o`, up to the
+/// factor `alpha' / (4 pi)`, from light entering at `x_i`: the standard dipole (Jensen et al.
+/// 2001, eq. 4 and 5; METHOD.md section 4), the real source at depth `z_r` below `x_i` and its
+/// negative image at height `z_v` above it, each source contributing
+/// `-D grad(phi) . n_o = (x_o - x_s) . n_o (1 + sigma_tr d) e^(-sigma_tr d) / d^3`; and both
+/// mirrored, signs reversed, in `x_o`'s own extrapolated boundary (the plane `z_b = 2 A D =
+/// (z_v - z_r) / 2` outside `x_o`, normal `n_o`), weighted by `(1 - n_i . n_o) / 2`, the part of
+/// `x_o`'s boundary that is not `x_i`'s: 0 on a plane, where the dipole's image already is that
+/// of `x_o`'s boundary, and 1 across a slab, where the four sources are the first four terms of
+/// Donner and Jensen's 2005 multipole (within 4 % of its transmittance, a test checks).
 /// With `x_o` on the plane of `x_i` and `n_o = n_i` it is the standard dipole's `R_d` profile.
 fn dipole_exitant_flux(m: &MaterialRaw, c: usize, xi: Vec3, ni: Vec3, xo: Vec3, no: Vec3) -> f32 {
     let sigma_tr = m.sigma_tr[c];
     let source = |xs: Vec3, sign: f32| {
         let to = xo - xs;
-        // Never zero: both sources lie off the surface of x_i by z_r > 0 and z_v > 0.
+        // d > 0 even where x_o meets a source (a part thinner than z_r).
         let d = to.length().max(1e-3 * m.z_r[c]);
         sign * to.dot(no) * (1.0 + sigma_tr * d) * (-sigma_tr * d).exp() / (d * d * d)
     };
-    source(xi - ni * m.z_r[c], 1.0) + source(xi + ni * m.z_v[c], -1.0)
+    let real = xi - ni * m.z_r[c];
+    let image = xi + ni * m.z_v[c];
+    let boundary = xo + no * (0.5 * (m.z_v[c] - m.z_r[c]));
+    let mirror = |p: Vec3| p + no * (2.0 * (boundary - p).dot(no));
+    let dipole = source(real, 1.0) + source(image, -1.0);
+    let at_xo = source(mirror(real), -1.0) + source(mirror(image), 1.0);
+    dipole + 0.5 * (1.0 - ni.dot(no)) * at_xo
 }
 
 /// The factor by which a curved or thin object's geometry changes the half-space table's value,
-/// per channel: the dipole's exitant flux at the true `x_o` through its true normal `n_o`
-/// divided by the same at `x_o` moved onto `x_i`'s tangent plane at the same chord and azimuth
-/// (`on_plane`, with `n_o = n_i`), so exactly 1 on a plane. Where light has crossed a thin part,
-/// `x_o` lies below `x_i`'s tangent plane facing away from it and the flux is larger than along
-/// the boundary of a half-space, where the image source takes most of it back. Diffusion
+/// per channel: the diffusion exitant flux ([`dipole_exitant_flux`]) at the true `x_o` through
+/// its true normal `n_o` divided by the same at `x_o` moved onto `x_i`'s tangent plane at the
+/// same chord and azimuth (`on_plane`, with `n_o = n_i`), so exactly 1 on a plane. Where light
+/// has crossed a thin part, `x_o` lies below `x_i`'s tangent plane facing away from it and the
+/// flux is larger than along the boundary of a half-space, where the image source takes most of
+/// it back. Diffusion
 /// describes only the light scattered more than once, a fraction of about `alpha'` of what
 /// scatters (the probability that a scattered photon scatters again), so the factor applies to
 /// that fraction: `1 + alpha' (flux / flux_on_plane - 1)`. Clamped to

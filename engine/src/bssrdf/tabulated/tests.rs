@@ -252,3 +252,54 @@ fn refusals_and_finite_lookups() {
         );
     }
 }
+
+/// Across a slab (x_o on the far face, `n_o = -n_i`) the geometry factor is the ratio of Donner
+/// and Jensen's 2005 multipole transmittance (their eq. 10 to 12, 41 dipole pairs here) to the
+/// standard dipole's reflectance at the same chord on a plane, within 5 % (the four sources are
+/// the multipole's first four terms; those left out are worth up to 3.7 % for potato red, the
+/// least absorbing channel, at 2 mean free paths); without the images at `x_o` it would be 13 to
+/// 53 % low. On a plane the factor is 1.
+#[test]
+fn thin_correction_follows_the_multipole_across_a_slab() {
+    let medium = Medium {
+        eta: 1.0,
+        ..lucent_formats::material::preset("potato")
+            .expect("a preset")
+            .medium
+    };
+    let m = MaterialRaw::new(&medium);
+    let f = |s: f64, d: f64| (1.0 + s * d) * (-s * d).exp() / (d * d * d);
+    for c in [0, 2] {
+        let (z_r, z_v, s) = (m.z_r[c] as f64, m.z_v[c] as f64, m.sigma_tr[c] as f64);
+        let z_b = 0.5 * (z_v - z_r);
+        for thickness_mfp in [2.0, 3.0, 5.0] {
+            for offset_mfp in [0.0, 1.0] {
+                let (d, rho) = (thickness_mfp * z_r, offset_mfp * z_r);
+                let mut transmittance = 0.0;
+                for i in -20..=20 {
+                    let shift = 2.0 * i as f64 * (d + 2.0 * z_b);
+                    let (zr_i, zv_i) = (shift + z_r, shift - z_r - 2.0 * z_b);
+                    let (dr, dv) = ((rho.hypot(d - zr_i)), rho.hypot(d - zv_i));
+                    transmittance += (d - zr_i) * f(s, dr) - (d - zv_i) * f(s, dv);
+                }
+                let chord = rho.hypot(d);
+                let reflectance = z_r * f(s, chord.hypot(z_r)) + z_v * f(s, chord.hypot(z_v));
+                let want = transmittance / reflectance;
+                let xo = Vec3::new(rho as f32, 0.0, -d as f32);
+                let on_plane = Vec3::new(chord as f32, 0.0, 0.0);
+                let factor = thin_correction(&m, c, Vec3::ZERO, Vec3::Z, xo, -Vec3::Z, on_plane);
+                let got = ((factor - 1.0) / m.alpha_p[c] + 1.0) as f64;
+                eprintln!(
+                    "channel {c}, {thickness_mfp} mfp, offset {offset_mfp}: {got:.4}, multipole {want:.4}"
+                );
+                assert!(
+                    (got / want - 1.0).abs() < 0.05,
+                    "channel {c}, {thickness_mfp} mfp thick, offset {offset_mfp} mfp: {got} vs {want}"
+                );
+                let flat = Vec3::new(chord as f32, 0.0, 0.0);
+                let one = thin_correction(&m, c, Vec3::ZERO, Vec3::Z, flat, Vec3::Z, flat);
+                assert!((one - 1.0).abs() < 1e-6, "on a plane: {one}");
+            }
+        }
+    }
+}
