@@ -257,8 +257,8 @@ fn refusals_and_finite_lookups() {
 /// and Jensen's 2005 multipole transmittance (their eq. 10 to 12, 41 dipole pairs here) to the
 /// standard dipole's reflectance at the same chord on a plane, within 5 % (the four sources are
 /// the multipole's first four terms; those left out are worth up to 3.7 % for potato red, the
-/// least absorbing channel, at 2 mean free paths); without the images at `x_o` it would be 13 to
-/// 53 % low. On a plane the factor is 1.
+/// least absorbing channel, at 2 mean free paths); the dipole alone, without the images at `x_o`,
+/// is 10 to 36 % low. On a plane the factor is 1.
 #[test]
 fn thin_correction_follows_the_multipole_across_a_slab() {
     let medium = Medium {
