@@ -10,8 +10,11 @@ use lucent_engine::truth::compare;
 use lucent_engine::world::Scene;
 use lucent_formats::scene::BssrdfModel;
 
-/// Samples per pixel of the model renders: each 4 x 4 block averages 256 samples.
-const SPP: u32 = 16;
+/// Samples per pixel of the model renders: each 4 x 4 block averages 512 samples. Noise only
+/// adds to the block error (the bounds are of converged images), and the reference renderer's
+/// 2 x 2 tiles share their entry points, so neighbouring pixels' noise is correlated: at 16 spp
+/// ketchup's block error is 0.150, at 256 spp 0.146.
+const SPP: u32 = 32;
 
 /// (worst channel's |mean ratio - 1|, block error) of `model` on the scene `name`.
 fn against_truth(name: &str, model: BssrdfModel) -> (f64, f64, [f64; 3]) {

@@ -365,7 +365,7 @@ fn thin_correction(
     on_plane: Vec3,
 ) -> f32 {
     let plane = dipole_exitant_flux(m, c, xi, ni, on_plane, ni);
-    if !(plane > 0.0) {
+    if plane.is_nan() || plane <= 0.0 {
         return 1.0;
     }
     let ratio =
