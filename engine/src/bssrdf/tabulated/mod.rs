@@ -30,7 +30,7 @@
 //! On a curved surface the distance is the chord `|x_o - x_i|`, `theta_i` is measured from the
 //! normal at `x_i` and `phi` in its tangent plane; the table describes a flat half-space, and
 //! where `x_o` leaves `x_i`'s tangent plane (thin parts, curvature) the value is scaled by the
-//! standard dipole's exitant flux through the true `x_o` and `n_o` over that on the plane
+//! diffusion exitant flux through the true `x_o` and `n_o` over that on the plane
 //! ([`sd_tabulated`]; docs/BSSRDF.md, docs/TRUTH.md).
 
 mod build;
@@ -350,10 +350,9 @@ fn dipole_exitant_flux(m: &MaterialRaw, c: usize, xi: Vec3, ni: Vec3, xo: Vec3, 
 /// same chord and azimuth (`on_plane`, with `n_o = n_i`), so exactly 1 on a plane. Where light
 /// has crossed a thin part, `x_o` lies below `x_i`'s tangent plane facing away from it and the
 /// flux is larger than along the boundary of a half-space, where the image source takes most of
-/// it back. Diffusion
-/// describes only the light scattered more than once, a fraction of about `alpha'` of what
-/// scatters (the probability that a scattered photon scatters again), so the factor applies to
-/// that fraction: `1 + alpha' (flux / flux_on_plane - 1)`. Clamped to
+/// it back. Diffusion describes only the light scattered more than once, a fraction of about
+/// `alpha'` of what scatters (the probability that a scattered photon scatters again), so the
+/// factor applies to that fraction: `1 + alpha' (flux / flux_on_plane - 1)`, within
 /// `[1 - alpha', 1 + alpha' (MAX_THIN_CORRECTION - 1)]`.
 fn thin_correction(
     m: &MaterialRaw,
