@@ -15,7 +15,7 @@ mod monte_carlo;
 mod plot;
 mod tabulate;
 
-pub use energy::energy_warning;
+pub use energy::{energy_warning, model_label};
 
 use anyhow::bail;
 use glam::Vec3;

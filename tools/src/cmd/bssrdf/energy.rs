@@ -14,7 +14,7 @@ pub const CHECK_PHOTONS: u64 = 2048;
 pub const WARN_RELATIVE_ERROR: f64 = 0.25;
 
 /// The model as a sentence names it.
-fn model_label(model: BssrdfModel) -> String {
+pub fn model_label(model: BssrdfModel) -> String {
     match model {
         BssrdfModel::Directional | BssrdfModel::Standard => format!("{} dipole", model.name()),
         BssrdfModel::Tabulated => "tabulated model".into(),

@@ -1,11 +1,16 @@
 //! `lucent quality`: regenerates `docs/QUALITY.md`, the measured comparison of the real-time
 //! renderer with the offline reference renderer: N = 10, 100 and 1000 samples per texel in one
-//! frame, a converged accumulation, and the standard dipole, each against the committed reference
-//! EXR of its scene, with FLIP and RMSE figures and side-by-side images with their heat maps.
+//! frame, a converged accumulation with each BSSRDF model, each against the committed reference
+//! EXR of its scene or a reference of its own model, with FLIP and RMSE figures and side-by-side
+//! images with their heat maps; then each model, converged, against the physical truth
+//! (`lucent truth` EXRs, [`truth`]).
 //!
 //! One command rewrites the whole page and its images (`docs/img/quality_*.png`):
 //! `lucent quality` from the workspace root.
 
+mod truth;
+
+use super::bssrdf::model_label;
 use anyhow::{Context, bail};
 use indicatif::ProgressStyle;
 use lucent_engine::gpu::context::GpuContext;
@@ -27,6 +32,9 @@ pub struct Args {
     /// Folder of the scenes the references were rendered from.
     #[arg(long, default_value = "content/scenes")]
     pub scenes: PathBuf,
+    /// Folder of truth EXRs (`lucent truth`), each beside the scene of the same stem.
+    #[arg(long, default_value = "tests/truth")]
+    pub truths: PathBuf,
     /// The page to write.
     #[arg(long, default_value = "docs/QUALITY.md")]
     pub out: PathBuf,
@@ -36,7 +44,7 @@ pub struct Args {
     /// Samples per texel per frame N of the single-frame comparisons.
     #[arg(long, value_delimiter = ',', default_value = "10,100,1000")]
     pub samples: Vec<u32>,
-    /// N of the converged renders (directional and standard dipole).
+    /// N of the converged renders (each BSSRDF model).
     #[arg(long, default_value_t = 100)]
     pub converged_samples: u32,
     /// Frames accumulated by the converged renders (the default gives them the sample budget of
@@ -50,11 +58,11 @@ pub struct Args {
     /// Light-map size W_l (overrides the scenes' value).
     #[arg(long, default_value_t = 512)]
     pub light_size: u32,
-    /// Samples per pixel of the standard-dipole references rendered on the fly (the committed
-    /// references use the directional dipole); 0 compares the standard dipole with the
-    /// directional reference only.
+    /// Samples per pixel of the standard-dipole and tabulated-model references rendered on the
+    /// fly (the committed references use the directional dipole); 0 compares those models with
+    /// the directional reference only.
     #[arg(long, default_value_t = 1024)]
-    pub standard_reference_spp: u32,
+    pub model_reference_spp: u32,
     /// Integer magnification of the images in the strips (nearest neighbour, so pixels stay
     /// pixels).
     #[arg(long, default_value_t = 2)]
@@ -102,7 +110,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if args.samples.contains(&0) {
         bail!("--samples values must be at least 1");
     }
-    let cases = find_cases(&args.references, &args.scenes)?;
+    let cases = find_cases(&args.references, &args.scenes, "reference")?;
     let ctx = GpuContext::new_headless()?;
     let mut configs: Vec<Config> = args
         .samples
@@ -114,11 +122,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             model: BssrdfModel::Directional,
         })
         .collect();
-    for model in [BssrdfModel::Directional, BssrdfModel::Standard] {
+    for model in BssrdfModel::ALL {
         configs.push(Config {
             label: format!(
-                "{} dipole, N = {} x {} frames",
-                BssrdfModel::name(model),
+                "{}, N = {} x {} frames",
+                model_label(model),
                 args.converged_samples,
                 args.converged_frames
             ),
@@ -127,7 +135,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             model,
         });
     }
-    let bar = super::progress_bar((cases.len() * configs.len()) as u64);
+    let truth_cases = truth::find_cases(&args.truths)?;
+    let renders = cases.len() * configs.len() + truth_cases.len() * BssrdfModel::ALL.len();
+    let bar = super::progress_bar(renders as u64);
     bar.set_style(
         ProgressStyle::with_template(
             "{bar:40} {pos}/{len} renders, {elapsed} elapsed, ~{eta} left  {msg}",
@@ -145,40 +155,42 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         scene.settings.light_size = args.light_size;
         let (exposure, tone_map) = (scene.settings.exposure, scene.settings.tone_map);
         let mut rows = Vec::new();
-        let mut standard_reference = None;
+        let mut model_reference = None;
         for c in &configs {
             scene.settings.samples = c.samples;
             scene.settings.frames = c.frames;
             scene.settings.model = c.model;
-            if c.model == BssrdfModel::Standard && args.standard_reference_spp > 0 {
-                bar.set_message(format!("{name}: standard-dipole reference"));
-                let spp = args.standard_reference_spp;
+            if c.model != BssrdfModel::Directional && args.model_reference_spp > 0 {
+                bar.set_message(format!("{name}: {} reference", model_label(c.model)));
+                let spp = args.model_reference_spp;
                 let opts = ReferenceOptions {
                     spp,
                     seed: scene.settings.seed,
                 };
                 let frame = lucent_engine::extract::extract(&scene);
                 let start = Instant::now();
-                let std_ref =
+                let model_ref =
                     lucent_engine::reference::render(&frame, &scene.assets, &opts, &|_, _| {});
                 let seconds = start.elapsed().as_secs_f64();
                 rows.push(compare(
                     &reference,
-                    &std_ref,
-                    format!("standard-dipole reference, {spp} spp"),
+                    &model_ref,
+                    format!("{} reference, {spp} spp", model_label(c.model)),
                     "directional reference",
                     seconds,
                     (exposure, tone_map),
                 )?);
-                standard_reference = Some(std_ref);
+                model_reference = Some(model_ref);
             }
             bar.set_message(format!("{name}: {}", c.label));
             let start = Instant::now();
             let rt = lucent_engine::gpu::render_headless(&ctx, &scene, c.frames, &mut |_| {})
                 .with_context(|| format!("rendering {} ({})", scene_path.display(), c.label))?;
             let seconds = start.elapsed().as_secs_f64();
-            let (truth, against) = match (&standard_reference, c.model) {
-                (Some(std_ref), BssrdfModel::Standard) => (std_ref, "standard reference"),
+            let (truth, against) = match &model_reference {
+                Some(model_ref) if c.model != BssrdfModel::Directional => {
+                    (model_ref, "its model's reference")
+                }
                 _ => (&reference, "directional reference"),
             };
             rows.push(
@@ -207,9 +219,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             strip,
         });
     }
+    let truth_reports = truth::measure(&args, &ctx, &truth_cases, &bar)?;
     bar.finish_and_clear();
     let image_link = relative_link(&args.out, &args.images);
-    let page = render_page(&args, &ctx.adapter_name(), &reports, &image_link);
+    let mut page = render_page(&args, &ctx.adapter_name(), &reports, &image_link);
+    page.push_str(&truth::render_section(&args, &truth_reports));
+    page.push_str(GOLDEN_SECTION);
     lucent_formats::atomic::write_bytes(
         &args.out,
         lucent_formats::atomic::Kind::Text,
@@ -224,18 +239,23 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Pairs each reference EXR with the scene of the same stem.
-fn find_cases(references: &Path, scenes: &Path) -> anyhow::Result<Vec<(String, PathBuf, PathBuf)>> {
-    let entries = std::fs::read_dir(references).with_context(|| {
+/// Pairs each EXR of `images` (renders of `lucent <command>`: `reference` or `truth`) with the
+/// scene of the same stem in `scenes`.
+fn find_cases(
+    images: &Path,
+    scenes: &Path,
+    command: &str,
+) -> anyhow::Result<Vec<(String, PathBuf, PathBuf)>> {
+    let entries = std::fs::read_dir(images).with_context(|| {
         format!(
-            "listing reference images in {} (run from the workspace root, or pass --references)",
-            references.display()
+            "listing {command} images in {} (run from the workspace root, or pass the folder)",
+            images.display()
         )
     })?;
     let mut cases = Vec::new();
     for entry in entries {
         let path = entry
-            .with_context(|| format!("listing {}", references.display()))?
+            .with_context(|| format!("listing {}", images.display()))?
             .path();
         if !path
             .extension()
@@ -251,7 +271,8 @@ fn find_cases(references: &Path, scenes: &Path) -> anyhow::Result<Vec<(String, P
         let scene = scenes.join(format!("{name}.ron"));
         if !scene.is_file() {
             bail!(
-                "reference {} has no scene {} (references are named after the scene they render)",
+                "{command} image {} has no scene {} (the images are named after the scene they \
+                 render)",
                 path.display(),
                 scene.display()
             );
@@ -261,9 +282,9 @@ fn find_cases(references: &Path, scenes: &Path) -> anyhow::Result<Vec<(String, P
     cases.sort();
     if cases.is_empty() {
         bail!(
-            "no reference EXRs in {}: make them with `lucent reference <scene> -o {}/<scene>.exr`",
-            references.display(),
-            references.display()
+            "no {command} EXRs in {}: make them with `lucent {command} <scene> -o {}/<scene>.exr`",
+            images.display(),
+            images.display()
         );
     }
     Ok(cases)
@@ -367,17 +388,17 @@ fn relative_link(page: &Path, images: &Path) -> String {
 fn render_page(args: &Args, adapter: &str, reports: &[SceneReport], image_link: &str) -> String {
     let mut p = String::new();
     let samples: Vec<String> = args.samples.iter().map(u32::to_string).collect();
-    let standard = if args.standard_reference_spp > 0 {
+    let standard = if args.model_reference_spp > 0 {
         format!(
-            "The committed references use the directional dipole. For the standard dipole a reference\n\
-             of the same scene is rendered with `lucent reference --model standard` at {} spp: its row\n\
-             against the directional reference is the difference between the two models alone, and the\n\
-             real-time standard-dipole row is measured against it.\n",
-            args.standard_reference_spp
+            "The committed references use the directional dipole. For the standard dipole and the\n\
+             tabulated model a reference of the same scene is rendered with `lucent reference --model\n\
+             standard` (`tabulated`) at {} spp: its row against the directional reference is the\n\
+             difference between the models alone, and the model's real-time row is measured against it.\n",
+            args.model_reference_spp
         )
     } else {
-        "The references use the directional dipole, so the standard-dipole row measures the difference\n\
-         between the models plus the real-time approximations.\n"
+        "The references use the directional dipole, so the rows of the other models measure the\n\
+         difference between the models plus the real-time approximations.\n"
             .to_string()
     };
     let _ = writeln!(
@@ -391,11 +412,12 @@ fn render_page(args: &Args, adapter: &str, reports: &[SceneReport], image_link: 
          ```sh\n\
          cargo run -p lucent-tools -- quality\n\
          ```\n\n\
-         (about four minutes on two CPU cores with lavapipe). Real-time settings: the scene's own, except\n\
+         (about {} minutes on two CPU cores with lavapipe). Real-time settings: the scene's own, except\n\
          the size (the reference's), W_s = {}, W_l = {}, and N and frames as in each row: N = {} in one\n\
          frame each, then N = {} accumulated over {} frames (the same sample budget as the largest single\n\
-         frame, with a fresh rotation of the sample pattern per frame) with the directional and with the\n\
-         standard dipole. Adapter: {adapter}.\n\n{standard}",
+         frame, with a fresh rotation of the sample pattern per frame) with each BSSRDF model.\n\
+         Adapter: {adapter}.\n\n{standard}",
+        RUN_MINUTES,
         args.radiance_size,
         args.light_size,
         samples.join(", "),
@@ -421,8 +443,8 @@ fn render_page(args: &Args, adapter: &str, reports: &[SceneReport], image_link: 
     );
     p.push_str(
         "## Summary\n\nFLIP mean of the converged real-time images and of the model difference.\n\n\
-         | scene | directional, real-time vs reference | standard, real-time vs its reference | standard vs directional (model) |\n\
-         |---|---|---|---|\n",
+         | scene | directional, real-time vs reference | standard, real-time vs its reference | tabulated, real-time vs its reference | standard vs directional (model) | tabulated vs directional (model) |\n\
+         |---|---|---|---|---|---|\n",
     );
     for r in reports {
         let find = |pred: &dyn Fn(&Row) -> bool| {
@@ -434,11 +456,13 @@ fn render_page(args: &Args, adapter: &str, reports: &[SceneReport], image_link: 
         };
         let _ = writeln!(
             p,
-            "| {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} |",
             r.name,
-            find(&|row| row.label.starts_with("directional dipole")),
-            find(&|row| row.label.starts_with("standard dipole")),
-            find(&|row| row.label.starts_with("standard-dipole reference")),
+            find(&|row| row.label.starts_with("directional dipole,")),
+            find(&|row| row.label.starts_with("standard dipole,")),
+            find(&|row| row.label.starts_with("tabulated model,")),
+            find(&|row| row.label.starts_with("standard dipole reference")),
+            find(&|row| row.label.starts_with("tabulated model reference")),
         );
     }
     p.push('\n');
@@ -477,9 +501,12 @@ fn render_page(args: &Args, adapter: &str, reports: &[SceneReport], image_link: 
             labels.join("; ")
         );
     }
-    p.push_str(GOLDEN_SECTION);
     p
 }
+
+/// Wall-clock minutes of the whole `lucent quality` run, as measured on the two-core machine
+/// with lavapipe (the page tells a reader how long regenerating it takes).
+const RUN_MINUTES: u32 = 4;
 
 /// The static part of the page: how the image tests work and how to bless new golden images.
 const GOLDEN_SECTION: &str = "\
