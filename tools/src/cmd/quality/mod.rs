@@ -1,11 +1,16 @@
 //! `lucent quality`: regenerates `docs/QUALITY.md`, the measured comparison of the real-time
 //! renderer with the offline reference renderer: N = 10, 100 and 1000 samples per texel in one
-//! frame, a converged accumulation, and the standard dipole, each against the committed reference
-//! EXR of its scene, with FLIP and RMSE figures and side-by-side images with their heat maps.
+//! frame, a converged accumulation with each BSSRDF model, each against the committed reference
+//! EXR of its scene or a reference of its own model, with FLIP and RMSE figures and side-by-side
+//! images with their heat maps; then each model, converged, against the physical truth
+//! (`lucent truth` EXRs, [`truth`]).
 //!
 //! One command rewrites the whole page and its images (`docs/img/quality_*.png`):
 //! `lucent quality` from the workspace root.
 
+mod truth;
+
+use super::bssrdf::model_label;
 use anyhow::{Context, bail};
 use indicatif::ProgressStyle;
 use lucent_engine::gpu::context::GpuContext;
@@ -27,6 +32,9 @@ pub struct Args {
     /// Folder of the scenes the references were rendered from.
     #[arg(long, default_value = "content/scenes")]
     pub scenes: PathBuf,
+    /// Folder of truth EXRs (`lucent truth`), each beside the scene of the same stem.
+    #[arg(long, default_value = "tests/truth")]
+    pub truths: PathBuf,
     /// The page to write.
     #[arg(long, default_value = "docs/QUALITY.md")]
     pub out: PathBuf,
@@ -36,7 +44,7 @@ pub struct Args {
     /// Samples per texel per frame N of the single-frame comparisons.
     #[arg(long, value_delimiter = ',', default_value = "10,100,1000")]
     pub samples: Vec<u32>,
-    /// N of the converged renders (directional and standard dipole).
+    /// N of the converged renders (each BSSRDF model).
     #[arg(long, default_value_t = 100)]
     pub converged_samples: u32,
     /// Frames accumulated by the converged renders (the default gives them the sample budget of
@@ -50,11 +58,11 @@ pub struct Args {
     /// Light-map size W_l (overrides the scenes' value).
     #[arg(long, default_value_t = 512)]
     pub light_size: u32,
-    /// Samples per pixel of the standard-dipole references rendered on the fly (the committed
-    /// references use the directional dipole); 0 compares the standard dipole with the
-    /// directional reference only.
+    /// Samples per pixel of the standard-dipole and tabulated-model references rendered on the
+    /// fly (the committed references use the directional dipole); 0 compares those models with
+    /// the directional reference only.
     #[arg(long, default_value_t = 1024)]
-    pub standard_reference_spp: u32,
+    pub model_reference_spp: u32,
     /// Integer magnification of the images in the strips (nearest neighbour, so pixels stay
     /// pixels).
     #[arg(long, default_value_t = 2)]
@@ -91,6 +99,7 @@ struct SceneReport {
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
+    let run_start = Instant::now();
     for (flag, v) in [
         ("--converged-samples", args.converged_samples),
         ("--converged-frames", args.converged_frames),
@@ -102,7 +111,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if args.samples.contains(&0) {
         bail!("--samples values must be at least 1");
     }
-    let cases = find_cases(&args.references, &args.scenes)?;
+    let cases = find_cases(&args.references, &args.scenes, "reference")?;
     let ctx = GpuContext::new_headless()?;
     let mut configs: Vec<Config> = args
         .samples
@@ -114,11 +123,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             model: BssrdfModel::Directional,
         })
         .collect();
-    for model in [BssrdfModel::Directional, BssrdfModel::Standard] {
+    for model in BssrdfModel::ALL {
         configs.push(Config {
             label: format!(
-                "{} dipole, N = {} x {} frames",
-                BssrdfModel::name(model),
+                "{}, N = {} x {} frames",
+                model_label(model),
                 args.converged_samples,
                 args.converged_frames
             ),
@@ -127,7 +136,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             model,
         });
     }
-    let bar = super::progress_bar((cases.len() * configs.len()) as u64);
+    let truth_cases = truth::find_cases(&args.truths)?;
+    let renders = cases.len() * configs.len() + truth_cases.len() * BssrdfModel::ALL.len();
+    let bar = super::progress_bar(renders as u64);
     bar.set_style(
         ProgressStyle::with_template(
             "{bar:40} {pos}/{len} renders, {elapsed} elapsed, ~{eta} left  {msg}",
@@ -145,40 +156,42 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         scene.settings.light_size = args.light_size;
         let (exposure, tone_map) = (scene.settings.exposure, scene.settings.tone_map);
         let mut rows = Vec::new();
-        let mut standard_reference = None;
+        let mut model_reference = None;
         for c in &configs {
             scene.settings.samples = c.samples;
             scene.settings.frames = c.frames;
             scene.settings.model = c.model;
-            if c.model == BssrdfModel::Standard && args.standard_reference_spp > 0 {
-                bar.set_message(format!("{name}: standard-dipole reference"));
-                let spp = args.standard_reference_spp;
+            if c.model != BssrdfModel::Directional && args.model_reference_spp > 0 {
+                bar.set_message(format!("{name}: {} reference", model_label(c.model)));
+                let spp = args.model_reference_spp;
                 let opts = ReferenceOptions {
                     spp,
                     seed: scene.settings.seed,
                 };
                 let frame = lucent_engine::extract::extract(&scene);
                 let start = Instant::now();
-                let std_ref =
+                let model_ref =
                     lucent_engine::reference::render(&frame, &scene.assets, &opts, &|_, _| {});
                 let seconds = start.elapsed().as_secs_f64();
                 rows.push(compare(
                     &reference,
-                    &std_ref,
-                    format!("standard-dipole reference, {spp} spp"),
+                    &model_ref,
+                    format!("{} reference, {spp} spp", model_label(c.model)),
                     "directional reference",
                     seconds,
                     (exposure, tone_map),
                 )?);
-                standard_reference = Some(std_ref);
+                model_reference = Some(model_ref);
             }
             bar.set_message(format!("{name}: {}", c.label));
             let start = Instant::now();
             let rt = lucent_engine::gpu::render_headless(&ctx, &scene, c.frames, &mut |_| {})
                 .with_context(|| format!("rendering {} ({})", scene_path.display(), c.label))?;
             let seconds = start.elapsed().as_secs_f64();
-            let (truth, against) = match (&standard_reference, c.model) {
-                (Some(std_ref), BssrdfModel::Standard) => (std_ref, "standard reference"),
+            let (truth, against) = match &model_reference {
+                Some(model_ref) if c.model != BssrdfModel::Directional => {
+                    (model_ref, "its model's reference")
+                }
                 _ => (&reference, "directional reference"),
             };
             rows.push(
@@ -207,9 +220,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             strip,
         });
     }
+    let truth_reports = truth::measure(&args, &ctx, &truth_cases, &bar)?;
     bar.finish_and_clear();
     let image_link = relative_link(&args.out, &args.images);
-    let page = render_page(&args, &ctx.adapter_name(), &reports, &image_link);
+    let minutes = run_start.elapsed().as_secs_f64() / 60.0;
+    let mut page = render_page(&args, &ctx.adapter_name(), &reports, &image_link, minutes);
+    page.push_str(&truth::render_section(&args, &truth_reports));
+    page.push_str(GOLDEN_SECTION);
     lucent_formats::atomic::write_bytes(
         &args.out,
         lucent_formats::atomic::Kind::Text,
@@ -224,18 +241,23 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Pairs each reference EXR with the scene of the same stem.
-fn find_cases(references: &Path, scenes: &Path) -> anyhow::Result<Vec<(String, PathBuf, PathBuf)>> {
-    let entries = std::fs::read_dir(references).with_context(|| {
+/// Pairs each EXR of `images` (renders of `lucent <command>`: `reference` or `truth`) with the
+/// scene of the same stem in `scenes`.
+fn find_cases(
+    images: &Path,
+    scenes: &Path,
+    command: &str,
+) -> anyhow::Result<Vec<(String, PathBuf, PathBuf)>> {
+    let entries = std::fs::read_dir(images).with_context(|| {
         format!(
-            "listing reference images in {} (run from the workspace root, or pass --references)",
-            references.display()
+            "listing {command} images in {} (run from the workspace root, or pass the folder)",
+            images.display()
         )
     })?;
     let mut cases = Vec::new();
     for entry in entries {
         let path = entry
-            .with_context(|| format!("listing {}", references.display()))?
+            .with_context(|| format!("listing {}", images.display()))?
             .path();
         if !path
             .extension()
@@ -251,7 +273,8 @@ fn find_cases(references: &Path, scenes: &Path) -> anyhow::Result<Vec<(String, P
         let scene = scenes.join(format!("{name}.ron"));
         if !scene.is_file() {
             bail!(
-                "reference {} has no scene {} (references are named after the scene they render)",
+                "{command} image {} has no scene {} (the images are named after the scene they \
+                 render)",
                 path.display(),
                 scene.display()
             );
@@ -261,9 +284,9 @@ fn find_cases(references: &Path, scenes: &Path) -> anyhow::Result<Vec<(String, P
     cases.sort();
     if cases.is_empty() {
         bail!(
-            "no reference EXRs in {}: make them with `lucent reference <scene> -o {}/<scene>.exr`",
-            references.display(),
-            references.display()
+            "no {command} EXRs in {}: make them with `lucent {command} <scene> -o {}/<scene>.exr`",
+            images.display(),
+            images.display()
         );
     }
     Ok(cases)
@@ -364,38 +387,52 @@ fn relative_link(page: &Path, images: &Path) -> String {
     }
 }
 
-fn render_page(args: &Args, adapter: &str, reports: &[SceneReport], image_link: &str) -> String {
+/// The page; `minutes` is how long the run that measured it took.
+fn render_page(
+    args: &Args,
+    adapter: &str,
+    reports: &[SceneReport],
+    image_link: &str,
+    minutes: f64,
+) -> String {
     let mut p = String::new();
     let samples: Vec<String> = args.samples.iter().map(u32::to_string).collect();
-    let standard = if args.standard_reference_spp > 0 {
+    let standard = if args.model_reference_spp > 0 {
         format!(
-            "The committed references use the directional dipole. For the standard dipole a reference\n\
-             of the same scene is rendered with `lucent reference --model standard` at {} spp: its row\n\
-             against the directional reference is the difference between the two models alone, and the\n\
-             real-time standard-dipole row is measured against it.\n",
-            args.standard_reference_spp
+            "The committed references use the directional dipole. For the standard dipole and the\n\
+             tabulated model a reference of the same scene is rendered with `lucent reference --model\n\
+             standard` (`tabulated`) at {} spp: its row against the directional reference is the\n\
+             difference between the models alone, and the model's real-time row is measured against it.\n",
+            args.model_reference_spp
         )
     } else {
-        "The references use the directional dipole, so the standard-dipole row measures the difference\n\
-         between the models plus the real-time approximations.\n"
+        "The references use the directional dipole, so the rows of the other models measure the\n\
+         difference between the models plus the real-time approximations.\n"
             .to_string()
     };
     let _ = writeln!(
         p,
         "# Quality: the real-time renderer against the offline reference\n\n\
-         <!-- Generated by `lucent quality` (tools/src/cmd/quality.rs); edit the generator, not this page. -->\n\n\
+         <!-- Generated by `lucent quality` (tools/src/cmd/quality/); edit the generator, not this page. -->\n\n\
          Each scene's real-time image is compared with an offline reference of the same scene, camera,\n\
          lights and BSSRDF (`lucent reference`: exact visibility, the whole surface integrated, no light\n\
          maps, no radiance-map directions, no disk truncation; `tests/reference/README.md` says how each\n\
          was made). Regenerate this page and its images from the workspace root with\n\n\
          ```sh\n\
-         cargo run -p lucent-tools -- quality\n\
+         cargo run -p lucent-tools -- quality --samples {} --converged-samples {} --converged-frames {} \\\n    \
+         --model-reference-spp {} --radiance-size {} --light-size {}\n\
          ```\n\n\
-         (about four minutes on two CPU cores with lavapipe). Real-time settings: the scene's own, except\n\
-         the size (the reference's), W_s = {}, W_l = {}, and N and frames as in each row: N = {} in one\n\
-         frame each, then N = {} accumulated over {} frames (the same sample budget as the largest single\n\
-         frame, with a fresh rotation of the sample pattern per frame) with the directional and with the\n\
-         standard dipole. Adapter: {adapter}.\n\n{standard}",
+         (this run took {minutes:.0} minutes on two CPU cores shared with other jobs; the defaults\n\
+         take longer). Real-time settings: the scene's own, except the size (the reference's),\n\
+         W_s = {}, W_l = {}, and N and frames as in each row: N = {} in one frame each, then N = {}\n\
+         accumulated over {} frames (a fresh rotation of the sample pattern per frame) with each\n\
+         BSSRDF model. Adapter: {adapter}.\n\n{standard}",
+        samples.join(","),
+        args.converged_samples,
+        args.converged_frames,
+        args.model_reference_spp,
+        args.radiance_size,
+        args.light_size,
         args.radiance_size,
         args.light_size,
         samples.join(", "),
@@ -421,8 +458,8 @@ fn render_page(args: &Args, adapter: &str, reports: &[SceneReport], image_link: 
     );
     p.push_str(
         "## Summary\n\nFLIP mean of the converged real-time images and of the model difference.\n\n\
-         | scene | directional, real-time vs reference | standard, real-time vs its reference | standard vs directional (model) |\n\
-         |---|---|---|---|\n",
+         | scene | directional, real-time vs reference | standard, real-time vs its reference | tabulated, real-time vs its reference | standard vs directional (model) | tabulated vs directional (model) |\n\
+         |---|---|---|---|---|---|\n",
     );
     for r in reports {
         let find = |pred: &dyn Fn(&Row) -> bool| {
@@ -434,11 +471,13 @@ fn render_page(args: &Args, adapter: &str, reports: &[SceneReport], image_link: 
         };
         let _ = writeln!(
             p,
-            "| {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} |",
             r.name,
-            find(&|row| row.label.starts_with("directional dipole")),
-            find(&|row| row.label.starts_with("standard dipole")),
-            find(&|row| row.label.starts_with("standard-dipole reference")),
+            find(&|row| row.label.starts_with("directional dipole,")),
+            find(&|row| row.label.starts_with("standard dipole,")),
+            find(&|row| row.label.starts_with("tabulated model,")),
+            find(&|row| row.label.starts_with("standard dipole reference")),
+            find(&|row| row.label.starts_with("tabulated model reference")),
         );
     }
     p.push('\n');
@@ -477,7 +516,6 @@ fn render_page(args: &Args, adapter: &str, reports: &[SceneReport], image_link: 
             labels.join("; ")
         );
     }
-    p.push_str(GOLDEN_SECTION);
     p
 }
 
