@@ -419,8 +419,7 @@ pub fn disk_rates(m: &crate::bssrdf::MaterialRaw) -> [f32; DISK_COMPONENTS] {
     ]
 }
 
-/// The smallest weight of a channel's component (twin of `DISK_MIX_FLOOR` in
-/// `shaders/wgsl/inc/bssrdf.wgsl`), so that no channel starves.
+/// The smallest weight of a channel's component in [`channel_mix`], so that no channel starves.
 pub const DISK_MIX_FLOOR: f32 = 0.1;
 
 /// The near-field component's weight where `x_o` is lit (twin of `DISK_NEAR_FIELD` in
@@ -432,21 +431,25 @@ pub const DISK_NEAR_FIELD: f32 = 0.25;
 /// Rec. 709 luminance weights, the figure the mixture's weights aim at.
 const LUMINANCE: [f32; 3] = [0.2126, 0.7152, 0.0722];
 
-/// The weights of the disk sampler's components (twin of `disk_mix` in
-/// `shaders/wgsl/inc/bssrdf.wgsl`), summing to 1: the near field's [`DISK_NEAR_FIELD`] where
-/// `x_o` is `lit`, and the rest shared by the channels in proportion to their expected share of
-/// the luminance, the Rec. 709 weight times the standard dipole's total diffuse reflectance
-/// ([`crate::bssrdf::standard_r_total`], Jensen et al. 2001),
-/// each channel's part `DISK_MIX_FLOOR + (1 - 3 DISK_MIX_FLOOR) share` so that none falls below
-/// the floor.
-pub fn disk_mix(m: &crate::bssrdf::MaterialRaw, lit: bool) -> [f32; DISK_COMPONENTS] {
+/// The channels' weights of the disk sampler's mixture (stored per material in
+/// `MaterialRaw::disk_mix`), summing to 1: shared in proportion to each channel's expected share
+/// of the luminance, the Rec. 709 weight times the standard dipole's total diffuse reflectance
+/// ([`crate::bssrdf::standard_r_total`], Jensen et al. 2001), each channel's part
+/// `DISK_MIX_FLOOR + (1 - 3 DISK_MIX_FLOOR) share` so that none falls below the floor.
+pub fn channel_mix(alpha_p: [f32; 4], eta: f32) -> [f32; 3] {
     let share: [f32; 3] = std::array::from_fn(|k| {
-        let reflectance =
-            crate::bssrdf::standard_r_total(f64::from(m.alpha_p[k]), f64::from(m.eta()));
+        let reflectance = crate::bssrdf::standard_r_total(f64::from(alpha_p[k]), f64::from(eta));
         LUMINANCE[k] * reflectance as f32
     });
     let total = share.iter().sum::<f32>().max(1e-30);
-    let w = share.map(|x| DISK_MIX_FLOOR + (1.0 - 3.0 * DISK_MIX_FLOOR) * x / total);
+    share.map(|x| DISK_MIX_FLOOR + (1.0 - 3.0 * DISK_MIX_FLOOR) * x / total)
+}
+
+/// The weights of the disk sampler's components (twin of `disk_mix` in
+/// `shaders/wgsl/inc/bssrdf.wgsl`), summing to 1: the near field's [`DISK_NEAR_FIELD`] where
+/// `x_o` is `lit`, the rest shared by the channels as the material's [`channel_mix`].
+pub fn disk_mix(m: &crate::bssrdf::MaterialRaw, lit: bool) -> [f32; DISK_COMPONENTS] {
+    let w = m.disk_mix;
     let near = if lit { DISK_NEAR_FIELD } else { 0.0 };
     [
         w[0] * (1.0 - near),

@@ -60,6 +60,9 @@ pub struct MaterialRaw {
     /// distance the dipole formulas are evaluated at (a ten-thousandth of the shortest mean free
     /// path), so `r -> 0` and grazing configurations stay finite.
     pub misc: [f32; 4],
+    /// The channels' weights in the disk sampler's radial mixture where `x_o` is not lit (xyz;
+    /// `crate::sampling::disk_mix` applies the near field): per material, not per texel.
+    pub disk_mix: [f32; 4],
 }
 
 impl MaterialRaw {
@@ -109,6 +112,8 @@ impl MaterialRaw {
             sampling,
             0.0,
         ];
+        let channels = crate::sampling::channel_mix(raw.alpha_p, eta);
+        raw.disk_mix = [channels[0], channels[1], channels[2], 0.0];
         raw
     }
 

@@ -21,6 +21,9 @@ struct MaterialRaw {
     fresnel: vec4<f32>,
     // (norm = 1 / (4 C_phi(1 / eta)), r_min, sampling sigma, 0)
     misc: vec4<f32>,
+    // The channels' weights of the disk sampler's mixture where x_o is not lit (xyz), per
+    // material (lucent_engine::sampling::channel_mix).
+    disk_mix: vec4<f32>,
 }
 
 // Constants of one colour channel.
@@ -147,26 +150,14 @@ fn disk_rates(m: MaterialRaw) -> vec4<f32> {
     return vec4<f32>(max(m.sigma_tr.xyz, vec3<f32>(sampling_sigma(m))), 1.0 / z_r);
 }
 
-// The smallest weight of a channel's component, so that no channel starves.
-const DISK_MIX_FLOOR: f32 = 0.1;
-
 // The weight of the near-field component where x_o is lit (0 elsewhere: behind the lit surface
 // S_d has no peak at x_o).
 const DISK_NEAR_FIELD: f32 = 0.25;
 
 // The weights of the disk sampler's components (inc/disk.wgsl), summing to 1: the near field's
-// DISK_NEAR_FIELD where x_o is lit, and the rest shared by the channels in proportion to their
-// expected share of the luminance, the Rec. 709 weight times the standard dipole's total diffuse
-// reflectance R = alpha'/2 (1 + e^(-4/3 A k)) e^(-k), k = sqrt(3 (1 - alpha')), with the
-// standard dipole's A = (z_v - z_r) / (4 D) (Jensen et al. 2001; standard_r_total in
-// lucent_engine::bssrdf), each channel's part DISK_MIX_FLOOR + (1 - 3 DISK_MIX_FLOOR) share so
-// that none falls below the floor.
+// DISK_NEAR_FIELD where x_o is lit, the rest shared by the channels as the material's weights
+// (MaterialRaw.disk_mix: each channel's share of the luminance, never below a floor).
 fn disk_mix(m: MaterialRaw, lit: bool) -> vec4<f32> {
-    let k = sqrt(3.0 * max(vec3<f32>(1.0) - m.alpha_p.xyz, vec3<f32>(0.0)));
-    let a = (m.z_v.xyz - m.z_r.xyz) / max(4.0 * m.d.xyz, vec3<f32>(1e-30));
-    let reflectance = 0.5 * m.alpha_p.xyz * (vec3<f32>(1.0) + exp(-4.0 / 3.0 * a * k)) * exp(-k);
-    let share = vec3<f32>(0.2126, 0.7152, 0.0722) * reflectance;
-    let w = DISK_MIX_FLOOR + (1.0 - 3.0 * DISK_MIX_FLOOR) * share / max(dot(share, vec3<f32>(1.0)), 1e-30);
     let near = select(0.0, DISK_NEAR_FIELD, lit);
-    return vec4<f32>(w * (1.0 - near), near);
+    return vec4<f32>(m.disk_mix.xyz * (1.0 - near), near);
 }
