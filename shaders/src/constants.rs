@@ -57,6 +57,14 @@ gpu_constants! {
     SEEN_NONE = 3;
     /// Radiance-map geometry texel value of a texel no surface covers.
     EMPTY_TEXEL = 0xffff_ffff;
+    /// Nodes of a tabulated slab (`lucent_engine::bssrdf::tabulated::Slab`) in `cos theta_i`,
+    /// evenly spaced over `[0, 1]`.
+    SLAB_COS_NODES = 11;
+    /// Radial bins of a tabulated slab per channel and `cos theta_i` node.
+    SLAB_RADIAL = 40;
+    /// Nodes of a tabulated slab in `cos phi`, evenly spaced from 1 to -1: an odd count, so that
+    /// `cos phi = 0` (across the plane of incidence) is a node.
+    SLAB_AZIMUTH = 9;
 }
 
 /// The WGSL text of `inc/constants.wgsl`.

@@ -6,7 +6,7 @@
 #include "inc/constants.wgsl"
 
 // One evaluation: material index and model (MODEL_DIRECTIONAL, MODEL_STANDARD or
-// MODEL_TABULATED) ride in the vec3s' padding. The tabulated model's table is at binding 3
+// MODEL_TABULATED) ride in the vec3s' padding. The tabulated model's slabs are at binding 3
 // (inc/tabulated.wgsl).
 struct EvalCase {
     xi: vec3<f32>,

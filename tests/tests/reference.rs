@@ -124,11 +124,10 @@ fn plane_integral(m: &MaterialRaw, model: BssrdfModel) -> Vec3 {
     let steps = 20_000;
     let h = (hi - lo) / steps as f64;
     let mut sum = [0.0f64; 3];
+    let material = bssrdf::MaterialSd::new(model, *m);
     for k in 0..steps {
         let r = (lo + (k as f64 + 0.5) * h).exp();
-        let sd = bssrdf::sd(
-            model,
-            m,
+        let sd = material.sd(
             Vec3::new(r as f32, 0.0, 0.0),
             Vec3::Y,
             Vec3::Y,

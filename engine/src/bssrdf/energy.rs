@@ -45,10 +45,11 @@ pub fn integration_range(m: &MaterialRaw, c: usize) -> (f64, f64) {
 pub fn model_exitant_fraction(model: BssrdfModel, m: &MaterialRaw) -> [f64; 3] {
     let n = Vec3::Z;
     let norm = 4.0 * std::f64::consts::PI * c_phi(1.0 / m.eta()) as f64;
+    let material = super::MaterialSd::new(model, *m);
     std::array::from_fn(|c| {
         let f = |r: f32| {
             let xo = Vec3::new(r, 0.0, 0.0);
-            super::sd(model, m, Vec3::ZERO, n, n, xo, n)[c] as f64
+            material.sd(Vec3::ZERO, n, n, xo, n)[c] as f64
         };
         let (lo, hi) = integration_range(m, c);
         norm * plane_integral(&f, lo, hi)

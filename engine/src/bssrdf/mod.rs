@@ -63,6 +63,16 @@ pub struct MaterialRaw {
     /// The channels' weights in the disk sampler's radial mixture where `x_o` is not lit (xyz;
     /// `crate::sampling::disk_mix` applies the near field): per material, not per texel.
     pub disk_mix: [f32; 4],
+    /// The tabulated model's slab on the GPU ([`tabulated::Slab::gpu_raw`], written by
+    /// [`tabulated::gpu_words`]; zero until then, and unused on the CPU, which holds the slab
+    /// itself in [`MaterialSd`]): the channels' radial scales (xyz) and the `vec4<u32>` at which
+    /// the material's cells start in the slab buffer (w).
+    pub slab_scale: [f32; 4],
+    /// The channels' radial offsets (xyz), 0.
+    pub slab_offset: [f32; 4],
+    /// The channels' value units (xyz: the cells hold `S_d` divided by them, in half precision),
+    /// 0.
+    pub slab_unit: [f32; 4],
 }
 
 impl MaterialRaw {
@@ -127,20 +137,43 @@ impl MaterialRaw {
     }
 }
 
-/// `S_d` of the chosen model (`w_i`, `n_o` are ignored by the standard dipole).
-pub fn sd(
-    model: BssrdfModel,
-    m: &MaterialRaw,
-    xi: Vec3,
-    ni: Vec3,
-    wi: Vec3,
-    xo: Vec3,
-    no: Vec3,
-) -> Vec3 {
-    match model {
-        BssrdfModel::Directional => sd_directional(m, xi, ni, wi, xo, no),
-        BssrdfModel::Standard => sd_standard(m, xi, xo),
-        BssrdfModel::Tabulated => tabulated::sd_tabulated(m, xi, ni, wi, xo, no),
+/// A material's `S_d` under one model, ready to evaluate: its [`MaterialRaw`] constants and,
+/// for the tabulated model, its slab of the shipped table ([`tabulated::Slab`]), both made once
+/// per material.
+#[derive(Debug, Clone)]
+pub struct MaterialSd {
+    /// The model evaluated.
+    pub model: BssrdfModel,
+    /// The material's constants.
+    pub raw: MaterialRaw,
+    /// The tabulated model's slab; `None` for the dipoles, or where the shipped table cannot be
+    /// read (then `S_d = 0`: [`check_model`] reports why before a render).
+    slab: Option<tabulated::Slab>,
+}
+
+impl MaterialSd {
+    /// `raw`'s `S_d` under `model`.
+    pub fn new(model: BssrdfModel, raw: MaterialRaw) -> MaterialSd {
+        let slab = match model {
+            BssrdfModel::Tabulated => tabulated::shipped()
+                .ok()
+                .map(|table| tabulated::Slab::new(table, &raw)),
+            BssrdfModel::Directional | BssrdfModel::Standard => None,
+        };
+        MaterialSd { model, raw, slab }
+    }
+
+    /// `S_d(x_i, w_i; x_o)` per channel (`w_i`, `n_o` are ignored by the standard dipole).
+    pub fn sd(&self, xi: Vec3, ni: Vec3, wi: Vec3, xo: Vec3, no: Vec3) -> Vec3 {
+        let m = &self.raw;
+        match (self.model, &self.slab) {
+            (BssrdfModel::Directional, _) => sd_directional(m, xi, ni, wi, xo, no),
+            (BssrdfModel::Standard, _) => sd_standard(m, xi, xo),
+            (BssrdfModel::Tabulated, Some(slab)) => {
+                tabulated::sd_tabulated(slab, m, xi, ni, wi, xo, no)
+            }
+            (BssrdfModel::Tabulated, None) => Vec3::ZERO,
+        }
     }
 }
 

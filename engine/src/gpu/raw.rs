@@ -221,7 +221,9 @@ pub struct SceneRaw {
     pub views: Vec<ViewRaw>,
     pub objects: Vec<ObjectRaw>,
     pub lights: Vec<LightRaw>,
-    /// One per object (zeroed for opaque ones), indexed like `objects`.
+    /// One per object (zeroed for opaque ones), indexed like `objects`; their `slab_*` fields
+    /// are zero here: the renderer fills them when it places the materials' slabs
+    /// (`bssrdf::tabulated::shipped_gpu_slabs`), only when the materials change.
     pub materials: Vec<MaterialRaw>,
     /// Total radiance layers over all translucent objects: the fixed ones (the sum of K), then
     /// one camera layer per translucent object.

@@ -27,6 +27,7 @@ use super::radiance::{AccumulatePass, GeometryPass};
 use super::raw::{self, DISK_RADIUS_SIGMAS, FrameRaw, SLOT, SceneRaw};
 use super::targets::{DEPTH, HDR, Layout, Targets, padded_row_bytes};
 use super::timing::{Pass, PassTimings, PerPass, Profiler};
+use crate::bssrdf::tabulated::SLAB_CAPACITY;
 use crate::extract::FrameData;
 use crate::sampling::{PatternKind, disk_pattern};
 use crate::world::Scene;
@@ -81,9 +82,13 @@ struct AccumKey {
 
 /// What was last uploaded, to upload only changes and to know when to restart.
 struct Uploaded {
+    /// The scene as built, its materials without their slab fields (which are filled only when
+    /// the materials change, so that an unchanged scene costs no slab).
     scene: SceneRaw,
     accum: AccumKey,
     background: usize,
+    /// Distinct translucent materials in the slab texture's terms (`GpuSlabs::materials`).
+    slab_materials: usize,
 }
 
 struct State {
@@ -442,8 +447,21 @@ impl Renderer {
         if objects_changed {
             queue.write_buffer(&t.objects, 0, bytemuck::cast_slice(&scene.objects));
         }
-        if materials_changed {
-            queue.write_buffer(&t.materials, 0, bytemuck::cast_slice(&scene.materials));
+        let slab_materials = match old {
+            Some(o) if !materials_changed => o.slab_materials,
+            _ => {
+                let mut filled = scene.materials.clone();
+                let slabs = crate::bssrdf::tabulated::shipped_gpu_slabs(&mut filled);
+                queue.write_buffer(&t.materials, 0, bytemuck::cast_slice(&filled));
+                super::targets::write_slabs(queue, &t.sd_slabs, &slabs);
+                slabs.materials
+            }
+        };
+        if s.model == BssrdfModel::Tabulated && slab_materials > SLAB_CAPACITY {
+            return Err(GpuError::Unsupported(format!(
+                "the tabulated model holds at most {SLAB_CAPACITY} distinct translucent materials, \
+                 and this scene has {slab_materials} (choose the directional or standard model)"
+            )));
         }
         if pattern_changed {
             let pattern = disk_pattern(PatternKind::default(), s.disk_points as usize, s.seed);
@@ -550,6 +568,7 @@ impl Renderer {
         }
         state.uploaded = Some(Uploaded {
             scene,
+            slab_materials,
             accum: accum_key,
             background: background_key,
         });

@@ -6,7 +6,6 @@
 use super::memory::{Category, MemoryReport, texel_bytes};
 use super::raw::{FrameRaw, LightRaw, SLOT};
 use crate::bssrdf::MaterialRaw;
-use wgpu::util::DeviceExt;
 
 pub const LIGHTMAP_POSITION: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
 pub const LIGHTMAP_NORMAL: wgpu::TextureFormat = wgpu::TextureFormat::R32Uint;
@@ -15,6 +14,8 @@ pub const DEPTH: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 pub const HDR: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
 /// Per camera pixel, which radiance layers gave it its subsurface light (`combine.wgsl`).
 pub const COVERAGE: wgpu::TextureFormat = wgpu::TextureFormat::R32Uint;
+/// The tabulated model's slab cells (`bssrdf::tabulated::gpu_slabs`): four words per texel.
+pub const SLAB_CELLS: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Uint;
 /// Bytes per accumulated radiance-map texel: RGB running mean (and a spare) in half floats.
 pub const ACCUM_TEXEL_BYTES: u64 = 8;
 
@@ -93,6 +94,62 @@ fn layered(
     }
 }
 
+/// The texture of the tabulated model's slab cells for up to `materials` distinct materials.
+pub fn slab_texture(
+    device: &wgpu::Device,
+    memory: &mut MemoryReport,
+    materials: usize,
+) -> (wgpu::Texture, wgpu::TextureView) {
+    let [width, height] = crate::bssrdf::tabulated::texture_size(materials);
+    plain(
+        device,
+        memory,
+        Category::Scene,
+        "tabulated S_d slabs",
+        SLAB_CELLS,
+        (width, height),
+        wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+    )
+}
+
+/// Writes each material's rectangle of `slabs` at its place in the texture of [`slab_texture`]
+/// (as many as it holds).
+pub fn write_slabs(
+    queue: &wgpu::Queue,
+    texture: &wgpu::Texture,
+    slabs: &crate::bssrdf::tabulated::GpuSlabs,
+) {
+    use crate::bssrdf::tabulated::{CELLS_HIGH, CELLS_WIDE, MATERIAL_CELLS, slot_origin};
+    let fits = (texture.width() as usize / CELLS_WIDE) * (texture.height() as usize / CELLS_HIGH);
+    for (slot, words) in slabs
+        .words
+        .chunks(4 * MATERIAL_CELLS)
+        .take(fits)
+        .enumerate()
+    {
+        let [x, y] = slot_origin(slot);
+        queue.write_texture(
+            wgpu::TexelCopyTextureInfo {
+                texture,
+                mip_level: 0,
+                origin: wgpu::Origin3d { x, y, z: 0 },
+                aspect: wgpu::TextureAspect::All,
+            },
+            bytemuck::cast_slice(words),
+            wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(CELLS_WIDE as u32 * 16),
+                rows_per_image: Some(CELLS_HIGH as u32),
+            },
+            wgpu::Extent3d {
+                width: CELLS_WIDE as u32,
+                height: CELLS_HIGH as u32,
+                depth_or_array_layers: 1,
+            },
+        );
+    }
+}
+
 fn plain(
     device: &wgpu::Device,
     memory: &mut MemoryReport,
@@ -165,8 +222,10 @@ pub struct Targets {
     pub objects: wgpu::Buffer,
     pub lights: wgpu::Buffer,
     pub materials: wgpu::Buffer,
-    /// The tabulated model's table (`bssrdf::tabulated::shipped_gpu_words`, `inc/tabulated.wgsl`).
-    pub sd_table: wgpu::Buffer,
+    /// The tabulated model's slab cells, one rectangle per distinct material (`SceneRaw::slabs`,
+    /// [`write_slabs`], `inc/tabulated.wgsl`).
+    pub sd_slabs: wgpu::Texture,
+    pub sd_slabs_view: wgpu::TextureView,
     pub pattern: wgpu::Buffer,
     pub background: wgpu::Texture,
     pub background_view: wgpu::TextureView,
@@ -352,14 +411,7 @@ impl Targets {
             layout.objects as u64 * std::mem::size_of::<MaterialRaw>() as u64,
             wgpu::BufferUsages::STORAGE | upload,
         );
-        // The table is the same for every scene and frame: filled once, when the buffer is made.
-        let table: &[u8] = bytemuck::cast_slice(crate::bssrdf::tabulated::shipped_gpu_words());
-        m.add(Category::Scene, "tabulated S_d", table.len() as u64);
-        let sd_table = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("tabulated S_d"),
-            contents: table,
-            usage: wgpu::BufferUsages::STORAGE,
-        });
+        let (sd_slabs, sd_slabs_view) = slab_texture(device, m, layout.objects as usize);
         let pattern = buffer(
             device,
             m,
@@ -395,7 +447,8 @@ impl Targets {
             objects,
             lights,
             materials,
-            sd_table,
+            sd_slabs,
+            sd_slabs_view,
             pattern,
             background,
             background_view,

@@ -10,7 +10,7 @@
 use super::context::{GpuContext, GpuError};
 use super::raw::LightRaw;
 use crate::bssrdf::MaterialRaw;
-use crate::bssrdf::tabulated::shipped_gpu_words;
+use crate::bssrdf::tabulated::shipped_gpu_slabs;
 use wgpu::util::DeviceExt;
 
 /// Which model a case evaluates (the shader's `model` field; `gpu::raw::model_code`).
@@ -48,18 +48,21 @@ impl EvalPass {
             ctx,
             shader,
             &bound,
+            &[],
             inputs.len() as u32,
             count,
             result_bytes,
         )
     }
 
-    /// [`EvalPass::new`] with each input at its own binding and the results at `results_at`
-    /// (for a shader whose shared include fixes a binding, such as `inc/tabulated.wgsl`'s).
+    /// [`EvalPass::new`] with each input at its own binding, the `textures` at theirs and the
+    /// results at `results_at` (for a shader whose shared include fixes a binding, such as
+    /// `inc/tabulated.wgsl`'s texture).
     pub fn with_bindings(
         ctx: &GpuContext,
         shader: lucent_shaders::Shader,
         inputs: &[(u32, &[u8])],
+        textures: &[(u32, &wgpu::TextureView)],
         results_at: u32,
         count: usize,
         result_bytes: u64,
@@ -110,6 +113,11 @@ impl EvalPass {
         let entries: Vec<wgpu::BindGroupEntry> = buffers
             .iter()
             .map(|(binding, b)| super::bind::whole(*binding, b))
+            .chain(
+                textures
+                    .iter()
+                    .map(|(binding, v)| super::bind::view(*binding, v)),
+            )
             .chain(std::iter::once(super::bind::whole(results_at, &results)))
             .collect();
         let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
@@ -199,14 +207,22 @@ impl GpuEvaluator {
                 "a BSSRDF case names a material that is not in the list".into(),
             ));
         }
+        let mut materials = materials.to_vec();
+        let slabs = shipped_gpu_slabs(&mut materials);
+        let (texture, view) = super::targets::slab_texture(
+            &ctx.device,
+            &mut super::memory::MemoryReport::default(),
+            slabs.materials,
+        );
+        super::targets::write_slabs(&ctx.queue, &texture, &slabs);
         let pass = EvalPass::with_bindings(
             ctx,
             lucent_shaders::Shader::BssrdfEval,
             &[
-                (0, bytemuck::cast_slice(materials)),
+                (0, bytemuck::cast_slice(&materials)),
                 (1, bytemuck::cast_slice(cases)),
-                (3, bytemuck::cast_slice(shipped_gpu_words())),
             ],
+            &[(3, &view)],
             2,
             cases.len(),
             16,

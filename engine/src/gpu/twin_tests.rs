@@ -10,7 +10,7 @@ use super::twin::{
     DiskCaseRaw, EvalCaseRaw, GpuEvaluator, MODEL_DIRECTIONAL, MODEL_STANDARD, MODEL_TABULATED,
     ShadingCaseRaw, eval_disk, eval_shading,
 };
-use crate::bssrdf::tabulated::sd_tabulated;
+use crate::bssrdf::tabulated::{Slab, sd_tabulated};
 use crate::bssrdf::{MaterialRaw, sampling_sigma, sd_directional, sd_standard};
 use crate::extract::LightData;
 use crate::rng::{Pcg32, SplitMix64};
@@ -239,6 +239,8 @@ fn wgsl_tabulated_matches_the_cpu_twin() {
         crate::bssrdf::tabulated::check_medium(m).expect("inside the table");
     }
     let materials: Vec<MaterialRaw> = media.iter().map(MaterialRaw::new).collect();
+    let table = crate::bssrdf::tabulated::shipped().expect("the shipped table");
+    let slabs: Vec<Slab> = materials.iter().map(|m| Slab::new(table, m)).collect();
     let mut rng = GeometryRng(Pcg32::new(11, 0));
     let mut cases = Vec::new();
     for (k, m) in materials.iter().enumerate() {
@@ -261,6 +263,7 @@ fn wgsl_tabulated_matches_the_cpu_twin() {
         .iter()
         .map(|c| {
             sd_tabulated(
+                &slabs[c.material as usize],
                 &materials[c.material as usize],
                 c.xi.into(),
                 c.ni.into(),

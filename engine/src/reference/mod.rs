@@ -34,7 +34,6 @@ use crate::world::Assets;
 use bvh::{Bvh, Hit, Triangle};
 use glam::Vec3;
 use lucent_formats::image::HdrImage;
-use lucent_formats::scene::BssrdfModel;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
 use subsurface::Pool;
@@ -128,7 +127,8 @@ pub fn render_with_stats(
 }
 
 struct Medium {
-    raw: MaterialRaw,
+    /// The material's `S_d` under the frame's model (its constants in `.raw`).
+    sd: bssrdf::MaterialSd,
     eta: f32,
     roughness: f32,
     /// Per channel, the sigma of the exponential radius distribution.
@@ -205,7 +205,6 @@ pub struct Reference<'a> {
     frame: &'a FrameData,
     bvh: Bvh,
     objects: Vec<Object>,
-    model: BssrdfModel,
     /// Ray offset along the geometric normal, relative to the scene's size, so that a shadow
     /// or probe ray does not hit the triangle it starts on.
     eps: f32,
@@ -271,7 +270,7 @@ impl<'a> Reference<'a> {
                     });
                     let sigma_min = sigma.iter().copied().fold(f32::INFINITY, f32::min);
                     Surface::Translucent(Box::new(Medium {
-                        raw,
+                        sd: bssrdf::MaterialSd::new(frame.settings.model, raw),
                         eta: material.medium.eta,
                         roughness: material.roughness,
                         sigma,
@@ -306,7 +305,6 @@ impl<'a> Reference<'a> {
             frame,
             bvh: Bvh::new(triangles),
             objects,
-            model: frame.settings.model,
             eps,
             directional,
             scene_centre,

@@ -219,15 +219,7 @@ impl Reference<'_> {
                 let xi = &entry.xi;
                 let mut f = Vec3::ZERO;
                 for lit in &pool.lit[entry.first..entry.first + entry.count] {
-                    let sd = bssrdf::sd(
-                        self.model,
-                        &medium.raw,
-                        xi.x,
-                        xi.shading,
-                        lit.wl,
-                        xo.x,
-                        xo.shading,
-                    );
+                    let sd = medium.sd.sd(xi.x, xi.shading, lit.wl, xo.x, xo.shading);
                     f += sd * lit.weight;
                 }
                 *evaluations += entry.count as u64;

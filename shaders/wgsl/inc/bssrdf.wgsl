@@ -24,6 +24,11 @@ struct MaterialRaw {
     // The channels' weights of the disk sampler's mixture where x_o is not lit (xyz), per
     // material (lucent_engine::sampling::channel_mix).
     disk_mix: vec4<f32>,
+    // The tabulated model's slab (inc/tabulated.wgsl): the channels' radial scales (xyz) and the
+    // index of the material's first cell (w); the radial offsets (xyz); the value units (xyz).
+    slab_scale: vec4<f32>,
+    slab_offset: vec4<f32>,
+    slab_unit: vec4<f32>,
 }
 
 // Constants of one colour channel.

@@ -35,9 +35,14 @@
 
 mod build;
 mod file;
+mod slab;
 
 pub use build::{BuildOptions, build, simulate_slice};
 pub use file::{FORMAT_VERSION, decode, encode};
+pub use slab::{
+    CELLS_HIGH, CELLS_WIDE, GpuSlabs, MATERIAL_CELLS, SLAB_CAPACITY, SLABS_PER_ROW, Slab,
+    SlabPoint, TEXTURE_MAX, gpu_slabs, slot_origin, texture_size,
+};
 
 use super::MaterialRaw;
 use glam::Vec3;
@@ -196,34 +201,30 @@ impl Table {
     }
 }
 
-impl Table {
-    /// The words `inc/tabulated.wgsl` reads: the node counts, bin counts and radial grid (eight
-    /// words, counts as exact f32 integers), the eta, s and cos_i nodes, then the values.
-    pub fn gpu_words(&self) -> Vec<f32> {
-        let counts = [
-            self.etas.len(),
-            self.s.len(),
-            self.cos_i.len(),
-            self.radial,
-            self.azimuth,
-        ];
-        let mut words: Vec<f32> = counts.iter().map(|&n| n as f32).collect();
-        words.extend([self.inner, self.outer_mfp, self.outer_ranges]);
-        for part in [&self.etas, &self.s, &self.cos_i, &self.values] {
-            words.extend(part.iter());
-        }
-        words
-    }
+/// The shipped table, or where it does not decode a table of one slice that covers only albedo
+/// 0 (so every slab of it reads 0; [`check_medium`] then refuses the model, so no render uses
+/// it): what the GPU's slab buffer is made from.
+fn shipped_or_empty() -> &'static Table {
+    static EMPTY: OnceLock<Table> = OnceLock::new();
+    shipped().unwrap_or_else(|_| {
+        EMPTY.get_or_init(|| Table {
+            etas: vec![1.0],
+            s: vec![1.0],
+            cos_i: vec![1.0],
+            radial: 1,
+            azimuth: 1,
+            inner: 0.01,
+            outer_mfp: 2.0,
+            outer_ranges: 16.0,
+            photons: 0,
+            values: vec![0.0],
+        })
+    })
 }
 
-/// The shipped table's [`Table::gpu_words`], made once. Where the table does not decode, one
-/// slice of zeros: [`check_medium`] then refuses the model, so no shader reads it.
-pub fn shipped_gpu_words() -> &'static [f32] {
-    static WORDS: OnceLock<Vec<f32>> = OnceLock::new();
-    WORDS.get_or_init(|| match shipped() {
-        Ok(table) => table.gpu_words(),
-        Err(_) => vec![1.0, 1.0, 1.0, 1.0, 1.0, 0.01, 2.0, 16.0, 1.0, 0.5, 1.0, 0.0],
-    })
+/// [`gpu_slabs`] of the shipped table for `materials` (each one's slab fields written into it).
+pub fn shipped_gpu_slabs(materials: &mut [MaterialRaw]) -> GpuSlabs {
+    gpu_slabs(shipped_or_empty(), materials)
 }
 
 /// The shipped table, decoded once.
@@ -316,106 +317,121 @@ pub fn check_medium_against(table: &Table, medium: &Medium) -> Result<(), String
 /// limit ([`Table::max_sigma_t_prime`]) leaves a factor 1000 below the largest f32.
 pub const MAX_THIN_CORRECTION: f32 = 100.0;
 
+/// One diffusion source's exitant flux at `x_o` through the normal `n_o`, up to `alpha' / (4 pi)`:
+/// `-D grad(phi) . n_o = t (1 + sigma_tr d) e^(-sigma_tr d) / d^3`, from the squared distance
+/// `d2 = |x_o - x_s|^2` and `t = (x_o - x_s) . n_o`.
+fn source_flux(sigma_tr: f32, z_r: f32, d2: f32, t: f32) -> f32 {
+    // d > 0 even where x_o meets a source (a part thinner than z_r); d2 >= 0 despite rounding.
+    let d = d2.max(0.0).sqrt().max(1e-3 * z_r);
+    t * (1.0 + sigma_tr * d) * (-sigma_tr * d).exp() / (d * d * d)
+}
+
+/// The geometry of `x = x_o - x_i` that the exitant flux reads, shared by the channels:
+/// `|x|^2`, `x . n_i`, `x . n_o` and `n_i . n_o`.
+#[derive(Debug, Clone, Copy)]
+struct FluxGeometry {
+    r2: f32,
+    x_ni: f32,
+    x_no: f32,
+    ni_no: f32,
+}
+
+impl FluxGeometry {
+    /// The geometry of `x = x_o - x_i` with the normals at both ends.
+    fn new(x: Vec3, ni: Vec3, no: Vec3) -> FluxGeometry {
+        FluxGeometry {
+            r2: x.dot(x),
+            x_ni: x.dot(ni),
+            x_no: x.dot(no),
+            ni_no: ni.dot(no),
+        }
+    }
+}
+
 /// The diffusion exitant flux at `x_o` through a surface of outward normal `n_o`, up to the
 /// factor `alpha' / (4 pi)`, from light entering at `x_i`: the standard dipole (Jensen et al.
 /// 2001, eq. 4 and 5; METHOD.md section 4), the real source at depth `z_r` below `x_i` and its
-/// negative image at height `z_v` above it, each source contributing
-/// `-D grad(phi) . n_o = (x_o - x_s) . n_o (1 + sigma_tr d) e^(-sigma_tr d) / d^3`; and both
-/// mirrored, signs reversed, in `x_o`'s own extrapolated boundary (the plane `z_b = 2 A D =
-/// (z_v - z_r) / 2` outside `x_o`, normal `n_o`), weighted by `(1 - n_i . n_o) / 2`, the part of
-/// `x_o`'s boundary that is not `x_i`'s: 0 on a plane, where the dipole's image already is that
-/// of `x_o`'s boundary, and 1 across a slab, where the four sources are the first four terms of
-/// Donner and Jensen's 2005 multipole (within 4 % of its transmittance, a test checks).
-/// With `x_o` on the plane of `x_i` and `n_o = n_i` it is the standard dipole's `R_d` profile.
-fn dipole_exitant_flux(m: &MaterialRaw, c: usize, xi: Vec3, ni: Vec3, xo: Vec3, no: Vec3) -> f32 {
-    let sigma_tr = m.sigma_tr[c];
-    let source = |xs: Vec3, sign: f32| {
-        let to = xo - xs;
-        // d > 0 even where x_o meets a source (a part thinner than z_r).
-        let d = to.length().max(1e-3 * m.z_r[c]);
-        sign * to.dot(no) * (1.0 + sigma_tr * d) * (-sigma_tr * d).exp() / (d * d * d)
-    };
-    let real = xi - ni * m.z_r[c];
-    let image = xi + ni * m.z_v[c];
-    let boundary = xo + no * (0.5 * (m.z_v[c] - m.z_r[c]));
-    let mirror = |p: Vec3| p + no * (2.0 * (boundary - p).dot(no));
-    let dipole = source(real, 1.0) + source(image, -1.0);
-    let at_xo = source(mirror(real), -1.0) + source(mirror(image), 1.0);
-    dipole + 0.5 * (1.0 - ni.dot(no)) * at_xo
+/// negative image at height `z_v` above it ([`source_flux`] each); and both mirrored, signs
+/// reversed, in `x_o`'s own extrapolated boundary (the plane `h = 2 A D = (z_v - z_r) / 2`
+/// outside `x_o`, normal `n_o`), weighted by `(1 - n_i . n_o) / 2`, the part of `x_o`'s boundary
+/// that is not `x_i`'s: 0 on a plane, where the dipole's image already is that of `x_o`'s
+/// boundary, and 1 across a slab, where the four sources are the first four terms of Donner and
+/// Jensen's 2005 multipole (within 4 % of its transmittance, a test checks).
+///
+/// Scalars only: for `q = x_o - x_s`, the mirrored source's `q'` has `|q'|^2 = |q|^2 +
+/// 4 h (q . n_o + h)` and `q' . n_o = -(q . n_o) - 2 h`.
+fn dipole_exitant_flux(m: &MaterialRaw, c: usize, g: &FluxGeometry) -> f32 {
+    let (sigma_tr, z_r, z_v) = (m.sigma_tr[c], m.z_r[c], m.z_v[c]);
+    let h = 0.5 * (z_v - z_r);
+    // q = x + n_i z_r (real source), x - n_i z_v (image).
+    let real = (g.r2 + z_r * (2.0 * g.x_ni + z_r), g.x_no + z_r * g.ni_no);
+    let image = (g.r2 - z_v * (2.0 * g.x_ni - z_v), g.x_no - z_v * g.ni_no);
+    let flux = |(d2, t): (f32, f32)| source_flux(sigma_tr, z_r, d2, t);
+    let mirrored = |(d2, t): (f32, f32)| (d2 + 4.0 * h * (t + h), -t - 2.0 * h);
+    let dipole = flux(real) - flux(image);
+    let weight = 0.5 * (1.0 - g.ni_no);
+    if weight > 0.0 {
+        dipole + weight * (flux(mirrored(image)) - flux(mirrored(real)))
+    } else {
+        dipole
+    }
 }
 
 /// The factor by which a curved or thin object's geometry changes the half-space table's value,
 /// per channel: the diffusion exitant flux ([`dipole_exitant_flux`]) at the true `x_o` through
 /// its true normal `n_o` divided by the same at `x_o` moved onto `x_i`'s tangent plane at the
-/// same chord and azimuth (`on_plane`, with `n_o = n_i`), so exactly 1 on a plane. Where light
-/// has crossed a thin part, `x_o` lies below `x_i`'s tangent plane facing away from it and the
-/// flux is larger than along the boundary of a half-space, where the image source takes most of
-/// it back. Diffusion describes only the light scattered more than once, a fraction of about
-/// `alpha'` of what scatters (the probability that a scattered photon scatters again), so the
-/// factor applies to that fraction: `1 + alpha' (flux / flux_on_plane - 1)`, within
-/// `[1 - alpha', 1 + alpha' (MAX_THIN_CORRECTION - 1)]`.
-fn thin_correction(
-    m: &MaterialRaw,
-    c: usize,
-    xi: Vec3,
-    ni: Vec3,
-    xo: Vec3,
-    no: Vec3,
-    on_plane: Vec3,
-) -> f32 {
-    let plane = dipole_exitant_flux(m, c, xi, ni, on_plane, ni);
+/// same chord (`n_o = n_i`: the standard dipole's `R_d` profile, the dipole being symmetric
+/// about `n_i`), so exactly 1 on a plane. Where light has crossed a thin part, `x_o` lies below
+/// `x_i`'s tangent plane facing away from it and the flux is larger than along the boundary of a
+/// half-space, where the image source takes most of it back. Diffusion describes only the light
+/// scattered more than once, a fraction of about `alpha'` of what scatters (the probability that
+/// a scattered photon scatters again), so the factor applies to that fraction:
+/// `1 + alpha' (flux / flux_on_plane - 1)`, within `[1 - alpha', 1 + alpha'
+/// (MAX_THIN_CORRECTION - 1)]`.
+fn thin_correction(m: &MaterialRaw, c: usize, g: &FluxGeometry) -> f32 {
+    let on_plane = FluxGeometry {
+        r2: g.r2,
+        x_ni: 0.0,
+        x_no: 0.0,
+        ni_no: 1.0,
+    };
+    let plane = dipole_exitant_flux(m, c, &on_plane);
     if plane.is_nan() || plane <= 0.0 {
         return 1.0;
     }
-    let ratio =
-        (dipole_exitant_flux(m, c, xi, ni, xo, no).max(0.0) / plane).min(MAX_THIN_CORRECTION);
+    let ratio = (dipole_exitant_flux(m, c, g).max(0.0) / plane).min(MAX_THIN_CORRECTION);
     1.0 + m.alpha_p[c] * (ratio - 1.0)
 }
 
-/// A unit vector perpendicular to the unit vector `n` (Duff et al. 2017, "Building an
-/// Orthonormal Basis, Revisited", listing 3), with the sign of `n.z = 0` taken as positive.
-fn any_tangent(n: Vec3) -> Vec3 {
-    let sign = if n.z >= 0.0 { 1.0 } else { -1.0 };
-    let a = -1.0 / (sign + n.z);
-    Vec3::new(n.x * n.y * a, sign + n.y * n.y * a, -n.y)
-}
-
 /// Tabulated `S_d(x_i, w_i; x_o)` per channel, Fresnel factors excluded (the same inputs and
-/// units as [`super::sd_directional`]): the half-space table at the chord, the angle of
-/// incidence and the azimuth in `x_i`'s tangent plane, times [`thin_correction`] for where
-/// `x_o` and `n_o` leave that plane. Zero if the shipped table cannot be read ([`check_medium`]
-/// reports why before a render).
-pub fn sd_tabulated(m: &MaterialRaw, xi: Vec3, ni: Vec3, wi: Vec3, xo: Vec3, no: Vec3) -> Vec3 {
-    let Ok(table) = shipped() else {
-        return Vec3::ZERO;
-    };
+/// units as [`super::sd_directional`]): the material's slab of the half-space table
+/// ([`Slab::new`] of `m`) at the chord, the angle of incidence and the azimuth in `x_i`'s tangent
+/// plane, times [`thin_correction`] for where `x_o` and `n_o` leave that plane.
+pub fn sd_tabulated(
+    slab: &Slab,
+    m: &MaterialRaw,
+    xi: Vec3,
+    ni: Vec3,
+    wi: Vec3,
+    xo: Vec3,
+    no: Vec3,
+) -> Vec3 {
     let x = xo - xi;
-    let r = x.length();
+    let g = FluxGeometry::new(x, ni, no);
+    let r = g.r2.sqrt();
     let cos_i = wi.dot(ni).clamp(0.0, 1.0);
-    // Azimuth in the tangent plane at x_i from the direction the refracted light travels.
+    // Azimuth in the tangent plane at x_i from the direction the refracted light travels; where
+    // either direction vanishes (normal incidence, x_o on the normal's line), across (cos 0).
     let forward = ni * cos_i - wi;
-    let across = x - ni * x.dot(ni);
+    let across = x - ni * g.x_ni;
     let lengths = forward.length() * across.length();
-    let phi = if lengths > 1e-12 * (1.0 + r * r) {
-        (forward.dot(across) / lengths).clamp(-1.0, 1.0).acos()
+    let cos_phi = if lengths > 1e-12 * (1.0 + g.r2) {
+        (forward.dot(across) / lengths).clamp(-1.0, 1.0)
     } else {
-        0.5 * std::f32::consts::PI
+        0.0
     };
-    // x_o moved onto the tangent plane at the same chord and azimuth: along `across`, or where
-    // x_o lies on the normal's line any tangent direction (the dipole is symmetric about n_i).
-    let across_len = across.length();
-    let tangent = if across_len > 1e-6 * r {
-        across / across_len
-    } else {
-        any_tangent(ni)
-    };
-    let on_plane = xi + tangent * r;
-    let eta = m.eta();
-    let channel = |c: usize| {
-        let sigma_t_p = 1.0 / m.z_r[c];
-        let sd = sigma_t_p * sigma_t_p * table.eval(eta, m.alpha_p[c], cos_i, r * sigma_t_p, phi);
-        sd * thin_correction(m, c, xi, ni, xo, no, on_plane)
-    };
+    let at = Slab::point(cos_i, cos_phi, r);
+    let channel = |c: usize| slab.value(c, &at) * thin_correction(m, c, &g);
     Vec3::new(channel(0), channel(1), channel(2))
 }
 

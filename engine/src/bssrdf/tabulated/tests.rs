@@ -139,6 +139,7 @@ fn oblique_incidence_profile_matches_the_simulation() {
             .medium
     };
     let m = MaterialRaw::new(&medium);
+    let slab = Slab::new(shipped().expect("the shipped table"), &m);
     let theta = 60f32.to_radians();
     let wi = Vec3::new(-theta.sin(), 0.0, theta.cos());
     for c in 0..3 {
@@ -157,7 +158,7 @@ fn oblique_incidence_profile_matches_the_simulation() {
             sector: SECTOR_DEG.to_radians(),
         };
         let mc = montecarlo::simulate(&setup);
-        let f = |p: Vec3| sd_tabulated(&m, Vec3::ZERO, Vec3::Z, wi, p, Vec3::Z)[c];
+        let f = |p: Vec3| sd_tabulated(&slab, &m, Vec3::ZERO, Vec3::Z, wi, p, Vec3::Z)[c];
         let bins = |forward: bool| -> Vec<f64> {
             setup
                 .edges
@@ -266,7 +267,15 @@ fn refusals_and_finite_lookups() {
     assert!(check_medium(&dense).is_ok());
     let m = MaterialRaw::new(&dense);
     let near = Vec3::new(1e-3 * m.z_r[0], 0.0, 0.0);
-    let sd = sd_tabulated(&m, Vec3::ZERO, Vec3::Z, Vec3::Z, near, Vec3::Z);
+    let sd = sd_tabulated(
+        &Slab::new(shipped().expect("the shipped table"), &m),
+        &m,
+        Vec3::ZERO,
+        Vec3::Z,
+        Vec3::Z,
+        near,
+        Vec3::Z,
+    );
     assert!(sd.is_finite() && sd.min_element() > 0.0, "{sd}");
     for (eta, alpha, cos_i, r, phi) in [
         (0.5, 1.5, -1.0, 0.0, f32::NAN),
@@ -315,8 +324,7 @@ fn thin_correction_follows_the_multipole_across_a_slab() {
                 let reflectance = z_r * f(s, chord.hypot(z_r)) + z_v * f(s, chord.hypot(z_v));
                 let want = transmittance / reflectance;
                 let xo = Vec3::new(rho as f32, 0.0, -d as f32);
-                let on_plane = Vec3::new(chord as f32, 0.0, 0.0);
-                let factor = thin_correction(&m, c, Vec3::ZERO, Vec3::Z, xo, -Vec3::Z, on_plane);
+                let factor = thin_correction(&m, c, &FluxGeometry::new(xo, Vec3::Z, -Vec3::Z));
                 let got = ((factor - 1.0) / m.alpha_p[c] + 1.0) as f64;
                 eprintln!(
                     "channel {c}, {thickness_mfp} mfp, offset {offset_mfp}: {got:.4}, multipole {want:.4}"
@@ -326,7 +334,7 @@ fn thin_correction_follows_the_multipole_across_a_slab() {
                     "channel {c}, {thickness_mfp} mfp thick, offset {offset_mfp} mfp: {got} vs {want}"
                 );
                 let flat = Vec3::new(chord as f32, 0.0, 0.0);
-                let one = thin_correction(&m, c, Vec3::ZERO, Vec3::Z, flat, Vec3::Z, flat);
+                let one = thin_correction(&m, c, &FluxGeometry::new(flat, Vec3::Z, Vec3::Z));
                 assert!((one - 1.0).abs() < 1e-6, "on a plane: {one}");
             }
         }
