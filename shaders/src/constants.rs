@@ -61,10 +61,10 @@ gpu_constants! {
     /// evenly spaced over `[0, 1]`.
     SLAB_COS_NODES = 11;
     /// Radial bins of a tabulated slab per channel and `cos theta_i` node.
-    SLAB_RADIAL = 40;
-    /// Nodes of a tabulated slab in `cos phi`, evenly spaced from 1 to -1: an odd count, so that
-    /// `cos phi = 0` (across the plane of incidence) is a node.
-    SLAB_AZIMUTH = 9;
+    SLAB_RADIAL = 64;
+    /// Nodes of a tabulated slab in the azimuth `phi`: the centres of as many equal sectors of
+    /// `[0, pi]`.
+    SLAB_AZIMUTH = 8;
 }
 
 /// The WGSL text of `inc/constants.wgsl`.

@@ -65,14 +65,11 @@ pub struct MaterialRaw {
     pub disk_mix: [f32; 4],
     /// The tabulated model's slab on the GPU ([`tabulated::Slab::gpu_raw`], written by
     /// [`tabulated::gpu_words`]; zero until then, and unused on the CPU, which holds the slab
-    /// itself in [`MaterialSd`]): the channels' radial scales (xyz) and the `vec4<u32>` at which
-    /// the material's cells start in the slab buffer (w).
+    /// itself in [`MaterialSd`]): the channels' radial scales (xyz) and the column of the
+    /// material's first cell in the slab texture (w).
     pub slab_scale: [f32; 4],
-    /// The channels' radial offsets (xyz), 0.
+    /// The channels' radial offsets (xyz) and the row of the material's first cell (w).
     pub slab_offset: [f32; 4],
-    /// The channels' value units (xyz: the cells hold `S_d` divided by them, in half precision),
-    /// 0.
-    pub slab_unit: [f32; 4],
 }
 
 impl MaterialRaw {

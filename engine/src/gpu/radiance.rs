@@ -104,7 +104,7 @@ impl AccumulatePass {
                 bind::uniform(0, c, None),
                 bind::storage(1, c, true),
                 bind::storage(2, c, true),
-                bind::texture(3, c, bind::UINT, bind::PLAIN),
+                bind::texture(3, c, bind::FLOAT, bind::PLAIN),
                 bind::storage(4, c, true),
                 bind::storage(5, c, true),
                 bind::texture(6, c, bind::FLOAT, bind::ARRAY),

@@ -343,6 +343,7 @@ impl Renderer {
             layers: scene.layers,
             views: scene.views.len() as u32,
             objects: scene.objects.len() as u32,
+            slab_materials: crate::bssrdf::tabulated::distinct_materials(&scene.materials) as u32,
             pattern_points: s.disk_points,
             background: frame
                 .background

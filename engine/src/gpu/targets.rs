@@ -14,8 +14,8 @@ pub const DEPTH: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 pub const HDR: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
 /// Per camera pixel, which radiance layers gave it its subsurface light (`combine.wgsl`).
 pub const COVERAGE: wgpu::TextureFormat = wgpu::TextureFormat::R32Uint;
-/// The tabulated model's slab cells (`bssrdf::tabulated::gpu_slabs`): four words per texel.
-pub const SLAB_CELLS: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Uint;
+/// The tabulated model's slab cells (`bssrdf::tabulated::gpu_slabs`): a cell's ring in a texel.
+pub const SLAB_CELLS: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
 /// Bytes per accumulated radiance-map texel: RGB running mean (and a spare) in half floats.
 pub const ACCUM_TEXEL_BYTES: u64 = 8;
 
@@ -31,6 +31,9 @@ pub struct Layout {
     pub layers: u32,
     pub views: u32,
     pub objects: u32,
+    /// Distinct translucent materials: the tabulated model's slabs
+    /// (`bssrdf::tabulated::distinct_materials`).
+    pub slab_materials: u32,
     pub pattern_points: u32,
     pub background: (u32, u32),
 }
@@ -121,9 +124,9 @@ pub fn write_slabs(
 ) {
     use crate::bssrdf::tabulated::{CELLS_HIGH, CELLS_WIDE, MATERIAL_CELLS, slot_origin};
     let fits = (texture.width() as usize / CELLS_WIDE) * (texture.height() as usize / CELLS_HIGH);
-    for (slot, words) in slabs
-        .words
-        .chunks(4 * MATERIAL_CELLS)
+    for (slot, values) in slabs
+        .values
+        .chunks(8 * MATERIAL_CELLS)
         .take(fits)
         .enumerate()
     {
@@ -135,7 +138,7 @@ pub fn write_slabs(
                 origin: wgpu::Origin3d { x, y, z: 0 },
                 aspect: wgpu::TextureAspect::All,
             },
-            bytemuck::cast_slice(words),
+            bytemuck::cast_slice(values),
             wgpu::TexelCopyBufferLayout {
                 offset: 0,
                 bytes_per_row: Some(CELLS_WIDE as u32 * 16),
@@ -411,7 +414,7 @@ impl Targets {
             layout.objects as u64 * std::mem::size_of::<MaterialRaw>() as u64,
             wgpu::BufferUsages::STORAGE | upload,
         );
-        let (sd_slabs, sd_slabs_view) = slab_texture(device, m, layout.objects as usize);
+        let (sd_slabs, sd_slabs_view) = slab_texture(device, m, layout.slab_materials as usize);
         let pattern = buffer(
             device,
             m,

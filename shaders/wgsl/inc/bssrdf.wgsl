@@ -25,10 +25,10 @@ struct MaterialRaw {
     // material (lucent_engine::sampling::channel_mix).
     disk_mix: vec4<f32>,
     // The tabulated model's slab (inc/tabulated.wgsl): the channels' radial scales (xyz) and the
-    // index of the material's first cell (w); the radial offsets (xyz); the value units (xyz).
+    // column of the material's first cell in the slab texture (w); the radial offsets (xyz) and
+    // its row (w).
     slab_scale: vec4<f32>,
     slab_offset: vec4<f32>,
-    slab_unit: vec4<f32>,
 }
 
 // Constants of one colour channel.

@@ -1,20 +1,19 @@
 // The tabulated S_d: the WGSL twin of lucent_engine::bssrdf::tabulated (Slab::point, Slab::value,
 // source_flux, dipole_exitant_flux, thin_correction, sd_tabulated), same names and order of
-// operations; a test compares the two. The slabs are tabulated::gpu_slabs in a texture, one texel
-// per cell: each material's cells a rectangle from texel (MaterialRaw.slab_scale.w,
-// slab_offset.w), x = radial bin * (SLAB_AZIMUTH - 1) + azimuth cell, y = channel *
-// (SLAB_COS_NODES - 1) + cos_i cell (the grid's counts in inc/constants.wgsl); a texel the 8
-// nodes around a grid position as four words [ring k, k + 1][cos node ci, ci + 1], each word the
-// azimuth nodes j (low half) and j + 1 (high half) in half precision, in units of
-// MaterialRaw.slab_unit (docs/BSSRDF.md "The tabulated model").
+// operations; a test compares the two. The slabs are tabulated::gpu_slabs in a texture, two
+// texels per cell: each material's cells a rectangle from texel (MaterialRaw.slab_scale.w,
+// slab_offset.w), x = 2 (radial bin * (SLAB_AZIMUTH - 1) + azimuth cell) + ring, y = channel *
+// (SLAB_COS_NODES - 1) + cos_i cell (the grid's counts in inc/constants.wgsl); texel 0 of a cell
+// ring k, texel 1 ring k + 1, each (v[ci][j], v[ci][j + 1], v[ci + 1][j], v[ci + 1][j + 1]),
+// S_d per squared length unit (docs/BSSRDF.md "The tabulated model").
 
 #include "inc/bssrdf.wgsl"
 #include "inc/constants.wgsl"
 
-@group(0) @binding(3) var sd_slabs: texture_2d<u32>;
+@group(0) @binding(3) var sd_slabs: texture_2d<f32>;
 
 // Where a lookup's coordinates fall on the grid (SlabPoint): the lower node and the upper's
-// weight in cos_i and in cos phi, and ln r.
+// weight in cos_i and in phi, and ln r.
 struct TabPoint {
     cos_k: u32,
     cos_f: f32,
@@ -28,24 +27,27 @@ fn tab_even_lower(v: f32, n: u32) -> u32 {
     return min(u32(clamp(v, 0.0, f32(n - 1u))), n - 2u);
 }
 
-fn tab_point(cos_i: f32, cos_phi: f32, r: f32) -> TabPoint {
+const TAB_PI: f32 = 3.14159265358979;
+
+fn tab_point(cos_i: f32, phi: f32, r: f32) -> TabPoint {
     let c = clamp(cos_i * f32(SLAB_COS_NODES - 1u), 0.0, f32(SLAB_COS_NODES - 1u));
     let k = tab_even_lower(c, SLAB_COS_NODES);
-    let v = clamp((1.0 - cos_phi) * (0.5 * f32(SLAB_AZIMUTH - 1u)), 0.0, f32(SLAB_AZIMUTH - 1u));
+    let v = clamp(phi / TAB_PI * f32(SLAB_AZIMUTH) - 0.5, 0.0, f32(SLAB_AZIMUTH - 1u));
     let j = tab_even_lower(v, SLAB_AZIMUTH);
     return TabPoint(k, c - f32(k), j, v - f32(j), log(max(r, 1e-30)));
 }
 
-// One word's two azimuth nodes, interpolated at weight f.
-fn tab_row(w: u32, f: f32) -> f32 {
-    let v = unpack2x16float(w);
-    return v.x * (1.0 - f) + v.y * f;
+// One ring of a cell, bilinear in cos_i and phi.
+fn tab_ring(v: vec4<f32>, p: TabPoint) -> f32 {
+    let row_a = v.x * (1.0 - p.phi_f) + v.y * p.phi_f;
+    let row_b = v.z * (1.0 - p.phi_f) + v.w * p.phi_f;
+    return row_a * (1.0 - p.cos_f) + row_b * p.cos_f;
 }
 
 // S_d of channel c at p (Slab::value), from the material's rectangle origin and the channel's
-// radial scale, offset and unit: the cell around r, bilinear in cos_i and cos phi at its two
-// rings, log-linear between them, linear where one of them is 0.
-fn tab_value(origin: vec2<u32>, c: u32, scale: f32, offset: f32, unit: f32, p: TabPoint) -> f32 {
+// radial scale and offset: the cell around r, bilinear in cos_i and phi at its two rings,
+// log-linear between them, linear where one of them is 0.
+fn tab_value(origin: vec2<u32>, c: u32, scale: f32, offset: f32, p: TabPoint) -> f32 {
     let u = p.ln_r * scale + offset;
     if (!(u < f32(SLAB_RADIAL))) {
         return 0.0;
@@ -53,15 +55,14 @@ fn tab_value(origin: vec2<u32>, c: u32, scale: f32, offset: f32, unit: f32, p: T
     let t = max(u - 0.5, 0.0);
     let k0 = min(u32(t), SLAB_RADIAL - 1u);
     let fk = t - f32(k0);
-    let x = origin.x + k0 * (SLAB_AZIMUTH - 1u) + p.phi_j;
+    let x = origin.x + 2u * (k0 * (SLAB_AZIMUTH - 1u) + p.phi_j);
     let y = origin.y + c * (SLAB_COS_NODES - 1u) + p.cos_k;
-    let cell = textureLoad(sd_slabs, vec2<u32>(x, y), 0);
-    let near = tab_row(cell.x, p.phi_f) * (1.0 - p.cos_f) + tab_row(cell.y, p.phi_f) * p.cos_f;
-    let far = tab_row(cell.z, p.phi_f) * (1.0 - p.cos_f) + tab_row(cell.w, p.phi_f) * p.cos_f;
+    let near = tab_ring(textureLoad(sd_slabs, vec2<u32>(x, y), 0), p);
+    let far = tab_ring(textureLoad(sd_slabs, vec2<u32>(x + 1u, y), 0), p);
     if (near > 0.0 && far > 0.0) {
-        return unit * near * pow(far / near, fk);
+        return near * pow(far / near, fk);
     }
-    return unit * (near * (1.0 - fk) + far * fk);
+    return near * (1.0 - fk) + far * fk;
 }
 
 // The largest thin_correction factor (MAX_THIN_CORRECTION): keeps S_d finite where xo comes
@@ -131,16 +132,16 @@ fn sd_tabulated(m: MaterialRaw, xi: vec3<f32>, ni: vec3<f32>, wi: vec3<f32>, xo:
     let forward = ni * cos_i - wi;
     let across = x - ni * x_ni;
     let lengths = length(forward) * length(across);
-    var cos_phi = 0.0;
+    var phi = 0.5 * TAB_PI;
     if (lengths > 1e-12 * (1.0 + r2)) {
-        cos_phi = clamp(dot(forward, across) / lengths, -1.0, 1.0);
+        phi = acos(clamp(dot(forward, across) / lengths, -1.0, 1.0));
     }
-    let p = tab_point(cos_i, cos_phi, r);
+    let p = tab_point(cos_i, phi, r);
     let first = vec2<u32>(u32(m.slab_scale.w), u32(m.slab_offset.w));
     let g = TabFluxGeometry(r2, x_ni, dot(x, no), dot(ni, no));
     return vec3<f32>(
-        tab_value(first, 0u, m.slab_scale.x, m.slab_offset.x, m.slab_unit.x, p) * tab_thin_correction(m.sigma_tr.x, m.z_r.x, m.z_v.x, m.alpha_p.x, g),
-        tab_value(first, 1u, m.slab_scale.y, m.slab_offset.y, m.slab_unit.y, p) * tab_thin_correction(m.sigma_tr.y, m.z_r.y, m.z_v.y, m.alpha_p.y, g),
-        tab_value(first, 2u, m.slab_scale.z, m.slab_offset.z, m.slab_unit.z, p) * tab_thin_correction(m.sigma_tr.z, m.z_r.z, m.z_v.z, m.alpha_p.z, g),
+        tab_value(first, 0u, m.slab_scale.x, m.slab_offset.x, p) * tab_thin_correction(m.sigma_tr.x, m.z_r.x, m.z_v.x, m.alpha_p.x, g),
+        tab_value(first, 1u, m.slab_scale.y, m.slab_offset.y, p) * tab_thin_correction(m.sigma_tr.y, m.z_r.y, m.z_v.y, m.alpha_p.y, g),
+        tab_value(first, 2u, m.slab_scale.z, m.slab_offset.z, p) * tab_thin_correction(m.sigma_tr.z, m.z_r.z, m.z_v.z, m.alpha_p.z, g),
     );
 }

@@ -41,7 +41,7 @@ pub use build::{BuildOptions, build, simulate_slice};
 pub use file::{FORMAT_VERSION, decode, encode};
 pub use slab::{
     CELLS_HIGH, CELLS_WIDE, GpuSlabs, MATERIAL_CELLS, SLAB_CAPACITY, SLABS_PER_ROW, Slab,
-    SlabPoint, TEXTURE_MAX, gpu_slabs, slot_origin, texture_size,
+    SlabPoint, TEXTURE_MAX, distinct_materials, gpu_slabs, slot_origin, texture_size,
 };
 
 use super::MaterialRaw;
@@ -421,16 +421,16 @@ pub fn sd_tabulated(
     let r = g.r2.sqrt();
     let cos_i = wi.dot(ni).clamp(0.0, 1.0);
     // Azimuth in the tangent plane at x_i from the direction the refracted light travels; where
-    // either direction vanishes (normal incidence, x_o on the normal's line), across (cos 0).
+    // either direction vanishes (normal incidence, x_o on the normal's line), across (pi / 2).
     let forward = ni * cos_i - wi;
     let across = x - ni * g.x_ni;
     let lengths = forward.length() * across.length();
-    let cos_phi = if lengths > 1e-12 * (1.0 + g.r2) {
-        (forward.dot(across) / lengths).clamp(-1.0, 1.0)
+    let phi = if lengths > 1e-12 * (1.0 + g.r2) {
+        (forward.dot(across) / lengths).clamp(-1.0, 1.0).acos()
     } else {
-        0.0
+        0.5 * std::f32::consts::PI
     };
-    let at = Slab::point(cos_i, cos_phi, r);
+    let at = Slab::point(cos_i, phi, r);
     let channel = |c: usize| slab.value(c, &at) * thin_correction(m, c, &g);
     Vec3::new(channel(0), channel(1), channel(2))
 }

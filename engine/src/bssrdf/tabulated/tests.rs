@@ -340,3 +340,104 @@ fn thin_correction_follows_the_multipole_across_a_slab() {
         }
     }
 }
+
+/// A material's slab reads the table's own values ([`Table::eval`] at the material's eta and
+/// albedo): at its nodes to rounding, and between them (random points from a tenth
+/// of a mean free path to 4 scattering ranges, angles of incidence and azimuths) within a
+/// relative RMS of 5 % (0.2 to 2.9 % for these media), the difference of the two interpolations (pointwise they differ by up
+/// to a third where a thousandth of the peak lies: the table's bins carry photon noise, and the
+/// blend of two albedo nodes' offset radial grids that Table::eval reads is not smooth at the
+/// slab's scale), for media on and between the table's albedo and eta nodes, in millimetres and
+/// in scene units of 100 mm.
+#[test]
+fn slabs_read_the_table() {
+    use crate::rng::Pcg32;
+    use lucent_formats::material::preset;
+    let table = shipped().expect("the shipped table");
+    let mut media = Vec::new();
+    for (name, eta) in [
+        ("potato", 1.3),
+        ("ketchup", 1.0),
+        ("skin1", 1.22),
+        ("marble", 1.5),
+    ] {
+        media.push(Medium {
+            eta,
+            ..preset(name).expect("a preset").medium
+        });
+    }
+    media.push(media[0].scaled(100.0));
+    let mut rng = Pcg32::new(5, 0);
+    for medium in &media {
+        let m = MaterialRaw::new(medium);
+        let slab = Slab::new(table, &m);
+        for c in 0..3 {
+            let sigma_t_p = 1.0 / m.z_r[c];
+            let want = |cos_i: f32, r: f32, phi: f32| {
+                sigma_t_p * sigma_t_p * table.eval(m.eta(), m.alpha_p[c], cos_i, r * sigma_t_p, phi)
+            };
+            let got = |cos_i: f32, r: f32, phi: f32| slab.value(c, &Slab::point(cos_i, phi, r));
+            let peak = want(1.0, 0.0, 0.0).max(want(0.0, 0.0, 0.0));
+            // At the nodes: the centre of radial bin k is where ln r * scale + offset = k + 0.5.
+            for k in [0, 7, 20, 33] {
+                let r = ((k as f32 + 0.5 - slab.radial_offset[c]) / slab.radial_scale[c]).exp();
+                for (cos_i, sector) in [(1.0, 0), (0.4, 3), (0.8, 5), (0.0, 7)] {
+                    let phi = (sector as f32 + 0.5) * std::f32::consts::PI
+                        / lucent_shaders::constants::SLAB_AZIMUTH as f32;
+                    let (g, w) = (got(cos_i, r, phi), want(cos_i, r, phi));
+                    assert!(
+                        (g - w).abs() <= 1e-3 * w + 1e-7 * peak,
+                        "{medium:?} channel {c}, bin {k}, cos_i {cos_i}, phi {phi}: \
+                         slab {g}, table {w}"
+                    );
+                }
+            }
+            // Between the nodes, from a tenth of a mean free path (closer in, a bin holds fewer
+            // photons still): the squared differences summed over points drawn uniformly in the
+            // disk, so weighted as the area integral that the renderers take.
+            let (near, range) = (0.1 / sigma_t_p, 4.0 / m.sigma_tr[c].max(0.1 * sigma_t_p));
+            let (mut diff, mut norm) = (0.0f64, 0.0f64);
+            for _ in 0..4000 {
+                let r = (near * near + (range * range - near * near).max(0.0) * rng.f32()).sqrt();
+                let cos_i = rng.f32();
+                let phi = std::f32::consts::PI * rng.f32();
+                let (g, w) = (got(cos_i, r, phi) as f64, want(cos_i, r, phi) as f64);
+                diff += (g - w) * (g - w);
+                norm += w * w;
+            }
+            let rms = (diff / norm).sqrt();
+            eprintln!("{medium:?} channel {c}: relative RMS difference {rms:.4}");
+            assert!(rms < 0.05, "{medium:?} channel {c}: {rms}");
+        }
+    }
+}
+
+/// The GPU's slabs: one per distinct translucent material (two objects of one material share it,
+/// an opaque object's zeroed material has none), placed side by side in rows, each material's
+/// fields naming its own rectangle and radial grid.
+#[test]
+fn gpu_slabs_are_shared_and_placed() {
+    use lucent_formats::material::preset;
+    let table = shipped().expect("the shipped table");
+    let raw = |name: &str| MaterialRaw::new(&preset(name).expect("a preset").medium);
+    let opaque: MaterialRaw = bytemuck::Zeroable::zeroed();
+    let mut materials = vec![raw("potato"), opaque, raw("ketchup"), raw("potato")];
+    assert_eq!(distinct_materials(&materials), 2);
+    let slabs = gpu_slabs(table, &mut materials);
+    assert_eq!(slabs.materials, 2);
+    assert_eq!(slabs.values.len(), 2 * 8 * MATERIAL_CELLS);
+    assert_eq!(materials[1], opaque);
+    assert_eq!(materials[0], materials[3]);
+    let ketchup = Slab::new(table, &raw("ketchup"));
+    assert_eq!(
+        (materials[2].slab_scale, materials[2].slab_offset),
+        ketchup.gpu_raw(slot_origin(1))
+    );
+    let cells: Vec<f32> = ketchup.cells.iter().flatten().copied().collect();
+    assert_eq!(&slabs.values[8 * MATERIAL_CELLS..], &cells[..]);
+    assert_eq!(slot_origin(1), [CELLS_WIDE as u32, 0]);
+    assert_eq!(slot_origin(SLABS_PER_ROW), [0, CELLS_HIGH as u32]);
+    assert_eq!(texture_size(2), [2 * CELLS_WIDE as u32, CELLS_HIGH as u32]);
+    let [w, h] = texture_size(usize::MAX);
+    assert!(w as usize <= TEXTURE_MAX && h as usize <= TEXTURE_MAX);
+}
