@@ -12,6 +12,7 @@ use indicatif::ProgressStyle;
 use lucent_engine::gpu::context::GpuContext;
 use lucent_engine::world::Scene;
 use lucent_formats::atomic::{self, Kind};
+use lucent_formats::scene::BssrdfModel;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -59,6 +60,23 @@ pub struct Args {
     /// three content scenes).
     #[arg(long)]
     pub skip_noise: bool,
+    /// BSSRDF model of the frame-time tables, the memory and the speed-up: `directional`,
+    /// `standard` or `tabulated` (default: the scenes' own, the directional dipole); the noise
+    /// table keeps its scenes' models.
+    #[arg(long, value_parser = super::parse_model)]
+    pub model: Option<BssrdfModel>,
+}
+
+/// Sets `model` on `scene` where one was chosen, after checking that it can render every
+/// material.
+fn choose_model(scene: &mut Scene, model: Option<BssrdfModel>) -> anyhow::Result<()> {
+    if let Some(model) = model {
+        scene
+            .check_model(model)
+            .map_err(|e| anyhow::anyhow!("--model {}: {e}", model.name()))?;
+        scene.settings.model = model;
+    }
+    Ok(())
 }
 
 /// What one preset runs.
@@ -277,10 +295,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         let key = (model.mesh, sweep.material());
         if loaded.as_ref().is_none_or(|(k, _)| *k != key) {
             bar.set_message(format!("loading {}", model.mesh));
-            loaded = Some((
-                key,
-                measure::load_scene(&args.content, &model, sweep.material())?,
-            ));
+            let mut scene = measure::load_scene(&args.content, &model, sweep.material())?;
+            choose_model(&mut scene, args.model)?;
+            loaded = Some((key, scene));
         }
         let scene = &mut loaded.as_mut().expect("the scene was just loaded").1;
         bar.set_message(format!(
@@ -316,6 +333,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         size: g.size,
     };
     let mut scene = measure::load_scene(&args.content, &MODELS[0], "ketchup")?;
+    choose_model(&mut scene, args.model)?;
     measure::apply(&mut scene, &mem_setup);
     let memory = measure::memory_of(&ctx, &scene)?;
     bar.inc(1);
@@ -326,6 +344,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         let path = args.content.join("scenes").join("bunny_potato.ron");
         let mut scene =
             Scene::load(&path).with_context(|| format!("loading {}", path.display()))?;
+        choose_model(&mut scene, args.model)?;
         measure::apply(&mut scene, &g.speedup_setup);
         let sp = speedup::run(&ctx, &scene, &g.speedup, &|stage| {
             bar.set_message(format!("speed-up: {stage}"))
@@ -342,7 +361,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     bar.finish_and_clear();
 
     let results = Results {
-        preset: preset.into(),
+        preset: match args.model {
+            Some(model) => format!("{preset} --model {}", model.name()),
+            None => preset.into(),
+        },
         adapter: ctx.adapter_name(),
         timestamps: ctx.has_timestamps(),
         release: !cfg!(debug_assertions),

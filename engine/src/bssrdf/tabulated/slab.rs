@@ -179,7 +179,7 @@ impl Slab {
     pub fn value(&self, c: usize, p: &SlabPoint) -> f32 {
         let u = p.ln_r * self.radial_scale[c] + self.radial_offset[c];
         // NaN and the outer edge read 0.
-        if !(u < NR as f32) {
+        if u.is_nan() || u >= NR as f32 {
             return 0.0;
         }
         let t = (u - 0.5).max(0.0);
