@@ -6,7 +6,7 @@
 // previous frames' (progressive refinement); T(eta, w_o) is applied when the maps are viewed.
 //
 // Sampling: M precomputed points u in [0, 1)^2 (lucent_engine::sampling), N consecutive ones from
-// a hashed start with a hashed toroidal shift per texel, light and frame, warped onto the disk by
+// a hashed aligned start with a hashed digital shift per texel, light and frame, warped onto the disk by
 // inc/disk.wgsl: the radius from the inverse CDF of a mixture of exponential pdfs (the three
 // channels' ranges and the near field), truncated where the object's bounding sphere ends, the
 // angle from the arc that lies inside it, and the weight the inverse of the area density
@@ -170,12 +170,13 @@ fn light_contribution(li: u32, obj_id: u32, m: MaterialRaw, bounds: vec4<f32>, x
     let n = light.samples;
     let count = frame.pattern_points;
     let h0 = pcg(key ^ pcg(li + 0x68e31da4u));
-    let start = pcg(h0);
-    let shift = vec2<f32>(to_unit(pcg(start)), to_unit(pcg(start ^ 0x5bd1e995u)));
+    let h = pcg(h0);
+    let start = disk_window_start(h, count, n);
+    let mask = vec2<u32>(pcg(h), pcg(h ^ 0x5bd1e995u)) >> vec2<u32>(8u);
     let eta = m.fresnel.x;
     var sum = vec3<f32>(0.0);
     for (var j = 0u; j < n; j += 1u) {
-        let ds = disk_warp(disk, fract(pattern[(start + j) % count] + shift));
+        let ds = disk_warp(disk, disk_point(pattern[(start + j) % count], mask));
         let p = xo + ds.r * (cos(ds.phi) * uv[0] + sin(ds.phi) * uv[1]);
         let hit = light_map_hit(light, p);
         // Samples on empty texels or on another object see no light entering this one.

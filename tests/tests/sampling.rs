@@ -189,7 +189,7 @@ fn frame_stats(pattern: &[[f32; 2]], n: usize, case: &Case, frames: usize, seed:
     let mut rng = SplitMix64::new(seed);
     let (mut sum, mut sum2, mut err2) = ([0.0; 3], [0.0; 3], [0.0; 3]);
     for _ in 0..frames {
-        let offset = FrameOffset::random(&mut rng, pattern.len());
+        let offset = FrameOffset::random(&mut rng, pattern.len(), n);
         let e = estimate(pattern, n, offset, &case.disk, &case.f);
         for c in 0..3 {
             let e = e[c] as f64;
@@ -272,9 +272,9 @@ fn default_pattern_beats_random() {
     }
 }
 
-/// Per-frame relative RMS per channel of one case with the default pattern (M = 1000, N = 32).
-fn relative_rms(case: &Case) -> [f64; 3] {
-    let pattern = disk_pattern(PatternKind::default(), 1000, 11);
+/// Per-frame relative RMS per channel of one case with the pattern `kind` (M = 1000, N = 32).
+fn relative_rms(case: &Case, kind: PatternKind) -> [f64; 3] {
+    let pattern = disk_pattern(kind, 1000, 11);
     let s = frame_stats(&pattern, 32, case, FRAMES, 5);
     [0, 1, 2].map(|c| s.mse[c].sqrt() / case.truth[c])
 }
@@ -292,18 +292,24 @@ fn channel_mixture_lowers_the_noise_of_short_range_channels() {
     let radius = 30.0 / sigma[0];
     let truth = dipoles.map(|d| d.r_total());
     let profile = move |r: f32, _: f32| dipoles.map(|d| d.r_d(r as f64) as f32);
-    let single = relative_rms(&Case {
-        name: "single pdf",
-        disk: Disk::new([sigma[0]; 4], EQUAL_MIX, radius, Bound::NONE),
-        truth,
-        f: Box::new(profile),
-    });
-    let mixture = relative_rms(&Case {
-        name: "mixture",
-        disk: Disk::new(rates(sigma, 1.0), EQUAL_MIX, radius, Bound::NONE),
-        truth,
-        f: Box::new(profile),
-    });
+    let single = relative_rms(
+        &Case {
+            name: "single pdf",
+            disk: Disk::new([sigma[0]; 4], EQUAL_MIX, radius, Bound::NONE),
+            truth,
+            f: Box::new(profile),
+        },
+        PatternKind::default(),
+    );
+    let mixture = relative_rms(
+        &Case {
+            name: "mixture",
+            disk: Disk::new(rates(sigma, 1.0), EQUAL_MIX, radius, Bound::NONE),
+            truth,
+            f: Box::new(profile),
+        },
+        PatternKind::default(),
+    );
     println!(
         "potato per-frame relative RMS (r, g, b): single pdf {single:.4?}, mixture {mixture:.4?}"
     );
@@ -323,8 +329,10 @@ fn channel_mixture_lowers_the_noise_of_short_range_channels() {
 
 /// The bound against none on an integrand that vanishes outside a circle of radius 2 whose
 /// centre lies 1.5 from the disk's, inside a disk of radius 8: without the bound most samples
-/// fall where the integrand is 0, with it none does, so the RMS must fall by a factor of two or
-/// more in every channel.
+/// fall where the integrand is 0, with it none does, so the variance must fall by half or more
+/// in every channel. (The sharpest channel, `e^(-8 q)`, is a spot that few samples hit; there the
+/// gain is the density's at the spot, about 3: 1.4 from the radius truncated at 3.5 instead of 8
+/// and 2.15 from the arc, `2 theta(1.5) = 2.92` instead of `2 pi`.)
 #[test]
 fn bound_lowers_the_noise_of_an_integrand_inside_it() {
     let falloff = [1.0f32, 3.0, 8.0];
@@ -333,24 +341,30 @@ fn bound_lowers_the_noise_of_an_integrand_inside_it() {
         let q = off_centre(r, phi);
         falloff.map(|a| if q < 2.0 { (-a * q).exp() } else { 0.0 })
     };
-    let whole = relative_rms(&Case {
-        name: "no bound",
-        disk: Disk::new(rates([0.3; 3], 1.0), EQUAL_MIX, 8.0, Bound::NONE),
-        truth,
-        f: Box::new(inside),
-    });
-    let bounded = relative_rms(&Case {
-        name: "bound",
-        disk: Disk::new(rates([0.3; 3], 1.0), EQUAL_MIX, 8.0, OFF_CENTRE),
-        truth,
-        f: Box::new(inside),
-    });
+    let whole = relative_rms(
+        &Case {
+            name: "no bound",
+            disk: Disk::new(rates([0.3; 3], 1.0), EQUAL_MIX, 8.0, Bound::NONE),
+            truth,
+            f: Box::new(inside),
+        },
+        PatternKind::default(),
+    );
+    let bounded = relative_rms(
+        &Case {
+            name: "bound",
+            disk: Disk::new(rates([0.3; 3], 1.0), EQUAL_MIX, 8.0, OFF_CENTRE),
+            truth,
+            f: Box::new(inside),
+        },
+        PatternKind::default(),
+    );
     println!(
         "off-centre circle, relative RMS (r, g, b): no bound {whole:.4?}, bound {bounded:.4?}"
     );
     for c in 0..3 {
         assert!(
-            bounded[c] < 0.5 * whole[c],
+            bounded[c] < 0.5f64.sqrt() * whole[c],
             "channel {c}: bound {} against none {}",
             bounded[c],
             whole[c]

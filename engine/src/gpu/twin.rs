@@ -265,14 +265,16 @@ pub struct DiskCaseRaw {
     pub mix: [f32; 4],
     /// (u1, u2, disk radius R, 0)
     pub u_radius: [f32; 4],
-    /// (the bounding circle's offset b, its radius B, 0, 0)
+    /// (the bounding circle's offset b, its radius B, pattern size M, window size N)
     pub bound: [f32; 4],
-    /// (the material whose rates and weights to give, 1 where `x_o` is lit, 0, 0)
+    /// (the material whose rates and weights to give, 1 where `x_o` is lit, the digital shift's
+    /// two masks, the first also the window start's hash)
     pub material: [u32; 4],
 }
 
-/// Per case: `[r, phi, weight, 0]` of the WGSL disk sampler (`inc/disk.wgsl`), the twin of
-/// `crate::sampling::Disk::warp`, then `disk_rates` and `disk_mix` of the case's material
+/// Per case: `[r, phi, weight, start]` of the WGSL disk sampler (`inc/disk.wgsl`) at the
+/// digitally shifted point and its window start, the twins of `crate::sampling::Disk::warp`,
+/// `digital_shift` and `window_start`, then `disk_rates` and `disk_mix` of the case's material
 /// (twins of `crate::sampling::disk_rates` and `disk_mix`).
 pub fn eval_disk(
     ctx: &GpuContext,

@@ -14,7 +14,7 @@ use crate::bssrdf::tabulated::sd_tabulated;
 use crate::bssrdf::{MaterialRaw, sampling_sigma, sd_directional, sd_standard};
 use crate::extract::LightData;
 use crate::rng::{Pcg32, SplitMix64};
-use crate::sampling::{Bound, Disk, EQUAL_MIX, disk_mix, disk_rates};
+use crate::sampling::{Bound, Disk, EQUAL_MIX, digital_shift, disk_mix, disk_rates, window_start};
 use crate::shading;
 use crate::world::{DirectionalLight, PointLight};
 use glam::Vec3;
@@ -403,7 +403,8 @@ fn wgsl_shading_matches_the_cpu_twin() {
 /// The WGSL sampler (`inc/disk.wgsl`) equals its CPU twin on random cases: grey and coloured
 /// rates (ratios up to 40) with a near field up to 50 times shorter, equal and random weights,
 /// no bound or bounding circles that truncate the radius and cut the arcs, points over the
-/// whole square; and the rates and weights of every preset, lit and not.
+/// whole square with random digital shifts, window starts for patterns of 1 to 2000 points and
+/// windows of 1 to 100; and the rates and weights of every preset, lit and not.
 #[test]
 fn wgsl_disk_sampler_matches_the_cpu_twin() {
     let materials: Vec<MaterialRaw> = lucent_formats::material::PRESETS
@@ -446,8 +447,18 @@ fn wgsl_disk_sampler_matches_the_cpu_twin() {
                 sigma,
                 mix,
                 u_radius: [u(), u(), radius, 0.0],
-                bound: [bound.offset, bound.radius, 0.0, 0.0],
-                material: [i % materials.len() as u32, u32::from(i % 3 == 0), 0, 0],
+                bound: [
+                    bound.offset,
+                    bound.radius,
+                    (1 + i % 2000) as f32,
+                    (1 + i % 100) as f32,
+                ],
+                material: [
+                    i % materials.len() as u32,
+                    u32::from(i % 3 == 0),
+                    (u() * 16_777_215.0) as u32,
+                    (u() * 16_777_215.0) as u32,
+                ],
             }
         })
         .collect();
@@ -470,15 +481,39 @@ fn wgsl_disk_sampler_matches_the_cpu_twin() {
             offset: case.bound[0],
             radius: case.bound[1],
         };
-        let want = Disk::new(case.sigma, case.mix, radius, bound).warp([u1, u2]);
+        let mask = [case.material[2], case.material[3]];
+        let disk = Disk::new(case.sigma, case.mix, radius, bound);
+        let u = digital_shift([u1, u2], mask);
+        let want = disk.warp(u);
+        let start = window_start(mask[0], case.bound[2] as usize, case.bound[3] as usize);
+        assert_eq!(
+            got[3], start as f32,
+            "case {case:?}: WGSL window start {}, CPU {start}",
+            got[3]
+        );
         // Relative to the value, or for values near 0 (u1 near 0, where 1 - u1 c rounds) to
         // the scale of the quantity: the radius, and the weight at one range 1 / sigma_min.
-        let close = |a: f32, b: f32, scale: f32| (a - b).abs() <= 2e-4 * b.abs() + 1e-5 * scale;
+        // The arc's half-width theta comes from acos, whose WGSL accuracy is absolute (it is
+        // inherited from atan2's) and on lavapipe reaches about 2e-5 rad; where the arc is cut
+        // short (r near the bounding circle's far side) that is a large part of theta, so the
+        // angle may also differ by 3e-5 |2 u2 - 1| and the weight, proportional to theta, by
+        // 3e-5 / theta of itself.
+        const ACOS_ERROR: f32 = 3e-5;
+        let side = (2.0 * u[1] - 1.0).abs();
+        let theta = want.phi.abs() / side.max(1e-6);
+        let close = |a: f32, b: f32, scale: f32, arc: f32| {
+            (a - b).abs() <= 2e-4 * b.abs() + 1e-5 * scale + arc
+        };
         let weight_scale = std::f32::consts::TAU / (case.sigma[0] * case.sigma[0]);
+        let weight_arc = if theta > 0.0 {
+            want.weight * ACOS_ERROR / theta
+        } else {
+            0.0
+        };
         assert!(
-            close(got[0], want.r, radius)
-                && close(got[1], want.phi, 1.0)
-                && close(got[2], want.weight, weight_scale),
+            close(got[0], want.r, radius, 0.0)
+                && close(got[1], want.phi, 1.0, ACOS_ERROR * side)
+                && close(got[2], want.weight, weight_scale, weight_arc),
             "case {case:?}: WGSL (r, phi, weight) = {:?}, CPU {want:?}",
             &got[..3]
         );

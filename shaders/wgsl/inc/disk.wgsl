@@ -19,6 +19,13 @@
 // F'(r) / (2 theta(r) r), positive wherever the integrand can be (the estimator stays
 // unbiased). The radius is a monotone function of u1 alone and the angle one of u2 at a given
 // radius, so the pattern's stratification carries over whole.
+//
+// The points: a window of N consecutive points of the pattern (lucent_engine::sampling), starting
+// at a hashed multiple of the power of two at or above N, so that with the default pattern, the
+// Sobol' (0, 2)-sequence, every window is a (0, m, 2)-net (one point in every elementary box of
+// area 2^-m); and a digital shift, the XOR of each coordinate's 24 fixed-point bits with a
+// hashed mask, which keeps that net property and makes every point uniform on the 2^-24 grid,
+// so the estimator is unbiased for any pattern.
 
 #include "inc/frame.wgsl"
 
@@ -26,6 +33,19 @@
 // monotonically; from the smallest of the components' own inverses the residual is at f32
 // rounding after them for rate ratios up to 300 (lucent_engine::sampling tests).
 const DISK_NEWTON_STEPS: u32 = 7u;
+
+// The first point of the window of n points out of count for the hash h (twin of
+// lucent_engine::sampling::window_start).
+fn disk_window_start(h: u32, count: u32, n: u32) -> u32 {
+    let block = 1u << firstLeadingBit(max(n, 1u) * 2u - 1u);
+    return (h % max(count / block, 1u)) * block;
+}
+
+// The pattern point p with its 24 fixed-point bits XORed with mask (lucent_engine::sampling's
+// digital shift).
+fn disk_point(p: vec2<f32>, mask: vec2<u32>) -> vec2<f32> {
+    return vec2<f32>(vec2<u32>(p * 16777216.0) ^ mask) * (1.0 / 16777216.0);
+}
 
 struct Disk {
     // The components' rates, their weights w_k, their truncation constants

@@ -200,7 +200,3 @@ fn pcg(v: u32) -> u32 {
     let w = ((s >> ((s >> 28u) + 4u)) ^ s) * 277803737u;
     return (w >> 22u) ^ w;
 }
-
-fn to_unit(h: u32) -> f32 {
-    return f32(h >> 8u) * (1.0 / 16777216.0);
-}

@@ -10,12 +10,16 @@
 //! [`disk_pattern`] returns M points `(u1, u2)` in `[0, 1)^2`, the *unwarped* sample space. For
 //! texel `t` in frame `f` the shader:
 //!
-//! 1. takes N consecutive points `pattern[(start + j) % M]`, `j = 0..N`, with `start` any integer
-//!    (for example hashed from `t` and `f`);
-//! 2. shifts them toroidally by a random `(d1, d2)` in `[0, 1)^2` hashed from `t` and `f`:
-//!    `u = fract(p + d)` (a Cranley-Patterson rotation; `d2` is the classic rotation of the disk,
-//!    `d1` makes the radii random too, which is what makes the estimator unbiased for any pattern:
-//!    every shifted point is uniform in `[0, 1)^2`);
+//! 1. takes N consecutive points `pattern[(start + j) % M]`, `j = 0..N`, with `start` a
+//!    multiple of the power of two `P >= N` hashed from `t` and `f` ([`window_start`]): with the
+//!    default pattern, the Sobol' (0, 2)-sequence, every such window of `P = N` points is a
+//!    `(0, m, 2)`-net, one point in each elementary box `2^-a x 2^-(m - a)` (Niederreiter 1992,
+//!    ch. 4), so the radii and the angles are stratified at once and jointly;
+//! 2. shifts them digitally by a random mask `(d1, d2)` of 24 bits hashed from `t` and `f`:
+//!    every coordinate's 24 fixed-point bits are XORed with its mask ([`digital_shift`]). A
+//!    digital shift keeps the net property (it permutes the elementary boxes), and every shifted
+//!    point is uniform on the `2^-24` grid of `[0, 1)^2`, which is what makes the estimator
+//!    unbiased for any pattern;
 //! 3. warps each point with [`Disk::warp`]: the angle from `u2`, the radius from the
 //!    inverse at `u1` of the CDF of a mixture of exponential pdfs (the three channels' ranges,
 //!    weighted by their share of the luminance, and the near field), truncated where the
@@ -30,9 +34,13 @@
 //!
 //! - [`PatternKind::Random`]: independent uniform points.
 //! - [`PatternKind::Halton`]: the 2-D Halton sequence (bases 2 and 3); consecutive runs of it are
-//!   well spread, which is what step 1 uses.
+//!   well spread.
+//! - [`PatternKind::Sobol`]: the first two dimensions of the Sobol' sequence, a (0, 2)-sequence
+//!   in base 2 ([`crate::rng::sobol_points`]); its aligned windows are nets, and the digital
+//!   shift of step 2 keeps them so.
 //! - [`PatternKind::BlueNoise`]: points relaxed with Lloyd's algorithm on the torus `[0, 1)^2`
-//!   (so the toroidal shift keeps their spacing), with exact Voronoi cells from spade's Delaunay
+//!   (a toroidal shift would keep their spacing; the digital shift of step 2 does not), with
+//!   exact Voronoi cells from spade's Delaunay
 //!   triangulation. Uniform spacing in the unwarped square is spacing under the exponential
 //!   density on the disk, because the warp carries the uniform measure to that density. Each
 //!   coordinate is then snapped to the centre of its rank's stratum (even 1-D projections), and
@@ -46,17 +54,18 @@
 //! sampling -- --nocapture`), for the standard dipole `R_d` (potato, three channels, the
 //! channel mixture) / `e^(-2 sigma r)` / `e^(-sigma r) (1 + 0.9 cos phi)`, relative errors
 //! summed over the channels. The estimator is unbiased, so this is its variance. Plain random
-//! points at M = 1000, N = 32 give 11.6 / 8.0 / 21.8 % RMS error per frame and channel:
+//! points at M = 1000, N = 32 give 11.5 / 7.7 / 23.4 % RMS error per frame and channel:
 //!
-//! | M, N | Halton | blue noise |
-//! |---|---|---|
-//! | 1000, 32 (thesis defaults) | 0.001 / 0.002 / 0.18 | 0.020 / 0.022 / 0.24 |
-//! | 1000, 8 | 0.030 / 0.035 / 0.43 | 0.057 / 0.061 / 0.45 |
-//! | 32, 32 (whole pattern per frame) | 0.002 / 0.002 / 0.29 | < 0.001 / < 0.001 / 0.18 |
+//! | M, N | Halton | Sobol' | blue noise |
+//! |---|---|---|---|
+//! | 1000, 32 (thesis defaults) | 0.001 / 0.001 / 0.13 | < 0.001 / < 0.001 / 0.032 | 0.11 / 0.13 / 0.17 |
+//! | 1000, 8 | 0.037 / 0.038 / 0.38 | 0.002 / 0.005 / 0.18 | 0.15 / 0.15 / 0.41 |
+//! | 32, 32 (whole pattern per frame) | 0.001 / 0.002 / 0.26 | < 0.001 / < 0.001 / 0.064 | < 0.001 / < 0.001 / 0.23 |
 //!
-//! Windows of N out of a larger M are what the settings ask for (`disk_points` M = 1000,
-//! `samples` N = 32), and there Halton wins, so it is the default. A pass that uses the whole
-//! pattern every frame (M = N) does better with [`PatternKind::BlueNoise`].
+//! The Sobol' windows are nets, so they stratify the radius and the angle jointly, which the
+//! angular integrand shows most (4 to 6 times below Halton); it is the default. On the
+//! renderer's scenes it gives 7-20 % less one-frame noise than Halton windows under a toroidal
+//! shift (docs/PERFORMANCE.md, "Noise at equal N").
 
 use crate::rng::{SplitMix64, radical_inverse};
 use spade::{DelaunayTriangulation, HasPosition, Point2, Triangulation};
@@ -69,6 +78,8 @@ pub enum PatternKind {
     Random,
     /// The Halton sequence in bases 2 and 3 (the seed does not change it).
     Halton,
+    /// The Sobol' (0, 2)-sequence with a digital shift from the seed.
+    Sobol,
     /// Lloyd-relaxed points on the torus, ordered for windows (see the module header).
     BlueNoise,
 }
@@ -77,14 +88,15 @@ impl Default for PatternKind {
     /// The pattern with the lowest measured per-frame variance for windows of N out of M points
     /// (module header).
     fn default() -> Self {
-        PatternKind::Halton
+        PatternKind::Sobol
     }
 }
 
 impl PatternKind {
-    pub const ALL: [PatternKind; 3] = [
+    pub const ALL: [PatternKind; 4] = [
         PatternKind::Random,
         PatternKind::Halton,
+        PatternKind::Sobol,
         PatternKind::BlueNoise,
     ];
 
@@ -92,6 +104,7 @@ impl PatternKind {
         match self {
             PatternKind::Random => "random",
             PatternKind::Halton => "halton",
+            PatternKind::Sobol => "sobol",
             PatternKind::BlueNoise => "blue-noise",
         }
     }
@@ -111,6 +124,7 @@ pub fn disk_pattern(kind: PatternKind, m: usize, seed: u64) -> Vec<[f32; 2]> {
         PatternKind::Halton => (1..=m as u64)
             .map(|i| [radical_inverse(i, 2), radical_inverse(i, 3)])
             .collect(),
+        PatternKind::Sobol => crate::rng::sobol_points(m, seed),
         PatternKind::BlueNoise => {
             let mut rng = SplitMix64::new(seed);
             let mut p: Vec<[f64; 2]> = (0..m).map(|_| [rng.next_f64(), rng.next_f64()]).collect();
@@ -122,14 +136,34 @@ pub fn disk_pattern(kind: PatternKind, m: usize, seed: u64) -> Vec<[f32; 2]> {
     };
     points
         .into_iter()
-        .map(|[a, b]| [to_unit_f32(a), to_unit_f32(b)])
+        .map(|[a, b]| [to_grid(a), to_grid(b)])
         .collect()
 }
 
-/// Rounds to f32 while staying in `[0, 1)` (a value just below 1 would round to 1.0).
-fn to_unit_f32(x: f64) -> f32 {
-    let v = x.rem_euclid(1.0) as f32;
-    if v >= 1.0 { 0.0 } else { v }
+/// The fixed-point resolution of the points: 24 bits, which an f32 in `[0, 1)` holds exactly.
+const GRID: f64 = 16_777_216.0;
+
+/// `x` modulo 1 truncated to the `2^-24` grid: exact in f32 and in `[0, 1)`, and the leading bits
+/// of a net's coordinates (which decide its elementary boxes) unchanged.
+fn to_grid(x: f64) -> f32 {
+    ((x.rem_euclid(1.0) * GRID).floor().min(GRID - 1.0) / GRID) as f32
+}
+
+/// The first point of the window of `n` points out of `m` (step 1 of the module header; twin of
+/// `disk_window_start` in `shaders/wgsl/inc/disk.wgsl`) for the hash `h`: a multiple of the
+/// power of two at or above `n`, 0 where the pattern holds fewer.
+pub fn window_start(h: u32, m: usize, n: usize) -> usize {
+    let block = n.max(1).next_power_of_two();
+    (h as usize % (m / block).max(1)) * block
+}
+
+/// The point `p` with the 24 fixed-point bits of each coordinate XORed with `mask` (step 2 of the
+/// module header; twin of `disk_point` in `shaders/wgsl/inc/disk.wgsl`).
+pub fn digital_shift(p: [f32; 2], mask: [u32; 2]) -> [f32; 2] {
+    std::array::from_fn(|k| {
+        let bits = (f64::from(p[k]) * GRID) as u32;
+        ((bits ^ mask[k]) as f64 / GRID) as f32
+    })
 }
 
 /// A site of the periodic triangulation (an original point or one of its translated copies).
@@ -464,16 +498,17 @@ pub fn disk_mix(m: &crate::bssrdf::MaterialRaw, lit: bool) -> [f32; DISK_COMPONE
 pub struct FrameOffset {
     /// Index of the first of the N consecutive points.
     pub start: usize,
-    /// Toroidal shift added to every point.
-    pub shift: [f32; 2],
+    /// The digital shift's masks, 24 bits each.
+    pub mask: [u32; 2],
 }
 
 impl FrameOffset {
-    /// A uniformly random offset (the shader hashes texel and frame instead).
-    pub fn random(rng: &mut SplitMix64, m: usize) -> FrameOffset {
+    /// A uniformly random offset for windows of `n` out of `m` points (the shader hashes texel
+    /// and frame instead).
+    pub fn random(rng: &mut SplitMix64, m: usize, n: usize) -> FrameOffset {
         FrameOffset {
-            start: (rng.next_u64() % m.max(1) as u64) as usize,
-            shift: [rng.next_f64() as f32, rng.next_f64() as f32],
+            start: window_start(rng.next_u64() as u32, m, n),
+            mask: [(rng.next_u64() >> 40) as u32, (rng.next_u64() >> 40) as u32],
         }
     }
 }
@@ -494,12 +529,7 @@ pub fn estimate(
     }
     let mut sum = [0.0f32; 3];
     for j in 0..n {
-        let p = pattern[(offset.start + j) % m];
-        let u = [
-            to_unit_f32((p[0] + offset.shift[0]) as f64),
-            to_unit_f32((p[1] + offset.shift[1]) as f64),
-        ];
-        let s = disk.warp(u);
+        let s = disk.warp(digital_shift(pattern[(offset.start + j) % m], offset.mask));
         let v = f(s.r, s.phi);
         for (acc, x) in sum.iter_mut().zip(v) {
             *acc += s.weight * x;
@@ -515,172 +545,4 @@ pub fn exp_disk_integral(a: f64, radius: f64) -> f64 {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn patterns_are_in_the_unit_square_and_sized() {
-        for kind in PatternKind::ALL {
-            let p = disk_pattern(kind, 200, 7);
-            assert_eq!(p.len(), 200, "{kind:?}");
-            assert!(
-                p.iter().flatten().all(|&v| (0.0..1.0).contains(&v)),
-                "{kind:?}"
-            );
-        }
-        assert!(disk_pattern(PatternKind::BlueNoise, 0, 1).is_empty());
-        assert_eq!(disk_pattern(PatternKind::BlueNoise, 2, 1).len(), 2);
-    }
-
-    /// Lloyd relaxation must spread the points: the smallest toroidal distance between two
-    /// points of a relaxed set is far above that of random points (for 256 uniform random points
-    /// it is typically ~0.003; an ideal hexagonal packing gives ~0.067).
-    #[test]
-    fn blue_noise_spreads_points() {
-        let min_dist = |p: &[[f32; 2]]| {
-            let mut best = f32::MAX;
-            for i in 0..p.len() {
-                for j in i + 1..p.len() {
-                    let d = |a: f32, b: f32| {
-                        let t = (a - b).abs();
-                        t.min(1.0 - t)
-                    };
-                    let dx = d(p[i][0], p[j][0]);
-                    let dy = d(p[i][1], p[j][1]);
-                    best = best.min((dx * dx + dy * dy).sqrt());
-                }
-            }
-            best
-        };
-        let blue = min_dist(&disk_pattern(PatternKind::BlueNoise, 256, 3));
-        let random = min_dist(&disk_pattern(PatternKind::Random, 256, 3));
-        assert!(blue > 0.04, "relaxed minimum distance {blue}");
-        assert!(blue > 5.0 * random, "relaxed {blue} vs random {random}");
-    }
-
-    /// The radial CDF `G(r)` of the sampler from its definition (the mixture of exponentials
-    /// with weights `mix`, truncated at `R'`), and the area density `G'(r) / (2 theta r)` by a
-    /// central difference, with the arc's half-width `theta` from the law of cosines;
-    /// independent of `warp`'s weight formula.
-    fn radial(
-        sigma: [f32; DISK_COMPONENTS],
-        mix: [f32; DISK_COMPONENTS],
-        truncated: f32,
-        bound: Bound,
-        r: f64,
-    ) -> (f64, f64) {
-        let truncated = f64::from(truncated);
-        let cdf = |r: f64| -> f64 {
-            (0..DISK_COMPONENTS)
-                .map(|k| {
-                    let s = f64::from(sigma[k]);
-                    f64::from(mix[k]) * (1.0 - (-s * r).exp()) / (1.0 - (-s * truncated).exp())
-                })
-                .sum()
-        };
-        let (b, big) = (f64::from(bound.offset), f64::from(bound.radius));
-        let theta = if r + b <= big {
-            std::f64::consts::PI
-        } else {
-            ((r * r + b * b - big * big) / (2.0 * r * b)).acos()
-        };
-        let h = 1e-6 * truncated;
-        let density = (cdf(r + h) - cdf(r - h)) / (2.0 * h) / (2.0 * theta * r);
-        (cdf(r), density)
-    }
-
-    #[test]
-    fn warp_inverts_the_radial_cdf_and_weights_by_its_density() {
-        let radius = 3.0;
-        // Grey, coloured, and rate ratios of 12 to 300 (ketchup's channels differ by about 12),
-        // with a near field 4 to 40 times shorter than the shortest channel; equal and uneven
-        // weights (down to the floor), with and without the near field; no bound, one that
-        // truncates the radius and one that also cuts the circles' arcs.
-        let rates = [
-            [2.0, 2.0, 2.0, 8.0],
-            [2.0, 5.0, 9.0, 40.0],
-            [2.0, 21.0, 24.0, 100.0],
-            [0.5, 5.0, 50.0, 200.0],
-            [0.5, 0.6, 150.0, 25.0],
-        ];
-        let mixes = [
-            EQUAL_MIX,
-            [0.8, 0.1, 0.1, 0.0],
-            [0.075, 0.075, 0.6, 0.25],
-            [0.2, 0.5, 0.05, 0.25],
-        ];
-        let bounds = [
-            Bound::NONE,
-            Bound {
-                offset: 0.0,
-                radius: 1.5,
-            },
-            Bound {
-                offset: 1.0,
-                radius: 1.2,
-            },
-        ];
-        for sigma in rates {
-            for mix in mixes {
-                for bound in bounds {
-                    let disk = Disk::new(sigma, mix, radius, bound);
-                    let truncated = radius.min(bound.offset + bound.radius);
-                    let s = disk.warp([0.999_999, 0.75]);
-                    assert!(
-                        s.r < truncated && s.r > 0.9 * truncated,
-                        "{sigma:?} {mix:?} {bound:?}: r {}",
-                        s.r
-                    );
-                    for i in 1..200 {
-                        let u1 = i as f32 / 200.0;
-                        let w = disk.warp([u1, 0.75]);
-                        let (cdf, pdf) = radial(sigma, mix, truncated, bound, w.r as f64);
-                        // The residual of the inverse CDF after the Newton steps: f32 rounding.
-                        assert!(
-                            (cdf - u1 as f64).abs() < 4e-6,
-                            "{sigma:?} {mix:?} {bound:?}, u1 {u1}: G(r) = {cdf}"
-                        );
-                        assert!(
-                            (w.weight as f64 * pdf - 1.0).abs() < 2e-4,
-                            "{sigma:?} {mix:?} {bound:?}, u1 {u1}: weight {} against 1 / pdf {}",
-                            w.weight,
-                            1.0 / pdf
-                        );
-                        // The sample lies inside the bounding circle, at the arc's three
-                        // quarters.
-                        let (x, y) = (w.r * w.phi.cos(), w.r * w.phi.sin());
-                        let inside = (x - bound.offset).hypot(y);
-                        assert!(
-                            inside <= bound.radius * (1.0 + 1e-5),
-                            "{bound:?}: r {}, phi {} is {inside} from the centre",
-                            w.r,
-                            w.phi
-                        );
-                    }
-                }
-            }
-        }
-    }
-
-    /// The weights: a bright channel takes the samples of a dark one (ketchup: red carries most
-    /// of the luminance), no channel falls below the floor, the near field takes its share only
-    /// where `x_o` is lit, and they sum to 1.
-    #[test]
-    fn weights_follow_the_luminance_share() {
-        let ketchup = crate::bssrdf::MaterialRaw::new(
-            &lucent_formats::material::preset("ketchup")
-                .expect("ketchup is a preset")
-                .medium,
-        );
-        for lit in [false, true] {
-            let w = disk_mix(&ketchup, lit);
-            let near = if lit { DISK_NEAR_FIELD } else { 0.0 };
-            assert!((w.iter().sum::<f32>() - 1.0).abs() < 1e-6, "{w:?}");
-            assert_eq!(w[3], near);
-            assert!(w[0] > 0.6 * (1.0 - near), "{w:?}");
-            for k in 1..3 {
-                assert!(w[k] >= DISK_MIX_FLOOR * (1.0 - near) * 0.999, "{w:?}");
-            }
-        }
-    }
-}
+mod tests;
