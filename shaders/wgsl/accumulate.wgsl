@@ -10,7 +10,7 @@
 // inc/disk.wgsl: the radius from the inverse CDF of a mixture of exponential pdfs (the three
 // channels' ranges and the near field), truncated where the object's bounding sphere ends, the
 // angle from the arc that lies inside it, and the weight the inverse of the area density
-// divided by N.
+// divided by N; where x_o is lit the disk is squashed along the surface's tilt.
 //
 // Point lights use the exact change of measure to the light's solid angle: with the plane
 // through x_o perpendicular to the light's axis at distance d_o, dOmega = d_o / |p - x_l|^3 dp, so
@@ -148,21 +148,33 @@ fn light_contribution(li: u32, obj_id: u32, m: MaterialRaw, bounds: vec4<f32>, x
         d_o = length(to_x);
         axis = to_x / max(d_o, 1e-20);
     }
-    let circle = bounding_circle(light, bounds, xo, axis, d_o);
-    var uv = basis(axis);
-    if (circle.offset > 0.0) {
-        uv = mat2x3<f32>(circle.towards, cross(axis, circle.towards));
-    }
     // Whether x_o is lit: the light ray through it reaches this object first, at x_o itself
     // (within two texels along the axis). Then S_d peaks at x_o, and the disk sampler gives its
     // near field a component.
     let centre = light_map_hit(light, xo);
     let lit = u32(centre.pos_id.w) == obj_id
         && dot(xo - centre.pos_id.xyz, axis) <= 2.0 * light.texel;
+    // Where x_o is lit, S_d's near field lies on its tangent plane, which the disk's plane sees
+    // squashed along the tilt (inc/disk.wgsl): the disk is sampled in unsquashed coordinates
+    // q, mapped to the plane by p = S q, with the bounding circle and the radius taken over.
+    var squash = DiskSquash(vec3<f32>(0.0), 1.0);
+    if (lit) {
+        squash = disk_squash_new(no, axis);
+    }
+    let plane_circle = bounding_circle(light, bounds, xo, axis, d_o);
+    let towards = disk_unsquash(squash, plane_circle.towards * plane_circle.offset);
+    var circle = BoundingCircle(vec3<f32>(0.0), 0.0, min(plane_circle.radius / squash.factor, 3.0e38));
+    if (length(towards) > 1e-6 * circle.radius) {
+        circle = BoundingCircle(normalize(towards), length(towards), circle.radius);
+    }
+    var uv = basis(axis);
+    if (circle.offset > 0.0) {
+        uv = mat2x3<f32>(circle.towards, cross(axis, circle.towards));
+    }
     let disk = disk_new(
         disk_rates(m),
         disk_mix(m, lit),
-        frame.disk_radius / sampling_sigma(m),
+        frame.disk_radius / sampling_sigma(m) / squash.factor,
         circle.offset,
         circle.radius,
     );
@@ -177,7 +189,7 @@ fn light_contribution(li: u32, obj_id: u32, m: MaterialRaw, bounds: vec4<f32>, x
     var sum = vec3<f32>(0.0);
     for (var j = 0u; j < n; j += 1u) {
         let ds = disk_warp(disk, disk_point(pattern[(start + j) % count], mask));
-        let p = xo + ds.r * (cos(ds.phi) * uv[0] + sin(ds.phi) * uv[1]);
+        let p = xo + disk_squash(squash, ds.r * (cos(ds.phi) * uv[0] + sin(ds.phi) * uv[1]));
         let hit = light_map_hit(light, p);
         // Samples on empty texels or on another object see no light entering this one.
         if (u32(hit.pos_id.w) != obj_id) {
@@ -203,7 +215,7 @@ fn light_contribution(li: u32, obj_id: u32, m: MaterialRaw, bounds: vec4<f32>, x
         } else {
             sd = sd_tabulated(m, xi, ni, wl, xo, no);
         }
-        sum += ds.weight * fresnel_t(max(dot(ni, wl), 0.0), eta) * sd * e;
+        sum += squash.factor * ds.weight * fresnel_t(max(dot(ni, wl), 0.0), eta) * sd * e;
     }
     return sum / f32(n);
 }

@@ -14,7 +14,8 @@
 
 use lucent_engine::rng::SplitMix64;
 use lucent_engine::sampling::{
-    Bound, Disk, EQUAL_MIX, FrameOffset, PatternKind, disk_pattern, estimate, exp_disk_integral,
+    Bound, DISK_SQUASH_MIN, Disk, EQUAL_MIX, FrameOffset, PatternKind, Squash, disk_pattern,
+    estimate, exp_disk_integral,
 };
 use std::f64::consts::PI;
 
@@ -161,7 +162,88 @@ fn cases() -> Vec<Case> {
             truth: grey(4.0 * PI),
             f: Box::new(|r, phi| [if off_centre(r, phi) < 2.0 { 1.0 } else { 0.0 }; 3]),
         },
+        // The squash of a lit x_o (sampling::Squash), steeper than the renderer's least factor:
+        // a footprint it follows, one it does not (at the least factor: a steeper squash of a
+        // footprint it does not follow leaves a heavy tail of weights), and one inside a
+        // bounding circle.
+        squashed(
+            "squash 0.5, e^(-a_k |S^-1 p|), a = (1, 3, 8), R = 30",
+            0.5,
+            rates(falloff, 20.0),
+            30.0,
+            None,
+            falloff.map(|a| 0.5 * exp_disk_integral(a as f64, 60.0)),
+            move |p, s| {
+                let q = s.invert(p);
+                falloff.map(|a| (-a * q[0].hypot(q[1])).exp())
+            },
+        ),
+        squashed(
+            "least squash, e^(-a_k |p|), a = (1, 3, 8), R = 30",
+            DISK_SQUASH_MIN,
+            rates(falloff, 20.0),
+            30.0,
+            None,
+            // The squashed disk holds the disk of radius 30 (S only shortens the tilt's
+            // direction), beyond which the integrand is below e^-30.
+            falloff.map(|a| exp_disk_integral(a as f64, 30.0)),
+            move |p, _| falloff.map(|a| (-a * p[0].hypot(p[1])).exp()),
+        ),
+        squashed(
+            "squash 0.5, e^(-a_k q) inside the circle q < 2, q from 1.5 away, a = (0.3, 0.6, 1)",
+            0.5,
+            rates(soft, 20.0),
+            8.0,
+            Some(([1.5, 0.0], 2.0)),
+            soft.map(|a| exp_disk_integral(a as f64, 2.0)),
+            move |p, _| {
+                let q = (p[0] - 1.5).hypot(p[1]);
+                soft.map(|a| if q < 2.0 { (-a * q).exp() } else { 0.0 })
+            },
+        ),
     ]
+}
+
+/// A case of the squashed sampler (METHOD.md section 5): the disk samples the unsquashed
+/// coordinates `q` of the plane (radius `radius / c`, inside the circle that holds the plane's
+/// bounding circle `(centre, radius)`, angle 0 towards that circle's centre), the plane point is
+/// `p = S q` and the weight `c` times the disk's, for the squash `c = factor` along the angle
+/// 0.7. `g(p, S)` is the integrand over the plane.
+fn squashed(
+    name: &'static str,
+    factor: f32,
+    sigma: [f32; 4],
+    radius: f32,
+    circle: Option<([f32; 2], f32)>,
+    truth: [f64; 3],
+    g: impl Fn([f32; 2], &Squash) -> [f32; 3] + 'static,
+) -> Case {
+    let squash = Squash {
+        tilt: [0.7f32.cos(), 0.7f32.sin()],
+        factor,
+    };
+    let (bound, angle) = match circle {
+        None => (Bound::NONE, 0.0),
+        Some((centre, r)) => {
+            let (c, b) = squash.bound(centre, r);
+            (
+                Bound {
+                    offset: c[0].hypot(c[1]),
+                    radius: b,
+                },
+                c[1].atan2(c[0]),
+            )
+        }
+    };
+    Case {
+        name,
+        disk: Disk::new(sigma, EQUAL_MIX, radius / squash.factor, bound),
+        truth,
+        f: Box::new(move |r, phi| {
+            let p = squash.apply([r * (phi + angle).cos(), r * (phi + angle).sin()]);
+            g(p, &squash).map(|v| v * squash.factor)
+        }),
+    }
 }
 
 /// The bounding circle of the off-centre cases: radius 2, its centre 1.5 from the disk's along

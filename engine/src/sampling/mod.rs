@@ -25,10 +25,13 @@
 //!    weighted by their share of the luminance, and the near field), truncated where the
 //!    object's bounding sphere ends (see [`Disk`]);
 //!    the weight is the inverse of the area density, and the estimate is
-//!    `sum weight * f(r, phi) / N`.
+//!    `sum weight * f(r, phi) / N`. Where `x_o` is lit the disk's point is then mapped onto the
+//!    light's plane by a [`Squash`] along the surface's tilt, which multiplies the weight by its
+//!    factor.
 //!
-//! [`estimate`] is the CPU twin of those three steps; the measurements and tests use it, and
-//! `tests/tests/sampling.rs` compares [`Disk::warp`] with the WGSL sampler.
+//! [`estimate`] is the CPU twin of those three steps (the squash is the integrand's to apply,
+//! as `tests/tests/sampling.rs` does); the measurements and tests use it, and
+//! `engine/src/gpu/twin_tests.rs` compares [`Disk::warp`] with the WGSL sampler.
 //!
 //! # Patterns
 //!
@@ -434,6 +437,61 @@ impl Disk {
             phi: arc * (2.0 * u[1] - 1.0),
             weight: 2.0 * arc * r / density,
         }
+    }
+}
+
+/// The squash of the disk's plane where `x_o` is lit (twin of `DiskSquash` in
+/// `shaders/wgsl/inc/disk.wgsl`, which explains it): the disk is sampled in unsquashed
+/// coordinates `q` and mapped to the plane by `p = S q = q + (c - 1) (q . t) t`, `c` =
+/// `factor`, `t` = `tilt` (a unit vector of the plane, here in 2-D coordinates of it), so the
+/// weight is `c` times the disk's.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Squash {
+    pub tilt: [f32; 2],
+    pub factor: f32,
+}
+
+/// The least squash factor (twin of `DISK_SQUASH_MIN`). Measured (PERFORMANCE.md, "Noise at
+/// equal N"): 0.85 and 0.7 lower the grapefruit's noise by a fifth; 0.25 raises every scene's
+/// several times.
+pub const DISK_SQUASH_MIN: f32 = 0.85;
+
+impl Squash {
+    /// No squash.
+    pub const NONE: Squash = Squash {
+        tilt: [1.0, 0.0],
+        factor: 1.0,
+    };
+
+    /// The squash for a surface whose normal makes the cosine `cos` with the light's axis, tilted
+    /// towards `tilt` (a unit vector).
+    pub fn new(tilt: [f32; 2], cos: f32) -> Squash {
+        Squash {
+            tilt,
+            factor: cos.abs().max(DISK_SQUASH_MIN),
+        }
+    }
+
+    /// `q + (factor - 1) (q . t) t`: `S q` for `factor = c`, `S^-1 q` for `1 / c`.
+    fn map(&self, q: [f32; 2], factor: f32) -> [f32; 2] {
+        let along = (factor - 1.0) * (q[0] * self.tilt[0] + q[1] * self.tilt[1]);
+        [q[0] + along * self.tilt[0], q[1] + along * self.tilt[1]]
+    }
+
+    /// The plane point of the unsquashed point `q`, `S q`.
+    pub fn apply(&self, q: [f32; 2]) -> [f32; 2] {
+        self.map(q, self.factor)
+    }
+
+    /// The unsquashed point of the plane point `p`, `S^-1 p`.
+    pub fn invert(&self, p: [f32; 2]) -> [f32; 2] {
+        self.map(p, 1.0 / self.factor)
+    }
+
+    /// The circle of the unsquashed coordinates that holds the plane's circle of centre `centre`
+    /// and radius `radius`: centre `S^-1 centre`, radius `radius / c`.
+    pub fn bound(&self, centre: [f32; 2], radius: f32) -> ([f32; 2], f32) {
+        (self.invert(centre), radius / self.factor)
     }
 }
 

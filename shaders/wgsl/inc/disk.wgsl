@@ -47,6 +47,43 @@ fn disk_point(p: vec2<f32>, mask: vec2<u32>) -> vec2<f32> {
     return vec2<f32>(vec2<u32>(p * 16777216.0) ^ mask) * (1.0 / 16777216.0);
 }
 
+// The squash. Where x_o is lit, S_d peaks at x_o and falls with the distance along the surface,
+// which near x_o is its tangent plane. The light ray through the plane point x_o + v meets that
+// tangent plane at the distance |v| / c from x_o where v points along the tilt t (the unit
+// direction of n_o's part across the light's axis a), c = |n_o . a|, and at |v| where v is
+// across it. So S_d's footprint on the plane is squashed by c along t, and the disk is sampled
+// in unsquashed coordinates q and mapped to the plane by p = S q = q + (c - 1) (q . t) t
+// (det S = c: the weight is c times the disk's). The bounding circle (centre b, radius B) lies
+// inside the circle of centre S^-1 b and radius B / c of the q coordinates, and the disk of
+// radius R inside that of radius R / c, so the support still covers the plane's disk. c is kept
+// at or above DISK_SQUASH_MIN: the tangent plane is x_o's surface only nearby, and where the
+// surface curves away a steep squash leaves the plane's far side to a pdf tail that S_d does not
+// follow (lucent_engine::sampling::Squash; docs/PERFORMANCE.md has the measurements).
+const DISK_SQUASH_MIN: f32 = 0.85;
+
+struct DiskSquash {
+    tilt: vec3<f32>,
+    factor: f32,
+}
+
+fn disk_squash_new(n_o: vec3<f32>, axis: vec3<f32>) -> DiskSquash {
+    let across = n_o - dot(n_o, axis) * axis;
+    if (length(across) <= 1e-4) {
+        return DiskSquash(vec3<f32>(0.0), 1.0);
+    }
+    return DiskSquash(normalize(across), max(abs(dot(n_o, axis)), DISK_SQUASH_MIN));
+}
+
+// p = S q.
+fn disk_squash(s: DiskSquash, q: vec3<f32>) -> vec3<f32> {
+    return q + (s.factor - 1.0) * dot(q, s.tilt) * s.tilt;
+}
+
+// q = S^-1 p.
+fn disk_unsquash(s: DiskSquash, p: vec3<f32>) -> vec3<f32> {
+    return p + (1.0 / s.factor - 1.0) * dot(p, s.tilt) * s.tilt;
+}
+
 struct Disk {
     // The components' rates, their weights w_k, their truncation constants
     // c_k = 1 - e^(-sigma_k R') and the weights over those, w_k / c_k.
