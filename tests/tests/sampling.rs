@@ -14,7 +14,8 @@
 
 use lucent_engine::rng::SplitMix64;
 use lucent_engine::sampling::{
-    Bound, Disk, EQUAL_MIX, FrameOffset, PatternKind, disk_pattern, estimate, exp_disk_integral,
+    Bound, DISK_SQUASH_MIN, Disk, EQUAL_MIX, FrameOffset, PatternKind, Squash, disk_pattern,
+    estimate, exp_disk_integral,
 };
 use std::f64::consts::PI;
 
@@ -161,7 +162,88 @@ fn cases() -> Vec<Case> {
             truth: grey(4.0 * PI),
             f: Box::new(|r, phi| [if off_centre(r, phi) < 2.0 { 1.0 } else { 0.0 }; 3]),
         },
+        // The squash of a lit x_o (sampling::Squash), steeper than the renderer's least factor:
+        // a footprint it follows, one it does not (at the least factor: a steeper squash of a
+        // footprint it does not follow leaves a heavy tail of weights), and one inside a
+        // bounding circle.
+        squashed(
+            "squash 0.5, e^(-a_k |S^-1 p|), a = (1, 3, 8), R = 30",
+            0.5,
+            rates(falloff, 20.0),
+            30.0,
+            None,
+            falloff.map(|a| 0.5 * exp_disk_integral(a as f64, 60.0)),
+            move |p, s| {
+                let q = s.invert(p);
+                falloff.map(|a| (-a * q[0].hypot(q[1])).exp())
+            },
+        ),
+        squashed(
+            "least squash, e^(-a_k |p|), a = (1, 3, 8), R = 30",
+            DISK_SQUASH_MIN,
+            rates(falloff, 20.0),
+            30.0,
+            None,
+            // The squashed disk holds the disk of radius 30 (S only shortens the tilt's
+            // direction), beyond which the integrand is below e^-30.
+            falloff.map(|a| exp_disk_integral(a as f64, 30.0)),
+            move |p, _| falloff.map(|a| (-a * p[0].hypot(p[1])).exp()),
+        ),
+        squashed(
+            "squash 0.5, e^(-a_k q) inside the circle q < 2, q from 1.5 away, a = (0.3, 0.6, 1)",
+            0.5,
+            rates(soft, 20.0),
+            8.0,
+            Some(([1.5, 0.0], 2.0)),
+            soft.map(|a| exp_disk_integral(a as f64, 2.0)),
+            move |p, _| {
+                let q = (p[0] - 1.5).hypot(p[1]);
+                soft.map(|a| if q < 2.0 { (-a * q).exp() } else { 0.0 })
+            },
+        ),
     ]
+}
+
+/// A case of the squashed sampler (METHOD.md section 5): the disk samples the unsquashed
+/// coordinates `q` of the plane (radius `radius / c`, inside the circle that holds the plane's
+/// bounding circle `(centre, radius)`, angle 0 towards that circle's centre), the plane point is
+/// `p = S q` and the weight `c` times the disk's, for the squash `c = factor` along the angle
+/// 0.7. `g(p, S)` is the integrand over the plane.
+fn squashed(
+    name: &'static str,
+    factor: f32,
+    sigma: [f32; 4],
+    radius: f32,
+    circle: Option<([f32; 2], f32)>,
+    truth: [f64; 3],
+    g: impl Fn([f32; 2], &Squash) -> [f32; 3] + 'static,
+) -> Case {
+    let squash = Squash {
+        tilt: [0.7f32.cos(), 0.7f32.sin()],
+        factor,
+    };
+    let (bound, angle) = match circle {
+        None => (Bound::NONE, 0.0),
+        Some((centre, r)) => {
+            let (c, b) = squash.bound(centre, r);
+            (
+                Bound {
+                    offset: c[0].hypot(c[1]),
+                    radius: b,
+                },
+                c[1].atan2(c[0]),
+            )
+        }
+    };
+    Case {
+        name,
+        disk: Disk::new(sigma, EQUAL_MIX, radius / squash.factor, bound),
+        truth,
+        f: Box::new(move |r, phi| {
+            let p = squash.apply([r * (phi + angle).cos(), r * (phi + angle).sin()]);
+            g(p, &squash).map(|v| v * squash.factor)
+        }),
+    }
 }
 
 /// The bounding circle of the off-centre cases: radius 2, its centre 1.5 from the disk's along
@@ -189,7 +271,7 @@ fn frame_stats(pattern: &[[f32; 2]], n: usize, case: &Case, frames: usize, seed:
     let mut rng = SplitMix64::new(seed);
     let (mut sum, mut sum2, mut err2) = ([0.0; 3], [0.0; 3], [0.0; 3]);
     for _ in 0..frames {
-        let offset = FrameOffset::random(&mut rng, pattern.len());
+        let offset = FrameOffset::random(&mut rng, pattern.len(), n);
         let e = estimate(pattern, n, offset, &case.disk, &case.f);
         for c in 0..3 {
             let e = e[c] as f64;
@@ -272,9 +354,9 @@ fn default_pattern_beats_random() {
     }
 }
 
-/// Per-frame relative RMS per channel of one case with the default pattern (M = 1000, N = 32).
-fn relative_rms(case: &Case) -> [f64; 3] {
-    let pattern = disk_pattern(PatternKind::default(), 1000, 11);
+/// Per-frame relative RMS per channel of one case with the pattern `kind` (M = 1000, N = 32).
+fn relative_rms(case: &Case, kind: PatternKind) -> [f64; 3] {
+    let pattern = disk_pattern(kind, 1000, 11);
     let s = frame_stats(&pattern, 32, case, FRAMES, 5);
     [0, 1, 2].map(|c| s.mse[c].sqrt() / case.truth[c])
 }
@@ -292,18 +374,24 @@ fn channel_mixture_lowers_the_noise_of_short_range_channels() {
     let radius = 30.0 / sigma[0];
     let truth = dipoles.map(|d| d.r_total());
     let profile = move |r: f32, _: f32| dipoles.map(|d| d.r_d(r as f64) as f32);
-    let single = relative_rms(&Case {
-        name: "single pdf",
-        disk: Disk::new([sigma[0]; 4], EQUAL_MIX, radius, Bound::NONE),
-        truth,
-        f: Box::new(profile),
-    });
-    let mixture = relative_rms(&Case {
-        name: "mixture",
-        disk: Disk::new(rates(sigma, 1.0), EQUAL_MIX, radius, Bound::NONE),
-        truth,
-        f: Box::new(profile),
-    });
+    let single = relative_rms(
+        &Case {
+            name: "single pdf",
+            disk: Disk::new([sigma[0]; 4], EQUAL_MIX, radius, Bound::NONE),
+            truth,
+            f: Box::new(profile),
+        },
+        PatternKind::default(),
+    );
+    let mixture = relative_rms(
+        &Case {
+            name: "mixture",
+            disk: Disk::new(rates(sigma, 1.0), EQUAL_MIX, radius, Bound::NONE),
+            truth,
+            f: Box::new(profile),
+        },
+        PatternKind::default(),
+    );
     println!(
         "potato per-frame relative RMS (r, g, b): single pdf {single:.4?}, mixture {mixture:.4?}"
     );
@@ -323,8 +411,10 @@ fn channel_mixture_lowers_the_noise_of_short_range_channels() {
 
 /// The bound against none on an integrand that vanishes outside a circle of radius 2 whose
 /// centre lies 1.5 from the disk's, inside a disk of radius 8: without the bound most samples
-/// fall where the integrand is 0, with it none does, so the RMS must fall by a factor of two or
-/// more in every channel.
+/// fall where the integrand is 0, with it none does, so the variance must fall by half or more
+/// in every channel. (The sharpest channel, `e^(-8 q)`, is a spot that few samples hit; there the
+/// gain is the density's at the spot, about 3: 1.4 from the radius truncated at 3.5 instead of 8
+/// and 2.15 from the arc, `2 theta(1.5) = 2.92` instead of `2 pi`.)
 #[test]
 fn bound_lowers_the_noise_of_an_integrand_inside_it() {
     let falloff = [1.0f32, 3.0, 8.0];
@@ -333,24 +423,30 @@ fn bound_lowers_the_noise_of_an_integrand_inside_it() {
         let q = off_centre(r, phi);
         falloff.map(|a| if q < 2.0 { (-a * q).exp() } else { 0.0 })
     };
-    let whole = relative_rms(&Case {
-        name: "no bound",
-        disk: Disk::new(rates([0.3; 3], 1.0), EQUAL_MIX, 8.0, Bound::NONE),
-        truth,
-        f: Box::new(inside),
-    });
-    let bounded = relative_rms(&Case {
-        name: "bound",
-        disk: Disk::new(rates([0.3; 3], 1.0), EQUAL_MIX, 8.0, OFF_CENTRE),
-        truth,
-        f: Box::new(inside),
-    });
+    let whole = relative_rms(
+        &Case {
+            name: "no bound",
+            disk: Disk::new(rates([0.3; 3], 1.0), EQUAL_MIX, 8.0, Bound::NONE),
+            truth,
+            f: Box::new(inside),
+        },
+        PatternKind::default(),
+    );
+    let bounded = relative_rms(
+        &Case {
+            name: "bound",
+            disk: Disk::new(rates([0.3; 3], 1.0), EQUAL_MIX, 8.0, OFF_CENTRE),
+            truth,
+            f: Box::new(inside),
+        },
+        PatternKind::default(),
+    );
     println!(
         "off-centre circle, relative RMS (r, g, b): no bound {whole:.4?}, bound {bounded:.4?}"
     );
     for c in 0..3 {
         assert!(
-            bounded[c] < 0.5 * whole[c],
+            bounded[c] < 0.5f64.sqrt() * whole[c],
             "channel {c}: bound {} against none {}",
             bounded[c],
             whole[c]
