@@ -10,7 +10,7 @@
 // inc/disk.wgsl: the radius from the inverse CDF of a mixture of exponential pdfs (the three
 // channels' ranges and the near field), truncated where the object's bounding sphere ends, the
 // angle from the arc that lies inside it, and the weight the inverse of the area density
-// divided by N; where x_o is lit the disk is squashed along the surface's tilt.
+// divided by N; the disk is squashed along the tilt of the surface the light enters by.
 //
 // Point lights use the exact change of measure to the light's solid angle: with the plane
 // through x_o perpendicular to the light's axis at distance d_o, dOmega = d_o / |p - x_l|^3 dp, so
@@ -154,12 +154,16 @@ fn light_contribution(li: u32, obj_id: u32, m: MaterialRaw, bounds: vec4<f32>, x
     let centre = light_map_hit(light, xo);
     let lit = u32(centre.pos_id.w) == obj_id
         && dot(xo - centre.pos_id.xyz, axis) <= 2.0 * light.texel;
-    // Where x_o is lit, S_d's near field lies on its tangent plane, which the disk's plane sees
-    // squashed along the tilt (inc/disk.wgsl): the disk is sampled in unsquashed coordinates
-    // q, mapped to the plane by p = S q, with the bounding circle and the radius taken over.
+    // The light enters through a surface that the disk's plane sees squashed along its tilt
+    // (inc/disk.wgsl): x_o's own where it is lit, else the light-map texel's under x_o where
+    // that is this object's. The disk is sampled in unsquashed coordinates q and mapped to the
+    // plane by p = S q, with the bounding circle and the radius taken over.
     var squash = DiskSquash(vec3<f32>(0.0), 1.0);
     if (lit) {
         squash = disk_squash_new(no, axis);
+    } else if (u32(centre.pos_id.w) == obj_id) {
+        let entry = textureLoad(lightmap_normal, centre.texel, centre.layer, 0).x;
+        squash = disk_squash_new(unpack_normal(entry), axis);
     }
     let plane_circle = bounding_circle(light, bounds, xo, axis, d_o);
     let towards = disk_unsquash(squash, plane_circle.towards * plane_circle.offset);

@@ -25,9 +25,9 @@
 //!    weighted by their share of the luminance, and the near field), truncated where the
 //!    object's bounding sphere ends (see [`Disk`]);
 //!    the weight is the inverse of the area density, and the estimate is
-//!    `sum weight * f(r, phi) / N`. Where `x_o` is lit the disk's point is then mapped onto the
-//!    light's plane by a [`Squash`] along the surface's tilt, which multiplies the weight by its
-//!    factor.
+//!    `sum weight * f(r, phi) / N`. The disk's point is then mapped onto the light's plane by a
+//!    [`Squash`] along the tilt of the surface the light enters by, which multiplies the weight
+//!    by its factor.
 //!
 //! [`estimate`] is the CPU twin of those three steps (the squash is the integrand's to apply,
 //! as `tests/tests/sampling.rs` does); the measurements and tests use it, and
@@ -440,11 +440,11 @@ impl Disk {
     }
 }
 
-/// The squash of the disk's plane where `x_o` is lit (twin of `DiskSquash` in
-/// `shaders/wgsl/inc/disk.wgsl`, which explains it): the disk is sampled in unsquashed
-/// coordinates `q` and mapped to the plane by `p = S q = q + (c - 1) (q . t) t`, `c` =
-/// `factor`, `t` = `tilt` (a unit vector of the plane, here in 2-D coordinates of it), so the
-/// weight is `c` times the disk's.
+/// The squash of the disk's plane along the tilt of the surface the light enters by (twin of
+/// `DiskSquash` in `shaders/wgsl/inc/disk.wgsl`, which explains it): the disk is sampled in
+/// unsquashed coordinates `q` and mapped to the plane by `p = S q = q + (c - 1) (q . t) t`,
+/// `c` = `factor`, `t` = `tilt` (a unit vector of the plane, here in 2-D coordinates of it), so
+/// the weight is `c` times the disk's.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Squash {
     pub tilt: [f32; 2],

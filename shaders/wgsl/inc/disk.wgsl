@@ -47,18 +47,20 @@ fn disk_point(p: vec2<f32>, mask: vec2<u32>) -> vec2<f32> {
     return vec2<f32>(vec2<u32>(p * 16777216.0) ^ mask) * (1.0 / 16777216.0);
 }
 
-// The squash. Where x_o is lit, S_d peaks at x_o and falls with the distance along the surface,
-// which near x_o is its tangent plane. The light ray through the plane point x_o + v meets that
-// tangent plane at the distance |v| / c from x_o where v points along the tilt t (the unit
-// direction of n_o's part across the light's axis a), c = |n_o . a|, and at |v| where v is
-// across it. So S_d's footprint on the plane is squashed by c along t, and the disk is sampled
-// in unsquashed coordinates q and mapped to the plane by p = S q = q + (c - 1) (q . t) t
+// The squash. S_d falls with the distance from x_o to the entry point, which lies on the
+// surface the light enters by; near the light ray through x_o that surface is a plane with
+// normal n. The light ray through the plane point x_o + v meets it |v| / c further along it
+// where v points along the tilt t (the unit direction of n's part across the light's axis a),
+// c = |n . a|, and |v| where v is across it. So S_d's footprint on the disk's plane is squashed
+// by c along t: where x_o is lit (n = n_o) the near field's, behind the lit surface (n that of
+// the light-map texel under x_o) the spread around the entry point nearest x_o. The disk is
+// sampled in unsquashed coordinates q and mapped to the plane by p = S q = q + (c - 1) (q . t) t
 // (det S = c: the weight is c times the disk's). The bounding circle (centre b, radius B) lies
 // inside the circle of centre S^-1 b and radius B / c of the q coordinates, and the disk of
 // radius R inside that of radius R / c, so the support still covers the plane's disk. c is kept
-// at or above DISK_SQUASH_MIN: the tangent plane is x_o's surface only nearby, and where the
-// surface curves away a steep squash leaves the plane's far side to a pdf tail that S_d does not
-// follow (lucent_engine::sampling::Squash; docs/PERFORMANCE.md has the measurements).
+// at or above DISK_SQUASH_MIN: the surface is a plane only near the ray, and where it curves
+// away a steep squash leaves the plane's far side to a pdf tail that S_d does not follow
+// (lucent_engine::sampling::Squash; docs/PERFORMANCE.md has the measurements).
 const DISK_SQUASH_MIN: f32 = 0.85;
 
 struct DiskSquash {
@@ -66,12 +68,12 @@ struct DiskSquash {
     factor: f32,
 }
 
-fn disk_squash_new(n_o: vec3<f32>, axis: vec3<f32>) -> DiskSquash {
-    let across = n_o - dot(n_o, axis) * axis;
+fn disk_squash_new(n: vec3<f32>, axis: vec3<f32>) -> DiskSquash {
+    let across = n - dot(n, axis) * axis;
     if (length(across) <= 1e-4) {
         return DiskSquash(vec3<f32>(0.0), 1.0);
     }
-    return DiskSquash(normalize(across), max(abs(dot(n_o, axis)), DISK_SQUASH_MIN));
+    return DiskSquash(normalize(across), max(abs(dot(n, axis)), DISK_SQUASH_MIN));
 }
 
 // p = S q.
