@@ -314,20 +314,20 @@ fn sphere_exitance_matches_forward_photon_tracing() {
     let cases = [
         (7.2f32, 0.75f32, 1.0f32, 0.3f32),
         (4.0, 0.99, 1.0, 0.3),
-        (4.0, 0.9, 1.3, ROUGH_CASE_ROUGHNESS),
+        (4.0, 0.9, 1.3, 0.6),
+        (4.0, 0.9, 1.3, 0.3),
     ];
     for (sigma_t, albedo, eta, roughness) in cases {
         let medium = grey(sigma_t * (1.0 - albedo), sigma_t * albedo, 0.0, eta);
         let frame = lit_sphere(model, medium, roughness, light);
         let truth = Truth::new(&frame, &assets).expect("a valid sphere");
-        // The boundary estimator through a rough surface is the noisier one.
-        let rays = if eta == 1.0 { 20_000 } else { 60_000 };
+        let rays = if eta == 1.0 { 20_000 } else { 40_000 };
         let (backward, backward_err) = flux_out(&truth, rays, 10);
         // Forwards: photons over a disk of radius 1.05 facing the light, each carrying
         // E pi 1.05^2 / photons.
         let mut rng = Pcg32::new(11, 0);
         let (t, b) = basis(light);
-        let photons = 100_000;
+        let photons = 200_000;
         let mut scored = Vec::with_capacity(photons);
         // Crosses the boundary at a hit from direction `d`: the new direction and weight factor,
         // or None if the photon is lost (a zero-weight sample).
@@ -404,10 +404,6 @@ fn sphere_exitance_matches_forward_photon_tracing() {
         );
     }
 }
-
-/// Roughness of the rough-boundary case: broad lobes keep the boundary estimator's variance
-/// low enough for a test of this size.
-const ROUGH_CASE_ROUGHNESS: f32 = 0.6;
 
 /// A sphere of albedo 1 (no absorption) gives back all the light it intercepts: the flux of
 /// radiance leaving through a slightly larger sphere around it equals the irradiance times the

@@ -48,36 +48,90 @@ pub fn sample(n: Vec3, wi: Vec3, eta: f32, roughness: f32, u: [f32; 3]) -> Optio
         return None;
     }
     let a = alpha(roughness);
-    let tan2 = a * a * u[0] / (1.0 - u[0]).max(1e-12);
-    let cos_m = 1.0 / (1.0 + tan2).sqrt();
-    let sin_m = (1.0 - cos_m * cos_m).max(0.0).sqrt();
-    let phi = 2.0 * std::f32::consts::PI * u[1];
-    let (t, b) = basis(ns);
-    let m = t * (sin_m * phi.cos()) + b * (sin_m * phi.sin()) + ns * cos_m;
+    let m = sample_normal(ns, a, u[0], u[1]);
+    let cos_m = m.dot(ns);
     let c = wi.dot(m);
     if c <= 0.0 {
         return None;
     }
     let reflected = u[2] < fresnel_r(c, eta_rel);
     let wo = if reflected {
-        2.0 * c * m - wi
+        (2.0 * c * m - wi).normalize()
     } else {
-        // Walter et al. eq. 40 with eta = eta_i / eta_t; total internal reflection has F = 1,
-        // so it never refracts here.
-        let e = 1.0 / eta_rel;
-        let k = 1.0 + e * e * (c * c - 1.0);
-        if k < 0.0 {
-            return None;
-        }
-        (e * c - k.sqrt()) * m - e * wi
-    }
-    .normalize();
+        // Total internal reflection has F = 1, so it never refracts here.
+        refract(wi, m, eta_rel)?
+    };
     let cos_o = wo.dot(ns);
     if (reflected && cos_o <= 0.0) || (!reflected && cos_o >= 0.0) {
         return None;
     }
     let weight = c * smith_g1(cos_i, a) * smith_g1(cos_o.abs(), a) / (cos_i * cos_m);
     Some(Sample { wo, weight })
+}
+
+/// A microfacet normal around `ns` with density `D(m) (m.n)` (Walter et al. eq. 35-36).
+fn sample_normal(ns: Vec3, a: f32, u0: f32, u1: f32) -> Vec3 {
+    let tan2 = a * a * u0 / (1.0 - u0).max(1e-12);
+    let cos_m = 1.0 / (1.0 + tan2).sqrt();
+    let sin_m = (1.0 - cos_m * cos_m).max(0.0).sqrt();
+    let phi = 2.0 * std::f32::consts::PI * u1;
+    let (t, b) = basis(ns);
+    t * (sin_m * phi.cos()) + b * (sin_m * phi.sin()) + ns * cos_m
+}
+
+/// `wi` refracted through the microfacet `m` into the side of relative index `eta_rel`
+/// (Walter et al. eq. 40 with their `eta = 1 / eta_rel`); `None` at total internal reflection.
+fn refract(wi: Vec3, m: Vec3, eta_rel: f32) -> Option<Vec3> {
+    let c = wi.dot(m);
+    let e = 1.0 / eta_rel;
+    let k = 1.0 + e * e * (c * c - 1.0);
+    (k >= 0.0).then(|| ((e * c - k.sqrt()) * m - e * wi).normalize())
+}
+
+/// A direction across the boundary from `wi` drawn from the transmission lobe alone (no
+/// reflection), with its density `pdf` (1/sr): the direction into which light arriving along
+/// `-wi` refracts through a microfacet drawn as in [`sample`]. [`super`] draws it at the boundary
+/// in front of a scattering event, with `wi` towards a light, to aim at where the light enters.
+/// `None` where the facet faces away from `wi` or the direction stays on `wi`'s side.
+pub fn sample_transmission(
+    n: Vec3,
+    wi: Vec3,
+    eta: f32,
+    roughness: f32,
+    u: [f32; 2],
+) -> Option<(Vec3, f32)> {
+    let (ns, eta_rel) = orient(n, wi, eta);
+    if wi.dot(ns) <= 0.0 {
+        return None;
+    }
+    let m = sample_normal(ns, alpha(roughness), u[0], u[1]);
+    if wi.dot(m) <= 0.0 {
+        return None;
+    }
+    let wo = refract(wi, m, eta_rel)?;
+    let pdf = transmission_pdf(n, wi, wo, eta, roughness);
+    (pdf > 0.0).then_some((wo, pdf))
+}
+
+/// The density (1/sr) with which [`sample_transmission`] draws `wo` from `wi`: `D(m) (m.n)`
+/// times the Jacobian `eta_rel^2 |wo.m| / (wi.m + eta_rel wo.m)^2` of the refracted direction
+/// (Walter et al. eq. 17), `m` the half vector of eq. 16; 0 where `wo` is on `wi`'s side.
+pub fn transmission_pdf(n: Vec3, wi: Vec3, wo: Vec3, eta: f32, roughness: f32) -> f32 {
+    let (ns, eta_rel) = orient(n, wi, eta);
+    if wi.dot(ns) <= 0.0 || wo.dot(ns) >= 0.0 {
+        return 0.0;
+    }
+    let mut h = -(wi + wo * eta_rel).normalize_or_zero();
+    if h.dot(ns) < 0.0 {
+        h = -h;
+    }
+    let (ci, co) = (wi.dot(h), wo.dot(h));
+    if ci <= 0.0 || co >= 0.0 {
+        return 0.0;
+    }
+    let cos_m = h.dot(ns);
+    let denom = ci + eta_rel * co;
+    ggx_d(cos_m, alpha(roughness)) * cos_m * eta_rel * eta_rel * (-co) / (denom * denom)
 }
 
 /// The BSDF `f(wi, wo)` (1/sr): on `wi`'s side the GGX reflection of [`shading::specular`]
@@ -165,6 +219,63 @@ mod tests {
                     assert!(
                         (a - b).abs() < 0.02 * b + 2e-3,
                         "eta {eta} theta {theta} band {k}: sampled {a}, quadrature {b}"
+                    );
+                }
+            }
+        }
+    }
+
+    /// The directions [`sample_transmission`] draws, histogrammed over cells of the sphere of
+    /// directions, have the density [`transmission_pdf`] gives them: from outside and inside,
+    /// at two angles, a narrower and a wide lobe; and the density integrates to at most 1.
+    /// (Lobes much narrower than a cell would need a finer quadrature than the cells' 16 x 16.)
+    #[test]
+    fn transmission_sampling_has_its_stated_density() {
+        let n = Vec3::Z;
+        let (nt, np) = (48usize, 48usize);
+        for (eta, roughness) in [(1.3f32, 0.45f32), (1.3, 0.7), (1.0 / 1.3, 0.5)] {
+            for theta in [0.35f32, 0.8] {
+                let wi = Vec3::new(theta.sin(), 0.0, theta.cos());
+                let cell = |w: Vec3| {
+                    let i = (((w.z + 1.0) * 0.5 * nt as f32) as usize).min(nt - 1);
+                    let phi = w.y.atan2(w.x).rem_euclid(2.0 * PI);
+                    let j = ((phi / (2.0 * PI) * np as f32) as usize).min(np - 1);
+                    i * np + j
+                };
+                let count = 400_000;
+                let mut rng = Pcg32::new(3, 7);
+                let mut sampled = vec![0.0f64; nt * np];
+                for _ in 0..count {
+                    if let Some((wo, pdf)) =
+                        sample_transmission(n, wi, eta, roughness, [rng.f32(), rng.f32()])
+                    {
+                        let stated = transmission_pdf(n, wi, wo, eta, roughness);
+                        assert!((pdf - stated).abs() <= 1e-4 * stated, "{pdf} vs {stated}");
+                        sampled[cell(wo)] += 1.0 / count as f64;
+                    }
+                }
+                let mut quadrature = vec![0.0f64; nt * np];
+                let (qt, qp) = (nt * 16, np * 16);
+                for i in 0..qt {
+                    let mu = -1.0 + 2.0 * (i as f32 + 0.5) / qt as f32;
+                    let s = (1.0 - mu * mu).sqrt();
+                    for j in 0..qp {
+                        let phi = 2.0 * PI * (j as f32 + 0.5) / qp as f32;
+                        let wo = Vec3::new(s * phi.cos(), s * phi.sin(), mu);
+                        quadrature[cell(wo)] += transmission_pdf(n, wi, wo, eta, roughness) as f64
+                            * (2.0 / qt as f64)
+                            * (2.0 * std::f64::consts::PI / qp as f64);
+                    }
+                }
+                let total: f64 = quadrature.iter().sum();
+                assert!(total <= 1.0 + 1e-2, "eta {eta} theta {theta}: {total}");
+                for k in 0..nt * np {
+                    let (a, b) = (sampled[k], quadrature[k]);
+                    // Binomial noise of a cell holding a fraction b of the samples: 5 sigma.
+                    let sigma = (b.max(1e-6) / count as f64).sqrt();
+                    assert!(
+                        (a - b).abs() < 5.0 * sigma + 0.03 * b + 1e-4,
+                        "eta {eta} theta {theta} cell {k}: sampled {a}, density {b}"
                     );
                 }
             }

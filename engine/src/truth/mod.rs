@@ -35,7 +35,7 @@ pub mod compare;
 pub mod dielectric;
 pub mod phase;
 
-use crate::extract::{FrameData, ObjectKind};
+use crate::extract::{FrameData, LightData, ObjectKind};
 use crate::reference::{self, Reference, ReferenceOptions, SurfacePoint};
 use crate::rng::Pcg32;
 use crate::shading;
@@ -81,6 +81,53 @@ enum Boundary {
     IndexMatched,
     /// GGX rough dielectric of relative index `eta` and the object's roughness.
     Rough { eta: f32, roughness: f32 },
+}
+
+/// How many mean free paths deep a scattering event may be and still aim at the boundary
+/// towards a light ([`Truth::aim`]): light refracted in there arrives attenuated by at most
+/// `e^-8`. Deeper events leave that light to the walk alone (the choice depends on the event's
+/// position only, so both estimators stay unbiased).
+const AIM_DEPTH: f32 = 8.0;
+
+/// A rough dielectric boundary's optics.
+#[derive(Debug, Clone, Copy)]
+struct BoundaryLobe {
+    eta: f32,
+    roughness: f32,
+}
+
+/// A scattering event of one channel's path: where, the direction the path arrived in, and
+/// the medium's phase asymmetry and extinction there.
+#[derive(Debug, Clone, Copy)]
+struct Scatter {
+    x: Vec3,
+    d: Vec3,
+    g: f32,
+    sigma_t: f32,
+}
+
+impl Scatter {
+    /// The density (1/sr, defective) with which the walk leaves this event along `w` and reaches
+    /// `y` unscattered: the phase function times the transmittance.
+    fn walk_pdf(&self, w: Vec3, y: Vec3) -> f32 {
+        phase::hg(self.d.dot(w), self.g) * (-self.sigma_t * (y - self.x).length()).exp()
+    }
+}
+
+/// Where a scattering event aims at a light: the light's direction `wl` and the outward normal
+/// `n` of the boundary point straight towards it.
+#[derive(Debug, Clone, Copy)]
+struct Aim {
+    wl: Vec3,
+    n: Vec3,
+}
+
+impl Aim {
+    /// The density (1/sr) of leaving the event along `w` by [`dielectric::sample_transmission`]
+    /// from this aim.
+    fn pdf(&self, w: Vec3, b: BoundaryLobe) -> f32 {
+        dielectric::transmission_pdf(self.n, self.wl, -w, b.eta, b.roughness)
+    }
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -220,6 +267,11 @@ impl<'a> Truth<'a> {
         let mut inside: Option<usize> = None;
         // Whether the path has not met a translucent surface yet (a camera ray).
         let mut primary = true;
+        // The scattering event the path went straight from, inside a rough dielectric, and
+        // where it aimed at each light (`aims`): the second strategy of the boundary's
+        // next-event estimation, for the balance heuristic.
+        let mut scattered_at: Option<Scatter> = None;
+        let mut aims: Vec<Option<Aim>> = Vec::new();
         for _ in 0..MAX_VERTICES {
             let free_path = match inside {
                 Some(k) => match &self.surfaces[k] {
@@ -241,8 +293,23 @@ impl<'a> Truth<'a> {
                         o += d * free_path;
                         t_min = 0.0;
                         weight *= m.albedo[c];
-                        if m.boundary == Boundary::IndexMatched {
-                            radiance += weight * self.medium_nee(o, d, m.g[c], c);
+                        let at = Scatter {
+                            x: o,
+                            d,
+                            g: m.g[c],
+                            sigma_t: m.sigma_t[c],
+                        };
+                        match m.boundary {
+                            Boundary::IndexMatched => {
+                                radiance += weight * self.medium_nee(o, d, m.g[c], c);
+                            }
+                            Boundary::Rough { eta, roughness } => {
+                                aims.clear();
+                                aims.extend(self.frame.lights.iter().map(|l| self.aim(&at, l, k)));
+                                let b = BoundaryLobe { eta, roughness };
+                                radiance += weight * self.aimed_nee(&at, k, b, &aims, c, rng);
+                                scattered_at = Some(at);
+                            }
                         }
                         d = phase::sample_hg(d, m.g[c], rng.f32(), rng.f32());
                         if weight < ROULETTE_WEIGHT {
@@ -277,7 +344,9 @@ impl<'a> Truth<'a> {
                     match m.boundary {
                         Boundary::IndexMatched => {}
                         Boundary::Rough { eta, roughness } => {
-                            radiance += weight * self.boundary_nee(&sp, -d, eta, roughness, c);
+                            let b = BoundaryLobe { eta, roughness };
+                            let from = scattered_at.take().map(|at| (at, aims.as_slice()));
+                            radiance += weight * self.boundary_nee(&sp, -d, b, from, c);
                             let u = [rng.f32(), rng.f32(), rng.f32()];
                             let Some(s) = dielectric::sample(n, -d, eta, roughness, u) else {
                                 break;
@@ -311,17 +380,96 @@ impl<'a> Truth<'a> {
     }
 
     /// Next-event estimation at a rough boundary point `sp` reached from direction `wi`:
-    /// `sum_lights f(wi, wl) |n.wl| E T`.
-    fn boundary_nee(&self, sp: &SurfacePoint, wi: Vec3, eta: f32, roughness: f32, c: usize) -> f32 {
+    /// `sum_lights f(wi, wl) |n.wl| E T`. When the path came straight from a scattering event
+    /// (`from`, with that event's aims), each light's term is weighted by the balance heuristic
+    /// against [`Self::aimed_nee`]'s estimate of the same light.
+    fn boundary_nee(
+        &self,
+        sp: &SurfacePoint,
+        wi: Vec3,
+        b: BoundaryLobe,
+        from: Option<(Scatter, &[Option<Aim>])>,
+        c: usize,
+    ) -> f32 {
         let n = sp.geometric;
         let mut sum = 0.0;
-        for light in &self.frame.lights {
+        for (j, light) in self.frame.lights.iter().enumerate() {
             let (wl, e, dist) = shading::incident(light, sp.x);
-            let f = dielectric::eval(n, wi, wl, eta, roughness);
+            let f = dielectric::eval(n, wi, wl, b.eta, b.roughness);
             if f > 0.0 && e[c] > 0.0 {
                 let t = self.transmittance(sp.x, self.skip(), wl, dist, c);
-                sum += f * n.dot(wl).abs() * e[c] * t;
+                let mis = match from {
+                    Some((at, aims)) => {
+                        let p_walk = at.walk_pdf(-wi, sp.x);
+                        let p_aim = aims[j].map_or(0.0, |a| a.pdf(-wi, b));
+                        p_walk / (p_walk + p_aim)
+                    }
+                    None => 1.0,
+                };
+                sum += mis * f * n.dot(wl).abs() * e[c] * t;
             }
+        }
+        sum
+    }
+
+    /// Where a scattering event `at` inside rough medium `k` aims at `light`: the boundary point
+    /// straight towards the light, if it is on `k`'s boundary within [`AIM_DEPTH`] mean free
+    /// paths. Depends on `at` alone, so [`Self::boundary_nee`] can evaluate the density of a
+    /// direction the walk drew.
+    fn aim(&self, at: &Scatter, light: &LightData, k: usize) -> Option<Aim> {
+        let (wl, _, _) = shading::incident(light, at.x);
+        let reach = AIM_DEPTH / at.sigma_t;
+        let hit = self.reference.bvh().closest(at.x, wl, 0.0, reach)?;
+        let sp = self.reference.surface_point(&hit);
+        (sp.object as usize == k && wl.dot(sp.geometric) > 0.0).then_some(Aim {
+            wl,
+            n: sp.geometric,
+        })
+    }
+
+    /// The second strategy of the boundary's next-event estimation from a scattering event `at`
+    /// inside rough medium `k`: for each light, a direction drawn from the transmission lobe of
+    /// the boundary point it aims at ([`dielectric::sample_transmission`], light arriving along
+    /// `-wl`), a straight ray to the boundary it actually meets, and there the BSDF towards the
+    /// light: `p(d.w) exp(-sigma_t t) f |n.wl| E T / (p_walk + p_aim)`, the balance heuristic
+    /// against the walk's own estimate (phase sampling, then [`Self::boundary_nee`]). From
+    /// inside, the transmission lobe of a smooth-ish boundary is a few degrees wide, so the walk
+    /// alone meets it by chance and a few paths carry most of the light.
+    fn aimed_nee(
+        &self,
+        at: &Scatter,
+        k: usize,
+        b: BoundaryLobe,
+        aims: &[Option<Aim>],
+        c: usize,
+        rng: &mut Pcg32,
+    ) -> f32 {
+        let mut sum = 0.0;
+        for (light, aim) in self.frame.lights.iter().zip(aims) {
+            let u = [rng.f32(), rng.f32()];
+            let Some(aim) = aim else { continue };
+            let Some((into, p_aim)) =
+                dielectric::sample_transmission(aim.n, aim.wl, b.eta, b.roughness, u)
+            else {
+                continue;
+            };
+            let w = -into;
+            let Some(hit) = self.reference.bvh().closest(at.x, w, 0.0, f32::INFINITY) else {
+                continue;
+            };
+            let sp = self.reference.surface_point(&hit);
+            let n = sp.geometric;
+            if sp.object as usize != k || w.dot(n) <= 0.0 {
+                continue;
+            }
+            let (wl, e, dist) = shading::incident(light, sp.x);
+            let f = dielectric::eval(n, -w, wl, b.eta, b.roughness);
+            if f <= 0.0 || e[c] <= 0.0 {
+                continue;
+            }
+            let p_walk = at.walk_pdf(w, sp.x);
+            let t = self.transmittance(sp.x, self.skip(), wl, dist, c);
+            sum += p_walk * f * n.dot(wl).abs() * e[c] * t / (p_walk + p_aim);
         }
         sum
     }
