@@ -110,8 +110,10 @@ pub fn render_section(args: &Args, reports: &[Report]) -> String {
          there says how each was made). Per model: the mean ratio per channel R / G / B (the image's\n\
          sum over the truth's; the background is black, so the ratio of the object's brightness), the\n\
          block error (median over 4 x 4-pixel blocks of the relative luminance error) and the FLIP\n\
-         mean. These scenes are index-matched (eta = 1). The truth's own noise adds to the block error\n\
-         and FLIP.\n",
+         mean. A scene `<name>` is index-matched (eta = 1); `<name>_eta13` is the same scene behind a\n\
+         rough dielectric boundary (eta = 1.3, GGX roughness 0.3), which the truth traces as such and\n\
+         the models approximate by their specular reflection and smooth Fresnel transmission. The\n\
+         truth's own noise adds to the block error and FLIP.\n",
         args.converged_samples,
         args.converged_frames,
         args.radiance_size,
