@@ -91,10 +91,18 @@ fn render(ctx: &GpuContext, scene: &Scene, seed: u64, frames: u32) -> anyhow::Re
     Ok(renderer)
 }
 
-/// Measures one content scene (`content/scenes/<name>.ron`) at the plan's settings.
-pub fn measure(ctx: &GpuContext, content: &Path, name: &str, plan: &Plan) -> anyhow::Result<Row> {
+/// Measures one content scene (`content/scenes/<name>.ron`) at the plan's settings, after
+/// `prepare` (which may choose the model).
+pub fn measure(
+    ctx: &GpuContext,
+    content: &Path,
+    name: &str,
+    plan: &Plan,
+    prepare: &dyn Fn(&mut Scene) -> anyhow::Result<()>,
+) -> anyhow::Result<Row> {
     let path = content.join("scenes").join(format!("{name}.ron"));
     let mut scene = Scene::load(&path).with_context(|| format!("loading {}", path.display()))?;
+    prepare(&mut scene)?;
     let s = &mut scene.settings;
     s.size = plan.size;
     s.samples = plan.samples;

@@ -60,9 +60,8 @@ pub struct Args {
     /// three content scenes).
     #[arg(long)]
     pub skip_noise: bool,
-    /// BSSRDF model of the frame-time tables, the memory and the speed-up: `directional`,
-    /// `standard` or `tabulated` (default: the scenes' own, the directional dipole); the noise
-    /// table keeps its scenes' models.
+    /// BSSRDF model of every table (frame time, memory, speed-up and noise): `directional`,
+    /// `standard` or `tabulated` (default: the scenes' own, the directional dipole).
     #[arg(long, value_parser = super::parse_model)]
     pub model: Option<BssrdfModel>,
 }
@@ -355,7 +354,14 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let mut noise_rows = Vec::new();
     for name in &noise::SCENES[..noise_jobs] {
         bar.set_message(format!("noise at equal N: {name}"));
-        noise_rows.push(noise::measure(&ctx, &args.content, name, &g.noise)?);
+        let prepare = |scene: &mut Scene| choose_model(scene, args.model);
+        noise_rows.push(noise::measure(
+            &ctx,
+            &args.content,
+            name,
+            &g.noise,
+            &prepare,
+        )?);
         bar.inc(1);
     }
     bar.finish_and_clear();
