@@ -113,6 +113,25 @@ pub fn sample_transmission(
     (pdf > 0.0).then_some((wo, pdf))
 }
 
+/// The microfacet through which `wi` refracts into `wo` (on the far side of `ns`, relative
+/// index `eta_rel`): the half vector of Walter et al. eq. 16 on `ns`'s side, with `wi.h > 0`
+/// and `wo.h < 0`.
+struct Refraction {
+    h: Vec3,
+    ci: f32,
+    co: f32,
+}
+
+/// [`Refraction`] of `wi` into `wo`, `None` where no microfacet refracts one into the other.
+fn refraction(ns: Vec3, wi: Vec3, wo: Vec3, eta_rel: f32) -> Option<Refraction> {
+    let mut h = -(wi + wo * eta_rel).normalize_or_zero();
+    if h.dot(ns) < 0.0 {
+        h = -h;
+    }
+    let (ci, co) = (wi.dot(h), wo.dot(h));
+    (ci > 0.0 && co < 0.0).then_some(Refraction { h, ci, co })
+}
+
 /// The density (1/sr) with which [`sample_transmission`] draws `wo` from `wi`: `D(m) (m.n)`
 /// times the Jacobian `eta_rel^2 |wo.m| / (wi.m + eta_rel wo.m)^2` of the refracted direction
 /// (Walter et al. eq. 17), `m` the half vector of eq. 16; 0 where `wo` is on `wi`'s side.
@@ -121,14 +140,9 @@ pub fn transmission_pdf(n: Vec3, wi: Vec3, wo: Vec3, eta: f32, roughness: f32) -
     if wi.dot(ns) <= 0.0 || wo.dot(ns) >= 0.0 {
         return 0.0;
     }
-    let mut h = -(wi + wo * eta_rel).normalize_or_zero();
-    if h.dot(ns) < 0.0 {
-        h = -h;
-    }
-    let (ci, co) = (wi.dot(h), wo.dot(h));
-    if ci <= 0.0 || co >= 0.0 {
+    let Some(Refraction { h, ci, co }) = refraction(ns, wi, wo, eta_rel) else {
         return 0.0;
-    }
+    };
     let cos_m = h.dot(ns);
     let denom = ci + eta_rel * co;
     ggx_d(cos_m, alpha(roughness)) * cos_m * eta_rel * eta_rel * (-co) / (denom * denom)
@@ -147,14 +161,9 @@ pub fn eval(n: Vec3, wi: Vec3, wo: Vec3, eta: f32, roughness: f32) -> f32 {
     if cos_o > 0.0 {
         return shading::specular(ns, wi, wo, roughness, eta_rel);
     }
-    let mut h = -(wi + wo * eta_rel).normalize_or_zero();
-    if h.dot(ns) < 0.0 {
-        h = -h;
-    }
-    let (ci, co) = (wi.dot(h), wo.dot(h));
-    if ci <= 0.0 || co >= 0.0 {
+    let Some(Refraction { h, ci, co }) = refraction(ns, wi, wo, eta_rel) else {
         return 0.0;
-    }
+    };
     let a = alpha(roughness);
     let denom = ci + eta_rel * co;
     (1.0 - fresnel_r(ci, eta_rel))
