@@ -213,7 +213,10 @@ fn check_scene_examples() -> Shown {
         // Where the example is taken to lie: relative paths resolve against content/scenes/.
         let path = scenes_dir.join(format!("SCENE.md-line-{}.ron", b.line));
         let result = if start.starts_with("EnvironmentLights(") {
-            let file = tmp.join(format!("SCENE.md-line-{}.ron", b.line));
+            // Two tests read the examples at once: each call writes its own file.
+            static CALLS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+            let call = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            let file = tmp.join(format!("SCENE.md-line-{}-{call}.ron", b.line));
             std::fs::write(&file, &b.text).expect("temporary light list");
             envlights::load(&file)
                 .map(|_| ())
