@@ -183,6 +183,20 @@ mod tests {
     use crate::rng::Pcg32;
     use std::f32::consts::PI;
 
+    /// Midpoint quadrature over the sphere of directions, `nt` bands even in `cos theta` by `np`
+    /// in `phi`: `f(w, d_omega)` at each node.
+    fn over_sphere(nt: usize, np: usize, mut f: impl FnMut(Vec3, f64)) {
+        let d_omega = (2.0 / nt as f64) * (2.0 * std::f64::consts::PI / np as f64);
+        for i in 0..nt {
+            let mu = -1.0 + 2.0 * (i as f32 + 0.5) / nt as f32;
+            let s = (1.0 - mu * mu).sqrt();
+            for j in 0..np {
+                let phi = 2.0 * PI * (j as f32 + 0.5) / np as f32;
+                f(Vec3::new(s * phi.cos(), s * phi.sin(), mu), d_omega);
+            }
+        }
+    }
+
     /// The sampled weights, histogrammed by the cosine of the new direction, equal the
     /// quadrature of `eval |n.wo|` over the same bands: from outside and from inside (total
     /// internal reflection included), at normal and oblique arrival.
@@ -204,20 +218,12 @@ mod tests {
                         sampled[k] += s.weight as f64 / count as f64;
                     }
                 }
-                let (nt, np) = (1600, 400);
                 let mut quadrature = vec![0.0f64; bands];
-                for i in 0..nt {
-                    let mu = -1.0 + 2.0 * (i as f32 + 0.5) / nt as f32;
-                    let s = (1.0 - mu * mu).sqrt();
-                    for j in 0..np {
-                        let phi = 2.0 * PI * (j as f32 + 0.5) / np as f32;
-                        let wo = Vec3::new(s * phi.cos(), s * phi.sin(), mu);
-                        let k = (((mu + 1.0) * 0.5 * bands as f32) as usize).min(bands - 1);
-                        quadrature[k] += (eval(n, wi, wo, eta, roughness) * mu.abs()) as f64
-                            * (2.0 / nt as f64)
-                            * (2.0 * std::f64::consts::PI / np as f64);
-                    }
-                }
+                over_sphere(1600, 400, |wo, d_omega| {
+                    let k = (((wo.z + 1.0) * 0.5 * bands as f32) as usize).min(bands - 1);
+                    quadrature[k] +=
+                        (eval(n, wi, wo, eta, roughness) * wo.z.abs()) as f64 * d_omega;
+                });
                 let total: f64 = quadrature.iter().sum();
                 assert!(
                     total <= 1.0 + 1e-2,
@@ -264,18 +270,10 @@ mod tests {
                     }
                 }
                 let mut quadrature = vec![0.0f64; nt * np];
-                let (qt, qp) = (nt * 16, np * 16);
-                for i in 0..qt {
-                    let mu = -1.0 + 2.0 * (i as f32 + 0.5) / qt as f32;
-                    let s = (1.0 - mu * mu).sqrt();
-                    for j in 0..qp {
-                        let phi = 2.0 * PI * (j as f32 + 0.5) / qp as f32;
-                        let wo = Vec3::new(s * phi.cos(), s * phi.sin(), mu);
-                        quadrature[cell(wo)] += transmission_pdf(n, wi, wo, eta, roughness) as f64
-                            * (2.0 / qt as f64)
-                            * (2.0 * std::f64::consts::PI / qp as f64);
-                    }
-                }
+                over_sphere(nt * 16, np * 16, |wo, d_omega| {
+                    quadrature[cell(wo)] +=
+                        transmission_pdf(n, wi, wo, eta, roughness) as f64 * d_omega;
+                });
                 let total: f64 = quadrature.iter().sum();
                 assert!(total <= 1.0 + 1e-2, "eta {eta} theta {theta}: {total}");
                 for k in 0..nt * np {
