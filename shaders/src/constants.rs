@@ -1,7 +1,8 @@
 //! The integer codes and flags that the GPU structs carry (`lucent_engine::gpu::raw`,
-//! `inc/frame.wgsl`), defined once: the Rust constants below, and the same names and values as
-//! WGSL `const` declarations in the virtual file `inc/constants.wgsl`, which [`crate::compose`]
-//! generates from this list. Neither side can drift from the other.
+//! `inc/frame.wgsl`) and the samplers' tuning constants, defined once: the Rust constants below,
+//! and the same names and values as WGSL `const` declarations in the virtual file
+//! `inc/constants.wgsl`, which [`crate::compose`] generates from this list. Neither side can
+//! drift from the other.
 
 macro_rules! gpu_constants {
     ($($(#[doc = $doc:expr])+ $name:ident = $value:expr;)+) => {
@@ -67,12 +68,37 @@ gpu_constants! {
     SLAB_AZIMUTH = 8;
 }
 
+macro_rules! gpu_float_constants {
+    ($($(#[doc = $doc:expr])+ $name:ident = $value:expr;)+) => {
+        $($(#[doc = $doc])+ pub const $name: f32 = $value;)+
+
+        /// Every `f32` constant as `(name, value)`, in declaration order.
+        pub const ALL_F32: &[(&str, f32)] = &[$((stringify!($name), $name)),+];
+    };
+}
+
+gpu_float_constants! {
+    /// The disk sampler's least squash factor (`lucent_engine::sampling::Squash`, `DiskSquash`
+    /// in `inc/disk.wgsl`). Measured (docs/PERFORMANCE.md, "Noise at equal N"): 0.85 and 0.7
+    /// lower the grapefruit's noise by a fifth; 0.25 raises every scene's several times.
+    DISK_SQUASH_MIN = 0.85;
+    /// The weight of the disk sampler's near-field component where `x_o` is lit (0 elsewhere:
+    /// behind the lit surface `S_d` has no peak at `x_o`; `lucent_engine::sampling::disk_mix`).
+    /// Measured (docs/PERFORMANCE.md, "Noise at equal N"): of 0, 0.15, 0.25, 0.35 and 0.45, 0.25
+    /// gave the lowest noise on the bunny and none higher on the grapefruit.
+    DISK_NEAR_FIELD = 0.25;
+}
+
 /// The WGSL text of `inc/constants.wgsl`.
 pub fn wgsl() -> String {
     let mut out =
         String::from("// Generated from lucent_shaders::constants, which documents each.\n");
     for (name, value) in ALL {
         out.push_str(&format!("const {name}: u32 = {value}u;\n"));
+    }
+    for (name, value) in ALL_F32 {
+        // Debug prints the shortest decimal that reads back as the same f32, with a point.
+        out.push_str(&format!("const {name}: f32 = {value:?};\n"));
     }
     out
 }

@@ -107,26 +107,32 @@ mod tests {
         assert_eq!(Shader::RadianceGeometry.file(), "radiance_geometry.wgsl");
     }
 
-    /// The generated constants parse as WGSL with the values of the Rust constants.
+    /// The generated constants parse as WGSL with the values of the Rust constants, the `u32`
+    /// ones and the `f32` ones bit for bit.
     #[test]
     fn constants_reach_wgsl_with_their_values() {
         let module = naga::front::wgsl::parse_str(&constants::wgsl()).expect("constants parse");
-        let found: Vec<(String, u32)> = module
-            .constants
-            .iter()
-            .map(|(_, c)| {
-                let value = match module.global_expressions[c.init] {
-                    naga::Expression::Literal(naga::Literal::U32(v)) => v,
-                    ref e => panic!("{:?} is not a u32 literal: {e:?}", c.name),
-                };
-                (c.name.clone().expect("named"), value)
-            })
-            .collect();
+        let (mut found, mut found_f32) = (Vec::new(), Vec::new());
+        for (_, c) in module.constants.iter() {
+            let name = c.name.clone().expect("named");
+            match module.global_expressions[c.init] {
+                naga::Expression::Literal(naga::Literal::U32(v)) => found.push((name, v)),
+                naga::Expression::Literal(naga::Literal::F32(v)) => {
+                    found_f32.push((name, v.to_bits()))
+                }
+                ref e => panic!("{name} is not a u32 or f32 literal: {e:?}"),
+            }
+        }
         let want: Vec<(String, u32)> = constants::ALL
             .iter()
             .map(|(n, v)| (n.to_string(), *v))
             .collect();
+        let want_f32: Vec<(String, u32)> = constants::ALL_F32
+            .iter()
+            .map(|(n, v)| (n.to_string(), v.to_bits()))
+            .collect();
         assert_eq!(found, want);
+        assert_eq!(found_f32, want_f32);
         assert!(found.contains(&("EMPTY_TEXEL".to_string(), u32::MAX)));
     }
 

@@ -64,7 +64,7 @@ pub struct MaterialRaw {
     /// `crate::sampling::disk_mix` applies the near field): per material, not per texel.
     pub disk_mix: [f32; 4],
     /// The tabulated model's slab on the GPU ([`tabulated::Slab::gpu_raw`], written by
-    /// [`tabulated::gpu_words`]; zero until then, and unused on the CPU, which holds the slab
+    /// [`tabulated::gpu_slabs`]; zero until then, and unused on the CPU, which holds the slab
     /// itself in [`MaterialSd`]): the channels' radial scales (xyz) and the column of the
     /// material's first cell in the slab texture (w).
     pub slab_scale: [f32; 4],

@@ -225,7 +225,7 @@ pub struct Targets {
     pub objects: wgpu::Buffer,
     pub lights: wgpu::Buffer,
     pub materials: wgpu::Buffer,
-    /// The tabulated model's slab cells, one rectangle per distinct material (`SceneRaw::slabs`,
+    /// The tabulated model's slab cells, one rectangle per distinct material (`bssrdf::tabulated::gpu_slabs`,
     /// [`write_slabs`], `inc/tabulated.wgsl`).
     pub sd_slabs: wgpu::Texture,
     pub sd_slabs_view: wgpu::TextureView,

@@ -71,6 +71,7 @@
 //! shift (docs/PERFORMANCE.md, "Noise at equal N").
 
 use crate::rng::{SplitMix64, radical_inverse};
+pub use lucent_shaders::constants::{DISK_NEAR_FIELD, DISK_SQUASH_MIN};
 use spade::{DelaunayTriangulation, HasPosition, Point2, Triangulation};
 use std::f64::consts::PI;
 
@@ -451,11 +452,6 @@ pub struct Squash {
     pub factor: f32,
 }
 
-/// The least squash factor (twin of `DISK_SQUASH_MIN`). Measured (PERFORMANCE.md, "Noise at
-/// equal N"): 0.85 and 0.7 lower the grapefruit's noise by a fifth; 0.25 raises every scene's
-/// several times.
-pub const DISK_SQUASH_MIN: f32 = 0.85;
-
 impl Squash {
     /// No squash.
     pub const NONE: Squash = Squash {
@@ -513,12 +509,6 @@ pub fn disk_rates(m: &crate::bssrdf::MaterialRaw) -> [f32; DISK_COMPONENTS] {
 
 /// The smallest weight of a channel's component in [`channel_mix`], so that no channel starves.
 pub const DISK_MIX_FLOOR: f32 = 0.1;
-
-/// The near-field component's weight where `x_o` is lit (twin of `DISK_NEAR_FIELD` in
-/// `shaders/wgsl/inc/bssrdf.wgsl`; 0 elsewhere: behind the lit surface `S_d` has no peak at
-/// `x_o`). Measured (PERFORMANCE.md, "Noise at equal N"): of 0, 0.15, 0.25, 0.35 and 0.45,
-/// 0.25 gave the lowest noise on the bunny and none higher on the grapefruit.
-pub const DISK_NEAR_FIELD: f32 = 0.25;
 
 /// Rec. 709 luminance weights, the figure the mixture's weights aim at.
 const LUMINANCE: [f32; 3] = [0.2126, 0.7152, 0.0722];

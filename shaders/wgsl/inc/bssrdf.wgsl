@@ -5,6 +5,7 @@
 // excluded.
 
 #include "inc/fresnel.wgsl"
+#include "inc/constants.wgsl"
 
 const BSSRDF_PI: f32 = 3.14159265358979;
 
@@ -155,12 +156,9 @@ fn disk_rates(m: MaterialRaw) -> vec4<f32> {
     return vec4<f32>(max(m.sigma_tr.xyz, vec3<f32>(sampling_sigma(m))), 1.0 / z_r);
 }
 
-// The weight of the near-field component where x_o is lit (0 elsewhere: behind the lit surface
-// S_d has no peak at x_o).
-const DISK_NEAR_FIELD: f32 = 0.25;
-
 // The weights of the disk sampler's components (inc/disk.wgsl), summing to 1: the near field's
-// DISK_NEAR_FIELD where x_o is lit, the rest shared by the channels as the material's weights
+// DISK_NEAR_FIELD (inc/constants.wgsl) where x_o is lit (0 elsewhere: behind the lit surface S_d
+// has no peak at x_o), the rest shared by the channels as the material's weights
 // (MaterialRaw.disk_mix: each channel's share of the luminance, never below a floor).
 fn disk_mix(m: MaterialRaw, lit: bool) -> vec4<f32> {
     let near = select(0.0, DISK_NEAR_FIELD, lit);

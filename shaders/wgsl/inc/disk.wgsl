@@ -60,8 +60,7 @@ fn disk_point(p: vec2<f32>, mask: vec2<u32>) -> vec2<f32> {
 // radius R inside that of radius R / c, so the support still covers the plane's disk. c is kept
 // at or above DISK_SQUASH_MIN: the surface is a plane only near the ray, and where it curves
 // away a steep squash leaves the plane's far side to a pdf tail that S_d does not follow
-// (lucent_engine::sampling::Squash; docs/PERFORMANCE.md has the measurements).
-const DISK_SQUASH_MIN: f32 = 0.85;
+// (lucent_engine::sampling::Squash; DISK_SQUASH_MIN is in inc/constants.wgsl).
 
 struct DiskSquash {
     tilt: vec3<f32>,

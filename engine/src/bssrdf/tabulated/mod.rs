@@ -312,7 +312,7 @@ pub fn check_medium_against(table: &Table, medium: &Medium) -> Result<(), String
     Ok(())
 }
 
-/// The largest [`thin_correction`] factor: a bound that keeps `S_d` finite where `x_o` comes
+/// The largest `thin_correction` factor: a bound that keeps `S_d` finite where `x_o` comes
 /// close to the dipole's real source (a part thinner than a mean free path); the table's density
 /// limit ([`Table::max_sigma_t_prime`]) leaves a factor 1000 below the largest f32.
 pub const MAX_THIN_CORRECTION: f32 = 100.0;
@@ -406,7 +406,7 @@ fn thin_correction(m: &MaterialRaw, c: usize, g: &FluxGeometry) -> f32 {
 /// Tabulated `S_d(x_i, w_i; x_o)` per channel, Fresnel factors excluded (the same inputs and
 /// units as [`super::sd_directional`]): the material's slab of the half-space table
 /// ([`Slab::new`] of `m`) at the chord, the angle of incidence and the azimuth in `x_i`'s tangent
-/// plane, times [`thin_correction`] for where `x_o` and `n_o` leave that plane.
+/// plane, times `thin_correction` for where `x_o` and `n_o` leave that plane.
 pub fn sd_tabulated(
     slab: &Slab,
     m: &MaterialRaw,
