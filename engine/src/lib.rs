@@ -6,9 +6,14 @@
 //!   [`builder::SceneBuilder`]); [`extract`]: its plain per-frame data; [`systems`]: what
 //!   changes it (camera, light switches, radiance-map directions, reload);
 //! - [`gpu`]: the real-time renderer; [`tonemap`]: the one tone curve every image goes through;
-//! - [`reference`]: the offline CPU renderer of the models; [`truth`]: the volumetric path
-//!   tracer the models are measured against;
-//! - [`rng`]: the one implementation of each random generator and low-discrepancy sequence.
+//! - [`bssrdf`]: the models and the photon simulation; [`sampling`]: the disk patterns and the
+//!   disk sampler of the accumulation; [`shading`]: the surface terms;
+//! - [`rng`]: the one implementation of each random generator and low-discrepancy sequence;
+//!   [`parallel`]: the photon simulation's work over the cores;
+//! - with the `offline` feature (off by default, so that an application embedding the real-time
+//!   renderer compiles none of it, nor rayon and nv-flip): `reference`, the CPU reference
+//!   renderer of the models; `truth`, the volumetric path tracer the models are measured
+//!   against; `envimport`, the environment-map importer; `imagediff`, the image metrics.
 //!
 //! # Use as a library
 //!
@@ -41,7 +46,7 @@
 //! (`engine/examples/headless.rs` is the whole program). A host with its own wgpu frame has
 //! [`gpu::renderer::Renderer::encode`] record the passes into its command encoder and draw
 //! into its colour and depth targets (`engine/examples/embed_winit.rs`: a winit window, the
-//! host's own geometry and tone map pass; `docs/LIBRARY.md`).
+//! host's own geometry and tone map pass; the crate's README).
 //!
 //! ```no_run
 //! # fn scene() -> lucent_engine::world::Scene { unimplemented!() }
@@ -58,20 +63,27 @@
 
 pub mod bssrdf;
 pub mod builder;
-pub mod envimport;
 pub mod extract;
 pub mod gpu;
-pub mod imagediff;
-pub mod reference;
+pub mod parallel;
 pub mod rng;
 pub mod sampling;
 pub mod shading;
 pub mod systems;
 pub mod tonemap;
-pub mod truth;
 pub mod world;
 
-/// The examples of docs/LIBRARY.md, compiled and run as doc tests so that the page stays true.
+#[cfg(feature = "offline")]
+pub mod envimport;
+#[cfg(feature = "offline")]
+pub mod imagediff;
+#[cfg(feature = "offline")]
+pub mod reference;
+#[cfg(feature = "offline")]
+pub mod truth;
+
+/// The examples of the crate's README (its guide as a library), compiled and run as doc tests so
+/// that the page stays true.
 #[cfg(doctest)]
-#[doc = include_str!("../../docs/LIBRARY.md")]
+#[doc = include_str!("../README.md")]
 pub struct LibraryPage;

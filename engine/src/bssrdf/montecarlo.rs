@@ -25,7 +25,6 @@ use super::{MaterialRaw, hemispherical_transmittance};
 use crate::rng::Xoshiro256StarStar;
 use glam::Vec3;
 use lucent_formats::material::Medium;
-use rayon::prelude::*;
 
 /// One colour channel of a medium and the experiment to run on it.
 #[derive(Debug, Clone)]
@@ -118,48 +117,45 @@ pub fn walk<S: Send>(
     let sigma_t = setup.sigma_a + setup.sigma_s;
     let albedo = setup.sigma_s / sigma_t;
     let per_batch = setup.photons.div_ceil(BATCHES);
-    let batches = (0..BATCHES)
-        .into_par_iter()
-        .map(|batch| {
-            let mut rng = Xoshiro256StarStar::new(setup.seed, batch);
-            let mut state = init();
-            let mut events = 0u64;
-            for _ in 0..per_batch {
-                let mut p = [0.0f64; 3];
-                let mut d = dir0;
-                let mut w = 1.0f64;
-                loop {
-                    events += 1;
-                    let s = -(1.0 - rng.next_f64()).ln() / sigma_t;
-                    if p[2] + s * d[2] >= 0.0 {
-                        // Reaches the boundary: move to it, split by Fresnel, reflect.
-                        let t = -p[2] / d[2];
-                        p = [p[0] + t * d[0], p[1] + t * d[1], 0.0];
-                        let f = fresnel_inside(d[2], setup.eta);
-                        score(&mut state, p[0], p[1], w * (1.0 - f));
-                        w *= f;
-                        d[2] = -d[2];
+    let batches = crate::parallel::map_indices(BATCHES as usize, &|batch| {
+        let mut rng = Xoshiro256StarStar::new(setup.seed, batch as u64);
+        let mut state = init();
+        let mut events = 0u64;
+        for _ in 0..per_batch {
+            let mut p = [0.0f64; 3];
+            let mut d = dir0;
+            let mut w = 1.0f64;
+            loop {
+                events += 1;
+                let s = -(1.0 - rng.next_f64()).ln() / sigma_t;
+                if p[2] + s * d[2] >= 0.0 {
+                    // Reaches the boundary: move to it, split by Fresnel, reflect.
+                    let t = -p[2] / d[2];
+                    p = [p[0] + t * d[0], p[1] + t * d[1], 0.0];
+                    let f = fresnel_inside(d[2], setup.eta);
+                    score(&mut state, p[0], p[1], w * (1.0 - f));
+                    w *= f;
+                    d[2] = -d[2];
+                } else {
+                    p = std::array::from_fn(|k| p[k] + s * d[k]);
+                    w *= albedo;
+                    d = scatter(d, setup.g, &mut rng);
+                }
+                // Russian roulette keeps the estimate unbiased while ending faint paths.
+                if w < 1e-2 {
+                    if rng.next_f64() < 0.1 {
+                        w *= 10.0;
                     } else {
-                        p = std::array::from_fn(|k| p[k] + s * d[k]);
-                        w *= albedo;
-                        d = scatter(d, setup.g, &mut rng);
-                    }
-                    // Russian roulette keeps the estimate unbiased while ending faint paths.
-                    if w < 1e-2 {
-                        if rng.next_f64() < 0.1 {
-                            w *= 10.0;
-                        } else {
-                            break;
-                        }
-                    }
-                    if p[0] * p[0] + p[1] * p[1] + p[2] * p[2] > r_kill * r_kill {
                         break;
                     }
                 }
+                if p[0] * p[0] + p[1] * p[1] + p[2] * p[2] > r_kill * r_kill {
+                    break;
+                }
             }
-            (state, events)
-        })
-        .collect();
+        }
+        (state, events)
+    });
     (batches, per_batch)
 }
 
