@@ -78,12 +78,12 @@ macro_rules! gpu_float_constants {
 }
 
 gpu_float_constants! {
-    /// The disk sampler's least squash factor (`lucent_engine::sampling::Squash`, `DiskSquash`
+    /// The disk sampler's least squash factor (`lucent_engine::sampling::disk::Squash`, `DiskSquash`
     /// in `inc/disk.wgsl`). Measured (docs/PERFORMANCE.md, "Noise at equal N"): 0.85 and 0.7
     /// lower the grapefruit's noise by a fifth; 0.25 raises every scene's several times.
     DISK_SQUASH_MIN = 0.85;
     /// The weight of the disk sampler's near-field component where `x_o` is lit (0 elsewhere:
-    /// behind the lit surface `S_d` has no peak at `x_o`; `lucent_engine::sampling::disk_mix`).
+    /// behind the lit surface `S_d` has no peak at `x_o`; `lucent_engine::sampling::disk::disk_mix`).
     /// Measured (docs/PERFORMANCE.md, "Noise at equal N"): of 0, 0.15, 0.25, 0.35 and 0.45, 0.25
     /// gave the lowest noise on the bunny and none higher on the grapefruit.
     DISK_NEAR_FIELD = 0.25;

@@ -13,10 +13,10 @@
 //! `cargo test --workspace --test sampling -- --nocapture` prints the variance tables.
 
 use lucent_engine::rng::SplitMix64;
-use lucent_engine::sampling::{
-    Bound, DISK_SQUASH_MIN, Disk, EQUAL_MIX, FrameOffset, PatternKind, Squash, disk_pattern,
-    estimate, exp_disk_integral,
+use lucent_engine::sampling::disk::{
+    Bound, DISK_SQUASH_MIN, Disk, EQUAL_MIX, FrameOffset, Squash, estimate, exp_disk_integral,
 };
+use lucent_engine::sampling::pattern::{PatternKind, disk_pattern};
 use std::f64::consts::PI;
 
 /// Potato (METHOD.md section 4), per mm.

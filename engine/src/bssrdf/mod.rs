@@ -61,7 +61,7 @@ pub struct MaterialRaw {
     /// path), so `r -> 0` and grazing configurations stay finite.
     pub misc: [f32; 4],
     /// The channels' weights in the disk sampler's radial mixture where `x_o` is not lit (xyz;
-    /// `crate::sampling::disk_mix` applies the near field): per material, not per texel.
+    /// `crate::sampling::disk::disk_mix` applies the near field): per material, not per texel.
     pub disk_mix: [f32; 4],
     /// The tabulated model's slab on the GPU ([`tabulated::Slab::gpu_raw`], written by
     /// [`tabulated::gpu_slabs`]; zero until then, and unused on the CPU, which holds the slab
@@ -119,7 +119,7 @@ impl MaterialRaw {
             sampling,
             0.0,
         ];
-        let channels = crate::sampling::channel_mix(raw.alpha_p, eta);
+        let channels = channel_mix(raw.alpha_p, eta);
         raw.disk_mix = [channels[0], channels[1], channels[2], 0.0];
         raw
     }
@@ -132,6 +132,26 @@ impl MaterialRaw {
     pub fn eta(&self) -> f32 {
         self.fresnel[0]
     }
+}
+
+/// The smallest weight of a channel's component in [`channel_mix`], so that no channel starves.
+pub const DISK_MIX_FLOOR: f32 = 0.1;
+
+/// Rec. 709 luminance weights, the figure the mixture's weights aim at.
+const LUMINANCE: [f32; 3] = [0.2126, 0.7152, 0.0722];
+
+/// The channels' weights of the accumulation's disk sampler mixture (`crate::sampling::disk`) (stored per material in
+/// `MaterialRaw::disk_mix`), summing to 1: shared in proportion to each channel's expected share
+/// of the luminance, the Rec. 709 weight times the standard dipole's total diffuse reflectance
+/// ([`standard_r_total`], Jensen et al. 2001), each channel's part
+/// `DISK_MIX_FLOOR + (1 - 3 DISK_MIX_FLOOR) share` so that none falls below the floor.
+pub fn channel_mix(alpha_p: [f32; 4], eta: f32) -> [f32; 3] {
+    let share: [f32; 3] = std::array::from_fn(|k| {
+        let reflectance = standard_r_total(f64::from(alpha_p[k]), f64::from(eta));
+        LUMINANCE[k] * reflectance as f32
+    });
+    let total = share.iter().sum::<f32>().max(1e-30);
+    share.map(|x| DISK_MIX_FLOOR + (1.0 - 3.0 * DISK_MIX_FLOOR) * x / total)
 }
 
 /// A material's `S_d` under one model, ready to evaluate: its [`MaterialRaw`] constants and,

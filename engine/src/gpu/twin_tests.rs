@@ -3,7 +3,7 @@
 //! planes and spheres plus the edge cases of the BSSRDF issue, the tabulated model
 //! (`inc/tabulated.wgsl`) against `crate::bssrdf::tabulated` on the same geometry, the shading
 //! functions (`inc/shading.wgsl`, run by `shading_eval.wgsl`) against `crate::shading`, and the
-//! disk sampler (`inc/disk.wgsl`, run by `disk_eval.wgsl`) against `crate::sampling::Disk`.
+//! disk sampler (`inc/disk.wgsl`, run by `disk_eval.wgsl`) against `crate::sampling::disk::Disk`.
 
 use super::raw::{LightRaw, constants};
 use super::twin::{
@@ -14,7 +14,8 @@ use crate::bssrdf::tabulated::{Slab, sd_tabulated};
 use crate::bssrdf::{MaterialRaw, sampling_sigma, sd_directional, sd_standard};
 use crate::extract::LightData;
 use crate::rng::{Pcg32, SplitMix64};
-use crate::sampling::{Bound, Disk, EQUAL_MIX, digital_shift, disk_mix, disk_rates, window_start};
+use crate::sampling::disk::{Bound, Disk, EQUAL_MIX, disk_mix, disk_rates};
+use crate::sampling::pattern::{digital_shift, window_start};
 use crate::shading;
 use crate::world::{DirectionalLight, PointLight};
 use glam::Vec3;

@@ -1,7 +1,10 @@
 //! Tests of the disk patterns and of the disk sampler's warp and weights against their
 //! definitions.
 
-use super::*;
+use super::disk::*;
+use super::pattern::*;
+use crate::bssrdf::DISK_MIX_FLOOR;
+use crate::rng::SplitMix64;
 
 #[test]
 fn patterns_are_in_the_unit_square_and_sized() {

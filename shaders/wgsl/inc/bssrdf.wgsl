@@ -23,7 +23,7 @@ struct MaterialRaw {
     // (norm = 1 / (4 C_phi(1 / eta)), r_min, sampling sigma, 0)
     misc: vec4<f32>,
     // The channels' weights of the disk sampler's mixture where x_o is not lit (xyz), per
-    // material (lucent_engine::sampling::channel_mix).
+    // material (lucent_engine::bssrdf::channel_mix).
     disk_mix: vec4<f32>,
     // The tabulated model's slab (inc/tabulated.wgsl): the channels' radial scales (xyz) and the
     // column of the material's first cell in the slab texture (w); the radial offsets (xyz) and

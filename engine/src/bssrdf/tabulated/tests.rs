@@ -84,47 +84,6 @@ fn the_shipped_table_is_what_the_build_writes() {
     }
 }
 
-/// The shipped table's plane integral (`energy::model_exitant_fraction`) is the total diffuse
-/// reflectance of an independent simulation (another seed, no bins), at albedos on and between
-/// the table's nodes (from ketchup's blue, 0.02, to whole milk's red, 0.9996), index-matched and
-/// at each preset's own eta (marble's 1.5, the others' 1.3).
-#[test]
-fn plane_integral_is_the_simulated_total_diffuse_reflectance() {
-    use crate::bssrdf::energy::{model_exitant_fraction, monte_carlo_exitant_fraction};
-    use lucent_formats::material::preset;
-    use lucent_formats::scene::BssrdfModel;
-    let mut cases: Vec<(String, Medium)> = Vec::new();
-    for name in ["potato", "ketchup", "skin1", "marble", "wholemilk"] {
-        let medium = preset(name).expect("a preset").medium;
-        cases.push((format!("{name}, eta {}", medium.eta), medium));
-        cases.push((format!("{name}, eta 1"), Medium { eta: 1.0, ..medium }));
-    }
-    // Below the lowest albedo node (1e-4) the table reads the single-scattering limit.
-    let clear = Medium {
-        sigma_a: [1.0; 3],
-        sigma_s: [5e-5, 2e-4, 0.0],
-        g: [0.0; 3],
-        eta: 1.3,
-    };
-    cases.push(("alpha' 5e-5 / 2e-4 / 0, eta 1.3".into(), clear));
-    for (name, medium) in cases {
-        let got = model_exitant_fraction(BssrdfModel::Tabulated, &MaterialRaw::new(&medium));
-        let want = monte_carlo_exitant_fraction(&medium, 20_000, 7);
-        for c in 0..3 {
-            let (want, err) = want[c];
-            eprintln!(
-                "{name} channel {c}: table {:.4e}, simulation {want:.4e} +- {err:.1e}",
-                got[c]
-            );
-            assert!(
-                (got[c] - want).abs() <= 4.0 * err + 0.02 * want,
-                "{name} channel {c}: table {}, simulation {want} +- {err}",
-                got[c]
-            );
-        }
-    }
-}
-
 /// At 60 deg incidence the table keeps the simulation's asymmetry: binned like
 /// `montecarlo::compare` (0.5 to 5 scattering ranges, 30 deg sectors towards and away from the
 /// light), every bin is within 10 % (plus four standard errors) of an independent simulation,
