@@ -2,8 +2,11 @@
 //! entries, and the shared "draw" bind group (a view and an object, both by dynamic offset) that
 //! every rasterising pass uses at group 0.
 
+use super::buffers::SceneBuffers;
 use super::mesh::GpuMesh;
-use super::raw::{SLOT, SceneRaw};
+use super::plan::Plan;
+use super::raw::SLOT;
+use super::scene::SceneRaw;
 use super::targets::Targets;
 use super::timing::Profiler;
 use crate::extract::FrameData;
@@ -226,13 +229,29 @@ pub fn clear_colour(
     })
 }
 
-/// What the rasterising passes read while one frame is encoded.
+/// What every pass reads while one frame is encoded, the same for each, so that every pass
+/// records with the one shape `encode(&self, encoder, &Inputs)`.
 pub struct Inputs<'a> {
     pub targets: &'a Targets,
-    /// The draw group (group 0) over `targets`' view and object tables.
-    pub draw: &'a wgpu::BindGroup,
+    pub buffers: &'a SceneBuffers,
+    pub groups: &'a Groups,
     pub meshes: &'a [GpuMesh],
     pub scene: &'a SceneRaw,
     pub frame: &'a FrameData,
+    /// What this frame redoes: which maps and layers each pass covers.
+    pub plan: &'a Plan,
+    /// Where the combination draws: a colour and a depth target of the frame's output size.
+    pub colour: &'a wgpu::TextureView,
+    pub depth: &'a wgpu::TextureView,
     pub timing: Option<&'a Profiler>,
+}
+
+/// The passes' bind groups over one set of targets and buffers, made again with them.
+pub struct Groups {
+    /// Group 0 of the rasterising passes over the view and object tables ([`draw_group`]).
+    pub draw: wgpu::BindGroup,
+    pub accumulate: wgpu::BindGroup,
+    pub combine: wgpu::BindGroup,
+    /// Over the camera's coverage target: made again when the camera targets are.
+    pub coverage: wgpu::BindGroup,
 }

@@ -6,6 +6,7 @@
 //! depth is kept for the host to draw into after the pass.
 
 use super::bind::{self, Inputs, clear_colour, mesh_pipeline, shader, slots, target};
+use super::buffers::SceneBuffers;
 use super::targets::{COVERAGE, Targets};
 use super::timing::Pass;
 
@@ -79,40 +80,41 @@ impl CombinePass {
         }
     }
 
-    pub fn bind_group(&self, device: &wgpu::Device, t: &Targets) -> wgpu::BindGroup {
+    pub fn bind_group(
+        &self,
+        device: &wgpu::Device,
+        t: &Targets,
+        b: &SceneBuffers,
+    ) -> wgpu::BindGroup {
         device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("combine"),
             layout: &self.layout,
             entries: &[
-                bind::whole(0, &t.frame),
-                bind::whole(1, &t.views),
-                bind::whole(2, &t.lights),
+                bind::whole(0, &b.frame),
+                bind::whole(1, &b.views),
+                bind::whole(2, &b.lights),
                 bind::view(3, &t.lightmap_position.all),
                 bind::view(4, &t.geometry.all),
                 bind::whole(5, &t.accum),
-                bind::view(6, &t.background_view),
+                bind::view(6, &b.background_view),
             ],
         })
     }
 
-    /// Records the pass into `colour` (of the format given to [`CombinePass::new`]) and `depth`
-    /// ([`super::targets::DEPTH`]), both of the output size.
-    pub fn encode(
-        &self,
-        encoder: &mut wgpu::CommandEncoder,
-        inputs: &Inputs<'_>,
-        group: &wgpu::BindGroup,
-        colour: &wgpu::TextureView,
-        depth: &wgpu::TextureView,
-    ) {
+    /// Records the pass into the inputs' `colour` (of the format given to [`CombinePass::new`])
+    /// and `depth` ([`super::targets::DEPTH`]), both of the output size.
+    pub fn encode(&self, encoder: &mut wgpu::CommandEncoder, inputs: &Inputs<'_>) {
         let Inputs {
             targets,
-            draw,
+            groups,
             meshes,
             frame,
+            colour,
+            depth,
             timing,
             ..
         } = *inputs;
+        let draw = &groups.draw;
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("combine"),
             color_attachments: &[
@@ -131,7 +133,7 @@ impl CombinePass {
             ..Default::default()
         });
         pass.set_bind_group(0, draw, &slots(0, 0));
-        pass.set_bind_group(1, group, &[]);
+        pass.set_bind_group(1, &groups.combine, &[]);
         pass.set_pipeline(&self.background);
         pass.draw(0..3, 0..1);
         pass.set_pipeline(&self.objects);

@@ -5,7 +5,8 @@
 //! staging buffer when the previous copy has been read, and [`CoverageReadback::latest`] gives
 //! the newest counts that arrived; [`CoverageReadback::read_now`] waits for the last frame's.
 
-use super::bind;
+use super::bind::{self, Inputs};
+use super::buffers::SceneBuffers;
 use super::targets::Targets;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicU8, Ordering};
@@ -72,27 +73,32 @@ impl CoveragePass {
     }
 
     /// The bind group over the camera's coverage target; made again when the camera targets are.
-    pub fn bind_group(&self, device: &wgpu::Device, t: &Targets) -> wgpu::BindGroup {
+    pub fn bind_group(
+        &self,
+        device: &wgpu::Device,
+        t: &Targets,
+        b: &SceneBuffers,
+    ) -> wgpu::BindGroup {
         device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("coverage"),
             layout: &self.layout,
             entries: &[
                 bind::view(0, &t.coverage),
-                bind::whole(1, &t.coverage_counts),
+                bind::whole(1, &b.coverage_counts),
             ],
         })
     }
 
     /// Clears the counts and counts the coverage target of this frame's combination.
-    pub fn encode(&self, encoder: &mut wgpu::CommandEncoder, group: &wgpu::BindGroup, t: &Targets) {
-        encoder.clear_buffer(&t.coverage_counts, 0, None);
+    pub fn encode(&self, encoder: &mut wgpu::CommandEncoder, inputs: &Inputs<'_>) {
+        encoder.clear_buffer(&inputs.buffers.coverage_counts, 0, None);
         let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
             label: Some("coverage"),
             timestamp_writes: None,
         });
         pass.set_pipeline(&self.pipeline);
-        pass.set_bind_group(0, group, &[]);
-        let (w, h) = t.layout.size;
+        pass.set_bind_group(0, &inputs.groups.coverage, &[]);
+        let (w, h) = inputs.targets.layout.size;
         pass.dispatch_workgroups(w.div_ceil(GROUP), h.div_ceil(GROUP), 1);
     }
 }

@@ -5,7 +5,8 @@
 
 use super::present::PresentRaw;
 use super::raw::{FrameRaw, LightRaw, ObjectRaw, ViewRaw};
-use super::twin::EvalCaseRaw;
+use super::twin::{DiskCaseRaw, EvalCaseRaw, ShadingCaseRaw};
+use crate::bssrdf::MaterialRaw;
 use lucent_shaders::{Shader, compose};
 
 /// A Rust struct's name, size and `(field, offset)` list.
@@ -57,22 +58,22 @@ fn frame_structs_match_frame_wgsl() {
             light_size,
             radiance_size,
             lights,
-            samples,
             pattern_points,
             model,
             seed_low,
             seed_high,
             frames_before,
+            camera_frames_before,
             flags,
+            first_layer_view,
+            first_dispatch_layer,
             depth_bias,
             disk_radius,
             accumulation_scale,
             pad0,
+            pad1,
+            pad2,
             background,
-            first_layer_view,
-            light_layers,
-            camera_frames_before,
-            first_dispatch_layer,
         }),
     );
     check(
@@ -159,6 +160,51 @@ fn pass_uniforms_match_their_shaders() {
             wi,
             xo,
             no,
+        }),
+    );
+    check(
+        Shader::ShadingEval,
+        "ShadingCase",
+        rust_layout!(ShadingCaseRaw {
+            n,
+            wo,
+            wl,
+            x,
+            light
+        }),
+    );
+    check(
+        Shader::DiskEval,
+        "DiskCase",
+        rust_layout!(DiskCaseRaw {
+            sigma,
+            mix,
+            u_radius,
+            bound,
+            material,
+        }),
+    );
+}
+
+/// The per-material constants every pass that evaluates a BSSRDF reads (`inc/bssrdf.wgsl`).
+#[test]
+fn material_matches_bssrdf_wgsl() {
+    check(
+        Shader::Accumulate,
+        "MaterialRaw",
+        rust_layout!(MaterialRaw {
+            sigma_tr,
+            d,
+            de,
+            sigma_t,
+            alpha_p,
+            z_r,
+            z_v,
+            fresnel,
+            misc,
+            disk_mix,
+            slab_scale,
+            slab_offset,
         }),
     );
 }

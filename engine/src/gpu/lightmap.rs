@@ -32,11 +32,12 @@ impl LightMapPass {
     pub fn encode(&self, encoder: &mut wgpu::CommandEncoder, inputs: &Inputs<'_>) {
         let Inputs {
             targets,
-            draw,
+            groups,
             meshes,
             scene,
             frame,
             timing,
+            ..
         } = *inputs;
         // One pass per map: a directional light has one, a point light one or six (cube faces).
         let maps: Vec<(u32, u32)> = scene
@@ -65,7 +66,7 @@ impl LightMapPass {
             });
             pass.set_pipeline(&self.pipeline);
             for (i, o) in frame.objects.iter().enumerate() {
-                pass.set_bind_group(0, draw, &slots(view, i as u32));
+                pass.set_bind_group(0, &groups.draw, &slots(view, i as u32));
                 meshes[o.mesh.0].draw(&mut pass);
             }
         }

@@ -1,13 +1,19 @@
 //! The wgpu real-time renderer (METHOD.md section 5): light maps, radiance maps with progressive
 //! accumulation in a compute pass, and the combination from the camera into linear HDR.
 //!
-//! - [`context`]: the device; [`renderer::Renderer`]: the passes and their state;
+//! - [`context`]: the device; [`renderer::Renderer`]: the passes and their state, and a frame
+//!   in three steps: [`plan`] (what changed, what to redo), upload (the changes), encode (the
+//!   passes, one module each: light maps, radiance geometry and accumulation, combination,
+//!   coverage);
 //! - [`headless`]: the one off-screen frame loop, with a per-frame callback (progress,
 //!   timings, checkpoints), and [`render_headless`], a whole off-screen render, over it;
-//! - [`memory`]: what the GPU allocations add up to; [`raw`]: the GPU layouts;
+//! - [`memory`]: what the GPU allocations add up to; [`raw`]: the GPU layouts, filled by the
+//!   scene's tables (`scene`) and the fitted views (`views`); [`targets`]: the render targets,
+//!   beside the scene's buffers (`buffers`);
 //! - [`coverage`]: how many visible translucent pixels no radiance layer sees.
 
 mod bind;
+mod buffers;
 mod combine;
 pub mod context;
 pub mod coverage;
@@ -20,15 +26,19 @@ mod lightmap;
 mod limits;
 pub mod memory;
 mod mesh;
+pub mod plan;
 pub mod present;
 mod radiance;
 pub mod raw;
 pub mod renderer;
+mod scene;
 pub mod targets;
 pub mod timing;
 pub mod twin;
 #[cfg(test)]
 mod twin_tests;
+mod upload;
+mod views;
 
 pub use headless::render_headless;
 

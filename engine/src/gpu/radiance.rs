@@ -5,8 +5,9 @@
 //! to the running mean.
 
 use super::bind::{self, Inputs, clear_colour, clear_depth, mesh_pipeline, shader, slots, target};
+use super::buffers::SceneBuffers;
 use super::targets::{GEOMETRY, Targets};
-use super::timing::{Pass, Profiler};
+use super::timing::Pass;
 use lucent_shaders::constants::{EMPTY_TEXEL, OBJECT_TRANSLUCENT};
 
 pub struct GeometryPass {
@@ -41,20 +42,19 @@ impl GeometryPass {
     }
 
     /// Renders the layers in `layers` (the fixed ones, the camera ones, or all).
-    pub fn encode(
-        &self,
-        encoder: &mut wgpu::CommandEncoder,
-        inputs: &Inputs<'_>,
-        layers: std::ops::Range<u32>,
-    ) {
+    /// Renders the geometry of the plan's `geometry_layers`.
+    pub fn encode(&self, encoder: &mut wgpu::CommandEncoder, inputs: &Inputs<'_>) {
         let Inputs {
             targets,
-            draw,
+            groups,
             meshes,
             scene,
             frame,
+            plan,
             timing,
+            ..
         } = *inputs;
+        let layers = &plan.geometry_layers;
         let first_view = scene.first_layer_view;
         for (i, o) in scene.objects.iter().enumerate() {
             if o.kind != OBJECT_TRANSLUCENT {
@@ -80,7 +80,7 @@ impl GeometryPass {
                     ..Default::default()
                 });
                 pass.set_pipeline(&self.pipeline);
-                pass.set_bind_group(0, draw, &slots(first_view + layer, i as u32));
+                pass.set_bind_group(0, &groups.draw, &slots(first_view + layer, i as u32));
                 meshes[frame.objects[i].mesh.0].draw(&mut pass);
             }
         }
@@ -117,17 +117,22 @@ impl AccumulatePass {
         AccumulatePass { pipeline, layout }
     }
 
-    pub fn bind_group(&self, device: &wgpu::Device, t: &Targets) -> wgpu::BindGroup {
+    pub fn bind_group(
+        &self,
+        device: &wgpu::Device,
+        t: &Targets,
+        b: &SceneBuffers,
+    ) -> wgpu::BindGroup {
         device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("accumulate"),
             layout: &self.layout,
             entries: &[
-                bind::whole(0, &t.frame),
-                bind::whole(1, &t.views),
-                bind::whole(2, &t.lights),
-                bind::view(3, &t.sd_slabs_view),
-                bind::whole(4, &t.materials),
-                bind::whole(5, &t.pattern),
+                bind::whole(0, &b.frame),
+                bind::whole(1, &b.views),
+                bind::whole(2, &b.lights),
+                bind::view(3, &b.sd_slabs_view),
+                bind::whole(4, &b.materials),
+                bind::whole(5, &b.pattern),
                 bind::view(6, &t.lightmap_position.all),
                 bind::view(7, &t.lightmap_normal.all),
                 bind::view(8, &t.geometry.all),
@@ -136,26 +141,21 @@ impl AccumulatePass {
         })
     }
 
-    /// Accumulates the layers in `layers`; the first must be the dispatch base the frame's
-    /// constants name (`FrameRaw::views[3]`).
-    pub fn encode(
-        &self,
-        encoder: &mut wgpu::CommandEncoder,
-        group: &wgpu::BindGroup,
-        radiance_size: u32,
-        layers: std::ops::Range<u32>,
-        timing: Option<&Profiler>,
-    ) {
+    /// Accumulates the plan's `accumulate_layers`, whose first is the dispatch base the frame's
+    /// constants name (`FrameRaw::first_dispatch_layer`).
+    pub fn encode(&self, encoder: &mut wgpu::CommandEncoder, inputs: &Inputs<'_>) {
+        let layers = &inputs.plan.accumulate_layers;
         if layers.is_empty() {
             return;
         }
+        let timing = inputs.timing;
         let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
             label: Some("accumulate"),
             timestamp_writes: timing.map(|t| t.compute(Pass::Accumulate)),
         });
         pass.set_pipeline(&self.pipeline);
-        pass.set_bind_group(0, group, &[]);
-        let groups = radiance_size.div_ceil(GROUP);
+        pass.set_bind_group(0, &inputs.groups.accumulate, &[]);
+        let groups = inputs.frame.settings.radiance_size.div_ceil(GROUP);
         pass.dispatch_workgroups(groups, groups, layers.len() as u32);
     }
 }

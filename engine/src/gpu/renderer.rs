@@ -1,20 +1,17 @@
 //! The real-time renderer: owns the passes (pipelines made once), the size-dependent targets
-//! (made again only when their layout changes) and the progressive accumulation state, and
-//! records one frame of [`FrameData`] top to bottom: into a host's command encoder and targets
-//! with [`Renderer::encode`], or into its own HDR target with [`Renderer::render_frame`], a thin
+//! and scene buffers (made again only when their layout changes) and what the GPU holds of the
+//! scene, and records one frame of [`FrameData`]: into a host's command encoder and targets with
+//! [`Renderer::encode`], or into its own HDR target with [`Renderer::render_frame`], a thin
 //! wrapper that also submits, reads the pass timings and starts the coverage read-back.
 //!
-//! What is re-done when: light maps when a light or an object moves; radiance geometry when an
-//! object or its directions change; the accumulation restarts whenever anything that changes its
-//! result changes (lights, objects, materials, N, M, model, seed, map sizes). The camera, the
-//! output size (only the camera targets are remade), the exposure and the depth bias never
-//! restart it. Unchanged data is never uploaded again.
-//!
-//! The camera layers (one per translucent object, seen from the camera: they fill what the K
-//! fixed directions miss) are the exception: their geometry is made again and their
-//! accumulation restarts when the camera moves, and only theirs.
+//! A frame is three steps that read top to bottom in `Renderer::record`: **plan**
+//! ([`super::plan`]: what changed since the last frame and so what to redo, on plain data),
+//! **upload** ([`super::upload`]: only what changed, and the frame constants) and **encode**
+//! (each pass records what the plan gives it, all with the one shape
+//! `encode(&self, encoder, &Inputs)`).
 
-use super::bind::Inputs;
+use super::bind::{Groups, Inputs, draw_group, draw_layout};
+use super::buffers::SceneBuffers;
 use super::combine::CombinePass;
 use super::context::{GpuContext, GpuError};
 use super::coverage::{Coverage, CoveragePass, CoverageReadback};
@@ -22,23 +19,17 @@ use super::lightmap::LightMapPass;
 use super::limits::{check_host_target, check_limits};
 use super::memory::MemoryReport;
 use super::mesh::{GpuMesh, MeshBounds};
+use super::plan::{AccumKey, Plan, Uploaded};
 use super::present::{self, DebugView, View};
 use super::radiance::{AccumulatePass, GeometryPass};
-use super::raw::{self, DISK_RADIUS_SIGMAS, FrameRaw, SLOT, SceneRaw};
 use super::targets::{DEPTH, HDR, Layout, Targets, padded_row_bytes};
 use super::timing::{Pass, PassTimings, PerPass, Profiler};
+use super::upload::upload;
 use crate::bssrdf::tabulated::SLAB_CAPACITY;
 use crate::extract::FrameData;
-use crate::sampling::{PatternKind, disk_pattern};
 use crate::world::Scene;
 use lucent_formats::image::HdrImage;
 use lucent_formats::scene::BssrdfModel;
-use lucent_shaders::constants::FRAME_BACKGROUND_MAP;
-
-/// Frames after which the accumulation stops: the half-float running mean can no longer resolve
-/// a 1 / n update much beyond a thousand frames (32 768 samples per texel at N = 32), and the
-/// maps are converged far earlier.
-pub const MAX_ACCUMULATED_FRAMES: u32 = 1024;
 
 /// How a renderer is built.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -69,52 +60,84 @@ enum Output<'a> {
     },
 }
 
-/// Settings that change what the accumulation pass computes.
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct AccumKey {
-    samples: u32,
-    disk_points: u32,
-    model: BssrdfModel,
-    seed: u64,
-    light_size: u32,
-    radiance_size: u32,
+/// The passes, each with its pipelines.
+struct Passes {
+    /// Layout of group 0 of the rasterising passes ([`super::bind::draw_layout`]).
+    draw: wgpu::BindGroupLayout,
+    lightmap: LightMapPass,
+    geometry: GeometryPass,
+    accumulate: AccumulatePass,
+    combine: CombinePass,
+    coverage: CoveragePass,
 }
 
-/// What was last uploaded, to upload only changes and to know when to restart.
-struct Uploaded {
-    /// The scene as built, its materials without their slab fields (which are filled only when
-    /// the materials change, so that an unchanged scene costs no slab).
-    scene: SceneRaw,
-    accum: AccumKey,
-    background: usize,
-    /// Distinct translucent materials in the slab texture's terms (`GpuSlabs::materials`).
-    slab_materials: usize,
+impl Passes {
+    fn new(device: &wgpu::Device, format: wgpu::TextureFormat) -> Passes {
+        let draw = draw_layout(device);
+        Passes {
+            lightmap: LightMapPass::new(device, &draw),
+            geometry: GeometryPass::new(device, &draw),
+            accumulate: AccumulatePass::new(device),
+            combine: CombinePass::new(device, &draw, format),
+            coverage: CoveragePass::new(device),
+            draw,
+        }
+    }
+
+    fn groups(&self, device: &wgpu::Device, t: &Targets, b: &SceneBuffers) -> Groups {
+        Groups {
+            draw: draw_group(device, &self.draw, &b.views, &b.objects),
+            accumulate: self.accumulate.bind_group(device, t, b),
+            combine: self.combine.bind_group(device, t, b),
+            coverage: self.coverage.bind_group(device, t, b),
+        }
+    }
+
+    /// The encode step: every pass the plan asks for, in frame order; returns which ran.
+    fn encode(&self, encoder: &mut wgpu::CommandEncoder, inputs: &Inputs<'_>) -> PerPass<bool> {
+        let plan = inputs.plan;
+        let geometry = !plan.geometry_layers.is_empty();
+        let accumulate = !plan.accumulate_layers.is_empty();
+        if plan.light_maps {
+            self.lightmap.encode(encoder, inputs);
+        }
+        if geometry {
+            self.geometry.encode(encoder, inputs);
+        }
+        if accumulate {
+            self.accumulate.encode(encoder, inputs);
+        }
+        self.combine.encode(encoder, inputs);
+        self.coverage.encode(encoder, inputs);
+        if let Some(p) = inputs.timing {
+            p.resolve(encoder);
+        }
+        PerPass::from_fn(|pass| match pass {
+            Pass::LightMaps => plan.light_maps,
+            Pass::RadianceGeometry => geometry,
+            Pass::Accumulate => accumulate,
+            Pass::Combine => true,
+        })
+    }
 }
 
+/// The GPU side of one layout: targets, buffers, the bind groups over them, and what they hold.
 struct State {
     targets: Targets,
-    draw: wgpu::BindGroup,
-    accumulate: wgpu::BindGroup,
-    combine: wgpu::BindGroup,
-    coverage: wgpu::BindGroup,
+    buffers: SceneBuffers,
+    groups: Groups,
     uploaded: Option<Uploaded>,
 }
 
 pub struct Renderer {
     target_format: wgpu::TextureFormat,
     meshes: Vec<GpuMesh>,
+    /// Each mesh's bounds, by mesh handle, for fitting the views.
+    bounds: Vec<MeshBounds>,
     mesh_memory: MemoryReport,
-    draw_layout: wgpu::BindGroupLayout,
-    lightmap: LightMapPass,
-    geometry: GeometryPass,
-    accumulate: AccumulatePass,
-    combine: CombinePass,
-    coverage: CoveragePass,
+    passes: Passes,
     coverage_readback: CoverageReadback,
     state: Option<State>,
-    accumulated: u32,
-    /// Frames summed into the camera layers since the camera last moved.
-    camera_accumulated: u32,
     profiler: Option<Profiler>,
     timings: Option<PassTimings>,
 }
@@ -148,43 +171,39 @@ impl Renderer {
             )));
         }
         let mut mesh_memory = MemoryReport::default();
-        let meshes = scene
+        let meshes: Vec<GpuMesh> = scene
             .assets
             .meshes
             .iter()
             .map(|m| GpuMesh::upload(device, m, &mut mesh_memory))
             .collect();
-        let draw_layout = super::bind::draw_layout(device);
         Ok(Renderer {
             target_format: format,
+            bounds: meshes.iter().map(|m| m.bounds).collect(),
             meshes,
             mesh_memory,
-            lightmap: LightMapPass::new(device, &draw_layout),
-            geometry: GeometryPass::new(device, &draw_layout),
-            accumulate: AccumulatePass::new(device),
-            combine: CombinePass::new(device, &draw_layout, format),
-            coverage: CoveragePass::new(device),
+            passes: Passes::new(device, format),
             coverage_readback: CoverageReadback::new(device),
-            draw_layout,
             state: None,
-            accumulated: 0,
-            camera_accumulated: 0,
             profiler: None,
             timings: None,
         })
     }
 
     /// Frames summed into the radiance maps since the last restart (at most
-    /// [`MAX_ACCUMULATED_FRAMES`]).
+    /// [`super::plan::MAX_ACCUMULATED_FRAMES`]).
     pub fn accumulated_frames(&self) -> u32 {
-        self.accumulated
+        self.state
+            .as_ref()
+            .and_then(|s| s.uploaded.as_ref())
+            .map_or(0, |u| u.accumulated)
     }
 
     /// Pixel coverage counts (`None` before the first frame): with `wait`, those of the last
     /// frame rendered (waiting for the GPU); without, the newest that have come back, a frame
     /// or two behind (for the player, which must not stall).
     pub fn coverage(&mut self, ctx: &GpuContext, wait: bool) -> Option<Coverage> {
-        let counts = &self.state.as_ref()?.targets.coverage_counts;
+        let counts = &self.state.as_ref()?.buffers.coverage_counts;
         if wait {
             self.coverage_readback
                 .read_now(&ctx.device, &ctx.queue, counts)
@@ -211,6 +230,7 @@ impl Renderer {
         let mut m = self.mesh_memory.clone();
         if let Some(s) = &self.state {
             m.merge(s.targets.memory.clone());
+            m.merge(s.buffers.memory.clone());
         }
         m
     }
@@ -274,7 +294,7 @@ impl Renderer {
             .state
             .as_ref()
             .expect("recorded")
-            .targets
+            .buffers
             .coverage_counts;
         let copied = self.coverage_readback.copy(&mut encoder, counts);
         ctx.queue.submit([encoder.finish()]);
@@ -321,7 +341,7 @@ impl Renderer {
         Ok(())
     }
 
-    /// Records one frame; returns which passes ran.
+    /// Records one frame in its three steps (plan, upload, encode); returns which passes ran.
     fn record(
         &mut self,
         ctx: &GpuContext,
@@ -329,251 +349,83 @@ impl Renderer {
         frame: &FrameData,
         output: Output<'_>,
     ) -> Result<PerPass<bool>, GpuError> {
-        let device = &ctx.device;
-        let queue = &ctx.queue;
-        let bounds: Vec<MeshBounds> = self.meshes.iter().map(|m| m.bounds).collect();
-        let scene = raw::build(frame, &bounds);
-        let s = &frame.settings;
-        let layout = Layout {
-            size: s.size,
-            light_size: s.light_size,
-            radiance_size: s.radiance_size,
-            lights: scene.lights.len() as u32,
-            light_layers: scene.light_layers,
-            layers: scene.layers,
-            views: scene.views.len() as u32,
-            objects: scene.objects.len() as u32,
-            slab_materials: crate::bssrdf::tabulated::distinct_materials(&scene.materials) as u32,
-            pattern_points: s.disk_points,
-            background: frame
-                .background
-                .as_ref()
-                .map(|b| (b.width as u32, b.height as u32))
-                .unwrap_or((1, 1)),
-        };
-        check_limits(device, &layout)?;
-        // A new output size only makes the camera targets again; other layout changes make
-        // everything again (and restart the accumulation).
-        if let Some(st) = self.state.as_mut()
-            && st.targets.layout.size != layout.size
-            && (Layout {
-                size: layout.size,
-                ..st.targets.layout
-            }) == layout
+        let scene = super::scene::build(frame, &self.bounds);
+        let layout = Layout::of(frame, &scene);
+        check_limits(&ctx.device, &layout)?;
+        if frame.settings.model == BssrdfModel::Tabulated
+            && layout.slab_materials as usize > SLAB_CAPACITY
         {
-            st.targets.resize(device, layout.size);
-            st.coverage = self.coverage.bind_group(device, &st.targets);
-        }
-        if self
-            .state
-            .as_ref()
-            .is_none_or(|st| st.targets.layout != layout)
-        {
-            let targets = Targets::new(device, layout);
-            self.state = Some(State {
-                draw: super::bind::draw_group(
-                    device,
-                    &self.draw_layout,
-                    &targets.views,
-                    &targets.objects,
-                ),
-                accumulate: self.accumulate.bind_group(device, &targets),
-                combine: self.combine.bind_group(device, &targets),
-                coverage: self.coverage.bind_group(device, &targets),
-                targets,
-                uploaded: None,
-            });
-        }
-        let state = self.state.as_mut().expect("state was just made");
-        let t = &state.targets;
-        let accum_key = AccumKey {
-            samples: s.samples,
-            disk_points: s.disk_points,
-            model: s.model,
-            seed: s.seed,
-            light_size: s.light_size,
-            radiance_size: s.radiance_size,
-        };
-        let background_key = frame
-            .background
-            .as_ref()
-            .map(|b| std::sync::Arc::as_ptr(b) as usize)
-            .unwrap_or(0);
-
-        // What changed since the last upload (everything, the first time). Views: the camera,
-        // the light maps (1..nl), the fixed layers (nl..nc), the camera layers (nc..).
-        let nl = scene.first_layer_view as usize;
-        let nc = nl + scene.first_camera_layer as usize;
-        let old = state.uploaded.as_ref();
-        let camera_changed = old.is_none_or(|o| o.scene.views[0] != scene.views[0]);
-        let lights_changed = old.is_none_or(|o| {
-            o.scene.lights != scene.lights || o.scene.views[1..nl] != scene.views[1..nl]
-        });
-        let objects_changed = old.is_none_or(|o| o.scene.objects != scene.objects);
-        let layers_changed = old.is_none_or(|o| o.scene.views[nl..nc] != scene.views[nl..nc]);
-        let camera_layers_changed = old.is_none_or(|o| o.scene.views[nc..] != scene.views[nc..]);
-        let materials_changed = old.is_none_or(|o| o.scene.materials != scene.materials);
-        let pattern_changed =
-            old.is_none_or(|o| (o.accum.disk_points, o.accum.seed) != (s.disk_points, s.seed));
-        let background_changed = old.is_none_or(|o| o.background != background_key);
-        let key_changed = old.is_none_or(|o| o.accum != accum_key);
-        let redo_light_maps = lights_changed || objects_changed;
-        let redo_geometry = objects_changed || layers_changed;
-        if redo_light_maps || redo_geometry || materials_changed || key_changed {
-            self.accumulated = 0;
-        }
-        // The camera layers hold what the fixed layers miss: they restart with them, and when
-        // they move with the camera.
-        let redo_camera_geometry = redo_geometry || camera_layers_changed;
-        if self.accumulated == 0 || redo_camera_geometry {
-            self.camera_accumulated = 0;
-        }
-
-        if camera_changed {
-            queue.write_buffer(&t.views, 0, bytemuck::bytes_of(&scene.views[0]));
-        }
-        if lights_changed || layers_changed {
-            queue.write_buffer(&t.views, SLOT, bytemuck::cast_slice(&scene.views[1..nc]));
-        }
-        if camera_layers_changed {
-            queue.write_buffer(
-                &t.views,
-                nc as u64 * SLOT,
-                bytemuck::cast_slice(&scene.views[nc..]),
-            );
-        }
-        if lights_changed && !scene.lights.is_empty() {
-            queue.write_buffer(&t.lights, 0, bytemuck::cast_slice(&scene.lights));
-        }
-        if objects_changed {
-            queue.write_buffer(&t.objects, 0, bytemuck::cast_slice(&scene.objects));
-        }
-        let slab_materials = match old {
-            Some(o) if !materials_changed => o.slab_materials,
-            _ => {
-                let mut filled = scene.materials.clone();
-                let slabs = crate::bssrdf::tabulated::shipped_gpu_slabs(&mut filled);
-                queue.write_buffer(&t.materials, 0, bytemuck::cast_slice(&filled));
-                super::targets::write_slabs(queue, &t.sd_slabs, &slabs);
-                slabs.materials
-            }
-        };
-        if s.model == BssrdfModel::Tabulated && slab_materials > SLAB_CAPACITY {
             return Err(GpuError::Unsupported(format!(
                 "the tabulated model holds at most {SLAB_CAPACITY} distinct translucent materials, \
-                 and this scene has {slab_materials} (choose the directional or standard model)"
+                 and this scene has {} (choose the directional or standard model)",
+                layout.slab_materials
             )));
         }
-        if pattern_changed {
-            let pattern = disk_pattern(PatternKind::default(), s.disk_points as usize, s.seed);
-            queue.write_buffer(&t.pattern, 0, bytemuck::cast_slice(&pattern));
-        }
-        if let (true, Some(bg)) = (background_changed, &frame.background) {
-            upload_background(queue, &t.background, bg);
-        }
-        // The accumulation covers every layer while the fixed ones refine, then the camera
-        // layers alone.
-        let fixed_refine = self.accumulated < MAX_ACCUMULATED_FRAMES;
-        let camera_refine = self.camera_accumulated < MAX_ACCUMULATED_FRAMES;
-        let accumulate_layers = match (fixed_refine, camera_refine) {
-            (true, _) => 0..scene.layers,
-            (false, true) => scene.first_camera_layer..scene.layers,
-            (false, false) => 0..0,
-        };
-        let frame_raw = FrameRaw {
-            width: s.size.0,
-            height: s.size.1,
-            light_size: s.light_size,
-            radiance_size: s.radiance_size,
-            lights: scene.lights.len() as u32,
-            samples: s.samples,
-            pattern_points: s.disk_points,
-            model: raw::model_code(s.model),
-            seed_low: s.seed as u32,
-            seed_high: (s.seed >> 32) as u32,
-            frames_before: self.accumulated,
-            flags: if frame.background.is_some() {
-                FRAME_BACKGROUND_MAP
-            } else {
-                0
-            },
-            depth_bias: s.depth_bias,
-            disk_radius: DISK_RADIUS_SIGMAS,
-            accumulation_scale: raw::accumulation_scale(&scene),
-            pad0: 0.0,
-            background: [s.background[0], s.background[1], s.background[2], 1.0],
-            first_layer_view: scene.first_layer_view,
-            light_layers: scene.light_layers,
-            camera_frames_before: self.camera_accumulated,
-            first_dispatch_layer: accumulate_layers.start,
-        };
-        queue.write_buffer(&t.frame, 0, bytemuck::bytes_of(&frame_raw));
+        self.prepare(&ctx.device, layout);
+        let state = self.state.as_mut().expect("prepared for the layout");
 
-        let timing = self.profiler.as_ref();
-        let light_maps = redo_light_maps && !scene.lights.is_empty();
-        // The layers whose geometry is made again: all, or only the camera layers.
-        let geometry_layers = if redo_geometry {
-            0..scene.layers
-        } else if redo_camera_geometry {
-            scene.first_camera_layer..scene.layers
-        } else {
-            0..0
-        };
-        let geometry = !geometry_layers.is_empty();
-        let inputs = Inputs {
-            targets: t,
-            draw: &state.draw,
-            meshes: &self.meshes,
-            scene: &scene,
-            frame,
-            timing,
-        };
-        if light_maps {
-            self.lightmap.encode(encoder, &inputs);
-        }
-        if geometry {
-            self.geometry.encode(encoder, &inputs, geometry_layers);
-        }
-        let accumulate = !accumulate_layers.is_empty();
-        if accumulate {
-            self.accumulate.encode(
-                encoder,
-                &state.accumulate,
-                s.radiance_size,
-                accumulate_layers,
-                timing,
-            );
-        }
+        let accum = AccumKey::of(frame);
+        let background = frame
+            .background
+            .as_ref()
+            .map_or(0, |b| std::sync::Arc::as_ptr(b) as usize);
+        let plan = Plan::new(state.uploaded.as_ref(), &scene, accum, background);
+
+        upload(&ctx.queue, &state.buffers, &plan, &scene, frame);
+
+        let t = &state.targets;
         let (colour, depth) = match output {
             Output::Own => (&t.hdr_view, &t.camera_depth),
             Output::Host { target, depth } => (target, depth),
         };
-        self.combine
-            .encode(encoder, &inputs, &state.combine, colour, depth);
-        self.coverage.encode(encoder, &state.coverage, t);
-        if let Some(p) = timing {
-            p.resolve(encoder);
-        }
-        let ran = PerPass::from_fn(|pass| match pass {
-            Pass::LightMaps => light_maps,
-            Pass::RadianceGeometry => geometry,
-            Pass::Accumulate => accumulate,
-            Pass::Combine => true,
-        });
-
-        if fixed_refine {
-            self.accumulated += 1;
-        }
-        if camera_refine && scene.layers > scene.first_camera_layer {
-            self.camera_accumulated += 1;
-        }
-        state.uploaded = Some(Uploaded {
-            scene,
-            slab_materials,
-            accum: accum_key,
-            background: background_key,
-        });
+        let ran = self.passes.encode(
+            encoder,
+            &Inputs {
+                targets: t,
+                buffers: &state.buffers,
+                groups: &state.groups,
+                meshes: &self.meshes,
+                scene: &scene,
+                frame,
+                plan: &plan,
+                colour,
+                depth,
+                timing: self.profiler.as_ref(),
+            },
+        );
+        state.uploaded = Some(plan.uploaded(scene, accum, background));
         Ok(ran)
+    }
+
+    /// Makes the targets and buffers fit `layout`: a new output size makes only the camera
+    /// targets again, keeping the maps and so the accumulated radiance (a window resize must not
+    /// restart the refinement); any other change makes everything again.
+    fn prepare(&mut self, device: &wgpu::Device, layout: Layout) {
+        match &mut self.state {
+            Some(st) if st.targets.layout == layout => {}
+            Some(st)
+                if (Layout {
+                    size: layout.size,
+                    ..st.targets.layout
+                }) == layout =>
+            {
+                st.targets.resize(device, layout.size);
+                st.groups.coverage =
+                    self.passes
+                        .coverage
+                        .bind_group(device, &st.targets, &st.buffers);
+            }
+            _ => {
+                let targets = Targets::new(device, layout);
+                let buffers = SceneBuffers::new(device, layout);
+                self.state = Some(State {
+                    groups: self.passes.groups(device, &targets, &buffers),
+                    targets,
+                    buffers,
+                    uploaded: None,
+                });
+            }
+        }
     }
 
     /// The HDR target of the last frame (linear radiance, before tone mapping); an empty image
@@ -639,22 +491,4 @@ impl Renderer {
         readback.unmap();
         image
     }
-}
-
-fn upload_background(queue: &wgpu::Queue, texture: &wgpu::Texture, bg: &HdrImage) {
-    let texels: Vec<[f32; 4]> = bg.pixels.iter().map(|p| [p[0], p[1], p[2], 1.0]).collect();
-    queue.write_texture(
-        texture.as_image_copy(),
-        bytemuck::cast_slice(&texels),
-        wgpu::TexelCopyBufferLayout {
-            offset: 0,
-            bytes_per_row: Some(bg.width as u32 * 16),
-            rows_per_image: Some(bg.height as u32),
-        },
-        wgpu::Extent3d {
-            width: bg.width as u32,
-            height: bg.height as u32,
-            depth_or_array_layers: 1,
-        },
-    );
 }

@@ -1,11 +1,13 @@
-//! The renderer's size-dependent GPU resources: the light maps, the radiance-map geometry and
-//! accumulation, the camera targets and the scene tables. They are made for one [`Layout`] and
-//! made again only when the layout changes (map sizes, light or layer counts, output size), never
-//! per frame. Everything allocated is recorded in a [`MemoryReport`].
+//! The renderer's size-dependent render targets: the light maps, the radiance-map geometry and
+//! accumulation, and the camera targets. They are made for one [`Layout`] and made again only
+//! when the layout changes (map sizes, light or layer counts, output size), never per frame;
+//! a new output size remakes only the camera targets. Everything allocated is recorded in a
+//! [`MemoryReport`].
 
 use super::memory::{Category, MemoryReport, texel_bytes};
-use super::raw::{FrameRaw, LightRaw, SLOT};
-use crate::bssrdf::MaterialRaw;
+use super::scene::SceneRaw;
+use crate::bssrdf::tabulated::distinct_materials;
+use crate::extract::FrameData;
 
 pub const LIGHTMAP_POSITION: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
 pub const LIGHTMAP_NORMAL: wgpu::TextureFormat = wgpu::TextureFormat::R32Uint;
@@ -14,8 +16,6 @@ pub const DEPTH: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 pub const HDR: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
 /// Per camera pixel, which radiance layers gave it its subsurface light (`combine.wgsl`).
 pub const COVERAGE: wgpu::TextureFormat = wgpu::TextureFormat::R32Uint;
-/// The tabulated model's slab cells (`bssrdf::tabulated::gpu_slabs`): a cell's ring in a texel.
-pub const SLAB_CELLS: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
 /// Bytes per accumulated radiance-map texel: RGB running mean (and a spare) in half floats.
 pub const ACCUM_TEXEL_BYTES: u64 = 8;
 
@@ -36,6 +36,29 @@ pub struct Layout {
     pub slab_materials: u32,
     pub pattern_points: u32,
     pub background: (u32, u32),
+}
+
+impl Layout {
+    /// The layout a frame needs: its settings' sizes and its scene tables' counts.
+    pub fn of(frame: &FrameData, scene: &SceneRaw) -> Layout {
+        let s = &frame.settings;
+        Layout {
+            size: s.size,
+            light_size: s.light_size,
+            radiance_size: s.radiance_size,
+            lights: scene.lights.len() as u32,
+            light_layers: scene.light_layers,
+            layers: scene.layers,
+            views: scene.views.len() as u32,
+            objects: scene.objects.len() as u32,
+            slab_materials: distinct_materials(&scene.materials) as u32,
+            pattern_points: s.disk_points,
+            background: frame
+                .background
+                .as_ref()
+                .map_or((1, 1), |b| (b.width as u32, b.height as u32)),
+        }
+    }
 }
 
 /// A 2-D texture (array) with one render view per layer and one view of all layers.
@@ -97,63 +120,7 @@ fn layered(
     }
 }
 
-/// The texture of the tabulated model's slab cells for up to `materials` distinct materials.
-pub fn slab_texture(
-    device: &wgpu::Device,
-    memory: &mut MemoryReport,
-    materials: usize,
-) -> (wgpu::Texture, wgpu::TextureView) {
-    let [width, height] = crate::bssrdf::tabulated::texture_size(materials);
-    plain(
-        device,
-        memory,
-        Category::Scene,
-        "tabulated S_d slabs",
-        SLAB_CELLS,
-        (width, height),
-        wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
-    )
-}
-
-/// Writes each material's rectangle of `slabs` at its place in the texture of [`slab_texture`]
-/// (as many as it holds).
-pub fn write_slabs(
-    queue: &wgpu::Queue,
-    texture: &wgpu::Texture,
-    slabs: &crate::bssrdf::tabulated::GpuSlabs,
-) {
-    use crate::bssrdf::tabulated::{CELLS_HIGH, CELLS_WIDE, MATERIAL_CELLS, slot_origin};
-    let fits = (texture.width() as usize / CELLS_WIDE) * (texture.height() as usize / CELLS_HIGH);
-    for (slot, values) in slabs
-        .values
-        .chunks(8 * MATERIAL_CELLS)
-        .take(fits)
-        .enumerate()
-    {
-        let [x, y] = slot_origin(slot);
-        queue.write_texture(
-            wgpu::TexelCopyTextureInfo {
-                texture,
-                mip_level: 0,
-                origin: wgpu::Origin3d { x, y, z: 0 },
-                aspect: wgpu::TextureAspect::All,
-            },
-            bytemuck::cast_slice(values),
-            wgpu::TexelCopyBufferLayout {
-                offset: 0,
-                bytes_per_row: Some(CELLS_WIDE as u32 * 16),
-                rows_per_image: Some(CELLS_HIGH as u32),
-            },
-            wgpu::Extent3d {
-                width: CELLS_WIDE as u32,
-                height: CELLS_HIGH as u32,
-                depth_or_array_layers: 1,
-            },
-        );
-    }
-}
-
-fn plain(
+pub(super) fn plain(
     device: &wgpu::Device,
     memory: &mut MemoryReport,
     category: Category,
@@ -185,7 +152,7 @@ fn plain(
     (texture, view)
 }
 
-fn buffer(
+pub(super) fn buffer(
     device: &wgpu::Device,
     memory: &mut MemoryReport,
     category: Category,
@@ -203,6 +170,9 @@ fn buffer(
     })
 }
 
+/// The render targets of one [`Layout`]: the light maps, the radiance maps (geometry and the
+/// accumulated radiance) and the camera's targets. The scene's tables are in
+/// [`super::buffers::SceneBuffers`].
 pub struct Targets {
     pub layout: Layout,
     pub lightmap_position: LayeredTexture,
@@ -216,22 +186,6 @@ pub struct Targets {
     pub camera_depth: wgpu::TextureView,
     /// The combination pass's per-pixel coverage codes.
     pub coverage: wgpu::TextureView,
-    /// The coverage pass's counts (`coverage.wgsl`).
-    pub coverage_counts: wgpu::Buffer,
-    pub frame: wgpu::Buffer,
-    /// Camera, light and layer views (storage array and dynamic-offset uniform).
-    pub views: wgpu::Buffer,
-    /// Objects (storage array and dynamic-offset uniform).
-    pub objects: wgpu::Buffer,
-    pub lights: wgpu::Buffer,
-    pub materials: wgpu::Buffer,
-    /// The tabulated model's slab cells, one rectangle per distinct material (`bssrdf::tabulated::gpu_slabs`,
-    /// [`write_slabs`], `inc/tabulated.wgsl`).
-    pub sd_slabs: wgpu::Texture,
-    pub sd_slabs_view: wgpu::TextureView,
-    pub pattern: wgpu::Buffer,
-    pub background: wgpu::Texture,
-    pub background_view: wgpu::TextureView,
     pub memory: MemoryReport,
 }
 
@@ -364,74 +318,6 @@ impl Targets {
             wgpu::BufferUsages::STORAGE,
         );
         let camera = camera_targets(device, m, layout.size);
-        let upload = wgpu::BufferUsages::COPY_DST;
-        let coverage_counts = buffer(
-            device,
-            m,
-            Category::Scene,
-            "coverage counts",
-            16,
-            wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | upload,
-        );
-        let frame = buffer(
-            device,
-            m,
-            Category::Scene,
-            "frame",
-            std::mem::size_of::<FrameRaw>() as u64,
-            wgpu::BufferUsages::UNIFORM | upload,
-        );
-        let views = buffer(
-            device,
-            m,
-            Category::Scene,
-            "views",
-            layout.views as u64 * SLOT,
-            wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::STORAGE | upload,
-        );
-        let objects = buffer(
-            device,
-            m,
-            Category::Scene,
-            "objects",
-            layout.objects as u64 * SLOT,
-            wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::STORAGE | upload,
-        );
-        let lights = buffer(
-            device,
-            m,
-            Category::Scene,
-            "lights",
-            // At least one element: a binding must hold one array element even with no lights.
-            layout.lights.max(1) as u64 * std::mem::size_of::<LightRaw>() as u64,
-            wgpu::BufferUsages::STORAGE | upload,
-        );
-        let materials = buffer(
-            device,
-            m,
-            Category::Scene,
-            "materials",
-            layout.objects as u64 * std::mem::size_of::<MaterialRaw>() as u64,
-            wgpu::BufferUsages::STORAGE | upload,
-        );
-        let (sd_slabs, sd_slabs_view) = slab_texture(device, m, layout.slab_materials as usize);
-        let pattern = buffer(
-            device,
-            m,
-            Category::Scene,
-            "disk pattern",
-            layout.pattern_points as u64 * 8,
-            wgpu::BufferUsages::STORAGE | upload,
-        );
-        let (background, background_view) = plain(
-            device,
-            m,
-            Category::Scene,
-            "background map",
-            HDR,
-            layout.background,
-            wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
-        );
         Targets {
             layout,
             lightmap_position,
@@ -444,17 +330,6 @@ impl Targets {
             hdr_view: camera.hdr_view,
             camera_depth: camera.depth,
             coverage: camera.coverage,
-            coverage_counts,
-            frame,
-            views,
-            objects,
-            lights,
-            materials,
-            sd_slabs,
-            sd_slabs_view,
-            pattern,
-            background,
-            background_view,
             memory,
         }
     }

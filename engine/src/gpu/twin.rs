@@ -5,7 +5,7 @@
 //! (twins of [`crate::bssrdf`]); [`eval_shading`] runs `shaders/wgsl/shading_eval.wgsl`, the WGSL
 //! shading functions (specular, GGX, Smith, Lambert, light incidence), twins of
 //! [`crate::shading`]; [`eval_disk`] runs `shaders/wgsl/disk_eval.wgsl`, the accumulation pass's
-//! disk sampler, twin of [`crate::sampling::Disk`].
+//! disk sampler, twin of [`crate::sampling::disk::Disk`].
 
 use super::context::{GpuContext, GpuError};
 use super::raw::LightRaw;
@@ -209,12 +209,12 @@ impl GpuEvaluator {
         }
         let mut materials = materials.to_vec();
         let slabs = shipped_gpu_slabs(&mut materials);
-        let (texture, view) = super::targets::slab_texture(
+        let (texture, view) = super::buffers::slab_texture(
             &ctx.device,
             &mut super::memory::MemoryReport::default(),
             slabs.materials,
         );
-        super::targets::write_slabs(&ctx.queue, &texture, &slabs);
+        super::buffers::write_slabs(&ctx.queue, &texture, &slabs);
         let pass = EvalPass::with_bindings(
             ctx,
             lucent_shaders::Shader::BssrdfEval,
@@ -289,9 +289,9 @@ pub struct DiskCaseRaw {
 }
 
 /// Per case: `[r, phi, weight, start]` of the WGSL disk sampler (`inc/disk.wgsl`) at the
-/// digitally shifted point and its window start, the twins of `crate::sampling::Disk::warp`,
+/// digitally shifted point and its window start, the twins of `crate::sampling::disk::Disk::warp`,
 /// `digital_shift` and `window_start`, then `disk_rates` and `disk_mix` of the case's material
-/// (twins of `crate::sampling::disk_rates` and `disk_mix`).
+/// (twins of `crate::sampling::disk::disk_rates` and `disk_mix`).
 pub fn eval_disk(
     ctx: &GpuContext,
     materials: &[MaterialRaw],

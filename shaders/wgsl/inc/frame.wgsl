@@ -13,19 +13,23 @@ struct FrameRaw {
     light_size: u32,
     radiance_size: u32,
     lights: u32,
-    // Samples N per texel per light.
-    samples: u32,
     // Points M of the disk pattern.
     pattern_points: u32,
-    // MODEL_DIRECTIONAL or MODEL_STANDARD.
+    // The BSSRDF model: MODEL_DIRECTIONAL, MODEL_STANDARD or MODEL_TABULATED.
     model: u32,
     // The 64-bit seed.
     seed_low: u32,
     seed_high: u32,
     // Frames accumulated in the fixed layers before this one.
     frames_before: u32,
+    // Frames accumulated in the camera layers before this one.
+    camera_frames_before: u32,
     // FRAME_BACKGROUND_MAP.
     flags: u32,
+    // Index in `views` of the first radiance-layer view.
+    first_layer_view: u32,
+    // First layer of the accumulation dispatch (its z = 0).
+    first_dispatch_layer: u32,
     // Depth bias in scene units.
     depth_bias: f32,
     // Disk radius in units of 1/sigma.
@@ -34,15 +38,10 @@ struct FrameRaw {
     // for any light strength.
     accumulation_scale: f32,
     pad0: f32,
+    pad1: f32,
+    pad2: f32,
     // Background colour (linear RGB, w = 1) where no object and no map is seen.
     background: vec4<f32>,
-    // Index in `views` of the first radiance-layer view.
-    first_layer_view: u32,
-    light_layers: u32,
-    // Frames accumulated in the camera layers before this one.
-    camera_frames_before: u32,
-    // First layer of the accumulation dispatch (its z = 0).
-    first_dispatch_layer: u32,
 }
 
 // A view: the camera, a light map or one radiance-map layer (256 bytes, so that it can be bound

@@ -93,7 +93,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     apply_overrides(&mut scene, &args)?;
     let ctx = GpuContext::new_headless()?;
-    let cap = lucent_engine::gpu::renderer::MAX_ACCUMULATED_FRAMES;
+    let cap = lucent_engine::gpu::plan::MAX_ACCUMULATED_FRAMES;
     if scene.settings.frames > cap {
         eprintln!(
             "warning: {} frames requested; the radiance maps stop refining after {cap}, so {cap} are rendered",

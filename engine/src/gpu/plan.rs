@@ -1,0 +1,349 @@
+//! The first of a frame's three steps (plan, upload, encode): what changed since the last frame
+//! and so what this frame redoes, decided on plain data before anything is written to the GPU.
+//!
+//! What is redone when: light maps when a light or an object moves; radiance geometry when an
+//! object or its directions change; the accumulation restarts whenever anything that changes its
+//! result changes (lights, their colours too, objects, materials, N, M, model, seed, map sizes). The camera, the
+//! output size, the exposure and the depth bias never restart it. Unchanged data is never
+//! uploaded again.
+//!
+//! The camera layers (one per translucent object, seen from the camera: they fill what the K
+//! fixed directions miss) are the exception: their geometry is made again and their
+//! accumulation restarts when the camera moves, and only theirs.
+
+use super::scene::SceneRaw;
+use crate::extract::FrameData;
+use lucent_formats::scene::BssrdfModel;
+use std::ops::Range;
+
+/// Frames after which the accumulation stops: the half-float running mean can no longer resolve
+/// a 1 / n update much beyond a thousand frames (32 768 samples per texel at N = 32), and the
+/// maps are converged far earlier.
+pub const MAX_ACCUMULATED_FRAMES: u32 = 1024;
+
+/// Settings that change what the accumulation pass computes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AccumKey {
+    pub samples: u32,
+    pub disk_points: u32,
+    pub model: BssrdfModel,
+    pub seed: u64,
+    pub light_size: u32,
+    pub radiance_size: u32,
+}
+
+impl AccumKey {
+    pub fn of(frame: &FrameData) -> AccumKey {
+        let s = &frame.settings;
+        AccumKey {
+            samples: s.samples,
+            disk_points: s.disk_points,
+            model: s.model,
+            seed: s.seed,
+            light_size: s.light_size,
+            radiance_size: s.radiance_size,
+        }
+    }
+}
+
+/// What the GPU holds, to compare the next frame against: the scene tables and settings last
+/// uploaded, and the frames summed so far.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Uploaded {
+    /// The scene as built, its materials without their slab fields (which are filled only when
+    /// the materials change, so that an unchanged scene costs no slab).
+    pub scene: SceneRaw,
+    pub accum: AccumKey,
+    /// The identity of the background map (its allocation), 0 without one.
+    pub background: usize,
+    /// Frames summed into the fixed layers since their last restart.
+    pub accumulated: u32,
+    /// Frames summed into the camera layers since the camera last moved.
+    pub camera_accumulated: u32,
+}
+
+/// Which of the scene's tables the upload step writes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Uploads {
+    /// The camera's view (view 0).
+    pub camera_view: bool,
+    /// The light maps' and the fixed layers' views.
+    pub fixed_views: bool,
+    /// The camera layers' views.
+    pub camera_layer_views: bool,
+    pub lights: bool,
+    pub objects: bool,
+    /// The materials and their slabs.
+    pub materials: bool,
+    /// The disk pattern (M or the seed changed).
+    pub pattern: bool,
+    pub background: bool,
+}
+
+/// What one frame does, in the order the encode step records it.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Plan {
+    pub uploads: Uploads,
+    /// Every light map is rendered again.
+    pub light_maps: bool,
+    /// The radiance layers whose geometry is rendered again: all, the camera layers, or none.
+    pub geometry_layers: Range<u32>,
+    /// The radiance layers that take this frame's samples: all while the fixed layers refine,
+    /// then the camera layers alone, then none (both converged).
+    pub accumulate_layers: Range<u32>,
+    /// Frames already summed in the fixed layers (0: they restart) and in the camera layers.
+    pub frames_before: u32,
+    pub camera_frames_before: u32,
+    /// The same counts after this frame.
+    pub frames_after: u32,
+    pub camera_frames_after: u32,
+}
+
+impl Plan {
+    /// The plan of a frame whose scene tables are `scene`, accumulation settings `accum` and
+    /// background map `background` (an identity, 0 for none), after `previous` (`None`: the
+    /// first frame on new targets, which does everything).
+    pub fn new(
+        previous: Option<&Uploaded>,
+        scene: &SceneRaw,
+        accum: AccumKey,
+        background: usize,
+    ) -> Plan {
+        // Views: the camera (0), the light maps (1..nl), the fixed layers (nl..nc), the camera
+        // layers (nc..).
+        let nl = scene.first_layer_view as usize;
+        let nc = nl + scene.first_camera_layer as usize;
+        let changed = |f: &dyn Fn(&Uploaded) -> bool| previous.is_none_or(f);
+        let camera = changed(&|o| o.scene.views[0] != scene.views[0]);
+        let light_views = changed(&|o| o.scene.views[1..nl] != scene.views[1..nl]);
+        let lights = changed(&|o| o.scene.lights != scene.lights);
+        let objects = changed(&|o| o.scene.objects != scene.objects);
+        let layers = changed(&|o| o.scene.views[nl..nc] != scene.views[nl..nc]);
+        let camera_layers = changed(&|o| o.scene.views[nc..] != scene.views[nc..]);
+        let materials = changed(&|o| o.scene.materials != scene.materials);
+        let pattern =
+            changed(&|o| (o.accum.disk_points, o.accum.seed) != (accum.disk_points, accum.seed));
+        let settings = changed(&|o| o.accum != accum);
+
+        // A light map holds what its view sees (positions, ids, normals), so only a moved view
+        // or object renders it again; a light's colour or sample share changes the result, so
+        // it restarts the accumulation, but the maps stay.
+        let redo_light_maps = light_views || objects;
+        let redo_geometry = objects || layers;
+        let restart = redo_light_maps || redo_geometry || lights || materials || settings;
+        // The camera layers hold what the fixed layers miss: they restart with them, and when
+        // they move with the camera.
+        let redo_camera_geometry = redo_geometry || camera_layers;
+        let (before, camera_before) = match previous {
+            Some(o) if !restart => (
+                o.accumulated,
+                if redo_camera_geometry {
+                    0
+                } else {
+                    o.camera_accumulated
+                },
+            ),
+            _ => (0, 0),
+        };
+        let fixed_refine = before < MAX_ACCUMULATED_FRAMES;
+        let camera_refine = camera_before < MAX_ACCUMULATED_FRAMES;
+        let all = 0..scene.layers;
+        let camera_only = scene.first_camera_layer..scene.layers;
+        let has_camera_layers = !camera_only.is_empty();
+        Plan {
+            uploads: Uploads {
+                camera_view: camera,
+                fixed_views: light_views || layers,
+                camera_layer_views: camera_layers,
+                lights: lights && !scene.lights.is_empty(),
+                objects,
+                materials,
+                pattern,
+                background: changed(&|o| o.background != background),
+            },
+            light_maps: redo_light_maps && !scene.lights.is_empty(),
+            geometry_layers: if redo_geometry {
+                all.clone()
+            } else if redo_camera_geometry {
+                camera_only.clone()
+            } else {
+                0..0
+            },
+            accumulate_layers: match (fixed_refine, camera_refine) {
+                (true, _) => all,
+                (false, true) => camera_only,
+                (false, false) => 0..0,
+            },
+            frames_before: before,
+            camera_frames_before: camera_before,
+            frames_after: before + u32::from(fixed_refine),
+            camera_frames_after: camera_before + u32::from(camera_refine && has_camera_layers),
+        }
+    }
+
+    /// What the GPU holds after this frame's upload and encode.
+    pub fn uploaded(&self, scene: SceneRaw, accum: AccumKey, background: usize) -> Uploaded {
+        Uploaded {
+            scene,
+            accum,
+            background,
+            accumulated: self.frames_after,
+            camera_accumulated: self.camera_frames_after,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::builder::{SceneBuilder, camera, icosphere, preset};
+    use crate::extract::{LightData, extract};
+    use crate::gpu::mesh::MeshBounds;
+    use glam::Vec3;
+    use lucent_formats::scene::{Light, Transform};
+
+    /// A marble sphere and an opaque floor under one directional light.
+    fn scene() -> crate::world::Scene {
+        let (positions, triangles) = icosphere(2);
+        let floor = Transform {
+            translation: [0.0, -1.5, 0.0],
+            ..Transform::default()
+        };
+        SceneBuilder::new(10.0, camera([0.0, 1.0, 6.0], [0.0; 3], 35.0))
+            .object_from_slices(
+                "ball",
+                &positions,
+                &triangles,
+                preset("marble"),
+                Transform::default(),
+            )
+            .object_from_slices(
+                "floor",
+                &positions,
+                &triangles,
+                lucent_formats::material::Material::Opaque { albedo: [0.5; 3] },
+                floor,
+            )
+            .light(Light::Directional {
+                direction: [0.3, 1.0, 0.5],
+                color: [1.0; 3],
+                irradiance: 2.0,
+                enabled: true,
+            })
+            .build()
+            .expect("a valid scene")
+    }
+
+    fn tables(frame: &FrameData) -> SceneRaw {
+        let unit = MeshBounds {
+            lo: Vec3::splat(-1.0),
+            hi: Vec3::splat(1.0),
+            reach: 3f32.sqrt(),
+        };
+        super::super::scene::build(frame, &[unit; 2])
+    }
+
+    /// Plans `frames` frames of an unchanged scene, then one of `next`.
+    fn after(frames: u32, first: &FrameData, next: &FrameData) -> Plan {
+        let mut held: Option<Uploaded> = None;
+        for _ in 0..frames {
+            let t = tables(first);
+            let plan = Plan::new(held.as_ref(), &t, AccumKey::of(first), 0);
+            held = Some(plan.uploaded(t, AccumKey::of(first), 0));
+        }
+        Plan::new(held.as_ref(), &tables(next), AccumKey::of(next), 0)
+    }
+
+    #[test]
+    fn the_first_frame_does_everything() {
+        let frame = extract(&scene());
+        let t = tables(&frame);
+        let plan = Plan::new(None, &t, AccumKey::of(&frame), 0);
+        assert!(plan.light_maps);
+        assert_eq!(plan.geometry_layers, 0..t.layers);
+        assert_eq!(plan.accumulate_layers, 0..t.layers);
+        assert_eq!((plan.frames_before, plan.frames_after), (0, 1));
+        assert_eq!(plan.camera_frames_after, 1);
+        let u = plan.uploads;
+        assert!(u.camera_view && u.fixed_views && u.camera_layer_views && u.lights);
+        assert!(u.objects && u.materials && u.pattern && u.background);
+    }
+
+    #[test]
+    fn an_unchanged_frame_only_accumulates() {
+        let frame = extract(&scene());
+        let plan = after(3, &frame, &frame);
+        assert_eq!(plan.uploads, Uploads::default());
+        assert!(!plan.light_maps);
+        assert!(plan.geometry_layers.is_empty());
+        assert_eq!(plan.accumulate_layers, 0..tables(&frame).layers);
+        assert_eq!((plan.frames_before, plan.frames_after), (3, 4));
+        assert_eq!(
+            (plan.camera_frames_before, plan.camera_frames_after),
+            (3, 4)
+        );
+    }
+
+    #[test]
+    fn a_camera_move_restarts_only_the_camera_layers() {
+        let mut s = scene();
+        let first = extract(&s);
+        s.camera_mut().eye = Vec3::new(1.0, 2.0, 6.0);
+        let moved = extract(&s);
+        let t = tables(&moved);
+        let plan = after(5, &first, &moved);
+        assert!(plan.uploads.camera_view && plan.uploads.camera_layer_views);
+        assert!(!plan.uploads.fixed_views && !plan.uploads.objects && !plan.light_maps);
+        assert_eq!(plan.geometry_layers, t.first_camera_layer..t.layers);
+        assert_eq!(plan.frames_before, 5);
+        assert_eq!(plan.camera_frames_before, 0);
+    }
+
+    #[test]
+    fn a_new_sample_count_restarts_without_new_maps() {
+        let mut s = scene();
+        let first = extract(&s);
+        s.settings.samples += 1;
+        let plan = after(5, &first, &extract(&s));
+        assert!(!plan.light_maps && plan.geometry_layers.is_empty());
+        assert!(!plan.uploads.pattern);
+        assert_eq!((plan.frames_before, plan.camera_frames_before), (0, 0));
+    }
+
+    #[test]
+    fn a_light_colour_restarts_without_new_light_maps() {
+        let first = extract(&scene());
+        let mut dimmer = first.clone();
+        let LightData::Directional(d) = &mut dimmer.lights[0] else {
+            panic!("the scene's light is directional");
+        };
+        d.irradiance *= 0.5;
+        let plan = after(5, &first, &dimmer);
+        assert!(plan.uploads.lights && !plan.uploads.fixed_views);
+        assert!(!plan.light_maps && plan.geometry_layers.is_empty());
+        assert_eq!(plan.frames_before, 0);
+    }
+
+    #[test]
+    fn a_moved_light_renders_its_maps_again() {
+        let first = extract(&scene());
+        let mut moved = first.clone();
+        let LightData::Directional(d) = &mut moved.lights[0] else {
+            panic!("the scene's light is directional");
+        };
+        d.direction = Vec3::new(-0.3, 1.0, 0.2).normalize();
+        let plan = after(5, &first, &moved);
+        assert!(plan.light_maps && plan.uploads.fixed_views && plan.uploads.lights);
+        assert!(plan.geometry_layers.is_empty());
+        assert_eq!(plan.frames_before, 0);
+    }
+
+    #[test]
+    fn a_converged_scene_stops_accumulating() {
+        let frame = extract(&scene());
+        let plan = after(MAX_ACCUMULATED_FRAMES, &frame, &frame);
+        assert!(plan.accumulate_layers.is_empty());
+        assert_eq!(plan.frames_after, MAX_ACCUMULATED_FRAMES);
+        assert_eq!(plan.camera_frames_after, MAX_ACCUMULATED_FRAMES);
+    }
+}

@@ -1,0 +1,228 @@
+//! The scene's GPU tables of one frame, built from [`FrameData`] before anything is uploaded:
+//! the view table (camera, light maps, fixed radiance layers, camera layers), the objects, the
+//! lights with their share of the samples, the materials, and the layer counts the targets are
+//! sized by.
+
+use super::mesh::MeshBounds;
+use super::raw::{LightRaw, ObjectRaw, ViewRaw};
+use super::views::{Frustum, Sphere, camera_layer_view, ortho_view, point_views, view_raw};
+use crate::bssrdf::MaterialRaw;
+use crate::extract::{FrameData, LightData, ObjectKind};
+use glam::Mat4;
+use lucent_shaders::constants::{
+    LAYER_CAMERA, LIGHT_DIRECTIONAL, LIGHT_POINT, OBJECT_OPAQUE, OBJECT_TRANSLUCENT,
+};
+
+/// All per-scene GPU data of one frame, before upload.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SceneRaw {
+    /// Camera (index 0), then one per light, then one per radiance layer.
+    pub views: Vec<ViewRaw>,
+    pub objects: Vec<ObjectRaw>,
+    pub lights: Vec<LightRaw>,
+    /// One per object (zeroed for opaque ones), indexed like `objects`; their `slab_*` fields
+    /// are zero here: the renderer fills them when it places the materials' slabs
+    /// (`bssrdf::tabulated::shipped_gpu_slabs`), only when the materials change.
+    pub materials: Vec<MaterialRaw>,
+    /// Total radiance layers over all translucent objects: the fixed ones (the sum of K), then
+    /// one camera layer per translucent object.
+    pub layers: u32,
+    /// The first camera layer (= the number of fixed layers).
+    pub first_camera_layer: u32,
+    /// Light-map layers over all lights (one per directional light, one or six per point light).
+    pub light_layers: u32,
+    /// Index in `views` of the first radiance layer (after the camera and the light maps).
+    pub first_layer_view: u32,
+}
+
+/// The scale of the stored radiance: the strongest irradiance any light gives at the scene
+/// centre. Dividing by it keeps the half-float radiance maps near 1 whatever the light units,
+/// far from their overflow (65504) and subnormal (6e-5) ends.
+pub fn accumulation_scale(scene: &SceneRaw) -> f32 {
+    scene
+        .lights
+        .iter()
+        .map(|l| {
+            let c = l.colour[0].max(l.colour[1]).max(l.colour[2]);
+            if l.kind == LIGHT_DIRECTIONAL {
+                c
+            } else {
+                c / (l.focus_distance * l.focus_distance).max(1e-30)
+            }
+        })
+        .fold(0.0f32, f32::max)
+        .max(1e-30)
+}
+
+/// An upper bound of how much the linear part `L` of `model` stretches a vector: the square
+/// root of Gershgorin's bound on the largest eigenvalue of `L^T L` (exact for a rotation times
+/// a scale, whose `L^T L` is diagonal).
+fn linear_norm_bound(model: Mat4) -> f32 {
+    let l = glam::Mat3::from_mat4(model);
+    let g = l.transpose() * l;
+    let rows = [g.row(0), g.row(1), g.row(2)];
+    rows.iter()
+        .map(|r| r.abs().element_sum())
+        .fold(0.0, f32::max)
+        .sqrt()
+}
+
+/// Object bounds are per mesh handle, in mesh coordinates.
+pub fn build(frame: &FrameData, mesh_bounds: &[MeshBounds]) -> SceneRaw {
+    let s = &frame.settings;
+    let spheres: Vec<Sphere> = frame
+        .objects
+        .iter()
+        .map(|o| {
+            let b = mesh_bounds[o.mesh.0];
+            Sphere::of_box(o.model, b.lo, b.hi)
+        })
+        .collect();
+    // The accumulation pass's bound (`ViewRaw::bounds`): the tighter of the box's sphere and
+    // the vertices' sphere around the box centre.
+    let tight: Vec<[f32; 4]> = frame
+        .objects
+        .iter()
+        .zip(&spheres)
+        .map(|(o, box_sphere)| {
+            let b = mesh_bounds[o.mesh.0];
+            let centre = o.model.transform_point3(0.5 * (b.lo + b.hi));
+            let radius = (b.reach * linear_norm_bound(o.model))
+                .min(box_sphere.radius + box_sphere.centre.distance(centre));
+            centre.extend(radius).to_array()
+        })
+        .collect();
+    let scene = spheres
+        .iter()
+        .copied()
+        .reduce(Sphere::union)
+        .expect("a validated scene has at least one object");
+    let cam = &frame.camera;
+    let mut views = vec![view_raw(
+        cam.proj * cam.view,
+        Frustum {
+            eye: cam.eye,
+            perspective: true,
+            axis: -cam.view.row(2).truncate(),
+            texel: 0.0,
+            near: 0.0,
+            far: 0.0,
+        },
+    )];
+    let mut lights = Vec::new();
+    let mut light_layers = 0u32;
+    for (l, &group) in frame.lights.iter().zip(&frame.light_groups) {
+        let view_index = views.len() as u32;
+        // This light's share of the N samples per texel (an environment's lights split them).
+        let samples = s.samples.div_ceil(group.max(1)).max(1);
+        match l {
+            LightData::Directional(d) => {
+                let v = ortho_view(scene, d.direction, s.light_size);
+                lights.push(LightRaw {
+                    kind: LIGHT_DIRECTIONAL,
+                    first_view: view_index,
+                    first_layer: light_layers,
+                    faces: 1,
+                    dir: d.direction.extend(0.0).to_array(),
+                    colour: d.irradiance.extend(0.0).to_array(),
+                    texel: v.texel,
+                    focus_distance: 0.0,
+                    samples,
+                    pad0: 0.0,
+                });
+                views.push(v);
+                light_layers += 1;
+            }
+            LightData::Point(p) => {
+                let (faces, dist) = point_views(p.position, scene, s.light_size);
+                lights.push(LightRaw {
+                    kind: LIGHT_POINT,
+                    first_view: view_index,
+                    first_layer: light_layers,
+                    faces: faces.len() as u32,
+                    dir: p.position.extend(1.0).to_array(),
+                    colour: p.intensity.extend(0.0).to_array(),
+                    texel: faces[0].texel,
+                    focus_distance: dist,
+                    samples,
+                    pad0: 0.0,
+                });
+                light_layers += faces.len() as u32;
+                views.extend(faces);
+            }
+        }
+    }
+    let first_layer_view = views.len() as u32;
+    let mut objects = Vec::new();
+    let mut materials = Vec::new();
+    let mut layers = 0u32;
+    for (i, o) in frame.objects.iter().enumerate() {
+        let mut raw = ObjectRaw {
+            model: o.model.to_cols_array_2d(),
+            id: i as u32 + 1,
+            kind: OBJECT_OPAQUE,
+            first_layer: 0,
+            layers: 0,
+            albedo: [0.0; 3],
+            camera_layer: 0,
+            eta: 0.0,
+            roughness: 0.0,
+            pad0: [0.0; 2],
+            pad: [[0.0; 4]; 9],
+        };
+        match &o.kind {
+            ObjectKind::Opaque(op) => {
+                raw.albedo = op.albedo.to_array();
+                materials.push(bytemuck::Zeroable::zeroed());
+            }
+            ObjectKind::Translucent {
+                material,
+                directions,
+            } => {
+                let k = directions.len() as u32;
+                raw.kind = OBJECT_TRANSLUCENT;
+                raw.first_layer = layers;
+                raw.layers = k;
+                raw.eta = material.medium.eta;
+                raw.roughness = material.roughness;
+                materials.push(MaterialRaw::new(&material.medium));
+                for d in directions {
+                    let mut v = ortho_view(spheres[i], *d, s.radiance_size);
+                    v.object = i as u32;
+                    v.bounds = tight[i];
+                    v.object_first_layer = layers;
+                    v.object_layers = k;
+                    views.push(v);
+                }
+                layers += k;
+            }
+        }
+        objects.push(raw);
+    }
+    // The camera layers follow every fixed layer, in object order.
+    let first_camera_layer = layers;
+    for (i, raw) in objects.iter_mut().enumerate() {
+        if raw.kind != OBJECT_TRANSLUCENT {
+            continue;
+        }
+        let mut v = camera_layer_view(cam, spheres[i], s.radiance_size);
+        v.object = i as u32;
+        v.bounds = tight[i];
+        v.object_first_layer = raw.first_layer;
+        v.object_layers = raw.layers;
+        v.layer_kind = LAYER_CAMERA;
+        views.push(v);
+        raw.camera_layer = layers;
+        layers += 1;
+    }
+    SceneRaw {
+        views,
+        objects,
+        lights,
+        materials,
+        layers,
+        first_camera_layer,
+        light_layers,
+        first_layer_view,
+    }
+}
