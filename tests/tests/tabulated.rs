@@ -69,7 +69,7 @@ enum Closer {
     Luminance,
 }
 
-/// Each truth scene with the tabulated model's bounds (issue 10, the same at both boundaries):
+/// Each truth scene with the tabulated model's bounds (the same at both boundaries):
 /// the largest `|mean ratio - 1|` of any channel and the largest block error. The bunny is
 /// back-lit: what the camera sees has crossed thin parts from the lit side (the thin-part
 /// correction of `sd_tabulated`).

@@ -17,7 +17,8 @@ pub use files::{csv, json};
 pub const MEMORY_TARGET_MIB: f64 = 64.0;
 /// The speed-up target at equal quality.
 pub const SPEEDUP_TARGET: f64 = 1000.0;
-/// The reference renderer's S_d rate as a fraction of the bare directional rate (issue 16).
+/// The reference renderer's S_d rate as a fraction of the bare directional rate that counts as
+/// met: a fifth.
 pub const EVALUATION_RATIO_TARGET: f64 = 0.2;
 /// R^2 above which a fit counts as linear.
 pub const LINEAR_R2: f64 = 0.98;
