@@ -6,6 +6,7 @@
 //!   [`builder::SceneBuilder`]); [`extract`]: its plain per-frame data; [`systems`]: what
 //!   changes it (camera, light switches, radiance-map directions, reload);
 //! - [`gpu`]: the real-time renderer; [`tonemap`]: the one tone curve every image goes through;
+//!   [`convergence`]: when a progressive render's noise is low enough to stop;
 //! - [`bssrdf`]: the models and the photon simulation; [`sampling`]: the disk patterns and the
 //!   disk sampler of the accumulation; [`shading`]: the surface terms;
 //! - [`rng`]: the one implementation of each random generator and low-discrepancy sequence;
@@ -63,6 +64,7 @@
 
 pub mod bssrdf;
 pub mod builder;
+pub mod convergence;
 pub mod extract;
 pub mod gpu;
 pub mod parallel;

@@ -361,7 +361,7 @@ impl Renderer {
                 layout.slab_materials
             )));
         }
-        self.prepare(&ctx.device, layout);
+        self.prepare(&ctx.device, layout)?;
         let state = self.state.as_mut().expect("prepared for the layout");
 
         let accum = AccumKey::of(frame);
@@ -399,8 +399,11 @@ impl Renderer {
 
     /// Makes the targets and buffers fit `layout`: a new output size makes only the camera
     /// targets again, keeping the maps and so the accumulated radiance (a window resize must not
-    /// restart the refinement); any other change makes everything again.
-    fn prepare(&mut self, device: &wgpu::Device, layout: Layout) {
+    /// restart the refinement); any other change makes everything again. An allocation the
+    /// device cannot make is an error naming what it was for, and leaves the renderer without
+    /// targets (the next frame tries again).
+    fn prepare(&mut self, device: &wgpu::Device, layout: Layout) -> Result<(), GpuError> {
+        let scope = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
         match &mut self.state {
             Some(st) if st.targets.layout == layout => {}
             Some(st)
@@ -426,6 +429,24 @@ impl Renderer {
                 });
             }
         }
+        let Some(error) = pollster::block_on(scope.pop()) else {
+            return Ok(());
+        };
+        let needed = self.state.take().map_or(0, |s| {
+            let mut m = s.targets.memory;
+            m.merge(s.buffers.memory);
+            m.total()
+        });
+        Err(GpuError::Unsupported(format!(
+            "the GPU cannot allocate this frame's targets and maps ({} MiB for a {}x{} image, \
+             light maps of {} and radiance maps of {} texels a side): {error}; lower the size, \
+             light_size, radiance_size or K",
+            needed >> 20,
+            layout.size.0,
+            layout.size.1,
+            layout.light_size,
+            layout.radiance_size
+        )))
     }
 
     /// The HDR target of the last frame (linear radiance, before tone mapping); an empty image
