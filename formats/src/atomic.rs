@@ -15,6 +15,7 @@
 //!    folder exists and is writable, so a long render never ends in "folder does not exist".
 
 use crate::error::{Error, Result};
+use crate::files::{leading_identifier, special_kind};
 use std::fs;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -151,7 +152,7 @@ fn sniff(path: &Path) -> Result<Contents> {
             .expect("the prefix up to valid_up_to is UTF-8"),
         Err(_) => return Ok(Contents::Binary),
     };
-    Ok(match crate::scene::leading_identifier(text) {
+    Ok(match leading_identifier(text) {
         Some("EnvironmentLights") => Contents::LightList,
         Some("Scene") => Contents::Scene,
         _ => Contents::Text,
@@ -291,9 +292,6 @@ fn check_destination(path: &Path, kind: Kind) -> Result<()> {
     if ft.is_symlink() {
         return refuse("a symbolic link");
     }
-    if ft.is_dir() {
-        return refuse("a folder");
-    }
     if !ft.is_file() {
         return refuse(special_kind(&meta));
     }
@@ -315,29 +313,6 @@ fn check_destination(path: &Path, kind: Kind) -> Result<()> {
         ));
     }
     Ok(())
-}
-
-/// Names a file type that is neither a regular file, a folder nor a link.
-pub(crate) fn special_kind(meta: &fs::Metadata) -> &'static str {
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::FileTypeExt;
-        let ft = meta.file_type();
-        if ft.is_fifo() {
-            return "a FIFO (named pipe)";
-        }
-        if ft.is_char_device() {
-            return "a character device";
-        }
-        if ft.is_block_device() {
-            return "a block device";
-        }
-        if ft.is_socket() {
-            return "a socket";
-        }
-    }
-    let _ = meta;
-    "not a regular file"
 }
 
 fn folder_error(path: &Path, e: std::io::Error) -> Error {

@@ -7,6 +7,7 @@
 //! [0, 1) runs from the zenith (v = 0, +y) to the nadir (v = 1, -y): theta = pi v.
 
 use crate::error::{Error, Result};
+use crate::files;
 use crate::limits::{self, show3};
 use crate::material::Rgb;
 use serde::{Deserialize, Serialize};
@@ -87,14 +88,12 @@ pub fn direction_to_uv(d: [f32; 3]) -> (f32, f32) {
 
 /// Reads and checks an environment light list.
 pub fn load(path: &Path) -> Result<EnvironmentLights> {
-    parse(&crate::scene::read_text(path)?, path)
+    parse(&files::read_text(path)?, path)
 }
 
 /// Parses and checks light-list text; `path` is only used in error messages.
 pub fn parse(text: &str, path: &Path) -> Result<EnvironmentLights> {
-    let env = crate::scene::ron_options()
-        .from_str::<EnvironmentLights>(text.strip_prefix('\u{feff}').unwrap_or(text))
-        .map_err(|e| Error::ron(path, e))?;
+    let env: EnvironmentLights = files::from_ron(text, path)?;
     let max = limits::MAX_RADIOMETRIC;
     for (i, l) in env.lights.iter().enumerate() {
         let n = l
@@ -149,7 +148,7 @@ pub fn parse(text: &str, path: &Path) -> Result<EnvironmentLights> {
 /// Serialises a light list to RON that [`load`] reads back.
 pub fn to_ron(env: &EnvironmentLights) -> String {
     let pretty = ron::ser::PrettyConfig::new().struct_names(true);
-    crate::scene::ron_options()
+    files::ron_options()
         .to_string_pretty(env, pretty)
         .expect("environment lights always serialise")
 }

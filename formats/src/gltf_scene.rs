@@ -17,6 +17,7 @@ mod material;
 mod warnings;
 
 use crate::error::{Error, Result};
+use crate::files;
 use crate::material::Material;
 use crate::mesh::GltfFile;
 use crate::scene::{
@@ -48,7 +49,7 @@ pub(crate) fn reads_extension(name: &str) -> bool {
 
 /// Reads a `.gltf` or `.glb` file and validates it as a scene ([`scene::validate`]).
 pub fn load(path: &Path) -> Result<SceneFile> {
-    parse(&scene::read_regular(path)?, path)
+    parse(&files::read_regular(path)?, path)
 }
 
 /// The scene of a `.gltf` or `.glb` file's bytes, as [`load`] makes it; `path` is where the file

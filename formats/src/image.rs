@@ -3,7 +3,7 @@
 
 use crate::atomic::{self, Kind};
 use crate::error::Result;
-use crate::{guard, limits};
+use crate::{files, guard, limits};
 use std::path::Path;
 
 /// A linear RGB float image.
@@ -50,7 +50,7 @@ pub struct LdrImage {
 /// Reads the first layer of an EXR file. R, G, B channels are used where present (A is
 /// ignored); a file with one channel (for example Y) is read as grey.
 pub fn read_exr(path: &Path) -> Result<HdrImage> {
-    decode_exr(&crate::scene::read_regular(path)?, path)
+    decode_exr(&files::read_regular(path)?, path)
 }
 
 /// Refuses DWA-compressed blocks whose header declares sections larger than any block of the
@@ -256,7 +256,7 @@ pub fn write_png(path: &Path, image: &LdrImage) -> Result<()> {
 
 /// Reads a PNG (any bit depth or colour type, converted to 8-bit RGB).
 pub fn read_png(path: &Path) -> Result<LdrImage> {
-    decode_png(&crate::scene::read_regular(path)?, path)
+    decode_png(&files::read_regular(path)?, path)
 }
 
 /// Decodes PNG bytes as [`read_png`] does; `path` is only used in messages.

@@ -8,12 +8,14 @@
 //! - [`image`]: EXR and PNG reading and writing;
 //! - [`atomic`]: the output rule every written file follows (never onto an input, the extension
 //!   decides the format, only regular files of the same kind replaced, atomic rename);
+//! - [`files`]: reading input files (regular files only, the size limit, RON text);
 //! - [`limits`]: the documented upper limits of every input value;
 //! - [`lowdiscrepancy`]: the radical inverse of the Halton direction lattice.
 
 pub mod atomic;
 pub mod envlights;
 pub mod error;
+pub mod files;
 pub mod gltf_scene;
 mod guard;
 pub mod image;

@@ -12,7 +12,7 @@ pub(crate) use gltf_file::GltfFile;
 pub use gltf_file::parse_gltf;
 
 use crate::error::{Error, Result};
-use crate::{guard, limits};
+use crate::{files, guard, limits};
 use std::collections::HashMap;
 use std::path::Path;
 use std::sync::Arc;
@@ -200,7 +200,7 @@ pub fn load(path: &Path) -> Result<Mesh> {
             format!("unknown mesh extension \"{ext}\" (expected .obj, .gltf or .glb)"),
         ));
     }
-    let bytes = crate::scene::read_regular(path)?;
+    let bytes = files::read_regular(path)?;
     if ext == "obj" {
         parse_obj(&bytes, path)
     } else {

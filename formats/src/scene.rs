@@ -10,8 +10,7 @@
 mod read;
 mod validate;
 
-pub use read::{decode_text, load, parse, to_ron};
-pub(crate) use read::{leading_identifier, read_regular, read_text, ron_options};
+pub use read::{load, parse, to_ron};
 pub use validate::{validate, validate_in_memory};
 
 use crate::envlights::EnvironmentLights;

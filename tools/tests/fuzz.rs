@@ -20,7 +20,7 @@
 mod generated;
 
 use lucent_engine::rng::SplitMix64;
-use lucent_formats::{envlights, gltf_scene, image, mesh, scene};
+use lucent_formats::{envlights, files, gltf_scene, image, mesh, scene};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -240,7 +240,7 @@ fn run_scene(bytes: &[u8]) -> Verdict {
     // Relative paths resolve against content/scenes, so mutated scenes reach real meshes and
     // light lists.
     let path = content("scenes/fuzz.ron");
-    let Ok(text) = scene::decode_text(bytes.to_vec(), &path) else {
+    let Ok(text) = files::decode_text(bytes.to_vec(), &path) else {
         return Ok(false);
     };
     let Ok(parsed) = scene::parse(&text, &path) else {
@@ -286,7 +286,7 @@ fn check_accepted(file: &scene::SceneFile) -> Verdict {
 
 fn run_lights(bytes: &[u8]) -> Verdict {
     let path = Path::new("fuzz_lights.ron");
-    let Ok(text) = scene::decode_text(bytes.to_vec(), path) else {
+    let Ok(text) = files::decode_text(bytes.to_vec(), path) else {
         return Ok(false);
     };
     let Ok(env) = envlights::parse(&text, path) else {

@@ -4,7 +4,7 @@
 
 use super::{Mesh, check_elements, offset};
 use crate::error::{Error, Result};
-use crate::guard;
+use crate::{files, guard};
 use std::path::Path;
 
 /// Parses glTF (JSON) or GLB bytes into one mesh: every triangle primitive of the file's scene,
@@ -59,7 +59,7 @@ pub(crate) struct Part {
 impl GltfFile {
     /// Reads a glTF or GLB file; external buffers are looked up beside it.
     pub(crate) fn open(path: &Path) -> Result<GltfFile> {
-        let bytes = crate::scene::read_regular(path)?;
+        let bytes = files::read_regular(path)?;
         let folder = path.parent().unwrap_or_else(|| Path::new("."));
         GltfFile::parse(&bytes, Some(folder), path)
     }
@@ -309,7 +309,7 @@ fn gltf_buffers(gltf: &gltf::Gltf, folder: Option<&Path>, path: &Path) -> Result
                         "buffer {i}: external file `{name}` where only embedded buffers are allowed"
                     ))
                 })?;
-                crate::scene::read_regular(&folder.join(name))?
+                files::read_regular(&folder.join(name))?
             }
         };
         if data.len() < buffer.length() {

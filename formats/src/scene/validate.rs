@@ -6,6 +6,7 @@ use super::{Camera, Directions, Light, Scene, SceneFile, Settings, ToneMap, Tran
 use super::{object_name, resolve_relative};
 use crate::envlights::EnvironmentLights;
 use crate::error::{Error, Result};
+use crate::files;
 use crate::limits::{self, show, show3};
 use crate::material::{Resolved, Rgb};
 use std::path::{Path, PathBuf};
@@ -256,11 +257,7 @@ fn existing(referrer: &Path, what: &'static str, written: &Path) -> Result<PathB
             what,
             written: written.display().to_string(),
             resolved,
-            is: if m.is_dir() {
-                "a folder"
-            } else {
-                crate::atomic::special_kind(&m)
-            },
+            is: files::special_kind(&m),
         }),
         Err(_) => Err(Error::MissingFile {
             referrer: referrer.to_path_buf(),
