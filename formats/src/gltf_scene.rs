@@ -41,12 +41,6 @@ const IMAGE_HEIGHT: u32 = 512;
 /// `extras.lucent` (glTF has no scattering coefficient).
 pub const DEFAULT_SIGMA_S: f32 = 1.0;
 
-/// Whether the conversion reads extension `name` from the file's JSON: KHR_lights_punctual
-/// and the material extensions.
-pub(crate) fn reads_extension(name: &str) -> bool {
-    name == "KHR_lights_punctual" || material::KNOWN_MATERIAL_EXTENSIONS.contains(&name)
-}
-
 /// Reads a `.gltf` or `.glb` file and validates it as a scene ([`scene::validate`]).
 pub fn load(path: &Path) -> Result<SceneFile> {
     parse(&files::read_regular(path)?, path)

@@ -16,6 +16,7 @@ pub mod atomic;
 pub mod envlights;
 pub mod error;
 pub mod files;
+mod gltf_extensions;
 pub mod gltf_scene;
 mod guard;
 pub mod image;

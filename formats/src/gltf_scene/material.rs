@@ -5,6 +5,7 @@
 
 use super::DEFAULT_SIGMA_S;
 use super::warnings::{Warnings, lucent_extras, number_field, rgb_field};
+use crate::gltf_extensions::KNOWN_MATERIAL_EXTENSIONS;
 use crate::limits::show3;
 use crate::material::{Material, Rgb};
 use serde::Deserialize;
@@ -186,14 +187,6 @@ pub(super) fn convert_material(
         roughness,
     })
 }
-
-/// The material extensions [`convert_material`] reads.
-pub(super) const KNOWN_MATERIAL_EXTENSIONS: [&str; 4] = [
-    "KHR_materials_volume",
-    "KHR_materials_ior",
-    "KHR_materials_transmission",
-    "KHR_materials_diffuse_transmission",
-];
 
 /// KHR_materials_volume's absorption, per mm: light keeps the fraction `attenuationColor` of
 /// itself over `attenuationDistance` (in the file's units), so sigma_a = -ln(color) / distance

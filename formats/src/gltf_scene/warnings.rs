@@ -1,6 +1,7 @@
 //! What a glTF file holds that the scene leaves out, each kind listed once, and the readers of
 //! the JSON fields the conversion takes (`extras.lucent`, numbers, colours).
 
+use crate::gltf_extensions::reads_extension;
 use crate::material::Rgb;
 use crate::mesh::GltfFile;
 use serde_json::Value;
@@ -101,7 +102,7 @@ impl Warnings {
         }
         if let Some(used) = json.get("extensionsUsed").and_then(Value::as_array) {
             for e in used.iter().filter_map(Value::as_str) {
-                if !super::reads_extension(e) {
+                if !reads_extension(e) {
                     self.push(format!("extension {e} ignored"));
                 }
             }

@@ -4,6 +4,7 @@
 
 use super::{Mesh, check_elements, offset};
 use crate::error::{Error, Result};
+use crate::gltf_extensions::reads_extension;
 use crate::{files, guard};
 use std::path::Path;
 
@@ -219,7 +220,7 @@ impl GltfFile {
 }
 
 /// The `gltf` crate's validation of the whole document, except that an extension Lucent reads
-/// from the JSON itself ([`crate::gltf_scene::reads_extension`]) may be listed in
+/// from the JSON itself ([`reads_extension`]) may be listed in
 /// `extensionsRequired`: the crate refuses those it does not implement, and Blender's exporter
 /// requires KHR_lights_punctual in every file with a light.
 fn validate(gltf: &gltf::Gltf) -> std::result::Result<(), gltf::Error> {
@@ -230,7 +231,7 @@ fn validate(gltf: &gltf::Gltf) -> std::result::Result<(), gltf::Error> {
         let path = path();
         let read_here = matches!(error, Invalid::Unsupported)
             && root.extensions_required.iter().enumerate().any(|(i, e)| {
-                crate::gltf_scene::reads_extension(e)
+                reads_extension(e)
                     && path.as_str()
                         == gltf::json::Path::new()
                             .field("extensionsRequired")
