@@ -4,8 +4,8 @@
 
 use glam::{EulerRot, Mat4, Quat, Vec3};
 use lucent_formats::material::{Medium, Resolved};
-use lucent_formats::mesh::{Mesh, Topology};
-use lucent_formats::scene::{self, BssrdfModel, GltfPrimitive, Light, SceneFile, Settings};
+use lucent_formats::mesh::{GltfPrimitive, Mesh, Topology};
+use lucent_formats::scene::{self, BssrdfModel, Light, SceneFile, Settings};
 use std::path::Path;
 use std::sync::Arc;
 
@@ -131,7 +131,7 @@ impl Scene {
     pub fn from_file(file: SceneFile) -> lucent_formats::Result<Scene> {
         let mut assets = Assets::default();
         let mut handles = Vec::with_capacity(file.scene.objects.len());
-        let mut meshes = lucent_formats::mesh::Loader::for_scene(&file);
+        let mut meshes = file.mesh_loader();
         let mut loaded: std::collections::HashMap<(&Path, Option<GltfPrimitive>), usize> =
             Default::default();
         for (i, object) in file.scene.objects.iter().enumerate() {

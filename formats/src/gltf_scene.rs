@@ -19,9 +19,9 @@ mod warnings;
 use crate::error::{Error, Result};
 use crate::files;
 use crate::material::Material;
-use crate::mesh::GltfFile;
+use crate::mesh::{GltfFile, GltfPrimitive};
 use crate::scene::{
-    self, Camera, Directions, GltfPrimitive, Light, Object, Scene, SceneFile, Settings, Transform,
+    self, Camera, Directions, Light, Object, Scene, SceneFile, Settings, Transform,
 };
 use glam::{Mat4, Vec3};
 use material::convert_material;

@@ -13,6 +13,7 @@ pub use gltf_file::parse_gltf;
 
 use crate::error::{Error, Result};
 use crate::{files, guard, limits};
+use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
 use std::path::Path;
 use std::sync::Arc;
@@ -254,8 +255,20 @@ fn check_elements(path: &Path, n: usize, what: &str) -> Result<()> {
     Ok(())
 }
 
+/// One primitive of a glTF file, in the file's world coordinates (its node's transform and
+/// every ancestor's applied), as `lucent import-gltf` writes it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GltfPrimitive {
+    /// Index of the node in the file's `nodes`.
+    pub node: usize,
+    /// Index of the primitive in the node's mesh.
+    pub index: usize,
+}
+
 /// A glTF file parsed while a glTF scene was loaded (its resolved path and the parse), kept in
-/// the [`crate::scene::SceneFile`] so that [`Loader::for_scene`] does not parse it again.
+/// the scene's [`crate::scene::SceneFile`] so that its mesh loader
+/// ([`crate::scene::SceneFile::mesh_loader`]) does not parse it again.
 #[derive(Clone, Default)]
 pub struct ParsedGltf(pub(crate) Option<(std::path::PathBuf, Arc<GltfFile>)>);
 
@@ -275,11 +288,11 @@ pub struct Loader {
 }
 
 impl Loader {
-    /// A loader that starts with the glTF file the scene itself was read from (a glTF scene),
-    /// so its meshes come from that parse.
-    pub fn for_scene(scene: &crate::scene::SceneFile) -> Loader {
+    /// A loader that starts with an already parsed glTF file, so the meshes of that file come
+    /// from that parse.
+    pub(crate) fn with_parsed(parsed: &ParsedGltf) -> Loader {
         let mut loader = Loader::default();
-        if let Some((path, file)) = &scene.parsed_gltf.0 {
+        if let Some((path, file)) = &parsed.0 {
             loader.gltf.insert(path.clone(), file.clone());
         }
         loader
@@ -289,7 +302,7 @@ impl Loader {
     pub fn load(
         &mut self,
         path: &Path,
-        primitive: Option<crate::scene::GltfPrimitive>,
+        primitive: Option<GltfPrimitive>,
     ) -> Result<Mesh> {
         let Some(p) = primitive else {
             return load(path);

@@ -16,6 +16,7 @@ pub use validate::{validate, validate_in_memory};
 use crate::envlights::EnvironmentLights;
 use crate::lowdiscrepancy::radical_inverse;
 use crate::material::{Material, Resolved, Rgb};
+use crate::mesh::{self, GltfPrimitive, ParsedGltf};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -166,17 +167,6 @@ pub struct Object {
     /// file's scene, merged into one mesh).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub primitive: Option<GltfPrimitive>,
-}
-
-/// One primitive of a glTF file, in the file's world coordinates (its node's transform and
-/// every ancestor's applied), as `lucent import-gltf` writes it.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct GltfPrimitive {
-    /// Index of the node in the file's `nodes`.
-    pub node: usize,
-    /// Index of the primitive in the node's mesh.
-    pub index: usize,
 }
 
 /// Object-to-world transform: scale, then rotation (Euler angles in degrees about x, then y,
@@ -335,8 +325,8 @@ pub struct SceneFile {
     pub warnings: Vec<String>,
     /// The meshes are held by the caller ([`validate_in_memory`]), not read from files.
     pub meshes_in_memory: bool,
-    /// A glTF scene's own parsed file, for [`crate::mesh::Loader::for_scene`].
-    pub(crate) parsed_gltf: crate::mesh::ParsedGltf,
+    /// A glTF scene's own parsed file, for [`SceneFile::mesh_loader`].
+    pub(crate) parsed_gltf: ParsedGltf,
 }
 
 impl SceneFile {
@@ -348,6 +338,12 @@ impl SceneFile {
     /// The display name of object `i`.
     pub fn object_name(&self, i: usize) -> String {
         object_name(&self.scene.objects[i], i)
+    }
+
+    /// A loader of the objects' meshes that starts with the glTF file the scene itself was read
+    /// from (a glTF scene), so its meshes come from that parse.
+    pub fn mesh_loader(&self) -> mesh::Loader {
+        mesh::Loader::with_parsed(&self.parsed_gltf)
     }
 }
 

@@ -260,7 +260,7 @@ fn run_gltf_scene(bytes: &[u8]) -> Verdict {
         return Ok(false);
     };
     check_accepted(&file)?;
-    let mut loader = mesh::Loader::for_scene(&file);
+    let mut loader = file.mesh_loader();
     for (o, path) in file.scene.objects.iter().zip(&file.mesh_paths) {
         run_mesh(loader.load(path, o.primitive))?;
     }

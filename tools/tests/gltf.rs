@@ -208,7 +208,7 @@ fn a_gltf_scene_is_parsed_once() {
     let path = f.write("scene.gltf", gltf_text());
     let file = scene::load(&path).unwrap();
     std::fs::remove_file(&path).unwrap();
-    let mut loader = Loader::for_scene(&file);
+    let mut loader = file.mesh_loader();
     for (i, o) in file.scene.objects.iter().enumerate() {
         let mesh = loader.load(&file.mesh_paths[i], o.primitive);
         assert!(mesh.is_ok(), "object {i}: {:?}", mesh.err());
