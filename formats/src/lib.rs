@@ -1,10 +1,10 @@
 //! `lucent-formats`: the files Lucent reads and writes, and nothing about GPUs.
 //!
-//! - [`scene`]: the RON scene format and its validation;
+//! - [`scene`]: the RON scene format and its validation, and a glTF or GLB file as a whole
+//!   scene (nodes, materials, lights, camera: [`scene::from_gltf`]);
 //! - [`material`]: material specifications and the measured presets;
 //! - [`envlights`]: the environment importer's light lists and the equirectangular convention;
 //! - [`mesh`]: OBJ and glTF loading into one mesh type;
-//! - [`gltf_scene`]: a glTF or GLB file as a whole scene (nodes, materials, lights, camera);
 //! - [`image`]: EXR and PNG reading and writing;
 //! - [`atomic`]: the output rule every written file follows (never onto an input, the extension
 //!   decides the format, only regular files of the same kind replaced, atomic rename);
@@ -17,7 +17,6 @@ pub mod envlights;
 pub mod error;
 pub mod files;
 mod gltf_extensions;
-pub mod gltf_scene;
 mod guard;
 pub mod image;
 pub mod limits;

@@ -299,11 +299,7 @@ impl Loader {
     }
 
     /// The mesh of `path`, or of its primitive `primitive` (glTF and GLB only).
-    pub fn load(
-        &mut self,
-        path: &Path,
-        primitive: Option<GltfPrimitive>,
-    ) -> Result<Mesh> {
+    pub fn load(&mut self, path: &Path, primitive: Option<GltfPrimitive>) -> Result<Mesh> {
         let Some(p) = primitive else {
             return load(path);
         };

@@ -4,9 +4,10 @@
 //! rather than a silently ignored setting. Paths inside a scene are relative to the scene file.
 //! Directions are in scene coordinates (right-handed, +y up by convention).
 //!
-//! This module holds the types; `read` turns files into them and `validate` checks every
-//! value that reaches a renderer.
+//! This module holds the types; `read` turns files into them, `validate` checks every value
+//! that reaches a renderer and [`from_gltf`] makes a scene of a glTF or GLB file.
 
+pub mod from_gltf;
 mod read;
 mod validate;
 

@@ -20,7 +20,7 @@
 mod generated;
 
 use lucent_engine::rng::SplitMix64;
-use lucent_formats::{envlights, files, gltf_scene, image, mesh, scene};
+use lucent_formats::{envlights, files, image, mesh, scene};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -256,7 +256,7 @@ fn run_scene(bytes: &[u8]) -> Verdict {
 /// content's Blender file, so that validation finds the file its objects name; their meshes come
 /// from the parse of the mutated bytes, never from the disk.
 fn run_gltf_scene(bytes: &[u8]) -> Verdict {
-    let Ok(file) = gltf_scene::parse(bytes, &content(BLENDER_SCENE)) else {
+    let Ok(file) = scene::from_gltf::parse(bytes, &content(BLENDER_SCENE)) else {
         return Ok(false);
     };
     check_accepted(&file)?;

@@ -1,5 +1,5 @@
 //! Reading scene files: RON text (read as [`crate::files`] reads every RON file), and the
-//! dispatch of `.gltf`/`.glb` files to [`crate::gltf_scene`]; serialising a scene back to RON.
+//! dispatch of `.gltf`/`.glb` files to [`super::from_gltf`]; serialising a scene back to RON.
 
 use super::{Scene, SceneFile, validate};
 use crate::error::{Error, Result};
@@ -24,14 +24,14 @@ pub fn to_ron(scene: &Scene) -> String {
 
 /// Reads, parses and validates a scene file: values are checked, presets are looked up, and
 /// every file the scene references must exist (environment light lists are loaded too). A
-/// `.gltf` or `.glb` file is a scene too, converted by [`crate::gltf_scene`].
+/// `.gltf` or `.glb` file is a scene too, converted by [`super::from_gltf`].
 pub fn load(path: &Path) -> Result<SceneFile> {
     let ext = path
         .extension()
         .map(|e| e.to_string_lossy().to_ascii_lowercase())
         .unwrap_or_default();
     if matches!(ext.as_str(), "gltf" | "glb") {
-        return crate::gltf_scene::load(path);
+        return super::from_gltf::load(path);
     }
     if let Some(what) = match ext.as_str() {
         "obj" => Some("a mesh"),

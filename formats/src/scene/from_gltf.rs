@@ -16,13 +16,11 @@
 mod material;
 mod warnings;
 
+use super::{Camera, Directions, Light, Object, Scene, SceneFile, Settings, Transform, validate};
 use crate::error::{Error, Result};
 use crate::files;
 use crate::material::Material;
 use crate::mesh::{GltfFile, GltfPrimitive};
-use crate::scene::{
-    self, Camera, Directions, Light, Object, Scene, SceneFile, Settings, Transform,
-};
 use glam::{Mat4, Vec3};
 use material::convert_material;
 use serde::Deserialize;
@@ -41,7 +39,7 @@ const IMAGE_HEIGHT: u32 = 512;
 /// `extras.lucent` (glTF has no scattering coefficient).
 pub const DEFAULT_SIGMA_S: f32 = 1.0;
 
-/// Reads a `.gltf` or `.glb` file and validates it as a scene ([`scene::validate`]).
+/// Reads a `.gltf` or `.glb` file and validates it as a scene ([`validate`]).
 pub fn load(path: &Path) -> Result<SceneFile> {
     parse(&files::read_regular(path)?, path)
 }
@@ -53,7 +51,7 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<SceneFile> {
     let file = GltfFile::parse(bytes, Some(folder), path)?;
     let json = raw_json(bytes, path)?;
     let (scene, warnings) = convert(&file, &json, path)?;
-    let mut scene_file = scene::validate(path, scene)?;
+    let mut scene_file = validate(path, scene)?;
     scene_file.warnings = warnings;
     // Every object's mesh is this file, under the path the objects resolve to.
     if let Some(mesh_path) = scene_file.mesh_paths.first() {
