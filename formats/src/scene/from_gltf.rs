@@ -16,7 +16,8 @@
 mod material;
 mod warnings;
 
-use super::{Camera, Directions, Light, Object, Scene, SceneFile, Settings, Transform, validate};
+use super::types::{Camera, Directions, Light, Object, Scene, SceneFile, Settings, Transform};
+use super::validate::validate;
 use crate::error::{Error, Result};
 use crate::files;
 use crate::material::Material;

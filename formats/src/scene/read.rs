@@ -1,7 +1,8 @@
 //! Reading scene files: RON text (read as [`crate::files`] reads every RON file), and the
 //! dispatch of `.gltf`/`.glb` files to [`super::from_gltf`]; serialising a scene back to RON.
 
-use super::{Scene, SceneFile, validate};
+use super::types::{Scene, SceneFile};
+use super::validate::validate;
 use crate::error::{Error, Result};
 use crate::files::{self, leading_identifier, read_text, ron_options};
 use std::path::Path;
@@ -54,4 +55,69 @@ pub fn load(path: &Path) -> Result<SceneFile> {
     }
     let scene = parse(&text, path)?;
     validate(path, scene)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::types::{Directions, Light, Settings};
+
+    const MINIMAL: &str = r#"
+Scene(
+    unit_mm: 10.0,
+    camera: (eye: (0, 0, 5), target: (0, 0, 0)),
+    objects: [
+        (mesh: "sphere.obj", material: Preset(name: "potato")),
+    ],
+    lights: [
+        Directional(direction: (0, 1, 0), irradiance: 1.0),
+    ],
+)"#;
+
+    #[test]
+    fn minimal_scene_takes_defaults() {
+        let s = parse(MINIMAL, Path::new("m.ron")).unwrap();
+        assert_eq!(s.settings, Settings::default());
+        assert_eq!(s.objects[0].directions, Directions::Fibonacci(16));
+        assert_eq!(s.camera.up, [0.0, 1.0, 0.0]);
+    }
+
+    #[test]
+    fn round_trip_is_equal() {
+        let mut s = parse(MINIMAL, Path::new("m.ron")).unwrap();
+        s.objects[0].directions = Directions::Authored(vec![[1.0, 0.0, 0.0], [0.0, 0.5, 0.5]]);
+        s.lights.push(Light::Environment {
+            lights: "env.ron".into(),
+            background: Some("env.exr".into()),
+            scale: 2.0,
+            enabled: false,
+        });
+        let text = to_ron(&s);
+        let again = parse(&text, Path::new("again.ron")).unwrap();
+        assert_eq!(s, again, "{text}");
+    }
+
+    #[test]
+    fn syntax_error_names_line_and_column() {
+        let text = "Scene(\n    unit_mm: 10.0,\n    camera: (eye: (0, 0, 5) target: (0, 0, 0)),\n";
+        let err = parse(text, Path::new("broken.ron"))
+            .unwrap_err()
+            .to_string();
+        assert!(err.starts_with("broken.ron:3:"), "{err}");
+    }
+
+    #[test]
+    fn misspelt_field_lists_valid_ones() {
+        let text = MINIMAL.replace("unit_mm", "units_mm");
+        let err = parse(&text, Path::new("s.ron")).unwrap_err().to_string();
+        assert!(err.contains("units_mm"), "{err}");
+        assert!(err.contains("unit_mm") && err.contains("camera"), "{err}");
+    }
+
+    #[test]
+    fn missing_field_is_named() {
+        let text = MINIMAL.replace("mesh: \"sphere.obj\", ", "");
+        let err = parse(&text, Path::new("s.ron")).unwrap_err().to_string();
+        assert!(err.contains("mesh"), "{err}");
+    }
 }

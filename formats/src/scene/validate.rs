@@ -2,8 +2,8 @@
 //! [`crate::limits`], presets resolve, referenced files exist, light maps fit; errors name the
 //! object or light and the field.
 
-use super::{Camera, Directions, Light, Scene, SceneFile, Settings, ToneMap, Transform};
-use super::{object_name, resolve_relative};
+use super::types::{Camera, Directions, Light, Scene, SceneFile, Settings, ToneMap, Transform};
+use super::types::{len, object_name, resolve_relative};
 use crate::envlights::EnvironmentLights;
 use crate::error::{Error, Result};
 use crate::files;
@@ -436,8 +436,4 @@ fn check_settings(s: &Settings) -> std::result::Result<(), String> {
 /// length cannot overflow when it is normalised) and not too short.
 fn is_direction(v: &[f32; 3]) -> bool {
     limits::within(v, limits::MAX_COORDINATE) && len(v) >= limits::MIN_DIRECTION
-}
-
-pub(super) fn len(v: &[f32; 3]) -> f32 {
-    (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
 }
