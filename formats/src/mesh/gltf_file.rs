@@ -2,7 +2,7 @@
 //! beside it), the node hierarchy walked to world matrices (trees only), and every accessor
 //! checked to lie inside its buffer before it is read.
 
-use super::{Mesh, check_elements, offset};
+use super::triangles::{Mesh, check_elements, offset};
 use crate::error::{Error, Result};
 use crate::gltf_extensions::reads_extension;
 use crate::{files, guard};
@@ -415,18 +415,13 @@ mod tests {
 
     #[test]
     fn gltf_triangle_loads_with_node_transform() {
-        let dir = std::env::temp_dir().join(format!("lucent-gltf-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        let path = dir.join("tri.gltf");
-        std::fs::write(&path, GLTF_TRIANGLE).unwrap();
-        let m = crate::mesh::load(&path).unwrap();
+        let m = parse_gltf(GLTF_TRIANGLE.as_bytes(), None, Path::new("tri.gltf")).unwrap();
         assert_eq!(m.indices, vec![[0, 1, 2]]);
         assert_eq!(
             m.positions,
             vec![[0.0, 0.0, 5.0], [2.0, 0.0, 5.0], [0.0, 2.0, 5.0]]
         );
         assert_eq!(m.normals[0], [0.0, 0.0, 1.0]);
-        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]
