@@ -16,6 +16,8 @@
 mod material;
 mod warnings;
 
+pub use material::DEFAULT_SIGMA_S;
+
 use super::types::{Camera, Directions, Light, Object, Scene, SceneFile, Settings, Transform};
 use super::validate::validate;
 use crate::error::{Error, Result};
@@ -35,10 +37,6 @@ const FRAMING_FOV_DEG: f32 = 35.0;
 
 /// Height in pixels of the image when the file's camera gives an aspect ratio (the width follows).
 const IMAGE_HEIGHT: u32 = 512;
-
-/// Scattering coefficient (mm^-1, every channel) of a translucent glTF material without
-/// `extras.lucent` (glTF has no scattering coefficient).
-pub const DEFAULT_SIGMA_S: f32 = 1.0;
 
 /// Reads a `.gltf` or `.glb` file and validates it as a scene ([`validate`]).
 pub fn load(path: &Path) -> Result<SceneFile> {

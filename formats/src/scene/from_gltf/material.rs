@@ -3,13 +3,16 @@
 //! translucent, `extras.lucent` adds a preset or scattering coefficients (docs/SCENE.md,
 //! section 11); everything else is opaque with the base colour as albedo.
 
-use super::DEFAULT_SIGMA_S;
 use super::warnings::{Warnings, lucent_extras, number_field, rgb_field};
 use crate::gltf_extensions::KNOWN_MATERIAL_EXTENSIONS;
 use crate::limits::show3;
 use crate::material::{Material, Rgb};
 use serde::Deserialize;
 use serde_json::Value;
+
+/// Scattering coefficient (mm^-1, every channel) of a translucent glTF material without
+/// `extras.lucent` (glTF has no scattering coefficient).
+pub const DEFAULT_SIGMA_S: f32 = 1.0;
 
 /// `extras.lucent` of a material.
 #[derive(Debug, Default, Deserialize)]
