@@ -306,13 +306,38 @@ pub fn check_map(image: &HdrImage, path: &Path) -> Result<()> {
 mod tests {
     use super::*;
 
-    /// A shipped DWAB map whose first block claims 2^50 AC values: refused by name instead of
-    /// aborting the process on the decoder's allocation; the undamaged file still decodes.
+    /// A DWAB map whose first block claims 2^50 AC values: refused by name instead of aborting
+    /// the process on the decoder's allocation; the undamaged file still decodes.
     #[test]
     fn a_dwa_block_with_an_impossible_count_is_refused() {
-        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../content/envmaps/studio.exr");
-        let bytes = std::fs::read(&path).unwrap();
-        assert!(decode_exr(&bytes, &path).is_ok());
+        use exr::prelude::*;
+        // A smooth half-float gradient, which DWA's lossy coder shrinks (a block it cannot
+        // shrink would be stored raw, without the counters).
+        let (w, h) = (64, 64);
+        let channel = |name: &str, scale: f32| {
+            let samples =
+                (0..w * h).map(|i| f16::from_f32(scale * ((i % w) + i / w) as f32 / 128.0));
+            AnyChannel::new(name, FlatSamples::F16(samples.collect()))
+        };
+        let channels = [channel("R", 1.0), channel("G", 0.5), channel("B", 0.25)];
+        let encoding = Encoding {
+            compression: Compression::DWAB(None),
+            blocks: Blocks::ScanLines,
+            line_order: LineOrder::Increasing,
+        };
+        let layer = Layer::new(
+            (w, h),
+            LayerAttributes::default(),
+            encoding,
+            AnyChannels::sort(channels.into_iter().collect()),
+        );
+        let mut bytes = Vec::new();
+        Image::from_layer(layer)
+            .write()
+            .to_buffered(std::io::Cursor::new(&mut bytes))
+            .unwrap();
+        let path = Path::new("dwab.exr");
+        assert!(decode_exr(&bytes, path).is_ok());
         let first = exr::block::read(std::io::Cursor::new(&bytes[..]), false)
             .and_then(|r| r.all_chunks(false))
             .unwrap()
@@ -320,7 +345,7 @@ mod tests {
             .unwrap()
             .unwrap();
         let exr::block::chunk::CompressedBlock::ScanLine(block) = first.compressed_block else {
-            panic!("studio.exr is a scan-line file");
+            panic!("the map is a scan-line file");
         };
         let data = &block.compressed_pixels_le;
         assert!(data.len() >= 88, "the first block is DWA-compressed");
@@ -330,7 +355,7 @@ mod tests {
             .expect("the block's header is in the file");
         let mut damaged = bytes.clone();
         damaged[at + 64..at + 72].copy_from_slice(&(1u64 << 50).to_le_bytes());
-        let e = decode_exr(&damaged, &path).unwrap_err().to_string();
+        let e = decode_exr(&damaged, path).unwrap_err().to_string();
         assert!(
             e.contains("damaged DWA block") && e.contains("AC count"),
             "{e}"
