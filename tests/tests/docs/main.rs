@@ -5,8 +5,9 @@
 //!   completed into a small scene), and the examples show every material form, light kind,
 //!   direction form, tone map and model; `docs/SCENE.md` names every field and variant of the
 //!   scene format in its text or tables (not only in an example), with the list taken from the
-//!   source of `formats/src/{scene,material,envlights}.rs`, so a new field fails here until it
-//!   is documented; the settings ranges `docs/SCENE.md` gives are the ones the validator enforces;
+//!   source of `formats/src/{scene/types,mesh,material,envlights}.rs`, so a new field fails
+//!   here until it is documented; the settings ranges `docs/SCENE.md` gives are the ones the
+//!   validator enforces;
 //! - [`materials_md`]: `docs/MATERIALS.md` holds every preset with the coefficients the code holds;
 //! - [`references`]: every Markdown document that a `.rs`, `.wgsl` or `.md` file of the
 //!   repository names exists, and every section a citation "(name) section N" gives is a heading

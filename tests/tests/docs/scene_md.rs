@@ -347,7 +347,7 @@ fn declared_in(source: &str, out: &mut Declared) {
 
 fn declared() -> Declared {
     let mut d = Declared::default();
-    for f in ["scene.rs", "material.rs", "envlights.rs"] {
+    for f in ["scene/types.rs", "mesh.rs", "material.rs", "envlights.rs"] {
         declared_in(&read(&workspace_root().join("formats/src").join(f)), &mut d);
     }
     // The reader must have found the format's core, or it is broken rather than the docs.
