@@ -2,9 +2,10 @@
 //! beside it), the node hierarchy walked to world matrices (trees only), and every accessor
 //! checked to lie inside its buffer before it is read.
 
-use super::{Mesh, check_elements, offset};
+use super::triangles::{Mesh, check_elements, offset};
 use crate::error::{Error, Result};
-use crate::guard;
+use crate::gltf_extensions::reads_extension;
+use crate::{files, guard};
 use std::path::Path;
 
 /// Parses glTF (JSON) or GLB bytes into one mesh: every triangle primitive of the file's scene,
@@ -59,7 +60,7 @@ pub(crate) struct Part {
 impl GltfFile {
     /// Reads a glTF or GLB file; external buffers are looked up beside it.
     pub(crate) fn open(path: &Path) -> Result<GltfFile> {
-        let bytes = crate::scene::read_regular(path)?;
+        let bytes = files::read_regular(path)?;
         let folder = path.parent().unwrap_or_else(|| Path::new("."));
         GltfFile::parse(&bytes, Some(folder), path)
     }
@@ -219,7 +220,7 @@ impl GltfFile {
 }
 
 /// The `gltf` crate's validation of the whole document, except that an extension Lucent reads
-/// from the JSON itself ([`crate::gltf_scene::reads_extension`]) may be listed in
+/// from the JSON itself ([`reads_extension`]) may be listed in
 /// `extensionsRequired`: the crate refuses those it does not implement, and Blender's exporter
 /// requires KHR_lights_punctual in every file with a light.
 fn validate(gltf: &gltf::Gltf) -> std::result::Result<(), gltf::Error> {
@@ -230,7 +231,7 @@ fn validate(gltf: &gltf::Gltf) -> std::result::Result<(), gltf::Error> {
         let path = path();
         let read_here = matches!(error, Invalid::Unsupported)
             && root.extensions_required.iter().enumerate().any(|(i, e)| {
-                crate::gltf_scene::reads_extension(e)
+                reads_extension(e)
                     && path.as_str()
                         == gltf::json::Path::new()
                             .field("extensionsRequired")
@@ -309,7 +310,7 @@ fn gltf_buffers(gltf: &gltf::Gltf, folder: Option<&Path>, path: &Path) -> Result
                         "buffer {i}: external file `{name}` where only embedded buffers are allowed"
                     ))
                 })?;
-                crate::scene::read_regular(&folder.join(name))?
+                files::read_regular(&folder.join(name))?
             }
         };
         if data.len() < buffer.length() {
@@ -414,18 +415,13 @@ mod tests {
 
     #[test]
     fn gltf_triangle_loads_with_node_transform() {
-        let dir = std::env::temp_dir().join(format!("lucent-gltf-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        let path = dir.join("tri.gltf");
-        std::fs::write(&path, GLTF_TRIANGLE).unwrap();
-        let m = crate::mesh::load(&path).unwrap();
+        let m = parse_gltf(GLTF_TRIANGLE.as_bytes(), None, Path::new("tri.gltf")).unwrap();
         assert_eq!(m.indices, vec![[0, 1, 2]]);
         assert_eq!(
             m.positions,
             vec![[0.0, 0.0, 5.0], [2.0, 0.0, 5.0], [0.0, 2.0, 5.0]]
         );
         assert_eq!(m.normals[0], [0.0, 0.0, 1.0]);
-        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]

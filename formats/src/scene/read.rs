@@ -1,105 +1,16 @@
-//! Reading scene files: RON text (UTF-8, an optional byte-order mark), regular files only, and
-//! the dispatch of `.gltf`/`.glb` files to [`crate::gltf_scene`]; serialising a scene back to RON.
+//! Reading scene files: RON text (read as [`crate::files`] reads every RON file), and the
+//! dispatch of `.gltf`/`.glb` files to [`super::from_gltf`]; serialising a scene back to RON.
 
-use super::{Scene, SceneFile, validate};
+use super::types::{Scene, SceneFile};
+use super::validate::validate;
 use crate::error::{Error, Result};
-use crate::limits;
+use crate::files::{self, leading_identifier, read_text, ron_options};
 use std::path::Path;
-
-/// RON options used for every Lucent file: `Some(..)` may be omitted around optional values.
-pub(crate) fn ron_options() -> ron::Options {
-    ron::Options::default().with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME)
-}
 
 /// Parses scene text; `path` is only used in error messages. A leading UTF-8 byte-order mark
 /// is skipped (some editors write one).
 pub fn parse(text: &str, path: &Path) -> Result<Scene> {
-    ron_options()
-        .from_str::<Scene>(text.strip_prefix('\u{feff}').unwrap_or(text))
-        .map_err(|e| Error::ron(path, e))
-}
-
-/// Reads a RON file as text: it must be a regular file (not a folder, FIFO or device) and valid
-/// UTF-8 ([`decode_text`]).
-pub(crate) fn read_text(path: &Path) -> Result<String> {
-    decode_text(read_regular(path)?, path)
-}
-
-/// Turns a RON file's bytes into text: invalid UTF-8 is reported with the line and column of
-/// the first bad byte; `path` is only used in messages.
-pub fn decode_text(bytes: Vec<u8>, path: &Path) -> Result<String> {
-    String::from_utf8(bytes).map_err(|e| {
-        let good = &e.as_bytes()[..e.utf8_error().valid_up_to()];
-        let good = std::str::from_utf8(good).expect("the prefix up to valid_up_to is UTF-8");
-        let line = good.matches('\n').count() + 1;
-        let col = good.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
-        Error::Parse {
-            path: path.to_path_buf(),
-            line,
-            col,
-            message: format!(
-                "invalid UTF-8 (byte 0x{:02x}); Lucent's RON files are UTF-8 text",
-                e.as_bytes()[good.len()]
-            ),
-        }
-    })
-}
-
-/// Reads a whole file that must be a regular file: a folder, FIFO or device is refused before it
-/// is opened (reading a FIFO would block, a device would never end).
-pub(crate) fn read_regular(path: &Path) -> Result<Vec<u8>> {
-    check_regular(path)?;
-    std::fs::read(path).map_err(|e| Error::io(path, e))
-}
-
-/// Fails unless `path` is (or links to) an existing regular file of at most
-/// [`limits::MAX_FILE_BYTES`], naming what it is instead.
-fn check_regular(path: &Path) -> Result<()> {
-    let meta = std::fs::metadata(path).map_err(|e| Error::io(path, e))?;
-    if meta.is_file() {
-        if meta.len() > limits::MAX_FILE_BYTES {
-            return Err(Error::invalid(
-                path,
-                format!(
-                    "{} bytes is larger than Lucent reads ({} bytes)",
-                    meta.len(),
-                    limits::MAX_FILE_BYTES
-                ),
-            ));
-        }
-        return Ok(());
-    }
-    let what = if meta.is_dir() {
-        "a folder"
-    } else {
-        crate::atomic::special_kind(&meta)
-    };
-    Err(Error::invalid(
-        path,
-        format!("is {what}, not a regular file"),
-    ))
-}
-
-/// The first identifier of RON text after a byte-order mark, white space, comments and
-/// `#![enable(...)]` attributes (`Scene`, `EnvironmentLights`), if there is one.
-pub(crate) fn leading_identifier(text: &str) -> Option<&str> {
-    let mut rest = text.strip_prefix('\u{feff}').unwrap_or(text);
-    loop {
-        rest = rest.trim_start();
-        if let Some(r) = rest.strip_prefix("//") {
-            rest = r.split_once('\n').map_or("", |(_, after)| after);
-        } else if let Some(r) = rest.strip_prefix("/*") {
-            rest = r.split_once("*/").map_or("", |(_, after)| after);
-        } else if let Some(r) = rest.strip_prefix("#!") {
-            rest = r.split_once(']').map_or("", |(_, after)| after);
-        } else {
-            break;
-        }
-    }
-    let end = rest
-        .find(|c: char| !(c.is_ascii_alphanumeric() || c == '_'))
-        .unwrap_or(rest.len());
-    (end > 0).then(|| &rest[..end])
+    files::from_ron(text, path)
 }
 
 /// Serialises a scene to pretty RON that [`parse`] reads back to an equal scene.
@@ -114,14 +25,14 @@ pub fn to_ron(scene: &Scene) -> String {
 
 /// Reads, parses and validates a scene file: values are checked, presets are looked up, and
 /// every file the scene references must exist (environment light lists are loaded too). A
-/// `.gltf` or `.glb` file is a scene too, converted by [`crate::gltf_scene`].
+/// `.gltf` or `.glb` file is a scene too, converted by [`super::from_gltf`].
 pub fn load(path: &Path) -> Result<SceneFile> {
     let ext = path
         .extension()
         .map(|e| e.to_string_lossy().to_ascii_lowercase())
         .unwrap_or_default();
     if matches!(ext.as_str(), "gltf" | "glb") {
-        return crate::gltf_scene::load(path);
+        return super::from_gltf::load(path);
     }
     if let Some(what) = match ext.as_str() {
         "obj" => Some("a mesh"),
@@ -144,4 +55,69 @@ pub fn load(path: &Path) -> Result<SceneFile> {
     }
     let scene = parse(&text, path)?;
     validate(path, scene)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::types::{Directions, Light, Settings};
+
+    const MINIMAL: &str = r#"
+Scene(
+    unit_mm: 10.0,
+    camera: (eye: (0, 0, 5), target: (0, 0, 0)),
+    objects: [
+        (mesh: "sphere.obj", material: Preset(name: "potato")),
+    ],
+    lights: [
+        Directional(direction: (0, 1, 0), irradiance: 1.0),
+    ],
+)"#;
+
+    #[test]
+    fn minimal_scene_takes_defaults() {
+        let s = parse(MINIMAL, Path::new("m.ron")).unwrap();
+        assert_eq!(s.settings, Settings::default());
+        assert_eq!(s.objects[0].directions, Directions::Fibonacci(16));
+        assert_eq!(s.camera.up, [0.0, 1.0, 0.0]);
+    }
+
+    #[test]
+    fn round_trip_is_equal() {
+        let mut s = parse(MINIMAL, Path::new("m.ron")).unwrap();
+        s.objects[0].directions = Directions::Authored(vec![[1.0, 0.0, 0.0], [0.0, 0.5, 0.5]]);
+        s.lights.push(Light::Environment {
+            lights: "env.ron".into(),
+            background: Some("env.exr".into()),
+            scale: 2.0,
+            enabled: false,
+        });
+        let text = to_ron(&s);
+        let again = parse(&text, Path::new("again.ron")).unwrap();
+        assert_eq!(s, again, "{text}");
+    }
+
+    #[test]
+    fn syntax_error_names_line_and_column() {
+        let text = "Scene(\n    unit_mm: 10.0,\n    camera: (eye: (0, 0, 5) target: (0, 0, 0)),\n";
+        let err = parse(text, Path::new("broken.ron"))
+            .unwrap_err()
+            .to_string();
+        assert!(err.starts_with("broken.ron:3:"), "{err}");
+    }
+
+    #[test]
+    fn misspelt_field_lists_valid_ones() {
+        let text = MINIMAL.replace("unit_mm", "units_mm");
+        let err = parse(&text, Path::new("s.ron")).unwrap_err().to_string();
+        assert!(err.contains("units_mm"), "{err}");
+        assert!(err.contains("unit_mm") && err.contains("camera"), "{err}");
+    }
+
+    #[test]
+    fn missing_field_is_named() {
+        let text = MINIMAL.replace("mesh: \"sphere.obj\", ", "");
+        let err = parse(&text, Path::new("s.ron")).unwrap_err().to_string();
+        assert!(err.contains("mesh"), "{err}");
+    }
 }

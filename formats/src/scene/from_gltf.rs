@@ -16,12 +16,14 @@
 mod material;
 mod warnings;
 
+pub use material::DEFAULT_SIGMA_S;
+
+use super::types::{Camera, Directions, Light, Object, Scene, SceneFile, Settings, Transform};
+use super::validate::validate;
 use crate::error::{Error, Result};
+use crate::files;
 use crate::material::Material;
-use crate::mesh::GltfFile;
-use crate::scene::{
-    self, Camera, Directions, GltfPrimitive, Light, Object, Scene, SceneFile, Settings, Transform,
-};
+use crate::mesh::{GltfFile, GltfPrimitive};
 use glam::{Mat4, Vec3};
 use material::convert_material;
 use serde::Deserialize;
@@ -36,19 +38,9 @@ const FRAMING_FOV_DEG: f32 = 35.0;
 /// Height in pixels of the image when the file's camera gives an aspect ratio (the width follows).
 const IMAGE_HEIGHT: u32 = 512;
 
-/// Scattering coefficient (mm^-1, every channel) of a translucent glTF material without
-/// `extras.lucent` (glTF has no scattering coefficient).
-pub const DEFAULT_SIGMA_S: f32 = 1.0;
-
-/// Whether the conversion reads extension `name` from the file's JSON: KHR_lights_punctual
-/// and the material extensions.
-pub(crate) fn reads_extension(name: &str) -> bool {
-    name == "KHR_lights_punctual" || material::KNOWN_MATERIAL_EXTENSIONS.contains(&name)
-}
-
-/// Reads a `.gltf` or `.glb` file and validates it as a scene ([`scene::validate`]).
+/// Reads a `.gltf` or `.glb` file and validates it as a scene ([`validate`]).
 pub fn load(path: &Path) -> Result<SceneFile> {
-    parse(&scene::read_regular(path)?, path)
+    parse(&files::read_regular(path)?, path)
 }
 
 /// The scene of a `.gltf` or `.glb` file's bytes, as [`load`] makes it; `path` is where the file
@@ -58,7 +50,7 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<SceneFile> {
     let file = GltfFile::parse(bytes, Some(folder), path)?;
     let json = raw_json(bytes, path)?;
     let (scene, warnings) = convert(&file, &json, path)?;
-    let mut scene_file = scene::validate(path, scene)?;
+    let mut scene_file = validate(path, scene)?;
     scene_file.warnings = warnings;
     // Every object's mesh is this file, under the path the objects resolve to.
     if let Some(mesh_path) = scene_file.mesh_paths.first() {
