@@ -188,6 +188,7 @@ pub fn markdown(plan: &Plan, rows: &[Row]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use lucent_engine::rng::SplitMix64;
 
     fn image(values: impl Iterator<Item = f32>) -> HdrImage {
         let pixels: Vec<[f32; 3]> = values.map(|v| [v; 3]).collect();
@@ -201,16 +202,13 @@ mod tests {
     fn relative_rms_recovers_a_known_noise_level() {
         let (m, e) = (2.0f32, 0.1f32);
         let n = 10_000;
-        // Independent signs from two different bit patterns of the index.
-        let sign = |i: u32, k: u32| {
-            if (i.wrapping_mul(2654435761) >> k) & 1 == 0 {
-                1.0
-            } else {
-                -1.0
-            }
+        // Independent signs: two generators of different seeds.
+        let signs = |seed: u64| {
+            let mut rng = SplitMix64::new(seed);
+            (0..n).map(move |_| if rng.next_u64() >> 63 == 0 { 1.0 } else { -1.0 })
         };
-        let a = image((0..n).map(|i| m * (1.0 + e * sign(i, 13))));
-        let b = image((0..n).map(|i| m * (1.0 + e * sign(i, 21))));
+        let a = image(signs(1).map(|s| m * (1.0 + e * s)));
+        let b = image(signs(2).map(|s| m * (1.0 + e * s)));
         let r = relative_rms(&a, &b);
         assert!((r - f64::from(e)).abs() < 0.01, "{r}");
         assert_eq!(relative_rms(&a, &a), 0.0);

@@ -30,6 +30,7 @@ use lucent_engine::gpu::headless;
 use lucent_engine::gpu::renderer::Renderer;
 use lucent_engine::imagediff::flip_ldr;
 use lucent_engine::reference::{self, ReferenceOptions};
+use lucent_engine::rng::Pcg32;
 use lucent_engine::tonemap::tonemap_image;
 use lucent_engine::world::Scene;
 use lucent_formats::image::{HdrImage, LdrImage};
@@ -102,14 +103,10 @@ pub const BARE_CASES: usize = 1 << 20;
 /// normals +z), `w_i` uniform over the upper hemisphere.
 pub fn bare_cases(raw: &MaterialRaw, n: usize) -> Vec<(Vec3, Vec3)> {
     let range = 4.0 / bssrdf::sampling_sigma(raw);
-    let mut state = 0x2545_F491_4F6C_DD1Du64;
-    // xorshift64: any fixed sequence of uniform numbers does here.
-    let mut next = || {
-        state ^= state << 13;
-        state ^= state >> 7;
-        state ^= state << 17;
-        (state >> 40) as f32 / (1u64 << 24) as f32
-    };
+    // Any fixed sequence of uniform numbers does here; a fixed seed keeps the pairs, and so
+    // the measured rate, the same from run to run.
+    let mut rng = Pcg32::new(0, 0);
+    let mut next = || rng.f32();
     (0..n)
         .map(|_| {
             let xo = Vec3::new(next() * 2.0 - 1.0, next() * 2.0 - 1.0, 0.0) * range;
