@@ -138,8 +138,16 @@ pub fn set_radiance_directions(scene: &mut Scene, k: u32) {
     }
 }
 
-/// Settings the player's user changed; they survive reloads of the scene file.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+/// Every setting the `lucent` command line and the player's panel can change over the scene
+/// file's: one place that checks and writes them, so `render`, `play` and the other
+/// subcommands apply a flag the same way. The player keeps its overrides across reloads of
+/// the scene file ([`reload`] applies them to the new scene).
+///
+/// Values are taken as given: the command line's parsers check each against the scene format's
+/// range for the same setting (`lucent_formats::limits`) before it gets here. What depends on
+/// the scene (whether the model can render its materials, which lights exist) is checked by
+/// [`Overrides::apply`].
+#[derive(Debug, Clone, Default, PartialEq)]
 pub struct Overrides {
     /// Rendered image size in pixels.
     pub size: Option<(u32, u32)>,
@@ -149,17 +157,44 @@ pub struct Overrides {
     pub directions: Option<u32>,
     /// W_s, radiance-map size in texels.
     pub radiance_size: Option<u32>,
+    /// W_l, light-map size in texels.
+    pub light_size: Option<u32>,
     /// Linear exposure before the tone curve.
     pub exposure: Option<f32>,
     /// BSSRDF model of every translucent object.
     pub model: Option<BssrdfModel>,
     /// Tone curve of display output.
     pub tone_map: Option<ToneMap>,
+    /// Frames a headless render accumulates.
+    pub frames: Option<u32>,
+    /// Seed of the sample-pattern rotations.
+    pub seed: Option<u64>,
+    /// Lights turned off, by index in file order (as [`lights`] lists them).
+    pub lights_off: Vec<usize>,
+}
+
+/// Why [`Overrides::apply`] refused a set of overrides. The messages name the setting by the
+/// `lucent` flag that sets it, as the user typed it.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum OverrideError {
+    /// The model cannot render one of the scene's materials.
+    #[error("--model {}: {message}", model.name())]
+    Model {
+        model: BssrdfModel,
+        /// Which object it cannot render, and why ([`Scene::check_model`]).
+        message: String,
+    },
+    /// A light index past the scene's last light.
+    #[error("--light-off {index}: the scene has {count} lights (indices 0 to {})", count.saturating_sub(1))]
+    Light { index: usize, count: usize },
 }
 
 impl Overrides {
-    /// Writes the overridden values into the scene.
-    pub fn apply(&self, scene: &mut Scene) {
+    /// Writes the overridden values into the scene, after checking the ones that depend on it:
+    /// the model must render every translucent object and each light turned off must exist. A
+    /// refused set leaves the scene untouched.
+    pub fn apply(&self, scene: &mut Scene) -> Result<(), OverrideError> {
+        self.check(scene)?;
         let s = &mut scene.settings;
         if let Some(size) = self.size {
             s.size = size;
@@ -170,6 +205,9 @@ impl Overrides {
         if let Some(w) = self.radiance_size {
             s.radiance_size = w;
         }
+        if let Some(w) = self.light_size {
+            s.light_size = w;
+        }
         if let Some(e) = self.exposure {
             s.exposure = e;
         }
@@ -179,8 +217,66 @@ impl Overrides {
         if let Some(t) = self.tone_map {
             s.tone_map = t;
         }
+        if let Some(f) = self.frames {
+            s.frames = f;
+        }
+        if let Some(seed) = self.seed {
+            s.seed = seed;
+        }
         if let Some(k) = self.directions {
             set_radiance_directions(scene, k);
+        }
+        for &i in &self.lights_off {
+            set_light_enabled(scene, i, false);
+        }
+        Ok(())
+    }
+
+    /// Whether [`Overrides::apply`] would accept these overrides for `scene`.
+    pub fn check(&self, scene: &Scene) -> Result<(), OverrideError> {
+        if let Some(model) = self.model {
+            scene
+                .check_model(model)
+                .map_err(|message| OverrideError::Model { model, message })?;
+        }
+        let count = lights(scene).len();
+        if let Some(&index) = self.lights_off.iter().find(|&&i| i >= count) {
+            return Err(OverrideError::Light { index, count });
+        }
+        Ok(())
+    }
+
+    /// Takes over every setting `newer` overrides, keeping the others; its lights turned off
+    /// are added to these.
+    pub fn merge(&mut self, newer: Overrides) {
+        // Taken apart field by field so that a field added to the struct cannot be missed here.
+        let Overrides {
+            size,
+            samples,
+            directions,
+            radiance_size,
+            light_size,
+            exposure,
+            model,
+            tone_map,
+            frames,
+            seed,
+            lights_off,
+        } = newer;
+        self.size = size.or(self.size);
+        self.samples = samples.or(self.samples);
+        self.directions = directions.or(self.directions);
+        self.radiance_size = radiance_size.or(self.radiance_size);
+        self.light_size = light_size.or(self.light_size);
+        self.exposure = exposure.or(self.exposure);
+        self.model = model.or(self.model);
+        self.tone_map = tone_map.or(self.tone_map);
+        self.frames = frames.or(self.frames);
+        self.seed = seed.or(self.seed);
+        for i in lights_off {
+            if !self.lights_off.contains(&i) {
+                self.lights_off.push(i);
+            }
         }
     }
 }
@@ -242,10 +338,12 @@ pub enum Reload {
     Failed(String),
 }
 
-/// Replaces `scene` with the file at `path` if it loads; otherwise leaves `scene` untouched and
-/// returns the error. What the user changed interactively survives: `overrides` are applied to
-/// the new scene, the camera is kept if the file's camera did not change, and light toggles are
-/// kept for lights the file did not change (same index, same definition).
+/// Replaces `scene` with the file at `path` if it loads and takes `overrides`; otherwise leaves
+/// `scene` untouched and returns the error (for refused overrides, an [`OverrideError`]'s message
+/// after the file's name: an edit may add a material the overridden model cannot render, or
+/// remove a light turned off). What the user changed interactively survives: `overrides` are
+/// applied to the new scene, the camera is kept if the file's camera did not change, and light
+/// toggles are kept for lights the file did not change (same index, same definition).
 pub fn reload(scene: &mut Scene, path: &Path, overrides: &Overrides) -> lucent_formats::Result<()> {
     let mut new = Scene::load(path)?;
     if new.file.scene.camera == scene.file.scene.camera {
@@ -266,7 +364,12 @@ pub fn reload(scene: &mut Scene, path: &Path, overrides: &Overrides) -> lucent_f
     for (i, on) in kept {
         set_light_enabled(&mut new, i, on);
     }
-    overrides.apply(&mut new);
+    overrides
+        .apply(&mut new)
+        .map_err(|e| lucent_formats::Error::Invalid {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        })?;
     *scene = new;
     Ok(())
 }
@@ -402,6 +505,128 @@ mod tests {
         assert!((d - d0 * 0.9f32.powi(3)).abs() < 1e-4);
         zoom(&mut c, scroll_zoom_factor(-3.0));
         assert!((c.eye - start).length() < 1e-4);
+    }
+
+    /// A tetrahedron of `material` lit by two lights, in code.
+    fn two_light_scene(material: lucent_formats::material::Material) -> Scene {
+        use crate::builder::{SceneBuilder, camera};
+        use lucent_formats::scene::{Light, Transform};
+        let sun = Light::Directional {
+            direction: [0.0, 1.0, 0.0],
+            color: [1.0; 3],
+            irradiance: 1.0,
+            enabled: true,
+        };
+        let lamp = Light::Point {
+            position: [2.0, 2.0, 2.0],
+            color: [1.0; 3],
+            intensity: 10.0,
+            enabled: true,
+        };
+        SceneBuilder::new(10.0, camera([0.0, 0.0, 5.0], [0.0; 3], 40.0))
+            .object_from_slices(
+                "tetra",
+                &[
+                    [0.0, 0.0, 0.0],
+                    [1.0, 0.0, 0.0],
+                    [0.0, 1.0, 0.0],
+                    [0.0, 0.0, 1.0],
+                ],
+                &[[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]],
+                material,
+                Transform::default(),
+            )
+            .light(sun)
+            .light(lamp)
+            .build()
+            .expect("the test scene builds")
+    }
+
+    #[test]
+    fn overrides_apply_every_setting_and_turn_lights_off() {
+        let mut scene = two_light_scene(crate::builder::preset("marble"));
+        let overrides = Overrides {
+            size: Some((64, 48)),
+            samples: Some(3),
+            directions: Some(5),
+            radiance_size: Some(128),
+            light_size: Some(256),
+            exposure: Some(2.5),
+            model: Some(BssrdfModel::Standard),
+            tone_map: Some(ToneMap::Srgb),
+            frames: Some(9),
+            seed: Some(42),
+            lights_off: vec![1],
+        };
+        overrides.apply(&mut scene).expect("a good set applies");
+        let s = &scene.settings;
+        assert_eq!(s.size, (64, 48));
+        assert_eq!((s.samples, s.radiance_size, s.light_size), (3, 128, 256));
+        assert_eq!(
+            (s.exposure, s.model, s.tone_map),
+            (2.5, BssrdfModel::Standard, ToneMap::Srgb)
+        );
+        assert_eq!((s.frames, s.seed), (9, 42));
+        let on: Vec<bool> = lights(&scene).iter().map(|l| l.enabled).collect();
+        assert_eq!(on, [true, false]);
+        for d in scene.world.query_mut::<&RadianceDirections>() {
+            assert_eq!(d.0.len(), 5);
+        }
+    }
+
+    #[test]
+    fn overrides_refuse_a_missing_light_and_a_model_that_cannot_render_the_scene() {
+        let mut scene = two_light_scene(crate::builder::preset("marble"));
+        let before = scene.settings.clone();
+        let past_the_end = Overrides {
+            samples: Some(3),
+            lights_off: vec![0, 2],
+            ..Default::default()
+        };
+        let e = past_the_end.apply(&mut scene).unwrap_err();
+        assert_eq!(e, OverrideError::Light { index: 2, count: 2 });
+        assert_eq!(
+            e.to_string(),
+            "--light-off 2: the scene has 2 lights (indices 0 to 1)"
+        );
+        assert_eq!(scene.settings, before, "a refused set changes nothing");
+        assert!(lights(&scene).iter().all(|l| l.enabled));
+
+        // Without absorption the light spreads without bound: no table holds that profile.
+        let lossless = lucent_formats::material::Material::Coefficients {
+            sigma_a: [0.0; 3],
+            sigma_s: [1.0; 3],
+            g: [0.0; 3],
+            eta: 1.3,
+            density: 1.0,
+            roughness: 0.3,
+        };
+        let mut scene = two_light_scene(lossless);
+        let tabulated = Overrides {
+            model: Some(BssrdfModel::Tabulated),
+            ..Default::default()
+        };
+        let e = tabulated.apply(&mut scene).unwrap_err().to_string();
+        assert!(e.starts_with("--model tabulated: object \"tetra\""), "{e}");
+        assert_ne!(scene.settings.model, BssrdfModel::Tabulated);
+    }
+
+    #[test]
+    fn merged_overrides_keep_what_the_newer_leave_alone() {
+        let mut o = Overrides {
+            samples: Some(4),
+            exposure: Some(2.0),
+            lights_off: vec![0],
+            ..Default::default()
+        };
+        o.merge(Overrides {
+            samples: Some(8),
+            lights_off: vec![0, 1],
+            ..Default::default()
+        });
+        assert_eq!(o.samples, Some(8));
+        assert_eq!(o.exposure, Some(2.0));
+        assert_eq!(o.lights_off, [0, 1]);
     }
 
     #[test]

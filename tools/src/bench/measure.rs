@@ -15,9 +15,10 @@ use lucent_engine::gpu::headless;
 use lucent_engine::gpu::memory::MemoryReport;
 use lucent_engine::gpu::renderer::Renderer;
 use lucent_engine::gpu::timing::{Pass, PassStats, PerPass};
+use lucent_engine::systems::Overrides;
 use lucent_engine::world::Scene;
 use lucent_formats::material::Material;
-use lucent_formats::scene;
+use lucent_formats::scene::{self, BssrdfModel};
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 
@@ -149,15 +150,20 @@ pub fn load_scene(content: &Path, model: &Model, material: &str) -> anyhow::Resu
     Scene::from_file(file).with_context(|| format!("loading mesh {}", model.mesh))
 }
 
-/// Sets N, W_s, W_l, the image size and K (a Fibonacci lattice, as the thesis's directions) on
-/// every translucent object.
-pub fn apply(scene: &mut Scene, setup: &Setup) {
-    let s = &mut scene.settings;
-    s.samples = setup.n;
-    s.radiance_size = setup.ws;
-    s.light_size = setup.wl;
-    s.size = setup.size;
-    lucent_engine::systems::set_radiance_directions(scene, setup.k);
+impl Setup {
+    /// N, W_s, W_l, the image size and K (a Fibonacci lattice, as the thesis's directions, on
+    /// every translucent object) as overrides, with the BSSRDF model chosen for the run.
+    pub fn overrides(&self, model: Option<BssrdfModel>) -> Overrides {
+        Overrides {
+            samples: Some(self.n),
+            radiance_size: Some(self.ws),
+            light_size: Some(self.wl),
+            size: Some(self.size),
+            directions: Some(self.k),
+            model,
+            ..Default::default()
+        }
+    }
 }
 
 /// How many frames to take.
@@ -169,7 +175,7 @@ pub struct Frames {
     pub measured: u32,
 }
 
-/// Measures one setup on a scene already set up with [`apply`].
+/// Measures one setup on a scene its [`Setup::overrides`] were applied to.
 pub fn measure(
     ctx: &GpuContext,
     scene: &Scene,
@@ -255,7 +261,10 @@ mod tests {
             wl: 128,
             size: (32, 16),
         };
-        apply(&mut scene, &setup);
+        setup
+            .overrides(None)
+            .apply(&mut scene)
+            .expect("no model or light to refuse");
         let s = &scene.settings;
         assert_eq!(
             (s.samples, s.radiance_size, s.light_size, s.size),

@@ -14,9 +14,11 @@ use lucent_engine::gpu::context::GpuContext;
 use lucent_engine::gpu::headless;
 use lucent_engine::gpu::renderer::Renderer;
 use lucent_engine::imagediff::flip_ldr;
+use lucent_engine::systems::Overrides;
 use lucent_engine::tonemap::tonemap_image;
 use lucent_engine::world::Scene;
 use lucent_formats::image::HdrImage;
+use lucent_formats::scene::BssrdfModel;
 use std::ops::ControlFlow;
 use std::path::Path;
 
@@ -91,23 +93,26 @@ fn render(ctx: &GpuContext, scene: &Scene, seed: u64, frames: u32) -> anyhow::Re
     Ok(renderer)
 }
 
-/// Measures one content scene (`content/scenes/<name>.ron`) at the plan's settings, after
-/// `prepare` (which may choose the model).
+/// Measures one content scene (`content/scenes/<name>.ron`) at the plan's settings, with the
+/// BSSRDF model chosen for the run (default: the scene's).
 pub fn measure(
     ctx: &GpuContext,
     content: &Path,
     name: &str,
     plan: &Plan,
-    prepare: &dyn Fn(&mut Scene) -> anyhow::Result<()>,
+    model: Option<BssrdfModel>,
 ) -> anyhow::Result<Row> {
     let path = content.join("scenes").join(format!("{name}.ron"));
     let mut scene = Scene::load(&path).with_context(|| format!("loading {}", path.display()))?;
-    prepare(&mut scene)?;
-    let s = &mut scene.settings;
-    s.size = plan.size;
-    s.samples = plan.samples;
-    s.radiance_size = plan.radiance_size;
-    s.light_size = plan.light_size;
+    let overrides = Overrides {
+        size: Some(plan.size),
+        samples: Some(plan.samples),
+        radiance_size: Some(plan.radiance_size),
+        light_size: Some(plan.light_size),
+        model,
+        ..Default::default()
+    };
+    overrides.apply(&mut scene)?;
     let display =
         |hdr: &HdrImage| tonemap_image(hdr, scene.settings.exposure, scene.settings.tone_map);
     let second = render(ctx, &scene, 2, 1)?.read_hdr(ctx);

@@ -66,18 +66,6 @@ pub struct Args {
     pub model: Option<BssrdfModel>,
 }
 
-/// Sets `model` on `scene` where one was chosen, after checking that it can render every
-/// material.
-fn choose_model(scene: &mut Scene, model: Option<BssrdfModel>) -> anyhow::Result<()> {
-    if let Some(model) = model {
-        scene
-            .check_model(model)
-            .map_err(|e| anyhow::anyhow!("--model {}: {e}", model.name()))?;
-        scene.settings.model = model;
-    }
-    Ok(())
-}
-
 /// What one preset runs.
 struct Grid {
     /// Models of the N table, and of the W_s and K tables.
@@ -294,8 +282,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         let key = (model.mesh, sweep.material());
         if loaded.as_ref().is_none_or(|(k, _)| *k != key) {
             bar.set_message(format!("loading {}", model.mesh));
-            let mut scene = measure::load_scene(&args.content, &model, sweep.material())?;
-            choose_model(&mut scene, args.model)?;
+            let scene = measure::load_scene(&args.content, &model, sweep.material())?;
             loaded = Some((key, scene));
         }
         let scene = &mut loaded.as_mut().expect("the scene was just loaded").1;
@@ -307,7 +294,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             s.k,
             s.ws
         ));
-        measure::apply(scene, &s);
+        s.overrides(args.model).apply(scene)?;
         if !warm {
             measure::measure(&ctx, scene, sweep, &model, s, g.frames)?;
             warm = true;
@@ -332,8 +319,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         size: g.size,
     };
     let mut scene = measure::load_scene(&args.content, &MODELS[0], "ketchup")?;
-    choose_model(&mut scene, args.model)?;
-    measure::apply(&mut scene, &mem_setup);
+    mem_setup.overrides(args.model).apply(&mut scene)?;
     let memory = measure::memory_of(&ctx, &scene)?;
     bar.inc(1);
 
@@ -343,8 +329,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         let path = args.content.join("scenes").join("bunny_potato.ron");
         let mut scene =
             Scene::load(&path).with_context(|| format!("loading {}", path.display()))?;
-        choose_model(&mut scene, args.model)?;
-        measure::apply(&mut scene, &g.speedup_setup);
+        g.speedup_setup.overrides(args.model).apply(&mut scene)?;
         let sp = speedup::run(&ctx, &scene, &g.speedup, &|stage| {
             bar.set_message(format!("speed-up: {stage}"))
         })?;
@@ -354,13 +339,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let mut noise_rows = Vec::new();
     for name in &noise::SCENES[..noise_jobs] {
         bar.set_message(format!("noise at equal N: {name}"));
-        let prepare = |scene: &mut Scene| choose_model(scene, args.model);
         noise_rows.push(noise::measure(
             &ctx,
             &args.content,
             name,
             &g.noise,
-            &prepare,
+            args.model,
         )?);
         bar.inc(1);
     }

@@ -25,7 +25,8 @@ use lucent_formats::scene::{BssrdfModel, ToneMap};
 pub struct Verdict(pub String);
 
 /// The render-settings flags `render` and `play` share, checked as the scene file's own values
-/// are; they become the engine's [`lucent_engine::systems::Overrides`].
+/// are; they become the engine's [`lucent_engine::systems::Overrides`], which applies them (and
+/// `render`'s own flags) to the scene.
 #[derive(clap::Args, Debug, Clone, Copy)]
 pub struct SettingsArgs {
     /// Image size in pixels, `WIDTHxHEIGHT` (default: the scene's `size`).
@@ -55,6 +56,7 @@ pub struct SettingsArgs {
 }
 
 impl SettingsArgs {
+    /// These flags as overrides; the settings no shared flag sets are left to the scene.
     pub fn overrides(&self) -> lucent_engine::systems::Overrides {
         lucent_engine::systems::Overrides {
             size: self.size,
@@ -64,6 +66,7 @@ impl SettingsArgs {
             exposure: self.exposure,
             model: self.model,
             tone_map: self.tone_map,
+            ..Default::default()
         }
     }
 }

@@ -7,6 +7,7 @@
 use anyhow::{Context, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use lucent_engine::reference::{self, ReferenceOptions};
+use lucent_engine::systems::Overrides;
 use lucent_engine::world::Scene;
 use lucent_formats::atomic::{self, Kind};
 use lucent_formats::image::HdrImage;
@@ -46,8 +47,9 @@ pub struct OfflineArgs {
 
 impl OfflineArgs {
     /// Checks `--spp`, loads the scene, checks the outputs before a long render (kinds, folders,
-    /// never one of the scene's own files), prints the scene's warnings and applies `--size`.
-    pub fn load(&self) -> anyhow::Result<Scene> {
+    /// never one of the scene's own files), prints the scene's warnings and applies `--size`,
+    /// `--seed` and the command's own `overrides`.
+    pub fn load(&self, overrides: Overrides) -> anyhow::Result<Scene> {
         check_spp("--spp", self.spp)?;
         let mut scene = Scene::load(&self.scene)
             .with_context(|| format!("loading {}", self.scene.display()))?;
@@ -60,15 +62,13 @@ impl OfflineArgs {
         for w in &scene.warnings {
             eprintln!("warning: {w}");
         }
-        if let Some(size) = self.size {
-            scene.settings.size = size;
-        }
+        let overrides = Overrides {
+            size: self.size,
+            seed: self.seed,
+            ..overrides
+        };
+        overrides.apply(&mut scene)?;
         Ok(scene)
-    }
-
-    /// The seed: `--seed`, or the scene's.
-    pub fn seed(&self, scene: &Scene) -> u64 {
-        self.seed.unwrap_or(scene.settings.seed)
     }
 
     /// Writes the rendered image to `--out` (and tone mapped to `--png`).
@@ -135,16 +135,13 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let mut scene = args.offline.load()?;
-    if let Some(model) = args.model {
-        scene
-            .check_model(model)
-            .map_err(|e| anyhow::anyhow!("--model {}: {e}", model.name()))?;
-        scene.settings.model = model;
-    }
+    let scene = args.offline.load(Overrides {
+        model: args.model,
+        ..Default::default()
+    })?;
     let opts = ReferenceOptions {
         spp: args.offline.spp,
-        seed: args.offline.seed(&scene),
+        seed: scene.settings.seed,
     };
     let frame = lucent_engine::extract::extract(&scene);
     let (w, h) = frame.settings.size;

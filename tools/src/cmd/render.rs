@@ -1,12 +1,13 @@
 //! `lucent render`: renders a scene headless with the real-time renderer, accumulating a number
 //! of frames, and writes a tone-mapped PNG or a linear EXR.
 
-use anyhow::{Context, bail};
+use anyhow::Context;
 use indicatif::ProgressStyle;
 use lucent_engine::gpu::context::GpuContext;
 use lucent_engine::gpu::headless;
 use lucent_engine::gpu::renderer::Renderer;
 use lucent_engine::gpu::timing::{Pass, PassStats};
+use lucent_engine::systems::Overrides;
 use lucent_engine::world::Scene;
 use lucent_formats::atomic::{self, Kind};
 use std::ops::ControlFlow;
@@ -51,37 +52,16 @@ pub struct Args {
     pub json: bool,
 }
 
-/// Applies the command-line overrides to the loaded scene (clap has checked their ranges, the
-/// same as the scene file's).
-fn apply_overrides(scene: &mut Scene, args: &Args) -> anyhow::Result<()> {
-    if let Some(model) = args.settings.model {
-        scene
-            .check_model(model)
-            .map_err(|e| anyhow::anyhow!("--model {}: {e}", model.name()))?;
+/// Every setting the command line overrides (clap has checked their ranges, the same as the
+/// scene file's; [`Overrides::apply`] checks what depends on the scene).
+fn overrides(args: &Args) -> Overrides {
+    Overrides {
+        frames: args.frames,
+        light_size: args.light_size,
+        seed: args.seed,
+        lights_off: args.light_off.clone(),
+        ..args.settings.overrides()
     }
-    args.settings.overrides().apply(scene);
-    for &i in &args.light_off {
-        if !lucent_engine::systems::set_light_enabled(scene, i, false) {
-            bail!(
-                "--light-off {i}: the scene has {} lights (indices 0 to {})",
-                lucent_engine::systems::lights(scene).len(),
-                lucent_engine::systems::lights(scene)
-                    .len()
-                    .saturating_sub(1)
-            );
-        }
-    }
-    let s = &mut scene.settings;
-    if let Some(f) = args.frames {
-        s.frames = f;
-    }
-    if let Some(v) = args.light_size {
-        s.light_size = v;
-    }
-    if let Some(seed) = args.seed {
-        s.seed = seed;
-    }
-    Ok(())
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
@@ -91,7 +71,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     for w in &scene.warnings {
         eprintln!("warning: {w}");
     }
-    apply_overrides(&mut scene, &args)?;
+    overrides(&args).apply(&mut scene)?;
     let ctx = GpuContext::new_headless()?;
     let cap = lucent_engine::gpu::renderer::MAX_ACCUMULATED_FRAMES;
     if scene.settings.frames > cap {

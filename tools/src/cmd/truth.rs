@@ -7,6 +7,7 @@ use super::reference::{OfflineArgs, check_spp, progress_bar, write_outputs};
 use anyhow::bail;
 use lucent_engine::extract::FrameData;
 use lucent_engine::reference::{self, ReferenceOptions};
+use lucent_engine::systems::Overrides;
 use lucent_engine::truth::{self, TruthOptions, compare};
 use lucent_engine::world::Scene;
 use lucent_formats::image::HdrImage;
@@ -41,10 +42,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     {
         bail!("--compare-out {}: the folder does not exist", dir.display());
     }
-    let scene = args.offline.load()?;
+    let scene = args.offline.load(Overrides::default())?;
     let opts = TruthOptions {
         spp: args.offline.spp,
-        seed: args.offline.seed(&scene),
+        seed: scene.settings.seed,
     };
     let frame = lucent_engine::extract::extract(&scene);
     let (w, h) = frame.settings.size;

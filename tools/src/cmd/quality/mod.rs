@@ -16,6 +16,7 @@ use indicatif::ProgressStyle;
 use lucent_engine::gpu::context::GpuContext;
 use lucent_engine::imagediff::{self, FlipResult, HdrMetrics};
 use lucent_engine::reference::ReferenceOptions;
+use lucent_engine::systems::Overrides;
 use lucent_engine::tonemap::tonemap_image;
 use lucent_engine::world::Scene;
 use lucent_formats::image::{HdrImage, LdrImage, read_exr, write_png};
@@ -151,16 +152,26 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     for (name, scene_path, reference_path) in &cases {
         let reference = read_exr(reference_path)?;
         let mut scene = Scene::load(scene_path)?;
-        scene.settings.size = (reference.width as u32, reference.height as u32);
-        scene.settings.radiance_size = args.radiance_size;
-        scene.settings.light_size = args.light_size;
+        let fixed = Overrides {
+            size: Some((reference.width as u32, reference.height as u32)),
+            radiance_size: Some(args.radiance_size),
+            light_size: Some(args.light_size),
+            ..Default::default()
+        };
+        fixed.apply(&mut scene)?;
         let (exposure, tone_map) = (scene.settings.exposure, scene.settings.tone_map);
         let mut rows = Vec::new();
         let mut model_reference = None;
         for c in &configs {
-            scene.settings.samples = c.samples;
-            scene.settings.frames = c.frames;
-            scene.settings.model = c.model;
+            let config = Overrides {
+                samples: Some(c.samples),
+                frames: Some(c.frames),
+                model: Some(c.model),
+                ..Default::default()
+            };
+            config
+                .apply(&mut scene)
+                .with_context(|| format!("{name}: {}", c.label))?;
             if c.model != BssrdfModel::Directional && args.model_reference_spp > 0 {
                 bar.set_message(format!("{name}: {} reference", model_label(c.model)));
                 let spp = args.model_reference_spp;

@@ -9,6 +9,7 @@ use anyhow::Context;
 use indicatif::ProgressBar;
 use lucent_engine::gpu::context::GpuContext;
 use lucent_engine::imagediff;
+use lucent_engine::systems::Overrides;
 use lucent_engine::truth::compare;
 use lucent_engine::world::Scene;
 use lucent_formats::image::{HdrImage, read_exr};
@@ -48,16 +49,26 @@ pub fn measure(
     for (name, scene_path, truth_path) in cases {
         let truth = read_exr(truth_path)?;
         let mut scene = Scene::load(scene_path)?;
-        scene.settings.size = (truth.width as u32, truth.height as u32);
-        scene.settings.radiance_size = args.radiance_size;
-        scene.settings.light_size = args.light_size;
-        scene.settings.samples = args.converged_samples;
-        scene.settings.frames = args.converged_frames;
+        let converged = Overrides {
+            size: Some((truth.width as u32, truth.height as u32)),
+            radiance_size: Some(args.radiance_size),
+            light_size: Some(args.light_size),
+            samples: Some(args.converged_samples),
+            frames: Some(args.converged_frames),
+            ..Default::default()
+        };
+        converged.apply(&mut scene)?;
         let (exposure, tone_map) = (scene.settings.exposure, scene.settings.tone_map);
         let mut rows = Vec::new();
         for model in BssrdfModel::ALL {
             bar.set_message(format!("{name}: {} against the truth", model_label(model)));
-            scene.settings.model = model;
+            let chosen = Overrides {
+                model: Some(model),
+                ..Default::default()
+            };
+            chosen
+                .apply(&mut scene)
+                .with_context(|| format!("{name}: {} against the truth", model.name()))?;
             let start = Instant::now();
             let rt = lucent_engine::gpu::render_headless(
                 ctx,
