@@ -1,8 +1,9 @@
 //! `lucent play`: the interactive player. Opens a window on the scene with an orbit camera and a
 //! control panel, refines the image progressively and reloads the scene file when it changes.
-//! The window, GPU and UI code is in `crate::player`; this module parses arguments and checks
-//! that a display exists.
+//! The window, GPU and UI code is in `crate::player`; this module parses arguments into the
+//! player's [`Options`] and checks that a display exists.
 
+use crate::player::Options;
 use anyhow::{Context, Result, bail};
 use lucent_engine::gpu::present::View;
 use std::path::PathBuf;
@@ -69,13 +70,25 @@ pub fn run(args: Args) -> Result<()> {
     {
         bail!("no display: neither DISPLAY nor WAYLAND_DISPLAY is set. {NO_DISPLAY_HINT}");
     }
-    // Load before opening a window, so a bad scene fails like in every other command.
-    let scene = lucent_engine::world::Scene::load(&args.scene)?;
+    // Load and apply the flags before opening a window, so a bad scene or a flag the scene
+    // refuses fails like in every other command.
+    let mut scene = lucent_engine::world::Scene::load(&args.scene)?;
+    let overrides = args.settings.overrides();
+    overrides.apply(&mut scene)?;
     let event_loop = winit::event_loop::EventLoop::new().map_err(|e| {
         let display = std::env::var("DISPLAY")
             .or_else(|_| std::env::var("WAYLAND_DISPLAY"))
             .unwrap_or_default();
         anyhow::anyhow!("cannot open the display `{display}` ({e}). {NO_DISPLAY_HINT}")
     })?;
-    crate::player::run(event_loop, scene, args).context("the player stopped")
+    let options = Options {
+        scene: args.scene,
+        overrides,
+        view: args.view,
+        screenshot_dir: args.screenshot_dir,
+        screenshot_at: args.screenshot_at,
+        timings: args.timings,
+        exit_after: args.exit_after,
+    };
+    crate::player::run(event_loop, scene, options).context("the player stopped")
 }

@@ -8,6 +8,9 @@
 //! render one frame of accumulation, then draw the image (or a debug view) and the panel into the
 //! surface. Nothing GPU-side is created per frame; the renderer restarts accumulation by itself
 //! when what changes the result changes.
+//!
+//! The player takes its [`Options`] from whoever starts it (`lucent play` builds them from its
+//! arguments); it knows nothing of the command line.
 
 mod gui;
 mod input;
@@ -15,17 +18,17 @@ mod script;
 mod surface;
 mod ui;
 
-use crate::cmd::play::Args;
 use anyhow::{Context, Result};
 use gui::Gui;
 use input::{Command, Input};
 use lucent_engine::extract::extract;
 use lucent_engine::gpu::context::GpuContext;
-use lucent_engine::gpu::present::{self, Params};
+use lucent_engine::gpu::present::{self, Params, View};
 use lucent_engine::gpu::renderer::Renderer;
 use lucent_engine::systems::{self, FrameClock, Overrides, Reload, SceneWatcher};
 use lucent_engine::world::{Camera, Scene};
 use script::Script;
+use std::path::PathBuf;
 use std::time::{Duration, Instant};
 use surface::Surface;
 use winit::application::ApplicationHandler;
@@ -36,10 +39,32 @@ use winit::window::WindowId;
 /// How often the scene file's modification time is looked at.
 const WATCH_INTERVAL: Duration = Duration::from_millis(500);
 
-/// Runs the player until the window closes.
-pub fn run(event_loop: EventLoop<()>, scene: Scene, args: Args) -> Result<()> {
+/// What the player shows and how a scripted run goes.
+#[derive(Debug, Clone)]
+pub struct Options {
+    /// The scene file, watched for changes: saving it reloads the scene.
+    pub scene: PathBuf,
+    /// Settings over the scene file's, applied at the start and again after every reload; the
+    /// panel's changes join them.
+    pub overrides: Overrides,
+    /// What the window shows first (the panel switches views too).
+    pub view: View,
+    /// Folder screenshots go into; files are never overwritten.
+    pub screenshot_dir: PathBuf,
+    /// Write a screenshot once this many frames are accumulated.
+    pub screenshot_at: Option<u32>,
+    /// Start with per-pass GPU timings on (each frame then waits for the GPU).
+    pub timings: bool,
+    /// Quit after this many rendered frames, printing the frame and pass times.
+    pub exit_after: Option<u64>,
+}
+
+/// Runs the player until the window closes on `scene`, loaded from `options.scene` with
+/// `options.overrides` applied (by the caller, so that a bad scene or flag fails before a
+/// window opens).
+pub fn run(event_loop: EventLoop<()>, scene: Scene, options: Options) -> Result<()> {
     let mut app = App {
-        args,
+        options,
         scene: Some(scene),
         running: None,
         error: None,
@@ -55,7 +80,7 @@ pub fn run(event_loop: EventLoop<()>, scene: Scene, args: Args) -> Result<()> {
 }
 
 struct App {
-    args: Args,
+    options: Options,
     /// The loaded scene until the window exists.
     scene: Option<Scene>,
     running: Option<Running>,
@@ -71,7 +96,7 @@ impl ApplicationHandler for App {
         let Some(scene) = self.scene.take() else {
             return;
         };
-        match Running::new(event_loop, scene, &self.args) {
+        match Running::new(event_loop, scene, &self.options) {
             Ok(r) => self.running = Some(r),
             Err(e) => {
                 self.error = Some(e);
@@ -125,42 +150,41 @@ struct Running {
 }
 
 impl Running {
-    fn new(event_loop: &ActiveEventLoop, mut scene: Scene, args: &Args) -> Result<Running> {
-        let overrides = args.settings.overrides();
-        overrides.apply(&mut scene);
+    /// Opens the window on `scene`, which has `options.overrides` applied.
+    fn new(event_loop: &ActiveEventLoop, scene: Scene, options: &Options) -> Result<Running> {
         let (w, h) = scene.settings.size;
         let panel_px = ui::PANEL_WIDTH as u32 + 16;
         let (surface, ctx) = Surface::new(
             event_loop,
-            format!("Lucent: {}", args.scene.display()),
+            format!("Lucent: {}", options.scene.display()),
             ((w + panel_px).max(640), h.max(560)),
         )?;
         let renderer = Renderer::new(&ctx, &scene)?;
         let s = &scene.settings;
         let widgets = ui::Widgets {
             samples: s.samples,
-            directions: args
-                .settings
+            directions: options
+                .overrides
                 .directions
                 .unwrap_or_else(|| first_direction_count(&scene)),
             radiance_size: s.radiance_size,
             exposure: s.exposure,
             model: s.model,
-            view: args.view,
-            timings: args.timings,
+            view: options.view,
+            timings: options.timings,
         };
         let gui = Gui::new(&surface.window, &ctx, surface.format(), widgets);
         eprintln!(
             "lucent play: {} on {}",
-            args.scene.display(),
+            options.scene.display(),
             ctx.adapter_name()
         );
         for w in &scene.warnings {
             eprintln!("warning: {w}");
         }
         let file = SceneFile {
-            watcher: SceneWatcher::new(&args.scene, WATCH_INTERVAL),
-            label: args.scene.display().to_string(),
+            watcher: SceneWatcher::new(&options.scene, WATCH_INTERVAL),
+            label: options.scene.display().to_string(),
             camera: file_camera(&scene),
         };
         let mut running = Running {
@@ -171,12 +195,12 @@ impl Running {
             input: Input::default(),
             scene,
             file,
-            overrides,
+            overrides: options.overrides.clone(),
             clock: FrameClock::default(),
-            script: Script::new(args),
+            script: Script::new(options),
             render_error: None,
         };
-        if args.timings {
+        if options.timings {
             running.set_timings(true);
         }
         Ok(running)
@@ -229,41 +253,7 @@ impl Running {
     }
 
     fn apply(&mut self, action: ui::Action) {
-        if let ui::Action::Model(m) = action
-            && let Err(e) = self.scene.check_model(m)
-        {
-            self.gui.widgets.model = self.scene.settings.model;
-            self.gui.set_status(e);
-            return;
-        }
-        let o = &mut self.overrides;
-        match action {
-            ui::Action::Samples(n) => o.samples = Some(n),
-            ui::Action::Directions(k) => o.directions = Some(k),
-            ui::Action::RadianceSize(w) => o.radiance_size = Some(w),
-            ui::Action::Exposure(e) => o.exposure = Some(e),
-            ui::Action::Model(m) => o.model = Some(m),
-            ui::Action::Light(i, on) => {
-                systems::set_light_enabled(&mut self.scene, i, on);
-                return;
-            }
-            ui::Action::View(_) => return,
-            ui::Action::Timings(on) => {
-                self.set_timings(on);
-                return;
-            }
-            ui::Action::Screenshot => {
-                self.screenshot();
-                return;
-            }
-            ui::Action::ResetCamera => {
-                *self.scene.camera_mut() = self.file.camera;
-                return;
-            }
-        }
-        // Only the setting that changed is written: re-applying K would rebuild nothing, but
-        // there is no reason to touch the world for it.
-        let single = match action {
+        let changed = match action {
             ui::Action::Samples(n) => Overrides {
                 samples: Some(n),
                 ..Default::default()
@@ -284,9 +274,34 @@ impl Running {
                 model: Some(m),
                 ..Default::default()
             },
-            _ => Overrides::default(),
+            ui::Action::Light(i, on) => {
+                systems::set_light_enabled(&mut self.scene, i, on);
+                return;
+            }
+            ui::Action::View(_) => return,
+            ui::Action::Timings(on) => {
+                self.set_timings(on);
+                return;
+            }
+            ui::Action::Screenshot => {
+                self.screenshot();
+                return;
+            }
+            ui::Action::ResetCamera => {
+                *self.scene.camera_mut() = self.file.camera;
+                return;
+            }
         };
-        single.apply(&mut self.scene);
+        // Only the setting that changed is written: re-applying K would rebuild nothing, but
+        // there is no reason to touch the world for it.
+        match changed.apply(&mut self.scene) {
+            Ok(()) => self.overrides.merge(changed),
+            Err(e) => {
+                // Only a model can be refused; the panel goes back to the one in use.
+                self.gui.widgets.model = self.scene.settings.model;
+                self.gui.set_status(e.to_string());
+            }
+        }
     }
 
     /// One frame, top to bottom. `Ok(false)` asks to quit.

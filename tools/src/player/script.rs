@@ -23,11 +23,11 @@ pub struct Script {
 }
 
 impl Script {
-    pub fn new(args: &crate::cmd::play::Args) -> Script {
+    pub fn new(options: &super::Options) -> Script {
         Script {
-            screenshot_dir: args.screenshot_dir.clone(),
-            screenshot_due: args.screenshot_at,
-            exit_after: args.exit_after,
+            screenshot_dir: options.screenshot_dir.clone(),
+            screenshot_due: options.screenshot_at,
+            exit_after: options.exit_after,
             first_frame: None,
             pass_stats: PassStats::default(),
         }
