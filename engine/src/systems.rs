@@ -167,7 +167,8 @@ pub struct Overrides {
     pub tone_map: Option<ToneMap>,
     /// Frames a headless render accumulates.
     pub frames: Option<u32>,
-    /// Seed of the sample-pattern rotations.
+    /// Seed of the random numbers: the real-time renderer's sample-pattern rotations (`lucent
+    /// reference` and `lucent truth` seed the offline renderers with it too).
     pub seed: Option<u64>,
     /// Lights turned off, by index in file order (as [`lights`] lists them).
     pub lights_off: Vec<usize>,

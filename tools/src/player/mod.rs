@@ -44,8 +44,8 @@ const WATCH_INTERVAL: Duration = Duration::from_millis(500);
 pub struct Options {
     /// The scene file, watched for changes: saving it reloads the scene.
     pub scene: PathBuf,
-    /// Settings over the scene file's, applied at the start and again after every reload; the
-    /// panel's changes join them.
+    /// Settings over the scene file's: already applied to the scene [`run`] is given, applied
+    /// again after every reload; the panel's changes join them.
     pub overrides: Overrides,
     /// What the window shows first (the panel switches views too).
     pub view: View,
