@@ -1,8 +1,10 @@
-//! `lucent render`: renders a scene headless with the real-time renderer, accumulating a number
-//! of frames, and writes a tone-mapped PNG or a linear EXR.
+//! `lucent render`: renders a scene headless with the real-time renderer, accumulating frames
+//! until the image's estimated noise is below `--noise` or `--frames` are done, and writes a
+//! tone-mapped PNG or a linear EXR.
 
 use anyhow::Context;
 use indicatif::ProgressStyle;
+use lucent_engine::convergence::Convergence;
 use lucent_engine::gpu::context::GpuContext;
 use lucent_engine::gpu::headless;
 use lucent_engine::gpu::renderer::Renderer;
@@ -10,6 +12,7 @@ use lucent_engine::gpu::timing::{Pass, PassStats};
 use lucent_engine::systems::Overrides;
 use lucent_engine::world::Scene;
 use lucent_formats::atomic::{self, Kind};
+use std::io::IsTerminal;
 use std::ops::ControlFlow;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -28,9 +31,15 @@ pub struct Args {
     pub output: PathBuf,
     #[command(flatten)]
     pub settings: super::SettingsArgs,
-    /// Frames to accumulate (default: the scene's `frames`).
+    /// The most frames to accumulate (default: the scene's `frames`); fewer when the image
+    /// converges first (`--noise`).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
     pub frames: Option<u32>,
+    /// Stop once the image's estimated noise is below this, in per cent: the relative RMS of its
+    /// luminance, estimated at every power-of-two frame count from the image at half as many
+    /// frames. 0 renders every frame.
+    #[arg(long, value_name = "PERCENT", default_value_t = DEFAULT_NOISE_PERCENT, value_parser = parse_noise)]
+    pub noise: f64,
     /// W_l: light-map size in texels (default: the scene's).
     #[arg(long, value_parser = super::parse_light_size)]
     pub light_size: Option<u32>,
@@ -50,6 +59,19 @@ pub struct Args {
     /// stdout instead of text on stderr.
     #[arg(long)]
     pub json: bool,
+}
+
+/// The default of `--noise`: a per cent of relative RMS noise, below which the accumulated
+/// image looks smooth (the bunny of the main job reaches it in 32 frames at N = 32).
+const DEFAULT_NOISE_PERCENT: f64 = 1.0;
+
+fn parse_noise(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(v) if (0.0..=100.0).contains(&v) => Ok(v),
+        _ => Err(format!(
+            "`{text}` is not a noise level (expected per cent from 0, every frame, to 100)"
+        )),
+    }
 }
 
 /// Every setting the command line overrides (clap has checked their ranges, the same as the
@@ -81,8 +103,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         );
         scene.settings.frames = cap;
     }
-    let frames = scene.settings.frames;
-    let bar = super::progress_bar(frames as u64);
+    let cap_frames = scene.settings.frames;
+    let bar = super::progress_bar(cap_frames as u64);
+    // A log (CI, a pipe) gets a line per checkpoint instead of the bar, which it would not show.
+    let log_lines = !crate::quiet() && !std::io::stderr().is_terminal();
     bar.set_style(
         ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} frames ({elapsed}, eta {eta})")
             .expect("the progress template is valid")
@@ -102,7 +126,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let mut later = PassStats::default();
     let mut first_frame = None;
     let mut first_wall = 0.0;
-    headless::run(&ctx, &mut renderer, &frame, frames, |renderer, done| {
+    let mut convergence = Convergence::new();
+    let mut noise = None;
+    let frames = headless::run(&ctx, &mut renderer, &frame, cap_frames, |renderer, done| {
         if done.count == 1 {
             first_wall = done.wall_ms * 1e-3;
             first_frame = renderer.last_timings();
@@ -110,7 +136,29 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             later.add(&t);
         }
         bar.inc(1);
-        Ok::<_, anyhow::Error>(ControlFlow::Continue(()))
+        if args.noise > 0.0 && Convergence::is_checkpoint(done.count) {
+            noise = convergence
+                .observe(done.count, renderer.read_hdr(&ctx))
+                .map(|n| 100.0 * n);
+            if let Some(n) = noise {
+                bar.set_message(format!("rendering on {} (noise {n:.2} %)", ctx.adapter_name()));
+            }
+        }
+        let converged = noise.is_some_and(|n| n < args.noise);
+        let last = converged || done.count == cap_frames;
+        if log_lines && (Convergence::is_checkpoint(done.count) || last) {
+            let noise = noise.map_or(String::new(), |n| format!(", noise {n:.2} %"));
+            eprintln!(
+                "frame {}/{cap_frames}: {:.1} s{noise}",
+                done.count,
+                start.elapsed().as_secs_f64()
+            );
+        }
+        Ok::<_, anyhow::Error>(if converged {
+            ControlFlow::Break(())
+        } else {
+            ControlFlow::Continue(())
+        })
     })?;
     let mut hdr = renderer.read_hdr(&ctx);
     bar.finish_and_clear();
@@ -149,6 +197,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             "width": s.size.0,
             "height": s.size.1,
             "frames": frames,
+            "max_frames": cap_frames,
+            "noise_percent": noise,
             "samples": s.samples,
             "seed": s.seed,
             "model": format!("{:?}", s.model),
@@ -189,8 +239,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         }
     }
     if !crate::quiet() {
+        let noise = noise.map_or(String::new(), |n| format!(", noise {n:.2} %"));
         eprintln!(
-            "wrote {} ({}x{}, {frames} frames, N = {}) in {elapsed:.2} s ({:.1} ms/frame) on {}; GPU memory {:.1} MiB (maps {:.1} MiB)",
+            "wrote {} ({}x{}, {frames} frames{noise}, N = {}) in {elapsed:.2} s ({:.1} ms/frame) on {}; GPU memory {:.1} MiB (maps {:.1} MiB)",
             args.output.display(),
             s.size.0,
             s.size.1,
