@@ -251,6 +251,53 @@ fn render_is_quiet_headless_and_takes_the_player_settings() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// `--noise` stops the accumulation at the first checkpoint whose estimated noise is below it
+/// (the first estimate comes at 4 frames, from the images at 2 and 4); 0 renders every frame;
+/// a log (stderr not a terminal) gets a line per checkpoint.
+#[test]
+fn render_stops_when_the_noise_is_below_the_target() {
+    let dir = temp_dir("noise");
+    let scene = "content/scenes/sphere_potato.ron";
+    let run = |noise: &str, name: &str| {
+        let out_path = dir.join(name);
+        let out = lucent(&[
+            "render",
+            scene,
+            "-o",
+            out_path.to_str().unwrap(),
+            "--size",
+            "32x32",
+            "--radiance-size",
+            "32",
+            "--light-size",
+            "64",
+            "--frames",
+            "6",
+            "--noise",
+            noise,
+            "--json",
+        ]);
+        assert!(out.status.success(), "{}", text(&out.stderr));
+        (json_line(&out), text(&out.stderr))
+    };
+    let (stopped, log) = run("100", "stopped.png");
+    assert_eq!(stopped["frames"], 4, "{stopped}");
+    assert_eq!(stopped["max_frames"], 6);
+    let noise = stopped["noise_percent"].as_f64().expect("a noise estimate");
+    assert!(noise > 0.0 && noise < 100.0, "{noise}");
+    assert!(log.contains("frame 4/6") && log.contains("noise"), "{log}");
+    let (every, _) = run("0", "every.png");
+    assert_eq!(every["frames"], 6, "{every}");
+    assert!(every["noise_percent"].is_null());
+    let out = lucent(&["render", scene, "-o", "x.png", "--noise", "150"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        text(&out.stderr).contains("noise level"),
+        "{}",
+        text(&out.stderr)
+    );
+}
+
 #[test]
 fn top_level_help_lists_every_subcommand_of_the_readme() {
     let help = lucent(&["--help"]);

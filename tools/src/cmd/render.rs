@@ -141,7 +141,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 .observe(done.count, renderer.read_hdr(&ctx))
                 .map(|n| 100.0 * n);
             if let Some(n) = noise {
-                bar.set_message(format!("rendering on {} (noise {n:.2} %)", ctx.adapter_name()));
+                bar.set_message(format!(
+                    "rendering on {} (noise {n:.2} %)",
+                    ctx.adapter_name()
+                ));
             }
         }
         let converged = noise.is_some_and(|n| n < args.noise);
