@@ -30,6 +30,7 @@ pub mod plan;
 pub mod present;
 mod radiance;
 pub mod raw;
+mod readback;
 pub mod renderer;
 mod scene;
 pub mod targets;

@@ -22,7 +22,7 @@ use super::mesh::{GpuMesh, MeshBounds};
 use super::plan::{AccumKey, Plan, Uploaded};
 use super::present::{self, DebugView, View};
 use super::radiance::{AccumulatePass, GeometryPass};
-use super::targets::{DEPTH, HDR, Layout, Targets, padded_row_bytes};
+use super::targets::{DEPTH, HDR, Layout, Targets};
 use super::timing::{Pass, PassTimings, PerPass, Profiler};
 use super::upload::upload;
 use crate::bssrdf::tabulated::SLAB_CAPACITY;
@@ -403,7 +403,10 @@ impl Renderer {
     /// device cannot make is an error naming what it was for, and leaves the renderer without
     /// targets (the next frame tries again).
     fn prepare(&mut self, device: &wgpu::Device, layout: Layout) -> Result<(), GpuError> {
-        let scope = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+        // A texture the device could not allocate is invalid, so the views made of it fail
+        // validation: both scopes are needed to turn the allocation into one error.
+        let validation = device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let memory = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
         match &mut self.state {
             Some(st) if st.targets.layout == layout => {}
             Some(st)
@@ -429,7 +432,9 @@ impl Renderer {
                 });
             }
         }
-        let Some(error) = pollster::block_on(scope.pop()) else {
+        let out_of_memory = pollster::block_on(memory.pop());
+        let invalid = pollster::block_on(validation.pop());
+        let Some(error) = out_of_memory.or(invalid) else {
             return Ok(());
         };
         let needed = self.state.take().map_or(0, |s| {
@@ -456,60 +461,6 @@ impl Renderer {
             return HdrImage::new(0, 0);
         };
         let t = &state.targets;
-        let (w, h) = t.layout.size;
-        let row = padded_row_bytes(w);
-        // Made per call rather than kept: reading back is rare (headless renders, screenshots),
-        // and a resident staging buffer would cost as much memory as the HDR target.
-        let readback = ctx.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("hdr readback"),
-            size: row as u64 * h as u64,
-            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
-            mapped_at_creation: false,
-        });
-        let mut encoder = ctx
-            .device
-            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                label: Some("read hdr"),
-            });
-        encoder.copy_texture_to_buffer(
-            t.hdr.as_image_copy(),
-            wgpu::TexelCopyBufferInfo {
-                buffer: &readback,
-                layout: wgpu::TexelCopyBufferLayout {
-                    offset: 0,
-                    bytes_per_row: Some(row),
-                    rows_per_image: Some(h),
-                },
-            },
-            wgpu::Extent3d {
-                width: w,
-                height: h,
-                depth_or_array_layers: 1,
-            },
-        );
-        ctx.queue.submit([encoder.finish()]);
-        let slice = readback.slice(..);
-        slice.map_async(wgpu::MapMode::Read, |r| {
-            r.expect("the HDR readback buffer maps")
-        });
-        ctx.device
-            .poll(wgpu::PollType::wait_indefinitely())
-            .expect("the device finishes the frame");
-        let mut image = HdrImage::new(w as usize, h as usize);
-        {
-            let data = slice
-                .get_mapped_range()
-                .expect("the mapped HDR readback covers the whole buffer");
-            for y in 0..h as usize {
-                let start = y * row as usize;
-                let texels: &[[f32; 4]] =
-                    bytemuck::cast_slice(&data[start..start + w as usize * 16]);
-                for (x, p) in texels.iter().enumerate() {
-                    image.pixels[y * w as usize + x] = [p[0], p[1], p[2]];
-                }
-            }
-        }
-        readback.unmap();
-        image
+        super::readback::read_rgba32f(ctx, &t.hdr, t.layout.size)
     }
 }
