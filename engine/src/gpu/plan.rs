@@ -199,6 +199,7 @@ mod tests {
     use crate::builder::{SceneBuilder, camera, icosphere, preset};
     use crate::extract::{LightData, extract};
     use crate::gpu::mesh::MeshBounds;
+    use crate::world::DirectionalLight;
     use glam::Vec3;
     use lucent_formats::scene::{Light, Transform};
 
@@ -310,15 +311,21 @@ mod tests {
         assert_eq!((plan.frames_before, plan.camera_frames_before), (0, 0));
     }
 
-    #[test]
-    fn a_light_colour_restarts_without_new_light_maps() {
+    /// The plan after 5 frames of the scene and one with its directional light changed by
+    /// `change`.
+    fn after_light_change(change: impl Fn(&mut DirectionalLight)) -> Plan {
         let first = extract(&scene());
-        let mut dimmer = first.clone();
-        let LightData::Directional(d) = &mut dimmer.lights[0] else {
+        let mut changed = first.clone();
+        let LightData::Directional(d) = &mut changed.lights[0] else {
             panic!("the scene's light is directional");
         };
-        d.irradiance *= 0.5;
-        let plan = after(5, &first, &dimmer);
+        change(d);
+        after(5, &first, &changed)
+    }
+
+    #[test]
+    fn a_light_colour_restarts_without_new_light_maps() {
+        let plan = after_light_change(|d| d.irradiance *= 0.5);
         assert!(plan.uploads.lights && !plan.uploads.fixed_views);
         assert!(!plan.light_maps && plan.geometry_layers.is_empty());
         assert_eq!(plan.frames_before, 0);
@@ -326,13 +333,7 @@ mod tests {
 
     #[test]
     fn a_moved_light_renders_its_maps_again() {
-        let first = extract(&scene());
-        let mut moved = first.clone();
-        let LightData::Directional(d) = &mut moved.lights[0] else {
-            panic!("the scene's light is directional");
-        };
-        d.direction = Vec3::new(-0.3, 1.0, 0.2).normalize();
-        let plan = after(5, &first, &moved);
+        let plan = after_light_change(|d| d.direction = Vec3::new(-0.3, 1.0, 0.2).normalize());
         assert!(plan.light_maps && plan.uploads.fixed_views && plan.uploads.lights);
         assert!(plan.geometry_layers.is_empty());
         assert_eq!(plan.frames_before, 0);

@@ -95,26 +95,22 @@ fn read_in_bands(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::gpu::memory::{Category, MemoryReport};
 
     /// A texture read in bands of 7 rows (the last one shorter) is the texture read whole.
     #[test]
     fn bands_of_rows_read_the_whole_texture() {
         let ctx = crate::gpu::test_context();
         let (width, height) = (70u32, 30u32);
-        let texture = ctx.device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("readback test"),
-            size: wgpu::Extent3d {
-                width,
-                height,
-                depth_or_array_layers: 1,
-            },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: wgpu::TextureFormat::Rgba32Float,
-            usage: wgpu::TextureUsages::COPY_SRC | wgpu::TextureUsages::COPY_DST,
-            view_formats: &[],
-        });
+        let (texture, _) = super::super::targets::plain(
+            &ctx.device,
+            &mut MemoryReport::default(),
+            Category::Camera,
+            "readback test",
+            wgpu::TextureFormat::Rgba32Float,
+            (width, height),
+            wgpu::TextureUsages::COPY_SRC | wgpu::TextureUsages::COPY_DST,
+        );
         let texels: Vec<[f32; 4]> = (0..width * height)
             .map(|i| [i as f32, (i % width) as f32, (i / width) as f32, 1.0])
             .collect();
