@@ -10,6 +10,7 @@ use super::buffers::SceneBuffers;
 use super::targets::Targets;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicU8, Ordering};
+use std::time::{Duration, Instant};
 
 /// Pixel counts of one frame.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -201,19 +202,31 @@ impl CoverageReadback {
         queue: &wgpu::Queue,
         counts: &wgpu::Buffer,
     ) -> Option<Coverage> {
-        if self.in_flight {
-            let _ = device.poll(wgpu::PollType::wait_indefinitely());
-            self.collect();
-        }
+        self.wait(device);
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("read coverage"),
         });
         if self.copy(&mut encoder, counts) {
             queue.submit([encoder.finish()]);
             self.submitted();
-            let _ = device.poll(wgpu::PollType::wait_indefinitely());
-            self.collect();
+            self.wait(device);
         }
         self.latest
+    }
+
+    /// Waits until the copy on its way has been read, or its map has failed. The map's callback
+    /// runs on whichever thread polls the device when the copy is done: where several threads
+    /// share one device (tests, a host's own threads) it may run on another thread a moment
+    /// after this thread's poll returns, so one poll is not enough. Gives up after a minute, as
+    /// a lost device would.
+    fn wait(&mut self, device: &wgpu::Device) {
+        let deadline = Instant::now() + Duration::from_secs(60);
+        while self.in_flight && Instant::now() < deadline {
+            let _ = device.poll(wgpu::PollType::wait_indefinitely());
+            self.collect();
+            if self.in_flight {
+                std::thread::yield_now();
+            }
+        }
     }
 }
