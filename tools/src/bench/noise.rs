@@ -7,7 +7,11 @@
 //!   two independent estimates has twice the variance of one);
 //! - **frames to FLIP 0.02**: how many accumulated frames (checked at powers of two) bring the
 //!   tone-mapped image within FLIP mean 0.02 of a converged image of another seed, so the
-//!   converged image's own noise is independent of the one measured.
+//!   converged image's own noise is independent of the one measured;
+//! - **noise at equal time**: a frame's median wall time `t` beside the noise after one second
+//!   of frames, `RMS_1 sqrt(t / 1 s)` (the running mean of `1 s / t` independent frames), so
+//!   that a sampler which costs more per frame is judged by what it buys per second: its
+//!   variance times its frame time.
 
 use anyhow::Context;
 use lucent_engine::gpu::context::GpuContext;
@@ -50,6 +54,16 @@ pub struct Row {
     /// reach it; with the FLIP mean at that count (or at `max_frames`).
     pub frames_to_target: Option<u32>,
     pub flip_at: f32,
+    /// The median wall time of the frames after the first, in ms (`None` with one frame).
+    pub frame_ms: Option<f64>,
+}
+
+impl Row {
+    /// The relative RMS after one second of frames (see the module header).
+    pub fn noise_after_one_second(&self) -> Option<f64> {
+        self.frame_ms
+            .map(|ms| self.relative_rms * (ms / 1000.0).sqrt())
+    }
 }
 
 fn luminance(p: [f32; 3]) -> f64 {
@@ -121,6 +135,7 @@ pub fn measure(
     let frame = frame_with_seed(&scene, 1);
     let mut renderer = Renderer::new(ctx, &scene)?;
     let (mut relative_rms_1, mut flip_at, mut frames_to_target) = (0.0, f32::INFINITY, None);
+    let mut wall_ms = Vec::new();
     headless::run(
         ctx,
         &mut renderer,
@@ -128,6 +143,9 @@ pub fn measure(
         plan.max_frames,
         |renderer, done| {
             let i = done.count;
+            if i > 1 {
+                wall_ms.push(done.wall_ms);
+            }
             if i.is_power_of_two() || i == plan.max_frames {
                 let hdr = renderer.read_hdr(ctx);
                 if i == 1 {
@@ -149,7 +167,18 @@ pub fn measure(
         relative_rms: relative_rms_1,
         frames_to_target,
         flip_at,
+        frame_ms: median(wall_ms),
     })
+}
+
+fn median(mut values: Vec<f64>) -> Option<f64> {
+    values.sort_by(f64::total_cmp);
+    let n = values.len();
+    match n {
+        0 => None,
+        _ if n % 2 == 1 => Some(values[n / 2]),
+        _ => Some(0.5 * (values[n / 2 - 1] + values[n / 2])),
+    }
 }
 
 /// The Markdown section of `lucent bench`'s report.
@@ -160,7 +189,9 @@ pub fn markdown(plan: &Plan, rows: &[Row]) -> String {
         out,
         "\n## Noise at equal N\n\n{}x{}, N = {}, W_s = {}, W_l = {}; relative RMS of two one-frame \
          images (seeds 1 and 2); frames (checked at powers of two) to FLIP mean {} against a \
-         {}-frame image of seed 3.\n",
+         {}-frame image of seed 3; at equal time: the median wall time of a frame after the first \
+         (of the frames to the FLIP target) and the relative RMS after one second of such \
+         frames, RMS sqrt(frame time / 1 s).\n",
         plan.size.0,
         plan.size.1,
         plan.samples,
@@ -171,18 +202,22 @@ pub fn markdown(plan: &Plan, rows: &[Row]) -> String {
     );
     let _ = writeln!(
         out,
-        "| scene | relative RMS, 1 frame | frames to FLIP {} |",
+        "| scene | relative RMS, 1 frame | frames to FLIP {} | frame time | relative RMS after 1 s |",
         plan.flip_target
     );
-    let _ = writeln!(out, "|---|---|---|");
+    let _ = writeln!(out, "|---|---|---|---|---|");
     for r in rows {
         let frames = match r.frames_to_target {
             Some(f) => format!("{f} (FLIP {:.4})", r.flip_at),
             None => format!("> {} (FLIP {:.4})", plan.max_frames, r.flip_at),
         };
+        let time = r.frame_ms.map_or("-".into(), |ms| format!("{ms:.1} ms"));
+        let equal_time = r
+            .noise_after_one_second()
+            .map_or("-".into(), |n| format!("{:.3} %", 100.0 * n));
         let _ = writeln!(
             out,
-            "| {} | {:.2} % | {frames} |",
+            "| {} | {:.2} % | {frames} | {time} | {equal_time} |",
             r.scene,
             100.0 * r.relative_rms
         );
@@ -194,6 +229,23 @@ pub fn markdown(plan: &Plan, rows: &[Row]) -> String {
 mod tests {
     use super::*;
     use lucent_engine::rng::SplitMix64;
+
+    /// The equal-time figure is the one-frame noise of `1 s / t` frames averaged: a frame of
+    /// 250 ms and 4 % noise gives 4 % / sqrt(4) after one second.
+    #[test]
+    fn noise_at_equal_time_scales_with_the_root_of_the_frame_time() {
+        let row = Row {
+            scene: "s".into(),
+            relative_rms: 0.04,
+            frames_to_target: None,
+            flip_at: 0.1,
+            frame_ms: median(vec![300.0, 250.0, 100.0]),
+        };
+        assert_eq!(row.frame_ms, Some(250.0));
+        assert!((row.noise_after_one_second().unwrap() - 0.02).abs() < 1e-12);
+        assert_eq!(median(vec![4.0, 1.0, 2.0, 3.0]), Some(2.5));
+        assert_eq!(median(Vec::new()), None);
+    }
 
     fn image(values: impl Iterator<Item = f32>) -> HdrImage {
         let pixels: Vec<[f32; 3]> = values.map(|v| [v; 3]).collect();
