@@ -66,6 +66,23 @@ pub const MAX_FILE_BYTES: u64 = 2 << 30;
 /// Largest image side in pixels (EXR maps and PNG images read).
 pub const MAX_IMAGE_SIDE: usize = 16384;
 
+/// Most samples per pixel of the offline renderers (`reference --spp`, `truth --spp` and
+/// `--compare`, `quality --model-reference-spp`): a million already takes days on a desktop CPU.
+pub const MAX_SPP: u32 = 1 << 20;
+
+/// Most photons per channel of one photon simulation (`bssrdf --monte-carlo`, `bssrdf
+/// --energy`): ten times the documented runs; marble at 10^7 photons takes about 30 minutes
+/// on two cores, and the energy table of every preset about 4 hours.
+pub const MAX_PHOTONS: u64 = 10_000_000;
+
+/// Most photons per slice of `bssrdf --tabulate` (720 slices): five times the default and fifty
+/// times the shipped table, about 6 CPU-hours (3 hours on two cores).
+pub const MAX_TABLE_PHOTONS: u64 = 1_000_000;
+
+/// Largest integer magnification of `quality`'s comparison strips (each strip must also stay
+/// within [`MAX_IMAGE_SIDE`]).
+pub const MAX_MAGNIFICATION: u32 = 8;
+
 /// A value outside its documented range, with the range in words. The caller names the field
 /// or flag and shows the value as it was written: the scene validator as
 /// `settings: exposure = 0 (expected ...)`, the command line as `--exposure 0: expected ...`.
@@ -114,6 +131,28 @@ pub fn check_directions(directions: usize) -> Result<(), OutOfRange> {
 pub fn check_map_size(size: u32, max: u32) -> Result<(), OutOfRange> {
     in_range((MIN_MAP_SIZE..=max).contains(&size), || {
         format!("{MIN_MAP_SIZE} to {max} texels")
+    })
+}
+
+/// Samples per pixel of an offline render: 1 to [`MAX_SPP`].
+pub fn check_spp(spp: u32) -> Result<(), OutOfRange> {
+    in_range((1..=MAX_SPP).contains(&spp), || {
+        format!("1 to {MAX_SPP} samples per pixel")
+    })
+}
+
+/// Photons of a simulation: `at_least` (the simulation's independent batches) to `max`
+/// ([`MAX_PHOTONS`] per channel or [`MAX_TABLE_PHOTONS`] per slice).
+pub fn check_photons(photons: u64, at_least: u64, max: u64) -> Result<(), OutOfRange> {
+    in_range((at_least..=max).contains(&photons), || {
+        format!("{at_least} to {max} photons")
+    })
+}
+
+/// A magnification of images in a figure: 1 to [`MAX_MAGNIFICATION`].
+pub fn check_magnification(scale: u32) -> Result<(), OutOfRange> {
+    in_range((1..=MAX_MAGNIFICATION).contains(&scale), || {
+        format!("1 to {MAX_MAGNIFICATION} (an integer magnification)")
     })
 }
 
@@ -188,6 +227,19 @@ mod tests {
         for bad in [0.0, -1.0, f32::NAN, f32::INFINITY, 2.0 * MAX_EXPOSURE] {
             assert!(check_exposure(bad).is_err(), "{bad}");
         }
+        assert!(check_spp(1).is_ok() && check_spp(MAX_SPP).is_ok());
+        assert!(check_spp(0).is_err() && check_spp(MAX_SPP + 1).is_err());
+        assert!(check_photons(64, 64, MAX_PHOTONS).is_ok());
+        assert!(check_photons(MAX_PHOTONS, 64, MAX_PHOTONS).is_ok());
+        for bad in [0, 63, MAX_PHOTONS + 1, u64::MAX] {
+            assert!(check_photons(bad, 64, MAX_PHOTONS).is_err(), "{bad}");
+        }
+        assert_eq!(
+            check_photons(1, 64, 1000).unwrap_err().to_string(),
+            "expected 64 to 1000 photons"
+        );
+        assert!(check_magnification(1).is_ok() && check_magnification(MAX_MAGNIFICATION).is_ok());
+        assert!(check_magnification(0).is_err() && check_magnification(1_000_000).is_err());
         assert!(check_gamma(GAMMA.0).is_ok() && check_gamma(GAMMA.1).is_ok());
         for bad in [0.0, f32::NAN, 1000.0] {
             assert!(check_gamma(bad).is_err(), "{bad}");

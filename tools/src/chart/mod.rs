@@ -49,22 +49,20 @@ impl Format {
     }
 }
 
-/// Refuses a chart path before any work: a name that is neither `.png` nor `.svg`, or a folder
-/// that does not exist. `flag` names the option in the message.
+/// Refuses a chart path before any work: a name that is neither `.png` nor `.svg`, or one the
+/// output rule of `lucent_formats::atomic` refuses (a missing folder, a link, a folder or a file
+/// of another kind in its place). `flag` names the option in the message.
 pub fn check_path(path: &Path, flag: &str) -> anyhow::Result<()> {
-    if Format::of(path).is_none() {
-        bail!(
+    let kind = match Format::of(path) {
+        Some(Format::Png) => Kind::Png,
+        Some(Format::Svg) => Kind::Text,
+        None => bail!(
             "{flag} {}: expected a .png or .svg file name",
             path.display()
-        );
-    }
-    let parent = path.parent().filter(|p| !p.as_os_str().is_empty());
-    if parent.is_some_and(|p| !p.is_dir()) {
-        bail!(
-            "{flag} {}: the output folder does not exist",
-            path.display()
-        );
-    }
+        ),
+    };
+    atomic::check_output(path, &[kind], &[])
+        .with_context(|| format!("{flag} {}", path.display()))?;
     Ok(())
 }
 
@@ -196,6 +194,6 @@ mod tests {
                 .contains("--plot plot.jpg: expected a .png or .svg")
         );
         let err = check_path(Path::new("/nonexistent-lucent/p.png"), "--plot").unwrap_err();
-        assert!(err.to_string().contains("output folder does not exist"));
+        assert!(format!("{err:#}").contains("output folder /nonexistent-lucent does not exist"));
     }
 }

@@ -183,6 +183,9 @@ fn grid(preset: Preset) -> Grid {
     }
 }
 
+/// Refuses a report path before any work: a name without the extension `ext`, or one the
+/// output rule of `lucent_formats::atomic` refuses (a missing folder, a symbolic link, a
+/// folder, a file of another kind). `flag` names the option in the message.
 fn check_output(path: &Path, ext: &str, flag: &str) -> anyhow::Result<()> {
     let ok = path
         .extension()
@@ -190,6 +193,8 @@ fn check_output(path: &Path, ext: &str, flag: &str) -> anyhow::Result<()> {
     if !ok {
         bail!("{flag} {}: expected a .{ext} file name", path.display());
     }
+    atomic::check_output(path, &[Kind::Text], &[])
+        .with_context(|| format!("{flag} {}", path.display()))?;
     Ok(())
 }
 

@@ -20,6 +20,7 @@ pub use energy::{energy_warning, model_label};
 use anyhow::bail;
 use glam::Vec3;
 use lucent_engine::bssrdf::{self, MaterialRaw, montecarlo};
+use lucent_formats::limits;
 use lucent_formats::material::{Material, Medium, Resolved};
 use std::path::PathBuf;
 
@@ -82,7 +83,7 @@ pub struct Args {
     /// Run the Monte Carlo photon simulation with this many photons per channel and compare
     /// both dipoles with it (bins from 0.5 to 5 scattering ranges 1/sigma_tr, 30 degree sectors
     /// either side); prints a Markdown table.
-    #[arg(long, value_name = "PHOTONS")]
+    #[arg(long, value_name = "PHOTONS", value_parser = parse_photons)]
     pub monte_carlo: Option<u64>,
     /// Seed of the Monte Carlo simulation.
     #[arg(long, default_value_t = 1)]
@@ -95,15 +96,30 @@ pub struct Args {
     /// fraction of the entered light it lets out, 4 pi C_phi(1/eta) times the plane integral of
     /// S_d) beside the photon simulation's with this many photons per channel. Without a
     /// material: one row for every preset (the table of docs/BSSRDF.md).
-    #[arg(long, value_name = "PHOTONS")]
+    #[arg(long, value_name = "PHOTONS", value_parser = parse_photons)]
     pub energy: Option<u64>,
     /// Regenerate the tabulated model's table (docs/BSSRDF.md) into this file, with
     /// `--photons` photons per slice and `--seed`.
     #[arg(long, value_name = "OUT")]
     pub tabulate: Option<PathBuf>,
     /// Photons per slice of `--tabulate`.
-    #[arg(long, default_value_t = 200_000, requires = "tabulate")]
+    #[arg(long, default_value_t = 200_000, requires = "tabulate", value_parser = parse_table_photons)]
     pub photons: u64,
+}
+
+/// Parses the photons per channel of `--monte-carlo` and `--energy`: at least one per
+/// independent batch of the simulation, at most [`limits::MAX_PHOTONS`].
+fn parse_photons(text: &str) -> Result<u64, String> {
+    super::checked(text, text.parse().ok(), |&n| {
+        limits::check_photons(n, montecarlo::BATCHES, limits::MAX_PHOTONS)
+    })
+}
+
+/// Parses the photons per slice of `--tabulate`, at most [`limits::MAX_TABLE_PHOTONS`].
+fn parse_table_photons(text: &str) -> Result<u64, String> {
+    super::checked(text, text.parse().ok(), |&n| {
+        limits::check_photons(n, montecarlo::BATCHES, limits::MAX_TABLE_PHOTONS)
+    })
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
@@ -111,12 +127,6 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         return tabulate::run(out, args.photons, args.seed);
     }
     if let Some(photons) = args.energy {
-        if photons < montecarlo::BATCHES {
-            bail!(
-                "--energy {photons} is too few photons (expected at least {})",
-                montecarlo::BATCHES
-            );
-        }
         if args.material.is_none() && args.sigma_a.is_none() && args.sigma_s.is_none() {
             return energy::all_presets(photons, args.seed);
         }
@@ -134,8 +144,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         bail!("--distances contains {bad} (expected finite distances in mm)");
     }
     if let Some(path) = &args.plot {
-        // Fail before minutes of Monte Carlo rather than after.
+        // Fail before minutes of Monte Carlo rather than after, and before the first of the
+        // comparison's two figures is written.
         crate::chart::check_path(path, "--plot")?;
+        if args.monte_carlo.is_some() {
+            let errors = plot::error_path(path);
+            crate::chart::check_path(&errors, "--plot (its error figure)")?;
+        }
     }
     let raw = MaterialRaw::new(&medium);
     if args.bench {

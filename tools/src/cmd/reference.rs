@@ -4,7 +4,7 @@
 //! Its options, output checks, progress bar and writing are shared with `lucent truth`
 //! ([`OfflineArgs`]).
 
-use anyhow::{Context, bail};
+use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
 use lucent_engine::reference::{self, ReferenceOptions};
 use lucent_engine::systems::Overrides;
@@ -13,9 +13,6 @@ use lucent_formats::atomic::{self, Kind};
 use lucent_formats::image::HdrImage;
 use lucent_formats::scene::{BssrdfModel, Settings};
 use std::path::{Path, PathBuf};
-
-/// Most samples per pixel: a million already takes days on a desktop CPU.
-const MAX_SPP: u32 = 1 << 20;
 
 /// The options of the offline renderers (`reference` and `truth`).
 #[derive(clap::Args)]
@@ -77,12 +74,10 @@ impl OfflineArgs {
     }
 }
 
-/// `--spp` (or another samples-per-pixel option named `flag`): 1 to [`MAX_SPP`].
+/// `--spp` (or another samples-per-pixel option named `flag`): 1 to
+/// [`lucent_formats::limits::MAX_SPP`].
 pub fn check_spp(flag: &str, spp: u32) -> anyhow::Result<()> {
-    if spp == 0 || spp > MAX_SPP {
-        bail!("{flag} {spp}: expected 1 to {MAX_SPP} samples per pixel");
-    }
-    Ok(())
+    lucent_formats::limits::check_spp(spp).map_err(|e| anyhow::anyhow!("{flag} {spp}: {e}"))
 }
 
 /// A progress bar over `total` pixels with the time elapsed and left (hidden with --quiet).

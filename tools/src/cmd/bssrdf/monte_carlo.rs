@@ -2,18 +2,12 @@
 //! distance either side of the point of incidence, as Markdown tables (docs/BSSRDF.md).
 
 use super::Args;
-use anyhow::bail;
 use lucent_engine::bssrdf::montecarlo;
 use lucent_formats::material::Medium;
 use std::time::Instant;
 
+/// Runs the comparison with `photons` per channel (checked by the flag's parser).
 pub fn run(args: &Args, name: &str, medium: &Medium, photons: u64) -> anyhow::Result<()> {
-    if photons < montecarlo::BATCHES {
-        bail!(
-            "--monte-carlo {photons} is too few photons (expected at least {})",
-            montecarlo::BATCHES
-        );
-    }
     let bar = indicatif::ProgressBar::new(3);
     bar.set_style(
         indicatif::ProgressStyle::with_template("{msg} [{bar:30}] {pos}/{len} channels {elapsed}")

@@ -2,20 +2,14 @@
 //! (`engine/src/bssrdf/tabulated/shipped.sdtable`, docs/BSSRDF.md "The tabulated model") from the
 //! half-space photon simulation.
 
-use lucent_engine::bssrdf::montecarlo;
 use lucent_engine::bssrdf::tabulated::{self, BuildOptions};
 use lucent_formats::atomic::{self, Kind};
 use std::path::Path;
 use std::time::Instant;
 
-/// Simulates every slice with `photons` photons and writes the table to `out`.
+/// Simulates every slice with `photons` photons (checked by the flag's parser) and writes the
+/// table to `out`.
 pub fn run(out: &Path, photons: u64, seed: u64) -> anyhow::Result<()> {
-    if photons < montecarlo::BATCHES {
-        anyhow::bail!(
-            "--photons {photons} is too few (expected at least {})",
-            montecarlo::BATCHES
-        );
-    }
     atomic::check_output(out, &[Kind::SdTable], &[])?;
     let opts = BuildOptions {
         seed,

@@ -14,12 +14,15 @@ use super::bssrdf::model_label;
 use anyhow::{Context, bail};
 use indicatif::ProgressStyle;
 use lucent_engine::gpu::context::GpuContext;
+use lucent_engine::gpu::plan::MAX_ACCUMULATED_FRAMES;
 use lucent_engine::imagediff::{self, FlipResult, HdrMetrics};
 use lucent_engine::reference::ReferenceOptions;
 use lucent_engine::systems::Overrides;
 use lucent_engine::tonemap::tonemap_image;
 use lucent_engine::world::Scene;
+use lucent_formats::atomic::{self, Kind};
 use lucent_formats::image::{HdrImage, LdrImage, read_exr, write_png};
+use lucent_formats::limits;
 use lucent_formats::scene::{BssrdfModel, ToneMap};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -42,32 +45,53 @@ pub struct Args {
     /// Folder for the comparison strips, linked from the page by a path relative to it.
     #[arg(long, default_value = "docs/img")]
     pub images: PathBuf,
-    /// Samples per texel per frame N of the single-frame comparisons.
-    #[arg(long, value_delimiter = ',', default_value = "10,100,1000")]
+    /// Samples per texel per frame N of the single-frame comparisons (each 1 to 4096, as
+    /// `render --samples`).
+    #[arg(long, value_delimiter = ',', default_value = "10,100,1000", value_parser = super::parse_samples)]
     pub samples: Vec<u32>,
     /// N of the converged renders (each BSSRDF model).
-    #[arg(long, default_value_t = 100)]
+    #[arg(long, default_value_t = 100, value_parser = super::parse_samples)]
     pub converged_samples: u32,
-    /// Frames accumulated by the converged renders (the default gives them the sample budget of
-    /// the N = 1000 single frame, spread over frames with fresh sample rotations).
-    #[arg(long, default_value_t = 10)]
+    /// Frames accumulated by the converged renders, 1 to 1024 (the radiance maps stop refining
+    /// after 1024); the default gives them the sample budget of the N = 1000 single frame,
+    /// spread over frames with fresh sample rotations.
+    #[arg(
+        long,
+        default_value_t = 10,
+        value_parser = clap::value_parser!(u32).range(1..=i64::from(MAX_ACCUMULATED_FRAMES))
+    )]
     pub converged_frames: u32,
     /// Radiance-map size W_s (overrides the scenes' value, which is sized for full-resolution
     /// views; the references are small).
-    #[arg(long, default_value_t = 256)]
+    #[arg(long, default_value_t = 256, value_parser = super::parse_radiance_size)]
     pub radiance_size: u32,
     /// Light-map size W_l (overrides the scenes' value).
-    #[arg(long, default_value_t = 512)]
+    #[arg(long, default_value_t = 512, value_parser = super::parse_light_size)]
     pub light_size: u32,
     /// Samples per pixel of the standard-dipole and tabulated-model references rendered on the
-    /// fly (the committed references use the directional dipole); 0 compares those models with
-    /// the directional reference only.
-    #[arg(long, default_value_t = 1024)]
+    /// fly (the committed references use the directional dipole), at most 2^20 as `reference
+    /// --spp`; 0 compares those models with the directional reference only.
+    #[arg(long, default_value_t = 1024, value_parser = parse_model_reference_spp)]
     pub model_reference_spp: u32,
-    /// Integer magnification of the images in the strips (nearest neighbour, so pixels stay
-    /// pixels).
-    #[arg(long, default_value_t = 2)]
-    pub scale: usize,
+    /// Integer magnification of the images in the strips, 1 to 8 (nearest neighbour, so pixels
+    /// stay pixels); each strip must stay within 16384 pixels a side.
+    #[arg(long, default_value_t = 2, value_parser = parse_scale)]
+    pub scale: u32,
+}
+
+/// Parses `--model-reference-spp`: 0 (no model references) or the range of `reference --spp`.
+fn parse_model_reference_spp(text: &str) -> Result<u32, String> {
+    super::checked(text, text.parse().ok(), |&spp| match spp {
+        0 => Ok(()),
+        _ => limits::check_spp(spp).map_err(|e| limits::OutOfRange {
+            expected: format!("0 (no model references) or {}", e.expected),
+        }),
+    })
+}
+
+/// Parses `--scale`, the strips' magnification.
+fn parse_scale(text: &str) -> Result<u32, String> {
+    super::checked(text, text.parse().ok(), |&k| limits::check_magnification(k))
 }
 
 /// One real-time configuration compared with the reference.
@@ -96,24 +120,46 @@ struct SceneReport {
     name: String,
     reference_note: String,
     rows: Vec<Row>,
-    strip: String,
+    /// The reference and each row's image above their heat maps ([`compose_strip`]).
+    strip_image: LdrImage,
+}
+
+/// The file name of a scene's strip in the images folder, as the page links it.
+fn strip_name(scene: &str) -> String {
+    format!("quality_{scene}.png")
+}
+
+/// Checks the page and every strip by the output rule before any render: none may be a file
+/// the comparisons read (the reference and truth EXRs, the scenes and every file they read).
+/// Creates the images folder; returns the strips' paths in the order of `cases`.
+fn check_outputs(
+    args: &Args,
+    cases: &[(String, PathBuf, PathBuf)],
+    truth_cases: &[(String, PathBuf, PathBuf)],
+) -> anyhow::Result<Vec<PathBuf>> {
+    let mut inputs = Vec::new();
+    for (_, scene, image) in cases.iter().chain(truth_cases) {
+        inputs.push(image.clone());
+        let file = lucent_formats::scene::load(scene)
+            .with_context(|| format!("loading {}", scene.display()))?;
+        inputs.extend(file.inputs());
+    }
+    atomic::check_output(&args.out, &[Kind::Text], &inputs).context("--out")?;
+    std::fs::create_dir_all(&args.images)
+        .with_context(|| format!("--images: creating {}", args.images.display()))?;
+    let strips: Vec<PathBuf> = cases
+        .iter()
+        .map(|(name, ..)| args.images.join(strip_name(name)))
+        .collect();
+    for strip in &strips {
+        atomic::check_output(strip, &[Kind::Png], &inputs).context("--images")?;
+    }
+    Ok(strips)
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
     let run_start = Instant::now();
-    for (flag, v) in [
-        ("--converged-samples", args.converged_samples),
-        ("--converged-frames", args.converged_frames),
-    ] {
-        if v == 0 {
-            bail!("{flag} must be at least 1");
-        }
-    }
-    if args.samples.contains(&0) {
-        bail!("--samples values must be at least 1");
-    }
     let cases = find_cases(&args.references, &args.scenes, "reference")?;
-    let ctx = GpuContext::new_headless()?;
     let mut configs: Vec<Config> = args
         .samples
         .iter()
@@ -138,6 +184,32 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         });
     }
     let truth_cases = truth::find_cases(&args.truths)?;
+    // Everything that can fail is checked before the first render: each strip's size (the
+    // reference, then one column per row of its table) and every output path.
+    let model_references = if args.model_reference_spp > 0 {
+        BssrdfModel::ALL.len() - 1
+    } else {
+        0
+    };
+    let columns = 1 + configs.len() + model_references;
+    let mut references = Vec::new();
+    for (name, _, reference_path) in &cases {
+        let reference = read_exr(reference_path)?;
+        let (w, h) = strip_size((reference.width, reference.height), columns, args.scale);
+        let max = limits::MAX_IMAGE_SIDE;
+        if w > max || h > max {
+            bail!(
+                "--scale {}: the strip of {name} would be {w}x{h} pixels ({columns} images of \
+                 {}x{} side by side), beyond {max} a side; lower --scale",
+                args.scale,
+                reference.width,
+                reference.height
+            );
+        }
+        references.push(reference);
+    }
+    let strips = check_outputs(&args, &cases, &truth_cases)?;
+    let ctx = GpuContext::new_headless()?;
     let renders = cases.len() * configs.len() + truth_cases.len() * BssrdfModel::ALL.len();
     let bar = super::progress_bar(renders as u64);
     bar.set_style(
@@ -146,11 +218,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         )
         .expect("the progress template is valid"),
     );
-    std::fs::create_dir_all(&args.images)
-        .with_context(|| format!("creating {}", args.images.display()))?;
     let mut reports = Vec::new();
-    for (name, scene_path, reference_path) in &cases {
-        let reference = read_exr(reference_path)?;
+    for ((name, scene_path, reference_path), reference) in cases.iter().zip(references) {
         let mut scene = Scene::load(scene_path)?;
         let fixed = Overrides {
             size: Some((reference.width as u32, reference.height as u32)),
@@ -219,30 +288,26 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             bar.inc(1);
         }
         let reference_image = tonemap_image(&reference, exposure, tone_map);
-        let strip = format!("quality_{name}.png");
-        write_png(
-            &args.images.join(&strip),
-            &compose_strip(&reference_image, &rows, args.scale),
-        )?;
         reports.push(SceneReport {
             name: name.clone(),
             reference_note: reference_note(&reference, reference_path),
+            strip_image: compose_strip(&reference_image, &rows, args.scale),
             rows,
-            strip,
         });
     }
     let truth_reports = truth::measure(&args, &ctx, &truth_cases, &bar)?;
     bar.finish_and_clear();
+    // The strips are written with the page, after every render, so that a failed run leaves
+    // the previous page and its images together.
+    for (report, path) in reports.iter().zip(&strips) {
+        write_png(path, &report.strip_image)?;
+    }
     let image_link = relative_link(&args.out, &args.images);
     let minutes = run_start.elapsed().as_secs_f64() / 60.0;
     let mut page = render_page(&args, &ctx.adapter_name(), &reports, &image_link, minutes);
     page.push_str(&truth::render_section(&args, &truth_reports));
     page.push_str(GOLDEN_SECTION);
-    lucent_formats::atomic::write_bytes(
-        &args.out,
-        lucent_formats::atomic::Kind::Text,
-        page.as_bytes(),
-    )?;
+    atomic::write_bytes(&args.out, Kind::Text, page.as_bytes())?;
     println!(
         "wrote {} and {} strips in {}",
         args.out.display(),
@@ -354,18 +419,31 @@ fn magnify(img: &LdrImage, k: usize) -> LdrImage {
     }
 }
 
+/// White space between the images of a strip, in pixels.
+const GAP: usize = 4;
+
+/// The size of a strip of `columns` images of `(width, height)` pixels magnified `scale` times,
+/// in two rows.
+fn strip_size((width, height): (usize, usize), columns: usize, scale: u32) -> (usize, usize) {
+    let scale = scale as usize;
+    (
+        columns * width * scale + (columns - 1) * GAP,
+        2 * height * scale + GAP,
+    )
+}
+
 /// Two rows: the reference and each row's image on top, black under the reference and each
 /// image's FLIP heat map below, every image magnified `scale` times.
-fn compose_strip(reference: &LdrImage, rows: &[Row], scale: usize) -> LdrImage {
-    let scale = scale.max(1);
+fn compose_strip(reference: &LdrImage, rows: &[Row], scale: u32) -> LdrImage {
+    let (width, height) = strip_size((reference.width, reference.height), 1 + rows.len(), scale);
+    let scale = scale as usize;
     let reference = &magnify(reference, scale);
     let (w, h) = (reference.width, reference.height);
-    let gap = 4;
-    let columns = 1 + rows.len();
+    let gap = GAP;
     let mut strip = LdrImage {
-        width: columns * w + (columns - 1) * gap,
-        height: 2 * h + gap,
-        pixels: vec![[255, 255, 255]; (columns * w + (columns - 1) * gap) * (2 * h + gap)],
+        width,
+        height,
+        pixels: vec![[255, 255, 255]; width * height],
     };
     let black = LdrImage {
         width: w,
@@ -523,7 +601,7 @@ fn render_page(
             r.name,
             labels.join(" | "),
             image_link,
-            r.strip,
+            strip_name(&r.name),
             labels.join("; ")
         );
     }
