@@ -16,6 +16,22 @@ pub(crate) fn read_regular(path: &Path) -> Result<Vec<u8>> {
     fs::read(path).map_err(|e| Error::io(path, e))
 }
 
+/// Reads the bytes `range` of a file that must be a regular file (as [`read_regular`]), fewer
+/// where the file ends first.
+pub(crate) fn read_range(path: &Path, range: std::ops::Range<u64>) -> Result<Vec<u8>> {
+    use std::io::{Read, Seek, SeekFrom};
+    check_regular(path)?;
+    let mut bytes = Vec::new();
+    fs::File::open(path)
+        .and_then(|mut f| {
+            f.seek(SeekFrom::Start(range.start))?;
+            f.take(range.end.saturating_sub(range.start))
+                .read_to_end(&mut bytes)
+        })
+        .map_err(|e| Error::io(path, e))?;
+    Ok(bytes)
+}
+
 /// Fails unless `path` is (or links to) an existing regular file of at most
 /// [`limits::MAX_FILE_BYTES`], naming what it is instead.
 fn check_regular(path: &Path) -> Result<()> {
@@ -41,7 +57,7 @@ fn check_regular(path: &Path) -> Result<()> {
 
 /// Names what a file that is not a regular file (nor a symbolic link, which `meta` follows) is:
 /// a folder, a FIFO, a device.
-pub(crate) fn special_kind(meta: &fs::Metadata) -> &'static str {
+pub fn special_kind(meta: &fs::Metadata) -> &'static str {
     if meta.is_dir() {
         return "a folder";
     }

@@ -11,8 +11,8 @@
 mod gltf_file;
 mod triangles;
 
-pub(crate) use gltf_file::GltfFile;
-pub use gltf_file::parse_gltf;
+pub use gltf_file::{ALLOW_OUTSIDE_VAR, parse_gltf};
+pub(crate) use gltf_file::{GltfFile, external_files};
 pub use triangles::{Mesh, Topology, area_weighted_normals};
 
 use crate::error::{Error, Result};

@@ -1,12 +1,20 @@
 //! glTF and GLB geometry: the document and its buffers (GLB chunk, `data:` URIs or regular files
-//! beside it), the node hierarchy walked to world matrices (trees only), and every accessor
+//! in its folder), the node hierarchy walked to world matrices (trees only), and every accessor
 //! checked to lie inside its buffer before it is read.
+//!
+//! A file downloaded from anywhere must not make Lucent read any file of the machine, so an
+//! external buffer's URI must stay inside the glTF file's folder (no absolute path, no `..` out
+//! of it, no symbolic link leading out) unless [`ALLOW_OUTSIDE_VAR`] is set to `1`.
 
 use super::triangles::{Mesh, check_elements, offset};
 use crate::error::{Error, Result};
 use crate::gltf_extensions::reads_extension;
 use crate::{files, guard};
-use std::path::Path;
+use std::path::{Component, Path, PathBuf};
+
+/// The environment variable that, set to `1`, lets glTF buffer URIs name files outside the glTF
+/// file's folder (absolute paths, `..` above the folder, links leading out of it).
+pub const ALLOW_OUTSIDE_VAR: &str = "LUCENT_GLTF_ALLOW_OUTSIDE";
 
 /// Parses glTF (JSON) or GLB bytes into one mesh: every triangle primitive of the file's scene,
 /// in world coordinates, merged; external buffers are resolved against `folder` (none: only
@@ -43,6 +51,8 @@ pub fn parse_gltf(bytes: &[u8], folder: Option<&Path>, path: &Path) -> Result<Me
 pub(crate) struct GltfFile {
     pub(crate) gltf: gltf::Gltf,
     buffers: Vec<Vec<u8>>,
+    /// The files the external buffers were read from (inputs of a command reading the file).
+    pub(crate) external: Vec<PathBuf>,
     /// The scene's index in the file's `scenes`.
     pub(crate) scene: usize,
     /// `(node index, world matrix)` in depth-first order from the scene's roots.
@@ -76,7 +86,7 @@ impl GltfFile {
             validate(&gltf).map_err(|e| bad(e.to_string()))?;
             Ok(gltf)
         })?;
-        let buffers = gltf_buffers(&gltf, folder, path)?;
+        let (buffers, external) = gltf_buffers(&gltf, folder, path)?;
         let doc = &gltf.document;
         let scene = doc
             .default_scene()
@@ -102,6 +112,7 @@ impl GltfFile {
         Ok(GltfFile {
             gltf,
             buffers,
+            external,
             scene,
             nodes,
         })
@@ -275,12 +286,18 @@ fn visit<'a>(
     Ok(())
 }
 
-/// The buffers of a glTF document: the GLB binary chunk, `data:` URIs, or files beside the mesh
-/// (regular files only, within the size limit; no other URI scheme).
-fn gltf_buffers(gltf: &gltf::Gltf, folder: Option<&Path>, path: &Path) -> Result<Vec<Vec<u8>>> {
+/// The buffers of a glTF document: the GLB binary chunk, `data:` URIs, or files in the mesh's
+/// folder (regular files only, within the size limit; no other URI scheme), with the paths of
+/// the files read.
+fn gltf_buffers(
+    gltf: &gltf::Gltf,
+    folder: Option<&Path>,
+    path: &Path,
+) -> Result<(Vec<Vec<u8>>, Vec<PathBuf>)> {
     let bad = |m: String| Error::mesh(path, format!("glTF: {m}"));
     let mut blob = gltf.blob.clone();
     let mut out = Vec::new();
+    let mut external = Vec::new();
     for buffer in gltf.document.buffers() {
         let i = buffer.index();
         let data = match buffer.source() {
@@ -295,22 +312,10 @@ fn gltf_buffers(gltf: &gltf::Gltf, folder: Option<&Path>, path: &Path) -> Result
                     .0
             }
             gltf::buffer::Source::Uri(uri) => {
-                if uri.contains(':') {
-                    return Err(bad(format!(
-                        "buffer {i}: URI `{uri}` is not supported (expected a data: URI or a file name relative to the mesh)"
-                    )));
-                }
-                let name = percent_decode(uri).ok_or_else(|| {
-                    bad(format!(
-                        "buffer {i}: URI `{uri}` is not valid percent-encoded UTF-8"
-                    ))
-                })?;
-                let folder = folder.ok_or_else(|| {
-                    bad(format!(
-                        "buffer {i}: external file `{name}` where only embedded buffers are allowed"
-                    ))
-                })?;
-                files::read_regular(&folder.join(name))?
+                let file = buffer_file(folder, i, uri, path)?;
+                let data = files::read_regular(&file)?;
+                external.push(file);
+                data
             }
         };
         if data.len() < buffer.length() {
@@ -322,7 +327,103 @@ fn gltf_buffers(gltf: &gltf::Gltf, folder: Option<&Path>, path: &Path) -> Result
         }
         out.push(data);
     }
+    Ok((out, external))
+}
+
+/// The files the external buffers of the glTF or GLB file at `path` name, found without reading
+/// the buffers (a GLB's binary chunk is not read): the inputs a scene with this mesh has besides
+/// the file itself. The URIs are checked as loading the file checks them.
+pub(crate) fn external_files(path: &Path) -> Result<Vec<PathBuf>> {
+    let bad = |m: String| Error::mesh(path, format!("glTF: {m}"));
+    let json = files::read_range(path, glb_json_range(path)?)?;
+    let root: serde_json::Value = serde_json::from_slice(&json).map_err(|e| bad(e.to_string()))?;
+    let folder = path.parent().unwrap_or_else(|| Path::new("."));
+    let buffers = root["buffers"].as_array().map_or(&[][..], Vec::as_slice);
+    let mut out = Vec::new();
+    for (i, buffer) in buffers.iter().enumerate() {
+        // A buffer without a URI is the GLB chunk; a malformed one is reported by the full parse.
+        if let Some(uri) = buffer["uri"].as_str()
+            && !uri.starts_with("data:")
+        {
+            out.push(buffer_file(Some(folder), i, uri, path)?);
+        }
+    }
     Ok(out)
+}
+
+/// The byte range of a file's JSON: the JSON chunk of a GLB (glTF 2.0, section 4.4: a 12-byte
+/// header, then the chunk's length and type), else the whole file.
+fn glb_json_range(path: &Path) -> Result<std::ops::Range<u64>> {
+    let head = files::read_range(path, 0..20)?;
+    if !head.starts_with(b"glTF") {
+        return Ok(0..u64::MAX);
+    }
+    let word = |at: usize| {
+        head.get(at..at + 4)
+            .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+    };
+    match (word(12), word(16)) {
+        (Some(length), Some(0x4E4F_534A)) => Ok(20..20 + u64::from(length)),
+        _ => Err(Error::mesh(
+            path,
+            "glTF: a GLB file whose first chunk is not its JSON",
+        )),
+    }
+}
+
+/// The file an external buffer's URI names: percent-decoded, resolved against `folder` (none:
+/// only embedded buffers are allowed) and, unless [`ALLOW_OUTSIDE_VAR`] is `1`, inside it. A
+/// refused URI is named without touching the file, so nothing about it (its size, whether it
+/// exists) shows in the message.
+fn buffer_file(folder: Option<&Path>, i: usize, uri: &str, path: &Path) -> Result<PathBuf> {
+    let bad = |m: String| Error::mesh(path, format!("glTF: buffer {i}: {m}"));
+    if uri.contains(':') {
+        return Err(bad(format!(
+            "URI `{uri}` is not supported (expected a data: URI or a file name relative to the mesh)"
+        )));
+    }
+    let name = percent_decode(uri)
+        .ok_or_else(|| bad(format!("URI `{uri}` is not valid percent-encoded UTF-8")))?;
+    let folder = folder.ok_or_else(|| {
+        bad(format!(
+            "external file `{name}` where only embedded buffers are allowed"
+        ))
+    })?;
+    // A bare file name's folder is the empty path: the working directory.
+    let folder = Some(folder)
+        .filter(|f| !f.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let file = folder.join(&name);
+    if std::env::var_os(ALLOW_OUTSIDE_VAR).is_some_and(|v| v == "1") {
+        return Ok(file);
+    }
+    let outside = |how: &str| {
+        bad(format!(
+            "URI `{uri}` {how}; a glTF file's buffers are read from its own folder ({}) and \
+             below (set {ALLOW_OUTSIDE_VAR}=1 to allow other files)",
+            folder.display()
+        ))
+    };
+    let mut depth = 0usize;
+    for c in Path::new(&name).components() {
+        match c {
+            Component::Normal(_) => depth += 1,
+            Component::CurDir => {}
+            Component::ParentDir if depth > 0 => depth -= 1,
+            Component::ParentDir => return Err(outside("leads out of the folder through `..`")),
+            Component::RootDir | Component::Prefix(_) => {
+                return Err(outside("is an absolute path"));
+            }
+        }
+    }
+    // A symbolic link inside the folder may still point anywhere: compare the real paths of
+    // what exists (a missing file is reported by the read, by its name in the folder).
+    if let (Ok(real), Ok(real_folder)) = (file.canonicalize(), folder.canonicalize())
+        && !real.starts_with(&real_folder)
+    {
+        return Err(outside("leads out of the folder through a symbolic link"));
+    }
+    Ok(file)
 }
 
 /// Decodes `%XX` escapes of a URI reference; `None` when the result is not UTF-8.

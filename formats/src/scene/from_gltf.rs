@@ -19,7 +19,7 @@ mod warnings;
 pub use material::DEFAULT_SIGMA_S;
 
 use super::types::{Camera, Directions, Light, Object, Scene, SceneFile, Settings, Transform};
-use super::validate::validate;
+use super::validate::validate_gltf;
 use crate::error::{Error, Result};
 use crate::files;
 use crate::material::Material;
@@ -50,7 +50,7 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<SceneFile> {
     let file = GltfFile::parse(bytes, Some(folder), path)?;
     let json = raw_json(bytes, path)?;
     let (scene, warnings) = convert(&file, &json, path)?;
-    let mut scene_file = validate(path, scene)?;
+    let mut scene_file = validate_gltf(path, scene, &file.external)?;
     scene_file.warnings = warnings;
     // Every object's mesh is this file, under the path the objects resolve to.
     if let Some(mesh_path) = scene_file.mesh_paths.first() {
@@ -108,9 +108,14 @@ fn convert(file: &GltfFile, json: &Value, path: &Path) -> Result<(Scene, Vec<Str
     let mut hi = Vec3::splat(f32::NEG_INFINITY);
     let mut camera = None;
     let mut lights = Vec::new();
+    let parents = parents(file);
+    let light_count = json["extensions"]["KHR_lights_punctual"]["lights"]
+        .as_array()
+        .map_or(0, Vec::len);
     for &(node, world) in &file.nodes {
         let node_json = &json["nodes"][node];
         let label = node_label(node_json, node);
+        check_node_transform(node_json, &label).map_err(bad)?;
         if let Some(m) = node_json.get("mesh").and_then(Value::as_u64) {
             let mesh_json = &json["meshes"][m as usize];
             let prims = mesh_json["primitives"].as_array().map_or(0, Vec::len);
@@ -176,7 +181,7 @@ fn convert(file: &GltfFile, json: &Value, path: &Path) -> Result<(Scene, Vec<Str
         if let Some(c) = node_json.get("camera").and_then(Value::as_u64) {
             let cam = &json["cameras"][c as usize];
             match cam["type"].as_str() {
-                Some("perspective") if camera.is_none() => camera = Some((c, world)),
+                Some("perspective") if camera.is_none() => camera = Some((c, node, world)),
                 Some("perspective") => warnings.push(format!(
                     "{label}: camera {c} ignored (the first perspective camera is used)"
                 )),
@@ -186,13 +191,35 @@ fn convert(file: &GltfFile, json: &Value, path: &Path) -> Result<(Scene, Vec<Str
                 )),
             }
         }
-        if let Some(l) = node_json["extensions"]["KHR_lights_punctual"]
-            .get("light")
-            .and_then(Value::as_u64)
-        {
+        if let Some(index) = node_json["extensions"]["KHR_lights_punctual"].get("light") {
+            let l = index
+                .as_u64()
+                .filter(|&l| l < light_count as u64)
+                .ok_or_else(|| {
+                    let expected = match light_count {
+                        0 => "the file has no KHR_lights_punctual lights".to_string(),
+                        n => format!(
+                            "expected the index of one of the file's {n} KHR_lights_punctual lights, 0 to {}",
+                            n - 1
+                        ),
+                    };
+                    bad(format!(
+                        "{label}: extensions.KHR_lights_punctual.light = {index}: light {index} does not exist ({expected})"
+                    ))
+                })?;
             let light = &json["extensions"]["KHR_lights_punctual"]["lights"][l as usize];
-            lights
-                .push(convert_light(light, l, &label, world, unit_mm, &mut warnings).map_err(bad)?);
+            let converted = convert_light(light, l, &label, world, unit_mm, &mut warnings)
+                .map_err(bad)?
+                .ok_or_else(|| {
+                    bad(collapsed(
+                        file,
+                        json,
+                        &parents,
+                        node,
+                        &format!("directional light {l}"),
+                    ))
+                })?;
+            lights.push(converted);
         }
     }
     if objects.is_empty() {
@@ -210,12 +237,13 @@ fn convert(file: &GltfFile, json: &Value, path: &Path) -> Result<(Scene, Vec<Str
         settings.exposure = e;
     }
     let camera = match camera {
-        Some((c, world)) => {
+        Some((c, node, world)) => {
             let cam = &json["cameras"][c as usize]["perspective"];
             if let Some(aspect) = cam.get("aspectRatio").and_then(Value::as_f64) {
-                let width = (f64::from(IMAGE_HEIGHT) * aspect).round();
-                // Out-of-range widths are left to the settings check, which names them.
-                settings.size = (width.clamp(0.0, f64::from(u32::MAX)) as u32, IMAGE_HEIGHT);
+                settings.size = (
+                    image_width(aspect).map_err(|e| bad(format!("camera {c}: {e}")))?,
+                    IMAGE_HEIGHT,
+                );
             }
             // znear is required and zfar optional; a clipping plane only hides what the
             // scene holds, and Lucent fits both planes to the scene.
@@ -225,7 +253,15 @@ fn convert(file: &GltfFile, json: &Value, path: &Path) -> Result<(Scene, Vec<Str
                 ));
             }
             let yfov = cam["yfov"].as_f64().unwrap_or(f64::NAN) as f32;
-            node_camera(world, yfov.to_degrees(), (lo, hi))
+            node_camera(world, yfov.to_degrees(), (lo, hi)).ok_or_else(|| {
+                bad(collapsed(
+                    file,
+                    json,
+                    &parents,
+                    node,
+                    &format!("camera {c}"),
+                ))
+            })?
         }
         None => {
             warnings.push(
@@ -268,25 +304,135 @@ fn node_label(node: &Value, index: usize) -> NodeLabel {
     }
 }
 
+/// The image width in pixels of a camera's `aspectRatio` at [`IMAGE_HEIGHT`] pixels high, within
+/// the image size limit.
+fn image_width(aspect: f64) -> std::result::Result<u32, String> {
+    let max = crate::limits::MAX_IMAGE_SIDE as f64;
+    let height = f64::from(IMAGE_HEIGHT);
+    let width = (height * aspect).round();
+    if !(width >= 1.0 && width <= max) {
+        return Err(format!(
+            "aspectRatio = {aspect} (expected width / height from {:.4} to {}: the image is {IMAGE_HEIGHT} pixels high and 1 to {max} wide)",
+            0.5 / height,
+            max / height
+        ));
+    }
+    Ok(width as u32)
+}
+
+/// Each node's parent in the file's hierarchy (None for roots).
+fn parents(file: &GltfFile) -> Vec<Option<usize>> {
+    let nodes = &file.gltf.document;
+    let mut parents = vec![None; nodes.nodes().count()];
+    for n in nodes.nodes() {
+        for c in n.children() {
+            parents[c.index()] = Some(n.index());
+        }
+    }
+    parents
+}
+
+/// Refuses a node's own transform that glTF does not allow or that no renderer can use: a
+/// rotation that is not a unit quaternion (glTF 2.0, section 5.25: unit quaternions), and a
+/// translation or scale beyond [`crate::limits::MAX_COORDINATE`] or not finite.
+fn check_node_transform(node: &Value, label: &NodeLabel) -> std::result::Result<(), String> {
+    let numbers = |key: &str| -> Option<Vec<f64>> {
+        node.get(key)?
+            .as_array()
+            .map(|a| a.iter().map(|v| v.as_f64().unwrap_or(f64::NAN)).collect())
+    };
+    let show = |v: &[f64]| {
+        let parts: Vec<String> = v.iter().map(|x| format!("{x}")).collect();
+        format!("({})", parts.join(", "))
+    };
+    if let Some(q) = numbers("rotation") {
+        let length = q.iter().map(|x| x * x).sum::<f64>().sqrt();
+        // Exporters round their quaternions to a few digits; 1e-3 allows that and no more.
+        if !((length - 1.0).abs() <= 1e-3) {
+            return Err(format!(
+                "{label}: rotation {} is not a unit quaternion (length {length}; expected x, y, z, w of length 1)",
+                show(&q)
+            ));
+        }
+    }
+    let max = f64::from(crate::limits::MAX_COORDINATE);
+    for key in ["translation", "scale"] {
+        if let Some(v) = numbers(key)
+            && !v.iter().all(|x| x.is_finite() && x.abs() <= max)
+        {
+            return Err(format!(
+                "{label}: {key} {} (expected components within {max:e})",
+                show(&v)
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Why the world transform of `node` leaves its `what` (a camera, a directional light) without
+/// a direction: the node on its path to the root whose own transform flattens space (a zero
+/// scale, or a matrix without an inverse), named with that field.
+fn collapsed(
+    file: &GltfFile,
+    json: &Value,
+    parents: &[Option<usize>],
+    node: usize,
+    what: &str,
+) -> String {
+    let nodes: Vec<gltf::Node> = file.gltf.document.nodes().collect();
+    let owner = node_label(&json["nodes"][node], node);
+    let mut at = Some(node);
+    while let Some(n) = at {
+        let label = node_label(&json["nodes"][n], n);
+        let field = match nodes[n].transform() {
+            gltf::scene::Transform::Decomposed { scale, .. } if scale.contains(&0.0) => {
+                Some(format!("scale ({}, {}, {})", scale[0], scale[1], scale[2]))
+            }
+            gltf::scene::Transform::Matrix { matrix } => {
+                let m = Mat4::from_cols_array_2d(&matrix);
+                (glam::Mat3::from_mat4(m).determinant() == 0.0).then(|| "matrix (singular)".into())
+            }
+            gltf::scene::Transform::Decomposed { .. } => None,
+        };
+        if let Some(field) = field {
+            return format!(
+                "{label}: {field} leaves {what} of {owner} without a direction (expected non-zero scale components on a node with a camera or directional light and on its parents)"
+            );
+        }
+        at = parents[n];
+    }
+    format!(
+        "{owner}: its world transform (its own and its parents' combined) leaves {what} without a direction"
+    )
+}
+
 /// The camera of a node: at the node's origin, looking down its -Z with +Y up (glTF 2.0,
 /// section 3.10.1); the target lies on the view axis as far ahead as the centre of the
 /// objects' bounds (or one unit), so that the player's orbit turns about what the camera sees.
-fn node_camera(world: Mat4, fov_y_deg: f32, (lo, hi): (Vec3, Vec3)) -> Camera {
+/// None where the node's world transform flattens the view or up direction to nothing.
+fn node_camera(world: Mat4, fov_y_deg: f32, (lo, hi): (Vec3, Vec3)) -> Option<Camera> {
     let eye = world.transform_point3(Vec3::ZERO);
-    let forward = world.transform_vector3(Vec3::NEG_Z).normalize_or_zero();
-    let up = world.transform_vector3(Vec3::Y).normalize_or_zero();
+    let forward = world_direction(world, Vec3::NEG_Z)?;
+    let up = world_direction(world, Vec3::Y)?;
     let ahead = (0.5 * (lo + hi) - eye).dot(forward);
     let distance = if ahead.is_finite() && ahead > 1e-3 {
         ahead
     } else {
         1.0
     };
-    Camera {
+    Some(Camera {
         eye: eye.to_array(),
         target: (eye + forward * distance).to_array(),
         up: up.to_array(),
         fov_y_deg,
-    }
+    })
+}
+
+/// The unit vector along `v` moved by `world` (a direction, so without its translation); None
+/// where the matrix flattens it to nothing.
+fn world_direction(world: Mat4, v: Vec3) -> Option<Vec3> {
+    let d = world.transform_vector3(v).normalize_or_zero();
+    (d != Vec3::ZERO).then_some(d)
 }
 
 /// A camera that sees the whole bounding sphere of the objects, from the +Z side and a little
@@ -307,7 +453,8 @@ fn framing_camera((lo, hi): (Vec3, Vec3)) -> Camera {
 /// A KHR_lights_punctual light placed by its node's world matrix. glTF gives directional
 /// lights in lux (lm/m^2) and point lights in candela (lm/sr) with distances in metres; the
 /// scene's point light divides its intensity by the squared distance in scene units, so the
-/// candela are divided by (metres per scene unit)^2 and both kinds stay in lux.
+/// candela are divided by (metres per scene unit)^2 and both kinds stay in lux. None for a
+/// directional light whose node's world matrix flattens its direction to nothing.
 fn convert_light(
     light: &Value,
     index: u64,
@@ -315,7 +462,7 @@ fn convert_light(
     world: Mat4,
     unit_mm: f32,
     warnings: &mut Warnings,
-) -> std::result::Result<Light, String> {
+) -> std::result::Result<Option<Light>, String> {
     let what = format!("{node}: light {index}");
     if !light.is_object() {
         return Err(format!(
@@ -350,22 +497,19 @@ fn convert_light(
         enabled: true,
     };
     match light["type"].as_str() {
-        Some("directional") => Ok(Light::Directional {
-            // The light shines down the node's -Z, so it lies towards +Z.
-            direction: world
-                .transform_vector3(Vec3::Z)
-                .normalize_or_zero()
-                .to_array(),
+        // The light shines down the node's -Z, so it lies towards +Z.
+        Some("directional") => Ok(world_direction(world, Vec3::Z).map(|d| Light::Directional {
+            direction: d.to_array(),
             color,
             irradiance: intensity,
             enabled: true,
-        }),
-        Some("point") => Ok(point),
+        })),
+        Some("point") => Ok(Some(point)),
         Some("spot") => {
             warnings.push(format!(
                 "{what}: spot light approximated by a point light (its cone is ignored)"
             ));
-            Ok(point)
+            Ok(Some(point))
         }
         other => Err(format!(
             "{what}: type {} (expected \"directional\", \"point\" or \"spot\")",
@@ -389,7 +533,9 @@ mod tests {
             direction,
             irradiance,
             ..
-        } = convert_light(&sun, 0, &label, world, 1000.0, &mut w).unwrap()
+        } = convert_light(&sun, 0, &label, world, 1000.0, &mut w)
+            .unwrap()
+            .unwrap()
         else {
             panic!("a directional light")
         };
@@ -401,7 +547,9 @@ mod tests {
         // 8 cd in a file whose unit is 0.5 m: at 2 units (1 m) the irradiance is 8 lux = I / 2^2.
         let bulb = serde_json::json!({"type": "spot", "intensity": 8.0});
         let Light::Point { intensity, .. } =
-            convert_light(&bulb, 1, &label, Mat4::IDENTITY, 500.0, &mut w).unwrap()
+            convert_light(&bulb, 1, &label, Mat4::IDENTITY, 500.0, &mut w)
+                .unwrap()
+                .unwrap()
         else {
             panic!("a point light")
         };

@@ -311,6 +311,8 @@ pub struct SceneFile {
     pub materials: Vec<Resolved>,
     /// Per object, the resolved mesh path (the mesh's name where the meshes are in memory).
     pub mesh_paths: Vec<PathBuf>,
+    /// The files the meshes read besides themselves: the external buffers of glTF meshes.
+    pub mesh_inputs: Vec<PathBuf>,
     /// Per light, the environment lights it references (None for other kinds).
     pub environments: Vec<Option<EnvironmentLights>>,
     /// What the file holds that the scene leaves out (a glTF file's textures, spot cones, ...).

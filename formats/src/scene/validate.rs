@@ -18,6 +18,12 @@ pub fn validate(path: &Path, scene: Scene) -> Result<SceneFile> {
     check(path, scene, Meshes::Files)
 }
 
+/// Validates the scene of the glTF file at `path` whose objects are all primitives of that
+/// file, already parsed: `external` are the files its buffers were read from.
+pub(super) fn validate_gltf(path: &Path, scene: Scene, external: &[PathBuf]) -> Result<SceneFile> {
+    check(path, scene, Meshes::ThisGltf(external))
+}
+
 /// Validates a scene whose meshes are held in memory by the caller (a scene built in code):
 /// every check of [`validate`], except that an object's `mesh` is the mesh's name, not a file
 /// that must exist. `path` names the scene in messages and locates environment light lists.
@@ -27,9 +33,11 @@ pub fn validate_in_memory(path: &Path, scene: Scene) -> Result<SceneFile> {
 
 /// Where the objects' meshes come from.
 #[derive(Clone, Copy, PartialEq, Eq)]
-enum Meshes {
+enum Meshes<'a> {
     /// Files named by the objects, relative to the scene.
     Files,
+    /// The glTF file being loaded as the scene, with the files of its external buffers.
+    ThisGltf(&'a [PathBuf]),
     /// Meshes the caller holds; the objects' `mesh` fields are their names.
     InMemory,
 }
@@ -83,7 +91,7 @@ fn check(path: &Path, scene: Scene, meshes: Meshes) -> Result<SceneFile> {
             }
         }
         mesh_paths.push(match meshes {
-            Meshes::Files => existing(path, "mesh", &o.mesh)?,
+            Meshes::Files | Meshes::ThisGltf(_) => existing(path, "mesh", &o.mesh)?,
             Meshes::InMemory => o.mesh.clone(),
         });
         materials.push(m);
@@ -93,16 +101,38 @@ fn check(path: &Path, scene: Scene, meshes: Meshes) -> Result<SceneFile> {
         environments.push(check_light(path, i, l)?);
     }
     check_light_maps(&scene.lights, &environments).map_err(bad)?;
+    let mesh_inputs = match meshes {
+        Meshes::Files => gltf_buffer_files(&mesh_paths)?,
+        Meshes::ThisGltf(external) => external.to_vec(),
+        Meshes::InMemory => Vec::new(),
+    };
     Ok(SceneFile {
         path: path.to_path_buf(),
         scene,
         materials,
         mesh_paths,
+        mesh_inputs,
         environments,
         warnings: Vec::new(),
         meshes_in_memory: meshes == Meshes::InMemory,
         parsed_gltf: Default::default(),
     })
+}
+
+/// The external buffer files of the glTF and GLB files among `mesh_paths` (each file once),
+/// with their URIs checked as loading the meshes will check them.
+fn gltf_buffer_files(mesh_paths: &[PathBuf]) -> Result<Vec<PathBuf>> {
+    let mut seen = Vec::new();
+    let mut files = Vec::new();
+    for p in mesh_paths {
+        let ext = p.extension().map(|e| e.to_ascii_lowercase());
+        let gltf = ext.is_some_and(|e| e == "gltf" || e == "glb");
+        if gltf && !seen.contains(p) {
+            seen.push(p.clone());
+            files.extend(crate::mesh::external_files(p)?);
+        }
+    }
+    Ok(files)
 }
 
 /// The medium as the renderers use it (coefficients per scene unit) must keep sigma_tr and the
@@ -167,13 +197,15 @@ fn check_transform(what: &str, t: &Transform) -> std::result::Result<(), String>
 }
 
 impl SceneFile {
-    /// Every file this scene reads: the scene itself, meshes, light lists and background maps
-    /// (what no output of a command rendering it may replace).
+    /// Every file this scene reads: the scene itself, meshes and the external buffers of glTF
+    /// meshes, light lists and background maps (what no output of a command rendering it may
+    /// replace).
     pub fn inputs(&self) -> Vec<PathBuf> {
         let mut files = vec![self.path.clone()];
         if !self.meshes_in_memory {
             files.extend(self.mesh_paths.iter().cloned());
         }
+        files.extend(self.mesh_inputs.iter().cloned());
         for l in &self.scene.lights {
             if let Light::Environment {
                 lights, background, ..

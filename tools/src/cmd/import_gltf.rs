@@ -28,14 +28,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             args.input.display()
         );
     }
-    atomic::check_output(
-        &args.output,
-        &[Kind::Scene],
-        std::slice::from_ref(&args.input),
-    )?;
-    // Loading the whole scene checks every primitive's geometry, not only the JSON.
+    // Loading the whole scene checks every primitive's geometry, not only the JSON, and lists
+    // every file it reads (the file and its external buffers), none of which the output may be.
     let loaded =
         Scene::load(&args.input).with_context(|| format!("importing {}", args.input.display()))?;
+    atomic::check_output(&args.output, &[Kind::Scene], &loaded.file.inputs())?;
     let folder = args
         .output
         .parent()
