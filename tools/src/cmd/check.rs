@@ -23,8 +23,19 @@ pub struct Args {
 pub fn run(args: Args) -> anyhow::Result<()> {
     let mut failed = 0;
     for path in &args.scenes {
-        if !path.is_file() {
-            anyhow::bail!("{}: no such scene file", path.display());
+        match std::fs::metadata(path) {
+            Ok(m) if m.is_file() => {}
+            Ok(m) if m.is_dir() => anyhow::bail!(
+                "{}: is a folder, not a scene file (check takes scene files: for example `lucent check {}/*.ron`)",
+                path.display(),
+                path.display()
+            ),
+            Ok(m) => anyhow::bail!(
+                "{}: is {}, not a scene file",
+                path.display(),
+                lucent_formats::files::special_kind(&m)
+            ),
+            Err(_) => anyhow::bail!("{}: no such scene file", path.display()),
         }
         match summarise(path) {
             Ok(summary) => {

@@ -13,6 +13,9 @@ pub const CHECK_PHOTONS: u64 = 2048;
 /// How far a model may be off the simulation in any channel before `lucent check` warns.
 pub const WARN_RELATIVE_ERROR: f64 = 0.25;
 
+/// The channels' names, in order.
+const CHANNELS: [&str; 3] = ["R", "G", "B"];
+
 /// The model as a sentence names it.
 pub fn model_label(model: BssrdfModel) -> String {
     match model {
@@ -24,21 +27,45 @@ pub fn model_label(model: BssrdfModel) -> String {
 /// A warning when `model` returns more than 25 % more or less light than the photon
 /// simulation of `medium` in any channel, naming the closest model (none for a medium the
 /// tabulated model does not cover: loading the scene refuses that).
+///
+/// A channel without scattering (sigma_s = 0) returns no light in the simulation, so a model
+/// that returns some is not a ratio off but wrong in kind: the warning says so in those terms.
 pub fn energy_warning(medium: &Medium, model: BssrdfModel) -> Option<String> {
     let audit = Audit::new(medium, CHECK_PHOTONS, 1);
     if audit.worst_error(model)? <= WARN_RELATIVE_ERROR {
         return None;
     }
+    let returned = audit.model(model)?;
+    let clear: Vec<&str> = CHANNELS
+        .iter()
+        .zip(medium.sigma_s)
+        .zip(returned)
+        .filter(|((_, s), r)| *s <= 0.0 && *r > 0.0)
+        .map(|((c, _), _)| *c)
+        .collect();
+    if !clear.is_empty() {
+        return Some(format!(
+            "sigma_s = 0 in {}: the medium does not scatter there, so no light comes back from \
+             under its surface (the photon simulation returns none), yet the {} returns {:.3} / \
+             {:.3} / {:.3} of the entered light (R / G / B); a diffusion model needs a scattering \
+             medium (give the material sigma_s > 0, or make it Opaque)",
+            clear.join(", "),
+            model_label(model),
+            returned[0],
+            returned[1],
+            returned[2]
+        ));
+    }
     let ratio = audit.ratio(model)?;
     let closest = audit.closest();
     Some(format!(
-        "the {} returns {:.2} / {:.2} / {:.2} times the light the photon simulation of this \
+        "the {} returns {} / {} / {} times the light the photon simulation of this \
          medium returns (R / G / B, total diffuse reflectance at normal incidence), more than {:.0} % \
          off; the closest model is {} (worst channel {:+.0} %); see `lucent bssrdf --energy`",
         model_label(model),
-        ratio[0],
-        ratio[1],
-        ratio[2],
+        show_ratio(ratio[0], 2),
+        show_ratio(ratio[1], 2),
+        show_ratio(ratio[2], 2),
         100.0 * WARN_RELATIVE_ERROR,
         closest.name(),
         100.0 * signed_worst(&audit, closest).unwrap_or(0.0)
@@ -60,6 +87,16 @@ fn value_or_dash(v: Option<f64>, digits: usize) -> String {
     v.map_or("-".into(), |v| format!("{v:.digits$}"))
 }
 
+/// A model / simulation ratio with `digits` decimals; the ratio of a channel where the
+/// simulation returns no light (no scattering) is infinite and said in words.
+fn show_ratio(r: f64, digits: usize) -> String {
+    if r.is_finite() {
+        format!("{r:.digits$}")
+    } else {
+        "some light / none".into()
+    }
+}
+
 /// The audit of one medium, one row per channel.
 pub fn one(name: &str, medium: &Medium, photons: u64, seed: u64) -> anyhow::Result<()> {
     let start = Instant::now();
@@ -77,10 +114,10 @@ pub fn one(name: &str, medium: &Medium, photons: u64, seed: u64) -> anyhow::Resu
     );
     println!("|---|---|---|---|---|---|---|---|");
     let ratios = BssrdfModel::ALL.map(|m| audit.ratio(m));
-    for (c, label) in ["R", "G", "B"].iter().enumerate() {
+    for (c, label) in CHANNELS.iter().enumerate() {
         let (mc, err) = audit.monte_carlo[c];
         let fraction = |m: BssrdfModel| value_or_dash(audit.model(m).map(|v| v[c]), 4);
-        let ratio = |k: usize| value_or_dash(ratios[k].map(|v| v[c]), 3);
+        let ratio = |k: usize| ratios[k].map_or("-".into(), |v| show_ratio(v[c], 3));
         println!(
             "| {label} | {} | {} | {} | {mc:.4} +- {err:.4} | {} | {} | {} |",
             fraction(BssrdfModel::Directional),
