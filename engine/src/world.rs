@@ -173,6 +173,20 @@ impl Scene {
             };
             let name = Name(file.object_name(i));
             let entity = world.spawn((name.clone(), MeshHandle(handle), transform));
+            let degenerate = assets.topology[handle].degenerate_triangles;
+            if degenerate > 0 {
+                let triangles = assets.meshes[handle].indices.len();
+                let all = if degenerate == triangles {
+                    " (all of them: the object is invisible)"
+                } else {
+                    ""
+                };
+                warnings.push(format!(
+                    "object \"{}\": {degenerate} of the {triangles} triangles of mesh {} have zero area{all}: their vertices coincide or lie on a line (a repeated vertex, or a node scaled by 0), so they cover no pixel",
+                    name.0,
+                    path.display(),
+                ));
+            }
             match file.materials[i] {
                 Resolved::Translucent { medium, roughness } => {
                     let topo = assets.topology[handle];

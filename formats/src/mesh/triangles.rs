@@ -16,13 +16,16 @@ pub struct Mesh {
     pub indices: Vec<[u32; 3]>,
 }
 
-/// Edge statistics of a mesh's index buffer.
+/// Edge statistics of a mesh's index buffer, and its triangles that cover no area.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Topology {
     /// Edges used by exactly one triangle (holes).
     pub boundary_edges: usize,
     /// Edges used by more than two triangles.
     pub non_manifold_edges: usize,
+    /// Triangles of zero area: a repeated index, or positions that coincide or lie on one line
+    /// (a node scaled by 0 flattens every triangle of its mesh). They cover no pixel.
+    pub degenerate_triangles: usize,
 }
 
 impl Topology {
@@ -175,8 +178,21 @@ impl Mesh {
         Topology {
             boundary_edges: edges.values().filter(|&&c| c == 1).count(),
             non_manifold_edges: edges.values().filter(|&&c| c > 2).count(),
+            degenerate_triangles: self
+                .indices
+                .iter()
+                .filter(|t| is_degenerate(t.map(|i| self.positions[i as usize])))
+                .count(),
         }
     }
+}
+
+/// Whether a triangle has no area: its edge vectors' cross product vanishes against their
+/// lengths (the sine of the angle between them is below 1e-7, near the f32 rounding of a
+/// position), which covers coincident positions and three points on a line alike.
+fn is_degenerate([a, b, c]: [[f32; 3]; 3]) -> bool {
+    let (e1, e2) = (sub(b, a), sub(c, a));
+    len(cross(e1, e2)) <= 1e-7 * len(e1) * len(e2)
 }
 
 pub(super) fn check_elements(path: &Path, n: usize, what: &str) -> Result<()> {
@@ -285,6 +301,26 @@ mod tests {
         i.push([0, 1, 2]);
         let m = Mesh::new(Path::new("t"), p, i).unwrap();
         assert_eq!(m.topology().non_manifold_edges, 3);
+    }
+
+    #[test]
+    fn zero_area_triangles_are_counted() {
+        let (p, i) = tetra();
+        assert_eq!(
+            Mesh::new(Path::new("t"), p.clone(), i.clone())
+                .unwrap()
+                .topology()
+                .degenerate_triangles,
+            0
+        );
+        // A repeated index, three points on a line, and the whole mesh scaled by zero.
+        let mut line = p.clone();
+        line.push([2.0, 0.0, 0.0]);
+        let m = Mesh::new(Path::new("t"), line, vec![[0, 0, 1], [0, 1, 4], [0, 2, 1]]).unwrap();
+        assert_eq!(m.topology().degenerate_triangles, 2);
+        let flat = vec![[0.0; 3]; 4];
+        let m = Mesh::new(Path::new("t"), flat, i).unwrap();
+        assert_eq!(m.topology().degenerate_triangles, 4);
     }
 
     #[test]
