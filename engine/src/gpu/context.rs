@@ -11,6 +11,14 @@ use std::fmt;
 pub enum GpuError {
     /// No adapter matched.
     NoAdapter(String),
+    /// `WGPU_ADAPTER_NAME` names none of the adapters there are: a driver is present, so the
+    /// fix is the name, not an installation.
+    NoAdapterNamed {
+        /// The variable's value.
+        name: String,
+        /// The adapters found, as [`GpuContext::adapter_name`] names them.
+        available: Vec<String>,
+    },
     /// The adapter refused the device (limits or features).
     Device(String),
     /// Something else the GPU path cannot do with this input (e.g. a size over the limits).
@@ -24,6 +32,12 @@ impl fmt::Display for GpuError {
                 f,
                 "no GPU adapter found ({why}). Install a Vulkan driver; on a machine without a GPU, \
                  install Mesa's software driver: `apt-get install mesa-vulkan-drivers` (Debian/Ubuntu)"
+            ),
+            GpuError::NoAdapterNamed { name, available } => write!(
+                f,
+                "WGPU_ADAPTER_NAME={name} names none of the GPU adapters: {} (unset it, or set it \
+                 to a part of one of these names)",
+                available.join("; ")
             ),
             GpuError::Device(why) => write!(f, "the GPU adapter refused to create a device: {why}"),
             GpuError::Unsupported(why) => write!(f, "{why}"),
@@ -57,6 +71,12 @@ fn check_capabilities(adapter: &wgpu::Adapter) -> Result<(), GpuError> {
         }
     }
     Ok(())
+}
+
+/// An adapter's name and backend, as reports and messages show it.
+fn describe(adapter: &wgpu::Adapter) -> String {
+    let info = adapter.get_info();
+    format!("{} / {:?}", info.name, info.backend)
 }
 
 /// Everything needed to create and submit GPU work.
@@ -102,12 +122,17 @@ impl GpuContext {
                 let wanted = name.to_lowercase();
                 let adapters =
                     pollster::block_on(instance.enumerate_adapters(wgpu::Backends::all()));
+                if adapters.is_empty() {
+                    // No driver on this instance's backends: the caller may try others.
+                    return Err(GpuError::NoAdapter(format!(
+                        "none at all, so none is named like WGPU_ADAPTER_NAME={name}"
+                    )));
+                }
+                let available: Vec<String> = adapters.iter().map(describe).collect();
                 adapters
                     .into_iter()
                     .find(|a| a.get_info().name.to_lowercase().contains(&wanted))
-                    .ok_or_else(|| {
-                        GpuError::NoAdapter(format!("none is named like WGPU_ADAPTER_NAME={name}"))
-                    })?
+                    .ok_or(GpuError::NoAdapterNamed { name, available })?
             }
             Err(_) => pollster::block_on(
                 instance.request_adapter(&wgpu::RequestAdapterOptions {
@@ -141,8 +166,7 @@ impl GpuContext {
 
     /// The adapter's name and backend, for reports (`llvmpipe (LLVM 15.0.6, 256 bits) / Vulkan`).
     pub fn adapter_name(&self) -> String {
-        let info = self.adapter.get_info();
-        format!("{} / {:?}", info.name, info.backend)
+        describe(&self.adapter)
     }
 
     /// Whether GPU timestamp queries are available for per-pass timings.
