@@ -176,15 +176,20 @@ impl Scene {
             let degenerate = assets.topology[handle].degenerate_triangles;
             if degenerate > 0 {
                 let triangles = assets.meshes[handle].indices.len();
-                let all = if degenerate == triangles {
-                    " (all of them: the object is invisible)"
+                let which = if degenerate == triangles {
+                    format!(
+                        "all {triangles} triangles of mesh {} have zero area, so the object covers no pixel",
+                        path.display()
+                    )
                 } else {
-                    ""
+                    format!(
+                        "{degenerate} of the {triangles} triangles of mesh {} have zero area and cover no pixel",
+                        path.display()
+                    )
                 };
                 warnings.push(format!(
-                    "object \"{}\": {degenerate} of the {triangles} triangles of mesh {} have zero area{all}: their vertices coincide or lie on a line (a repeated vertex, or a node scaled by 0), so they cover no pixel",
-                    name.0,
-                    path.display(),
+                    "object \"{}\": {which}: their vertices coincide or lie on a line (a repeated vertex, a face of fewer than three vertices, or a node scaled by 0)",
+                    name.0
                 ));
             }
             match file.materials[i] {

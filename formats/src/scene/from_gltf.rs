@@ -198,6 +198,8 @@ fn convert(file: &GltfFile, json: &Value, path: &Path) -> Result<(Scene, Vec<Str
                 .ok_or_else(|| {
                     let expected = match light_count {
                         0 => "the file has no KHR_lights_punctual lights".to_string(),
+                        1 => "expected 0, the index of the file's only KHR_lights_punctual light"
+                            .to_string(),
                         n => format!(
                             "expected the index of one of the file's {n} KHR_lights_punctual lights, 0 to {}",
                             n - 1
@@ -312,12 +314,23 @@ fn image_width(aspect: f64) -> std::result::Result<u32, String> {
     let width = (height * aspect).round();
     if !(width >= 1.0 && width <= max) {
         return Err(format!(
-            "aspectRatio = {aspect} (expected width / height from {:.4} to {}: the image is {IMAGE_HEIGHT} pixels high and 1 to {max} wide)",
+            "aspectRatio = {} (expected width / height from {:.3} to {}: the image is {IMAGE_HEIGHT} pixels high and 1 to {max} wide)",
+            number(aspect),
             0.5 / height,
             max / height
         ));
     }
     Ok(width as u32)
+}
+
+/// A number of the file as a message shows it: exponent notation where plain digits would run
+/// long (1e30, 1e-30).
+fn number(x: f64) -> String {
+    if x != 0.0 && !(1e-4..1e6).contains(&x.abs()) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
 }
 
 /// Each node's parent in the file's hierarchy (None for roots).
@@ -342,7 +355,7 @@ fn check_node_transform(node: &Value, label: &NodeLabel) -> std::result::Result<
             .map(|a| a.iter().map(|v| v.as_f64().unwrap_or(f64::NAN)).collect())
     };
     let show = |v: &[f64]| {
-        let parts: Vec<String> = v.iter().map(|x| format!("{x}")).collect();
+        let parts: Vec<String> = v.iter().map(|&x| number(x)).collect();
         format!("({})", parts.join(", "))
     };
     if let Some(q) = numbers("rotation") {
@@ -350,8 +363,9 @@ fn check_node_transform(node: &Value, label: &NodeLabel) -> std::result::Result<
         // Exporters round their quaternions to a few digits; 1e-3 allows that and no more.
         if !((length - 1.0).abs() <= 1e-3) {
             return Err(format!(
-                "{label}: rotation {} is not a unit quaternion (length {length}; expected x, y, z, w of length 1)",
-                show(&q)
+                "{label}: rotation {} is not a unit quaternion (length {}; expected x, y, z, w of length 1)",
+                show(&q),
+                number(length)
             ));
         }
     }
@@ -386,7 +400,8 @@ fn collapsed(
         let label = node_label(&json["nodes"][n], n);
         let field = match nodes[n].transform() {
             gltf::scene::Transform::Decomposed { scale, .. } if scale.contains(&0.0) => {
-                Some(format!("scale ({}, {}, {})", scale[0], scale[1], scale[2]))
+                let s = scale.map(|c| number(c.into()));
+                Some(format!("scale ({}, {}, {})", s[0], s[1], s[2]))
             }
             gltf::scene::Transform::Matrix { matrix } => {
                 let m = Mat4::from_cols_array_2d(&matrix);
