@@ -110,14 +110,14 @@ pub struct Args {
 /// Parses the photons per channel of `--monte-carlo` and `--energy`: at least one per
 /// independent batch of the simulation, at most [`limits::MAX_PHOTONS`].
 fn parse_photons(text: &str) -> Result<u64, String> {
-    super::checked(text, text.parse().ok(), |&n| {
+    super::checked(text, super::whole(text), |&n| {
         limits::check_photons(n, montecarlo::BATCHES, limits::MAX_PHOTONS)
     })
 }
 
 /// Parses the photons per slice of `--tabulate`, at most [`limits::MAX_TABLE_PHOTONS`].
 fn parse_table_photons(text: &str) -> Result<u64, String> {
-    super::checked(text, text.parse().ok(), |&n| {
+    super::checked(text, super::whole(text), |&n| {
         limits::check_photons(n, montecarlo::BATCHES, limits::MAX_TABLE_PHOTONS)
     })
 }

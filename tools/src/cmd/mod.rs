@@ -95,28 +95,49 @@ fn checked<T>(
     Ok(v)
 }
 
+/// The unsigned integer types of count and size flags, with their largest value.
+trait Count: std::str::FromStr {
+    const MAX: Self;
+}
+
+impl Count for u32 {
+    const MAX: u32 = u32::MAX;
+}
+
+impl Count for u64 {
+    const MAX: u64 = u64::MAX;
+}
+
+/// A whole number of a count or size flag; one too large for `T` reads as `T::MAX`, so that
+/// the flag's range check names the range instead of calling it no number.
+fn whole<T: Count>(text: &str) -> Option<T> {
+    let digits = text.strip_prefix('+').unwrap_or(text);
+    if digits.is_empty() || !digits.bytes().all(|b| b.is_ascii_digit()) {
+        return None;
+    }
+    Some(digits.parse().unwrap_or(T::MAX))
+}
+
 /// Parses N, the samples per texel per light per frame.
 fn parse_samples(text: &str) -> Result<u32, String> {
-    checked(text, text.parse().ok(), |&n| limits::check_samples(n))
+    checked(text, whole(text), |&n| limits::check_samples(n))
 }
 
 /// Parses K, the radiance-map directions of every translucent object.
 fn parse_directions(text: &str) -> Result<u32, String> {
-    checked(text, text.parse().ok(), |&k| {
-        limits::check_directions(k as usize)
-    })
+    checked(text, whole(text), |&k| limits::check_directions(k as usize))
 }
 
 /// Parses W_s, the radiance-map size in texels.
 fn parse_radiance_size(text: &str) -> Result<u32, String> {
-    checked(text, text.parse().ok(), |&w| {
+    checked(text, whole(text), |&w| {
         limits::check_map_size(w, limits::MAX_RADIANCE_SIZE)
     })
 }
 
 /// Parses W_l, the light-map size in texels.
 pub fn parse_light_size(text: &str) -> Result<u32, String> {
-    checked(text, text.parse().ok(), |&w| {
+    checked(text, whole(text), |&w| {
         limits::check_map_size(w, limits::MAX_LIGHT_SIZE)
     })
 }
@@ -235,5 +256,13 @@ mod tests {
         assert_eq!(parse_light_size("8192"), Ok(limits::MAX_LIGHT_SIZE));
         assert!(parse_light_size("8193").is_err());
         assert!(parse_samples("many").unwrap_err().contains("not a number"));
+        // Beyond u32 is still a number, out of the range.
+        for huge in ["4294967296", "99999999999999999999999"] {
+            assert!(
+                parse_samples(huge).unwrap_err().contains("1 to 4096"),
+                "{huge}"
+            );
+        }
+        assert!(parse_samples("-1").unwrap_err().contains("not a number"));
     }
 }

@@ -81,7 +81,7 @@ pub struct Args {
 
 /// Parses `--model-reference-spp`: 0 (no model references) or the range of `reference --spp`.
 fn parse_model_reference_spp(text: &str) -> Result<u32, String> {
-    super::checked(text, text.parse().ok(), |&spp| match spp {
+    super::checked(text, super::whole(text), |&spp| match spp {
         0 => Ok(()),
         _ => limits::check_spp(spp).map_err(|e| limits::OutOfRange {
             expected: format!("0 (no model references) or {}", e.expected),
@@ -91,7 +91,9 @@ fn parse_model_reference_spp(text: &str) -> Result<u32, String> {
 
 /// Parses `--scale`, the strips' magnification.
 fn parse_scale(text: &str) -> Result<u32, String> {
-    super::checked(text, text.parse().ok(), |&k| limits::check_magnification(k))
+    super::checked(text, super::whole(text), |&k| {
+        limits::check_magnification(k)
+    })
 }
 
 /// One real-time configuration compared with the reference.
