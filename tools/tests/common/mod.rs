@@ -14,8 +14,18 @@ pub struct Outcome {
 /// Runs `lucent` with `args`, killing it (and failing the test) after `deadline`; fails the test
 /// if it panicked.
 pub fn run_lucent(args: &[&dyn AsRef<std::ffi::OsStr>], deadline: Duration) -> Outcome {
+    run_lucent_with(args, &[], deadline)
+}
+
+/// [`run_lucent`] with the environment variables `vars` set.
+pub fn run_lucent_with(
+    args: &[&dyn AsRef<std::ffi::OsStr>],
+    vars: &[(&str, &str)],
+    deadline: Duration,
+) -> Outcome {
     let mut child = Command::new(env!("CARGO_BIN_EXE_lucent"))
         .args(args.iter().map(|a| a.as_ref()))
+        .envs(vars.iter().copied())
         .env("XDG_RUNTIME_DIR", std::env::temp_dir())
         .stdin(Stdio::null())
         .stdout(Stdio::piped())
