@@ -229,6 +229,16 @@ fn gltf_seeds() -> (Vec<u8>, Vec<u8>) {
     (json.as_bytes().to_vec(), glb)
 }
 
+/// The generated scene with its buffer in a file beside it, `./translucent_scene.glb`
+/// (the Blender scene's bytes: its accessors then read other data, which the loader must check
+/// as any other), a URI one mutation away from leaving the folder.
+fn external_buffer_seed() -> Vec<u8> {
+    let text = generated::gltf_text();
+    let start = text.find("data:application").unwrap();
+    let end = start + text[start..].find('"').unwrap();
+    format!("{}./translucent_scene.glb{}", &text[..start], &text[end..]).into_bytes()
+}
+
 fn finite3(v: &[f32; 3]) -> bool {
     v.iter().all(|c| c.is_finite())
 }
@@ -254,11 +264,21 @@ fn run_scene(bytes: &[u8]) -> Verdict {
 
 /// A glTF or GLB file as a whole scene, then the mesh of every object. The scene's path is
 /// content's Blender file, so that validation finds the file its objects name; their meshes come
-/// from the parse of the mutated bytes, never from the disk.
+/// from the parse of the mutated bytes, never from the disk. Buffer URIs that mutations lead
+/// out of the scene's folder must be refused: every file an accepted scene read lies inside it.
 fn run_gltf_scene(bytes: &[u8]) -> Verdict {
     let Ok(file) = scene::from_gltf::parse(bytes, &content(BLENDER_SCENE)) else {
         return Ok(false);
     };
+    let folder = content("gltf").canonicalize().unwrap();
+    for input in file.inputs() {
+        if !input.canonicalize().is_ok_and(|p| p.starts_with(&folder)) {
+            return Err(format!(
+                "a file outside the scene's folder was read: {}",
+                input.display()
+            ));
+        }
+    }
     check_accepted(&file)?;
     let mut loader = file.mesh_loader();
     for (o, path) in file.scene.objects.iter().zip(&file.mesh_paths) {
@@ -397,6 +417,7 @@ fn targets() -> Vec<Target> {
                     std::fs::read(content(BLENDER_SCENE)).unwrap(),
                 ),
                 ("generated.gltf".into(), generated::gltf_text().into_bytes()),
+                ("external.gltf".into(), external_buffer_seed()),
                 ("generated.glb".into(), generated::glb_bytes()),
             ],
             run: run_gltf_scene,
