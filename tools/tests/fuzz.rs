@@ -2,10 +2,11 @@
 //! text (decoding, parsing and validation), light lists, OBJ, glTF, GLB, glTF scenes and EXR. The
 //! seeds are the files of `content/` (scenes, light lists, meshes, maps, the GLB scene Blender
 //! exported) plus a glTF and a GLB triangle built here, and the glTF scene `tests/gltf.rs`
-//! builds. Each iteration applies one to four mutations (bit
+//! builds (also with its buffer in a file beside it). Each iteration applies one to four mutations (bit
 //! flips, byte changes, inserted tokens such as `1e39`, `NaN` or `/dev/zero`, whole numbers
 //! replaced by edge values, deletions, duplications, truncation) to a seed and runs the loader: it must return `Ok` or `Err`, never
-//! panic, and what it accepts must hold only finite values.
+//! panic, what it accepts must hold only finite values, and an accepted glTF scene must have
+//! read no file outside its folder.
 //!
 //! Environment variables: `LUCENT_FUZZ_ITERS` (iterations per target; the default keeps the
 //! whole run to about ten seconds in the debug test profile), `LUCENT_FUZZ_SECONDS` (run each
