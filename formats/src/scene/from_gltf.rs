@@ -312,7 +312,7 @@ fn image_width(aspect: f64) -> std::result::Result<u32, String> {
     let max = crate::limits::MAX_IMAGE_SIDE as f64;
     let height = f64::from(IMAGE_HEIGHT);
     let width = (height * aspect).round();
-    if !(width >= 1.0 && width <= max) {
+    if !(1.0..=max).contains(&width) {
         return Err(format!(
             "aspectRatio = {} (expected width / height from {:.3} to {}: the image is {IMAGE_HEIGHT} pixels high and 1 to {max} wide)",
             number(aspect),
@@ -361,7 +361,7 @@ fn check_node_transform(node: &Value, label: &NodeLabel) -> std::result::Result<
     if let Some(q) = numbers("rotation") {
         let length = q.iter().map(|x| x * x).sum::<f64>().sqrt();
         // Exporters round their quaternions to a few digits; 1e-3 allows that and no more.
-        if !((length - 1.0).abs() <= 1e-3) {
+        if !(1.0 - 1e-3..=1.0 + 1e-3).contains(&length) {
             return Err(format!(
                 "{label}: rotation {} is not a unit quaternion (length {}; expected x, y, z, w of length 1)",
                 show(&q),
