@@ -515,6 +515,33 @@ mod tests {
     const GLTF_TRIANGLE: &str = r#"{"asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}], "nodes": [{"mesh": 0, "translation": [0, 0, 5], "scale": [2, 2, 2]}], "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]}], "buffers": [{"byteLength": 44, "uri": "data:application/octet-stream;base64,AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAAAAABAAIAAAA="}], "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 36}, {"buffer": 0, "byteOffset": 36, "byteLength": 6}], "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0, 0, 0], "max": [1, 1, 0]}, {"bufferView": 1, "componentType": 5123, "count": 3, "type": "SCALAR"}]}"#;
 
     #[test]
+    fn buffer_uris_stay_inside_the_folder() {
+        let folder = std::env::temp_dir();
+        let file = |uri: &str| buffer_file(Some(&folder), 0, uri, Path::new("s.gltf"));
+        assert_eq!(file("a/../b%20c.bin").unwrap(), folder.join("a/../b c.bin"));
+        for (uri, how) in [
+            ("../x.bin", "through `..`"),
+            ("a/../../x.bin", "through `..`"),
+            ("/etc/passwd", "absolute path"),
+            ("%2Fetc%2Fpasswd", "absolute path"),
+        ] {
+            let e = file(uri).unwrap_err().to_string();
+            assert!(
+                e.contains(how) && e.contains(ALLOW_OUTSIDE_VAR),
+                "{uri}: {e}"
+            );
+        }
+        assert!(
+            file("http://x/b.bin")
+                .unwrap_err()
+                .to_string()
+                .contains("not supported")
+        );
+        let e = buffer_file(None, 0, "b.bin", Path::new("s.gltf")).unwrap_err();
+        assert!(e.to_string().contains("only embedded buffers"), "{e}");
+    }
+
+    #[test]
     fn gltf_triangle_loads_with_node_transform() {
         let m = parse_gltf(GLTF_TRIANGLE.as_bytes(), None, Path::new("tri.gltf")).unwrap();
         assert_eq!(m.indices, vec![[0, 1, 2]]);
