@@ -374,7 +374,7 @@ fn outputs_of_bench_quality_and_bssrdf_are_checked_before_the_work() {
         args.extend_from_slice(extra);
         fails(&args)
     };
-    let e = quality(&[&"--out", &f.path("missing/q.md")]);
+    let e = quality(&[&"--out", &f.path("missing/q.txt")]);
     assert_has(&e, &["--out", "missing", "does not exist"]);
     let mesh = root.join("content/meshes/bunny_3k.obj");
     let e = quality(&[&"--out", &mesh]);
@@ -383,9 +383,9 @@ fn outputs_of_bench_quality_and_bssrdf_are_checked_before_the_work() {
         &["--out", "bunny_3k.obj", "is an input of this command"],
     );
     std::fs::create_dir_all(f.path("img/quality_sphere_potato.png")).unwrap();
-    let e = quality(&[&"--out", &f.path("q.md"), &"--images", &f.path("img")]);
+    let e = quality(&[&"--out", &f.path("q.txt"), &"--images", &f.path("img")]);
     assert_has(&e, &["quality_sphere_potato.png", "a folder"]);
-    assert!(!f.path("q.md").exists());
+    assert!(!f.path("q.txt").exists());
     // The comparison's second figure is a folder: neither figure is written.
     std::fs::create_dir(f.path("mc_error.png")).unwrap();
     let e = fails(&[
