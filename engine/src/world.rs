@@ -173,6 +173,25 @@ impl Scene {
             };
             let name = Name(file.object_name(i));
             let entity = world.spawn((name.clone(), MeshHandle(handle), transform));
+            let degenerate = assets.topology[handle].degenerate_triangles;
+            if degenerate > 0 {
+                let triangles = assets.meshes[handle].indices.len();
+                let which = if degenerate == triangles {
+                    format!(
+                        "all {triangles} triangles of mesh {} have zero area, so the object covers no pixel",
+                        path.display()
+                    )
+                } else {
+                    format!(
+                        "{degenerate} of the {triangles} triangles of mesh {} have zero area and cover no pixel",
+                        path.display()
+                    )
+                };
+                warnings.push(format!(
+                    "object \"{}\": {which}: their vertices coincide or lie on a line (a repeated vertex, a face of fewer than three vertices, or a node scaled by 0)",
+                    name.0
+                ));
+            }
             match file.materials[i] {
                 Resolved::Translucent { medium, roughness } => {
                     let topo = assets.topology[handle];

@@ -2,10 +2,11 @@
 //! text (decoding, parsing and validation), light lists, OBJ, glTF, GLB, glTF scenes and EXR. The
 //! seeds are the files of `content/` (scenes, light lists, meshes, maps, the GLB scene Blender
 //! exported) plus a glTF and a GLB triangle built here, and the glTF scene `tests/gltf.rs`
-//! builds. Each iteration applies one to four mutations (bit
+//! builds (also with its buffer in a file beside it). Each iteration applies one to four mutations (bit
 //! flips, byte changes, inserted tokens such as `1e39`, `NaN` or `/dev/zero`, whole numbers
 //! replaced by edge values, deletions, duplications, truncation) to a seed and runs the loader: it must return `Ok` or `Err`, never
-//! panic, and what it accepts must hold only finite values.
+//! panic, what it accepts must hold only finite values, and an accepted glTF scene must have
+//! read no file outside its folder.
 //!
 //! Environment variables: `LUCENT_FUZZ_ITERS` (iterations per target; the default keeps the
 //! whole run to about ten seconds in the debug test profile), `LUCENT_FUZZ_SECONDS` (run each
@@ -229,6 +230,16 @@ fn gltf_seeds() -> (Vec<u8>, Vec<u8>) {
     (json.as_bytes().to_vec(), glb)
 }
 
+/// The generated scene with its buffer in a file beside it, `./translucent_scene.glb`
+/// (the Blender scene's bytes: its accessors then read other data, which the loader must check
+/// as any other), a URI one mutation away from leaving the folder.
+fn external_buffer_seed() -> Vec<u8> {
+    let text = generated::gltf_text();
+    let start = text.find("data:application").unwrap();
+    let end = start + text[start..].find('"').unwrap();
+    format!("{}./translucent_scene.glb{}", &text[..start], &text[end..]).into_bytes()
+}
+
 fn finite3(v: &[f32; 3]) -> bool {
     v.iter().all(|c| c.is_finite())
 }
@@ -254,11 +265,21 @@ fn run_scene(bytes: &[u8]) -> Verdict {
 
 /// A glTF or GLB file as a whole scene, then the mesh of every object. The scene's path is
 /// content's Blender file, so that validation finds the file its objects name; their meshes come
-/// from the parse of the mutated bytes, never from the disk.
+/// from the parse of the mutated bytes, never from the disk. Buffer URIs that mutations lead
+/// out of the scene's folder must be refused: every file an accepted scene read lies inside it.
 fn run_gltf_scene(bytes: &[u8]) -> Verdict {
     let Ok(file) = scene::from_gltf::parse(bytes, &content(BLENDER_SCENE)) else {
         return Ok(false);
     };
+    let folder = content("gltf").canonicalize().unwrap();
+    for input in file.inputs() {
+        if !input.canonicalize().is_ok_and(|p| p.starts_with(&folder)) {
+            return Err(format!(
+                "a file outside the scene's folder was read: {}",
+                input.display()
+            ));
+        }
+    }
     check_accepted(&file)?;
     let mut loader = file.mesh_loader();
     for (o, path) in file.scene.objects.iter().zip(&file.mesh_paths) {
@@ -397,6 +418,7 @@ fn targets() -> Vec<Target> {
                     std::fs::read(content(BLENDER_SCENE)).unwrap(),
                 ),
                 ("generated.gltf".into(), generated::gltf_text().into_bytes()),
+                ("external.gltf".into(), external_buffer_seed()),
                 ("generated.glb".into(), generated::glb_bytes()),
             ],
             run: run_gltf_scene,
