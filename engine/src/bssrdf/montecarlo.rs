@@ -63,6 +63,12 @@ pub struct McResult {
 /// the statistical error.
 pub const BATCHES: u64 = 64;
 
+/// The most scattering events of one photon. In a medium that absorbs, Russian roulette ends a
+/// photon long before (its weight falls as `albedo^n`); without absorption a walk's return to
+/// the surface has a heavy-tailed length, and this bound keeps the simulation's time finite
+/// for any medium, at the cost of the weight of the rare photons still inside after it.
+pub const MAX_PHOTON_EVENTS: u32 = 1 << 20;
+
 /// Exact unpolarised Fresnel reflectance in f64 for light inside the medium hitting the
 /// boundary (relative index of the far side to this side `n = 1 / eta`).
 fn fresnel_inside(cos_i: f64, eta: f64) -> f64 {
@@ -102,7 +108,8 @@ fn scatter(d: [f64; 3], g: f64, rng: &mut Xoshiro256StarStar) -> [f64; 3] {
 /// The random walk of every photon of `setup` (its bins and sector are not used here), in
 /// [`BATCHES`] parallel batches, each with its own random stream and scoring state from `init`:
 /// `score(state, x, y, w)` is called wherever the weight `w` leaves the medium at `(x, y, 0)`.
-/// A photon farther than `r_kill` from the point of incidence is ended. Returns each batch's
+/// A photon farther than `r_kill` from the point of incidence, or after [`MAX_PHOTON_EVENTS`]
+/// events, is ended. Returns each batch's
 /// state and scattering-event count, and the photons per batch. Deterministic for a given seed.
 pub fn walk<S: Send>(
     setup: &McSetup,
@@ -125,7 +132,7 @@ pub fn walk<S: Send>(
             let mut p = [0.0f64; 3];
             let mut d = dir0;
             let mut w = 1.0f64;
-            loop {
+            for _ in 0..MAX_PHOTON_EVENTS {
                 events += 1;
                 let s = -(1.0 - rng.next_f64()).ln() / sigma_t;
                 if p[2] + s * d[2] >= 0.0 {

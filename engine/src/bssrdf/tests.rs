@@ -155,6 +155,37 @@ const MC_PHOTONS: u64 = 100_000;
 
 /// The Monte Carlo random walk against an exact result: a collimated beam at normal incidence on
 /// an index-matched half-space of isotropic scatterers reflects `1 - H(1) sqrt(1 - a)` of its flux.
+/// A medium that does not absorb, behind a boundary that reflects light back in: every photon
+/// leaves in the end, and the simulation ends in bounded time (no photon walks more than
+/// `MAX_PHOTON_EVENTS` events), losing at most a trace of the light.
+#[test]
+fn a_medium_without_absorption_returns_its_light_in_bounded_time() {
+    let setup = montecarlo::McSetup {
+        sigma_a: 0.0,
+        sigma_s: 1.0,
+        g: 0.9,
+        eta: 1.5,
+        incidence_deg: 0.0,
+        photons: 2_000,
+        seed: 5,
+        edges: vec![0.0, 1e9],
+        sector: std::f64::consts::PI,
+    };
+    let r = montecarlo::simulate(&setup);
+    assert!(
+        r.events <= r.photons * u64::from(montecarlo::MAX_PHOTON_EVENTS),
+        "{} events for {} photons",
+        r.events,
+        r.photons
+    );
+    assert!(
+        r.total_exitant > 0.97 && r.total_exitant < 1.0 + 4.0 * r.total_exitant_err + 1e-9,
+        "{} +- {} of the light comes back",
+        r.total_exitant,
+        r.total_exitant_err
+    );
+}
+
 #[test]
 fn monte_carlo_matches_chandrasekhar_reflectance() {
     let a = 0.9;
