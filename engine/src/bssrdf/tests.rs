@@ -155,23 +155,43 @@ const MC_PHOTONS: u64 = 100_000;
 
 /// The Monte Carlo random walk against an exact result: a collimated beam at normal incidence on
 /// an index-matched half-space of isotropic scatterers reflects `1 - H(1) sqrt(1 - a)` of its flux.
+/// One channel of a medium, for simulations of the light it returns in all.
+struct HalfSpace {
+    sigma_a: f64,
+    sigma_s: f64,
+    g: f64,
+    eta: f64,
+}
+
+impl HalfSpace {
+    /// A beam at normal incidence scored over the whole plane (one bin, one sector).
+    fn total_exitance(&self, photons: u64, seed: u64) -> montecarlo::McSetup {
+        montecarlo::McSetup {
+            sigma_a: self.sigma_a,
+            sigma_s: self.sigma_s,
+            g: self.g,
+            eta: self.eta,
+            incidence_deg: 0.0,
+            photons,
+            seed,
+            edges: vec![0.0, 1e9],
+            sector: std::f64::consts::PI,
+        }
+    }
+}
+
 /// A medium that does not absorb, behind a boundary that reflects light back in: every photon
 /// leaves in the end, and the simulation ends in bounded time (no photon walks more than
 /// `MAX_PHOTON_EVENTS` events), losing at most a trace of the light.
 #[test]
 fn a_medium_without_absorption_returns_its_light_in_bounded_time() {
-    let setup = montecarlo::McSetup {
+    let medium = HalfSpace {
         sigma_a: 0.0,
         sigma_s: 1.0,
         g: 0.9,
         eta: 1.5,
-        incidence_deg: 0.0,
-        photons: 2_000,
-        seed: 5,
-        edges: vec![0.0, 1e9],
-        sector: std::f64::consts::PI,
     };
-    let r = montecarlo::simulate(&setup);
+    let r = montecarlo::simulate(&medium.total_exitance(2_000, 5));
     assert!(
         r.events <= r.photons * u64::from(montecarlo::MAX_PHOTON_EVENTS),
         "{} events for {} photons",
@@ -190,18 +210,13 @@ fn a_medium_without_absorption_returns_its_light_in_bounded_time() {
 fn monte_carlo_matches_chandrasekhar_reflectance() {
     let a = 0.9;
     let exact = 1.0 - energy::chandrasekhar_h(a, 1.0) * (1.0 - a).sqrt();
-    let setup = montecarlo::McSetup {
+    let medium = HalfSpace {
         sigma_a: 1.0 - a,
         sigma_s: a,
         g: 0.0,
         eta: 1.0,
-        incidence_deg: 0.0,
-        photons: 40_000,
-        seed: 3,
-        edges: vec![0.0, 1e9],
-        sector: std::f64::consts::PI,
     };
-    let r = montecarlo::simulate(&setup);
+    let r = montecarlo::simulate(&medium.total_exitance(40_000, 3));
     eprintln!(
         "albedo {a}: MC reflectance {}, exact {exact}",
         r.total_exitant
