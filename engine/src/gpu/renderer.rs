@@ -403,18 +403,23 @@ impl Renderer {
     /// device cannot make is an error naming what it was for, and leaves the renderer without
     /// targets (the next frame tries again).
     fn prepare(&mut self, device: &wgpu::Device, layout: Layout) -> Result<(), GpuError> {
+        let resize = match &self.state {
+            Some(st) if st.targets.layout == layout => return Ok(()),
+            Some(st) => {
+                (Layout {
+                    size: layout.size,
+                    ..st.targets.layout
+                }) == layout
+            }
+            None => false,
+        };
         // A texture the device could not allocate is invalid, so the views made of it fail
-        // validation: both scopes are needed to turn the allocation into one error.
+        // validation: both scopes are needed to turn the allocation into one error. They are
+        // open only while something is allocated, not every frame.
         let validation = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let memory = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
         match &mut self.state {
-            Some(st) if st.targets.layout == layout => {}
-            Some(st)
-                if (Layout {
-                    size: layout.size,
-                    ..st.targets.layout
-                }) == layout =>
-            {
+            Some(st) if resize => {
                 st.targets.resize(device, layout.size);
                 st.groups.coverage =
                     self.passes
