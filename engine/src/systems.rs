@@ -7,7 +7,7 @@ use crate::world::{
     Camera, DirectionalLight, Enabled, EnvironmentLight, PointLight, RadianceDirections, Scene,
 };
 use glam::{Quat, Vec3};
-use lucent_formats::scene::{BssrdfModel, Directions, ToneMap};
+use lucent_formats::scene::{BssrdfModel, Directions, MapDensity, ToneMap};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant, SystemTime};
 
@@ -157,6 +157,10 @@ pub struct Overrides {
     pub directions: Option<u32>,
     /// W_s, radiance-map size in texels.
     pub radiance_size: Option<u32>,
+    /// The budget of all maps of a frame, in MiB.
+    pub map_budget_mib: Option<u32>,
+    /// How the radiance maps' texels are given out.
+    pub map_density: Option<MapDensity>,
     /// W_l, light-map size in texels.
     pub light_size: Option<u32>,
     /// Linear exposure before the tone curve.
@@ -205,6 +209,12 @@ impl Overrides {
         }
         if let Some(w) = self.radiance_size {
             s.radiance_size = w;
+        }
+        if let Some(b) = self.map_budget_mib {
+            s.map_budget_mib = b;
+        }
+        if let Some(d) = self.map_density {
+            s.map_density = d;
         }
         if let Some(w) = self.light_size {
             s.light_size = w;
@@ -256,6 +266,8 @@ impl Overrides {
             samples,
             directions,
             radiance_size,
+            map_budget_mib,
+            map_density,
             light_size,
             exposure,
             model,
@@ -268,6 +280,8 @@ impl Overrides {
         self.samples = samples.or(self.samples);
         self.directions = directions.or(self.directions);
         self.radiance_size = radiance_size.or(self.radiance_size);
+        self.map_budget_mib = map_budget_mib.or(self.map_budget_mib);
+        self.map_density = map_density.or(self.map_density);
         self.light_size = light_size.or(self.light_size);
         self.exposure = exposure.or(self.exposure);
         self.model = model.or(self.model);

@@ -26,6 +26,10 @@ pub const MIN_MAP_SIZE: u32 = 8;
 pub const MAX_RADIANCE_SIZE: u32 = 4096;
 pub const MAX_LIGHT_SIZE: u32 = 8192;
 
+/// Range of the map budget (`map_budget_mib`), in MiB: from a phone's share to most of a
+/// large GPU's memory.
+pub const MAP_BUDGET_MIB: (u32, u32) = (4, 65536);
+
 /// `unit_mm` range: millimetres per scene unit.
 pub const UNIT_MM: (f32, f32) = (1e-6, 1e6);
 
@@ -134,6 +138,12 @@ pub fn check_map_size(size: u32, max: u32) -> Result<(), OutOfRange> {
     })
 }
 
+/// A map budget within [`MAP_BUDGET_MIB`].
+pub fn check_map_budget(mib: u32) -> Result<(), OutOfRange> {
+    let (lo, hi) = MAP_BUDGET_MIB;
+    in_range((lo..=hi).contains(&mib), || format!("{lo} to {hi} MiB"))
+}
+
 /// Samples per pixel of an offline render: 1 to [`MAX_SPP`].
 pub fn check_spp(spp: u32) -> Result<(), OutOfRange> {
     in_range((1..=MAX_SPP).contains(&spp), || {
@@ -220,6 +230,9 @@ mod tests {
         assert!(check_samples(0).is_err() && check_samples(MAX_SAMPLES + 1).is_err());
         assert!(check_directions(MAX_DIRECTIONS as usize).is_ok());
         assert!(check_directions(0).is_err() && check_directions(65).is_err());
+        assert!(check_map_budget(MAP_BUDGET_MIB.0).is_ok() && check_map_budget(MAP_BUDGET_MIB.1).is_ok());
+        assert!(check_map_budget(MAP_BUDGET_MIB.0 - 1).is_err());
+        assert!(check_map_budget(MAP_BUDGET_MIB.1 + 1).is_err());
         assert!(check_map_size(MIN_MAP_SIZE, MAX_RADIANCE_SIZE).is_ok());
         assert!(check_map_size(MIN_MAP_SIZE - 1, MAX_RADIANCE_SIZE).is_err());
         assert!(check_map_size(MAX_LIGHT_SIZE, MAX_RADIANCE_SIZE).is_err());

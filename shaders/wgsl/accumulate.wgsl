@@ -19,8 +19,11 @@
 //
 // Camera layers (one per translucent object, seen from the camera) accumulate only the texels
 // that no fixed layer fully sees, where the combination pass may need them; the others are
-// marked unused (spare half = 0) on the camera layer's first frame and skipped after it. Their
-// running mean restarts whenever the camera moves (FrameRaw.camera_frames_before frames before this one).
+// marked unused (alpha 0). Their running mean restarts whenever the camera moves
+// (FrameRaw.camera_frames_before frames before this one).
+//
+// Each radiance layer is a tile of the atlas pages (ViewRaw.tile and page); the pass draws one
+// triangle per tile with the viewport on it, and blending keeps the running mean.
 
 #include "inc/lights.wgsl"
 #include "inc/bssrdf.wgsl"
@@ -36,7 +39,6 @@
 @group(0) @binding(6) var lightmap_pos: texture_2d_array<f32>;
 @group(0) @binding(7) var lightmap_normal: texture_2d_array<u32>;
 @group(0) @binding(8) var geometry: texture_2d_array<u32>;
-@group(0) @binding(9) var<storage, read_write> accum: array<vec2<u32>>;
 
 // Orthonormal basis perpendicular to a unit vector (Duff et al. 2017).
 fn basis(a: vec3<f32>) -> mat2x3<f32> {
@@ -230,13 +232,12 @@ fn light_contribution(li: u32, obj_id: u32, m: MaterialRaw, bounds: vec4<f32>, x
 // test is stricter than the combination's (any tap of any facing layer) so that pixels near the
 // edge of what the fixed layers see still find accumulated camera texels.
 fn fixed_layers_see(first: u32, k: u32, x: vec3<f32>, n: vec3<f32>) -> bool {
-    let ws = frame.radiance_size;
     for (var j = 0u; j < k; j += 1u) {
         let v = views[frame.first_layer_view + first + j];
         if (dot(n, v.axis) > 0.0) {
             continue;
         }
-        let taps = layer_taps(geometry, v, first + j, x, ws, frame.depth_bias, 2.0);
+        let taps = layer_taps(geometry, v, x, frame.depth_bias, 2.0);
         if (dot(taps.weight, vec4<f32>(1.0)) >= 0.999) {
             return true;
         }
@@ -244,54 +245,53 @@ fn fixed_layers_see(first: u32, k: u32, x: vec3<f32>, n: vec3<f32>) -> bool {
     return false;
 }
 
-@compute @workgroup_size(8, 8, 1)
-fn cs_main(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let ws = frame.radiance_size;
-    if (gid.x >= ws || gid.y >= ws) {
-        return;
-    }
-    let layer = gid.z + frame.first_dispatch_layer;
-    let texel = textureLoad(geometry, vec2<i32>(gid.xy), i32(layer), 0).x;
-    if (texel == EMPTY_TEXEL) {
-        return;
-    }
+struct TileOut {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) @interpolate(flat) layer: u32,
+}
+
+// One triangle covering the viewport, which the pass sets to the layer's tile; the layer is the
+// draw's instance.
+@vertex
+fn vs_tile(@builtin(vertex_index) i: u32, @builtin(instance_index) layer: u32) -> TileOut {
+    let p = vec2<f32>(f32((i << 1u) & 2u), f32(i & 2u)) * 2.0 - vec2<f32>(1.0);
+    return TileOut(vec4<f32>(p, 0.0, 1.0), layer);
+}
+
+// One texel's estimate of this frame, radiance / scale, with alpha 1 (in use). The pass blends
+// it into the running mean with the constant 1 / (n + 1), n frames before this one:
+// mean' = mean + (x - mean) / (n + 1), in half precision.
+@fragment
+fn fs_main(in: TileOut) -> @location(0) vec4<f32> {
+    let layer = in.layer;
     let view = views[frame.first_layer_view + layer];
+    let local = vec2<i32>(floor(in.clip.xy)) - vec2<i32>(view.tile.xy);
+    let texel = textureLoad(geometry, page_texel(view, local), i32(view.page), 0).x;
+    if (texel == EMPTY_TEXEL) {
+        discard;
+    }
     let obj = view.object;
     let m = materials[obj];
+    let size = vec2<f32>(view.tile.zw);
     let ndc = vec2<f32>(
-        (f32(gid.x) + 0.5) / f32(ws) * 2.0 - 1.0,
-        1.0 - (f32(gid.y) + 0.5) / f32(ws) * 2.0,
+        (f32(local.x) + 0.5) / size.x * 2.0 - 1.0,
+        1.0 - (f32(local.y) + 0.5) / size.y * 2.0,
     );
     let xo = layer_point(view, ndc, geometry_depth(texel));
     let no = geometry_normal(texel);
-    let index = (layer * ws + gid.y) * ws + gid.x;
     let camera = view.layer_kind == LAYER_CAMERA;
-    let before = select(frame.frames_before, frame.camera_frames_before, camera);
-    if (camera) {
-        if (before > 0u) {
-            if (unpack2x16float(accum[index].y).y == 0.0) {
-                return;
-            }
-        } else if (fixed_layers_see(view.object_first_layer, view.object_layers, xo, no)) {
-            accum[index] = vec2<u32>(0u, 0u);
-            return;
-        }
+    // Alpha 0: not in use. Blended with any constant into a texel that holds 0 it stays 0, and
+    // on the first frame (constant 1) it replaces what the tile held before.
+    if (camera && fixed_layers_see(view.object_first_layer, view.object_layers, xo, no)) {
+        return vec4<f32>(0.0);
     }
+    let before = select(frame.frames_before, frame.camera_frames_before, camera);
     // One key per texel and frame, from the seed: rotations differ per texel and per frame.
+    let index = (layer << 24u) ^ (u32(local.y) << 12u) ^ u32(local.x);
     let key = pcg(index ^ pcg(frame.seed_low ^ pcg(frame.seed_high ^ pcg(before))));
     var l = vec3<f32>(0.0);
     for (var li = 0u; li < frame.lights; li += 1u) {
         l += light_contribution(li, obj + 1u, m, view.bounds, xo, no, key);
     }
-    // Running mean in half precision, of radiance / scale: mean += (x - mean) / (n + 1), n frames
-    // before this one. The spare half is 1: the texel is in use.
-    l /= frame.accumulation_scale;
-    let n = f32(before);
-    var mean = vec3<f32>(0.0);
-    if (before > 0u) {
-        let old = accum[index];
-        mean = vec3<f32>(unpack2x16float(old.x), unpack2x16float(old.y).x);
-    }
-    mean += (l - mean) / (n + 1.0);
-    accum[index] = vec2<u32>(pack2x16float(mean.xy), pack2x16float(vec2<f32>(mean.z, 1.0)));
+    return vec4<f32>(l / frame.accumulation_scale, 1.0);
 }

@@ -16,7 +16,7 @@
 @group(1) @binding(2) var<storage, read> lights: array<LightRaw>;
 @group(1) @binding(3) var lightmap_pos: texture_2d_array<f32>;
 @group(1) @binding(4) var geometry: texture_2d_array<u32>;
-@group(1) @binding(5) var<storage, read> accum: array<vec2<u32>>;
+@group(1) @binding(5) var accum: texture_2d_array<f32>;
 @group(1) @binding(6) var background_map: texture_2d<f32>;
 
 // 1 where light `li` reaches x (light-map shadow test), else 0.
@@ -45,34 +45,30 @@ fn visibility(li: u32, x: vec3<f32>, n_l: f32) -> f32 {
     return select(0.0, 1.0, light_depth(light, lview, x) <= light_depth(light, lview, s.xyz) + bias);
 }
 
-// Weight w times the accumulated radiance of texel t of layer `layer` (rgb) and w (a), or 0 where
-// w is 0 or the texel is a camera-layer texel that was not accumulated (spare half 0).
-fn tap_radiance(layer: u32, t: vec2<i32>, w: f32) -> vec4<f32> {
+// Weight w times the accumulated radiance of texel t of layer v's tile (rgb) and w (a), or 0
+// where w is 0 or the texel is a camera-layer texel that was not accumulated (alpha 0).
+fn tap_radiance(v: ViewRaw, t: vec2<i32>, w: f32) -> vec4<f32> {
     if (w <= 0.0) {
         return vec4<f32>(0.0);
     }
-    let ws = frame.radiance_size;
-    let a = accum[(layer * ws + u32(t.y)) * ws + u32(t.x)];
-    let spare = unpack2x16float(a.y);
-    if (spare.y == 0.0) {
+    let a = textureLoad(accum, page_texel(v, t), i32(v.page), 0);
+    if (a.w == 0.0) {
         return vec4<f32>(0.0);
     }
-    return vec4<f32>(w * vec3<f32>(unpack2x16float(a.x), spare.x) * frame.accumulation_scale, w);
+    return vec4<f32>(w * a.xyz * frame.accumulation_scale, w);
 }
 
-// The bilinearly interpolated accumulated radiance of one layer (view v) at x (rgb) and the
-// weight of the taps that hold x's surface (a), with a depth tolerance of `texels` texels
-// (layer_taps).
-fn layer_radiance(v: ViewRaw, layer: u32, x: vec3<f32>, texels: f32) -> vec4<f32> {
-    let ws = frame.radiance_size;
-    let taps = layer_taps(geometry, v, layer, x, ws, frame.depth_bias, texels);
+// The bilinearly interpolated accumulated radiance of layer v at x (rgb) and the weight of the
+// taps that hold x's surface (a), with a depth tolerance of `texels` texels (layer_taps).
+fn layer_radiance(v: ViewRaw, x: vec3<f32>, texels: f32) -> vec4<f32> {
+    let taps = layer_taps(geometry, v, x, frame.depth_bias, texels);
     if (all(taps.weight == vec4<f32>(0.0))) {
         return vec4<f32>(0.0);
     }
-    return tap_radiance(layer, taps.base, taps.weight.x)
-        + tap_radiance(layer, taps.base + vec2<i32>(1, 0), taps.weight.y)
-        + tap_radiance(layer, taps.base + vec2<i32>(0, 1), taps.weight.z)
-        + tap_radiance(layer, taps.base + vec2<i32>(1, 1), taps.weight.w);
+    return tap_radiance(v, taps.base, taps.weight.x)
+        + tap_radiance(v, taps.base + vec2<i32>(1, 0), taps.weight.y)
+        + tap_radiance(v, taps.base + vec2<i32>(0, 1), taps.weight.z)
+        + tap_radiance(v, taps.base + vec2<i32>(1, 1), taps.weight.w);
 }
 
 struct Subsurface {
@@ -90,7 +86,7 @@ fn subsurface(x: vec3<f32>, n: vec3<f32>) -> Subsurface {
     for (var k = 0u; k < object.layers; k += 1u) {
         let v = views[first + k];
         if (faces_layer(v, x, n)) {
-            sum += layer_radiance(v, object.first_layer + k, x, 2.0);
+            sum += layer_radiance(v, x, 2.0);
         }
     }
     if (sum.w > 0.0) {
@@ -98,11 +94,11 @@ fn subsurface(x: vec3<f32>, n: vec3<f32>) -> Subsurface {
     }
     let camera_view = views[frame.first_layer_view + object.camera_layer];
     let texels = camera_layer_texels(camera_view, x, n);
-    let camera = layer_radiance(camera_view, object.camera_layer, x, texels);
+    let camera = layer_radiance(camera_view, x, texels);
     if (camera.w > 0.0) {
         return Subsurface(camera.xyz / camera.w, SEEN_CAMERA);
     }
-    let near = camera_texels_around(camera_view, object.camera_layer, x, texels);
+    let near = camera_texels_around(camera_view, x, texels);
     if (near.w > 0.0) {
         return Subsurface(near.xyz / near.w, SEEN_CAMERA);
     }
@@ -112,17 +108,16 @@ fn subsurface(x: vec3<f32>, n: vec3<f32>) -> Subsurface {
 // The mean of the accumulated camera-layer texels of x's surface in the 4 x 4 block around x's
 // projection: for parts thinner than a texel (horns, claws), whose pixel centre the camera hits
 // while the four nearest texel centres miss them.
-fn camera_texels_around(v: ViewRaw, layer: u32, x: vec3<f32>, texels: f32) -> vec4<f32> {
-    let ws = frame.radiance_size;
+fn camera_texels_around(v: ViewRaw, x: vec3<f32>, texels: f32) -> vec4<f32> {
     let q = project(v.view_proj, x);
     let depth = layer_depth(v, x);
     let bias = (frame.depth_bias + texels * v.texel) / v.depth_range;
-    let f = vec2<f32>(q.x * 0.5 + 0.5, 0.5 - q.y * 0.5) * f32(ws) - vec2<f32>(0.5);
+    let f = vec2<f32>(q.x * 0.5 + 0.5, 0.5 - q.y * 0.5) * vec2<f32>(v.tile.zw) - vec2<f32>(0.5);
     let base = vec2<i32>(floor(f)) - vec2<i32>(1);
     var sum = vec4<f32>(0.0);
     for (var c = 0u; c < 16u; c += 1u) {
         let t = base + vec2<i32>(i32(c % 4u), i32(c / 4u));
-        sum += tap_radiance(layer, t, tap_valid(geometry, layer, t, ws, depth, bias));
+        sum += tap_radiance(v, t, tap_valid(geometry, v, t, depth, bias));
     }
     return sum;
 }
@@ -149,7 +144,7 @@ fn fs_main(in: VertexOut, @builtin(front_facing) front: bool) -> CombineOut {
     var seen = SEEN_OPAQUE;
     let translucent = object.kind == OBJECT_TRANSLUCENT;
     if (translucent) {
-                let s = subsurface(x, n);
+        let s = subsurface(x, n);
         colour = fresnel_t(clamp(dot(n, wo), 0.0, 1.0), object.eta) * s.radiance;
         seen = s.seen;
     }

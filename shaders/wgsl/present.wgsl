@@ -16,9 +16,13 @@ struct PresentRaw {
     // Size of the source image or layer in texels.
     source_width: u32,
     source_height: u32,
-    // PRESENT_FINAL, PRESENT_LIGHT_MAP or PRESENT_RADIANCE_MAP, and the layer shown.
+    // PRESENT_FINAL, PRESENT_LIGHT_MAP or PRESENT_RADIANCE_MAP, and the array layer shown (a
+    // light map, or the atlas page of a radiance layer).
     mode: u32,
     layer: u32,
+    // The first texel shown (a radiance layer's tile in its page).
+    origin: vec2<u32>,
+    pad: vec2<u32>,
     exposure: f32,
     // Gamma of TONE_MAP_EXPONENTIAL.
     gamma: f32,
@@ -33,7 +37,7 @@ struct PresentRaw {
 @group(0) @binding(2) var lightmap_pos: texture_2d_array<f32>;
 @group(0) @binding(3) var lightmap_normal: texture_2d_array<u32>;
 @group(0) @binding(4) var geometry: texture_2d_array<u32>;
-@group(0) @binding(5) var<storage, read> accum: array<vec2<u32>>;
+@group(0) @binding(5) var accum: texture_2d_array<f32>;
 
 @vertex
 fn vs_main(@builtin(vertex_index) i: u32) -> @builtin(position) vec4<f32> {
@@ -77,13 +81,11 @@ fn fs_main(@builtin(position) pos: vec4<f32>) -> @location(0) vec4<f32> {
         return display(n * 0.5 + 0.5);
     }
     if (p.mode == PRESENT_RADIANCE_MAP) {
-        if (textureLoad(geometry, t, layer, 0).x == EMPTY_TEXEL) {
+        let at = t + vec2<i32>(p.origin);
+        if (textureLoad(geometry, at, layer, 0).x == EMPTY_TEXEL) {
             return display(vec3<f32>(0.0));
         }
-        let ws = p.source_width;
-        let a = accum[(u32(layer) * ws + u32(t.y)) * ws + u32(t.x)];
-        let l = vec3<f32>(unpack2x16float(a.x), unpack2x16float(a.y).x);
-        return display(tone(l));
+        return display(tone(textureLoad(accum, at, layer, 0).rgb));
     }
     let c = textureLoad(hdr, t, 0).rgb;
     // NaN or infinite pixels show black, as in lucent_engine::tonemap::tonemap_image.

@@ -32,7 +32,7 @@ impl CombinePass {
                 bind::storage(2, f, true),
                 bind::texture(3, f, bind::FLOAT, bind::ARRAY),
                 bind::texture(4, f, bind::UINT, bind::ARRAY),
-                bind::storage(5, f, true),
+                bind::texture(5, f, bind::FLOAT, bind::ARRAY),
                 bind::texture(6, f, bind::FLOAT, bind::PLAIN),
             ],
         });
@@ -95,7 +95,7 @@ impl CombinePass {
                 bind::whole(2, &b.lights),
                 bind::view(3, &t.lightmap_position.all),
                 bind::view(4, &t.geometry.all),
-                bind::whole(5, &t.accum),
+                bind::view(5, &t.accum.all),
                 bind::view(6, &b.background_view),
             ],
         })

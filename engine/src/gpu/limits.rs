@@ -1,9 +1,10 @@
-//! What a frame needs of the device (texture sizes, array layers, storage buffer sizes) and of
+//! What a frame needs of the device (texture sizes, array layers) and of
 //! a host's targets given to `Renderer::encode`, checked before anything is recorded, so that
 //! a scene or a host beyond them gets a sentence instead of a wgpu validation panic.
 
 use super::context::GpuError;
-use super::targets::{ACCUM_TEXEL_BYTES, Layout};
+use super::atlas::PageLimits;
+use super::targets::Layout;
 
 /// A host's colour or depth target must have the format the pipelines were made for, the
 /// output size, one sample and render-attachment usage.
@@ -42,7 +43,7 @@ pub fn check_limits(device: &wgpu::Device, l: &Layout) -> Result<(), GpuError> {
         ("output width", l.size.0),
         ("output height", l.size.1),
         ("light_size", l.light_size),
-        ("radiance_size", l.radiance_size),
+        ("radiance-map atlas page side", l.page_size),
         ("background map width", l.background.0),
         ("background map height", l.background.1),
     ] {
@@ -53,10 +54,10 @@ pub fn check_limits(device: &wgpu::Device, l: &Layout) -> Result<(), GpuError> {
         }
     }
     let max_layers = lim.max_texture_array_layers;
-    if l.layers > max_layers {
+    if l.pages > max_layers {
         return too(format!(
-            "the translucent objects need {} radiance-map layers in all (sum of their K), more than this adapter's {max_layers}; lower K",
-            l.layers
+            "the radiance maps need {} atlas pages, more than this adapter's {max_layers} texture layers; lower K or radiance_size",
+            l.pages
         ));
     }
     if l.light_layers > max_layers {
@@ -65,15 +66,14 @@ pub fn check_limits(device: &wgpu::Device, l: &Layout) -> Result<(), GpuError> {
             l.lights, l.light_layers
         ));
     }
-    let accum =
-        l.layers as u64 * l.radiance_size as u64 * l.radiance_size as u64 * ACCUM_TEXEL_BYTES;
-    let max_binding = lim.max_storage_buffer_binding_size.min(lim.max_buffer_size);
-    if accum > max_binding {
-        return too(format!(
-            "the radiance accumulation needs {} MiB, more than this adapter's {} MiB storage buffers; lower K or radiance_size",
-            accum >> 20,
-            max_binding >> 20
-        ));
-    }
     Ok(())
+}
+
+/// The atlas's bounds on this device: its largest texture side and texture-array size.
+pub fn page_limits(device: &wgpu::Device) -> PageLimits {
+    let lim = device.limits();
+    PageLimits {
+        max_side: lim.max_texture_dimension_2d,
+        max_pages: lim.max_texture_array_layers,
+    }
 }

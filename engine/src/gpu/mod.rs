@@ -1,5 +1,6 @@
 //! The wgpu real-time renderer (METHOD.md section 5): light maps, radiance maps with progressive
-//! accumulation in a compute pass, and the combination from the camera into linear HDR.
+//! accumulation (tiles of one atlas, blended in a render pass), and the combination from the
+//! camera into linear HDR.
 //!
 //! - [`context`]: the device; [`renderer::Renderer`]: the passes and their state, and a frame
 //!   in three steps: [`plan`] (what changed, what to redo), upload (the changes), encode (the
@@ -10,8 +11,11 @@
 //! - [`memory`]: what the GPU allocations add up to; [`raw`]: the GPU layouts, filled by the
 //!   scene's tables (`scene`) and the fitted views (`views`); [`targets`]: the render targets,
 //!   beside the scene's buffers (`buffers`);
+//! - [`atlas`]: how many texels each radiance layer gets within the map budget, and where its
+//!   tile lies; `outline`: the object outlines the fixed layers are fitted to;
 //! - [`coverage`]: how many visible translucent pixels no radiance layer sees.
 
+pub mod atlas;
 mod bind;
 mod buffers;
 mod combine;
@@ -26,6 +30,7 @@ mod lightmap;
 mod limits;
 pub mod memory;
 mod mesh;
+mod outline;
 pub mod plan;
 pub mod present;
 mod radiance;

@@ -198,7 +198,11 @@ mod tests {
     use super::*;
     use crate::builder::{SceneBuilder, camera, icosphere, preset};
     use crate::extract::{LightData, extract};
+    use crate::gpu::atlas::PageLimits;
     use crate::gpu::mesh::MeshBounds;
+    use crate::gpu::outline::Outlines;
+    use crate::gpu::scene::Shapes;
+    use crate::gpu::targets::light_map_bytes;
     use crate::world::DirectionalLight;
     use glam::Vec3;
     use lucent_formats::scene::{Light, Transform};
@@ -235,24 +239,44 @@ mod tests {
             .expect("a valid scene")
     }
 
-    fn tables(frame: &FrameData) -> SceneRaw {
+    /// The tables of `frame` after those `held` (which the map sizes are kept from).
+    fn tables_after(frame: &FrameData, held: Option<&Uploaded>) -> SceneRaw {
         let unit = MeshBounds {
             lo: Vec3::splat(-1.0),
             hi: Vec3::splat(1.0),
             reach: 3f32.sqrt(),
         };
-        super::super::scene::build(frame, &[unit; 2])
+        let meshes = scene().assets.meshes;
+        super::super::scene::build(
+            frame,
+            &mut Shapes {
+                bounds: &[unit; 2],
+                outlines: &mut Outlines::new(meshes.iter().map(|m| m.as_ref())),
+                previous: held.map(|u| &u.scene.maps),
+                limits: PageLimits {
+                    max_side: 8192,
+                    max_pages: 256,
+                },
+                light_map_bytes,
+            },
+        )
+        .expect("the maps fit")
+    }
+
+    fn tables(frame: &FrameData) -> SceneRaw {
+        tables_after(frame, None)
     }
 
     /// Plans `frames` frames of an unchanged scene, then one of `next`.
     fn after(frames: u32, first: &FrameData, next: &FrameData) -> Plan {
         let mut held: Option<Uploaded> = None;
         for _ in 0..frames {
-            let t = tables(first);
+            let t = tables_after(first, held.as_ref());
             let plan = Plan::new(held.as_ref(), &t, AccumKey::of(first), 0);
             held = Some(plan.uploaded(t, AccumKey::of(first), 0));
         }
-        Plan::new(held.as_ref(), &tables(next), AccumKey::of(next), 0)
+        let t = tables_after(next, held.as_ref());
+        Plan::new(held.as_ref(), &t, AccumKey::of(next), 0)
     }
 
     #[test]

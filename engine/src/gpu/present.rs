@@ -6,6 +6,7 @@
 //! renderer's resources change (they are compared by identity each frame, which costs nothing),
 //! and the uniform is written only when what it holds changes.
 
+use super::atlas::Tile;
 use lucent_formats::scene::ToneMap;
 use lucent_shaders::Shader;
 use lucent_shaders::constants::{PRESENT_FINAL, PRESENT_LIGHT_MAP, PRESENT_RADIANCE_MAP};
@@ -32,11 +33,11 @@ pub struct Inputs {
     pub lightmap_position: wgpu::TextureView,
     pub lightmap_normal: wgpu::TextureView,
     pub light_size: u32,
-    /// Radiance-map geometry (`R32Uint` array) and the accumulation buffer (two `u32` per
-    /// texel, layer-major: `(layer W_s + y) W_s + x`).
+    /// Radiance-map geometry (`R32Uint` array) and accumulation (`Rgba16Float` array): the
+    /// atlas pages, and each radiance layer's tile in them.
     pub geometry: wgpu::TextureView,
-    pub accum: wgpu::Buffer,
-    pub radiance_size: u32,
+    pub accum: wgpu::TextureView,
+    pub radiance_tiles: Vec<Tile>,
 }
 
 /// One view of the renderer's last frame, ready for [`Present::draw`]
@@ -70,9 +71,13 @@ pub(super) struct PresentRaw {
     pub rect: [f32; 4],
     pub source_width: u32,
     pub source_height: u32,
-    /// `PRESENT_FINAL`, `PRESENT_LIGHT_MAP` or `PRESENT_RADIANCE_MAP`.
+    /// `PRESENT_FINAL`, `PRESENT_LIGHT_MAP` or `PRESENT_RADIANCE_MAP`, and the array layer
+    /// shown (a light map, or the atlas page of a radiance layer).
     pub mode: u32,
     pub layer: u32,
+    /// The first texel shown (a radiance layer's tile in its page).
+    pub origin: [u32; 2],
+    pub pad: [u32; 2],
     pub exposure: f32,
     pub gamma: f32,
     /// `TONE_MAP_EXPONENTIAL` or `TONE_MAP_SRGB` ([`crate::tonemap::gpu_params`]).
@@ -124,16 +129,7 @@ impl Present {
                 texture(2, float, wgpu::TextureViewDimension::D2Array),
                 texture(3, uint, wgpu::TextureViewDimension::D2Array),
                 texture(4, uint, wgpu::TextureViewDimension::D2Array),
-                wgpu::BindGroupLayoutEntry {
-                    binding: 5,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Buffer {
-                        ty: wgpu::BufferBindingType::Storage { read_only: true },
-                        has_dynamic_offset: false,
-                        min_binding_size: None,
-                    },
-                    count: None,
-                },
+                texture(5, float, wgpu::TextureViewDimension::D2Array),
             ],
         });
         let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -223,20 +219,23 @@ impl Present {
                     },
                     wgpu::BindGroupEntry {
                         binding: 5,
-                        resource: inputs.accum.as_entire_binding(),
+                        resource: wgpu::BindingResource::TextureView(&inputs.accum),
                     },
                 ],
             });
             self.bound = Some((inputs.clone(), group));
         }
-        let (mode, layer, (source_width, source_height)) = match params.view {
-            View::Final => (PRESENT_FINAL, 0, inputs.hdr_size),
-            View::LightMap(l) => (PRESENT_LIGHT_MAP, l, (inputs.light_size, inputs.light_size)),
-            View::RadianceMap(l) => (
-                PRESENT_RADIANCE_MAP,
-                l,
-                (inputs.radiance_size, inputs.radiance_size),
+        let ((mode, layer), (source_width, source_height), origin) = match params.view {
+            View::Final => ((PRESENT_FINAL, 0), inputs.hdr_size, [0, 0]),
+            View::LightMap(l) => (
+                (PRESENT_LIGHT_MAP, l),
+                (inputs.light_size, inputs.light_size),
+                [0, 0],
             ),
+            View::RadianceMap(l) => match inputs.radiance_tiles.get(l as usize) {
+                Some(t) => ((PRESENT_RADIANCE_MAP, t.page), (t.width, t.height), [t.x, t.y]),
+                None => ((PRESENT_FINAL, 0), inputs.hdr_size, [0, 0]),
+            },
         };
         let (tone_map, gamma) = crate::tonemap::gpu_params(params.tone_map);
         let raw = PresentRaw {
@@ -245,6 +244,8 @@ impl Present {
             source_height,
             mode,
             layer,
+            origin,
+            pad: [0; 2],
             exposure: params.exposure,
             gamma,
             tone_map,
@@ -345,12 +346,7 @@ mod tests {
         let lp = texture(ctx, wgpu::TextureFormat::Rgba32Float, (1, 1, 1), copy);
         let ln = texture(ctx, wgpu::TextureFormat::R32Uint, (1, 1, 1), copy);
         let geo = texture(ctx, wgpu::TextureFormat::R32Uint, (1, 1, 1), copy);
-        let accum = ctx.device.create_buffer(&wgpu::BufferDescriptor {
-            label: None,
-            size: 8,
-            usage: wgpu::BufferUsages::STORAGE,
-            mapped_at_creation: false,
-        });
+        let accum = texture(ctx, wgpu::TextureFormat::Rgba16Float, (1, 1, 1), copy);
         let inputs = Inputs {
             hdr: hdr.create_view(&Default::default()),
             hdr_size: (w, h),
@@ -358,8 +354,8 @@ mod tests {
             lightmap_normal: array_view(&ln),
             light_size: 1,
             geometry: array_view(&geo),
-            accum,
-            radiance_size: 1,
+            accum: array_view(&accum),
+            radiance_tiles: Vec::new(),
         };
         let format = wgpu::TextureFormat::Rgba8Unorm;
         let (tw, th) = (64u32, 2u32);

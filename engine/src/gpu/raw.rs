@@ -15,9 +15,8 @@ pub struct FrameRaw {
     /// Output size in pixels.
     pub width: u32,
     pub height: u32,
-    /// W_l and W_s in texels.
+    /// W_l in texels.
     pub light_size: u32,
-    pub radiance_size: u32,
     pub lights: u32,
     /// M, the points of the disk pattern.
     pub pattern_points: u32,
@@ -33,8 +32,6 @@ pub struct FrameRaw {
     pub flags: u32,
     /// Index in the view table of the first radiance-layer view.
     pub first_layer_view: u32,
-    /// First layer of the accumulation dispatch.
-    pub first_dispatch_layer: u32,
     /// Depth bias in scene units.
     pub depth_bias: f32,
     /// Disk radius in units of 1 / sigma ([`DISK_RADIUS_SIGMAS`]).
@@ -45,6 +42,8 @@ pub struct FrameRaw {
     pub pad0: f32,
     pub pad1: f32,
     pub pad2: f32,
+    pub pad3: f32,
+    pub pad4: f32,
     /// Linear RGB, w = 1.
     pub background: [f32; 4],
 }
@@ -72,11 +71,16 @@ pub struct ViewRaw {
     /// far - near and near: distances along `axis` from the eye, in world units.
     pub depth_range: f32,
     pub near: f32,
-    pub pad0: [f32; 2],
+    /// Radiance layers: the atlas page of the layer's tile.
+    pub page: u32,
+    pub pad0: f32,
     /// Radiance layers: the object's bounding sphere (centre, radius), which bounds where the
     /// accumulation pass samples its light maps (`inc/disk.wgsl`).
     pub bounds: [f32; 4],
-    pub pad: [[f32; 4]; 3],
+    /// Radiance layers: the texels of the layer in its page: x, y, width, height
+    /// (`super::atlas`). The view's image maps onto exactly these.
+    pub tile: [u32; 4],
+    pub pad: [[f32; 4]; 2],
 }
 
 /// An object instance; 256 bytes like [`ViewRaw`].

@@ -16,13 +16,16 @@ use super::combine::CombinePass;
 use super::context::{GpuContext, GpuError};
 use super::coverage::{Coverage, CoveragePass, CoverageReadback};
 use super::lightmap::LightMapPass;
-use super::limits::{check_host_target, check_limits};
+use super::limits::{check_host_target, check_limits, page_limits};
 use super::memory::MemoryReport;
+use super::atlas::Tile;
 use super::mesh::{GpuMesh, MeshBounds};
+use super::outline::Outlines;
 use super::plan::{AccumKey, Plan, Uploaded};
 use super::present::{self, DebugView, View};
 use super::radiance::{AccumulatePass, GeometryPass};
-use super::targets::{DEPTH, HDR, Layout, Targets};
+use super::scene::Shapes;
+use super::targets::{DEPTH, HDR, Layout, Targets, light_map_bytes};
 use super::timing::{Pass, PassTimings, PerPass, Profiler};
 use super::upload::upload;
 use crate::bssrdf::tabulated::SLAB_CAPACITY;
@@ -132,8 +135,9 @@ struct State {
 pub struct Renderer {
     target_format: wgpu::TextureFormat,
     meshes: Vec<GpuMesh>,
-    /// Each mesh's bounds, by mesh handle, for fitting the views.
+    /// Each mesh's bounds and outlines, by mesh handle, for fitting the views.
     bounds: Vec<MeshBounds>,
+    outlines: Outlines,
     mesh_memory: MemoryReport,
     passes: Passes,
     coverage_readback: CoverageReadback,
@@ -180,6 +184,7 @@ impl Renderer {
         Ok(Renderer {
             target_format: format,
             bounds: meshes.iter().map(|m| m.bounds).collect(),
+            outlines: Outlines::new(scene.assets.meshes.iter().map(|m| m.as_ref())),
             meshes,
             mesh_memory,
             passes: Passes::new(device, format),
@@ -240,17 +245,32 @@ impl Renderer {
     /// light-map or radiance-map layer, the layer kept inside what the renderer holds (the final
     /// image where it holds none of that kind).
     pub fn debug_view(&self, view: View) -> Option<DebugView> {
-        let t = &self.state.as_ref()?.targets;
+        let state = self.state.as_ref()?;
+        let t = &state.targets;
         let l = &t.layout;
+        let radiance_tiles: Vec<Tile> = state.uploaded.as_ref().map_or(Vec::new(), |u| {
+            let first = u.scene.first_layer_view as usize;
+            u.scene.views[first..]
+                .iter()
+                .map(|v| Tile {
+                    page: v.page,
+                    x: v.tile[0],
+                    y: v.tile[1],
+                    width: v.tile[2],
+                    height: v.tile[3],
+                })
+                .collect()
+        });
         let (view, source) = match view {
             View::LightMap(i) if l.light_layers > 0 => (
                 View::LightMap(i.min(l.light_layers - 1)),
                 (l.light_size, l.light_size),
             ),
-            View::RadianceMap(i) if l.layers > 0 => (
-                View::RadianceMap(i.min(l.layers - 1)),
-                (l.radiance_size, l.radiance_size),
-            ),
+            View::RadianceMap(i) if !radiance_tiles.is_empty() => {
+                let i = i.min(radiance_tiles.len() as u32 - 1);
+                let tile = radiance_tiles[i as usize];
+                (View::RadianceMap(i), (tile.width, tile.height))
+            }
             _ => (View::Final, l.size),
         };
         Some(DebugView {
@@ -265,8 +285,8 @@ impl Renderer {
                 lightmap_normal: t.lightmap_normal.all.clone(),
                 light_size: l.light_size,
                 geometry: t.geometry.all.clone(),
-                accum: t.accum.clone(),
-                radiance_size: l.radiance_size,
+                accum: t.accum.all.clone(),
+                radiance_tiles,
             },
         })
     }
@@ -349,7 +369,22 @@ impl Renderer {
         frame: &FrameData,
         output: Output<'_>,
     ) -> Result<PerPass<bool>, GpuError> {
-        let scene = super::scene::build(frame, &self.bounds);
+        let previous = self
+            .state
+            .as_ref()
+            .and_then(|s| s.uploaded.as_ref())
+            .map(|u| &u.scene.maps);
+        let scene = super::scene::build(
+            frame,
+            &mut Shapes {
+                bounds: &self.bounds,
+                outlines: &mut self.outlines,
+                previous,
+                limits: page_limits(&ctx.device),
+                light_map_bytes,
+            },
+        )
+        .map_err(GpuError::Unsupported)?;
         let layout = Layout::of(frame, &scene);
         check_limits(&ctx.device, &layout)?;
         if frame.settings.model == BssrdfModel::Tabulated
@@ -449,13 +484,14 @@ impl Renderer {
         });
         Err(GpuError::Unsupported(format!(
             "the GPU cannot allocate this frame's targets and maps ({} MiB for a {}x{} image, \
-             light maps of {} and radiance maps of {} texels a side): {error}; lower the size, \
-             light_size, radiance_size or K",
+             light maps of {} texels a side and {} radiance-map atlas pages of {}): {error}; \
+             lower the size, light_size, map_budget_mib or K",
             needed >> 20,
             layout.size.0,
             layout.size.1,
             layout.light_size,
-            layout.radiance_size
+            layout.pages,
+            layout.page_size
         )))
     }
 

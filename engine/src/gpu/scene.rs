@@ -1,17 +1,39 @@
 //! The scene's GPU tables of one frame, built from [`FrameData`] before anything is uploaded:
 //! the view table (camera, light maps, fixed radiance layers, camera layers), the objects, the
-//! lights with their share of the samples, the materials, and the layer counts the targets are
-//! sized by.
+//! lights with their share of the samples, the materials, the layer counts the targets are
+//! sized by, and the radiance maps' atlas (`super::atlas`), whose tiles the layers' views map
+//! onto.
 
+use super::atlas::{MapLayout, MapRequest, ObjectMaps, PageLimits, Tile};
 use super::mesh::MeshBounds;
+use super::outline::Outlines;
 use super::raw::{LightRaw, ObjectRaw, ViewRaw};
-use super::views::{Frustum, Sphere, camera_layer_view, ortho_view, point_views, view_raw};
+use super::views::{
+    Frustum, Sphere, camera_layer_view, ortho_outline_view, ortho_view, point_views, view_axes,
+    view_raw,
+};
 use crate::bssrdf::MaterialRaw;
 use crate::extract::{FrameData, LightData, ObjectKind};
-use glam::Mat4;
+use glam::{Mat4, Vec3};
+use lucent_formats::scene::MapDensity;
 use lucent_shaders::constants::{
     LAYER_CAMERA, LIGHT_DIRECTIONAL, LIGHT_POINT, OBJECT_OPAQUE, OBJECT_TRANSLUCENT,
 };
+
+/// What building the tables needs besides the frame.
+pub struct Shapes<'a> {
+    /// Each mesh's bounds, by mesh handle, in mesh coordinates.
+    pub bounds: &'a [MeshBounds],
+    /// The meshes' outlines, which the fixed layers are fitted to.
+    pub outlines: &'a mut Outlines,
+    /// The last frame's radiance maps, whose sizes are kept while they still fit
+    /// ([`MapLayout::new`]).
+    pub previous: Option<&'a MapLayout>,
+    /// The device's bounds on the atlas.
+    pub limits: PageLimits,
+    /// Bytes of `layers` light maps of `size` texels a side (`super::targets::light_map_bytes`).
+    pub light_map_bytes: fn(size: u32, layers: u32) -> u64,
+}
 
 /// All per-scene GPU data of one frame, before upload.
 #[derive(Debug, Clone, PartialEq)]
@@ -33,6 +55,8 @@ pub struct SceneRaw {
     pub light_layers: u32,
     /// Index in `views` of the first radiance layer (after the camera and the light maps).
     pub first_layer_view: u32,
+    /// The radiance layers' tiles and each object's texel size.
+    pub maps: MapLayout,
 }
 
 /// The scale of the stored radiance: the strongest irradiance any light gives at the scene
@@ -67,9 +91,17 @@ fn linear_norm_bound(model: Mat4) -> f32 {
         .sqrt()
 }
 
-/// Object bounds are per mesh handle, in mesh coordinates.
-pub fn build(frame: &FrameData, mesh_bounds: &[MeshBounds]) -> SceneRaw {
+/// World units per screen pixel at the distance of `centre` from the camera.
+fn pixel_size(frame: &FrameData, centre: Vec3) -> f32 {
+    let cam = &frame.camera;
+    let distance = centre.distance(cam.eye).max(1e-30);
+    2.0 * distance * (cam.fov_y_rad * 0.5).tan() / frame.settings.size.1 as f32
+}
+
+/// Builds the tables; an error when the radiance maps cannot fit the budget or the device.
+pub fn build(frame: &FrameData, shapes: &mut Shapes<'_>) -> Result<SceneRaw, String> {
     let s = &frame.settings;
+    let mesh_bounds = shapes.bounds;
     let spheres: Vec<Sphere> = frame
         .objects
         .iter()
@@ -153,9 +185,64 @@ pub fn build(frame: &FrameData, mesh_bounds: &[MeshBounds]) -> SceneRaw {
         }
     }
     let first_layer_view = views.len() as u32;
+    let translucent: Vec<usize> = frame
+        .objects
+        .iter()
+        .enumerate()
+        .filter(|(_, o)| matches!(o.kind, ObjectKind::Translucent { .. }))
+        .map(|(i, _)| i)
+        .collect();
+    // Each fixed layer's outline (along its view's axes) and its object's sizing.
+    let mut outlines: Vec<Vec<[f32; 4]>> = Vec::new();
+    let mut requests = Vec::new();
+    for &i in &translucent {
+        let o = &frame.objects[i];
+        let ObjectKind::Translucent { directions, .. } = &o.kind else {
+            unreachable!("filtered above")
+        };
+        let rects: Vec<[f32; 4]> = directions
+            .iter()
+            .map(|&d| {
+                let (right, up) = view_axes(d);
+                shapes.outlines.rect(o.mesh.0, o.model, right, up)
+            })
+            .collect();
+        let centre = Vec3::new(tight[i][0], tight[i][1], tight[i][2]);
+        requests.push(ObjectMaps {
+            name: o.name.clone(),
+            pixel: pixel_size(frame, centre),
+            outlines: rects.iter().map(|r| (r[1] - r[0], r[3] - r[2])).collect(),
+            diameter: 2.0 * tight[i][3],
+        });
+        outlines.push(rects);
+    }
+    let maps = match s.map_density {
+        MapDensity::Screen => MapLayout::new(
+            MapRequest {
+                objects: requests,
+                max_side: s.radiance_size,
+                budget: u64::from(s.map_budget_mib) << 20,
+                light_map_bytes: (shapes.light_map_bytes)(s.light_size, light_layers),
+                limits: shapes.limits,
+            },
+            shapes.previous,
+        )?,
+        MapDensity::Uniform => MapLayout::uniform(
+            requests.iter().map(|o| o.outlines.len() + 1).sum(),
+            s.radiance_size,
+            shapes.limits,
+        )?,
+    };
+    let first_camera_layer = (maps.atlas.tiles.len() - translucent.len()) as u32;
+    let with_tile = |mut v: ViewRaw, t: Tile, (width, height): (u32, u32)| {
+        v.page = t.page;
+        v.tile = [t.x, t.y, width, height];
+        v
+    };
     let mut objects = Vec::new();
     let mut materials = Vec::new();
     let mut layers = 0u32;
+    let mut camera_views = Vec::new();
     for (i, o) in frame.objects.iter().enumerate() {
         let mut raw = ObjectRaw {
             model: o.model.to_cols_array_2d(),
@@ -179,43 +266,48 @@ pub fn build(frame: &FrameData, mesh_bounds: &[MeshBounds]) -> SceneRaw {
                 material,
                 directions,
             } => {
+                let nth = camera_views.len();
                 let k = directions.len() as u32;
                 raw.kind = OBJECT_TRANSLUCENT;
                 raw.first_layer = layers;
                 raw.layers = k;
                 raw.eta = material.medium.eta;
                 raw.roughness = material.roughness;
+                raw.camera_layer = first_camera_layer + nth as u32;
                 materials.push(MaterialRaw::new(&material.medium));
-                for d in directions {
-                    let mut v = ortho_view(spheres[i], *d, s.radiance_size);
+                let texel = maps.texels.get(nth).copied();
+                for (j, d) in directions.iter().enumerate() {
+                    let tile = maps.atlas.tiles[(layers + j as u32) as usize];
+                    let size = (tile.width, tile.height);
+                    let v = match texel {
+                        Some(t) => ortho_outline_view(spheres[i], *d, outlines[nth][j], t, size),
+                        None => ortho_view(spheres[i], *d, tile.width),
+                    };
+                    let mut v = with_tile(v, tile, size);
                     v.object = i as u32;
                     v.bounds = tight[i];
                     v.object_first_layer = layers;
                     v.object_layers = k;
                     views.push(v);
                 }
+                // The camera layers follow every fixed layer, in object order.
+                let tile = maps.atlas.tiles[raw.camera_layer as usize];
+                let (v, size) = camera_layer_view(cam, spheres[i], tile.width, texel);
+                let mut v = with_tile(v, tile, size);
+                v.object = i as u32;
+                v.bounds = tight[i];
+                v.object_first_layer = layers;
+                v.object_layers = k;
+                v.layer_kind = LAYER_CAMERA;
+                camera_views.push(v);
                 layers += k;
             }
         }
         objects.push(raw);
     }
-    // The camera layers follow every fixed layer, in object order.
-    let first_camera_layer = layers;
-    for (i, raw) in objects.iter_mut().enumerate() {
-        if raw.kind != OBJECT_TRANSLUCENT {
-            continue;
-        }
-        let mut v = camera_layer_view(cam, spheres[i], s.radiance_size);
-        v.object = i as u32;
-        v.bounds = tight[i];
-        v.object_first_layer = raw.first_layer;
-        v.object_layers = raw.layers;
-        v.layer_kind = LAYER_CAMERA;
-        views.push(v);
-        raw.camera_layer = layers;
-        layers += 1;
-    }
-    SceneRaw {
+    views.extend(camera_views);
+    let layers = maps.atlas.tiles.len() as u32;
+    Ok(SceneRaw {
         views,
         objects,
         lights,
@@ -224,5 +316,6 @@ pub fn build(frame: &FrameData, mesh_bounds: &[MeshBounds]) -> SceneRaw {
         first_camera_layer,
         light_layers,
         first_layer_view,
-    }
+        maps,
+    })
 }

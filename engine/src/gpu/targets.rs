@@ -1,5 +1,5 @@
 //! The renderer's size-dependent render targets: the light maps, the radiance-map geometry and
-//! accumulation, and the camera targets. They are made for one [`Layout`] and made again only
+//! accumulation (the pages of the atlas, `super::atlas`), and the camera targets. They are made for one [`Layout`] and made again only
 //! when the layout changes (map sizes, light or layer counts, output size), never per frame;
 //! a new output size remakes only the camera targets. Everything allocated is recorded in a
 //! [`MemoryReport`].
@@ -16,19 +16,32 @@ pub const DEPTH: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 pub const HDR: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
 /// Per camera pixel, which radiance layers gave it its subsurface light (`combine.wgsl`).
 pub const COVERAGE: wgpu::TextureFormat = wgpu::TextureFormat::R32Uint;
-/// Bytes per accumulated radiance-map texel: RGB running mean (and a spare) in half floats.
-pub const ACCUM_TEXEL_BYTES: u64 = 8;
+/// The accumulated radiance: the RGB running mean in half floats, and alpha 1 where a texel is
+/// in use (0: a camera-layer texel the fixed layers see, left out). Blended, not read back: the
+/// accumulation pass writes each frame's estimate with the blend constant 1 / (n + 1).
+pub const ACCUM: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
+
+/// Bytes of `layers` light maps of `size` texels a side and their shared depth buffer.
+pub fn light_map_bytes(size: u32, layers: u32) -> u64 {
+    let texels = size as u64 * size as u64;
+    texels * layers.max(1) as u64 * (texel_bytes(LIGHTMAP_POSITION) + texel_bytes(LIGHTMAP_NORMAL))
+        + texels * texel_bytes(DEPTH)
+}
 
 /// What the size-dependent resources depend on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Layout {
     pub size: (u32, u32),
     pub light_size: u32,
-    pub radiance_size: u32,
     pub lights: u32,
     /// Light-map layers (a point light inside the scene takes six).
     pub light_layers: u32,
+    /// Radiance layers (their tiles in the atlas), the atlas's pages and their side, and the
+    /// side of the geometry pass's scratch target (the largest tile's).
     pub layers: u32,
+    pub pages: u32,
+    pub page_size: u32,
+    pub scratch_size: u32,
     pub views: u32,
     pub objects: u32,
     /// Distinct translucent materials: the tabulated model's slabs
@@ -42,13 +55,16 @@ impl Layout {
     /// The layout a frame needs: its settings' sizes and its scene tables' counts.
     pub fn of(frame: &FrameData, scene: &SceneRaw) -> Layout {
         let s = &frame.settings;
+        let atlas = &scene.maps.atlas;
         Layout {
             size: s.size,
             light_size: s.light_size,
-            radiance_size: s.radiance_size,
             lights: scene.lights.len() as u32,
             light_layers: scene.light_layers,
             layers: scene.layers,
+            pages: atlas.pages,
+            page_size: atlas.page_size,
+            scratch_size: atlas.largest_side(),
             views: scene.views.len() as u32,
             objects: scene.objects.len() as u32,
             slab_materials: distinct_materials(&scene.materials) as u32,
@@ -68,6 +84,7 @@ pub struct LayeredTexture {
     pub all: wgpu::TextureView,
 }
 
+#[allow(clippy::too_many_arguments)]
 fn layered(
     device: &wgpu::Device,
     memory: &mut MemoryReport,
@@ -76,6 +93,7 @@ fn layered(
     format: wgpu::TextureFormat,
     size: u32,
     layers: u32,
+    usage: wgpu::TextureUsages,
 ) -> LayeredTexture {
     let layers = layers.max(1);
     let texture = device.create_texture(&wgpu::TextureDescriptor {
@@ -89,7 +107,7 @@ fn layered(
         sample_count: 1,
         dimension: wgpu::TextureDimension::D2,
         format,
-        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
+        usage,
         view_formats: &[],
     });
     memory.add(
@@ -178,9 +196,14 @@ pub struct Targets {
     pub lightmap_position: LayeredTexture,
     pub lightmap_normal: LayeredTexture,
     pub lightmap_depth: wgpu::TextureView,
+    /// The atlas pages of the radiance layers' geometry, and the scratch target (with its depth
+    /// buffer) each tile is rendered into before it is copied into its page.
     pub geometry: LayeredTexture,
+    pub geometry_scratch: wgpu::Texture,
+    pub geometry_scratch_view: wgpu::TextureView,
     pub geometry_depth: wgpu::TextureView,
-    pub accum: wgpu::Buffer,
+    /// The atlas pages of the accumulated radiance ([`ACCUM`]).
+    pub accum: LayeredTexture,
     pub hdr: wgpu::Texture,
     pub hdr_view: wgpu::TextureView,
     pub camera_depth: wgpu::TextureView,
@@ -263,7 +286,7 @@ impl Targets {
         let mut memory = MemoryReport::default();
         let m = &mut memory;
         let wl = layout.light_size;
-        let ws = layout.radiance_size;
+        let maps = wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING;
         let lightmap_position = layered(
             device,
             m,
@@ -272,6 +295,7 @@ impl Targets {
             LIGHTMAP_POSITION,
             wl,
             layout.light_layers,
+            maps,
         );
         let lightmap_normal = layered(
             device,
@@ -281,6 +305,7 @@ impl Targets {
             LIGHTMAP_NORMAL,
             wl,
             layout.light_layers,
+            maps,
         );
         let (_, lightmap_depth) = plain(
             device,
@@ -297,8 +322,19 @@ impl Targets {
             Category::RadianceGeometry,
             "radiance geometry",
             GEOMETRY,
-            ws,
-            layout.layers,
+            layout.page_size,
+            layout.pages,
+            wgpu::TextureUsages::COPY_DST | wgpu::TextureUsages::TEXTURE_BINDING,
+        );
+        let scratch = (layout.scratch_size, layout.scratch_size);
+        let (geometry_scratch, geometry_scratch_view) = plain(
+            device,
+            m,
+            Category::RadianceGeometry,
+            "radiance geometry scratch",
+            GEOMETRY,
+            scratch,
+            wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
         );
         let (_, geometry_depth) = plain(
             device,
@@ -306,16 +342,18 @@ impl Targets {
             Category::RadianceGeometry,
             "radiance geometry depth",
             DEPTH,
-            (ws, ws),
+            scratch,
             wgpu::TextureUsages::RENDER_ATTACHMENT,
         );
-        let accum = buffer(
+        let accum = layered(
             device,
             m,
             Category::Accumulation,
             "radiance accumulation",
-            layout.layers as u64 * ws as u64 * ws as u64 * ACCUM_TEXEL_BYTES,
-            wgpu::BufferUsages::STORAGE,
+            ACCUM,
+            layout.page_size,
+            layout.pages,
+            maps,
         );
         let camera = camera_targets(device, m, layout.size);
         Targets {
@@ -324,6 +362,8 @@ impl Targets {
             lightmap_normal,
             lightmap_depth,
             geometry,
+            geometry_scratch,
+            geometry_scratch_view,
             geometry_depth,
             accum,
             hdr: camera.hdr,

@@ -74,7 +74,6 @@ pub fn frame_constants(frame: &FrameData, scene: &SceneRaw, plan: &Plan) -> Fram
         width: s.size.0,
         height: s.size.1,
         light_size: s.light_size,
-        radiance_size: s.radiance_size,
         lights: scene.lights.len() as u32,
         pattern_points: s.disk_points,
         model: model_code(s.model),
@@ -88,13 +87,14 @@ pub fn frame_constants(frame: &FrameData, scene: &SceneRaw, plan: &Plan) -> Fram
             0
         },
         first_layer_view: scene.first_layer_view,
-        first_dispatch_layer: plan.accumulate_layers.start,
         depth_bias: s.depth_bias,
         disk_radius: DISK_RADIUS_SIGMAS,
         accumulation_scale: accumulation_scale(scene),
         pad0: 0.0,
         pad1: 0.0,
         pad2: 0.0,
+        pad3: 0.0,
+        pad4: 0.0,
         background: [s.background[0], s.background[1], s.background[2], 1.0],
     }
 }

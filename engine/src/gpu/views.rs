@@ -91,10 +91,20 @@ pub(super) fn view_raw(view_proj: Mat4, f: Frustum) -> ViewRaw {
         layer_kind: LAYER_FIXED,
         depth_range: f.far - f.near,
         near: f.near,
-        pad0: [0.0; 2],
+        page: 0,
+        pad0: 0.0,
         bounds: [0.0; 4],
-        pad: [[0.0; 4]; 3],
+        tile: [0; 4],
+        pad: [[0.0; 4]; 2],
     }
+}
+
+/// The screen axes (right, up) of an orthographic view looking along `-direction`: those of
+/// `look_at_mat4` with [`up_for`]'s up vector.
+pub fn view_axes(direction: Vec3) -> (Vec3, Vec3) {
+    let forward = -direction;
+    let right = forward.cross(up_for(direction)).normalize();
+    (right, right.cross(forward))
 }
 
 /// An orthographic view looking along `-direction` at a sphere, covering it exactly, with the
@@ -118,11 +128,53 @@ pub fn ortho_view(s: Sphere, direction: Vec3, size: u32) -> ViewRaw {
     )
 }
 
+/// An orthographic view looking along `-direction` at an object whose outline spans `rect`
+/// along [`view_axes`] (world units, `outline::Rect`), with square texels of `texel` world
+/// units over `width` x `height` texels centred on the outline, and the depth range of
+/// [`ortho_view`] over the object's bounding sphere `s`.
+pub fn ortho_outline_view(
+    s: Sphere,
+    direction: Vec3,
+    rect: [f32; 4],
+    texel: f32,
+    (width, height): (u32, u32),
+) -> ViewRaw {
+    let r = s.radius;
+    let eye = s.centre + direction * (2.0 * r);
+    let view = glam::camera::rh::view::look_at_mat4(eye, s.centre, up_for(direction));
+    let (right, up) = view_axes(direction);
+    // View-space x and y are the world coordinates along the axes, less the eye's.
+    let cx = 0.5 * (rect[0] + rect[1]) - right.dot(eye);
+    let cy = 0.5 * (rect[2] + rect[3]) - up.dot(eye);
+    let (hx, hy) = (0.5 * width as f32 * texel, 0.5 * height as f32 * texel);
+    let (near, far) = (0.5 * r, 3.5 * r);
+    let proj =
+        glam::camera::rh::proj::directx::orthographic(cx - hx, cx + hx, cy - hy, cy + hy, near, far);
+    view_raw(
+        proj * view,
+        Frustum {
+            eye,
+            perspective: false,
+            axis: -direction,
+            texel,
+            near,
+            far,
+        },
+    )
+}
+
 /// The camera layer of an object (bounding sphere `s`): the camera's own perspective, with the
 /// depth range fitted to the sphere and the image cropped to the sphere's screen rectangle, so
-/// that its `size` x `size` texels all fall on or near the object. Seen from the camera's eye,
-/// it holds exactly the surface the camera sees, whatever the K fixed directions miss.
-pub fn camera_layer_view(cam: &CameraData, s: Sphere, size: u32) -> ViewRaw {
+/// that its texels all fall on or near the object. Seen from the camera's eye, it holds exactly
+/// the surface the camera sees, whatever the K fixed directions miss. It takes `side` x `side`
+/// texels, or with a wanted `texel` size (world units at the object's far side) as few as give
+/// that, within the `side` x `side` tile; returns the view and the texels it takes.
+pub fn camera_layer_view(
+    cam: &CameraData,
+    s: Sphere,
+    side: u32,
+    texel: Option<f32>,
+) -> (ViewRaw, (u32, u32)) {
     let forward = -cam.view.row(2).truncate();
     let dist = (s.centre - cam.eye).dot(forward);
     // A quarter of the radius to spare at both ends keeps the object's depths inside (0, 1),
@@ -159,20 +211,31 @@ pub fn camera_layer_view(cam: &CameraData, s: Sphere, size: u32) -> ViewRaw {
         glam::Vec4::Z,
         glam::Vec4::new(-centre.x / half.x, -centre.y / half.y, 0.0, 1.0),
     );
-    // Texel size at the far side of the object, the largest over the object's depth range.
+    // The rectangle's width and height in world units at the far side of the object, where a
+    // texel is largest over the object's depth range.
     let tan = (cam.fov_y_rad * 0.5).tan();
-    let texel = 2.0 * far * tan * (half.x * cam.aspect).max(half.y) / size as f32;
-    view_raw(
+    let (w, h) = (2.0 * far * tan * half.x * cam.aspect, 2.0 * far * tan * half.y);
+    let size = match texel {
+        None => (side, side),
+        Some(t) => {
+            // Scaled as one, so that the texels stay about square.
+            let scale = (side as f32 / (w.max(h) / t)).min(1.0);
+            let fit = |e: f32| ((e / t * scale).ceil() as u32).clamp(1, side);
+            (fit(w), fit(h))
+        }
+    };
+    let view = view_raw(
         crop * view_proj,
         Frustum {
             eye: cam.eye,
             perspective: true,
             axis: forward,
-            texel,
+            texel: (w / size.0 as f32).max(h / size.1 as f32),
             near,
             far,
         },
-    )
+    );
+    (view, size)
 }
 
 /// Axes of the six cube-map faces of a point light inside the scene, in the order the shaders'
@@ -260,7 +323,7 @@ mod tests {
             centre: Vec3::new(1.5, 0.5, 0.0),
             radius: 1.0,
         };
-        let v = camera_layer_view(&cam, s, 64);
+        let (v, _) = camera_layer_view(&cam, s, 64, None);
         let vp = Mat4::from_cols_array_2d(&v.view_proj);
         let axis = Vec3::from_array(v.axis);
         let eye = Vec3::from_array(v.eye);

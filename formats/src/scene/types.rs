@@ -51,8 +51,15 @@ pub struct Settings {
     pub size: (u32, u32),
     /// N: BSSRDF samples per radiance-map texel, per light, per frame.
     pub samples: u32,
-    /// W_s: radiance-map size in texels (square, one layer per direction).
+    /// W_s: the largest radiance-map side in texels (one map per direction). Under
+    /// [`MapDensity::Screen`] each object's maps take fewer texels where fewer suffice.
     pub radiance_size: u32,
+    /// How many texels each object's radiance maps get.
+    pub map_density: MapDensity,
+    /// The most GPU memory all maps of a frame (light maps, radiance-map geometry and
+    /// accumulation) may take, in MiB; under [`MapDensity::Screen`] the radiance maps are made
+    /// coarser until they fit.
+    pub map_budget_mib: u32,
     /// W_l: light-map size in texels (square, one per directional or point light).
     pub light_size: u32,
     /// Frames accumulated by `lucent render` (progressive refinement).
@@ -77,6 +84,8 @@ impl Default for Settings {
             size: (512, 512),
             samples: 32,
             radiance_size: 512,
+            map_density: MapDensity::default(),
+            map_budget_mib: DEFAULT_MAP_BUDGET_MIB,
             light_size: 512,
             frames: 100,
             exposure: 1.0,
@@ -88,6 +97,23 @@ impl Default for Settings {
             background: [0.0; 3],
         }
     }
+}
+
+/// The default of [`Settings::map_budget_mib`]: room for a few dozen translucent objects at
+/// the seed's settings, small beside a mid-range GPU's memory and a software adapter's.
+pub const DEFAULT_MAP_BUDGET_MIB: u32 = 128;
+
+/// How the radiance maps' texels are given out.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum MapDensity {
+    /// A radiance-map texel is about one screen pixel on the object (at its distance from the
+    /// camera), each map fitted to the object's outline seen from its direction, at most W_s
+    /// texels a side, all of them coarser together where the budget requires.
+    #[default]
+    Screen,
+    /// Every map W_s x W_s texels fitted to the object's bounding sphere, as the seed thesis
+    /// has it (its benchmark's memory figures assume this); the budget is not applied.
+    Uniform,
 }
 
 /// Mapping from linear radiance to display values.

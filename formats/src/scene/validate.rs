@@ -429,6 +429,8 @@ fn check_settings(s: &Settings) -> std::result::Result<(), String> {
     ] {
         limits::check_map_size(v, max).map_err(|e| format!("settings: {name} = {v} ({e})"))?;
     }
+    limits::check_map_budget(s.map_budget_mib)
+        .map_err(|e| format!("settings: map_budget_mib = {} ({e})", s.map_budget_mib))?;
     limits::check_samples(s.samples)
         .map_err(|e| format!("settings: samples = {} ({e})", s.samples))?;
     if s.frames == 0 {

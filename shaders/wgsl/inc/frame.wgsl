@@ -9,9 +9,8 @@ struct FrameRaw {
     // Output size in pixels.
     width: u32,
     height: u32,
-    // Light-map size W_l and radiance-map size W_s in texels.
+    // Light-map size W_l in texels.
     light_size: u32,
-    radiance_size: u32,
     lights: u32,
     // Points M of the disk pattern.
     pattern_points: u32,
@@ -28,8 +27,6 @@ struct FrameRaw {
     flags: u32,
     // Index in `views` of the first radiance-layer view.
     first_layer_view: u32,
-    // First layer of the accumulation dispatch (its z = 0).
-    first_dispatch_layer: u32,
     // Depth bias in scene units.
     depth_bias: f32,
     // Disk radius in units of 1/sigma.
@@ -40,6 +37,8 @@ struct FrameRaw {
     pad0: f32,
     pad1: f32,
     pad2: f32,
+    pad3: f32,
+    pad4: f32,
     // Background colour (linear RGB, w = 1) where no object and no map is seen.
     background: vec4<f32>,
 }
@@ -66,10 +65,15 @@ struct ViewRaw {
     // far - near and near: distances along axis from the eye in world units.
     depth_range: f32,
     near: f32,
-    pad0: vec2<f32>,
+    // Radiance layers: the atlas page of the layer's tile.
+    page: u32,
+    pad0: f32,
     // Radiance layers: the object's bounding sphere (centre, radius).
     bounds: vec4<f32>,
-    pad: array<vec4<f32>, 3>,
+    // Radiance layers: the layer's texels in its page (x, y, width, height); the view's image
+    // maps onto exactly these.
+    tile: vec4<u32>,
+    pad: array<vec4<f32>, 2>,
 }
 
 // An object instance (256 bytes for the same reason as ViewRaw).

@@ -25,21 +25,31 @@ fn faces_layer(v: ViewRaw, x: vec3<f32>, n: vec3<f32>) -> bool {
     return dot(n, d) <= 0.2;
 }
 
-// 1 if texel t of layer `layer` holds the surface at layer depth `depth` (within `bias`), else 0.
-fn tap_valid(geometry: texture_2d_array<u32>, layer: u32, t: vec2<i32>, ws: u32, depth: f32, bias: f32) -> f32 {
-    if (!in_map(t, ws)) {
+// Whether texel t (relative to the tile) lies in radiance layer v's tile, and where it lies in
+// the atlas page.
+fn in_tile(v: ViewRaw, t: vec2<i32>) -> bool {
+    return all(t >= vec2<i32>(0)) && all(t < vec2<i32>(v.tile.zw));
+}
+
+fn page_texel(v: ViewRaw, t: vec2<i32>) -> vec2<i32> {
+    return vec2<i32>(v.tile.xy) + t;
+}
+
+// 1 if texel t of layer v's tile holds the surface at layer depth `depth` (within `bias`), else 0.
+fn tap_valid(geometry: texture_2d_array<u32>, v: ViewRaw, t: vec2<i32>, depth: f32, bias: f32) -> f32 {
+    if (!in_tile(v, t)) {
         return 0.0;
     }
-    let g = textureLoad(geometry, t, i32(layer), 0).x;
+    let g = textureLoad(geometry, page_texel(v, t), i32(v.page), 0).x;
     return select(1.0, 0.0, g == EMPTY_TEXEL || abs(depth - geometry_depth(g)) > bias);
 }
 
-// Taps of layer `layer` (view v, geometry `geometry`, ws x ws texels) that hold the surface at x:
-// texels whose stored depth differs from x's by more than the bias (a constant plus `texels`
-// texels, in layer depth units) belong to another surface.
-fn layer_taps(geometry: texture_2d_array<u32>, v: ViewRaw, layer: u32, x: vec3<f32>, ws: u32, depth_bias: f32, texels: f32) -> Taps {
+// Taps of layer v (its tile of the atlas pages `geometry`) that hold the surface at x: texels
+// whose stored depth differs from x's by more than the bias (a constant plus `texels` texels, in
+// layer depth units) belong to another surface.
+fn layer_taps(geometry: texture_2d_array<u32>, v: ViewRaw, x: vec3<f32>, depth_bias: f32, texels: f32) -> Taps {
     let q = project(v.view_proj, x);
-    let f = vec2<f32>(q.x * 0.5 + 0.5, 0.5 - q.y * 0.5) * f32(ws) - vec2<f32>(0.5);
+    let f = vec2<f32>(q.x * 0.5 + 0.5, 0.5 - q.y * 0.5) * vec2<f32>(v.tile.zw) - vec2<f32>(0.5);
     let base = vec2<i32>(floor(f));
     if (q.w <= 0.0) {
         return Taps(base, vec4<f32>(0.0));
@@ -48,10 +58,10 @@ fn layer_taps(geometry: texture_2d_array<u32>, v: ViewRaw, layer: u32, x: vec3<f
     let depth = layer_depth(v, x);
     let bias = (depth_bias + texels * v.texel) / v.depth_range;
     let valid = vec4<f32>(
-        tap_valid(geometry, layer, base, ws, depth, bias),
-        tap_valid(geometry, layer, base + vec2<i32>(1, 0), ws, depth, bias),
-        tap_valid(geometry, layer, base + vec2<i32>(0, 1), ws, depth, bias),
-        tap_valid(geometry, layer, base + vec2<i32>(1, 1), ws, depth, bias),
+        tap_valid(geometry, v, base, depth, bias),
+        tap_valid(geometry, v, base + vec2<i32>(1, 0), depth, bias),
+        tap_valid(geometry, v, base + vec2<i32>(0, 1), depth, bias),
+        tap_valid(geometry, v, base + vec2<i32>(1, 1), depth, bias),
     );
     let bilinear = vec4<f32>(
         (1.0 - fr.x) * (1.0 - fr.y),

@@ -14,7 +14,7 @@ pub mod render;
 pub mod truth;
 
 use lucent_formats::limits;
-use lucent_formats::scene::{BssrdfModel, ToneMap};
+use lucent_formats::scene::{BssrdfModel, MapDensity, ToneMap};
 
 /// A command that ran to the end but whose verdict is negative: a threshold exceeded
 /// (`diff --max-mean`) or problems found in a scene (`check`). The process exits with status 1
@@ -43,6 +43,15 @@ pub struct SettingsArgs {
     /// driver (lavapipe) 128 or 256 keeps the player responsive.
     #[arg(long, value_parser = parse_radiance_size)]
     pub radiance_size: Option<u32>,
+    /// The most GPU memory all maps of a frame may take, in MiB (default: the scene's
+    /// `map_budget_mib`, 128): the radiance maps are made coarser until they fit.
+    #[arg(long, value_parser = parse_map_budget)]
+    pub map_budget: Option<u32>,
+    /// How radiance-map texels are given out: `screen` (about one screen pixel per texel,
+    /// within W_s and the budget) or `uniform` (W_s x W_s per map, the seed's; the budget is
+    /// not applied) (default: the scene's `map_density`).
+    #[arg(long, value_parser = parse_map_density)]
+    pub map_density: Option<MapDensity>,
     /// BSSRDF model: `directional`, `standard` or `tabulated` (default: the scene's `model`).
     #[arg(long, value_parser = parse_model)]
     pub model: Option<BssrdfModel>,
@@ -63,6 +72,8 @@ impl SettingsArgs {
             samples: self.samples,
             directions: self.directions,
             radiance_size: self.radiance_size,
+            map_budget_mib: self.map_budget,
+            map_density: self.map_density,
             exposure: self.exposure,
             model: self.model,
             tone_map: self.tone_map,
@@ -133,6 +144,22 @@ fn parse_radiance_size(text: &str) -> Result<u32, String> {
     checked(text, whole(text), |&w| {
         limits::check_map_size(w, limits::MAX_RADIANCE_SIZE)
     })
+}
+
+/// Parses the map budget in MiB.
+fn parse_map_budget(text: &str) -> Result<u32, String> {
+    checked(text, whole(text), |&b| limits::check_map_budget(b))
+}
+
+/// Parses a map density name (case-insensitive).
+fn parse_map_density(text: &str) -> Result<MapDensity, String> {
+    match text.to_ascii_lowercase().as_str() {
+        "screen" => Ok(MapDensity::Screen),
+        "uniform" => Ok(MapDensity::Uniform),
+        _ => Err(format!(
+            "unknown map density `{text}` (expected `screen` or `uniform`)"
+        )),
+    }
 }
 
 /// Parses W_l, the light-map size in texels.
