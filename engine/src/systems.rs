@@ -565,6 +565,8 @@ mod tests {
             samples: Some(3),
             directions: Some(5),
             radiance_size: Some(128),
+            map_budget_mib: Some(40),
+            map_density: Some(MapDensity::Uniform),
             light_size: Some(256),
             exposure: Some(2.5),
             model: Some(BssrdfModel::Standard),
@@ -577,6 +579,7 @@ mod tests {
         let s = &scene.settings;
         assert_eq!(s.size, (64, 48));
         assert_eq!((s.samples, s.radiance_size, s.light_size), (3, 128, 256));
+        assert_eq!((s.map_budget_mib, s.map_density), (40, MapDensity::Uniform));
         assert_eq!(
             (s.exposure, s.model, s.tone_map),
             (2.5, BssrdfModel::Standard, ToneMap::Srgb)

@@ -230,7 +230,10 @@ mod tests {
         assert!(check_samples(0).is_err() && check_samples(MAX_SAMPLES + 1).is_err());
         assert!(check_directions(MAX_DIRECTIONS as usize).is_ok());
         assert!(check_directions(0).is_err() && check_directions(65).is_err());
-        assert!(check_map_budget(MAP_BUDGET_MIB.0).is_ok() && check_map_budget(MAP_BUDGET_MIB.1).is_ok());
+        assert!(
+            check_map_budget(MAP_BUDGET_MIB.0).is_ok()
+                && check_map_budget(MAP_BUDGET_MIB.1).is_ok()
+        );
         assert!(check_map_budget(MAP_BUDGET_MIB.0 - 1).is_err());
         assert!(check_map_budget(MAP_BUDGET_MIB.1 + 1).is_err());
         assert!(check_map_size(MIN_MAP_SIZE, MAX_RADIANCE_SIZE).is_ok());

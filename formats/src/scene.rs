@@ -15,6 +15,7 @@ mod validate;
 
 pub use read::{load, parse, to_ron};
 pub use types::{
-    BssrdfModel, Camera, DEFAULT_MAP_BUDGET_MIB, Directions, Light, MapDensity, Object, Scene, SceneFile, Settings, ToneMap, Transform,
+    BssrdfModel, Camera, DEFAULT_MAP_BUDGET_MIB, Directions, Light, MapDensity, Object, Scene,
+    SceneFile, Settings, ToneMap, Transform,
 };
 pub use validate::{validate, validate_in_memory};

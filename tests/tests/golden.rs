@@ -70,6 +70,9 @@ const THRESHOLDS: &[(&str, Threshold)] = &[
     ("sphere_grapefruit", t(0.021, 0.09)),
     // 0.0138-0.0140 / 0.071
     ("sphere_potato", t(0.028, 0.145)),
+    // Measured at the atlas's introduction (seed 2 against the golden of the default seed):
+    // 0.0037 / 0.047.
+    ("still_life16", t(0.008, 0.095)),
 ];
 
 const fn t(mean: f32, p99: f32) -> Threshold {

@@ -555,29 +555,38 @@ fn agrees_with_the_reference_renderer() {
     }
 }
 
-/// The maps at the seed's sizes (K = 16, W_s = W_l = 512, one light) take 58 MiB, against the
-/// 193 MB the seed needed: per radiance texel 4 bytes of geometry and 8 of accumulated radiance,
-/// in the 16 fixed layers and the camera layer, per light-map texel 16 + 4 bytes, plus one depth
-/// buffer each.
+/// The maps at the seed's sizes (K = 16, W_s = W_l = 512, one light, 512 x 512): every map
+/// W_s x W_s (`MapDensity::Uniform`, the seed's layout) takes 59 MiB, against the 193 MB the seed
+/// needed: per radiance texel 4 bytes of geometry and 8 of accumulated radiance, in the 16 fixed
+/// layers and the camera layer, the geometry pass's scratch target (4 + 4 bytes per texel), per
+/// light-map texel 16 + 4 bytes and its depth buffer. Under the default density, with each map
+/// fitted to the bunny's outline at about a screen pixel per texel, at most 32 MiB.
 #[test]
-fn maps_at_the_seed_sizes_fit_in_64_mib() {
+fn maps_at_the_seed_sizes_fit_in_32_mib() {
     let mut scene =
         Scene::load(&content().join("scenes/bunny_potato.ron")).expect("bunny scene loads");
-    scene.settings.size = (64, 64);
     scene.settings.samples = 1;
     assert_eq!(
-        (scene.settings.radiance_size, scene.settings.light_size),
-        (512, 512)
+        (
+            scene.settings.size,
+            scene.settings.radiance_size,
+            scene.settings.light_size
+        ),
+        ((512, 512), 512, 512)
     );
-    let frame = lucent_engine::extract::extract(&scene);
-    let mut r = lucent_engine::gpu::renderer::Renderer::new(gpu(), &scene).expect("renderer");
-    r.render_frame(gpu(), &frame).expect("frame");
+    let maps = |scene: &Scene| {
+        let frame = lucent_engine::extract::extract(scene);
+        let mut r = lucent_engine::gpu::renderer::Renderer::new(gpu(), scene).expect("renderer");
+        r.render_frame(gpu(), &frame).expect("frame");
+        eprintln!("{}", r.memory());
+        r.memory().maps()
+    };
+    let screen = maps(&scene);
+    assert!(screen <= 32 << 20, "{} MiB", screen >> 20);
+    scene.settings.map_density = lucent_formats::scene::MapDensity::Uniform;
     let texels = 512u64 * 512;
-    let expected = (16 + 1) * texels * (4 + 8) + texels * 4 + texels * (16 + 4 + 4);
-    let maps = r.memory().maps();
-    eprintln!("{}", r.memory());
-    assert_eq!(maps, expected);
-    assert!(maps <= 64 << 20);
+    let expected = (16 + 1) * texels * (4 + 8) + texels * (4 + 4) + texels * (16 + 4 + 4);
+    assert_eq!(maps(&scene), expected);
 }
 
 /// An environment's 16 lights split the N samples per texel among themselves (as the seed thesis

@@ -5,7 +5,9 @@
 //! **Density.** Under `MapDensity::Screen` an object's radiance maps have one texel size `t`
 //! for all its layers: about one screen pixel at the object's distance from the camera (the
 //! combination pass reads them with bilinear taps, so finer texels than the pixels they are
-//! seen in buy nothing), but coarse enough that no map is wider than W_s. A fixed layer's tile
+//! seen in buy nothing), but at least [`MIN_OBJECT_TEXELS`] across the object (small on screen,
+//! its maps still carry light between its parts), and coarse enough that no map is wider than
+//! W_s. A fixed layer's tile
 //! covers the object's outline seen along its direction (`ObjectMaps::outlines`), not its
 //! bounding sphere, which for a bunny is a third of the texels. The camera layer gets a square
 //! tile as wide as the object; its view uses what of it the object's screen rectangle needs.
@@ -93,7 +95,13 @@ pub fn pack(sizes: &[(u32, u32)], limits: PageLimits) -> Option<Atlas> {
         .unwrap_or(MIN_TILE)
         .max(1);
     let mut order: Vec<usize> = (0..sizes.len()).collect();
-    order.sort_by_key(|&i| (std::cmp::Reverse(sizes[i].1), std::cmp::Reverse(sizes[i].0), i));
+    order.sort_by_key(|&i| {
+        (
+            std::cmp::Reverse(sizes[i].1),
+            std::cmp::Reverse(sizes[i].0),
+            i,
+        )
+    });
     let first = largest.next_multiple_of(8);
     let last = limits.max_side.min(4096).max(first);
     let mut best: Option<Atlas> = None;
@@ -205,15 +213,22 @@ pub fn side(extent: f32, texel: f32, max_side: u32) -> u32 {
     ((extent / texel).ceil() as u32 + MARGIN).clamp(MIN_TILE, max_side)
 }
 
+/// Texels across an object's widest outline that its maps keep however small it is on screen
+/// (unless the budget needs fewer): the maps carry light from one part of the object to another
+/// (a back-lit ear, a thin fin), whose shape they must resolve whatever the image's resolution.
+pub const MIN_OBJECT_TEXELS: f32 = 128.0;
+
 impl ObjectMaps {
-    /// The level the object wants: one screen pixel, unless a map would be wider than
-    /// `max_side`.
+    /// The level the object wants: one screen pixel, or finer where that leaves fewer than
+    /// [`MIN_OBJECT_TEXELS`] across the object, unless a map would be wider than `max_side`.
     fn wanted_level(&self, max_side: u32) -> i32 {
         let widest = self
             .outlines
             .iter()
             .fold(self.diameter, |m, &(w, h)| m.max(w).max(h));
-        level_of(self.pixel).max(level_fitting(widest, max_side))
+        level_of(self.pixel)
+            .min(level_of(widest / MIN_OBJECT_TEXELS))
+            .max(level_fitting(widest, max_side))
     }
 
     /// The tiles of the fixed layers and of the camera layer at texel size `texel`.
@@ -279,7 +294,11 @@ impl MapLayout {
             .map(|o| o.wanted_level(request.max_side))
             .collect();
         if let Some(p) = previous.filter(|p| p.wanted.len() == n) {
-            let near = p.wanted.iter().zip(&wanted).all(|(a, b)| (a - b).abs() <= 1);
+            let near = p
+                .wanted
+                .iter()
+                .zip(&wanted)
+                .all(|(a, b)| (a - b).abs() <= 1);
             if near {
                 if p.request == request {
                     return Ok(p.clone());
@@ -393,10 +412,13 @@ impl MapLayout {
                     .map(|&(w, h)| w as u64 * h as u64)
                     .sum();
                 let (cw, ch) = coarsest[k_total + i];
-                ((fixed + cw as u64 * ch as u64) * TEXEL_BYTES, o.name.as_str())
+                (
+                    (fixed + cw as u64 * ch as u64) * TEXEL_BYTES,
+                    o.name.as_str(),
+                )
             })
             .collect();
-        per_object.sort_by(|a, b| b.0.cmp(&a.0));
+        per_object.sort_by_key(|p| std::cmp::Reverse(p.0));
         let named: Vec<String> = per_object
             .iter()
             .take(3)
@@ -463,12 +485,16 @@ mod tests {
         }
         // Shelves of height-sorted tiles waste little: within 40 % of the tiles' own area.
         let area: u64 = sizes.iter().map(|&(w, h)| w as u64 * h as u64).sum();
-        assert!(atlas.texels() as f64 <= 1.4 * area as f64, "{} vs {area}", atlas.texels());
+        assert!(
+            atlas.texels() as f64 <= 1.4 * area as f64,
+            "{} vs {area}",
+            atlas.texels()
+        );
     }
 
     #[test]
     fn equal_square_tiles_pack_without_waste() {
-        let atlas = pack(&vec![(512, 512); 17], LIMITS).unwrap();
+        let atlas = pack(&[(512, 512); 17], LIMITS).unwrap();
         assert_eq!(atlas.texels(), 17 * 512 * 512);
         let atlas = pack(&vec![(128, 128); 16 * 17], LIMITS).unwrap();
         assert_eq!(atlas.texels(), 16 * 17 * 128 * 128);
@@ -480,8 +506,8 @@ mod tests {
             max_side: 1024,
             max_pages: 2,
         };
-        assert!(pack(&vec![(512, 512); 8], small).is_some());
-        assert!(pack(&vec![(512, 512); 9], small).is_none());
+        assert!(pack(&[(512, 512); 8], small).is_some());
+        assert!(pack(&[(512, 512); 9], small).is_none());
         assert!(pack(&[(2048, 8)], small).is_none());
     }
 
@@ -510,18 +536,32 @@ mod tests {
         let m = MapLayout::new(request(vec![ball("a", 0.01, 2.0, 4)], 1024), None).unwrap();
         let side = m.atlas.tiles[0].width as f32;
         assert!((side / 200.0 - 1.0).abs() < 0.1, "{side}");
+        // Far away (20 pixels wide): still about MIN_OBJECT_TEXELS across.
+        let m = MapLayout::new(request(vec![ball("a", 0.1, 2.0, 4)], 1024), None).unwrap();
+        let side = m.atlas.tiles[0].width as f32;
+        assert!((side / MIN_OBJECT_TEXELS - 1.0).abs() < 0.12, "{side}");
         // Very close to the camera: capped at W_s, within a step of the ladder (19 %).
         let m = MapLayout::new(request(vec![ball("a", 1e-4, 2.0, 4)], 1024), None).unwrap();
         assert!(m.atlas.tiles.iter().all(|t| t.width <= 512));
-        assert!(m.atlas.tiles.iter().any(|t| t.width as f32 > 512.0 / 1.19), "{:?}", m.atlas);
+        assert!(
+            m.atlas.tiles.iter().any(|t| t.width as f32 > 512.0 / 1.19),
+            "{:?}",
+            m.atlas
+        );
     }
 
     #[test]
     fn the_budget_coarsens_every_object_alike_and_is_kept() {
-        let objects: Vec<ObjectMaps> = (0..16).map(|i| ball(&format!("b{i}"), 0.004, 2.0, 16)).collect();
+        let objects: Vec<ObjectMaps> = (0..16)
+            .map(|i| ball(&format!("b{i}"), 0.004, 2.0, 16))
+            .collect();
         let loose = MapLayout::new(request(objects.clone(), 4096), None).unwrap();
         let tight = MapLayout::new(request(objects, 96), None).unwrap();
-        assert!(tight.atlas.bytes() + (6 << 20) <= 96 << 20, "{}", tight.atlas.bytes());
+        assert!(
+            tight.atlas.bytes() + (6 << 20) <= 96 << 20,
+            "{}",
+            tight.atlas.bytes()
+        );
         assert!(tight.atlas.texels() < loose.atlas.texels());
         assert!(tight.texels.windows(2).all(|w| w[0] == w[1]));
     }
@@ -530,18 +570,20 @@ mod tests {
     fn small_moves_of_the_camera_keep_the_layout() {
         let first = MapLayout::new(request(vec![ball("a", 0.01, 2.0, 8)], 1024), None).unwrap();
         // 10 % closer: within a step of the ladder, so nothing changes.
-        let closer = MapLayout::new(request(vec![ball("a", 0.009, 2.0, 8)], 1024), Some(&first))
-            .unwrap();
+        let closer =
+            MapLayout::new(request(vec![ball("a", 0.009, 2.0, 8)], 1024), Some(&first)).unwrap();
         assert_eq!(closer.atlas, first.atlas);
         // Twice as close: finer maps.
-        let near = MapLayout::new(request(vec![ball("a", 0.005, 2.0, 8)], 1024), Some(&first))
-            .unwrap();
+        let near =
+            MapLayout::new(request(vec![ball("a", 0.005, 2.0, 8)], 1024), Some(&first)).unwrap();
         assert!(near.atlas.texels() > 3 * first.atlas.texels());
     }
 
     #[test]
     fn a_scene_that_cannot_fit_names_its_largest_objects() {
-        let objects: Vec<ObjectMaps> = (0..64).map(|i| ball(&format!("b{i}"), 0.001, 2.0, 64)).collect();
+        let objects: Vec<ObjectMaps> = (0..64)
+            .map(|i| ball(&format!("b{i}"), 0.001, 2.0, 64))
+            .collect();
         let e = MapLayout::new(request(objects, 8), None).unwrap_err();
         assert!(e.contains("map_budget_mib") && e.contains("\"b0\""), "{e}");
         let e = MapLayout::new(request(vec![ball("a", 0.01, 2.0, 4)], 4), None).unwrap_err();

@@ -225,7 +225,10 @@ fn debug_views_keep_their_layer_inside_the_renderer() {
     assert_eq!(radiance.view, View::RadianceMap(layers - 1));
     // The layer's tile: at most W_s a side.
     let (w, h) = radiance.source;
-    assert!(w > 0 && h > 0 && w <= s.radiance_size && h <= s.radiance_size, "{w} x {h}");
+    assert!(
+        w > 0 && h > 0 && w <= s.radiance_size && h <= s.radiance_size,
+        "{w} x {h}"
+    );
     let light = shown(View::LightMap(3));
     assert_eq!(light.view, View::LightMap(0));
     assert_eq!(light.source, (s.light_size, s.light_size));

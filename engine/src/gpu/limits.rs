@@ -2,8 +2,8 @@
 //! a host's targets given to `Renderer::encode`, checked before anything is recorded, so that
 //! a scene or a host beyond them gets a sentence instead of a wgpu validation panic.
 
-use super::context::GpuError;
 use super::atlas::PageLimits;
+use super::context::GpuError;
 use super::targets::Layout;
 
 /// A host's colour or depth target must have the format the pipelines were made for, the

@@ -40,16 +40,18 @@ impl Outlines {
     pub fn rect(&mut self, mesh: usize, model: Mat4, right: Vec3, up: Vec3) -> Rect {
         let linear = glam::Mat3::from_mat4(model).transpose();
         let (r, u) = (linear * right, linear * up);
-        let key = (
-            mesh,
-            [r.x, r.y, r.z, u.x, u.y, u.z].map(f32::to_bits),
-        );
+        let key = (mesh, [r.x, r.y, r.z, u.x, u.y, u.z].map(f32::to_bits));
         if self.cache.len() >= CACHE_ENTRIES {
             self.cache.clear();
         }
         let positions = &self.positions[mesh];
         let local = *self.cache.entry(key).or_insert_with(|| {
-            let mut e = [f32::INFINITY, f32::NEG_INFINITY, f32::INFINITY, f32::NEG_INFINITY];
+            let mut e = [
+                f32::INFINITY,
+                f32::NEG_INFINITY,
+                f32::INFINITY,
+                f32::NEG_INFINITY,
+            ];
             for p in positions {
                 let (a, b) = (r.dot(*p), u.dot(*p));
                 e = [e[0].min(a), e[1].max(a), e[2].min(b), e[3].max(b)];

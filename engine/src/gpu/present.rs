@@ -233,7 +233,11 @@ impl Present {
                 [0, 0],
             ),
             View::RadianceMap(l) => match inputs.radiance_tiles.get(l as usize) {
-                Some(t) => ((PRESENT_RADIANCE_MAP, t.page), (t.width, t.height), [t.x, t.y]),
+                Some(t) => (
+                    (PRESENT_RADIANCE_MAP, t.page),
+                    (t.width, t.height),
+                    [t.x, t.y],
+                ),
                 None => ((PRESENT_FINAL, 0), inputs.hdr_size, [0, 0]),
             },
         };

@@ -10,6 +10,7 @@
 //! (each pass records what the plan gives it, all with the one shape
 //! `encode(&self, encoder, &Inputs)`).
 
+use super::atlas::Tile;
 use super::bind::{Groups, Inputs, draw_group, draw_layout};
 use super::buffers::SceneBuffers;
 use super::combine::CombinePass;
@@ -18,7 +19,6 @@ use super::coverage::{Coverage, CoveragePass, CoverageReadback};
 use super::lightmap::LightMapPass;
 use super::limits::{check_host_target, check_limits, page_limits};
 use super::memory::MemoryReport;
-use super::atlas::Tile;
 use super::mesh::{GpuMesh, MeshBounds};
 use super::outline::Outlines;
 use super::plan::{AccumKey, Plan, Uploaded};
@@ -228,6 +228,13 @@ impl Renderer {
     /// Per-pass GPU times of the last frame, when timing is on.
     pub fn last_timings(&self) -> Option<PassTimings> {
         self.timings
+    }
+
+    /// The radiance-map atlas of the last frame: its pages and their side in texels (`None`
+    /// before the first frame).
+    pub fn atlas(&self) -> Option<(u32, u32)> {
+        let l = &self.state.as_ref()?.targets.layout;
+        Some((l.pages, l.page_size))
     }
 
     /// Every GPU allocation of the renderer, by category.

@@ -148,8 +148,14 @@ pub fn ortho_outline_view(
     let cy = 0.5 * (rect[2] + rect[3]) - up.dot(eye);
     let (hx, hy) = (0.5 * width as f32 * texel, 0.5 * height as f32 * texel);
     let (near, far) = (0.5 * r, 3.5 * r);
-    let proj =
-        glam::camera::rh::proj::directx::orthographic(cx - hx, cx + hx, cy - hy, cy + hy, near, far);
+    let proj = glam::camera::rh::proj::directx::orthographic(
+        cx - hx,
+        cx + hx,
+        cy - hy,
+        cy + hy,
+        near,
+        far,
+    );
     view_raw(
         proj * view,
         Frustum {
@@ -214,7 +220,10 @@ pub fn camera_layer_view(
     // The rectangle's width and height in world units at the far side of the object, where a
     // texel is largest over the object's depth range.
     let tan = (cam.fov_y_rad * 0.5).tan();
-    let (w, h) = (2.0 * far * tan * half.x * cam.aspect, 2.0 * far * tan * half.y);
+    let (w, h) = (
+        2.0 * far * tan * half.x * cam.aspect,
+        2.0 * far * tan * half.y,
+    );
     let size = match texel {
         None => (side, side),
         Some(t) => {

@@ -18,7 +18,7 @@ use lucent_engine::gpu::timing::{Pass, PassStats, PerPass};
 use lucent_engine::systems::Overrides;
 use lucent_engine::world::Scene;
 use lucent_formats::material::Material;
-use lucent_formats::scene::{self, BssrdfModel};
+use lucent_formats::scene::{self, BssrdfModel, MapDensity};
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 
@@ -152,11 +152,14 @@ pub fn load_scene(content: &Path, model: &Model, material: &str) -> anyhow::Resu
 
 impl Setup {
     /// N, W_s, W_l, the image size and K (a Fibonacci lattice, as the thesis's directions, on
-    /// every translucent object) as overrides, with the BSSRDF model chosen for the run.
+    /// every translucent object) as overrides, with the BSSRDF model chosen for the run. The
+    /// maps are the thesis's, W_s x W_s each (`MapDensity::Uniform`), so that the tables'
+    /// W_s means what the thesis's does.
     pub fn overrides(&self, model: Option<BssrdfModel>) -> Overrides {
         Overrides {
             samples: Some(self.n),
             radiance_size: Some(self.ws),
+            map_density: Some(MapDensity::Uniform),
             light_size: Some(self.wl),
             size: Some(self.size),
             directions: Some(self.k),

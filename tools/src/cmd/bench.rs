@@ -5,7 +5,7 @@
 
 use crate::bench::measure::{self, Frames, Measurement, Model, Setup, Sweep};
 use crate::bench::report::{self, Results};
-use crate::bench::{noise, plot, speedup};
+use crate::bench::{noise, plot, scaling, speedup};
 use anyhow::{Context, bail};
 use clap::ValueEnum;
 use indicatif::ProgressStyle;
@@ -60,6 +60,10 @@ pub struct Args {
     /// three content scenes).
     #[arg(long)]
     pub skip_noise: bool,
+    /// Leave out the scaling table (1, 4, 16 and 64 translucent objects: map memory, frame
+    /// time and FLIP against the reference).
+    #[arg(long)]
+    pub skip_scaling: bool,
     /// BSSRDF model of every table (frame time, memory, speed-up and noise): `directional`,
     /// `standard` or `tabulated` (default: the scenes' own, the directional dipole).
     #[arg(long, value_parser = super::parse_model)]
@@ -84,6 +88,7 @@ struct Grid {
     speedup_setup: Setup,
     speedup: speedup::Plan,
     noise: noise::Plan,
+    scaling: scaling::Plan,
 }
 
 const MODELS: [Model; 3] = [
@@ -147,6 +152,12 @@ fn grid(preset: Preset) -> Grid {
                 max_frames: 256,
                 ..NOISE
             },
+            scaling: scaling::Plan {
+                size: (512, 512),
+                samples: 32,
+                frames: 8,
+                reference_spp: 1024,
+            },
         },
         Preset::Quick => Grid {
             // The 10^6 model costs seconds per first frame on lavapipe: N table only.
@@ -179,6 +190,12 @@ fn grid(preset: Preset) -> Grid {
                 max_spp: 512,
             },
             noise: NOISE,
+            scaling: scaling::Plan {
+                size: (128, 128),
+                samples: 32,
+                frames: 8,
+                reference_spp: 1024,
+            },
         },
     }
 }
@@ -269,8 +286,17 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     } else {
         noise::SCENES.len()
     };
+    let scaling_jobs = if args.skip_scaling {
+        0
+    } else {
+        scaling::COUNTS.len()
+    };
     let bar = super::progress_bar(
-        jobs.len() as u64 + 1 + u64::from(!args.skip_speedup) + noise_jobs as u64,
+        jobs.len() as u64
+            + 1
+            + u64::from(!args.skip_speedup)
+            + noise_jobs as u64
+            + scaling_jobs as u64,
     );
     bar.set_style(
         ProgressStyle::with_template("{msg} [{bar:30}] {pos}/{len} ({elapsed})")
@@ -353,6 +379,15 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         )?);
         bar.inc(1);
     }
+    let mut scaling_rows = Vec::new();
+    for &count in &scaling::COUNTS[..scaling_jobs] {
+        let row = scaling::measure(&ctx, &args.content, count, &g.scaling, &|stage| {
+            bar.set_message(format!("scaling, {count} objects: {stage}"))
+        })
+        .with_context(|| format!("the scaling table's {count} objects"))?;
+        scaling_rows.push(row);
+        bar.inc(1);
+    }
     bar.finish_and_clear();
 
     let results = Results {
@@ -372,6 +407,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     print!("{}", report::markdown(&results));
     if !noise_rows.is_empty() {
         print!("{}", noise::markdown(&g.noise, &noise_rows));
+    }
+    if !scaling_rows.is_empty() {
+        print!("{}", scaling::markdown(&g.scaling, &scaling_rows));
     }
     isolated_evaluations()?;
     let text = Kind::Text;
