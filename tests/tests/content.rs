@@ -35,7 +35,7 @@ const MESHES: &[(&str, usize, usize, usize, usize)] = &[
     ("dragon_11k.obj", 5_205, 11_102, 0, 803),
     ("dragon_48k.obj", 22_998, 47_794, 0, 2_094),
     ("dragon_202k.obj", 100_250, 202_520, 0, 2_534),
-    ("dragon_871k.obj", 437_645, 871_414, 4_270, 0),
+    ("dragon_871k.obj", 437_645, 871_414, 0, 0),
     ("sphere_1848.obj", 926, 1_848, 0, 0),
 ];
 
@@ -67,16 +67,11 @@ fn shipped_meshes_have_their_documented_counts() {
             "{name}: one normal per vertex"
         );
         let t = m.topology();
-        if name == "dragon_871k.obj" {
-            // content/CREDITS.md documents only the holes of the full-resolution scan.
-            assert_eq!(t.boundary_edges, boundary, "{name}: boundary edges");
-        } else {
-            assert_eq!(
-                (t.boundary_edges, t.non_manifold_edges),
-                (boundary, non_manifold),
-                "{name}"
-            );
-        }
+        assert_eq!(
+            (t.boundary_edges, t.non_manifold_edges),
+            (boundary, non_manifold),
+            "{name}"
+        );
     }
 }
 

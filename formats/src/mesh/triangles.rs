@@ -146,24 +146,13 @@ impl Mesh {
             .sum()
     }
 
-    /// Counts boundary and non-manifold edges of the index buffer (the usual definition: vertices
-    /// are identified by index, so a crack between coincident but distinct vertices counts as a
-    /// boundary, as it does for the renderer's rasterised surfaces). Vertices at one position
-    /// with different normals are one vertex here: a file splits them for a hard edge, not a
-    /// crack.
+    /// Counts boundary and non-manifold edges between welded vertices: vertices whose positions
+    /// agree within a millionth of the mesh's largest coordinate are one point. A file splits a
+    /// vertex where its normal or texture coordinates change (a hard edge, a UV seam) and the
+    /// surface stays closed there, so only positions identify the surface's points; a real crack
+    /// (positions further apart) still counts as a boundary.
     pub fn topology(&self) -> Topology {
-        let mut first: HashMap<[u32; 3], u32> = HashMap::new();
-        let ids: Vec<u32> = (0..self.positions.len() as u32)
-            .map(|i| {
-                let key = self.positions[i as usize].map(|v| (v + 0.0).to_bits());
-                let j = *first.entry(key).or_insert(i);
-                if self.normals.get(j as usize) == self.normals.get(i as usize) {
-                    i
-                } else {
-                    j
-                }
-            })
-            .collect();
+        let ids = weld(&self.positions);
         let mut edges: HashMap<(u32, u32), u32> = HashMap::new();
         for t in &self.indices {
             let v = t.map(|i| ids[i as usize]);
@@ -185,6 +174,61 @@ impl Mesh {
                 .count(),
         }
     }
+}
+
+/// Largest distance between two positions that [`weld`] takes for one point, relative to the
+/// largest coordinate of the mesh: about eight f32 rounding steps of that coordinate, so a seam
+/// vertex that an exporter computed twice (a sphere's `sin(2 pi)` beside its `sin(0)`) is one
+/// point, and two vertices a hundredth of a millimetre apart on a metre-sized mesh are two.
+const WELD_TOLERANCE: f32 = 1e-6;
+
+/// Each vertex's welded vertex: the earliest vertex kept as a point of its own whose position
+/// lies within the tolerance of this one's in every coordinate ([`WELD_TOLERANCE`] times the
+/// largest absolute coordinate), else itself, which is then kept. Positions are hashed on a
+/// grid of cells twice the tolerance wide, so the vertices within the tolerance of a position
+/// lie in at most two cells per axis and every vertex looks at no more than eight cells. A chain of vertices each within the
+/// tolerance of the next but not of the first stays several points: the tolerance only absorbs
+/// rounding, it does not close gaps.
+fn weld(positions: &[[f32; 3]]) -> Vec<u32> {
+    let largest = positions
+        .iter()
+        .flatten()
+        .fold(0.0f32, |m, c| m.max(c.abs()));
+    let tolerance = WELD_TOLERANCE * largest;
+    // Every position is the origin when the tolerance is 0; any cell size then does.
+    let cell = if tolerance > 0.0 {
+        2.0 * f64::from(tolerance)
+    } else {
+        1.0
+    };
+    let mut cells: HashMap<[i64; 3], Vec<u32>> = HashMap::new();
+    let mut ids = Vec::with_capacity(positions.len());
+    for (i, p) in positions.iter().enumerate() {
+        let x = p.map(|c| f64::from(c) / cell);
+        // Per axis, the cells of x - 1/2 and x + 1/2 (in cell widths: the tolerance).
+        let span = x.map(|c| [(c - 0.5).floor() as i64, (c + 0.5).floor() as i64]);
+        let near = |q: &[f32; 3]| (0..3).all(|k| (q[k] - p[k]).abs() <= tolerance);
+        let mut found: Option<u32> = None;
+        for a in span[0] {
+            for b in span[1] {
+                for c in span[2] {
+                    for &j in cells.get(&[a, b, c]).into_iter().flatten() {
+                        if near(&positions[j as usize]) && found.is_none_or(|f| j < f) {
+                            found = Some(j);
+                        }
+                    }
+                }
+            }
+        }
+        ids.push(found.unwrap_or_else(|| {
+            cells
+                .entry(x.map(|c| c.floor() as i64))
+                .or_default()
+                .push(i as u32);
+            i as u32
+        }));
+    }
+    ids
 }
 
 /// Whether a triangle has no area: its edge vectors' cross product vanishes against their
@@ -301,6 +345,100 @@ mod tests {
         i.push([0, 1, 2]);
         let m = Mesh::new(Path::new("t"), p, i).unwrap();
         assert_eq!(m.topology().non_manifold_edges, 3);
+    }
+
+    /// A cube with corners at +-1 as textured files store it: four vertices per face with the face's normal,
+    /// `skip` faces left out (in the order -x, +x, -y, +y, -z, +z).
+    fn split_cube(skip: &[usize]) -> Mesh {
+        let (mut p, mut n, mut t) = (Vec::new(), Vec::new(), Vec::new());
+        for face in (0..6).filter(|f| !skip.contains(f)) {
+            let (axis, s) = (face / 2, if face % 2 == 0 { -1.0 } else { 1.0 });
+            let base = p.len() as u32;
+            // The face's two other axes, in the order whose cross product is +axis; a -axis
+            // face walks its corners the other way round, so both are counter-clockwise.
+            let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
+            let corners = [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)];
+            for k in 0..4 {
+                let (a, b) = corners[if s > 0.0 { k } else { 3 - k }];
+                let mut q = [0.0f32; 3];
+                (q[axis], q[u], q[v]) = (s, a, b);
+                p.push(q);
+                let mut normal = [0.0f32; 3];
+                normal[axis] = s;
+                n.push(normal);
+            }
+            t.extend([[base, base + 1, base + 2], [base, base + 2, base + 3]]);
+        }
+        Mesh::with_normals(Path::new("cube"), p, n, t).unwrap()
+    }
+
+    #[test]
+    fn split_normals_and_uv_seams_keep_a_surface_closed() {
+        let cube = split_cube(&[]);
+        assert_eq!(cube.positions.len(), 24);
+        assert_eq!(
+            cube.normals[0],
+            [-1.0, 0.0, 0.0],
+            "the file's normals are kept"
+        );
+        assert!(cube.topology().is_closed(), "{:?}", cube.topology());
+        // A UV sphere as exporters write it: every ring has a first and a last vertex on the
+        // seam (longitude 0 and 2 pi, computed separately, so not bitwise equal) and each pole
+        // is one vertex per segment (the south pole's `sin(pi)` is not exactly 0 either).
+        let (rings, segments) = (8u32, 12u32);
+        let mut p = Vec::new();
+        for i in 0..=rings {
+            let theta = std::f32::consts::PI * i as f32 / rings as f32;
+            for j in 0..=segments {
+                let phi = std::f32::consts::TAU * j as f32 / segments as f32;
+                p.push([
+                    theta.sin() * phi.cos(),
+                    theta.cos(),
+                    theta.sin() * phi.sin(),
+                ]);
+            }
+        }
+        let at = |i: u32, j: u32| i * (segments + 1) + j;
+        assert!(
+            (1..rings).any(|i| p[at(i, 0) as usize] != p[at(i, segments) as usize]),
+            "the seam's positions should differ by rounding"
+        );
+        let mut t = Vec::new();
+        for i in 0..rings {
+            for j in 0..segments {
+                let (a, b, c, d) = (at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1));
+                if i > 0 {
+                    t.push([a, d, c]);
+                }
+                if i + 1 < rings {
+                    t.push([a, c, b]);
+                }
+            }
+        }
+        let sphere = Mesh::new(Path::new("sphere"), p, t).unwrap();
+        assert_eq!(sphere.topology().degenerate_triangles, 0);
+        assert!(sphere.topology().is_closed(), "{:?}", sphere.topology());
+        for t in &sphere.indices {
+            let [a, b, c] = t.map(|i| sphere.positions[i as usize]);
+            let n = cross(sub(b, a), sub(c, a));
+            assert!(
+                (0..3).map(|k| a[k] * n[k]).sum::<f32>() > 0.0,
+                "inward: {t:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn holes_and_cracks_still_open_a_split_surface() {
+        assert_eq!(split_cube(&[5]).topology().boundary_edges, 4);
+        // The +z face moved out by 1e-4, a hundred times the weld tolerance at coordinates of
+        // 1: a crack along its four edges and the four edges of its neighbours.
+        let mut cracked = split_cube(&[]);
+        for q in &mut cracked.positions[20..] {
+            q[2] += 1e-4;
+        }
+        let t = cracked.topology();
+        assert_eq!((t.boundary_edges, t.non_manifold_edges), (8, 0));
     }
 
     #[test]
