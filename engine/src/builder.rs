@@ -89,6 +89,7 @@ impl SceneBuilder {
             positions: positions.to_vec(),
             normals: Vec::new(),
             indices: triangles.to_vec(),
+            uvs: None,
         };
         self.object(name, mesh, material, transform)
     }
@@ -327,6 +328,7 @@ mod tests {
             positions: TETRA.to_vec(),
             normals: vec![[0.0, 1.0, 0.0]],
             indices: FACES.to_vec(),
+            uvs: None,
         };
         let e = refused(
             builder()

@@ -6,7 +6,7 @@
 //! external buffer's URI must stay inside the glTF file's folder (no absolute path, no `..` out
 //! of it, no symbolic link leading out) unless [`ALLOW_OUTSIDE_VAR`] is set to `1`.
 
-use super::triangles::{Mesh, check_elements, offset};
+use super::triangles::{Mesh, Uvs, check_elements, check_uvs, offset};
 use crate::error::{Error, Result};
 use crate::gltf_extensions::reads_extension;
 use crate::{files, guard};
@@ -24,6 +24,7 @@ pub fn parse_gltf(bytes: &[u8], folder: Option<&Path>, path: &Path) -> Result<Me
     let mut positions = Vec::new();
     let mut normals = Vec::new();
     let mut indices = Vec::new();
+    let mut uvs = Uvs::default();
     for &(node, _) in &file.nodes {
         let Some(mesh) = file.gltf.document.nodes().nth(node).and_then(|n| n.mesh()) else {
             continue;
@@ -38,12 +39,15 @@ pub fn parse_gltf(bytes: &[u8], folder: Option<&Path>, path: &Path) -> Result<Me
             check_elements(path, positions.len() + part.positions.len(), "vertices")?;
             check_elements(path, indices.len() + part.indices.len(), "triangles")?;
             let base = positions.len() as u32;
+            uvs.push(part.uvs, part.positions.len());
             positions.extend(part.positions);
             normals.extend(part.normals);
             indices.extend(part.indices.iter().map(|t| offset(t, base)));
         }
     }
-    Mesh::with_normals(path, positions, normals, indices)
+    let mut mesh = Mesh::with_normals(path, positions, normals, indices)?;
+    mesh.uvs = uvs.finish();
+    Ok(mesh)
 }
 
 /// A parsed glTF or GLB file: its document, its buffers, and the nodes of its scene (the default
@@ -65,6 +69,8 @@ pub(crate) struct Part {
     pub(crate) positions: Vec<[f32; 3]>,
     pub(crate) normals: Vec<[f32; 3]>,
     pub(crate) indices: Vec<[u32; 3]>,
+    /// TEXCOORD_0, checked (one per position, finite); `None` where the primitive has none.
+    pub(crate) uvs: Option<Vec<[f32; 2]>>,
 }
 
 impl GltfFile {
@@ -126,13 +132,17 @@ impl GltfFile {
     /// Primitive `index` of node `node`'s mesh as a checked mesh in world coordinates.
     pub(crate) fn primitive(&self, node: usize, index: usize, path: &Path) -> Result<Mesh> {
         let part = self.primitive_parts(node, index, path)?;
-        Mesh::with_normals(path, part.positions, part.normals, part.indices)
+        let mut mesh = Mesh::with_normals(path, part.positions, part.normals, part.indices)?;
+        mesh.uvs = part.uvs;
+        Ok(mesh)
     }
 
     /// Reads primitive `index` of node `node`'s mesh: positions moved by the node's world matrix,
     /// the file's normals (if any) by its inverse transpose, and the triangles turned around
     /// where the matrix mirrors (a negative determinant, glTF 2.0 section 3.7.4), so they stay
-    /// counter-clockwise. Only plain accessors of the types the specification allows are read.
+    /// counter-clockwise, and TEXCOORD_0 as it is (float, or unsigned byte or short normalised
+    /// to [0, 1]; the other sets are listed as ignored by the scene conversion). Only plain
+    /// accessors of the types the specification allows are read.
     pub(crate) fn primitive_parts(&self, node: usize, index: usize, path: &Path) -> Result<Part> {
         use gltf::accessor::{DataType, Dimensions};
         let bad = |m: String| Error::mesh(path, format!("glTF: node {node}: {m}"));
@@ -175,6 +185,30 @@ impl GltfFile {
                 )));
             }
         }
+        let uv_acc = prim.get(&gltf::Semantic::TexCoords(0));
+        if let Some(a) = &uv_acc {
+            let what = format!("TEXCOORD_0 accessor {}", a.index());
+            check_accessor(
+                a,
+                &self.buffers,
+                &[DataType::F32, DataType::U8, DataType::U16],
+                Dimensions::Vec2,
+            )
+            .map_err(|m| bad(format!("{what}: {m}")))?;
+            if a.data_type() != DataType::F32 && !a.normalized() {
+                return Err(bad(format!(
+                    "{what}: component type {:?} is not normalized (glTF allows texture coordinates as floats or as normalized unsigned bytes or shorts)",
+                    a.data_type()
+                )));
+            }
+            if a.count() != pos.count() {
+                return Err(bad(format!(
+                    "{what} has {} elements for {} positions",
+                    a.count(),
+                    pos.count()
+                )));
+            }
+        }
         let idx_acc = prim.indices();
         if let Some(a) = &idx_acc {
             check_accessor(
@@ -205,6 +239,16 @@ impl GltfFile {
             None if normal_acc.is_none() => vec![[0.0; 3]; positions.len()],
             None => return Err(bad("normals could not be read".into())),
         };
+        let uvs = match (reader.read_tex_coords(0), &uv_acc) {
+            (Some(read), Some(a)) => {
+                let uvs: Vec<[f32; 2]> = read.into_f32().collect();
+                check_uvs(&uvs)
+                    .map_err(|m| bad(format!("TEXCOORD_0 accessor {}: {m}", a.index())))?;
+                Some(uvs)
+            }
+            (_, None) => None,
+            (None, Some(_)) => return Err(bad("texture coordinates could not be read".into())),
+        };
         let count = positions.len() as u32;
         let idx: Vec<u32> = match reader.read_indices() {
             Some(i) => i.into_u32().collect(),
@@ -226,6 +270,7 @@ impl GltfFile {
             positions,
             normals,
             indices,
+            uvs,
         })
     }
 }
@@ -550,6 +595,129 @@ mod tests {
             vec![[0.0, 0.0, 5.0], [2.0, 0.0, 5.0], [0.0, 2.0, 5.0]]
         );
         assert_eq!(m.normals[0], [0.0, 0.0, 1.0]);
+    }
+
+    /// A GLB file of `json` with `bin` as its binary chunk (glTF 2.0, section 4.4: each chunk
+    /// padded to 4 bytes, the JSON with spaces).
+    fn glb(json: &str, bin: &[u8]) -> Vec<u8> {
+        let mut json = json.as_bytes().to_vec();
+        json.resize(json.len().next_multiple_of(4), b' ');
+        let mut bin = bin.to_vec();
+        bin.resize(bin.len().next_multiple_of(4), 0);
+        let word = |n: usize| (n as u32).to_le_bytes();
+        let mut out = b"glTF".to_vec();
+        out.extend(word(2));
+        out.extend(word(12 + 8 + json.len() + 8 + bin.len()));
+        out.extend(word(json.len()));
+        out.extend(b"JSON");
+        out.extend(json);
+        out.extend(word(bin.len()));
+        out.extend(b"BIN\0");
+        out.extend(bin);
+        out
+    }
+
+    /// One triangle whose TEXCOORD_0 is `count` elements of `component_type` (a glTF code:
+    /// 5126 float, 5123 unsigned short, 5121 unsigned byte) stored in `uv_bytes`, and a second
+    /// primitive with the same positions and no texture coordinates.
+    fn textured(component_type: u32, normalized: bool, count: usize, uv_bytes: &[u8]) -> Vec<u8> {
+        let positions: [f32; 9] = [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0];
+        let mut bin: Vec<u8> = positions.iter().flat_map(|c| c.to_le_bytes()).collect();
+        bin.extend(uv_bytes);
+        let json = format!(
+            r#"{{"asset": {{"version": "2.0"}}, "scene": 0, "scenes": [{{"nodes": [0]}}],
+            "nodes": [{{"mesh": 0}}],
+            "meshes": [{{"primitives": [{{"attributes": {{"POSITION": 0, "TEXCOORD_0": 1}}}}, {{"attributes": {{"POSITION": 0}}}}]}}],
+            "buffers": [{{"byteLength": {}}}],
+            "bufferViews": [{{"buffer": 0, "byteLength": 36}}, {{"buffer": 0, "byteOffset": 36, "byteLength": {}}}],
+            "accessors": [{{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0, 0, 0], "max": [1, 1, 0]}},
+                {{"bufferView": 1, "componentType": {component_type}, "normalized": {normalized}, "count": {count}, "type": "VEC2"}}]}}"#,
+            bin.len(),
+            uv_bytes.len()
+        );
+        glb(&json, &bin)
+    }
+
+    #[test]
+    fn gltf_texture_coordinates_are_read_as_floats_or_normalized_integers() {
+        let floats: [f32; 6] = [0.25, 0.5, 1.0, 0.0, -2.0, 3.5];
+        let bytes: Vec<u8> = floats.iter().flat_map(|c| c.to_le_bytes()).collect();
+        let m = parse_gltf(&textured(5126, false, 3, &bytes), None, Path::new("f.glb")).unwrap();
+        assert_eq!(m.positions.len(), 6);
+        // The second primitive has no TEXCOORD_0: its vertices get (0, 0).
+        assert_eq!(
+            m.uvs,
+            Some(vec![
+                [0.25, 0.5],
+                [1.0, 0.0],
+                [-2.0, 3.5],
+                [0.0, 0.0],
+                [0.0, 0.0],
+                [0.0, 0.0]
+            ])
+        );
+        // Normalized unsigned shorts and bytes: the integer over 65535 or 255.
+        let shorts: [u16; 6] = [0, 65535, 32768, 0, 65535, 13107];
+        let bytes: Vec<u8> = shorts.iter().flat_map(|c| c.to_le_bytes()).collect();
+        let file =
+            GltfFile::parse(&textured(5123, true, 3, &bytes), None, Path::new("s.glb")).unwrap();
+        let uvs = file
+            .primitive(0, 0, Path::new("s.glb"))
+            .unwrap()
+            .uvs
+            .unwrap();
+        assert_eq!(uvs[0], [0.0, 1.0]);
+        for (uv, raw) in uvs.iter().flatten().zip(shorts) {
+            assert!((uv - f32::from(raw) / 65535.0).abs() < 1e-7, "{uvs:?}");
+        }
+        assert_eq!(file.primitive(0, 1, Path::new("s.glb")).unwrap().uvs, None);
+        let bytes = [0u8, 255, 51, 0, 255, 128];
+        let m = parse_gltf(&textured(5121, true, 3, &bytes), None, Path::new("b.glb")).unwrap();
+        let uvs = m.uvs.unwrap();
+        assert_eq!(uvs[0], [0.0, 1.0]);
+        for (uv, raw) in uvs[..3].iter().flatten().zip(bytes) {
+            assert!((uv - f32::from(raw) / 255.0).abs() < 1e-7, "{uvs:?}");
+        }
+    }
+
+    #[test]
+    fn bad_gltf_texture_coordinates_are_refused_by_file_and_attribute() {
+        let refused = |glb: Vec<u8>| {
+            parse_gltf(&glb, None, Path::new("uv.glb"))
+                .unwrap_err()
+                .to_string()
+        };
+        let floats = |v: [f32; 6]| -> Vec<u8> { v.iter().flat_map(|c| c.to_le_bytes()).collect() };
+        let e = refused(textured(
+            5126,
+            false,
+            3,
+            &floats([0.0, 0.0, 1.0, f32::NAN, 0.0, 1.0]),
+        ));
+        assert!(
+            e.starts_with("uv.glb: ")
+                && e.contains(
+                    "TEXCOORD_0 accessor 1: texture coordinate 1 = (1, NaN) is not finite"
+                ),
+            "{e}"
+        );
+        let e = refused(textured(5126, false, 2, &floats([0.0; 6])));
+        assert!(
+            e.contains("uv.glb")
+                && e.contains("TEXCOORD_0 accessor 1 has 2 elements for 3 positions"),
+            "{e}"
+        );
+        let e = refused(textured(5123, false, 3, &[0; 12]));
+        assert!(
+            e.contains("uv.glb")
+                && e.contains("TEXCOORD_0 accessor 1: component type U16 is not normalized"),
+            "{e}"
+        );
+        let e = refused(textured(5125, false, 3, &[0; 24]));
+        assert!(
+            e.contains("TEXCOORD_0 accessor 1: component type U32 Vec2"),
+            "{e}"
+        );
     }
 
     #[test]

@@ -14,6 +14,11 @@ pub struct Mesh {
     pub normals: Vec<[f32; 3]>,
     /// Counter-clockwise triangles (outward normals by the right-hand rule).
     pub indices: Vec<[u32; 3]>,
+    /// Texture coordinates, one per position, in glTF's convention: (0, 0) is the image's
+    /// top-left corner (where its first row starts) and v grows downwards. `None` where the file
+    /// gives none, rather than an empty list, so a mesh cannot claim coordinates for some of
+    /// its vertices only.
+    pub uvs: Option<Vec<[f32; 2]>>,
 }
 
 /// Edge statistics of a mesh's index buffer, and its triangles that cover no area.
@@ -35,12 +40,14 @@ impl Topology {
 }
 
 impl Mesh {
-    /// Builds a mesh from positions and triangles, checking them and computing normals.
+    /// Builds a mesh from positions and triangles, checking them and computing normals; it has
+    /// no texture coordinates.
     pub fn new(path: &Path, positions: Vec<[f32; 3]>, indices: Vec<[u32; 3]>) -> Result<Mesh> {
         let mut mesh = Mesh {
             positions,
             normals: Vec::new(),
             indices,
+            uvs: None,
         };
         mesh.validate(path)?;
         mesh.normals = area_weighted_normals(&mesh.positions, &mesh.indices);
@@ -70,6 +77,7 @@ impl Mesh {
             positions,
             normals,
             indices,
+            uvs: None,
         };
         mesh.validate(path)?;
         let usable = |n: &[f32; 3]| n.iter().all(|c| c.is_finite()) && len(*n) > 1e-6;
@@ -247,6 +255,45 @@ pub(super) fn check_elements(path: &Path, n: usize, what: &str) -> Result<()> {
         ));
     }
     Ok(())
+}
+
+/// Checks that every texture coordinate a file gives is finite (the readers match their count
+/// to the vertices, each in its file's terms). The message names neither the file nor the
+/// attribute; the reader adds both.
+pub(super) fn check_uvs(uvs: &[[f32; 2]]) -> std::result::Result<(), String> {
+    match uvs.iter().position(|t| !t.iter().all(|c| c.is_finite())) {
+        Some(i) => Err(format!(
+            "texture coordinate {i} = ({}, {}) is not finite",
+            uvs[i][0], uvs[i][1]
+        )),
+        None => Ok(()),
+    }
+}
+
+/// The texture coordinates of a mesh merged from parts (OBJ objects, glTF primitives) of which
+/// some may have none: those get (0, 0), and the mesh has coordinates if any part has, so a
+/// file whose textured and untextured parts make one mesh keeps the textured parts'.
+#[derive(Default)]
+pub(super) struct Uvs {
+    uvs: Vec<[f32; 2]>,
+    any: bool,
+}
+
+impl Uvs {
+    /// Appends a part of `vertices` vertices with its coordinates, checked by the reader.
+    pub(super) fn push(&mut self, part: Option<Vec<[f32; 2]>>, vertices: usize) {
+        match part {
+            Some(uvs) => {
+                self.any = true;
+                self.uvs.extend(uvs);
+            }
+            None => self.uvs.resize(self.uvs.len() + vertices, [0.0; 2]),
+        }
+    }
+
+    pub(super) fn finish(self) -> Option<Vec<[f32; 2]>> {
+        self.any.then_some(self.uvs)
+    }
 }
 
 /// A triangle's indices moved past the `base` vertices of earlier parts; an index that would

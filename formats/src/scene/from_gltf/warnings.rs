@@ -65,10 +65,11 @@ impl Warnings {
     pub(super) fn attributes(&mut self, prim: &Value) {
         if let Some(map) = prim["attributes"].as_object() {
             for key in map.keys() {
-                if key != "POSITION" && key != "NORMAL" && self.seen_attributes.insert(key.clone())
+                if !["POSITION", "NORMAL", "TEXCOORD_0"].contains(&key.as_str())
+                    && self.seen_attributes.insert(key.clone())
                 {
                     self.push(format!(
-                        "vertex attribute {key} ignored (Lucent reads positions and normals)"
+                        "vertex attribute {key} ignored (Lucent reads POSITION, NORMAL and TEXCOORD_0)"
                     ));
                 }
             }
@@ -115,5 +116,22 @@ impl Warnings {
                 file.scene
             ));
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn texcoord_0_is_read_and_every_other_attribute_is_listed_once() {
+        let mut w = Warnings::default();
+        let prim = serde_json::json!({"attributes": {"POSITION": 0, "NORMAL": 1, "TEXCOORD_0": 2, "TEXCOORD_1": 3}});
+        w.attributes(&prim);
+        w.attributes(&prim);
+        assert_eq!(
+            w.list,
+            ["vertex attribute TEXCOORD_1 ignored (Lucent reads POSITION, NORMAL and TEXCOORD_0)"]
+        );
     }
 }
