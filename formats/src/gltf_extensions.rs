@@ -3,8 +3,9 @@
 //! conversion, which reads them and lists every other one as ignored.
 
 /// The material extensions the scene conversion reads.
-pub(crate) const KNOWN_MATERIAL_EXTENSIONS: [&str; 4] = [
+pub(crate) const KNOWN_MATERIAL_EXTENSIONS: [&str; 5] = [
     "KHR_materials_volume",
+    "KHR_materials_volume_scatter",
     "KHR_materials_ior",
     "KHR_materials_transmission",
     "KHR_materials_diffuse_transmission",

@@ -2,7 +2,9 @@
 //! triangle primitive of every node (in the file's world coordinates, named after the node), the
 //! first perspective camera (else one that frames every object), KHR_lights_punctual lights and
 //! materials from KHR_materials_volume, KHR_materials_ior, KHR_materials_transmission,
-//! KHR_materials_diffuse_transmission or an `extras.lucent` block (docs/SCENE.md, section 11).
+//! KHR_materials_diffuse_transmission or an `extras.lucent` block (docs/SCENE.md, section 11),
+//! and each object's volume as the file describes it (KHR_materials_volume and
+//! KHR_materials_volume_scatter, in [`SceneFile::volumes`]).
 //!
 //! glTF's unit is the metre, so the scene's `unit_mm` is 1000 unless the scene's
 //! `extras.lucent.unit_mm` says otherwise. Whatever the file holds that the scene cannot show
@@ -10,13 +12,15 @@
 //!
 //! Geometry (hierarchy, accessors, buffers) is read by [`crate::mesh::GltfFile`]; the
 //! extensions and extras are read here from the file's JSON, which the `gltf` crate keeps only
-//! for the extensions it knows. Materials are converted in `material`; what is left out is
-//! collected by `warnings`.
+//! for the extensions it knows. Materials are converted in `material`, volumes read in
+//! `volume`; what is left out is collected by `warnings`.
 
 mod material;
+mod volume;
 mod warnings;
 
 pub use material::DEFAULT_SIGMA_S;
+pub use volume::{TextureRef, VolumeScatter};
 
 use super::types::{Camera, Directions, Light, Object, Scene, SceneFile, Settings, Transform};
 use super::validate::validate_gltf;
@@ -49,9 +53,10 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<SceneFile> {
     let folder = path.parent().unwrap_or_else(|| Path::new("."));
     let file = GltfFile::parse(bytes, Some(folder), path)?;
     let json = raw_json(bytes, path)?;
-    let (scene, warnings) = convert(&file, &json, path)?;
+    let (scene, warnings, volumes) = convert(&file, &json, path)?;
     let mut scene_file = validate_gltf(path, scene, &file.external)?;
     scene_file.warnings = warnings;
+    scene_file.volumes = volumes;
     // Every object's mesh is this file, under the path the objects resolve to.
     if let Some(mesh_path) = scene_file.mesh_paths.first() {
         scene_file.parsed_gltf =
@@ -83,8 +88,12 @@ struct SceneExtras {
     exposure: Option<f32>,
 }
 
-/// Turns the parsed file into a scene and the list of what it leaves out.
-fn convert(file: &GltfFile, json: &Value, path: &Path) -> Result<(Scene, Vec<String>)> {
+/// The volumes of a scene's objects ([`SceneFile::volumes`]).
+type Volumes = Vec<Option<VolumeScatter>>;
+
+/// Turns the parsed file into a scene, the list of what it leaves out and the objects'
+/// volumes.
+fn convert(file: &GltfFile, json: &Value, path: &Path) -> Result<(Scene, Vec<String>, Volumes)> {
     let bad = |m: String| Error::invalid(path, format!("glTF: {m}"));
     let mut warnings = Warnings::default();
     let scene_json = &json["scenes"][file.scene];
@@ -102,8 +111,9 @@ fn convert(file: &GltfFile, json: &Value, path: &Path) -> Result<(Scene, Vec<Str
         .ok_or_else(|| bad("the path has no file name".into()))?;
     warnings.top_level(json, file);
 
-    let mut materials: BTreeMap<Option<usize>, Material> = BTreeMap::new();
+    let mut materials: BTreeMap<Option<usize>, (Material, Option<VolumeScatter>)> = BTreeMap::new();
     let mut objects = Vec::new();
+    let mut volumes = Vec::new();
     let mut lo = Vec3::splat(f32::INFINITY);
     let mut hi = Vec3::splat(f32::NEG_INFINITY);
     let mut camera = None;
@@ -149,7 +159,7 @@ fn convert(file: &GltfFile, json: &Value, path: &Path) -> Result<(Scene, Vec<Str
                 hi = hi.max(Vec3::from(b));
                 let material_index = prim.get("material").and_then(Value::as_u64);
                 let material_index = material_index.map(|i| i as usize);
-                let material = match materials.get(&material_index) {
+                let (material, volume) = match materials.get(&material_index) {
                     Some(m) => m.clone(),
                     None => {
                         let m = convert_material(json, material_index, unit_mm, &mut warnings)
@@ -171,6 +181,7 @@ fn convert(file: &GltfFile, json: &Value, path: &Path) -> Result<(Scene, Vec<Str
                     directions: Directions::default(),
                     primitive: Some(GltfPrimitive { node, index: k }),
                 });
+                volumes.push(volume);
             }
         }
         if node_json.get("skin").is_some() {
@@ -281,6 +292,7 @@ fn convert(file: &GltfFile, json: &Value, path: &Path) -> Result<(Scene, Vec<Str
             lights,
         },
         warnings.list,
+        volumes,
     ))
 }
 
@@ -536,6 +548,111 @@ fn convert_light(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Loads a glTF scene of two triangles (the same data: positions and indices in a `data:`
+    /// URI), the first with material 0 `skin`, the second with the opaque material 1, written
+    /// to a folder of its own as `name`.
+    fn load_volume_scene(skin: Value, name: &str) -> Result<SceneFile> {
+        let json = serde_json::json!({
+            "asset": {"version": "2.0"},
+            "extensionsUsed": ["KHR_materials_volume", "KHR_materials_volume_scatter", "KHR_materials_transmission"],
+            "scene": 0,
+            "scenes": [{"nodes": [0, 1]}],
+            "nodes": [{"mesh": 0, "name": "face"}, {"mesh": 1, "translation": [0, 0, 1]}],
+            "meshes": [
+                {"primitives": [{"attributes": {"POSITION": 0}, "indices": 1, "material": 0}]},
+                {"primitives": [{"attributes": {"POSITION": 0}, "indices": 1, "material": 1}]}
+            ],
+            "materials": [skin, {"name": "wall"}],
+            "textures": [{"source": 0}],
+            "images": [{"uri": "skin.png"}],
+            "buffers": [{"byteLength": 44, "uri": "data:application/octet-stream;base64,AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAAAAABAAIAAAA="}],
+            "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 36}, {"buffer": 0, "byteOffset": 36, "byteLength": 6}],
+            "accessors": [
+                {"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0, 0, 0], "max": [1, 1, 0]},
+                {"bufferView": 1, "componentType": 5123, "count": 3, "type": "SCALAR"}
+            ]
+        });
+        let dir = std::env::temp_dir().join(format!("lucent-volume-{}-{name}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join(name);
+        std::fs::write(&path, json.to_string()).unwrap();
+        let file = load(&path);
+        std::fs::remove_dir_all(&dir).unwrap();
+        file
+    }
+
+    fn skin(scatter: Value) -> Value {
+        serde_json::json!({
+            "name": "skin",
+            "extensions": {
+                "KHR_materials_transmission": {"transmissionFactor": 1.0},
+                "KHR_materials_volume": {
+                    "attenuationColor": [0.5, 0.8, 0.9],
+                    "attenuationDistance": 0.01,
+                    "thicknessTexture": {"index": 0}
+                },
+                "KHR_materials_volume_scatter": scatter
+            }
+        })
+    }
+
+    #[test]
+    fn a_material_volume_reaches_the_scene_file_and_leaves_the_material_as_it_was() {
+        let scatter = serde_json::json!({
+            "multiscatterColor": [0.572, 0.227, 0.075],
+            "multiscatterColorTexture": {"index": 0},
+            "scatterAnisotropy": 0.3
+        });
+        let file = load_volume_scene(skin(scatter), "skin.gltf").unwrap();
+        let [Some(v), None] = &file.volumes[..] else {
+            panic!("{:?}", file.volumes)
+        };
+        assert_eq!(
+            (v.attenuation_color, v.attenuation_distance),
+            ([0.5, 0.8, 0.9], 0.01)
+        );
+        assert_eq!(v.multiscatter_color, [0.572, 0.227, 0.075]);
+        assert_eq!(v.scatter_anisotropy, 0.3);
+        assert_eq!(
+            v.multiscatter_color_texture,
+            Some(TextureRef {
+                index: 0,
+                tex_coord: 0
+            })
+        );
+        // The material is the one the file gives without the scattering extension.
+        let plain = load_volume_scene(skin(serde_json::json!({})), "plain.gltf").unwrap();
+        let materials = |f: &SceneFile| -> Vec<Material> {
+            f.scene.objects.iter().map(|o| o.material.clone()).collect()
+        };
+        assert_eq!(materials(&file), materials(&plain));
+        let w = &file.warnings;
+        for field in [
+            "KHR_materials_volume_scatter: multiscatterColor",
+            "KHR_materials_volume_scatter: multiscatterColorTexture",
+            "KHR_materials_volume_scatter: scatterAnisotropy",
+            "KHR_materials_volume: thicknessTexture",
+        ] {
+            let expect = format!("material 0 \"skin\": {field} ignored");
+            assert!(w.contains(&expect), "`{expect}` missing from {w:?}");
+        }
+        assert!(
+            !w.iter()
+                .any(|m| m.contains("extension KHR_materials_volume_scatter")),
+            "{w:?}"
+        );
+    }
+
+    #[test]
+    fn a_bad_volume_value_names_the_file_the_material_and_the_field() {
+        let bad = skin(serde_json::json!({"scatterAnisotropy": 1.5}));
+        let e = load_volume_scene(bad, "bad.gltf").unwrap_err().to_string();
+        assert!(
+            e.contains("bad.gltf: glTF: material 0 \"skin\": KHR_materials_volume_scatter.scatterAnisotropy = 1.5 (expected more than -1 and less than 1)"),
+            "{e}"
+        );
+    }
 
     #[test]
     fn lights_look_down_their_node_minus_z_in_lux() {

@@ -1,6 +1,7 @@
 //! The scene's types: what a RON scene file holds, read and written by serde as they are, and
 //! [`SceneFile`], a validated scene with where it came from.
 
+use super::from_gltf::VolumeScatter;
 use crate::envlights::EnvironmentLights;
 use crate::lowdiscrepancy::radical_inverse;
 use crate::material::{Material, Resolved, Rgb};
@@ -317,6 +318,11 @@ pub struct SceneFile {
     pub environments: Vec<Option<EnvironmentLights>>,
     /// What the file holds that the scene leaves out (a glTF file's textures, spot cones, ...).
     pub warnings: Vec<String>,
+    /// Per object, the volume of its glTF material as the file gives it (KHR_materials_volume
+    /// and KHR_materials_volume_scatter, with their defaults); `None` for a material with
+    /// neither extension and for every object of a RON scene. The objects' materials take at
+    /// most the absorption from it.
+    pub volumes: Vec<Option<VolumeScatter>>,
     /// The meshes are held by the caller ([`super::validate_in_memory`]), not read from files.
     pub meshes_in_memory: bool,
     /// A glTF scene's own parsed file, for [`SceneFile::mesh_loader`].

@@ -106,6 +106,8 @@ fn check(path: &Path, scene: Scene, meshes: Meshes) -> Result<SceneFile> {
         Meshes::ThisGltf(external) => external.to_vec(),
         Meshes::InMemory => Vec::new(),
     };
+    // A glTF scene's loader fills in its materials' volumes after this.
+    let volumes = vec![None; scene.objects.len()];
     Ok(SceneFile {
         path: path.to_path_buf(),
         scene,
@@ -114,6 +116,7 @@ fn check(path: &Path, scene: Scene, meshes: Meshes) -> Result<SceneFile> {
         mesh_inputs,
         environments,
         warnings: Vec::new(),
+        volumes,
         meshes_in_memory: meshes == Meshes::InMemory,
         parsed_gltf: Default::default(),
     })

@@ -1,8 +1,12 @@
 //! glTF materials as Lucent materials: KHR_materials_volume (absorption), KHR_materials_ior,
 //! KHR_materials_transmission and KHR_materials_diffuse_transmission make a material
 //! translucent, `extras.lucent` adds a preset or scattering coefficients (docs/SCENE.md,
-//! section 11); everything else is opaque with the base colour as albedo.
+//! section 11); everything else is opaque with the base colour as albedo. Beside the material,
+//! the volume (KHR_materials_volume and KHR_materials_volume_scatter, read by `volume`) is
+//! returned as the file gives it; the material takes at most its absorption, and every other
+//! field the file sets is listed as ignored.
 
+use super::volume::{VolumeScatter, read_volume};
 use super::warnings::{Warnings, lucent_extras, number_field, rgb_field};
 use crate::gltf_extensions::KNOWN_MATERIAL_EXTENSIONS;
 use crate::limits::show3;
@@ -45,15 +49,16 @@ impl Channels {
     }
 }
 
-/// The material of a primitive (`None`: the glTF default material, opaque white).
+/// The material of a primitive (`None`: the glTF default material, opaque white), and its
+/// volume where the material has KHR_materials_volume or KHR_materials_volume_scatter.
 pub(super) fn convert_material(
     json: &Value,
     index: Option<usize>,
     unit_mm: f32,
     warnings: &mut Warnings,
-) -> std::result::Result<Material, String> {
+) -> std::result::Result<(Material, Option<VolumeScatter>), String> {
     let Some(index) = index else {
-        return Ok(Material::Opaque { albedo: [1.0; 3] });
+        return Ok((Material::Opaque { albedo: [1.0; 3] }, None));
     };
     let m = &json["materials"][index];
     if !m.is_object() {
@@ -104,6 +109,7 @@ pub(super) fn convert_material(
         }
     }
     let volume = &ext["KHR_materials_volume"];
+    let scatter = &ext["KHR_materials_volume_scatter"];
     let transmission = &ext["KHR_materials_transmission"];
     let diffuse = &ext["KHR_materials_diffuse_transmission"];
     let ior = &ext["KHR_materials_ior"];
@@ -113,6 +119,8 @@ pub(super) fn convert_material(
             "KHR_materials_volume",
             &["attenuationColor", "attenuationDistance"][..],
         ),
+        // Read into the volume, but no field of it reaches the material.
+        (scatter, "KHR_materials_volume_scatter", &[][..]),
         (
             transmission,
             "KHR_materials_transmission",
@@ -127,6 +135,13 @@ pub(super) fn convert_material(
     ] {
         warnings.unknown_keys(obj, &format!("{what}: {name}"), known);
     }
+    let textures = json["textures"].as_array().map_or(0, Vec::len);
+    let volume_scatter = read_volume(ext, textures).map_err(err)?;
+    if scatter.is_object() && !volume.is_object() {
+        warnings.push(format!(
+            "{what}: KHR_materials_volume_scatter without KHR_materials_volume, which it extends (the volume's defaults are assumed)"
+        ));
+    }
     let extras: MaterialExtras = lucent_extras(m)
         .map(|v| serde_json::from_value(v.clone()).map_err(|e| err(format!("extras.lucent: {e}"))))
         .transpose()?
@@ -135,8 +150,13 @@ pub(super) fn convert_material(
         || number_field(diffuse, "diffuseTransmissionFactor", 0.0).map_err(err)? > 0.0;
     let translucent = transmits || extras.preset.is_some() || extras.sigma_s.is_some();
     let density = extras.density.unwrap_or(1.0);
+    let others = [
+        (volume, "KHR_materials_volume"),
+        (scatter, "KHR_materials_volume_scatter"),
+        (ior, "KHR_materials_ior"),
+    ];
     if !translucent {
-        for (obj, name) in [(volume, "KHR_materials_volume"), (ior, "KHR_materials_ior")] {
+        for (obj, name) in others {
             if obj.is_object() {
                 warnings.push(format!(
                     "{what}: {name} ignored (the material neither transmits light nor has extras.lucent, so it is opaque)"
@@ -148,9 +168,8 @@ pub(super) fn convert_material(
                 "{what}: extras.lucent g and density ignored (the material is opaque without sigma_s or a preset)"
             ));
         }
-        return Ok(Material::Opaque {
-            albedo: [base[0], base[1], base[2]],
-        });
+        let albedo = [base[0], base[1], base[2]];
+        return Ok((Material::Opaque { albedo }, volume_scatter));
     }
     if let Some(name) = extras.preset {
         if extras.sigma_s.is_some() || extras.g.is_some() {
@@ -158,18 +177,19 @@ pub(super) fn convert_material(
                 "extras.lucent gives both a preset and sigma_s or g (a preset has its own)".into(),
             ));
         }
-        for (obj, name) in [(volume, "KHR_materials_volume"), (ior, "KHR_materials_ior")] {
+        for (obj, name) in others {
             if obj.is_object() {
                 warnings.push(format!(
                     "{what}: {name} ignored (extras.lucent names a preset, which has its own coefficients)"
                 ));
             }
         }
-        return Ok(Material::Preset {
+        let preset = Material::Preset {
             name,
             density,
             roughness,
-        });
+        };
+        return Ok((preset, volume_scatter));
     }
     let sigma_a = absorption(volume, unit_mm).map_err(err)?;
     let sigma_s = match extras.sigma_s {
@@ -181,14 +201,15 @@ pub(super) fn convert_material(
             [DEFAULT_SIGMA_S; 3]
         }
     };
-    Ok(Material::Coefficients {
+    let material = Material::Coefficients {
         sigma_a,
         sigma_s,
         g: extras.g.map_or([0.0; 3], Channels::rgb),
         eta: number_field(ior, "ior", 1.5).map_err(err)?,
         density,
         roughness,
-    })
+    };
+    Ok((material, volume_scatter))
 }
 
 /// KHR_materials_volume's absorption, per mm: light keeps the fraction `attenuationColor` of
@@ -214,6 +235,33 @@ fn absorption(volume: &Value, unit_mm: f32) -> std::result::Result<Rgb, String> 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_scatter_extension_without_a_volume_is_read_over_the_volume_defaults() {
+        let json = serde_json::json!({"materials": [{"name": "wax", "extensions": {
+            "KHR_materials_volume_scatter": {"scatterAnisotropy": 0.5}
+        }}]});
+        let mut w = Warnings::default();
+        let (material, volume) = convert_material(&json, Some(0), 1000.0, &mut w).unwrap();
+        assert_eq!(material, Material::Opaque { albedo: [1.0; 3] });
+        assert_eq!(
+            volume,
+            Some(VolumeScatter {
+                scatter_anisotropy: 0.5,
+                ..VolumeScatter::default()
+            })
+        );
+        for expect in [
+            "material 0 \"wax\": KHR_materials_volume_scatter without KHR_materials_volume",
+            "material 0 \"wax\": KHR_materials_volume_scatter ignored (the material neither transmits",
+        ] {
+            assert!(
+                w.list.iter().any(|m| m.starts_with(expect)),
+                "{expect}: {:?}",
+                w.list
+            );
+        }
+    }
 
     #[test]
     fn volume_absorption_is_minus_log_colour_over_distance() {
