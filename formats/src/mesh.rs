@@ -49,9 +49,9 @@ pub fn load(path: &Path) -> Result<Mesh> {
 /// vertex with another normal or texture coordinate on another face is a separate vertex, so
 /// hard edges stay hard and UV seams stay seams). OBJ's `vt` put v = 0 at the bottom of the
 /// image; the mesh's [`Mesh::uvs`] put it at the top, so v is flipped. Objects of the file
-/// without `vt` get (0, 0) where another object has texture coordinates; an object whose faces
-/// give `vt` at some corners only is an error, since its coordinates could not be matched to
-/// its vertices.
+/// without `vt` get (0, 0) where another object has texture coordinates, and so does an object
+/// whose faces give `vt` at some corners only (its coordinates cannot be matched to its vertices;
+/// its geometry is read as it always was).
 pub fn parse_obj(bytes: &[u8], path: &Path) -> Result<Mesh> {
     let options = tobj::LoadOptions {
         triangulate: true,
@@ -80,20 +80,14 @@ pub fn parse_obj(bytes: &[u8], path: &Path) -> Result<Mesh> {
         } else {
             normals.resize(positions.len(), [0.0; 3]);
         }
-        let part = if m.texcoords.is_empty() {
+        // tobj gives coordinates only to the vertices of corners with a vt index, so they
+        // cannot be matched to the vertices when some corners have none.
+        let part = if m.texcoords.len() != 2 * vertices {
             None
         } else {
             let bad =
                 |e: String| Error::mesh(path, format!("OBJ: object \"{}\": vt: {e}", model.name));
             let vt: Vec<[f32; 2]> = m.texcoords.chunks_exact(2).map(|t| [t[0], t[1]]).collect();
-            // tobj gives coordinates only to the vertices of corners with a vt index, so they
-            // cannot be matched to the vertices when some corners have none.
-            if vt.len() != vertices {
-                return Err(bad(format!(
-                    "{} of its {vertices} vertices have texture coordinates (once a face corner of an object has a vt index, every corner needs one)",
-                    vt.len()
-                )));
-            }
             check_uvs(&vt).map_err(bad)?;
             Some(vt.into_iter().map(|[u, v]| [u, 1.0 - v]).collect())
         };
@@ -226,16 +220,11 @@ mod tests {
 
     #[test]
     fn bad_obj_texture_coordinates_name_the_file_and_vt() {
+        // Some corners without vt: the geometry loads, without texture coordinates.
         let partial = OBJ.replace("f 1/5 3/3 4/4", "f 1 3 4");
-        let e = parse_obj(partial.as_bytes(), Path::new("partial.obj")).unwrap_err();
-        let e = e.to_string();
-        assert!(
-            e.starts_with("partial.obj: ")
-                && e.contains(
-                    "object \"square\": vt: 3 of its 6 vertices have texture coordinates"
-                ),
-            "{e}"
-        );
+        let mesh = parse_obj(partial.as_bytes(), Path::new("partial.obj")).expect("loads");
+        let full = parse_obj(OBJ.as_bytes(), Path::new("full.obj")).expect("loads");
+        assert_eq!(mesh.indices.len(), full.indices.len());
         let nan = OBJ.replace("vt 1 1\n", "vt 1 nan\n");
         let e = parse_obj(nan.as_bytes(), Path::new("nan.obj")).unwrap_err();
         let e = e.to_string();
