@@ -78,6 +78,7 @@ mod tests {
             normals: positions.clone(),
             positions,
             indices: vec![[0, 1, 2]],
+            uvs: None,
         }
     }
 
