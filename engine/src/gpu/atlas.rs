@@ -12,10 +12,10 @@
 //! bounding sphere, which for a bunny is a third of the texels. The camera layer gets a square
 //! tile as wide as the object; its view uses what of it the object's screen rectangle needs.
 //!
-//! **Ladder and hysteresis.** `t` is one of `2^(level / 4)` world units, and an object keeps its
-//! level while the wanted one stays within one step of it: a camera that moves changes the maps
-//! (and restarts their refinement) only when the object's size on screen has changed by more
-//! than about 19 %, not every frame.
+//! **Ladder and hysteresis.** `t` is one of `2^(level / 4)` world units (steps of 19 %), and an
+//! object keeps its level while the wanted one stays within one step of it: a camera that moves
+//! changes the maps (and restarts their refinement) only once the object's size on screen has
+//! changed by 19 to 41 % (two steps of the ladder, less the rounding), not every frame.
 //!
 //! **Budget.** If the maps of the frame (the light maps, given, plus the atlas) exceed the
 //! budget, every object's level is raised by the same number of steps (each halves the texels
