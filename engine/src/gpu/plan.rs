@@ -1,11 +1,12 @@
 //! The first of a frame's three steps (plan, upload, encode): what changed since the last frame
 //! and so what this frame redoes, decided on plain data before anything is written to the GPU.
 //!
-//! What is redone when: light maps when a light or an object moves; radiance geometry when an
-//! object or its directions change; the accumulation restarts whenever anything that changes its
-//! result changes (lights, their colours too, objects, materials, N, M, model, seed, map sizes). The camera, the
-//! output size, the exposure and the depth bias never restart it. Unchanged data is never
-//! uploaded again.
+//! What is redone when: light maps when a light or an object moves; a radiance layer's geometry
+//! when its object or its view changes (a moved object's own layers, not the others'; every
+//! layer when the atlas is packed anew); the accumulation restarts whenever anything that
+//! changes its result changes (lights, their colours too, objects, materials, N, M, model,
+//! seed, map sizes). The camera (but for the map density it sets), the output size, the
+//! exposure and the depth bias never restart it. Unchanged data is never uploaded again.
 //!
 //! The camera layers (one per translucent object, seen from the camera: they fill what the K
 //! fixed directions miss) are the exception: their geometry is made again and their
@@ -86,8 +87,10 @@ pub struct Plan {
     pub uploads: Uploads,
     /// Every light map is rendered again.
     pub light_maps: bool,
-    /// The radiance layers whose geometry is rendered again: all, the camera layers, or none.
-    pub geometry_layers: Range<u32>,
+    /// The radiance layers whose geometry is rendered again, in order: those whose view or
+    /// object changed (a moved object's own layers, every camera layer when the camera moved,
+    /// all on new targets).
+    pub geometry_layers: Vec<u32>,
     /// The radiance layers that take this frame's samples: all while the fixed layers refine,
     /// then the camera layers alone, then none (both converged).
     pub accumulate_layers: Range<u32>,
@@ -134,6 +137,25 @@ impl Plan {
         // The camera layers hold what the fixed layers miss: they restart with them, and when
         // they move with the camera.
         let redo_camera_geometry = redo_geometry || camera_layers;
+        // A layer's geometry is what its view sees of its object: only a layer whose view or
+        // object changed is rendered again (with the same table shapes; else all are).
+        let geometry_layers: Vec<u32> = match previous {
+            Some(o)
+                if o.scene.views.len() == scene.views.len()
+                    && o.scene.objects.len() == scene.objects.len()
+                    && o.scene.first_layer_view == scene.first_layer_view =>
+            {
+                (0..scene.layers)
+                    .filter(|&l| {
+                        let v = nl + l as usize;
+                        let object = scene.views[v].object as usize;
+                        o.scene.views[v] != scene.views[v]
+                            || o.scene.objects[object] != scene.objects[object]
+                    })
+                    .collect()
+            }
+            _ => (0..scene.layers).collect(),
+        };
         let (before, camera_before) = match previous {
             Some(o) if !restart => (
                 o.accumulated,
@@ -162,13 +184,7 @@ impl Plan {
                 background: changed(&|o| o.background != background),
             },
             light_maps: redo_light_maps && !scene.lights.is_empty(),
-            geometry_layers: if redo_geometry {
-                all.clone()
-            } else if redo_camera_geometry {
-                camera_only.clone()
-            } else {
-                0..0
-            },
+            geometry_layers,
             accumulate_layers: match (fixed_refine, camera_refine) {
                 (true, _) => all,
                 (false, true) => camera_only,
@@ -209,6 +225,11 @@ mod tests {
 
     /// A marble sphere and an opaque floor under one directional light.
     fn scene() -> crate::world::Scene {
+        scene_with(lucent_formats::material::Material::Opaque { albedo: [0.5; 3] })
+    }
+
+    /// The marble sphere and a floor of `floor`.
+    fn scene_with(floor_material: lucent_formats::material::Material) -> crate::world::Scene {
         let (positions, triangles) = icosphere(2);
         let floor = Transform {
             translation: [0.0, -1.5, 0.0],
@@ -222,13 +243,7 @@ mod tests {
                 preset("marble"),
                 Transform::default(),
             )
-            .object_from_slices(
-                "floor",
-                &positions,
-                &triangles,
-                lucent_formats::material::Material::Opaque { albedo: [0.5; 3] },
-                floor,
-            )
+            .object_from_slices("floor", &positions, &triangles, floor_material, floor)
             .light(Light::Directional {
                 direction: [0.3, 1.0, 0.5],
                 color: [1.0; 3],
@@ -285,7 +300,7 @@ mod tests {
         let t = tables(&frame);
         let plan = Plan::new(None, &t, AccumKey::of(&frame), 0);
         assert!(plan.light_maps);
-        assert_eq!(plan.geometry_layers, 0..t.layers);
+        assert_eq!(plan.geometry_layers, (0..t.layers).collect::<Vec<_>>());
         assert_eq!(plan.accumulate_layers, 0..t.layers);
         assert_eq!((plan.frames_before, plan.frames_after), (0, 1));
         assert_eq!(plan.camera_frames_after, 1);
@@ -319,9 +334,31 @@ mod tests {
         let plan = after(5, &first, &moved);
         assert!(plan.uploads.camera_view && plan.uploads.camera_layer_views);
         assert!(!plan.uploads.fixed_views && !plan.uploads.objects && !plan.light_maps);
-        assert_eq!(plan.geometry_layers, t.first_camera_layer..t.layers);
+        assert_eq!(
+            plan.geometry_layers,
+            (t.first_camera_layer..t.layers).collect::<Vec<_>>()
+        );
         assert_eq!(plan.frames_before, 5);
         assert_eq!(plan.camera_frames_before, 0);
+    }
+
+    #[test]
+    fn a_moved_object_renders_only_its_own_layers_again() {
+        let first = extract(&scene_with(preset("marble")));
+        let t = tables(&first);
+        assert_eq!(t.objects.iter().filter(|o| o.layers > 0).count(), 2);
+        let mut moved = first.clone();
+        moved.objects[1].model = glam::Mat4::from_translation(Vec3::new(0.3, -1.5, 0.0));
+        let plan = after(5, &first, &moved);
+        let t = tables(&moved);
+        let o = &t.objects[1];
+        let mut own: Vec<u32> = (o.first_layer..o.first_layer + o.layers).collect();
+        own.push(o.camera_layer);
+        assert_eq!(plan.geometry_layers, own);
+        // Its light maps are rendered again (it casts shadows), and the light they carry
+        // restarts the accumulation.
+        assert!(plan.light_maps && plan.uploads.objects);
+        assert_eq!(plan.frames_before, 0);
     }
 
     #[test]

@@ -15,7 +15,7 @@ use super::buffers::SceneBuffers;
 use super::raw::ViewRaw;
 use super::targets::{ACCUM, GEOMETRY, Targets};
 use super::timing::Pass;
-use lucent_shaders::constants::{EMPTY_TEXEL, OBJECT_TRANSLUCENT};
+use lucent_shaders::constants::EMPTY_TEXEL;
 
 pub struct GeometryPass {
     pipeline: wgpu::RenderPipeline,
@@ -63,53 +63,43 @@ impl GeometryPass {
         } = *inputs;
         let layers = &plan.geometry_layers;
         let first_view = scene.first_layer_view;
-        for (i, o) in scene.objects.iter().enumerate() {
-            if o.kind != OBJECT_TRANSLUCENT {
-                continue;
+        for (n, &layer) in layers.iter().enumerate() {
+            let view = &scene.views[(first_view + layer) as usize];
+            let object = view.object;
+            let tile = used_tile(view);
+            {
+                let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                    label: Some("radiance geometry"),
+                    color_attachments: &[clear_colour(&targets.geometry_scratch_view, EMPTY)],
+                    depth_stencil_attachment: Some(clear_depth(&targets.geometry_depth)),
+                    timestamp_writes: timing.and_then(|t| {
+                        t.render(Pass::RadianceGeometry, n == 0, n + 1 == layers.len())
+                    }),
+                    ..Default::default()
+                });
+                pass.set_viewport(0.0, 0.0, tile.width as f32, tile.height as f32, 0.0, 1.0);
+                pass.set_pipeline(&self.pipeline);
+                pass.set_bind_group(0, &groups.draw, &slots(first_view + layer, object));
+                meshes[frame.objects[object as usize].mesh.0].draw(&mut pass);
             }
-            let fixed = o.first_layer..o.first_layer + o.layers;
-            let object_layers = fixed.chain([o.camera_layer]);
-            for layer in object_layers.filter(|l| layers.contains(l)) {
-                let view = &scene.views[(first_view + layer) as usize];
-                let tile = used_tile(view);
-                {
-                    let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                        label: Some("radiance geometry"),
-                        color_attachments: &[clear_colour(&targets.geometry_scratch_view, EMPTY)],
-                        depth_stencil_attachment: Some(clear_depth(&targets.geometry_depth)),
-                        timestamp_writes: timing.and_then(|t| {
-                            t.render(
-                                Pass::RadianceGeometry,
-                                layer == layers.start,
-                                layer + 1 == layers.end,
-                            )
-                        }),
-                        ..Default::default()
-                    });
-                    pass.set_viewport(0.0, 0.0, tile.width as f32, tile.height as f32, 0.0, 1.0);
-                    pass.set_pipeline(&self.pipeline);
-                    pass.set_bind_group(0, &groups.draw, &slots(first_view + layer, i as u32));
-                    meshes[frame.objects[i].mesh.0].draw(&mut pass);
-                }
-                encoder.copy_texture_to_texture(
-                    targets.geometry_scratch.as_image_copy(),
-                    wgpu::TexelCopyTextureInfo {
-                        texture: &targets.geometry.texture,
-                        mip_level: 0,
-                        origin: wgpu::Origin3d {
-                            x: tile.x,
-                            y: tile.y,
-                            z: tile.page,
-                        },
-                        aspect: wgpu::TextureAspect::All,
+            encoder.copy_texture_to_texture(
+                targets.geometry_scratch.as_image_copy(),
+                wgpu::TexelCopyTextureInfo {
+                    texture: &targets.geometry.texture,
+                    mip_level: 0,
+                    origin: wgpu::Origin3d {
+                        x: tile.x,
+                        y: tile.y,
+                        z: tile.page,
                     },
-                    wgpu::Extent3d {
-                        width: tile.width,
-                        height: tile.height,
-                        depth_or_array_layers: 1,
-                    },
-                );
-            }
+                    aspect: wgpu::TextureAspect::All,
+                },
+                wgpu::Extent3d {
+                    width: tile.width,
+                    height: tile.height,
+                    depth_or_array_layers: 1,
+                },
+            );
         }
     }
 }
