@@ -86,12 +86,14 @@ fn summarise(path: &Path) -> anyhow::Result<Summary> {
     writeln!(text, "{}: ok", path.display())?;
     writeln!(
         text,
-        "  unit: 1 scene unit = {} mm; output {}x{}, N = {}, W_s = {}, W_l = {}, {} frames, {:?} dipole",
+        "  unit: 1 scene unit = {} mm; output {}x{}, N = {}, W_s = {} ({:?} density, maps within {} MiB), W_l = {}, {} frames, {:?} dipole",
         s.unit_mm,
         st.size.0,
         st.size.1,
         st.samples,
         st.radiance_size,
+        st.map_density,
+        st.map_budget_mib,
         st.light_size,
         st.frames,
         st.model
@@ -240,6 +242,8 @@ fn summarise(path: &Path) -> anyhow::Result<Summary> {
         "size": [st.size.0, st.size.1],
         "samples": st.samples,
         "radiance_size": st.radiance_size,
+        "map_density": format!("{:?}", st.map_density),
+        "map_budget_mib": st.map_budget_mib,
         "light_size": st.light_size,
         "frames": st.frames,
         "model": format!("{:?}", st.model),
