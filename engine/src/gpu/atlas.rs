@@ -282,6 +282,15 @@ fn mib(bytes: u64) -> f64 {
     bytes as f64 / (1024.0 * 1024.0)
 }
 
+/// A byte count for a message: MiB, or KiB below one MiB.
+fn show_bytes(bytes: u64) -> String {
+    if bytes >= 1 << 20 {
+        format!("{:.1} MiB", mib(bytes))
+    } else {
+        format!("{:.0} KiB", bytes as f64 / 1024.0)
+    }
+}
+
 impl MapLayout {
     /// Sizes and packs the maps of `request`; `previous` is the last frame's layout, whose
     /// levels are kept while the wanted ones stay within a step of them (and which is returned
@@ -422,7 +431,7 @@ impl MapLayout {
         let named: Vec<String> = per_object
             .iter()
             .take(3)
-            .map(|(b, name)| format!("\"{name}\" {:.1} MiB", mib(*b)))
+            .map(|(b, name)| format!("\"{name}\" {}", show_bytes(*b)))
             .collect();
         let need: u64 = per_object.iter().map(|p| p.0).sum();
         if avail == 0 {
