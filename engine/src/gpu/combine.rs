@@ -49,30 +49,18 @@ impl CombinePass {
             &pipeline_layout,
             &[target(format), target(COVERAGE)],
         );
-        let background = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("combine background"),
-            layout: Some(&pipeline_layout),
-            vertex: wgpu::VertexState {
-                module: &module,
-                entry_point: Some("vs_background"),
-                compilation_options: Default::default(),
-                buffers: &[],
-            },
-            primitive: wgpu::PrimitiveState::default(),
-            depth_stencil: Some(wgpu::DepthStencilState {
+        let background = bind::triangle_pipeline(
+            device,
+            "combine background",
+            &module,
+            &pipeline_layout,
+            ("vs_background", "fs_background"),
+            &[target(format), target(COVERAGE)],
+            Some(wgpu::DepthStencilState {
                 depth_compare: Some(wgpu::CompareFunction::Always),
                 ..bind::depth_state(false)
             }),
-            multisample: wgpu::MultisampleState::default(),
-            fragment: Some(wgpu::FragmentState {
-                module: &module,
-                entry_point: Some("fs_background"),
-                compilation_options: Default::default(),
-                targets: &[target(format), target(COVERAGE)],
-            }),
-            multiview_mask: None,
-            cache: None,
-        });
+        );
         CombinePass {
             objects,
             background,

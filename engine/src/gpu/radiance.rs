@@ -156,34 +156,22 @@ impl AccumulatePass {
             dst_factor: wgpu::BlendFactor::Zero,
             operation: wgpu::BlendOperation::Add,
         };
-        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("accumulate"),
-            layout: Some(&pipeline_layout),
-            vertex: wgpu::VertexState {
-                module: &module,
-                entry_point: Some("vs_tile"),
-                compilation_options: Default::default(),
-                buffers: &[],
-            },
-            primitive: wgpu::PrimitiveState::default(),
-            depth_stencil: None,
-            multisample: wgpu::MultisampleState::default(),
-            fragment: Some(wgpu::FragmentState {
-                module: &module,
-                entry_point: Some("fs_main"),
-                compilation_options: Default::default(),
-                targets: &[Some(wgpu::ColorTargetState {
-                    format: ACCUM,
-                    blend: Some(wgpu::BlendState {
-                        color: mean,
-                        alpha: flag,
-                    }),
-                    write_mask: wgpu::ColorWrites::ALL,
-                })],
-            }),
-            multiview_mask: None,
-            cache: None,
-        });
+        let pipeline = bind::triangle_pipeline(
+            device,
+            "accumulate",
+            &module,
+            &pipeline_layout,
+            ("vs_tile", "fs_main"),
+            &[Some(wgpu::ColorTargetState {
+                format: ACCUM,
+                blend: Some(wgpu::BlendState {
+                    color: mean,
+                    alpha: flag,
+                }),
+                write_mask: wgpu::ColorWrites::ALL,
+            })],
+            None,
+        );
         AccumulatePass { pipeline, layout }
     }
 

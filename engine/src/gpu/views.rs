@@ -110,22 +110,11 @@ pub fn view_axes(direction: Vec3) -> (Vec3, Vec3) {
 /// An orthographic view looking along `-direction` at a sphere, covering it exactly, with the
 /// sphere's depths inside (1/6, 5/6) of the depth range.
 pub fn ortho_view(s: Sphere, direction: Vec3, size: u32) -> ViewRaw {
+    let (right, up) = view_axes(direction);
+    let (cr, cu) = (right.dot(s.centre), up.dot(s.centre));
     let r = s.radius;
-    let eye = s.centre + direction * (2.0 * r);
-    let view = glam::camera::rh::view::look_at_mat4(eye, s.centre, up_for(direction));
-    let (near, far) = (0.5 * r, 3.5 * r);
-    let proj = glam::camera::rh::proj::directx::orthographic(-r, r, -r, r, near, far);
-    view_raw(
-        proj * view,
-        Frustum {
-            eye,
-            perspective: false,
-            axis: -direction,
-            texel: 2.0 * r / size as f32,
-            near,
-            far,
-        },
-    )
+    let square = [cr - r, cr + r, cu - r, cu + r];
+    ortho_outline_view(s, direction, square, 2.0 * r / size as f32, (size, size))
 }
 
 /// An orthographic view looking along `-direction` at an object whose outline spans `rect`
