@@ -19,11 +19,11 @@
 //
 // Camera layers (one per translucent object, seen from the camera) accumulate only the texels
 // that no fixed layer fully sees, where the combination pass may need them; the others are
-// marked unused (alpha 0). Their running mean restarts whenever the camera moves
+// marked not in use. Their running mean restarts whenever the camera moves
 // (FrameRaw.camera_frames_before frames before this one).
 //
-// Each radiance layer is a tile of the atlas pages (ViewRaw.tile and page); the pass draws one
-// triangle per tile with the viewport on it, and blending keeps the running mean.
+// Each radiance layer is a tile of the atlas pages (ViewRaw.tile and page). The running mean of
+// page p's texels is kept in layers 2p and 2p + 1 of `accum`, its two words (pack_radiance).
 
 #include "inc/lights.wgsl"
 #include "inc/bssrdf.wgsl"
@@ -39,6 +39,7 @@
 @group(0) @binding(6) var lightmap_pos: texture_2d_array<f32>;
 @group(0) @binding(7) var lightmap_normal: texture_2d_array<u32>;
 @group(0) @binding(8) var geometry: texture_2d_array<u32>;
+@group(0) @binding(9) var accum: texture_storage_2d_array<r32uint, read_write>;
 
 // Orthonormal basis perpendicular to a unit vector (Duff et al. 2017).
 fn basis(a: vec3<f32>) -> mat2x3<f32> {
@@ -245,30 +246,58 @@ fn fixed_layers_see(first: u32, k: u32, x: vec3<f32>, n: vec3<f32>) -> bool {
     return false;
 }
 
-struct TileOut {
-    @builtin(position) clip: vec4<f32>,
-    @location(0) @interpolate(flat) layer: u32,
+// The radiance layer whose workgroups include group g (numbered as ViewRaw.first_group):
+// the last layer of this frame's range whose first group is at most g, by bisection.
+fn group_layer(g: u32) -> u32 {
+    var lo = frame.first_accumulated_layer;
+    var hi = lo + frame.accumulated_layers;
+    while (hi - lo > 1u) {
+        let mid = (lo + hi) / 2u;
+        if (views[frame.first_layer_view + mid].first_group <= g) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    return lo;
 }
 
-// One triangle covering the viewport, which the pass sets to the layer's tile; the layer is the
-// draw's instance.
-@vertex
-fn vs_tile(@builtin(vertex_index) i: u32, @builtin(instance_index) layer: u32) -> TileOut {
-    let p = vec2<f32>(f32((i << 1u) & 2u), f32(i & 2u)) * 2.0 - vec2<f32>(1.0);
-    return TileOut(vec4<f32>(p, 0.0, 1.0), layer);
-}
-
-// One texel's estimate of this frame, radiance / scale, with alpha 1 (in use). The pass blends
-// it into the running mean with the constant 1 / (n + 1), n frames before this one:
-// mean' = mean + (x - mean) / (n + 1), in half precision.
-@fragment
-fn fs_main(in: TileOut) -> @location(0) vec4<f32> {
-    let layer = in.layer;
+// One frame's estimate x (radiance / scale) of one texel, folded into its running mean:
+// mean' = mean + (x - mean) / (n + 1), n frames before this one, stored as inc/frame.wgsl's
+// pack_radiance. Workgroups are numbered over the layers in order (ViewRaw.first_group), each
+// covering an ACCUMULATE_TILE square of its layer's texels; the dispatch is two-dimensional
+// only to stay within the limit on workgroups per dimension.
+@compute @workgroup_size(ACCUMULATE_TILE, ACCUMULATE_TILE)
+fn cs_main(
+    @builtin(workgroup_id) group: vec3<u32>,
+    @builtin(num_workgroups) groups: vec3<u32>,
+    @builtin(local_invocation_id) within: vec3<u32>,
+) {
+    if (frame.accumulated_layers == 0u) {
+        return;
+    }
+    let first = views[frame.first_layer_view + frame.first_accumulated_layer].first_group;
+    let g = first + group.y * groups.x + group.x;
+    let layer = group_layer(g);
     let view = views[frame.first_layer_view + layer];
-    let local = vec2<i32>(floor(in.clip.xy)) - vec2<i32>(view.tile.xy);
-    let texel = textureLoad(geometry, page_texel(view, local), i32(view.page), 0).x;
+    let across = (view.tile.z + ACCUMULATE_TILE - 1u) / ACCUMULATE_TILE;
+    let down = (view.tile.w + ACCUMULATE_TILE - 1u) / ACCUMULATE_TILE;
+    let nth = g - view.first_group;
+    if (nth >= across * down) {
+        return;
+    }
+    let local = vec2<i32>(
+        i32((nth % across) * ACCUMULATE_TILE + within.x),
+        i32((nth / across) * ACCUMULATE_TILE + within.y),
+    );
+    if (!in_tile(view, local)) {
+        return;
+    }
+    let at = page_texel(view, local);
+    let page = i32(view.page);
+    let texel = textureLoad(geometry, at, page, 0).x;
     if (texel == EMPTY_TEXEL) {
-        discard;
+        return;
     }
     let obj = view.object;
     let m = materials[obj];
@@ -280,18 +309,26 @@ fn fs_main(in: TileOut) -> @location(0) vec4<f32> {
     let xo = layer_point(view, ndc, geometry_depth(texel));
     let no = geometry_normal(texel);
     let camera = view.layer_kind == LAYER_CAMERA;
-    // Alpha 0: not in use. Blended with any constant into a texel that holds 0 it stays 0, and
-    // on the first frame (constant 1) it replaces what the tile held before.
-    if (camera && fixed_layers_see(view.object_first_layer, view.object_layers, xo, no)) {
-        return vec4<f32>(0.0);
+    var words = vec2<u32>(0u);
+    if (!(camera && fixed_layers_see(view.object_first_layer, view.object_layers, xo, no))) {
+        let before = select(frame.frames_before, frame.camera_frames_before, camera);
+        // One key per texel and frame, from the seed: rotations differ per texel and per frame.
+        let index = (layer << 24u) ^ (u32(local.y) << 12u) ^ u32(local.x);
+        let key = pcg(index ^ pcg(frame.seed_low ^ pcg(frame.seed_high ^ pcg(before))));
+        var l = vec3<f32>(0.0);
+        for (var li = 0u; li < frame.lights; li += 1u) {
+            l += light_contribution(li, obj + 1u, m, view.bounds, xo, no, key);
+        }
+        var mean = l / frame.accumulation_scale;
+        if (before > 0u) {
+            let old = unpack_radiance(vec2<u32>(
+                textureLoad(accum, at, 2 * page).x,
+                textureLoad(accum, at, 2 * page + 1).x,
+            )).xyz;
+            mean = old + (mean - old) / f32(before + 1u);
+        }
+        words = pack_radiance(mean, true);
     }
-    let before = select(frame.frames_before, frame.camera_frames_before, camera);
-    // One key per texel and frame, from the seed: rotations differ per texel and per frame.
-    let index = (layer << 24u) ^ (u32(local.y) << 12u) ^ u32(local.x);
-    let key = pcg(index ^ pcg(frame.seed_low ^ pcg(frame.seed_high ^ pcg(before))));
-    var l = vec3<f32>(0.0);
-    for (var li = 0u; li < frame.lights; li += 1u) {
-        l += light_contribution(li, obj + 1u, m, view.bounds, xo, no, key);
-    }
-    return vec4<f32>(l / frame.accumulation_scale, 1.0);
+    textureStore(accum, at, 2 * page, vec4<u32>(words.x));
+    textureStore(accum, at, 2 * page + 1, vec4<u32>(words.y));
 }

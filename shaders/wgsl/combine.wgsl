@@ -16,7 +16,7 @@
 @group(1) @binding(2) var<storage, read> lights: array<LightRaw>;
 @group(1) @binding(3) var lightmap_pos: texture_2d_array<f32>;
 @group(1) @binding(4) var geometry: texture_2d_array<u32>;
-@group(1) @binding(5) var accum: texture_2d_array<f32>;
+@group(1) @binding(5) var accum: texture_2d_array<u32>;
 @group(1) @binding(6) var background_map: texture_2d<f32>;
 
 // 1 where light `li` reaches x (light-map shadow test), else 0.
@@ -46,12 +46,17 @@ fn visibility(li: u32, x: vec3<f32>, n_l: f32) -> f32 {
 }
 
 // Weight w times the accumulated radiance of texel t of layer v's tile (rgb) and w (a), or 0
-// where w is 0 or the texel is a camera-layer texel that was not accumulated (alpha 0).
+// where w is 0 or the texel is a camera-layer texel that was not accumulated (not in use).
 fn tap_radiance(v: ViewRaw, t: vec2<i32>, w: f32) -> vec4<f32> {
     if (w <= 0.0) {
         return vec4<f32>(0.0);
     }
-    let a = textureLoad(accum, page_texel(v, t), i32(v.page), 0);
+    let at = page_texel(v, t);
+    let page = 2 * i32(v.page);
+    let a = unpack_radiance(vec2<u32>(
+        textureLoad(accum, at, page, 0).x,
+        textureLoad(accum, at, page + 1, 0).x,
+    ));
     if (a.w == 0.0) {
         return vec4<f32>(0.0);
     }

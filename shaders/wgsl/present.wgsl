@@ -37,7 +37,7 @@ struct PresentRaw {
 @group(0) @binding(2) var lightmap_pos: texture_2d_array<f32>;
 @group(0) @binding(3) var lightmap_normal: texture_2d_array<u32>;
 @group(0) @binding(4) var geometry: texture_2d_array<u32>;
-@group(0) @binding(5) var accum: texture_2d_array<f32>;
+@group(0) @binding(5) var accum: texture_2d_array<u32>;
 
 @vertex
 fn vs_main(@builtin(vertex_index) i: u32) -> @builtin(position) vec4<f32> {
@@ -85,7 +85,11 @@ fn fs_main(@builtin(position) pos: vec4<f32>) -> @location(0) vec4<f32> {
         if (textureLoad(geometry, at, layer, 0).x == EMPTY_TEXEL) {
             return display(vec3<f32>(0.0));
         }
-        return display(tone(textureLoad(accum, at, layer, 0).rgb));
+        let words = vec2<u32>(
+            textureLoad(accum, at, 2 * layer, 0).x,
+            textureLoad(accum, at, 2 * layer + 1, 0).x,
+        );
+        return display(tone(unpack_radiance(words).rgb));
     }
     let c = textureLoad(hdr, t, 0).rgb;
     // NaN or infinite pixels show black, as in lucent_engine::tonemap::tonemap_image.

@@ -575,7 +575,10 @@ fn mean_value(image: &lucent_formats::image::HdrImage) -> f64 {
 /// The real-time renderer (on whatever adapter `GpuContext::new_headless` finds, lavapipe in
 /// CI) and the reference agree in mean brightness on the four comparison scenes: a lost factor
 /// (a Fresnel term, the estimator weight, a point light's falloff) shows here first. Both are
-/// noisy at these sizes; the means are not.
+/// noisy at these sizes; the means are not. The size is 128 x 128 because the reference
+/// averages each pixel's area and the real-time image samples its centre: on a back-lit bunny,
+/// whose brightest parts are its thin edges, that alone makes a 64 x 64 real-time image 2.4 %
+/// brighter (0.3 % at 128 x 128; both against 1024 spp at the same size).
 #[test]
 fn realtime_and_reference_agree_in_mean_brightness() {
     let ctx =
@@ -590,7 +593,7 @@ fn realtime_and_reference_agree_in_mean_brightness() {
         let path = dir.join(format!("{name}.ron"));
         let mut scene = Scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
         let s = &mut scene.settings;
-        s.size = (64, 64);
+        s.size = (128, 128);
         s.radiance_size = 128;
         // Ketchup's green and blue scatter over less than a 128-texel light-map texel of the
         // dragon (measured: mean -4.6 % at 128, -1.3 % at 512); 512 keeps this a test of
@@ -600,7 +603,7 @@ fn realtime_and_reference_agree_in_mean_brightness() {
         let realtime = lucent_engine::gpu::render_headless(&ctx, &scene, 8, &mut |_| {})
             .unwrap_or_else(|e| panic!("{name}: {e}"));
         let frame = lucent_engine::extract::extract(&scene);
-        let opts = ReferenceOptions { spp: 32, seed: 5 };
+        let opts = ReferenceOptions { spp: 16, seed: 5 };
         let reference = lucent_engine::reference::render(&frame, &scene.assets, &opts, &|_, _| {});
         let (rt, rf) = (mean_value(&realtime), mean_value(&reference));
         println!(

@@ -363,6 +363,28 @@ fn variance_across_seeds_falls_as_one_over_frames() {
     );
 }
 
+/// The running mean of a long accumulation stays where a short one is: each frame's update
+/// is small against the mean after many frames, and rounding it in the map's storage must not
+/// push the mean one way (the expected change of the mean is 0 once the first frames set it).
+#[test]
+fn a_long_accumulation_keeps_its_mean() {
+    let path = content().join("scenes/sphere_potato.ron");
+    let mut scene = Scene::load(&path).expect("sphere scene loads");
+    let s = &mut scene.settings;
+    s.size = (32, 32);
+    s.radiance_size = 32;
+    s.light_size = 64;
+    s.samples = 4;
+    lucent_engine::systems::set_radiance_directions(&mut scene, 4);
+    let mean = |frames: u32| lucent_engine::imagediff::mean_value(&render(&scene, frames));
+    let (short, long) = (mean(16), mean(256));
+    eprintln!("mean after 16 frames {short:.5}, after 256 {long:.5}");
+    assert!(
+        (long / short - 1.0).abs() < 0.01,
+        "the mean moved from {short:.5} after 16 frames to {long:.5} after 256"
+    );
+}
+
 /// The same seed on the same adapter gives the same image, bit for bit; another seed does not.
 #[test]
 fn same_seed_gives_identical_images() {

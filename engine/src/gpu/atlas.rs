@@ -26,7 +26,7 @@
 //! texture array; the page side is chosen among multiples of 8 to waste the fewest texels.
 
 /// Bytes per radiance-map texel: its geometry (`R32Uint`: depth and normal) and its running
-/// mean (`Rgba16Float`: RGB and the in-use flag).
+/// mean (two `R32Uint` words: RGB and the in-use flag).
 pub const TEXEL_BYTES: u64 = 12;
 /// Bytes per texel of the scratch target the geometry pass renders each tile into before it is
 /// copied into the atlas (`R32Uint` geometry and `Depth32Float`).

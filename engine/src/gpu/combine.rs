@@ -32,7 +32,7 @@ impl CombinePass {
                 bind::storage(2, f, true),
                 bind::texture(3, f, bind::FLOAT, bind::ARRAY),
                 bind::texture(4, f, bind::UINT, bind::ARRAY),
-                bind::texture(5, f, bind::FLOAT, bind::ARRAY),
+                bind::texture(5, f, bind::UINT, bind::ARRAY),
                 bind::texture(6, f, bind::FLOAT, bind::PLAIN),
             ],
         });

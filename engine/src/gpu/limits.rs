@@ -4,7 +4,7 @@
 
 use super::atlas::PageLimits;
 use super::context::GpuError;
-use super::targets::Layout;
+use super::targets::{ACCUM_WORDS, Layout};
 
 /// A host's colour or depth target must have the format the pipelines were made for, the
 /// output size, one sample and render-attachment usage.
@@ -54,10 +54,11 @@ pub fn check_limits(device: &wgpu::Device, l: &Layout) -> Result<(), GpuError> {
         }
     }
     let max_layers = lim.max_texture_array_layers;
-    if l.pages > max_layers {
+    if l.pages > page_limits(device).max_pages {
         return too(format!(
-            "the radiance maps need {} atlas pages, more than this adapter's {max_layers} texture layers; lower K or radiance_size",
-            l.pages
+            "the radiance maps need {} atlas pages, more than the {} this adapter's {max_layers} texture layers hold; lower K or radiance_size",
+            l.pages,
+            max_layers / ACCUM_WORDS
         ));
     }
     if l.light_layers > max_layers {
@@ -69,11 +70,12 @@ pub fn check_limits(device: &wgpu::Device, l: &Layout) -> Result<(), GpuError> {
     Ok(())
 }
 
-/// The atlas's bounds on this device: its largest texture side and texture-array size.
+/// The atlas's bounds on this device: its largest texture side, and the pages its largest
+/// texture array holds (the accumulation takes [`ACCUM_WORDS`] layers a page).
 pub fn page_limits(device: &wgpu::Device) -> PageLimits {
     let lim = device.limits();
     PageLimits {
         max_side: lim.max_texture_dimension_2d,
-        max_pages: lim.max_texture_array_layers,
+        max_pages: lim.max_texture_array_layers / ACCUM_WORDS,
     }
 }

@@ -17,9 +17,9 @@ use crate::extract::FrameData;
 use lucent_formats::scene::BssrdfModel;
 use std::ops::Range;
 
-/// Frames after which the accumulation stops: the half-float running mean can no longer resolve
-/// a 1 / n update much beyond a thousand frames (32 768 samples per texel at N = 32), and the
-/// maps are converged far earlier.
+/// Frames after which the accumulation stops (32 768 samples per texel at N = 32): the maps are
+/// converged far earlier, and the stored mean (rounded to within 2^-16, `inc/frame.wgsl`) still
+/// resolves a 1 / n update there.
 pub const MAX_ACCUMULATED_FRAMES: u32 = 1024;
 
 /// Settings that change what the accumulation pass computes.

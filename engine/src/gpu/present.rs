@@ -33,7 +33,7 @@ pub struct Inputs {
     pub lightmap_position: wgpu::TextureView,
     pub lightmap_normal: wgpu::TextureView,
     pub light_size: u32,
-    /// Radiance-map geometry (`R32Uint` array) and accumulation (`Rgba16Float` array): the
+    /// Radiance-map geometry and accumulation (`R32Uint` arrays, `super::targets`): the
     /// atlas pages, and each radiance layer's tile in them.
     pub geometry: wgpu::TextureView,
     pub accum: wgpu::TextureView,
@@ -129,7 +129,7 @@ impl Present {
                 texture(2, float, wgpu::TextureViewDimension::D2Array),
                 texture(3, uint, wgpu::TextureViewDimension::D2Array),
                 texture(4, uint, wgpu::TextureViewDimension::D2Array),
-                texture(5, float, wgpu::TextureViewDimension::D2Array),
+                texture(5, uint, wgpu::TextureViewDimension::D2Array),
             ],
         });
         let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -334,7 +334,7 @@ mod tests {
         let lp = texture(ctx, wgpu::TextureFormat::Rgba32Float, (1, 1, 1), copy);
         let ln = texture(ctx, wgpu::TextureFormat::R32Uint, (1, 1, 1), copy);
         let geo = texture(ctx, wgpu::TextureFormat::R32Uint, (1, 1, 1), copy);
-        let accum = texture(ctx, wgpu::TextureFormat::Rgba16Float, (1, 1, 1), copy);
+        let accum = texture(ctx, wgpu::TextureFormat::R32Uint, (1, 1, 2), copy);
         let inputs = Inputs {
             hdr: hdr.create_view(&Default::default()),
             hdr_size: (w, h),

@@ -5,14 +5,18 @@
 //!
 //! Every layer is a tile of the atlas pages (`super::atlas`). The geometry pass renders a tile
 //! into a scratch target of the largest tile's size (the depth buffer a page-sized target would
-//! need is the size of the page) and copies it into its page. The accumulation pass draws one
-//! triangle per tile, the viewport on the tile, and keeps the running mean by blending: the
-//! estimate x with the constant c = 1 / (n + 1) over the mean m gives m + (x - m) / (n + 1).
+//! need is the size of the page) and copies it into its page. The accumulation pass is one
+//! compute dispatch over the tiles of the layers it updates, a workgroup per `ACCUMULATE_TILE`
+//! square (`super::scene::layer_groups`); each texel reads its running mean m, adds this
+//! frame's estimate x as m + (x - m) / (n + 1) and writes it back in the packing of
+//! `inc/frame.wgsl` (`pack_radiance`), two words per texel in two layers of the accumulation
+//! array.
 
 use super::atlas::Tile;
 use super::bind::{self, Inputs, clear_colour, clear_depth, mesh_pipeline, shader, slots, target};
 use super::buffers::SceneBuffers;
 use super::raw::ViewRaw;
+use super::scene::layer_groups;
 use super::targets::{ACCUM, GEOMETRY, Targets};
 use super::timing::Pass;
 use lucent_shaders::constants::EMPTY_TEXEL;
@@ -117,61 +121,38 @@ fn used_tile(view: &ViewRaw) -> Tile {
 }
 
 pub struct AccumulatePass {
-    pipeline: wgpu::RenderPipeline,
+    pipeline: wgpu::ComputePipeline,
     pub layout: wgpu::BindGroupLayout,
 }
 
 impl AccumulatePass {
     pub fn new(device: &wgpu::Device) -> AccumulatePass {
-        let f = wgpu::ShaderStages::FRAGMENT;
-        let vf = wgpu::ShaderStages::VERTEX_FRAGMENT;
+        let c = wgpu::ShaderStages::COMPUTE;
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("accumulate"),
             entries: &[
-                bind::uniform(0, vf, None),
-                bind::storage(1, f, true),
-                bind::storage(2, f, true),
-                bind::texture(3, f, bind::FLOAT, bind::PLAIN),
-                bind::storage(4, f, true),
-                bind::storage(5, f, true),
-                bind::texture(6, f, bind::FLOAT, bind::ARRAY),
-                bind::texture(7, f, bind::UINT, bind::ARRAY),
-                bind::texture(8, f, bind::UINT, bind::ARRAY),
+                bind::uniform(0, c, None),
+                bind::storage(1, c, true),
+                bind::storage(2, c, true),
+                bind::texture(3, c, bind::FLOAT, bind::PLAIN),
+                bind::storage(4, c, true),
+                bind::storage(5, c, true),
+                bind::texture(6, c, bind::FLOAT, bind::ARRAY),
+                bind::texture(7, c, bind::UINT, bind::ARRAY),
+                bind::texture(8, c, bind::UINT, bind::ARRAY),
+                wgpu::BindGroupLayoutEntry {
+                    binding: 9,
+                    visibility: c,
+                    ty: wgpu::BindingType::StorageTexture {
+                        access: wgpu::StorageTextureAccess::ReadWrite,
+                        format: ACCUM,
+                        view_dimension: bind::ARRAY,
+                    },
+                    count: None,
+                },
             ],
         });
-        let module = shader(device, lucent_shaders::Shader::Accumulate);
-        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("accumulate"),
-            bind_group_layouts: &[Some(&layout)],
-            immediate_size: 0,
-        });
-        let mean = wgpu::BlendComponent {
-            src_factor: wgpu::BlendFactor::Constant,
-            dst_factor: wgpu::BlendFactor::OneMinusConstant,
-            operation: wgpu::BlendOperation::Add,
-        };
-        // Alpha is the in-use flag: written as it is.
-        let flag = wgpu::BlendComponent {
-            src_factor: wgpu::BlendFactor::One,
-            dst_factor: wgpu::BlendFactor::Zero,
-            operation: wgpu::BlendOperation::Add,
-        };
-        let pipeline = bind::triangle_pipeline(
-            device,
-            "accumulate",
-            &module,
-            &pipeline_layout,
-            ("vs_tile", "fs_main"),
-            &[Some(wgpu::ColorTargetState {
-                format: ACCUM,
-                blend: Some(wgpu::BlendState {
-                    color: mean,
-                    alpha: flag,
-                }),
-                write_mask: wgpu::ColorWrites::ALL,
-            })],
-            None,
-        );
+        let pipeline = bind::compute_pipeline(device, lucent_shaders::Shader::Accumulate, &layout);
         AccumulatePass { pipeline, layout }
     }
 
@@ -194,16 +175,15 @@ impl AccumulatePass {
                 bind::view(6, &t.lightmap_position.all),
                 bind::view(7, &t.lightmap_normal.all),
                 bind::view(8, &t.geometry.all),
+                bind::view(9, &t.accum.all),
             ],
         })
     }
 
-    /// Accumulates the plan's `accumulate_layers`: one render pass per atlas page that holds
-    /// one of them, one draw per tile, the fixed layers' blend constant from the frames they
-    /// hold and the camera layers' from theirs.
+    /// Accumulates the plan's `accumulate_layers` (the frame constants name the same range):
+    /// one dispatch over the workgroups of their tiles, numbered in layer order.
     pub fn encode(&self, encoder: &mut wgpu::CommandEncoder, inputs: &Inputs<'_>) {
         let Inputs {
-            targets,
             groups,
             scene,
             plan,
@@ -211,60 +191,26 @@ impl AccumulatePass {
             ..
         } = *inputs;
         let layers = &plan.accumulate_layers;
-        if layers.is_empty() {
+        let first_view = scene.first_layer_view as usize;
+        let count: u32 = scene.views
+            [first_view + layers.start as usize..first_view + layers.end as usize]
+            .iter()
+            .map(layer_groups)
+            .sum();
+        if count == 0 {
             return;
         }
-        let first_view = scene.first_layer_view as usize;
-        let tiles: Vec<(u32, Tile)> = layers
-            .clone()
-            .map(|l| (l, used_tile(&scene.views[first_view + l as usize])))
-            .collect();
-        let mut pages: Vec<u32> = tiles.iter().map(|(_, t)| t.page).collect();
-        pages.sort_unstable();
-        pages.dedup();
-        let constant = |before: u32| {
-            let c = 1.0 / (before as f64 + 1.0);
-            wgpu::Color {
-                r: c,
-                g: c,
-                b: c,
-                a: c,
-            }
-        };
-        for (n, &page) in pages.iter().enumerate() {
-            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("accumulate"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: &targets.accum.layers[page as usize],
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Load,
-                        store: wgpu::StoreOp::Store,
-                    },
-                })],
-                timestamp_writes: timing
-                    .and_then(|t| t.render(Pass::Accumulate, n == 0, n + 1 == pages.len())),
-                ..Default::default()
-            });
-            pass.set_pipeline(&self.pipeline);
-            pass.set_bind_group(0, &groups.accumulate, &[]);
-            let mut blend = None;
-            for &(layer, t) in tiles.iter().filter(|(_, t)| t.page == page) {
-                let before = if layer < scene.first_camera_layer {
-                    plan.frames_before
-                } else {
-                    plan.camera_frames_before
-                };
-                if blend != Some(before) {
-                    pass.set_blend_constant(constant(before));
-                    blend = Some(before);
-                }
-                let (x, y) = (t.x as f32, t.y as f32);
-                pass.set_viewport(x, y, t.width as f32, t.height as f32, 0.0, 1.0);
-                pass.set_scissor_rect(t.x, t.y, t.width, t.height);
-                pass.draw(0..3, layer..layer + 1);
-            }
-        }
+        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            label: Some("accumulate"),
+            timestamp_writes: timing.map(|t| t.compute(Pass::Accumulate)),
+        });
+        pass.set_pipeline(&self.pipeline);
+        pass.set_bind_group(0, &groups.accumulate, &[]);
+        let across = count.min(MAX_GROUPS_ACROSS);
+        pass.dispatch_workgroups(across, count.div_ceil(across), 1);
     }
 }
+
+/// Workgroups along the accumulation dispatch's first dimension: within the 65535 every
+/// adapter allows; the groups beyond the last layer's return at once.
+const MAX_GROUPS_ACROSS: u32 = 32768;

@@ -17,7 +17,8 @@ use crate::extract::{FrameData, LightData, ObjectKind};
 use glam::{Mat4, Vec3};
 use lucent_formats::scene::MapDensity;
 use lucent_shaders::constants::{
-    LAYER_CAMERA, LIGHT_DIRECTIONAL, LIGHT_POINT, OBJECT_OPAQUE, OBJECT_TRANSLUCENT,
+    ACCUMULATE_TILE, LAYER_CAMERA, LIGHT_DIRECTIONAL, LIGHT_POINT, OBJECT_OPAQUE,
+    OBJECT_TRANSLUCENT,
 };
 
 /// What building the tables needs besides the frame.
@@ -59,9 +60,27 @@ pub struct SceneRaw {
     pub maps: MapLayout,
 }
 
+/// Workgroups of the accumulation pass a radiance layer takes: one per `ACCUMULATE_TILE`
+/// square of the texels its view maps onto.
+pub fn layer_groups(view: &ViewRaw) -> u32 {
+    let [_, _, width, height] = view.tile;
+    width.div_ceil(ACCUMULATE_TILE) * height.div_ceil(ACCUMULATE_TILE)
+}
+
+/// Numbers the accumulation pass's workgroups over the radiance layers in order: each layer's
+/// `first_group` is the sum of the groups before it, so that one dispatch over the groups of a
+/// range of layers finds each group's layer by bisection (`accumulate.wgsl`).
+fn number_groups(layers: &mut [ViewRaw]) {
+    let mut groups = 0;
+    for v in layers {
+        v.first_group = groups;
+        groups += layer_groups(v);
+    }
+}
+
 /// The scale of the stored radiance: the strongest irradiance any light gives at the scene
-/// centre. Dividing by it keeps the half-float radiance maps near 1 whatever the light units,
-/// far from their overflow (65504) and subnormal (6e-5) ends.
+/// centre. Dividing by it keeps the radiance maps near 1 whatever the light units, far from the
+/// ends of their range (2^-30 to 2^32, `inc/frame.wgsl`).
 pub fn accumulation_scale(scene: &SceneRaw) -> f32 {
     scene
         .lights
@@ -306,6 +325,7 @@ pub fn build(frame: &FrameData, shapes: &mut Shapes<'_>) -> Result<SceneRaw, Str
         objects.push(raw);
     }
     views.extend(camera_views);
+    number_groups(&mut views[first_layer_view as usize..]);
     let layers = maps.atlas.tiles.len() as u32;
     Ok(SceneRaw {
         views,

@@ -16,10 +16,13 @@ pub const DEPTH: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 pub const HDR: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
 /// Per camera pixel, which radiance layers gave it its subsurface light (`combine.wgsl`).
 pub const COVERAGE: wgpu::TextureFormat = wgpu::TextureFormat::R32Uint;
-/// The accumulated radiance: the RGB running mean in half floats, and alpha 1 where a texel is
-/// in use (0: a camera-layer texel the fixed layers see, left out). Blended, not read back: the
-/// accumulation pass writes each frame's estimate with the blend constant 1 / (n + 1).
-pub const ACCUM: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
+/// The accumulated radiance: per texel the RGB running mean and whether the texel is in use,
+/// in two words (`pack_radiance` in `inc/frame.wgsl`), the words of page p in layers 2p and
+/// 2p + 1, read and written in place by the accumulation pass.
+pub const ACCUM: wgpu::TextureFormat = wgpu::TextureFormat::R32Uint;
+
+/// Layers of the accumulation array per atlas page: the two words of every texel.
+pub const ACCUM_WORDS: u32 = 2;
 
 /// Bytes of `layers` light maps of `size` texels a side and their shared depth buffer.
 pub fn light_map_bytes(size: u32, layers: u32) -> u64 {
@@ -202,7 +205,7 @@ pub struct Targets {
     pub geometry_scratch: wgpu::Texture,
     pub geometry_scratch_view: wgpu::TextureView,
     pub geometry_depth: wgpu::TextureView,
-    /// The atlas pages of the accumulated radiance ([`ACCUM`]).
+    /// The atlas pages of the accumulated radiance ([`ACCUM`], [`ACCUM_WORDS`] layers a page).
     pub accum: LayeredTexture,
     pub hdr: wgpu::Texture,
     pub hdr_view: wgpu::TextureView,
@@ -352,8 +355,8 @@ impl Targets {
             "radiance accumulation",
             ACCUM,
             layout.page_size,
-            layout.pages,
-            maps,
+            layout.pages * ACCUM_WORDS,
+            wgpu::TextureUsages::STORAGE_BINDING | wgpu::TextureUsages::TEXTURE_BINDING,
         );
         let camera = camera_targets(device, m, layout.size);
         Targets {

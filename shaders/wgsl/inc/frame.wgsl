@@ -31,11 +31,12 @@ struct FrameRaw {
     depth_bias: f32,
     // Disk radius in units of 1/sigma.
     disk_radius: f32,
-    // The radiance maps hold radiance / accumulation_scale, which keeps half floats in range
-    // for any light strength.
+    // The radiance maps hold radiance / accumulation_scale, which keeps them near 1 (far from
+    // the ends of pack_radiance's range) for any light strength.
     accumulation_scale: f32,
-    pad0: f32,
-    pad1: f32,
+    // The radiance layers the accumulation pass updates this frame: the first and the count.
+    first_accumulated_layer: u32,
+    accumulated_layers: u32,
     pad2: f32,
     pad3: f32,
     pad4: f32,
@@ -67,7 +68,9 @@ struct ViewRaw {
     near: f32,
     // Radiance layers: the atlas page of the layer's tile.
     page: u32,
-    pad0: f32,
+    // Radiance layers: the accumulation pass's workgroups (ACCUMULATE_TILE texels square) of
+    // every radiance layer before this one.
+    first_group: u32,
     // Radiance layers: the object's bounding sphere (centre, radius).
     bounds: vec4<f32>,
     // Radiance layers: the layer's texels in its page (x, y, width, height); the view's image
@@ -159,6 +162,50 @@ fn pack_normal(n: vec3<f32>) -> u32 {
 
 fn unpack_normal(t: u32) -> vec3<f32> {
     return oct_decode(unpack2x16snorm(t));
+}
+
+// Accumulated radiance texel: the running mean's three channels as 21-bit unsigned floats
+// (6-bit exponent, 15-bit mantissa: 2^-30 to 2^32 relative to FrameRaw.accumulation_scale,
+// rounded to within 2^-16 of the value) in two words, and one bit that marks the texel in use (0: a
+// camera-layer texel the fixed layers see, left out). Each frame moves the mean by
+// (x - mean) / (n + 1), which after hundreds of frames is a few units in the last place of a
+// half float: a rounding that leans one way (round toward zero, as blending units may do on
+// half-float targets) then drifts the mean by per cents, and plain rounding to nearest stalls it.
+// Here the update is rounded to nearest at 2^-16, where it stays many units in the last place
+// for every frame the accumulation takes (MAX_ACCUMULATED_FRAMES).
+fn pack_unsigned21(v: f32) -> u32 {
+    if (!(v > 0.0)) {
+        return 0u;
+    }
+    // Round to nearest on the 8 mantissa bits dropped; a carry moves into the exponent.
+    let b = bitcast<u32>(min(v, 4.0e9)) + 0x80u;
+    let e = b >> 23u;
+    if (e <= 96u) {
+        return 0u;
+    }
+    return ((e - 96u) << 15u) | ((b >> 8u) & 0x7fffu);
+}
+
+fn unpack_unsigned21(c: u32) -> f32 {
+    if (c == 0u) {
+        return 0.0;
+    }
+    return bitcast<f32>((((c >> 15u) + 96u) << 23u) | ((c & 0x7fffu) << 8u));
+}
+
+fn pack_radiance(rgb: vec3<f32>, in_use: bool) -> vec2<u32> {
+    let r = pack_unsigned21(rgb.x);
+    let g = pack_unsigned21(rgb.y);
+    let b = pack_unsigned21(rgb.z);
+    return vec2<u32>(r | (g << 21u), (g >> 11u) | (b << 10u) | select(0u, 1u << 31u, in_use));
+}
+
+// The mean (rgb) and 1 where the texel is in use, else 0 (a).
+fn unpack_radiance(w: vec2<u32>) -> vec4<f32> {
+    let r = unpack_unsigned21(w.x & 0x1fffffu);
+    let g = unpack_unsigned21((w.x >> 21u) | ((w.y & 0x3ffu) << 11u));
+    let b = unpack_unsigned21((w.y >> 10u) & 0x1fffffu);
+    return vec4<f32>(r, g, b, f32(w.y >> 31u));
 }
 
 // Texel of normalised device coordinates in a square map of `size` texels (y down in texels).
