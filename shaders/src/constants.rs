@@ -56,9 +56,6 @@ gpu_constants! {
     SEEN_CAMERA = 2;
     /// Coverage code of a translucent pixel no layer sees (a hole).
     SEEN_NONE = 3;
-    /// Side in texels of the square of a radiance layer that one workgroup of the accumulation
-    /// pass updates.
-    ACCUMULATE_TILE = 8;
     /// Radiance-map geometry texel value of a texel no surface covers.
     EMPTY_TEXEL = 0xffff_ffff;
     /// Nodes of a tabulated slab (`lucent_engine::bssrdf::tabulated::Slab`) in `cos theta_i`,

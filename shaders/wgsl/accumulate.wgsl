@@ -246,58 +246,33 @@ fn fixed_layers_see(first: u32, k: u32, x: vec3<f32>, n: vec3<f32>) -> bool {
     return false;
 }
 
-// The radiance layer whose workgroups include group g (numbered as ViewRaw.first_group):
-// the last layer of this frame's range whose first group is at most g, by bisection.
-fn group_layer(g: u32) -> u32 {
-    var lo = frame.first_accumulated_layer;
-    var hi = lo + frame.accumulated_layers;
-    while (hi - lo > 1u) {
-        let mid = (lo + hi) / 2u;
-        if (views[frame.first_layer_view + mid].first_group <= g) {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    return lo;
+struct TileOut {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) @interpolate(flat) layer: u32,
 }
 
-// One frame's estimate x (radiance / scale) of one texel, folded into its running mean:
-// mean' = mean + (x - mean) / (n + 1), n frames before this one, stored as inc/frame.wgsl's
-// pack_radiance. Workgroups are numbered over the layers in order (ViewRaw.first_group), each
-// covering an ACCUMULATE_TILE square of its layer's texels; the dispatch is two-dimensional
-// only to stay within the limit on workgroups per dimension.
-@compute @workgroup_size(ACCUMULATE_TILE, ACCUMULATE_TILE)
-fn cs_main(
-    @builtin(workgroup_id) group: vec3<u32>,
-    @builtin(num_workgroups) groups: vec3<u32>,
-    @builtin(local_invocation_id) within: vec3<u32>,
-) {
-    if (frame.accumulated_layers == 0u) {
-        return;
-    }
-    let first = views[frame.first_layer_view + frame.first_accumulated_layer].first_group;
-    let g = first + group.y * groups.x + group.x;
-    let layer = group_layer(g);
+// One triangle covering the viewport, which the pass sets to the layer's tile size at the
+// origin of the geometry pass's scratch target; the layer is the draw's instance.
+@vertex
+fn vs_tile(@builtin(vertex_index) i: u32, @builtin(instance_index) layer: u32) -> TileOut {
+    let p = vec2<f32>(f32((i << 1u) & 2u), f32(i & 2u)) * 2.0 - vec2<f32>(1.0);
+    return TileOut(vec4<f32>(p, 0.0, 1.0), layer);
+}
+
+// One frame's estimate x (radiance / scale) of one texel of the layer's tile, folded into its
+// running mean: mean' = mean + (x - mean) / (n + 1), n frames before this one, read and written
+// in place as inc/frame.wgsl's pack_radiance. The colour target is only the raster's extent
+// (written with an empty mask): the result goes to `accum`, each fragment to its own texel.
+@fragment
+fn fs_main(in: TileOut) -> @location(0) u32 {
+    let layer = in.layer;
     let view = views[frame.first_layer_view + layer];
-    let across = (view.tile.z + ACCUMULATE_TILE - 1u) / ACCUMULATE_TILE;
-    let down = (view.tile.w + ACCUMULATE_TILE - 1u) / ACCUMULATE_TILE;
-    let nth = g - view.first_group;
-    if (nth >= across * down) {
-        return;
-    }
-    let local = vec2<i32>(
-        i32((nth % across) * ACCUMULATE_TILE + within.x),
-        i32((nth / across) * ACCUMULATE_TILE + within.y),
-    );
-    if (!in_tile(view, local)) {
-        return;
-    }
+    let local = vec2<i32>(floor(in.clip.xy));
     let at = page_texel(view, local);
     let page = i32(view.page);
     let texel = textureLoad(geometry, at, page, 0).x;
     if (texel == EMPTY_TEXEL) {
-        return;
+        return 0u;
     }
     let obj = view.object;
     let m = materials[obj];
@@ -331,4 +306,5 @@ fn cs_main(
     }
     textureStore(accum, at, 2 * page, vec4<u32>(words.x));
     textureStore(accum, at, 2 * page + 1, vec4<u32>(words.y));
+    return 0u;
 }

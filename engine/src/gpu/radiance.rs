@@ -5,18 +5,20 @@
 //!
 //! Every layer is a tile of the atlas pages (`super::atlas`). The geometry pass renders a tile
 //! into a scratch target of the largest tile's size (the depth buffer a page-sized target would
-//! need is the size of the page) and copies it into its page. The accumulation pass is one
-//! compute dispatch over the tiles of the layers it updates, a workgroup per `ACCUMULATE_TILE`
-//! square (`super::scene::layer_groups`); each texel reads its running mean m, adds this
-//! frame's estimate x as m + (x - m) / (n + 1) and writes it back in the packing of
-//! `inc/frame.wgsl` (`pack_radiance`), two words per texel in two layers of the accumulation
-//! array.
+//! need is the size of the page) and copies it into its page. The accumulation pass rasterises
+//! one triangle per tile over the same scratch target (at its origin, nothing written to it);
+//! each fragment reads its texel's running mean m from the accumulation array, adds this frame's
+//! estimate x as m + (x - m) / (n + 1) and writes it back in the packing of `inc/frame.wgsl`
+//! (`pack_radiance`), two words per texel in two layers of the array. Of the ways measured on
+//! lavapipe this is the fastest that keeps the mean exact: against blending a half-float mean
+//! (which drifts, `inc/frame.wgsl`) it costs 11 % more frame time (bunny, 128 x 128, N = 32), a
+//! compute dispatch over the tiles 15 %, and copying each tile's means to a scratch texture so
+//! that fragments can write the page as a colour target 19 %.
 
 use super::atlas::Tile;
 use super::bind::{self, Inputs, clear_colour, clear_depth, mesh_pipeline, shader, slots, target};
 use super::buffers::SceneBuffers;
 use super::raw::ViewRaw;
-use super::scene::layer_groups;
 use super::targets::{ACCUM, GEOMETRY, Targets};
 use super::timing::Pass;
 use lucent_shaders::constants::EMPTY_TEXEL;
@@ -121,28 +123,29 @@ fn used_tile(view: &ViewRaw) -> Tile {
 }
 
 pub struct AccumulatePass {
-    pipeline: wgpu::ComputePipeline,
+    pipeline: wgpu::RenderPipeline,
     pub layout: wgpu::BindGroupLayout,
 }
 
 impl AccumulatePass {
     pub fn new(device: &wgpu::Device) -> AccumulatePass {
-        let c = wgpu::ShaderStages::COMPUTE;
+        let f = wgpu::ShaderStages::FRAGMENT;
+        let vf = wgpu::ShaderStages::VERTEX_FRAGMENT;
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("accumulate"),
             entries: &[
-                bind::uniform(0, c, None),
-                bind::storage(1, c, true),
-                bind::storage(2, c, true),
-                bind::texture(3, c, bind::FLOAT, bind::PLAIN),
-                bind::storage(4, c, true),
-                bind::storage(5, c, true),
-                bind::texture(6, c, bind::FLOAT, bind::ARRAY),
-                bind::texture(7, c, bind::UINT, bind::ARRAY),
-                bind::texture(8, c, bind::UINT, bind::ARRAY),
+                bind::uniform(0, vf, None),
+                bind::storage(1, f, true),
+                bind::storage(2, f, true),
+                bind::texture(3, f, bind::FLOAT, bind::PLAIN),
+                bind::storage(4, f, true),
+                bind::storage(5, f, true),
+                bind::texture(6, f, bind::FLOAT, bind::ARRAY),
+                bind::texture(7, f, bind::UINT, bind::ARRAY),
+                bind::texture(8, f, bind::UINT, bind::ARRAY),
                 wgpu::BindGroupLayoutEntry {
                     binding: 9,
-                    visibility: c,
+                    visibility: f,
                     ty: wgpu::BindingType::StorageTexture {
                         access: wgpu::StorageTextureAccess::ReadWrite,
                         format: ACCUM,
@@ -152,7 +155,26 @@ impl AccumulatePass {
                 },
             ],
         });
-        let pipeline = bind::compute_pipeline(device, lucent_shaders::Shader::Accumulate, &layout);
+        let module = shader(device, lucent_shaders::Shader::Accumulate);
+        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("accumulate"),
+            bind_group_layouts: &[Some(&layout)],
+            immediate_size: 0,
+        });
+        // The colour target only gives the raster its extent: nothing is written to it.
+        let pipeline = bind::triangle_pipeline(
+            device,
+            "accumulate",
+            &module,
+            &pipeline_layout,
+            ("vs_tile", "fs_main"),
+            &[Some(wgpu::ColorTargetState {
+                format: GEOMETRY,
+                blend: None,
+                write_mask: wgpu::ColorWrites::empty(),
+            })],
+            None,
+        );
         AccumulatePass { pipeline, layout }
     }
 
@@ -180,10 +202,13 @@ impl AccumulatePass {
         })
     }
 
-    /// Accumulates the plan's `accumulate_layers` (the frame constants name the same range):
-    /// one dispatch over the workgroups of their tiles, numbered in layer order.
+    /// Accumulates the plan's `accumulate_layers`: one render pass over the geometry pass's
+    /// scratch target, one draw per tile with the viewport at its origin and the tile's size.
+    /// The fragments write only the accumulation array, each its own texel, so the draws need no
+    /// target of their own.
     pub fn encode(&self, encoder: &mut wgpu::CommandEncoder, inputs: &Inputs<'_>) {
         let Inputs {
+            targets,
             groups,
             scene,
             plan,
@@ -191,26 +216,31 @@ impl AccumulatePass {
             ..
         } = *inputs;
         let layers = &plan.accumulate_layers;
-        let first_view = scene.first_layer_view as usize;
-        let count: u32 = scene.views
-            [first_view + layers.start as usize..first_view + layers.end as usize]
-            .iter()
-            .map(layer_groups)
-            .sum();
-        if count == 0 {
+        if layers.is_empty() {
             return;
         }
-        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+        let first_view = scene.first_layer_view as usize;
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("accumulate"),
-            timestamp_writes: timing.map(|t| t.compute(Pass::Accumulate)),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view: &targets.geometry_scratch_view,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Load,
+                    store: wgpu::StoreOp::Discard,
+                },
+            })],
+            timestamp_writes: timing.and_then(|t| t.render(Pass::Accumulate, true, true)),
+            ..Default::default()
         });
         pass.set_pipeline(&self.pipeline);
         pass.set_bind_group(0, &groups.accumulate, &[]);
-        let across = count.min(MAX_GROUPS_ACROSS);
-        pass.dispatch_workgroups(across, count.div_ceil(across), 1);
+        for layer in layers.clone() {
+            let t = used_tile(&scene.views[first_view + layer as usize]);
+            pass.set_viewport(0.0, 0.0, t.width as f32, t.height as f32, 0.0, 1.0);
+            pass.set_scissor_rect(0, 0, t.width, t.height);
+            pass.draw(0..3, layer..layer + 1);
+        }
     }
 }
-
-/// Workgroups along the accumulation dispatch's first dimension: within the 65535 every
-/// adapter allows; the groups beyond the last layer's return at once.
-const MAX_GROUPS_ACROSS: u32 = 32768;

@@ -39,9 +39,8 @@ pub struct FrameRaw {
     /// The radiance maps hold radiance / scale (see
     /// [`super::scene::accumulation_scale`]).
     pub accumulation_scale: f32,
-    /// The radiance layers the accumulation pass updates this frame: the first and the count.
-    pub first_accumulated_layer: u32,
-    pub accumulated_layers: u32,
+    pub pad0: f32,
+    pub pad1: f32,
     pub pad2: f32,
     pub pad3: f32,
     pub pad4: f32,
@@ -74,9 +73,7 @@ pub struct ViewRaw {
     pub near: f32,
     /// Radiance layers: the atlas page of the layer's tile.
     pub page: u32,
-    /// Radiance layers: the accumulation pass's workgroups (`ACCUMULATE_TILE` texels square) of
-    /// every radiance layer before this one (`super::scene::number_groups`).
-    pub first_group: u32,
+    pub pad0: f32,
     /// Radiance layers: the object's bounding sphere (centre, radius), which bounds where the
     /// accumulation pass samples its light maps (`inc/disk.wgsl`).
     pub bounds: [f32; 4],

@@ -17,8 +17,7 @@ use crate::extract::{FrameData, LightData, ObjectKind};
 use glam::{Mat4, Vec3};
 use lucent_formats::scene::MapDensity;
 use lucent_shaders::constants::{
-    ACCUMULATE_TILE, LAYER_CAMERA, LIGHT_DIRECTIONAL, LIGHT_POINT, OBJECT_OPAQUE,
-    OBJECT_TRANSLUCENT,
+    LAYER_CAMERA, LIGHT_DIRECTIONAL, LIGHT_POINT, OBJECT_OPAQUE, OBJECT_TRANSLUCENT,
 };
 
 /// What building the tables needs besides the frame.
@@ -58,24 +57,6 @@ pub struct SceneRaw {
     pub first_layer_view: u32,
     /// The radiance layers' tiles and each object's texel size.
     pub maps: MapLayout,
-}
-
-/// Workgroups of the accumulation pass a radiance layer takes: one per `ACCUMULATE_TILE`
-/// square of the texels its view maps onto.
-pub fn layer_groups(view: &ViewRaw) -> u32 {
-    let [_, _, width, height] = view.tile;
-    width.div_ceil(ACCUMULATE_TILE) * height.div_ceil(ACCUMULATE_TILE)
-}
-
-/// Numbers the accumulation pass's workgroups over the radiance layers in order: each layer's
-/// `first_group` is the sum of the groups before it, so that one dispatch over the groups of a
-/// range of layers finds each group's layer by bisection (`accumulate.wgsl`).
-fn number_groups(layers: &mut [ViewRaw]) {
-    let mut groups = 0;
-    for v in layers {
-        v.first_group = groups;
-        groups += layer_groups(v);
-    }
 }
 
 /// The scale of the stored radiance: the strongest irradiance any light gives at the scene
@@ -325,7 +306,6 @@ pub fn build(frame: &FrameData, shapes: &mut Shapes<'_>) -> Result<SceneRaw, Str
         objects.push(raw);
     }
     views.extend(camera_views);
-    number_groups(&mut views[first_layer_view as usize..]);
     let layers = maps.atlas.tiles.len() as u32;
     Ok(SceneRaw {
         views,

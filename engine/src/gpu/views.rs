@@ -92,7 +92,7 @@ pub(super) fn view_raw(view_proj: Mat4, f: Frustum) -> ViewRaw {
         depth_range: f.far - f.near,
         near: f.near,
         page: 0,
-        first_group: 0,
+        pad0: 0.0,
         bounds: [0.0; 4],
         tile: [0; 4],
         pad: [[0.0; 4]; 2],

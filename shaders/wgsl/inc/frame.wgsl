@@ -34,9 +34,8 @@ struct FrameRaw {
     // The radiance maps hold radiance / accumulation_scale, which keeps them near 1 (far from
     // the ends of pack_radiance's range) for any light strength.
     accumulation_scale: f32,
-    // The radiance layers the accumulation pass updates this frame: the first and the count.
-    first_accumulated_layer: u32,
-    accumulated_layers: u32,
+    pad0: f32,
+    pad1: f32,
     pad2: f32,
     pad3: f32,
     pad4: f32,
@@ -68,9 +67,7 @@ struct ViewRaw {
     near: f32,
     // Radiance layers: the atlas page of the layer's tile.
     page: u32,
-    // Radiance layers: the accumulation pass's workgroups (ACCUMULATE_TILE texels square) of
-    // every radiance layer before this one.
-    first_group: u32,
+    pad0: f32,
     // Radiance layers: the object's bounding sphere (centre, radius).
     bounds: vec4<f32>,
     // Radiance layers: the layer's texels in its page (x, y, width, height); the view's image
