@@ -3,6 +3,7 @@
 //! - [`scene`]: the RON scene format and its validation, and a glTF or GLB file as a whole
 //!   scene (nodes, materials, lights, camera: [`scene::from_gltf`]);
 //! - [`material`]: material specifications and the measured presets;
+//! - [`look`]: materials by how they look (a colour and a mean free path) as coefficients;
 //! - [`envlights`]: the environment importer's light lists and the equirectangular convention;
 //! - [`mesh`]: OBJ and glTF loading into one mesh type;
 //! - [`image`]: EXR and PNG reading and writing;
@@ -20,6 +21,7 @@ mod gltf_extensions;
 mod guard;
 pub mod image;
 pub mod limits;
+pub mod look;
 pub mod lowdiscrepancy;
 pub mod material;
 pub mod mesh;

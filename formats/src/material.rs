@@ -47,12 +47,35 @@ pub enum Material {
         #[serde(default = "default_roughness")]
         roughness: f32,
     },
+    /// A medium by how it looks ([`crate::look`]): the colour it shows (its diffuse albedo,
+    /// linear RGB) and the mean free path `1 / sigma_t` in mm per channel; the coefficients
+    /// follow, so that the colour set is the colour rendered.
+    Look {
+        colour: Rgb,
+        distance: Rgb,
+        /// Henyey-Greenstein asymmetry of every channel, in (-1, 1).
+        #[serde(default)]
+        g: f32,
+        /// Relative index of refraction, 1 to 1.6 (the range the look is tabulated over).
+        #[serde(default = "default_look_eta")]
+        eta: f32,
+        #[serde(default = "default_roughness")]
+        roughness: f32,
+    },
     /// An opaque Lambertian surface (floors, occluders).
     Opaque { albedo: Rgb },
 }
 
 fn one() -> f32 {
     1.0
+}
+
+/// The relative index of a look that does not give one: between water's 1.33 and glass's 1.5,
+/// as skin, wax and milk are.
+pub const DEFAULT_LOOK_ETA: f32 = 1.4;
+
+fn default_look_eta() -> f32 {
+    DEFAULT_LOOK_ETA
 }
 
 fn default_roughness() -> f32 {
@@ -259,6 +282,33 @@ pub enum MaterialError {
         "{owner}: channel {channel} has sigma_a + sigma_s' = 0: light would never interact (expected a positive extinction)"
     )]
     NoExtinction { owner: String, channel: usize },
+    #[error(
+        "{owner}: colour[{channel}] = {} is out of range (expected above 0 and at most {max:.3}, the brightest a medium of eta {eta} shows)",
+        show(*.value)
+    )]
+    LookColour {
+        owner: String,
+        channel: usize,
+        value: f32,
+        max: f32,
+        eta: f32,
+    },
+    #[error(
+        "{owner}: distance[{channel}] = {} is not a mean free path (expected a finite length above 0, in mm)",
+        show(*.value)
+    )]
+    LookDistance {
+        owner: String,
+        channel: usize,
+        value: f32,
+    },
+    #[error(
+        "{owner}: eta = {} is outside the look form's range (expected 1 to 1.6; give coefficients for other indices)",
+        show(*.value)
+    )]
+    LookEta { owner: String, value: f32 },
+    #[error("{owner}: g = {} is out of range (expected more than -1 and less than 1)", show(*.value))]
+    LookAsymmetry { owner: String, value: f32 },
 }
 
 impl Material {
@@ -337,6 +387,54 @@ impl Material {
                 check_extinction(what, &medium)?;
                 Ok(Resolved::Translucent {
                     medium: medium.scaled(*density),
+                    roughness: *roughness,
+                })
+            }
+            Material::Look {
+                colour,
+                distance,
+                g,
+                eta,
+                roughness,
+            } => {
+                let owner = || what.to_string();
+                if !(1.0..=1.6).contains(eta) {
+                    return Err(MaterialError::LookEta {
+                        owner: owner(),
+                        value: *eta,
+                    });
+                }
+                if !(g.is_finite() && g.abs() < 1.0) {
+                    return Err(MaterialError::LookAsymmetry {
+                        owner: owner(),
+                        value: *g,
+                    });
+                }
+                check_roughness(what, *roughness)?;
+                let medium = crate::look::look_medium(*colour, *distance, *g, *eta).map_err(
+                    |e| match e {
+                        crate::look::LookError::Colour {
+                            channel,
+                            value,
+                            max,
+                        } => MaterialError::LookColour {
+                            owner: owner(),
+                            channel,
+                            value,
+                            max,
+                            eta: *eta,
+                        },
+                        crate::look::LookError::Distance { channel, value } => {
+                            MaterialError::LookDistance {
+                                owner: owner(),
+                                channel,
+                                value,
+                            }
+                        }
+                    },
+                )?;
+                Ok(Resolved::Translucent {
+                    medium,
                     roughness: *roughness,
                 })
             }

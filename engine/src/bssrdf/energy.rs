@@ -152,25 +152,43 @@ impl Audit {
 /// midpoint grid (Chandrasekhar, Radiative Transfer, 1950, ch. V). 500 nodes and 200 iterations
 /// agree with 2000 nodes to 1e-5 for `a <= 0.9`.
 pub fn chandrasekhar_h(a: f64, mu: f64) -> f64 {
-    let n = 500;
-    let nodes: Vec<f64> = (0..n).map(|k| (k as f64 + 0.5) / n as f64).collect();
-    let mut h = vec![1.0; n];
-    let integral = |h: &[f64], m: f64| -> f64 {
-        nodes
-            .iter()
-            .zip(h)
-            .map(|(&x, &hx)| x * hx / (m + x))
-            .sum::<f64>()
-            / n as f64
-    };
-    for _ in 0..200 {
-        let next: Vec<f64> = nodes
-            .iter()
-            .map(|&m| 1.0 / ((1.0 - a).sqrt() + 0.5 * a * integral(&h, m)))
-            .collect();
-        h = next;
+    ChandrasekharH::new(a).at(mu)
+}
+
+/// Chandrasekhar's H-function of one albedo, iterated once on its grid ([`chandrasekhar_h`])
+/// and then read anywhere.
+pub struct ChandrasekharH {
+    a: f64,
+    nodes: Vec<f64>,
+    h: Vec<f64>,
+}
+
+impl ChandrasekharH {
+    pub fn new(a: f64) -> ChandrasekharH {
+        let n = 500;
+        let nodes: Vec<f64> = (0..n).map(|k| (k as f64 + 0.5) / n as f64).collect();
+        let mut f = ChandrasekharH {
+            a,
+            h: vec![1.0; n],
+            nodes,
+        };
+        for _ in 0..200 {
+            f.h = f.nodes.iter().map(|&m| f.at(m)).collect();
+        }
+        f
     }
-    1.0 / ((1.0 - a).sqrt() + 0.5 * a * integral(&h, mu))
+
+    /// `H(mu)` from the grid's values: one more step of the iteration at `mu`.
+    pub fn at(&self, mu: f64) -> f64 {
+        let integral = self
+            .nodes
+            .iter()
+            .zip(&self.h)
+            .map(|(&x, &hx)| x * hx / (mu + x))
+            .sum::<f64>()
+            / self.nodes.len() as f64;
+        1.0 / ((1.0 - self.a).sqrt() + 0.5 * self.a * integral)
+    }
 }
 
 /// Radiance reflected by an index-matched half-space of isotropic scatterers (albedo `a`) lit by

@@ -11,6 +11,7 @@
 //! lengths are in whatever unit the medium's coefficients were converted to (mm for presets).
 //! Fresnel factors at entry and exit are excluded (`S = T(eta, w_i) S_d T(eta, w_o)`).
 
+pub mod albedo;
 mod directional;
 pub mod energy;
 mod fresnel;

@@ -598,7 +598,7 @@ mod tests {
     }
 
     #[test]
-    fn a_material_volume_reaches_the_scene_file_and_leaves_the_material_as_it_was() {
+    fn a_material_volume_reaches_the_scene_file_and_its_scattering_the_material() {
         let scatter = serde_json::json!({
             "multiscatterColor": [0.572, 0.227, 0.075],
             "multiscatterColorTexture": {"index": 0},
@@ -621,21 +621,38 @@ mod tests {
                 tex_coord: 0
             })
         );
-        // The material is the one the file gives without the scattering extension.
+        // The extinction is the attenuation's, as without scattering (the extension's default
+        // multi-scatter albedo 0 scatters nothing), now split between absorption and scattering.
         let plain = load_volume_scene(skin(serde_json::json!({})), "plain.gltf").unwrap();
-        let materials = |f: &SceneFile| -> Vec<Material> {
-            f.scene.objects.iter().map(|o| o.material.clone()).collect()
+        let coefficients = |f: &SceneFile| match &f.scene.objects[0].material {
+            Material::Coefficients {
+                sigma_a,
+                sigma_s,
+                g,
+                ..
+            } => (*sigma_a, *sigma_s, *g),
+            m => panic!("{m:?}"),
         };
-        assert_eq!(materials(&file), materials(&plain));
+        let (a, s, g) = coefficients(&file);
+        let (plain_a, plain_s, _) = coefficients(&plain);
+        assert_eq!((plain_s, g), ([0.0; 3], [0.3; 3]));
+        for c in 0..3 {
+            assert!(
+                (a[c] + s[c] - plain_a[c]).abs() < 1e-6 * plain_a[c],
+                "{a:?} {s:?}"
+            );
+            assert!(s[c] > 0.0);
+        }
         let w = &file.warnings;
         for field in [
-            "KHR_materials_volume_scatter: multiscatterColor",
             "KHR_materials_volume_scatter: multiscatterColorTexture",
-            "KHR_materials_volume_scatter: scatterAnisotropy",
             "KHR_materials_volume: thicknessTexture",
         ] {
             let expect = format!("material 0 \"skin\": {field} ignored");
             assert!(w.contains(&expect), "`{expect}` missing from {w:?}");
+        }
+        for used in ["multiscatterColor ignored", "scatterAnisotropy ignored"] {
+            assert!(!w.iter().any(|m| m.contains(used)), "{used}: {w:?}");
         }
         assert!(
             !w.iter()

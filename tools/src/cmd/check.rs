@@ -129,14 +129,21 @@ fn summarise(path: &Path) -> anyhow::Result<Summary> {
                 record["material"] = json!({
                     "kind": "translucent",
                     "label": o.material_label(),
+                    "sigma_a_per_mm": medium.sigma_a,
+                    "sigma_s_per_mm": medium.sigma_s,
+                    "g": medium.g,
                     "eta": medium.eta,
                     "directions": o.directions.count(),
                     "sigma_tr_per_unit": per_unit,
                     "range_units": range.map(|r| r.is_finite().then_some(r)),
                 });
+                let show = |v: [f32; 3]| format!("({:.4}, {:.4}, {:.4})", v[0], v[1], v[2]);
                 format!(
-                    "translucent {:?}, eta = {}, K = {}; sigma_tr = ({:.4}, {:.4}, {:.4}) per unit, range 1/sigma_tr = ({:.4}, {:.4}, {:.4}) units",
+                    "translucent {:?}, sigma_a = {} per mm, sigma_s = {} per mm, g = {}, eta = {}, K = {}; sigma_tr = ({:.4}, {:.4}, {:.4}) per unit, range 1/sigma_tr = ({:.4}, {:.4}, {:.4}) units",
                     o.material_label(),
+                    show(medium.sigma_a),
+                    show(medium.sigma_s),
+                    show(medium.g),
                     medium.eta,
                     o.directions.count(),
                     per_unit[0],
@@ -269,6 +276,10 @@ impl MaterialLabel for lucent_formats::scene::Object {
             Material::Preset { name, density, .. } => format!("{name} x{density}"),
             Material::Coefficients { .. } => "coefficients".into(),
             Material::Reduced { .. } => "reduced coefficients".into(),
+            Material::Look { colour, .. } => format!(
+                "look, colour ({:.3}, {:.3}, {:.3})",
+                colour[0], colour[1], colour[2]
+            ),
             Material::Opaque { .. } => "opaque".into(),
         }
     }

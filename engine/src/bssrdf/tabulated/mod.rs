@@ -37,7 +37,7 @@ mod build;
 mod file;
 mod slab;
 
-pub use build::{BuildOptions, build, simulate_slice};
+pub use build::{BuildOptions, build, simulate_slice, slice_plane_integral};
 pub use file::{FORMAT_VERSION, decode, encode};
 pub use slab::{
     CELLS_HIGH, CELLS_WIDE, GpuSlabs, MATERIAL_CELLS, SLAB_CAPACITY, SLABS_PER_ROW, Slab,

@@ -10,6 +10,7 @@ use super::volume::{VolumeScatter, read_volume};
 use super::warnings::{Warnings, lucent_extras, number_field, rgb_field};
 use crate::gltf_extensions::KNOWN_MATERIAL_EXTENSIONS;
 use crate::limits::show3;
+use crate::look;
 use crate::material::{Material, Rgb};
 use serde::Deserialize;
 use serde_json::Value;
@@ -119,8 +120,11 @@ pub(super) fn convert_material(
             "KHR_materials_volume",
             &["attenuationColor", "attenuationDistance"][..],
         ),
-        // Read into the volume, but no field of it reaches the material.
-        (scatter, "KHR_materials_volume_scatter", &[][..]),
+        (
+            scatter,
+            "KHR_materials_volume_scatter",
+            &["multiscatterColor", "scatterAnisotropy"][..],
+        ),
         (
             transmission,
             "KHR_materials_transmission",
@@ -191,6 +195,26 @@ pub(super) fn convert_material(
         };
         return Ok((preset, volume_scatter));
     }
+    let eta = number_field(ior, "ior", 1.5).map_err(err)?;
+    if extras.sigma_s.is_none()
+        && let Some(v) = volume_scatter.as_ref().filter(|_| scatter.is_object())
+    {
+        let (sigma_a, sigma_s) = scattering(v, eta, unit_mm, &what, warnings);
+        let material = Material::Coefficients {
+            sigma_a,
+            sigma_s,
+            g: [v.scatter_anisotropy; 3],
+            eta,
+            density,
+            roughness,
+        };
+        return Ok((material, volume_scatter));
+    }
+    if scatter.is_object() {
+        warnings.push(format!(
+            "{what}: KHR_materials_volume_scatter ignored (extras.lucent.sigma_s gives the scattering)"
+        ));
+    }
     let sigma_a = absorption(volume, unit_mm).map_err(err)?;
     let sigma_s = match extras.sigma_s {
         Some(s) => s.rgb(),
@@ -205,11 +229,71 @@ pub(super) fn convert_material(
         sigma_a,
         sigma_s,
         g: extras.g.map_or([0.0; 3], Channels::rgb),
-        eta: number_field(ior, "ior", 1.5).map_err(err)?,
+        eta,
         density,
         roughness,
     };
     Ok((material, volume_scatter))
+}
+
+/// The coefficients (sigma_a, sigma_s per mm) of a volume with KHR_materials_volume_scatter,
+/// read as the extension says: the extinction sigma_t = -ln(`attenuationColor`) /
+/// `attenuationDistance`, split by the single-scatter albedo that shows `multiscatterColor`. The
+/// albedo comes from the renderer's own curve ([`crate::look`]), not the extension's closed-form
+/// fit, so that the colour the file sets is the colour rendered (docs/MATERIALS.md compares the
+/// two). Colours brighter than a medium of this index can show are lowered to the brightest, and
+/// a volume without attenuation (which the extension reads as no scattering) gets a mean free
+/// path of 1 / [`DEFAULT_SIGMA_S`] mm; both with a warning.
+fn scattering(
+    v: &VolumeScatter,
+    eta: f32,
+    unit_mm: f32,
+    what: &str,
+    warnings: &mut Warnings,
+) -> (Rgb, Rgb) {
+    let sigma_t: Rgb = if v.attenuation_distance.is_finite() {
+        v.attenuation_color
+            .map(|c| -c.max(1e-30).ln() / (v.attenuation_distance * unit_mm))
+    } else {
+        warnings.push(format!(
+            "{what}: KHR_materials_volume_scatter without an attenuationDistance (no attenuation, so no scattering); a mean free path of {} mm is used",
+            1.0 / DEFAULT_SIGMA_S
+        ));
+        [DEFAULT_SIGMA_S; 3]
+    };
+    let look_eta = eta.clamp(
+        look::CURVE_ETAS[0],
+        look::CURVE_ETAS[look::CURVE_ETAS.len() - 1],
+    );
+    if look_eta != eta {
+        warnings.push(format!(
+            "{what}: ior {eta} is outside the range the colour is inverted over; the multiscatterColor is matched at ior {look_eta}"
+        ));
+    }
+    let max = look::max_colour(look_eta);
+    let colour = v.multiscatter_color.map(|c| c.min(max));
+    if colour != v.multiscatter_color {
+        warnings.push(format!(
+            "{what}: KHR_materials_volume_scatter.multiscatterColor {} is brighter than a medium of ior {look_eta} shows; {} is used",
+            show3(&v.multiscatter_color),
+            show3(&colour)
+        ));
+    }
+    let mut sigma_a = [0.0; 3];
+    let mut sigma_s = [0.0; 3];
+    for c in 0..3 {
+        let albedo = if colour[c] > 0.0 {
+            look::single_scatter_albedo(
+                look::reduced_albedo(colour[c], look_eta),
+                v.scatter_anisotropy,
+            )
+        } else {
+            0.0
+        };
+        sigma_s[c] = albedo * sigma_t[c];
+        sigma_a[c] = (1.0 - albedo) * sigma_t[c];
+    }
+    (sigma_a, sigma_s)
 }
 
 /// KHR_materials_volume's absorption, per mm: light keeps the fraction `attenuationColor` of
@@ -257,6 +341,62 @@ mod tests {
         ] {
             assert!(
                 w.list.iter().any(|m| m.starts_with(expect)),
+                "{expect}: {:?}",
+                w.list
+            );
+        }
+    }
+
+    /// KHR_materials_volume_scatter as its specification reads: sigma_t from the attenuation,
+    /// split by the single-scatter albedo that shows multiscatterColor (the look curve), g from
+    /// scatterAnisotropy; the texture it cannot use yet is named as ignored.
+    #[test]
+    fn volume_scatter_gives_the_extinction_split_by_the_albedo_that_shows_its_colour() {
+        let json = serde_json::json!({
+            "textures": [{"source": 0}],
+            "materials": [{"name": "wax", "extensions": {
+                "KHR_materials_diffuse_transmission": {"diffuseTransmissionFactor": 1.0},
+                "KHR_materials_ior": {"ior": 1.4},
+                "KHR_materials_volume": {"attenuationColor": [0.5, 0.25, 0.1], "attenuationDistance": 0.002, "thicknessFactor": 0.01},
+                "KHR_materials_volume_scatter": {
+                    "multiscatterColor": [0.8, 0.5, 0.35],
+                    "scatterAnisotropy": 0.3,
+                    "multiscatterColorTexture": {"index": 0}
+                }
+            }}]
+        });
+        let mut w = Warnings::default();
+        let (material, _) = convert_material(&json, Some(0), 1000.0, &mut w).unwrap();
+        let Material::Coefficients {
+            sigma_a,
+            sigma_s,
+            g,
+            eta,
+            ..
+        } = material
+        else {
+            panic!("{material:?}")
+        };
+        assert_eq!((g, eta), ([0.3; 3], 1.4));
+        for (c, (colour, kept)) in [(0.8f32, 0.5f32), (0.5, 0.25), (0.35, 0.1)]
+            .into_iter()
+            .enumerate()
+        {
+            // 2 mm of attenuation distance.
+            let sigma_t = -kept.ln() / 2.0;
+            assert!((sigma_a[c] + sigma_s[c] - sigma_t).abs() < 1e-5 * sigma_t);
+            let albedo = look::single_scatter_albedo(look::reduced_albedo(colour, 1.4), 0.3);
+            assert!(
+                (sigma_s[c] / sigma_t - albedo).abs() < 1e-5,
+                "{c}: {sigma_s:?}"
+            );
+        }
+        for expect in [
+            "KHR_materials_volume_scatter: multiscatterColorTexture ignored",
+            "KHR_materials_volume: thicknessFactor ignored",
+        ] {
+            assert!(
+                w.list.iter().any(|m| m.contains(expect)),
                 "{expect}: {:?}",
                 w.list
             );
