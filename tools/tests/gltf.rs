@@ -92,11 +92,16 @@ fn check_lists_objects_lights_camera_and_eta_computed_by_hand() {
         // Every primitive is an object named after its node, with its material.
         assert!(out.contains("slab: scene.gl"), "{out}");
         assert!(
-            out.contains("(24 vertices, 12 triangles): translucent \"coefficients\", eta = 1.45"),
+            // sigma_a = ln(1 / attenuationColor) / 10 mm, sigma_s and g from extras.lucent.
+            out.contains("(24 vertices, 12 triangles): translucent \"coefficients\", sigma_a = (0.0693, 0.0223, 0.0511) per mm, sigma_s = (2.0000, 2.2000, 2.5000) per mm, g = (0.1000, 0.1000, 0.1000), eta = 1.45"),
             "{out}"
         );
         assert!(out.contains("gem: scene.gl"), "{out}");
-        assert!(out.contains("translucent \"marble\", eta = 1.5"), "{out}");
+        assert!(out.contains("translucent \"marble\", sigma_a = "), "{out}");
+        assert!(
+            out.contains("g = (0.0000, 0.0000, 0.0000), eta = 1.5, K"),
+            "{out}"
+        );
         assert!(out.contains("floor: scene.gl"), "{out}");
         assert!(
             out.contains("(4 vertices, 2 triangles): opaque, albedo [0.6, 0.55, 0.5]"),
@@ -502,8 +507,10 @@ fn the_blender_scene_is_checked_as_the_script_built_it() {
         .medium
         .eta;
     for expect in [
-        "Jade sphere: translucent_scene.glb (162 vertices, 320 triangles): translucent \"coefficients\", eta = 1.4,".to_string(),
-        format!("Marble cube: translucent_scene.glb (24 vertices, 12 triangles): translucent \"marble\", eta = {marble},"),
+        // Without extras.lucent.sigma_s the scattering is 1 per mm (glTF has no coefficient).
+        "Jade sphere: translucent_scene.glb (162 vertices, 320 triangles): translucent \"coefficients\", sigma_a = (0.0525, 0.0112, 0.0399) per mm, sigma_s = (1.0000, 1.0000, 1.0000) per mm, g = (0.0000, 0.0000, 0.0000), eta = 1.4,".to_string(),
+        format!("g = (0.0000, 0.0000, 0.0000), eta = {marble}, K"),
+        "Marble cube: translucent_scene.glb (24 vertices, 12 triangles): translucent \"marble\", sigma_a = ".to_string(),
         "Floor: translucent_scene.glb (4 vertices, 2 triangles): opaque, albedo [0.5, 0.45, 0.4]".to_string(),
     ] {
         assert!(out.contains(&expect), "`{expect}` missing from\n{out}");
