@@ -7,6 +7,8 @@
 //! - [`envlights`]: the environment importer's light lists and the equirectangular convention;
 //! - [`mesh`]: OBJ and glTF loading into one mesh type;
 //! - [`image`]: EXR and PNG reading and writing;
+//! - [`texture`]: PNG and JPEG textures as linear RGBA, glTF wrap modes, bilinear sampling and
+//!   KHR_texture_transform;
 //! - [`atomic`]: the output rule every written file follows (never onto an input, the extension
 //!   decides the format, only regular files of the same kind replaced, atomic rename);
 //! - [`files`]: reading input files (regular files only, the size limit, RON text);
@@ -26,5 +28,6 @@ pub mod lowdiscrepancy;
 pub mod material;
 pub mod mesh;
 pub mod scene;
+pub mod texture;
 
 pub use error::{Error, Result};
