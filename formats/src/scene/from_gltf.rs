@@ -16,6 +16,7 @@
 //! `volume`; what is left out is collected by `warnings`.
 
 mod material;
+mod textures;
 mod volume;
 mod warnings;
 
