@@ -112,7 +112,9 @@ impl UvTransform {
     }
 }
 
-/// A decoded texture: linear-light RGBA, row-major from the image's top row.
+/// A decoded texture: linear-light RGBA, row-major from the image's top row. [`decode`] makes
+/// width and height at least 1 and `texels` exactly `width * height` long, which
+/// [`Texture::sample`] relies on.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Texture {
     pub width: u32,
