@@ -5,7 +5,8 @@
 use glam::{EulerRot, Mat4, Quat, Vec3};
 use lucent_formats::material::{Medium, Resolved};
 use lucent_formats::mesh::{GltfPrimitive, Mesh, Topology};
-use lucent_formats::scene::{self, BssrdfModel, Light, SceneFile, Settings};
+use lucent_formats::scene::{self, BssrdfModel, Light, SceneFile, Settings, TextureUse};
+use lucent_formats::texture::Texture;
 use std::path::Path;
 use std::sync::Arc;
 
@@ -44,10 +45,12 @@ pub struct Translucent {
     pub roughness: f32,
 }
 
-/// An opaque Lambertian material.
+/// An opaque Lambertian material: `albedo` times the colour of `texture` (one of
+/// [`Assets::textures`]) at the mesh's texture coordinates, where it has one.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Opaque {
     pub albedo: Vec3,
+    pub texture: Option<TextureUse>,
 }
 
 /// Radiance-map camera directions of a translucent object (unit vectors, world space; the
@@ -97,6 +100,8 @@ pub struct Assets {
     pub meshes: Vec<Arc<Mesh>>,
     /// Per mesh, its edge statistics (for warnings).
     pub topology: Vec<Topology>,
+    /// The decoded textures materials use.
+    pub textures: Vec<Arc<Texture>>,
 }
 
 impl Assets {
@@ -129,7 +134,10 @@ impl Scene {
 
     /// Spawns the world of an already validated scene file (meshes and maps are loaded here).
     pub fn from_file(file: SceneFile) -> lucent_formats::Result<Scene> {
-        let mut assets = Assets::default();
+        let mut assets = Assets {
+            textures: file.textures.clone(),
+            ..Assets::default()
+        };
         let mut handles = Vec::with_capacity(file.scene.objects.len());
         let mut meshes = file.mesh_loader();
         let mut loaded: std::collections::HashMap<(&Path, Option<GltfPrimitive>), usize> =
@@ -224,11 +232,21 @@ impl Scene {
                         .expect("entity was just spawned");
                 }
                 Resolved::Opaque { albedo } => {
+                    let mut texture = file.object_textures[i];
+                    if texture.is_some() && assets.meshes[handle].uvs.is_none() {
+                        warnings.push(format!(
+                            "object \"{}\": texture ignored: mesh {} has no texture coordinates",
+                            name.0,
+                            path.display()
+                        ));
+                        texture = None;
+                    }
                     world
                         .insert_one(
                             entity,
                             Opaque {
                                 albedo: Vec3::from(albedo),
+                                texture,
                             },
                         )
                         .expect("entity was just spawned");

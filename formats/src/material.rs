@@ -62,8 +62,14 @@ pub enum Material {
         #[serde(default = "default_roughness")]
         roughness: f32,
     },
-    /// An opaque Lambertian surface (floors, occluders).
-    Opaque { albedo: Rgb },
+    /// An opaque Lambertian surface (floors, occluders): `albedo` times the colour of
+    /// `texture` (a PNG or JPEG image, sRGB-encoded, relative to the scene file) at the mesh's
+    /// texture coordinates, where it has one.
+    Opaque {
+        albedo: Rgb,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        texture: Option<String>,
+    },
 }
 
 fn one() -> f32 {
@@ -438,7 +444,7 @@ impl Material {
                     roughness: *roughness,
                 })
             }
-            Material::Opaque { albedo } => {
+            Material::Opaque { albedo, .. } => {
                 for (c, v) in albedo.iter().enumerate() {
                     if !v.is_finite() || *v < 0.0 || *v > 1.0 {
                         return Err(MaterialError::Albedo {

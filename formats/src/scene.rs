@@ -16,6 +16,6 @@ mod validate;
 pub use read::{load, parse, to_ron};
 pub use types::{
     BssrdfModel, Camera, DEFAULT_MAP_BUDGET_MIB, Directions, Light, MapDensity, Object, Scene,
-    SceneFile, Settings, ToneMap, Transform,
+    SceneFile, Settings, TextureUse, ToneMap, Transform,
 };
 pub use validate::{validate, validate_in_memory};

@@ -56,6 +56,13 @@ gpu_constants! {
     SEEN_CAMERA = 2;
     /// Coverage code of a translucent pixel no layer sees (a hole).
     SEEN_NONE = 3;
+    /// `TextureRaw.wrap` code (per axis, u in the low byte, v in the next) of a texture that
+    /// repeats.
+    TEXTURE_WRAP_REPEAT = 0;
+    /// `TextureRaw.wrap` code of a texture clamped to its edge texels.
+    TEXTURE_WRAP_CLAMP = 1;
+    /// `TextureRaw.wrap` code of a texture mirrored at every edge.
+    TEXTURE_WRAP_MIRROR = 2;
     /// Radiance-map geometry texel value of a texel no surface covers.
     EMPTY_TEXEL = 0xffff_ffff;
     /// Nodes of a tabulated slab (`lucent_engine::bssrdf::tabulated::Slab`) in `cos theta_i`,

@@ -10,6 +10,7 @@
 #include "inc/shading.wgsl"
 #include "inc/mesh.wgsl"
 #include "inc/layers.wgsl"
+#include "inc/texture.wgsl"
 
 @group(1) @binding(0) var<uniform> frame: FrameRaw;
 @group(1) @binding(1) var<storage, read> views: array<ViewRaw>;
@@ -18,6 +19,9 @@
 @group(1) @binding(4) var geometry: texture_2d_array<u32>;
 @group(1) @binding(5) var accum: texture_2d_array<u32>;
 @group(1) @binding(6) var background_map: texture_2d<f32>;
+@group(1) @binding(7) var<storage, read> textures: array<TextureRaw>;
+// Read by inc/texture.wgsl.
+@group(1) @binding(8) var<storage, read> texels: array<vec2<u32>>;
 
 // 1 where light `li` reaches x (light-map shadow test), else 0.
 fn visibility(li: u32, x: vec3<f32>, n_l: f32) -> f32 {
@@ -148,6 +152,13 @@ fn fs_main(in: VertexOut, @builtin(front_facing) front: bool) -> CombineOut {
     var colour = vec3<f32>(0.0);
     var seen = SEEN_OPAQUE;
     let translucent = object.kind == OBJECT_TRANSLUCENT;
+    // Opaque: the albedo times the base-colour texture at the transformed coordinates.
+    var albedo = object.albedo;
+    if (!translucent && object.texture > 0u) {
+        let uv = vec3<f32>(in.uv, 1.0);
+        let st = vec2<f32>(dot(object.uv_u.xyz, uv), dot(object.uv_v.xyz, uv));
+        albedo *= sample_texture(textures[object.texture - 1u], st).rgb;
+    }
     if (translucent) {
         let s = subsurface(x, n);
         colour = fresnel_t(clamp(dot(n, wo), 0.0, 1.0), object.eta) * s.radiance;
@@ -163,7 +174,7 @@ fn fs_main(in: VertexOut, @builtin(front_facing) front: bool) -> CombineOut {
         if (translucent) {
             colour += specular(n, wo, inc.wl, object.roughness, object.eta) * lit;
         } else {
-            colour += lambert(object.albedo) * lit;
+            colour += lambert(albedo) * lit;
         }
     }
     return CombineOut(vec4<f32>(colour, 1.0), seen);

@@ -93,6 +93,7 @@ fn frame(
     let assets = Assets {
         meshes: vec![Arc::new(mesh)],
         topology: vec![topology],
+        textures: Vec::new(),
     };
     let frame = FrameData {
         camera: CameraData::new(&camera, settings.size.0, settings.size.1),
@@ -474,6 +475,7 @@ fn bvh_hits_match_brute_force_on_random_rays() {
             Triangle {
                 p,
                 n: [Vec3::Y; 3],
+                uv: [[0.0; 2]; 3],
                 object: (k % 3) as u32,
             }
         })
@@ -520,6 +522,7 @@ fn bvh_hits_match_brute_force_on_axis_aligned_rays_and_large_leaves() {
         flat.push(Triangle {
             p: [corner(0.0, 0.0), corner(1.0, 0.0), corner(0.0, 1.0)],
             n: [Vec3::Y; 3],
+            uv: [[0.0; 2]; 3],
             object: (k % 2) as u32,
         });
     }
@@ -549,6 +552,7 @@ fn bvh_hits_match_brute_force_on_axis_aligned_rays_and_large_leaves() {
     let same = Triangle {
         p: [Vec3::ZERO, Vec3::X, Vec3::Y],
         n: [Vec3::Z; 3],
+        uv: [[0.0; 2]; 3],
         object: 0,
     };
     let mut stack = vec![same; 37];
@@ -639,7 +643,10 @@ fn opaque_surface_is_lambertian_and_shadowed() {
         0.05,
         (1, 1),
     );
-    frame.objects[0].kind = ObjectKind::Opaque(lucent_engine::world::Opaque { albedo });
+    frame.objects[0].kind = ObjectKind::Opaque(lucent_engine::world::Opaque {
+        albedo,
+        texture: None,
+    });
     let lit = {
         let reference = Reference::new(&frame, &assets);
         let mut evaluations = 0;

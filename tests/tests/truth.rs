@@ -60,6 +60,7 @@ fn assets(meshes: Vec<Mesh>) -> Assets {
     Assets {
         topology: meshes.iter().map(Mesh::topology).collect(),
         meshes: meshes.into_iter().map(Arc::new).collect(),
+        textures: Vec::new(),
     }
 }
 
@@ -306,6 +307,7 @@ fn sphere_exitance_matches_forward_photon_tracing() {
         .map(|t| Triangle {
             p: t.map(|i| model.transform_point3(Vec3::from(mesh.positions[i as usize]))),
             n: [Vec3::ZERO; 3],
+            uv: [[0.0; 2]; 3],
             object: 0,
         })
         .collect();
@@ -465,6 +467,7 @@ fn small_scene(eta: f32, roughness: f32) -> (FrameData, Assets) {
             model: Mat4::IDENTITY,
             kind: ObjectKind::Opaque(Opaque {
                 albedo: Vec3::new(0.8, 0.6, 0.4),
+                texture: None,
             }),
         },
     ];
@@ -557,6 +560,7 @@ fn opaque_surfaces_are_shaded_as_the_reference_shades_them() {
     let (mut frame, assets) = small_scene(1.0, 0.3);
     frame.objects[0].kind = ObjectKind::Opaque(Opaque {
         albedo: Vec3::new(0.2, 0.9, 0.5),
+        texture: None,
     });
     let truth = render(&frame, &assets, 3, 5);
     let reference = reference::render(

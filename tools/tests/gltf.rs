@@ -154,7 +154,8 @@ fn transforms_materials_and_hard_normals_match_hand_computation() {
     assert_eq!(
         s.objects[2].material,
         Material::Opaque {
-            albedo: [0.6, 0.55, 0.5]
+            albedo: [0.6, 0.55, 0.5],
+            texture: None
         }
     );
     assert!(matches!(s.lights[1], Light::Point { intensity: 5.0, .. }));

@@ -46,6 +46,7 @@ pub fn scene(size: (u32, u32), frames: u32) -> lucent_formats::Result<Scene> {
             &FLOOR_TRIANGLES,
             Material::Opaque {
                 albedo: [0.5, 0.45, 0.4],
+                texture: None,
             },
             Transform {
                 scale: 4.0,

@@ -8,6 +8,7 @@
 use super::bind::{self, Inputs, clear_colour, mesh_pipeline, shader, slots, target};
 use super::buffers::SceneBuffers;
 use super::targets::{COVERAGE, Targets};
+use super::textures::GpuTextures;
 use super::timing::Pass;
 
 pub struct CombinePass {
@@ -34,6 +35,8 @@ impl CombinePass {
                 bind::texture(4, f, bind::UINT, bind::ARRAY),
                 bind::texture(5, f, bind::UINT, bind::ARRAY),
                 bind::texture(6, f, bind::FLOAT, bind::PLAIN),
+                bind::storage(7, f, true),
+                bind::storage(8, f, true),
             ],
         });
         let module = shader(device, lucent_shaders::Shader::Combine);
@@ -73,6 +76,7 @@ impl CombinePass {
         device: &wgpu::Device,
         t: &Targets,
         b: &SceneBuffers,
+        textures: &GpuTextures,
     ) -> wgpu::BindGroup {
         device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("combine"),
@@ -85,6 +89,8 @@ impl CombinePass {
                 bind::view(4, &t.geometry.all),
                 bind::view(5, &t.accum.all),
                 bind::view(6, &b.background_view),
+                bind::whole(7, &textures.table),
+                bind::whole(8, &textures.texels),
             ],
         })
     }

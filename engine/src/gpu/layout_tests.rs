@@ -112,7 +112,10 @@ fn frame_structs_match_frame_wgsl() {
             camera_layer,
             eta,
             roughness,
+            texture,
             pad0,
+            uv_u,
+            uv_v,
             pad,
         }),
     );

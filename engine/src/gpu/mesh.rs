@@ -1,16 +1,17 @@
-//! Meshes on the GPU: one interleaved vertex buffer (position, normal) and one index buffer each,
-//! uploaded once when the renderer is made.
+//! Meshes on the GPU: one interleaved vertex buffer (position, normal, texture coordinates) and
+//! one index buffer each, uploaded once when the renderer is made.
 
 use super::memory::{Category, MemoryReport};
 use glam::Vec3;
 use lucent_formats::mesh::Mesh;
 use wgpu::util::DeviceExt;
 
-/// Vertex layout: position (xyz) then normal (xyz), f32.
-pub const VERTEX_STRIDE: u64 = 24;
+/// Vertex layout: position (xyz), normal (xyz), then texture coordinates (uv; 0 for a mesh
+/// without them), f32.
+pub const VERTEX_STRIDE: u64 = 32;
 
-pub const VERTEX_ATTRIBUTES: [wgpu::VertexAttribute; 2] =
-    wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3];
+pub const VERTEX_ATTRIBUTES: [wgpu::VertexAttribute; 3] =
+    wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x2];
 
 pub fn vertex_layout() -> wgpu::VertexBufferLayout<'static> {
     wgpu::VertexBufferLayout {
@@ -39,11 +40,16 @@ pub struct MeshBounds {
 
 impl GpuMesh {
     pub fn upload(device: &wgpu::Device, mesh: &Mesh, memory: &mut MemoryReport) -> GpuMesh {
+        let uv = |i: usize| mesh.uvs.as_ref().map_or([0.0; 2], |uvs| uvs[i]);
         let vertices: Vec<f32> = mesh
             .positions
             .iter()
             .zip(&mesh.normals)
-            .flat_map(|(p, n)| [p[0], p[1], p[2], n[0], n[1], n[2]])
+            .enumerate()
+            .flat_map(|(i, (p, n))| {
+                let [u, v] = uv(i);
+                [p[0], p[1], p[2], n[0], n[1], n[2], u, v]
+            })
             .collect();
         let indices: Vec<u32> = mesh.indices.iter().flatten().copied().collect();
         let vb = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {

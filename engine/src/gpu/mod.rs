@@ -39,6 +39,7 @@ mod readback;
 pub mod renderer;
 mod scene;
 pub mod targets;
+mod textures;
 pub mod timing;
 pub mod twin;
 #[cfg(test)]

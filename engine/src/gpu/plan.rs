@@ -225,7 +225,10 @@ mod tests {
 
     /// A marble sphere and an opaque floor under one directional light.
     fn scene() -> crate::world::Scene {
-        scene_with(lucent_formats::material::Material::Opaque { albedo: [0.5; 3] })
+        scene_with(lucent_formats::material::Material::Opaque {
+            albedo: [0.5; 3],
+            texture: None,
+        })
     }
 
     /// The marble sphere and a floor of `floor`.

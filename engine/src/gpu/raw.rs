@@ -102,8 +102,24 @@ pub struct ObjectRaw {
     /// Translucent: relative index of refraction and GGX roughness.
     pub eta: f32,
     pub roughness: f32,
-    pub pad0: [f32; 2],
-    pub pad: [[f32; 4]; 9],
+    /// Opaque: its base-colour texture, index + 1 into the texture table (0: none), and the
+    /// texture transform's rows: `uv' = (uv_u . (u, v, 1), uv_v . (u, v, 1))`.
+    pub texture: u32,
+    pub pad0: f32,
+    pub uv_u: [f32; 4],
+    pub uv_v: [f32; 4],
+    pub pad: [[f32; 4]; 7],
+}
+
+/// A texture of the scene's table (`inc/texture.wgsl`): its first texel in the texel buffer,
+/// its size, and its wrap codes (`TEXTURE_WRAP_*`, u in the low byte, v in the next).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct TextureRaw {
+    pub first_texel: u32,
+    pub width: u32,
+    pub height: u32,
+    pub wrap: u32,
 }
 
 /// A light: `LIGHT_DIRECTIONAL` (`dir` towards the light, `colour` irradiance) or `LIGHT_POINT`

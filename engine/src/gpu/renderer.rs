@@ -26,6 +26,7 @@ use super::present::{self, DebugView, View};
 use super::radiance::{AccumulatePass, GeometryPass};
 use super::scene::Shapes;
 use super::targets::{DEPTH, HDR, Layout, Targets, light_map_bytes};
+use super::textures::GpuTextures;
 use super::timing::{Pass, PassTimings, PerPass, Profiler};
 use super::upload::upload;
 use crate::bssrdf::tabulated::SLAB_CAPACITY;
@@ -33,6 +34,7 @@ use crate::extract::FrameData;
 use crate::world::Scene;
 use lucent_formats::image::HdrImage;
 use lucent_formats::scene::BssrdfModel;
+use lucent_formats::texture::Texture;
 
 /// How a renderer is built.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -87,11 +89,17 @@ impl Passes {
         }
     }
 
-    fn groups(&self, device: &wgpu::Device, t: &Targets, b: &SceneBuffers) -> Groups {
+    fn groups(
+        &self,
+        device: &wgpu::Device,
+        t: &Targets,
+        b: &SceneBuffers,
+        textures: &GpuTextures,
+    ) -> Groups {
         Groups {
             draw: draw_group(device, &self.draw, &b.views, &b.objects),
             accumulate: self.accumulate.bind_group(device, t, b),
-            combine: self.combine.bind_group(device, t, b),
+            combine: self.combine.bind_group(device, t, b, textures),
             coverage: self.coverage.bind_group(device, t, b),
         }
     }
@@ -135,6 +143,8 @@ struct State {
 pub struct Renderer {
     target_format: wgpu::TextureFormat,
     meshes: Vec<GpuMesh>,
+    /// The scene's textures, uploaded with the meshes.
+    textures: GpuTextures,
     /// Each mesh's bounds and outlines, by mesh handle, for fitting the views.
     bounds: Vec<MeshBounds>,
     outlines: Outlines,
@@ -181,7 +191,10 @@ impl Renderer {
             .iter()
             .map(|m| GpuMesh::upload(device, m, &mut mesh_memory))
             .collect();
+        let textures: Vec<&Texture> = scene.assets.textures.iter().map(|t| t.as_ref()).collect();
+        let textures = GpuTextures::upload(device, &textures, &mut mesh_memory)?;
         Ok(Renderer {
+            textures,
             target_format: format,
             bounds: meshes.iter().map(|m| m.bounds).collect(),
             outlines: Outlines::new(scene.assets.meshes.iter().map(|m| m.as_ref())),
@@ -472,7 +485,9 @@ impl Renderer {
                 let targets = Targets::new(device, layout);
                 let buffers = SceneBuffers::new(device, layout);
                 self.state = Some(State {
-                    groups: self.passes.groups(device, &targets, &buffers),
+                    groups: self
+                        .passes
+                        .groups(device, &targets, &buffers, &self.textures),
                     targets,
                     buffers,
                     uploaded: None,

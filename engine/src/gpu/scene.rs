@@ -16,6 +16,7 @@ use crate::bssrdf::MaterialRaw;
 use crate::extract::{FrameData, LightData, ObjectKind};
 use glam::{Mat4, Vec3};
 use lucent_formats::scene::MapDensity;
+use lucent_formats::texture::UvTransform;
 use lucent_shaders::constants::{
     LAYER_CAMERA, LIGHT_DIRECTIONAL, LIGHT_POINT, OBJECT_OPAQUE, OBJECT_TRANSLUCENT,
 };
@@ -57,6 +58,18 @@ pub struct SceneRaw {
     pub first_layer_view: u32,
     /// The radiance layers' tiles and each object's texel size.
     pub maps: MapLayout,
+}
+
+/// The rows of the affine map a texture transform is, `uv' = (u_row . (u, v, 1), v_row . (u, v,
+/// 1))`, read off the transform at the origin and the two unit points.
+fn uv_rows(t: &UvTransform) -> [[f32; 4]; 2] {
+    let o = t.apply([0.0, 0.0]);
+    let eu = t.apply([1.0, 0.0]);
+    let ev = t.apply([0.0, 1.0]);
+    [
+        [eu[0] - o[0], ev[0] - o[0], o[0], 0.0],
+        [eu[1] - o[1], ev[1] - o[1], o[1], 0.0],
+    ]
 }
 
 /// The scale of the stored radiance: the strongest irradiance any light gives at the scene
@@ -254,12 +267,19 @@ pub fn build(frame: &FrameData, shapes: &mut Shapes<'_>) -> Result<SceneRaw, Str
             camera_layer: 0,
             eta: 0.0,
             roughness: 0.0,
-            pad0: [0.0; 2],
-            pad: [[0.0; 4]; 9],
+            texture: 0,
+            pad0: 0.0,
+            uv_u: [1.0, 0.0, 0.0, 0.0],
+            uv_v: [0.0, 1.0, 0.0, 0.0],
+            pad: [[0.0; 4]; 7],
         };
         match &o.kind {
             ObjectKind::Opaque(op) => {
                 raw.albedo = op.albedo.to_array();
+                if let Some(t) = op.texture {
+                    raw.texture = t.texture as u32 + 1;
+                    [raw.uv_u, raw.uv_v] = uv_rows(&t.transform);
+                }
                 materials.push(bytemuck::Zeroable::zeroed());
             }
             ObjectKind::Translucent {

@@ -18,6 +18,8 @@ pub struct Triangle {
     pub p: [Vec3; 3],
     /// Unit vertex normals in world space (for smooth shading).
     pub n: [Vec3; 3],
+    /// Texture coordinates of the vertices (0 for a mesh without them).
+    pub uv: [[f32; 2]; 3],
     /// Index of the object in `FrameData::objects`.
     pub object: u32,
 }
@@ -586,6 +588,7 @@ mod tests {
         let same = Triangle {
             p: [Vec3::ZERO, Vec3::X, Vec3::Y],
             n: [Vec3::Z; 3],
+            uv: [[0.0; 2]; 3],
             object: 0,
         };
         let stack = Bvh::new(vec![same; 100]);

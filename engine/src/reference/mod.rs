@@ -34,6 +34,8 @@ use crate::world::Assets;
 use bvh::{Bvh, Hit, Triangle};
 use glam::Vec3;
 use lucent_formats::image::HdrImage;
+use lucent_formats::texture::{Texture, UvTransform};
+use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
 use subsurface::Pool;
@@ -138,7 +140,11 @@ struct Medium {
 }
 
 enum Surface {
-    Opaque { albedo: Vec3 },
+    /// Lambertian: `albedo` times the texture's colour at the transformed coordinates.
+    Opaque {
+        albedo: Vec3,
+        texture: Option<(Arc<Texture>, UvTransform)>,
+    },
     Translucent(Box<Medium>),
 }
 
@@ -181,6 +187,8 @@ pub struct SurfacePoint {
     pub geometric: Vec3,
     /// Index of the object in `FrameData::objects`.
     pub object: u32,
+    /// Interpolated texture coordinates.
+    pub uv: [f32; 2],
 }
 
 impl SurfacePoint {
@@ -247,17 +255,24 @@ impl<'a> Reference<'a> {
             scene_extent = scene_extent.max(lo.abs().max(hi.abs()).max_element());
             scene_extent = scene_extent.max((hi - lo).max_element());
             scene_box = (scene_box.0.min(lo), scene_box.1.max(hi));
+            let uv = |i: usize| mesh.uvs.as_ref().map_or([0.0; 2], |uvs| uvs[i]);
             for t in &mesh.indices {
                 let [a, b, c] = t.map(|i| i as usize);
                 triangles.push(Triangle {
                     p: [positions[a], positions[b], positions[c]],
                     n: [normals[a], normals[b], normals[c]],
+                    uv: [uv(a), uv(b), uv(c)],
                     object: id as u32,
                 });
             }
             let centre = (lo + hi) * 0.5;
             let surface = match &o.kind {
-                ObjectKind::Opaque(op) => Surface::Opaque { albedo: op.albedo },
+                ObjectKind::Opaque(op) => Surface::Opaque {
+                    albedo: op.albedo,
+                    texture: op
+                        .texture
+                        .map(|t| (assets.textures[t.texture].clone(), t.transform)),
+                },
                 ObjectKind::Translucent { material, .. } => {
                     let raw = MaterialRaw::new(&material.medium);
                     let floor = bssrdf::sampling_sigma(&raw);
@@ -441,7 +456,16 @@ impl<'a> Reference<'a> {
         // integral keeps the mesh's outward normals: it describes the object, not the view.
         let seen = sp.facing(wo);
         match &self.objects[sp.object as usize].surface {
-            Surface::Opaque { albedo } => Shade::Done(self.lambert_direct(&seen, *albedo)),
+            Surface::Opaque { albedo, texture } => {
+                let albedo = match texture {
+                    Some((t, transform)) => {
+                        let c = t.sample(transform.apply(seen.uv));
+                        *albedo * Vec3::new(c[0], c[1], c[2])
+                    }
+                    None => *albedo,
+                };
+                Shade::Done(self.lambert_direct(&seen, albedo))
+            }
             Surface::Translucent(m) => {
                 let mut specular = Vec3::ZERO;
                 for light in &self.frame.lights {
@@ -513,11 +537,14 @@ impl<'a> Reference<'a> {
         let geometric = tri.geometric_normal().normalize_or_zero();
         let interpolated = tri.n[0] * w + tri.n[1] * hit.u + tri.n[2] * hit.v;
         let shading = interpolated.try_normalize().unwrap_or(geometric);
+        let uv =
+            std::array::from_fn(|k| tri.uv[0][k] * w + tri.uv[1][k] * hit.u + tri.uv[2][k] * hit.v);
         SurfacePoint {
             x,
             shading,
             geometric,
             object: tri.object,
+            uv,
         }
     }
 
@@ -626,6 +653,7 @@ mod tests {
         let assets = Assets {
             topology: vec![mesh.topology()],
             meshes: vec![Arc::new(mesh)],
+            textures: Vec::new(),
         };
         let medium = lucent_formats::material::preset("potato")
             .expect("potato is a preset")

@@ -23,18 +23,22 @@ mod warnings;
 pub use material::DEFAULT_SIGMA_S;
 pub use volume::{TextureRef, VolumeScatter};
 
-use super::types::{Camera, Directions, Light, Object, Scene, SceneFile, Settings, Transform};
+use super::types::{
+    Camera, Directions, Light, Object, Scene, SceneFile, Settings, TextureUse, Transform,
+};
 use super::validate::validate_gltf;
 use crate::error::{Error, Result};
 use crate::files;
-use crate::material::Material;
 use crate::mesh::{GltfFile, GltfPrimitive};
+use crate::texture::{ColourSpace, Texture};
 use glam::{Mat4, Vec3};
-use material::convert_material;
+use material::{Converted, convert_material};
 use serde::Deserialize;
 use serde_json::Value;
 use std::collections::BTreeMap;
 use std::path::Path;
+use std::sync::Arc;
+use textures::read_texture;
 use warnings::{Warnings, lucent_extras, number_field, rgb_field};
 
 /// Default vertical field of view of a framing camera, in degrees.
@@ -54,10 +58,12 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<SceneFile> {
     let folder = path.parent().unwrap_or_else(|| Path::new("."));
     let file = GltfFile::parse(bytes, Some(folder), path)?;
     let json = raw_json(bytes, path)?;
-    let (scene, warnings, volumes) = convert(&file, &json, path)?;
-    let mut scene_file = validate_gltf(path, scene, &file.external)?;
-    scene_file.warnings = warnings;
-    scene_file.volumes = volumes;
+    let converted = convert(&file, &json, path, Some(folder))?;
+    let mut scene_file = validate_gltf(path, converted.scene, &file.external)?;
+    scene_file.warnings = converted.warnings;
+    scene_file.volumes = converted.volumes;
+    scene_file.textures = converted.textures;
+    scene_file.object_textures = converted.object_textures;
     // Every object's mesh is this file, under the path the objects resolve to.
     if let Some(mesh_path) = scene_file.mesh_paths.first() {
         scene_file.parsed_gltf =
@@ -89,12 +95,25 @@ struct SceneExtras {
     exposure: Option<f32>,
 }
 
-/// The volumes of a scene's objects ([`SceneFile::volumes`]).
-type Volumes = Vec<Option<VolumeScatter>>;
+/// A glTF document as a scene: the scene, what it leaves out, and per object the volume of its
+/// material ([`SceneFile::volumes`]) and its base-colour texture among the decoded ones
+/// ([`SceneFile::object_textures`]).
+struct ConvertedScene {
+    scene: Scene,
+    warnings: Vec<String>,
+    volumes: Vec<Option<VolumeScatter>>,
+    textures: Vec<Arc<Texture>>,
+    object_textures: Vec<Option<TextureUse>>,
+}
 
 /// Turns the parsed file into a scene, the list of what it leaves out and the objects'
 /// volumes.
-fn convert(file: &GltfFile, json: &Value, path: &Path) -> Result<(Scene, Vec<String>, Volumes)> {
+fn convert(
+    file: &GltfFile,
+    json: &Value,
+    path: &Path,
+    folder: Option<&Path>,
+) -> Result<ConvertedScene> {
     let bad = |m: String| Error::invalid(path, format!("glTF: {m}"));
     let mut warnings = Warnings::default();
     let scene_json = &json["scenes"][file.scene];
@@ -112,9 +131,13 @@ fn convert(file: &GltfFile, json: &Value, path: &Path) -> Result<(Scene, Vec<Str
         .ok_or_else(|| bad("the path has no file name".into()))?;
     warnings.top_level(json, file);
 
-    let mut materials: BTreeMap<Option<usize>, (Material, Option<VolumeScatter>)> = BTreeMap::new();
+    let mut materials: BTreeMap<Option<usize>, Converted> = BTreeMap::new();
     let mut objects = Vec::new();
     let mut volumes = Vec::new();
+    // The file's textures decoded so far (by texture index), and each object's use of one.
+    let mut decoded: BTreeMap<usize, usize> = BTreeMap::new();
+    let mut textures: Vec<Arc<Texture>> = Vec::new();
+    let mut object_textures = Vec::new();
     let mut lo = Vec3::splat(f32::INFINITY);
     let mut hi = Vec3::splat(f32::NEG_INFINITY);
     let mut camera = None;
@@ -160,7 +183,7 @@ fn convert(file: &GltfFile, json: &Value, path: &Path) -> Result<(Scene, Vec<Str
                 hi = hi.max(Vec3::from(b));
                 let material_index = prim.get("material").and_then(Value::as_u64);
                 let material_index = material_index.map(|i| i as usize);
-                let (material, volume) = match materials.get(&material_index) {
+                let converted = match materials.get(&material_index) {
                     Some(m) => m.clone(),
                     None => {
                         let m = convert_material(json, material_index, unit_mm, &mut warnings)
@@ -168,6 +191,31 @@ fn convert(file: &GltfFile, json: &Value, path: &Path) -> Result<(Scene, Vec<Str
                         materials.insert(material_index, m.clone());
                         m
                     }
+                };
+                let Converted {
+                    material,
+                    volume,
+                    base_colour,
+                } = converted;
+                let texture_use = match base_colour {
+                    Some(b) => {
+                        let index = match decoded.get(&b.texture) {
+                            Some(&i) => i,
+                            None => {
+                                let t =
+                                    read_texture(file, json, folder, b.texture, ColourSpace::Srgb)
+                                        .map_err(bad)?;
+                                textures.push(Arc::new(t));
+                                decoded.insert(b.texture, textures.len() - 1);
+                                textures.len() - 1
+                            }
+                        };
+                        Some(TextureUse {
+                            texture: index,
+                            transform: b.transform,
+                        })
+                    }
+                    None => None,
                 };
                 let name = if prims > 1 {
                     format!("{} #{k}", label.name)
@@ -183,6 +231,7 @@ fn convert(file: &GltfFile, json: &Value, path: &Path) -> Result<(Scene, Vec<Str
                     primitive: Some(GltfPrimitive { node, index: k }),
                 });
                 volumes.push(volume);
+                object_textures.push(texture_use);
             }
         }
         if node_json.get("skin").is_some() {
@@ -284,17 +333,19 @@ fn convert(file: &GltfFile, json: &Value, path: &Path) -> Result<(Scene, Vec<Str
             framing_camera((lo, hi))
         }
     };
-    Ok((
-        Scene {
+    Ok(ConvertedScene {
+        scene: Scene {
             unit_mm,
             camera,
             settings,
             objects,
             lights,
         },
-        warnings.list,
+        warnings: warnings.list,
         volumes,
-    ))
+        textures,
+        object_textures,
+    })
 }
 
 /// A node's name for messages and objects: its `name`, else `node N`.
@@ -549,6 +600,7 @@ fn convert_light(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::material::Material;
 
     /// Loads a glTF scene of two triangles (the same data: positions and indices in a `data:`
     /// URI), the first with material 0 `skin`, the second with the opaque material 1, written
@@ -581,6 +633,74 @@ mod tests {
         let file = load(&path);
         std::fs::remove_dir_all(&dir).unwrap();
         file
+    }
+
+    /// An opaque material's baseColorTexture reaches the scene file decoded (once, however many
+    /// objects use it) with its KHR_texture_transform; a translucent material's is named as
+    /// ignored.
+    #[test]
+    fn a_base_colour_texture_is_decoded_once_with_its_transform() {
+        let json = serde_json::json!({
+            "asset": {"version": "2.0"},
+            "extensionsUsed": ["KHR_texture_transform", "KHR_materials_transmission"],
+            "scene": 0,
+            "scenes": [{"nodes": [0, 1, 2]}],
+            "nodes": [{"mesh": 0}, {"mesh": 1, "translation": [0, 0, 1]}, {"mesh": 2, "translation": [0, 0, 2]}],
+            "meshes": [
+                {"primitives": [{"attributes": {"POSITION": 0}, "indices": 1, "material": 0}]},
+                {"primitives": [{"attributes": {"POSITION": 0}, "indices": 1, "material": 0}]},
+                {"primitives": [{"attributes": {"POSITION": 0}, "indices": 1, "material": 1}]}
+            ],
+            "materials": [
+                {"name": "wall", "pbrMetallicRoughness": {"baseColorTexture": {"index": 0,
+                    "extensions": {"KHR_texture_transform": {"offset": [0.5, 0.0], "scale": [2.0, 2.0]}}}}},
+                {"name": "jade", "pbrMetallicRoughness": {"baseColorTexture": {"index": 0}},
+                    "extensions": {"KHR_materials_transmission": {"transmissionFactor": 1.0}}}
+            ],
+            "textures": [{"source": 0, "sampler": 0}],
+            "samplers": [{"wrapS": 33071}],
+            "images": [{"uri": "wall.png"}],
+            "buffers": [{"byteLength": 44, "uri": "data:application/octet-stream;base64,AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAAAAABAAIAAAA="}],
+            "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 36}, {"buffer": 0, "byteOffset": 36, "byteLength": 6}],
+            "accessors": [
+                {"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0, 0, 0], "max": [1, 1, 0]},
+                {"bufferView": 1, "componentType": 5123, "count": 3, "type": "SCALAR"}
+            ]
+        });
+        let dir = std::env::temp_dir().join(format!("lucent-basecolour-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let png = image::RgbImage::from_raw(2, 1, vec![255, 255, 255, 0, 0, 0]).unwrap();
+        png.save(dir.join("wall.png")).unwrap();
+        let path = dir.join("scene.gltf");
+        std::fs::write(&path, json.to_string()).unwrap();
+        let file = load(&path);
+        std::fs::remove_dir_all(&dir).unwrap();
+        let file = file.unwrap();
+        assert_eq!(file.textures.len(), 1);
+        let t = &file.textures[0];
+        assert_eq!((t.width, t.height), (2, 1));
+        assert_eq!(t.texels[0], [1.0, 1.0, 1.0, 1.0]);
+        assert_eq!(t.wrap[0], crate::texture::Wrap::ClampToEdge);
+        let wall = file.object_textures[0].expect("the wall is textured");
+        assert_eq!(file.object_textures[1], Some(wall));
+        assert_eq!(wall.texture, 0);
+        assert_eq!(wall.transform.apply([0.0, 0.0]), [0.5, 0.0]);
+        assert_eq!(wall.transform.apply([1.0, 1.0]), [2.5, 2.0]);
+        assert_eq!(file.object_textures[2], None);
+        let ignored = "material 1 \"jade\": baseColorTexture ignored";
+        assert!(
+            file.warnings.iter().any(|w| w.starts_with(ignored)),
+            "{:?}",
+            file.warnings
+        );
+        assert!(
+            !file
+                .warnings
+                .iter()
+                .any(|w| w.contains("\"wall\": pbrMetallicRoughness")),
+            "{:?}",
+            file.warnings
+        );
     }
 
     fn skin(scatter: Value) -> Value {

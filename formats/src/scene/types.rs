@@ -6,8 +6,10 @@ use crate::envlights::EnvironmentLights;
 use crate::lowdiscrepancy::radical_inverse;
 use crate::material::{Material, Resolved, Rgb};
 use crate::mesh::{self, GltfPrimitive, ParsedGltf};
+use crate::texture::{Texture, UvTransform};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 /// A whole scene file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -329,6 +331,15 @@ impl Light {
     }
 }
 
+/// A texture a material uses: its index in [`SceneFile::textures`] and the transform of the
+/// texture coordinates it is looked up with (glTF's KHR_texture_transform; the identity for a
+/// RON scene's texture).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TextureUse {
+    pub texture: usize,
+    pub transform: UvTransform,
+}
+
 /// A parsed and validated scene together with where it came from.
 #[derive(Debug, Clone)]
 pub struct SceneFile {
@@ -349,6 +360,11 @@ pub struct SceneFile {
     /// neither extension and for every object of a RON scene. The objects' materials take at
     /// most the absorption from it.
     pub volumes: Vec<Option<VolumeScatter>>,
+    /// The decoded textures the objects' materials use (each image once).
+    pub textures: Vec<Arc<Texture>>,
+    /// Per object, the texture its base colour is multiplied by (opaque materials; an index
+    /// into `textures`) and how its texture coordinates are transformed.
+    pub object_textures: Vec<Option<TextureUse>>,
     /// The meshes are held by the caller ([`super::validate_in_memory`]), not read from files.
     pub meshes_in_memory: bool,
     /// A glTF scene's own parsed file, for [`SceneFile::mesh_loader`].

@@ -2,14 +2,18 @@
 //! [`crate::limits`], presets resolve, referenced files exist, light maps fit; errors name the
 //! object or light and the field.
 
-use super::types::{Camera, Directions, Light, Scene, SceneFile, Settings, ToneMap, Transform};
+use super::types::{
+    Camera, Directions, Light, Scene, SceneFile, Settings, TextureUse, ToneMap, Transform,
+};
 use super::types::{len, object_name, resolve_relative};
 use crate::envlights::EnvironmentLights;
 use crate::error::{Error, Result};
 use crate::files;
 use crate::limits::{self, show, show3};
-use crate::material::{Resolved, Rgb};
+use crate::material::{Material, Resolved, Rgb};
+use crate::texture::{self, ColourSpace, Texture, UvTransform};
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 /// Validates an already parsed scene as [`load`] does; `path` locates relative files.
 ///
@@ -106,8 +110,9 @@ fn check(path: &Path, scene: Scene, meshes: Meshes) -> Result<SceneFile> {
         Meshes::ThisGltf(external) => external.to_vec(),
         Meshes::InMemory => Vec::new(),
     };
-    // A glTF scene's loader fills in its materials' volumes after this.
+    // A glTF scene's loader fills in its materials' volumes and textures after this.
     let volumes = vec![None; scene.objects.len()];
+    let (textures, object_textures) = load_textures(path, &scene)?;
     Ok(SceneFile {
         path: path.to_path_buf(),
         scene,
@@ -117,9 +122,45 @@ fn check(path: &Path, scene: Scene, meshes: Meshes) -> Result<SceneFile> {
         environments,
         warnings: Vec::new(),
         volumes,
+        textures,
+        object_textures,
         meshes_in_memory: meshes == Meshes::InMemory,
         parsed_gltf: Default::default(),
     })
+}
+
+/// The textures the objects' opaque materials name (each file decoded once, sRGB), resolved
+/// against the scene's folder, and each object's use of one.
+fn load_textures(
+    path: &Path,
+    scene: &Scene,
+) -> Result<(Vec<Arc<Texture>>, Vec<Option<TextureUse>>)> {
+    let mut files: Vec<PathBuf> = Vec::new();
+    let mut textures = Vec::new();
+    let mut uses = Vec::new();
+    for o in &scene.objects {
+        let Material::Opaque {
+            texture: Some(t), ..
+        } = &o.material
+        else {
+            uses.push(None);
+            continue;
+        };
+        let file = resolve_relative(path, Path::new(t));
+        let index = match files.iter().position(|f| *f == file) {
+            Some(i) => i,
+            None => {
+                textures.push(Arc::new(texture::load(&file, ColourSpace::Srgb)?));
+                files.push(file);
+                files.len() - 1
+            }
+        };
+        uses.push(Some(TextureUse {
+            texture: index,
+            transform: UvTransform::default(),
+        }));
+    }
+    Ok((textures, uses))
 }
 
 /// The external buffer files of the glTF and GLB files among `mesh_paths` (each file once),

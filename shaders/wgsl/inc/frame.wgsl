@@ -93,8 +93,13 @@ struct ObjectRaw {
     // Translucent: the relative index of refraction and the GGX roughness.
     eta: f32,
     roughness: f32,
-    pad0: vec2<f32>,
-    pad: array<vec4<f32>, 9>,
+    // Opaque: its base-colour texture, index + 1 into the texture table (0: none), and the
+    // texture transform's rows: uv' = (dot(uv_u.xyz, (u, v, 1)), dot(uv_v.xyz, (u, v, 1))).
+    texture: u32,
+    pad0: f32,
+    uv_u: vec4<f32>,
+    uv_v: vec4<f32>,
+    pad: array<vec4<f32>, 7>,
 }
 
 // A light: LIGHT_DIRECTIONAL (dir = unit vector towards the light, colour = irradiance) or

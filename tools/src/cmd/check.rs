@@ -154,10 +154,24 @@ fn summarise(path: &Path) -> anyhow::Result<Summary> {
                     range[2]
                 )
             }
-            Resolved::Opaque { albedo } => {
-                record["material"] = json!({"kind": "opaque", "albedo": albedo});
-                format!("opaque, albedo {albedo:?}")
-            }
+            Resolved::Opaque { albedo } => match scene.file.object_textures[i] {
+                Some(t) => {
+                    let tex = &scene.file.textures[t.texture];
+                    record["material"] = json!({
+                        "kind": "opaque",
+                        "albedo": albedo,
+                        "texture": {"index": t.texture, "width": tex.width, "height": tex.height},
+                    });
+                    format!(
+                        "opaque, albedo {albedo:?} times texture {} ({} x {})",
+                        t.texture, tex.width, tex.height
+                    )
+                }
+                None => {
+                    record["material"] = json!({"kind": "opaque", "albedo": albedo});
+                    format!("opaque, albedo {albedo:?}")
+                }
+            },
         };
         writeln!(
             text,

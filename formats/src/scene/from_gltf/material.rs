@@ -12,6 +12,7 @@ use crate::gltf_extensions::KNOWN_MATERIAL_EXTENSIONS;
 use crate::limits::show3;
 use crate::look;
 use crate::material::{Material, Rgb};
+use crate::texture::UvTransform;
 use serde::Deserialize;
 use serde_json::Value;
 
@@ -50,16 +51,44 @@ impl Channels {
     }
 }
 
-/// The material of a primitive (`None`: the glTF default material, opaque white), and its
-/// volume where the material has KHR_materials_volume or KHR_materials_volume_scatter.
+/// A glTF material as Lucent reads it: the material, its volume where it has
+/// KHR_materials_volume or KHR_materials_volume_scatter, and for an opaque material the texture
+/// its base colour is multiplied by.
+#[derive(Debug, Clone, PartialEq)]
+pub(super) struct Converted {
+    pub material: Material,
+    pub volume: Option<VolumeScatter>,
+    pub base_colour: Option<BaseColourTexture>,
+}
+
+/// `pbrMetallicRoughness.baseColorTexture`: the index of the file's texture and the transform of
+/// its texture coordinates.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct BaseColourTexture {
+    pub texture: usize,
+    pub transform: UvTransform,
+}
+
+/// The material of a primitive (`None`: the glTF default material, opaque white).
 pub(super) fn convert_material(
     json: &Value,
     index: Option<usize>,
     unit_mm: f32,
     warnings: &mut Warnings,
-) -> std::result::Result<(Material, Option<VolumeScatter>), String> {
+) -> std::result::Result<Converted, String> {
+    let plain = |material: Material, volume: Option<VolumeScatter>| Converted {
+        material,
+        volume,
+        base_colour: None,
+    };
     let Some(index) = index else {
-        return Ok((Material::Opaque { albedo: [1.0; 3] }, None));
+        return Ok(plain(
+            Material::Opaque {
+                albedo: [1.0; 3],
+                texture: None,
+            },
+            None,
+        ));
     };
     let m = &json["materials"][index];
     if !m.is_object() {
@@ -81,6 +110,7 @@ pub(super) fn convert_material(
         &format!("{what}: pbrMetallicRoughness"),
         &[
             "baseColorFactor",
+            "baseColorTexture",
             "roughnessFactor",
             "metallicFactor",
             "extras",
@@ -173,7 +203,20 @@ pub(super) fn convert_material(
             ));
         }
         let albedo = [base[0], base[1], base[2]];
-        return Ok((Material::Opaque { albedo }, volume_scatter));
+        let base_colour = base_colour_texture(pbr, textures, &what, warnings).map_err(err)?;
+        return Ok(Converted {
+            material: Material::Opaque {
+                albedo,
+                texture: None,
+            },
+            volume: volume_scatter,
+            base_colour,
+        });
+    }
+    if pbr.get("baseColorTexture").is_some() {
+        warnings.push(format!(
+            "{what}: baseColorTexture ignored (the material is translucent; its colour comes from the medium)"
+        ));
     }
     if let Some(name) = extras.preset {
         if extras.sigma_s.is_some() || extras.g.is_some() {
@@ -193,7 +236,7 @@ pub(super) fn convert_material(
             density,
             roughness,
         };
-        return Ok((preset, volume_scatter));
+        return Ok(plain(preset, volume_scatter));
     }
     let eta = number_field(ior, "ior", 1.5).map_err(err)?;
     if extras.sigma_s.is_none()
@@ -208,7 +251,7 @@ pub(super) fn convert_material(
             density,
             roughness,
         };
-        return Ok((material, volume_scatter));
+        return Ok(plain(material, volume_scatter));
     }
     if scatter.is_object() {
         warnings.push(format!(
@@ -233,7 +276,47 @@ pub(super) fn convert_material(
         density,
         roughness,
     };
-    Ok((material, volume_scatter))
+    Ok(plain(material, volume_scatter))
+}
+
+/// `baseColorTexture` of a material's `pbrMetallicRoughness`: its texture index (below the
+/// file's `textures` count) and KHR_texture_transform; a TEXCOORD set other than 0 is read as 0,
+/// with a warning.
+fn base_colour_texture(
+    pbr: &Value,
+    textures: usize,
+    what: &str,
+    warnings: &mut Warnings,
+) -> std::result::Result<Option<BaseColourTexture>, String> {
+    let Some(info) = pbr.get("baseColorTexture") else {
+        return Ok(None);
+    };
+    let index = info.get("index").and_then(Value::as_u64);
+    let Some(texture) = index.filter(|&i| i < textures as u64) else {
+        return Err(format!(
+            "baseColorTexture.index = {} (expected an index into the file's {textures} textures)",
+            info.get("index")
+                .map_or("missing".to_string(), Value::to_string)
+        ));
+    };
+    let transform =
+        super::textures::texture_transform(info).map_err(|e| format!("baseColorTexture: {e}"))?;
+    let set = transform
+        .tex_coord
+        .or(info
+            .get("texCoord")
+            .and_then(Value::as_u64)
+            .map(|t| t as u32))
+        .unwrap_or(0);
+    if set != 0 {
+        warnings.push(format!(
+            "{what}: baseColorTexture reads TEXCOORD_{set}, which is ignored; TEXCOORD_0 is used"
+        ));
+    }
+    Ok(Some(BaseColourTexture {
+        texture: texture as usize,
+        transform,
+    }))
 }
 
 /// The coefficients (sigma_a, sigma_s per mm) of a volume with KHR_materials_volume_scatter,
@@ -326,8 +409,16 @@ mod tests {
             "KHR_materials_volume_scatter": {"scatterAnisotropy": 0.5}
         }}]});
         let mut w = Warnings::default();
-        let (material, volume) = convert_material(&json, Some(0), 1000.0, &mut w).unwrap();
-        assert_eq!(material, Material::Opaque { albedo: [1.0; 3] });
+        let Converted {
+            material, volume, ..
+        } = convert_material(&json, Some(0), 1000.0, &mut w).unwrap();
+        assert_eq!(
+            material,
+            Material::Opaque {
+                albedo: [1.0; 3],
+                texture: None
+            }
+        );
         assert_eq!(
             volume,
             Some(VolumeScatter {
@@ -366,7 +457,9 @@ mod tests {
             }}]
         });
         let mut w = Warnings::default();
-        let (material, _) = convert_material(&json, Some(0), 1000.0, &mut w).unwrap();
+        let material = convert_material(&json, Some(0), 1000.0, &mut w)
+            .unwrap()
+            .material;
         let Material::Coefficients {
             sigma_a,
             sigma_s,

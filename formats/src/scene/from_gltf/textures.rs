@@ -19,10 +19,6 @@ use std::path::{Component, Path, PathBuf};
 /// The file's `textures[index]` decoded in `colour` with its sampler's wrap modes; `folder` is
 /// the glTF file's folder, which image files are read from (none: embedded images only).
 /// Errors name the texture and its image and say what is wrong.
-#[cfg_attr(
-    not(test),
-    expect(dead_code, reason = "textured materials are not converted yet")
-)]
 pub(crate) fn read_texture(
     file: &GltfFile,
     json: &Value,
@@ -63,10 +59,6 @@ pub(crate) fn read_texture(
 /// A textureInfo's `extensions.KHR_texture_transform`, the identity where it has none. Every
 /// number must be finite (as 32-bit floats) and `texCoord` a TEXCOORD set; errors name the
 /// field.
-#[cfg_attr(
-    not(test),
-    expect(dead_code, reason = "textured materials are not converted yet")
-)]
 pub(crate) fn texture_transform(texture_info: &Value) -> Result<UvTransform, String> {
     const EXT: &str = "KHR_texture_transform";
     let Some(ext) = texture_info.get("extensions").and_then(|e| e.get(EXT)) else {
