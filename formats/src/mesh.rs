@@ -13,7 +13,7 @@ mod gltf_file;
 mod triangles;
 
 pub use gltf_file::{ALLOW_OUTSIDE_VAR, parse_gltf};
-pub(crate) use gltf_file::{GltfFile, external_files};
+pub(crate) use gltf_file::{GltfFile, external_files, relative_file};
 pub use triangles::{Mesh, Topology, area_weighted_normals};
 
 use crate::error::{Error, Result};

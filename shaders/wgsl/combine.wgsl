@@ -19,9 +19,6 @@
 @group(1) @binding(4) var geometry: texture_2d_array<u32>;
 @group(1) @binding(5) var accum: texture_2d_array<u32>;
 @group(1) @binding(6) var background_map: texture_2d<f32>;
-@group(1) @binding(7) var<storage, read> textures: array<TextureRaw>;
-// Read by inc/texture.wgsl.
-@group(1) @binding(8) var<storage, read> texels: array<vec2<u32>>;
 
 // 1 where light `li` reaches x (light-map shadow test), else 0.
 fn visibility(li: u32, x: vec3<f32>, n_l: f32) -> f32 {

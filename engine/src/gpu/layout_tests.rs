@@ -4,7 +4,7 @@
 //! renamed, moved or resized on one side only fails here rather than as wrong pixels.
 
 use super::present::PresentRaw;
-use super::raw::{FrameRaw, LightRaw, ObjectRaw, ViewRaw};
+use super::raw::{FrameRaw, LightRaw, ObjectRaw, TextureRaw, ViewRaw};
 use super::twin::{DiskCaseRaw, EvalCaseRaw, ShadingCaseRaw};
 use crate::bssrdf::MaterialRaw;
 use lucent_shaders::{Shader, compose};
@@ -133,6 +133,16 @@ fn frame_structs_match_frame_wgsl() {
             focus_distance,
             samples,
             pad0,
+        }),
+    );
+    check(
+        Shader::Combine,
+        "TextureRaw",
+        rust_layout!(TextureRaw {
+            first_texel,
+            width,
+            height,
+            wrap,
         }),
     );
 }

@@ -421,19 +421,30 @@ fn glb_json_range(path: &Path) -> Result<std::ops::Range<u64>> {
 /// refused URI is named without touching the file, so nothing about it (its size, whether it
 /// exists) shows in the message.
 fn buffer_file(folder: Option<&Path>, i: usize, uri: &str, path: &Path) -> Result<PathBuf> {
-    let bad = |m: String| Error::mesh(path, format!("glTF: buffer {i}: {m}"));
+    relative_file(folder, uri, "buffer", "the mesh")
+        .map_err(|m| Error::mesh(path, format!("glTF: buffer {i}: {m}")))
+}
+
+/// The file a glTF file's URI names (a `kind`, `buffer` or `image`, read from a file that is
+/// `relative_to` in messages): no other URI scheme; percent-decoded; relative to `folder`, none
+/// meaning embedded data only; unless [`ALLOW_OUTSIDE_VAR`] is `1`, inside the folder: no
+/// absolute path, no `..` above it, no symbolic link out of it. A refused URI is named without
+/// touching the file.
+pub(crate) fn relative_file(
+    folder: Option<&Path>,
+    uri: &str,
+    kind: &str,
+    relative_to: &str,
+) -> std::result::Result<PathBuf, String> {
     if uri.contains(':') {
-        return Err(bad(format!(
-            "URI `{uri}` is not supported (expected a data: URI or a file name relative to the mesh)"
-        )));
+        return Err(format!(
+            "URI `{uri}` is not supported (expected a data: URI or a file name relative to {relative_to})"
+        ));
     }
     let name = percent_decode(uri)
-        .ok_or_else(|| bad(format!("URI `{uri}` is not valid percent-encoded UTF-8")))?;
-    let folder = folder.ok_or_else(|| {
-        bad(format!(
-            "external file `{name}` where only embedded buffers are allowed"
-        ))
-    })?;
+        .ok_or_else(|| format!("URI `{uri}` is not valid percent-encoded UTF-8"))?;
+    let folder = folder
+        .ok_or_else(|| format!("external file `{name}` where only embedded {kind}s are allowed"))?;
     // A bare file name's folder is the empty path: the working directory.
     let folder = Some(folder)
         .filter(|f| !f.as_os_str().is_empty())
@@ -443,11 +454,11 @@ fn buffer_file(folder: Option<&Path>, i: usize, uri: &str, path: &Path) -> Resul
         return Ok(file);
     }
     let outside = |how: &str| {
-        bad(format!(
-            "URI `{uri}` {how}; a glTF file's buffers are read from its own folder ({}) and \
+        format!(
+            "URI `{uri}` {how}; a glTF file's {kind}s are read from its own folder ({}) and \
              below (set {ALLOW_OUTSIDE_VAR}=1 to allow other files)",
             folder.display()
-        ))
+        )
     };
     let mut depth = 0usize;
     for c in Path::new(&name).components() {

@@ -14,6 +14,11 @@ struct TextureRaw {
     wrap: u32,
 }
 
+// The table and the texels, at bindings 7 and 8 of group 1 of the pass that includes this (the
+// combination): storage arrays cannot be passed to functions.
+@group(1) @binding(7) var<storage, read> textures: array<TextureRaw>;
+@group(1) @binding(8) var<storage, read> texels: array<vec2<u32>>;
+
 fn wrap_index(i: i32, n: i32, mode: u32) -> i32 {
     if (mode == TEXTURE_WRAP_CLAMP) {
         return clamp(i, 0, n - 1);

@@ -10,11 +10,11 @@
 
 use super::warnings::number_field;
 use crate::files;
-use crate::mesh::{ALLOW_OUTSIDE_VAR, GltfFile};
+use crate::mesh::{GltfFile, relative_file};
 use crate::texture::{ColourSpace, Texture, UvTransform, Wrap, decode};
 use serde_json::Value;
 use std::borrow::Cow;
-use std::path::{Component, Path, PathBuf};
+use std::path::Path;
 
 /// The file's `textures[index]` decoded in `colour` with its sampler's wrap modes; `folder` is
 /// the glTF file's folder, which image files are read from (none: embedded images only).
@@ -185,7 +185,7 @@ fn image_bytes(
                     .map_err(|e| format!("data: URI: {e}"))?;
                 Ok((bytes.0, "data: URI".into()))
             } else {
-                let path = image_file(folder, uri)?;
+                let path = relative_file(folder, uri, "image", "the glTF file")?;
                 let bytes = files::read_regular(&path).map_err(|e| e.to_string())?;
                 Ok((bytes, path.display().to_string()))
             }
@@ -252,76 +252,6 @@ fn buffer_bytes<'a>(file: &'a GltfFile, buffer: gltf::Buffer) -> Result<Cow<'a, 
                 .map_err(|e| e.to_string())
         }
     }
-}
-
-/// The file an image's URI names, by the rules the geometry reader applies to external buffers
-/// (no other URI scheme; percent-decoded; relative to `folder`, none meaning embedded images
-/// only; unless [`ALLOW_OUTSIDE_VAR`] is `1`, inside the folder: no absolute path, no `..` above
-/// it, no symbolic link out of it). A refused URI is named without touching the file.
-fn image_file(folder: Option<&Path>, uri: &str) -> Result<PathBuf, String> {
-    if uri.contains(':') {
-        return Err(format!(
-            "URI `{uri}` is not supported (expected a data: URI or a file name relative to the glTF file)"
-        ));
-    }
-    let name = percent_decode(uri)
-        .ok_or_else(|| format!("URI `{uri}` is not valid percent-encoded UTF-8"))?;
-    let folder = folder
-        .ok_or_else(|| format!("external file `{name}` where only embedded images are allowed"))?;
-    // A bare file name's folder is the empty path: the working directory.
-    let folder = Some(folder)
-        .filter(|f| !f.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let file = folder.join(&name);
-    if std::env::var_os(ALLOW_OUTSIDE_VAR).is_some_and(|v| v == "1") {
-        return Ok(file);
-    }
-    let outside = |how: &str| {
-        format!(
-            "URI `{uri}` {how}; a glTF file's images are read from its own folder ({}) and below \
-             (set {ALLOW_OUTSIDE_VAR}=1 to allow other files)",
-            folder.display()
-        )
-    };
-    let mut depth = 0usize;
-    for c in Path::new(&name).components() {
-        match c {
-            Component::Normal(_) => depth += 1,
-            Component::CurDir => {}
-            Component::ParentDir if depth > 0 => depth -= 1,
-            Component::ParentDir => return Err(outside("leads out of the folder through `..`")),
-            Component::RootDir | Component::Prefix(_) => {
-                return Err(outside("is an absolute path"));
-            }
-        }
-    }
-    if let (Ok(real), Ok(real_folder)) = (file.canonicalize(), folder.canonicalize())
-        && !real.starts_with(&real_folder)
-    {
-        return Err(outside("leads out of the folder through a symbolic link"));
-    }
-    Ok(file)
-}
-
-/// Decodes `%XX` escapes of a URI reference; `None` when the result is not UTF-8.
-fn percent_decode(uri: &str) -> Option<String> {
-    let b = uri.as_bytes();
-    let mut out = Vec::with_capacity(b.len());
-    let mut i = 0;
-    while i < b.len() {
-        let hex = |c: u8| (c as char).to_digit(16);
-        if b[i] == b'%'
-            && i + 2 < b.len()
-            && let (Some(h), Some(l)) = (hex(b[i + 1]), hex(b[i + 2]))
-        {
-            out.push((h * 16 + l) as u8);
-            i += 3;
-        } else {
-            out.push(b[i]);
-            i += 1;
-        }
-    }
-    String::from_utf8(out).ok()
 }
 
 /// The wrap modes of a texture's `sampler` (`wrapS`, `wrapT`; Repeat where absent).
@@ -495,7 +425,11 @@ mod tests {
                 "{e}"
             );
         }
-        assert!(read(1).unwrap_err().contains(ALLOW_OUTSIDE_VAR));
+        assert!(
+            read(1)
+                .unwrap_err()
+                .contains(crate::mesh::ALLOW_OUTSIDE_VAR)
+        );
         let e = read_texture(&file, &doc, None, 0, ColourSpace::Srgb).unwrap_err();
         assert!(e.contains("only embedded images"), "{e}");
         std::fs::remove_dir_all(&dir).unwrap();
