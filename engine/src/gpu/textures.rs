@@ -59,7 +59,7 @@ impl GpuTextures {
             .map(|t| t.width as u64 * t.height as u64)
             .sum();
         let bytes = texels * TEXEL_BYTES;
-        let max = device.limits().max_storage_buffer_binding_size as u64;
+        let max = device.limits().max_storage_buffer_binding_size;
         if bytes > max {
             return Err(GpuError::Unsupported(format!(
                 "the scene's {} textures take {:.1} MiB, more than this adapter's {:.0} MiB storage buffers; use smaller images",

@@ -129,12 +129,12 @@ fn check(path: &Path, scene: Scene, meshes: Meshes) -> Result<SceneFile> {
     })
 }
 
+/// The decoded textures of a scene, and each object's use of one.
+type Textures = (Vec<Arc<Texture>>, Vec<Option<TextureUse>>);
+
 /// The textures the objects' opaque materials name (each file decoded once, sRGB), resolved
 /// against the scene's folder, and each object's use of one.
-fn load_textures(
-    path: &Path,
-    scene: &Scene,
-) -> Result<(Vec<Arc<Texture>>, Vec<Option<TextureUse>>)> {
+fn load_textures(path: &Path, scene: &Scene) -> Result<Textures> {
     let mut files: Vec<PathBuf> = Vec::new();
     let mut textures = Vec::new();
     let mut uses = Vec::new();
