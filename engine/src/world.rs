@@ -14,6 +14,10 @@ use std::sync::Arc;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct MeshHandle(pub usize);
 
+/// An object of a loaded scene, as a host names it to change it ([`Scene::objects`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct ObjectId(hecs::Entity);
+
 /// Display name of an object.
 #[derive(Debug, Clone)]
 pub struct Name(pub String);
@@ -359,6 +363,64 @@ impl Scene {
             .iter()
             .next()
             .expect("every loaded scene spawns a camera")
+    }
+
+    /// The scene's objects with their names, in file order (the order of
+    /// [`crate::extract::FrameData::objects`]).
+    pub fn objects(&self) -> Vec<(ObjectId, String)> {
+        let mut objects: Vec<(hecs::Entity, String)> = self
+            .world
+            .query::<(hecs::Entity, &Name, &MeshHandle)>()
+            .iter()
+            .map(|(e, name, _)| (e, name.0.clone()))
+            .collect();
+        objects.sort_by_key(|(e, _)| e.id());
+        objects
+            .into_iter()
+            .map(|(e, name)| (ObjectId(e), name))
+            .collect()
+    }
+
+    /// The first object named `name`.
+    pub fn object_named(&self, name: &str) -> Option<ObjectId> {
+        self.objects()
+            .into_iter()
+            .find(|(_, n)| n == name)
+            .map(|(id, _)| id)
+    }
+
+    /// Where an object is placed; `None` for an id that is not an object of this scene.
+    pub fn transform(&self, id: ObjectId) -> Option<Transform> {
+        self.world
+            .get::<&Transform>(id.0)
+            .ok()
+            .filter(|_| self.world.get::<&MeshHandle>(id.0).is_ok())
+            .map(|t| *t)
+    }
+
+    /// Places an object anew; `false` (and nothing changed) for an id that is not an object of
+    /// this scene or a transform that is not finite with a scale above 0. The renderers redo only
+    /// what the move affects: the light maps and the object's own radiance maps; the other
+    /// objects keep their maps (their accumulation restarts, since the light reaching them may
+    /// have changed).
+    pub fn set_transform(&mut self, id: ObjectId, transform: Transform) -> bool {
+        let finite = transform.translation.is_finite()
+            && transform.rotation.is_finite()
+            && transform.scale.is_finite()
+            && transform.scale > 0.0;
+        if !finite || self.world.get::<&MeshHandle>(id.0).is_err() {
+            return false;
+        }
+        match self.world.get::<&mut Transform>(id.0) {
+            Ok(mut t) => {
+                *t = Transform {
+                    rotation: transform.rotation.normalize(),
+                    ..transform
+                };
+                true
+            }
+            Err(_) => false,
+        }
     }
 
     /// The camera component, to change in place (every scene has exactly one).

@@ -97,3 +97,56 @@ fn sixteen_objects_match_the_reference_as_closely_as_uniform_maps() {
         "block error {screen_block:.4} against {uniform_block:.4} with uniform 128 x 128 maps"
     );
 }
+
+/// A host moves one of still_life16's 16 objects through the scene's API: the next frame
+/// renders the light maps and that object's radiance maps again and no other object's; a frame
+/// after it renders no maps.
+#[test]
+fn moving_one_of_sixteen_objects_renders_only_its_maps_again() {
+    let mut scene = scene(Overrides::default());
+    scene.settings.size = (64, 64);
+    scene.settings.radiance_size = 64;
+    scene.settings.light_size = 128;
+    scene.settings.samples = 2;
+    let ctx = lucent_tests::gpu();
+    let mut renderer = Renderer::new(ctx, &scene).expect("the renderer is made");
+    let frame = |scene: &Scene, renderer: &mut Renderer| {
+        renderer
+            .render_frame(ctx, &lucent_engine::extract::extract(scene))
+            .expect("the frame renders");
+        renderer.last_work().cloned().expect("a frame was rendered")
+    };
+    let first = frame(&scene, &mut renderer);
+    let objects = scene.objects();
+    let translucent = first.radiance_objects.clone();
+    assert!(first.light_maps && translucent.len() == 16, "{first:?}");
+    let still = frame(&scene, &mut renderer);
+    assert!(
+        !still.light_maps && still.radiance_objects.is_empty(),
+        "{still:?}"
+    );
+
+    let (id, name) = objects[translucent[5]].clone();
+    let mut t = scene.transform(id).expect("an object of the scene");
+    t.translation.x += 0.25 * t.scale;
+    assert!(scene.set_transform(id, t), "{name} moves");
+    let moved = frame(&scene, &mut renderer);
+    assert!(moved.light_maps, "{moved:?}");
+    assert_eq!(
+        moved.radiance_objects,
+        vec![translucent[5]],
+        "only {name}'s maps"
+    );
+    assert!(moved.accumulated_layers > 0);
+    let after = frame(&scene, &mut renderer);
+    assert!(
+        !after.light_maps && after.radiance_objects.is_empty(),
+        "{after:?}"
+    );
+
+    // A transform that is not a placement changes nothing.
+    let mut nan = t;
+    nan.scale = f32::NAN;
+    assert!(!scene.set_transform(id, nan));
+    assert_eq!(scene.transform(id), Some(t));
+}

@@ -154,6 +154,18 @@ pub struct Renderer {
     state: Option<State>,
     profiler: Option<Profiler>,
     timings: Option<PassTimings>,
+    last_work: Option<FrameWork>,
+}
+
+/// What the renderer's last frame redid: whether it rendered the light maps, which objects'
+/// radiance-map geometry (their indices in `FrameData::objects`, ascending) and how many of
+/// their layers, and how many radiance layers took new samples.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct FrameWork {
+    pub light_maps: bool,
+    pub radiance_objects: Vec<usize>,
+    pub radiance_layers: usize,
+    pub accumulated_layers: usize,
 }
 
 impl Renderer {
@@ -205,7 +217,13 @@ impl Renderer {
             state: None,
             profiler: None,
             timings: None,
+            last_work: None,
         })
+    }
+
+    /// What the last frame rendered redid (`None` before the first).
+    pub fn last_work(&self) -> Option<&FrameWork> {
+        self.last_work.as_ref()
     }
 
     /// Frames summed into the radiance maps since the last restart (at most
@@ -448,6 +466,19 @@ impl Renderer {
                 timing: self.profiler.as_ref(),
             },
         );
+        let mut redrawn: Vec<usize> = plan
+            .geometry_layers
+            .iter()
+            .map(|&l| scene.views[(scene.first_layer_view + l) as usize].object as usize)
+            .collect();
+        redrawn.sort_unstable();
+        redrawn.dedup();
+        self.last_work = Some(FrameWork {
+            light_maps: plan.light_maps,
+            radiance_objects: redrawn,
+            radiance_layers: plan.geometry_layers.len(),
+            accumulated_layers: plan.accumulate_layers.len(),
+        });
         state.uploaded = Some(plan.uploaded(scene, accum, background));
         Ok(ran)
     }
