@@ -136,6 +136,15 @@ impl Scene {
         Scene::from_file(scene::load(path)?)
     }
 
+    /// Loads a scene posed by its animations at `pose` (`None`: as [`Scene::load`]); see
+    /// [`scene::load_posed`].
+    pub fn load_posed(
+        path: &Path,
+        pose: Option<lucent_formats::animation::Pose>,
+    ) -> lucent_formats::Result<Scene> {
+        Scene::from_file(scene::load_posed(path, pose)?)
+    }
+
     /// Spawns the world of an already validated scene file (meshes and maps are loaded here).
     pub fn from_file(file: SceneFile) -> lucent_formats::Result<Scene> {
         let mut assets = Assets {

@@ -1,5 +1,7 @@
 //! `lucent-formats`: the files Lucent reads and writes, and nothing about GPUs.
 //!
+//! - [`animation`]: glTF node animation: keyframe channels, their interpolation, the node
+//!   hierarchy posed at a time;
 //! - [`scene`]: the RON scene format and its validation, and a glTF or GLB file as a whole
 //!   scene (nodes, materials, lights, camera: [`scene::from_gltf`]);
 //! - [`material`]: material specifications and the measured presets;
@@ -15,6 +17,7 @@
 //! - [`limits`]: the documented upper limits of every input value;
 //! - [`lowdiscrepancy`]: the radical inverse of the Halton direction lattice.
 
+pub mod animation;
 pub mod atomic;
 pub mod envlights;
 pub mod error;

@@ -13,7 +13,7 @@ mod read;
 mod types;
 mod validate;
 
-pub use read::{load, parse, to_ron};
+pub use read::{load, load_posed, parse, to_ron};
 pub use types::{
     BssrdfModel, Camera, DEFAULT_MAP_BUDGET_MIB, Directions, Light, MapDensity, Object, Scene,
     SceneFile, Settings, TextureUse, ToneMap, Transform,

@@ -11,7 +11,7 @@ mod generated;
 mod messages;
 
 use common::Outcome;
-use generated::{CUBE_FACES, glb_bytes, gltf_text};
+use generated::{CUBE_FACES, POSE_TIME, animated_gltf, glb_bytes, gltf_text};
 use lucent_formats::material::Material;
 use lucent_formats::mesh::Loader;
 use lucent_formats::scene::{self, Light};
@@ -260,22 +260,24 @@ fn obj_normals_are_kept() {
     );
 }
 
+/// The flags of a small, quick render: size, frames, samples, directions, map size.
+const SMALL: [&str; 10] = [
+    "--size",
+    "48x48",
+    "--frames",
+    "2",
+    "--samples",
+    "4",
+    "--directions",
+    "4",
+    "--radiance-size",
+    "32",
+];
+
 /// Renders `scene` to `out` at a small size and few frames.
 fn render_small(scene: &Path, out: &Path) {
     let mut args: Vec<&dyn AsRef<std::ffi::OsStr>> = vec![&"render", &scene, &"-o", &out];
-    let flags = [
-        "--size",
-        "48x48",
-        "--frames",
-        "2",
-        "--samples",
-        "4",
-        "--directions",
-        "4",
-        "--radiance-size",
-        "32",
-    ];
-    for a in &flags {
+    for a in &SMALL {
         args.push(a);
     }
     let o = lucent(&args);
@@ -451,7 +453,6 @@ fn ignored_parts_are_warnings() {
         "node 6 \"bulb\": light 1: spot light approximated by a point light",
         "material 2 \"ground\": emissiveFactor ignored",
         "vertex attribute COLOR_0 ignored",
-        "1 animations ignored",
     ] {
         assert!(
             o.stdout.contains(&format!("warning: {w}")),
@@ -569,4 +570,123 @@ fn the_blender_scene_renders_and_its_ron_import_renders_the_same() {
     assert_lit(&direct);
     let text = import_renders_the_same(&f, &blender_scene(), &direct);
     assert!(text.contains("exposure: 0.00146"), "{text}");
+}
+
+/// `lucent render --time T` of an animated file is the image of the same scene with its nodes
+/// posed, by hand, where the animation's closed-form motion puts them at T: for translation,
+/// rotation (carrying a child) and non-uniform scale channels, with each interpolation. The
+/// rest pose differs from the posed scene, so a time that is not applied fails the test.
+#[test]
+fn render_at_a_time_is_the_scene_posed_at_that_time() {
+    let f = Folder::new("animated");
+    for interpolation in ["LINEAR", "STEP", "CUBICSPLINE"] {
+        let (animated, posed) = animated_gltf(interpolation);
+        let animated = f.write(&format!("{interpolation}.gltf"), animated);
+        let posed = f.write(&format!("{interpolation}_posed.gltf"), posed);
+        let (timed_png, posed_png, rest_png) = (
+            f.dir.join(format!("{interpolation}_timed.png")),
+            f.dir.join(format!("{interpolation}_posed.png")),
+            f.dir.join(format!("{interpolation}_rest.png")),
+        );
+        render_small(&posed, &posed_png);
+        assert_lit(&posed_png);
+        let time = POSE_TIME.to_string();
+        let mut args: Vec<&dyn AsRef<std::ffi::OsStr>> =
+            vec![&"render", &animated, &"-o", &timed_png, &"--time", &time];
+        args.extend(SMALL.iter().map(|a| a as &dyn AsRef<std::ffi::OsStr>));
+        let o = lucent(&args);
+        assert!(o.ok, "{interpolation}: {}{}", o.stdout, o.stderr);
+        let o = lucent(&[&"diff", &posed_png, &timed_png, &"--max-mean", &"0.01"]);
+        assert!(o.ok, "{interpolation}: {}{}", o.stdout, o.stderr);
+        eprintln!("{interpolation}, posed against --time: {}", o.stdout.trim());
+        render_small(&animated, &rest_png);
+        let o = lucent(&[&"diff", &posed_png, &rest_png, &"--max-mean", &"0.01"]);
+        eprintln!("{interpolation}, posed against rest: {}", o.stdout.trim());
+        assert!(
+            !o.ok,
+            "{interpolation}: the rest pose renders like the posed scene, so the test cannot tell"
+        );
+    }
+}
+
+/// `lucent check` lists an animation with its length, channels and interpolation; a time range
+/// renders one image per frame of the rate, named by number; a RON scene, a missing animation
+/// and a bad range are clear errors.
+#[test]
+fn animations_are_listed_and_rendered_as_sequences() {
+    let f = Folder::new("sequence");
+    let (animated, _) = animated_gltf("LINEAR");
+    let animated = f.write("anim.gltf", animated);
+    let o = lucent(&[&"check", &animated]);
+    assert!(o.ok, "{}", o.stderr);
+    assert!(
+        o.stdout
+            .contains("0 \"motion\": 2.000 s, 3 channels on 3 nodes (LINEAR)"),
+        "{}",
+        o.stdout
+    );
+    let out = f.dir.join("seq.png");
+    let mut args: Vec<&dyn AsRef<std::ffi::OsStr>> = vec![
+        &"render",
+        &animated,
+        &"-o",
+        &out,
+        &"--time",
+        &"0..1",
+        &"--fps",
+        &"2",
+        &"--animation",
+        &"motion",
+    ];
+    args.extend(SMALL.iter().map(|a| a as &dyn AsRef<std::ffi::OsStr>));
+    let o = lucent(&args);
+    assert!(o.ok, "{}{}", o.stdout, o.stderr);
+    for i in 0..3 {
+        assert_lit(&f.dir.join(format!("seq_{i:04}.png")));
+    }
+    assert!(!f.dir.join("seq_0003.png").exists() && !out.exists());
+    let o = lucent(&[
+        &"diff",
+        &f.dir.join("seq_0000.png"),
+        &f.dir.join("seq_0002.png"),
+        &"--max-mean",
+        &"0.01",
+    ]);
+    assert!(
+        !o.ok,
+        "the first and last images of the sequence are the same"
+    );
+    for (scene, flags, expect) in [
+        (
+            &animated,
+            vec!["--animation", "walk"],
+            "no such animation (the scene has 0 \"motion\")",
+        ),
+        (&animated, vec!["--time", "2..1"], "ends before it starts"),
+        (
+            &animated,
+            vec!["--time", "1..2", "--fps", "0"],
+            "not a frame rate",
+        ),
+    ] {
+        let time = ["--time", "1"];
+        let mut args: Vec<&dyn AsRef<std::ffi::OsStr>> = vec![&"render", scene, &"-o", &out];
+        if !flags.contains(&"--time") {
+            args.extend(time.iter().map(|a| a as &dyn AsRef<std::ffi::OsStr>));
+        }
+        args.extend(flags.iter().map(|a| a as &dyn AsRef<std::ffi::OsStr>));
+        let o = lucent(&args);
+        assert!(
+            !o.ok && o.stderr.contains(expect),
+            "{flags:?}: {}",
+            o.stderr
+        );
+    }
+    let ron = Path::new(env!("CARGO_MANIFEST_DIR")).join("../content/scenes/sphere_potato.ron");
+    let o = lucent(&[&"render", &ron, &"-o", &out, &"--time", &"1"]);
+    assert!(
+        !o.ok && o.stderr.contains("a RON scene has no animations"),
+        "{}",
+        o.stderr
+    );
 }

@@ -275,6 +275,53 @@ impl GltfFile {
     }
 }
 
+impl GltfFile {
+    /// The components of a float accessor, or of a normalised integer one where `types` allows
+    /// integers (glTF 2.0, section 3.11: animation outputs may be normalised bytes or shorts),
+    /// element after element, as floats: signed `c / max` clamped at -1, unsigned `c / max`.
+    pub(crate) fn read_floats(
+        &self,
+        a: &gltf::Accessor,
+        types: &[gltf::accessor::DataType],
+        dims: gltf::accessor::Dimensions,
+    ) -> std::result::Result<Vec<f32>, String> {
+        use gltf::accessor::DataType;
+        check_accessor(a, &self.buffers, types, dims)?;
+        if a.data_type() != DataType::F32 && !a.normalized() {
+            return Err(format!(
+                "component type {:?} is not normalized (integers must be normalized here)",
+                a.data_type()
+            ));
+        }
+        let view = a.view().ok_or("has no buffer view")?;
+        let buffer = &self.buffers[view.buffer().index()];
+        let size = a.data_type().size();
+        let per = a.dimensions().multiplicity();
+        let stride = view.stride().unwrap_or(a.size());
+        let start = view.offset() + a.offset();
+        let mut out = Vec::with_capacity(a.count() * per);
+        for i in 0..a.count() {
+            for c in 0..per {
+                let at = start + i * stride + c * size;
+                let b = &buffer[at..at + size];
+                out.push(match a.data_type() {
+                    DataType::F32 => f32::from_le_bytes([b[0], b[1], b[2], b[3]]),
+                    DataType::I8 => (f32::from(b[0] as i8) / 127.0).max(-1.0),
+                    DataType::U8 => f32::from(b[0]) / 255.0,
+                    DataType::I16 => {
+                        (f32::from(i16::from_le_bytes([b[0], b[1]])) / 32767.0).max(-1.0)
+                    }
+                    DataType::U16 => f32::from(u16::from_le_bytes([b[0], b[1]])) / 65535.0,
+                    DataType::U32 => {
+                        return Err("component type U32 cannot be read as floats".into());
+                    }
+                });
+            }
+        }
+        Ok(out)
+    }
+}
+
 /// The `gltf` crate's validation of the whole document, except that an extension Lucent reads
 /// from the JSON itself ([`reads_extension`]) may be listed in
 /// `extensionsRequired`: the crate refuses those it does not implement, and Blender's exporter

@@ -15,6 +15,7 @@
 //! for the extensions it knows. Materials are converted in `material`, volumes read in
 //! `volume`; what is left out is collected by `warnings`.
 
+mod animation;
 mod material;
 mod textures;
 mod volume;
@@ -27,6 +28,7 @@ use super::types::{
     Camera, Directions, Light, Object, Scene, SceneFile, Settings, TextureUse, Transform,
 };
 use super::validate::validate_gltf;
+use crate::animation::{Playing, Pose, Rig};
 use crate::error::{Error, Result};
 use crate::files;
 use crate::mesh::{GltfFile, GltfPrimitive};
@@ -47,20 +49,47 @@ const FRAMING_FOV_DEG: f32 = 35.0;
 /// Height in pixels of the image when the file's camera gives an aspect ratio (the width follows).
 const IMAGE_HEIGHT: u32 = 512;
 
-/// Reads a `.gltf` or `.glb` file and validates it as a scene ([`validate`]).
+/// Reads a `.gltf` or `.glb` file and validates it as a scene ([`validate`]), in its rest pose.
 pub fn load(path: &Path) -> Result<SceneFile> {
-    parse(&files::read_regular(path)?, path)
+    load_posed(path, None)
 }
 
-/// The scene of a `.gltf` or `.glb` file's bytes, as [`load`] makes it; `path` is where the file
-/// would be (external buffers are looked up beside it, objects refer to it, messages name it).
+/// Reads a `.gltf` or `.glb` file posed by its animations at a time (`None`: the rest pose, the
+/// nodes' own transforms), and validates it as a scene.
+pub fn load_posed(path: &Path, pose: Option<Pose>) -> Result<SceneFile> {
+    parse_posed(&files::read_regular(path)?, path, pose)
+}
+
+/// The scene of a `.gltf` or `.glb` file's bytes in its rest pose, as [`load`] makes it; `path`
+/// is where the file would be (external buffers are looked up beside it, objects refer to it,
+/// messages name it).
 pub fn parse(bytes: &[u8], path: &Path) -> Result<SceneFile> {
+    parse_posed(bytes, path, None)
+}
+
+/// The scene of a `.gltf` or `.glb` file's bytes posed at `pose`, as [`load_posed`] makes it.
+/// Every node the animations move carries its objects, camera and lights along, and the meshes
+/// are placed by the posed world matrices exactly as by the file's own.
+pub fn parse_posed(bytes: &[u8], path: &Path, pose: Option<Pose>) -> Result<SceneFile> {
     let folder = path.parent().unwrap_or_else(|| Path::new("."));
-    let file = GltfFile::parse(bytes, Some(folder), path)?;
+    let mut file = GltfFile::parse(bytes, Some(folder), path)?;
     let json = raw_json(bytes, path)?;
+    let mut rig_warnings = Warnings::default();
+    let rig = animation::read_rig(&file, &parents(&file), &mut rig_warnings)
+        .map_err(|m| Error::invalid(path, format!("glTF: {m}")))?;
+    if let Some(pose) = pose {
+        pose_nodes(&mut file, &rig, pose)
+            .map_err(|m| Error::invalid(path, format!("glTF: {m}")))?;
+    }
     let converted = convert(&file, &json, path, Some(folder))?;
     let mut scene_file = validate_gltf(path, converted.scene, &file.external)?;
     scene_file.warnings = converted.warnings;
+    for w in rig_warnings.list {
+        if !scene_file.warnings.contains(&w) {
+            scene_file.warnings.push(w);
+        }
+    }
+    scene_file.rig = rig;
     scene_file.volumes = converted.volumes;
     scene_file.textures = converted.textures;
     scene_file.object_textures = converted.object_textures;
@@ -70,6 +99,50 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<SceneFile> {
             crate::mesh::ParsedGltf(Some((mesh_path.clone(), std::sync::Arc::new(file))));
     }
     Ok(scene_file)
+}
+
+/// Moves the file's nodes to their world matrices at `pose`; a pose that makes any of them
+/// non-finite (a cubic spline's tangents far out of range, say) is refused.
+fn pose_nodes(file: &mut GltfFile, rig: &Rig, pose: Pose) -> std::result::Result<(), String> {
+    if rig.animations.is_empty() {
+        return Err("the file has no animations to pose the scene with".into());
+    }
+    if let Playing::One(i) = pose.playing
+        && i >= rig.animations.len()
+    {
+        return Err(format!(
+            "animation {i} does not exist (the file has {}: {})",
+            rig.animations.len(),
+            animation_list(rig)
+        ));
+    }
+    if !pose.seconds.is_finite() {
+        return Err(format!(
+            "time {} s (expected a finite number of seconds)",
+            pose.seconds
+        ));
+    }
+    let worlds = rig.worlds(pose.playing, pose.seconds);
+    for (node, world) in &mut file.nodes {
+        if !worlds[*node].is_finite() {
+            return Err(format!(
+                "at {} s the animations give node {node} a transform that is not finite",
+                pose.seconds
+            ));
+        }
+        *world = worlds[*node];
+    }
+    Ok(())
+}
+
+/// The animations of a rig as a message lists them: index and name.
+pub fn animation_list(rig: &Rig) -> String {
+    rig.animations
+        .iter()
+        .enumerate()
+        .map(|(i, a)| format!("{i} \"{}\"", a.name))
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 /// The file's JSON as a tree: the whole file for `.gltf`, the JSON chunk of a GLB.
@@ -284,6 +357,13 @@ fn convert(
                 })?;
             lights.push(converted);
         }
+    }
+    let file_textures = json["textures"].as_array().map_or(0, Vec::len);
+    if file_textures > decoded.len() {
+        warnings.push(format!(
+            "{} of the file's {file_textures} textures unused (Lucent reads the base colour texture of opaque materials)",
+            file_textures - decoded.len()
+        ));
     }
     if objects.is_empty() {
         return Err(bad(

@@ -23,6 +23,30 @@ pub fn to_ron(scene: &Scene) -> String {
         .expect("a Scene always serialises: it has no maps with non-string keys")
 }
 
+/// [`load`] posed by the scene's animations at `pose` (`None`: as [`load`]). Only glTF
+/// scenes have animations; a RON scene with a pose is refused.
+pub fn load_posed(path: &Path, pose: Option<crate::animation::Pose>) -> Result<SceneFile> {
+    let Some(pose) = pose else {
+        return load(path);
+    };
+    if is_gltf(path) {
+        return super::from_gltf::load_posed(path, Some(pose));
+    }
+    Err(Error::invalid(
+        path,
+        "a RON scene has no animations to pose at a time (animations come from glTF and GLB files)",
+    ))
+}
+
+fn is_gltf(path: &Path) -> bool {
+    path.extension().is_some_and(|e| {
+        matches!(
+            e.to_string_lossy().to_ascii_lowercase().as_str(),
+            "gltf" | "glb"
+        )
+    })
+}
+
 /// Reads, parses and validates a scene file: values are checked, presets are looked up, and
 /// every file the scene references must exist (environment light lists are loaded too). A
 /// `.gltf` or `.glb` file is a scene too, converted by [`super::from_gltf`].

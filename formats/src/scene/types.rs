@@ -2,6 +2,7 @@
 //! [`SceneFile`], a validated scene with where it came from.
 
 use super::from_gltf::VolumeScatter;
+use crate::animation::Rig;
 use crate::envlights::EnvironmentLights;
 use crate::lowdiscrepancy::radical_inverse;
 use crate::material::{Material, Resolved, Rgb};
@@ -365,6 +366,9 @@ pub struct SceneFile {
     /// Per object, the texture its base colour is multiplied by (opaque materials; an index
     /// into `textures`) and how its texture coordinates are transformed.
     pub object_textures: Vec<Option<TextureUse>>,
+    /// A glTF scene's node hierarchy and animations (empty for a RON scene and a file without
+    /// animations); [`super::from_gltf::load_posed`] poses the scene with them.
+    pub rig: Rig,
     /// The meshes are held by the caller ([`super::validate_in_memory`]), not read from files.
     pub meshes_in_memory: bool,
     /// A glTF scene's own parsed file, for [`SceneFile::mesh_loader`].

@@ -126,6 +126,7 @@ fn check(path: &Path, scene: Scene, meshes: Meshes) -> Result<SceneFile> {
         object_textures,
         meshes_in_memory: meshes == Meshes::InMemory,
         parsed_gltf: Default::default(),
+        rig: Default::default(),
     })
 }
 

@@ -247,6 +247,39 @@ fn summarise(path: &Path) -> anyhow::Result<Summary> {
             }
         }
     }
+    let rig = &scene.file.rig;
+    let mut animations = Vec::new();
+    if !rig.animations.is_empty() {
+        writeln!(text, "  animations:")?;
+    }
+    for (i, a) in rig.animations.iter().enumerate() {
+        let mut interpolations: Vec<&str> =
+            a.channels.iter().map(|c| c.interpolation.name()).collect();
+        interpolations.sort_unstable();
+        interpolations.dedup();
+        let nodes = a
+            .channels
+            .iter()
+            .map(|c| c.node)
+            .collect::<std::collections::BTreeSet<_>>()
+            .len();
+        writeln!(
+            text,
+            "    {i} \"{}\": {:.3} s, {} channels on {nodes} nodes ({})",
+            a.name,
+            a.duration(),
+            a.channels.len(),
+            if interpolations.is_empty() {
+                "no keyframes".to_string()
+            } else {
+                interpolations.join(", ")
+            }
+        )?;
+        animations.push(json!({
+            "index": i, "name": a.name, "duration_s": a.duration(),
+            "channels": a.channels.len(), "nodes": nodes, "interpolations": interpolations,
+        }));
+    }
     let warnings: Vec<String> = scene
         .warnings
         .iter()
@@ -273,6 +306,7 @@ fn summarise(path: &Path) -> anyhow::Result<Summary> {
         }),
         "objects": objects,
         "lights": lights,
+        "animations": animations,
         "warnings": warnings,
     });
     Ok(Summary { text, json })

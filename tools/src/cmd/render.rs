@@ -11,6 +11,7 @@ use lucent_engine::gpu::renderer::Renderer;
 use lucent_engine::gpu::timing::{Pass, PassStats};
 use lucent_engine::systems::Overrides;
 use lucent_engine::world::Scene;
+use lucent_formats::animation::{Playing, Pose};
 use lucent_formats::atomic::{self, Kind};
 use std::io::IsTerminal;
 use std::ops::ControlFlow;
@@ -56,9 +57,117 @@ pub struct Args {
     #[arg(long, value_name = "INDEX")]
     pub light_off: Vec<usize>,
     /// Print the summary (output, settings, times, memory, pass timings) as one JSON object on
-    /// stdout instead of text on stderr.
+    /// stdout instead of text on stderr (one per image of a sequence).
     #[arg(long)]
     pub json: bool,
+    /// Pose a glTF scene by its animations at this time, in seconds; `START..END` renders an
+    /// image sequence at `--fps` images a second, from START up to and including END, each
+    /// image its own still rendered to `--noise`, written as `OUT_0000.png`, `OUT_0001.png`, ...
+    #[arg(long, value_name = "SECONDS", value_parser = parse_time)]
+    pub time: Option<Times>,
+    /// Images a second of a `--time START..END` sequence.
+    #[arg(long, default_value_t = 24.0, value_parser = parse_fps)]
+    pub fps: f32,
+    /// The animation to play, by index or name as `lucent check` lists them (default: all of
+    /// the file's animations together).
+    #[arg(long, value_name = "INDEX|NAME", requires = "time")]
+    pub animation: Option<String>,
+}
+
+/// What `--time` asks for: one time, or a range of an image sequence.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Times {
+    At(f32),
+    Range(f32, f32),
+}
+
+/// Most images of one sequence.
+const MAX_SEQUENCE: usize = 100_000;
+
+fn parse_time(text: &str) -> Result<Times, String> {
+    let seconds = |t: &str| match t.trim().parse::<f32>() {
+        Ok(v) if v.is_finite() && v.abs() <= 1e6 => Ok(v),
+        _ => Err(format!(
+            "`{t}` is not a time (expected seconds, a number within 1e6, or START..END)"
+        )),
+    };
+    match text.split_once("..") {
+        None => Ok(Times::At(seconds(text)?)),
+        Some((a, b)) => {
+            let (a, b) = (seconds(a)?, seconds(b)?);
+            if b < a {
+                return Err(format!("`{text}`: the sequence ends before it starts"));
+            }
+            Ok(Times::Range(a, b))
+        }
+    }
+}
+
+fn parse_fps(text: &str) -> Result<f32, String> {
+    match text.parse::<f32>() {
+        Ok(v) if v.is_finite() && (0.001..=1000.0).contains(&v) => Ok(v),
+        _ => Err(format!(
+            "`{text}` is not a frame rate (expected images a second, from 0.001 to 1000)"
+        )),
+    }
+}
+
+/// The times of the images to render: one, or a sequence's `start + i / fps` up to `end`.
+fn image_times(times: Times, fps: f32) -> anyhow::Result<Vec<f32>> {
+    match times {
+        Times::At(t) => Ok(vec![t]),
+        Times::Range(a, b) => {
+            // A small tolerance keeps END itself when it falls on a frame (0..2 at 24 fps has 49).
+            let count = ((b - a) * fps * (1.0 + 1e-6)).floor() as usize + 1;
+            if count > MAX_SEQUENCE {
+                anyhow::bail!(
+                    "--time {a}..{b} at {fps} images a second is {count} images (at most {MAX_SEQUENCE})"
+                );
+            }
+            Ok((0..count).map(|i| a + i as f32 / fps).collect())
+        }
+    }
+}
+
+/// The file an image of a sequence is written to: `OUT_NNNN.EXT` beside `OUT.EXT`.
+fn sequence_path(output: &std::path::Path, index: usize) -> PathBuf {
+    let stem = output
+        .file_stem()
+        .map_or_else(String::new, |s| s.to_string_lossy().into_owned());
+    let ext = output
+        .extension()
+        .map_or_else(String::new, |e| format!(".{}", e.to_string_lossy()));
+    output.with_file_name(format!("{stem}_{index:04}{ext}"))
+}
+
+/// Which animations `--animation` names among the scene's, as `lucent check` lists them.
+fn playing(
+    rig: &lucent_formats::animation::Rig,
+    wanted: Option<&str>,
+    path: &std::path::Path,
+) -> anyhow::Result<Playing> {
+    let Some(wanted) = wanted else {
+        return Ok(Playing::All);
+    };
+    let by_index = wanted
+        .parse::<usize>()
+        .ok()
+        .filter(|&i| i < rig.animations.len());
+    let by_name = rig.animations.iter().position(|a| a.name == wanted);
+    match by_name.or(by_index) {
+        Some(i) => Ok(Playing::One(i)),
+        None if rig.animations.is_empty() => {
+            anyhow::bail!(
+                "{}: --animation {wanted}: the scene has no animations",
+                path.display()
+            )
+        }
+        None => anyhow::bail!(
+            "{}: --animation {wanted}: no such animation (the scene has {})",
+            path.display(),
+            lucent_formats::scene::from_gltf::animation_list(rig)
+        ),
+    }
 }
 
 /// The default of `--noise`: a per cent of relative RMS noise, below which the accumulated
@@ -87,14 +196,52 @@ fn overrides(args: &Args) -> Overrides {
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let mut scene =
-        Scene::load(&args.scene).with_context(|| format!("loading {}", args.scene.display()))?;
-    let format = atomic::check_output(&args.output, &[Kind::Png, Kind::Exr], &scene.file.inputs())?;
-    for w in &scene.warnings {
-        eprintln!("warning: {w}");
-    }
-    overrides(&args).apply(&mut scene)?;
+    let load = |pose| {
+        Scene::load_posed(&args.scene, pose)
+            .with_context(|| format!("loading {}", args.scene.display()))
+    };
+    let Some(times) = args.time else {
+        let scene = load(None)?;
+        for w in &scene.warnings {
+            eprintln!("warning: {w}");
+        }
+        return render_one(&args, &GpuContext::new_headless()?, scene, &args.output);
+    };
+    // The rest pose gives the file's animations (and refuses a scene without any), so that
+    // --animation is checked before the first image.
+    let rest = load(None)?;
+    let playing = playing(&rest.file.rig, args.animation.as_deref(), &args.scene)?;
+    let times = image_times(times, args.fps)?;
     let ctx = GpuContext::new_headless()?;
+    for (i, &seconds) in times.iter().enumerate() {
+        let scene = load(Some(Pose { playing, seconds }))?;
+        if i == 0 {
+            for w in &scene.warnings {
+                eprintln!("warning: {w}");
+            }
+        }
+        let output = if times.len() == 1 {
+            args.output.clone()
+        } else {
+            sequence_path(&args.output, i)
+        };
+        if times.len() > 1 && !crate::quiet() && !args.json {
+            eprintln!("image {}/{} at {seconds:.3} s", i + 1, times.len());
+        }
+        render_one(&args, &ctx, scene, &output)?;
+    }
+    Ok(())
+}
+
+/// Renders one still of `scene` (loaded, not yet overridden) to `output`, and reports it.
+fn render_one(
+    args: &Args,
+    ctx: &GpuContext,
+    mut scene: Scene,
+    output: &std::path::Path,
+) -> anyhow::Result<()> {
+    let format = atomic::check_output(output, &[Kind::Png, Kind::Exr], &scene.file.inputs())?;
+    overrides(args).apply(&mut scene)?;
     let cap = lucent_engine::gpu::plan::MAX_ACCUMULATED_FRAMES;
     if scene.settings.frames > cap {
         eprintln!(
@@ -114,8 +261,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     );
     bar.set_message(format!("rendering on {}", ctx.adapter_name()));
     let start = Instant::now();
-    let mut renderer = Renderer::new(&ctx, &scene)?;
-    if args.timings && !renderer.set_timing(&ctx, true) {
+    let mut renderer = Renderer::new(ctx, &scene)?;
+    if args.timings && !renderer.set_timing(ctx, true) {
         eprintln!(
             "warning: {} has no timestamp queries; --timings reports wall time only",
             ctx.adapter_name()
@@ -128,7 +275,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let mut first_wall = 0.0;
     let mut convergence = Convergence::new();
     let mut noise = None;
-    let frames = headless::run(&ctx, &mut renderer, &frame, cap_frames, |renderer, done| {
+    let frames = headless::run(ctx, &mut renderer, &frame, cap_frames, |renderer, done| {
         if done.count == 1 {
             first_wall = done.wall_ms * 1e-3;
             first_frame = renderer.last_timings();
@@ -138,7 +285,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         bar.inc(1);
         if args.noise > 0.0 && Convergence::is_checkpoint(done.count) {
             noise = convergence
-                .observe(done.count, renderer.read_hdr(&ctx))
+                .observe(done.count, renderer.read_hdr(ctx))
                 .map(|n| 100.0 * n);
             if let Some(n) = noise {
                 bar.set_message(format!(
@@ -163,7 +310,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             ControlFlow::Continue(())
         })
     })?;
-    let mut hdr = renderer.read_hdr(&ctx);
+    let mut hdr = renderer.read_hdr(ctx);
     bar.finish_and_clear();
     let elapsed = start.elapsed().as_secs_f64();
     let s = &scene.settings;
@@ -176,9 +323,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     ]);
     if format == Kind::Png {
         let ldr = lucent_engine::tonemap::tonemap_image(&hdr, s.exposure, s.tone_map);
-        lucent_formats::image::write_png(&args.output, &ldr)?;
+        lucent_formats::image::write_png(&output, &ldr)?;
     } else {
-        lucent_formats::image::write_exr(&args.output, &hdr)?;
+        lucent_formats::image::write_exr(&output, &hdr)?;
     }
     let memory = renderer.memory();
     let later_wall = (frames > 1)
@@ -194,7 +341,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .collect();
     if args.json {
         let mut summary = serde_json::json!({
-            "output": args.output.display().to_string(),
+            "output": output.display().to_string(),
             "scene": args.scene.display().to_string(),
             "adapter": ctx.adapter_name(),
             "width": s.size.0,
@@ -237,7 +384,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             );
         }
         eprintln!("{memory}");
-        if let Some(c) = renderer.coverage(&ctx, true) {
+        if let Some(c) = renderer.coverage(ctx, true) {
             eprintln!("last frame: {c}");
         }
     }
@@ -245,7 +392,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         let noise = noise.map_or(String::new(), |n| format!(", noise {n:.2} %"));
         eprintln!(
             "wrote {} ({}x{}, {frames} frames{noise}, N = {}) in {elapsed:.2} s ({:.1} ms/frame) on {}; GPU memory {:.1} MiB (maps {:.1} MiB)",
-            args.output.display(),
+            output.display(),
             s.size.0,
             s.size.1,
             s.samples,

@@ -181,3 +181,193 @@ pub fn glb_bytes() -> Vec<u8> {
     out.extend(&g.bytes);
     out
 }
+
+/// The keyframe times of the animated scene's channels, and the time the tests pose it at
+/// (between the second and the third keyframe).
+pub const KEY_TIMES: [f32; 3] = [0.0, 1.0, 2.0];
+pub const POSE_TIME: f32 = 1.4;
+
+/// The motion of the animated scene, as closed forms of time: the slab's translation, the
+/// turntable's rotation (as a quaternion before normalisation) and the gem's scale, each with
+/// its derivative (the CUBICSPLINE tangents). For LINEAR and STEP the motion is linear in time
+/// (the rotation turns at a constant rate about one axis), so linear interpolation of its
+/// keyframes gives it back exactly; for CUBICSPLINE it is cubic, which the Hermite spline of
+/// its values and derivatives gives back exactly.
+struct Motion {
+    cubic: bool,
+}
+
+type Curve = (glam::Vec4, glam::Vec4);
+
+impl Motion {
+    fn translation(&self, t: f32) -> Curve {
+        if self.cubic {
+            (
+                glam::Vec4::new(
+                    -0.6 + 0.2 * t,
+                    0.05 * t * t * t - 0.1 * t,
+                    0.02 * t * t,
+                    0.0,
+                ),
+                glam::Vec4::new(0.2, 0.15 * t * t - 0.1, 0.04 * t, 0.0),
+            )
+        } else {
+            (
+                glam::Vec4::new(-0.6 + 0.3 * t, 0.1 * t, 0.0, 0.0),
+                glam::Vec4::ZERO,
+            )
+        }
+    }
+
+    fn rotation(&self, t: f32) -> Curve {
+        if self.cubic {
+            (
+                glam::Vec4::new(0.0, 1.0 + 0.3 * t, 0.0, 1.0 - 0.2 * t),
+                glam::Vec4::new(0.0, 0.3, 0.0, -0.2),
+            )
+        } else {
+            // 90 degrees about y, turning 30 degrees a second.
+            let angle = (90.0 + 30.0 * t).to_radians();
+            (
+                glam::Vec4::from(glam::Quat::from_rotation_y(angle)),
+                glam::Vec4::ZERO,
+            )
+        }
+    }
+
+    fn scale(&self, t: f32) -> Curve {
+        if self.cubic {
+            (
+                glam::Vec4::new(
+                    0.5 + 0.1 * t * t,
+                    0.5,
+                    0.5 - 0.05 * t + 0.01 * t * t * t,
+                    0.0,
+                ),
+                glam::Vec4::new(0.2 * t, 0.0, -0.05 + 0.03 * t * t, 0.0),
+            )
+        } else {
+            (
+                glam::Vec4::new(0.5 + 0.1 * t, 0.5 - 0.1 * t, 0.5, 0.0),
+                glam::Vec4::ZERO,
+            )
+        }
+    }
+}
+
+/// The test scene with an animation "motion" of three channels sampled with `interpolation`
+/// (`LINEAR`, `STEP` or `CUBICSPLINE`): the slab's translation, the turntable's rotation (which
+/// carries the gem, its child) and the gem's non-uniform scale, keyed at [`KEY_TIMES`]; and
+/// the same scene without animation, its nodes posed as the motion's closed forms give them at
+/// [`POSE_TIME`] (at the keyframe before it for STEP).
+pub fn animated_gltf(interpolation: &str) -> (String, String) {
+    let motion = Motion {
+        cubic: interpolation == "CUBICSPLINE",
+    };
+    let curves: [(&str, usize, fn(&Motion, f32) -> Curve, usize); 3] = [
+        ("translation", 0, Motion::translation, 3),
+        ("rotation", 1, Motion::rotation, 4),
+        ("scale", 2, Motion::scale, 3),
+    ];
+    let mut data: Vec<u8> = KEY_TIMES.iter().flat_map(|t| t.to_le_bytes()).collect();
+    let mut accessors = vec![format!(
+        r#"{{"bufferView": 6, "componentType": 5126, "count": 3, "type": "SCALAR", "min": [0.0], "max": [2.0]}}"#
+    )];
+    let mut views = vec![(0, data.len())];
+    let (mut channels, mut samplers) = (Vec::new(), Vec::new());
+    for (k, (path, node, curve, dims)) in curves.iter().enumerate() {
+        let start = data.len();
+        let mut count = 0;
+        for &t in &KEY_TIMES {
+            let (value, slope) = curve(&motion, t);
+            let elements = if motion.cubic {
+                vec![slope, value, slope]
+            } else {
+                vec![value]
+            };
+            for e in elements {
+                count += 1;
+                for c in &e.to_array()[..*dims] {
+                    data.extend(c.to_le_bytes());
+                }
+            }
+        }
+        views.push((start, data.len() - start));
+        let kind = if *dims == 4 { "VEC4" } else { "VEC3" };
+        accessors.push(format!(
+            r#"{{"bufferView": {}, "componentType": 5126, "count": {count}, "type": "{kind}"}}"#,
+            7 + k
+        ));
+        channels.push(format!(
+            r#"{{"sampler": {k}, "target": {{"node": {node}, "path": "{path}"}}}}"#
+        ));
+        samplers.push(format!(
+            r#"{{"input": 6, "output": {}, "interpolation": "{interpolation}"}}"#,
+            7 + k
+        ));
+    }
+    let base = gltf_text();
+    let view_list: Vec<String> = views
+        .iter()
+        .map(|(o, l)| format!(r#"{{"buffer": 1, "byteOffset": {o}, "byteLength": {l}}}"#))
+        .collect();
+    // The animation's data in a second buffer, its views after the geometry's six, its
+    // accessors after the geometry's six.
+    let animated = base
+        .replacen(
+            r#""count": 6, "type": "SCALAR"}"#,
+            &format!(
+                r#""count": 6, "type": "SCALAR"}}, {}"#,
+                accessors.join(", ")
+            ),
+            1,
+        )
+        .replacen(
+            "],\n  \"accessors\"",
+            &format!(", {}],\n  \"accessors\"", view_list.join(", ")),
+            1,
+        )
+        .replacen(
+            "}],\n  \"bufferViews\"",
+            &format!(
+                r#"}}, {{"byteLength": {}, "uri": "data:application/octet-stream;base64,{}"}}],
+  "animations": [{{"name": "motion", "channels": [{}], "samplers": [{}]}}],
+  "bufferViews""#,
+                data.len(),
+                base64(&data),
+                channels.join(", "),
+                samplers.join(", ")
+            ),
+            1,
+        );
+    let at = if interpolation == "STEP" {
+        KEY_TIMES[1]
+    } else {
+        POSE_TIME
+    };
+    let list = |v: glam::Vec4, n: usize| {
+        v.to_array()[..n]
+            .iter()
+            .map(|c| format!("{c:?}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let rotation = glam::Vec4::from(glam::Quat::from_vec4(motion.rotation(at).0).normalize());
+    let posed = base
+        .replacen(
+            r#""translation": [-0.6, 0.0, 0.0]"#,
+            &format!(r#""translation": [{}]"#, list(motion.translation(at).0, 3)),
+            1,
+        )
+        .replacen(
+            r#""rotation": [0.0, 0.70710678, 0.0, 0.70710678]"#,
+            &format!(r#""rotation": [{}]"#, list(rotation, 4)),
+            1,
+        )
+        .replacen(
+            r#""scale": [0.5, 0.5, 0.5]"#,
+            &format!(r#""scale": [{}]"#, list(motion.scale(at).0, 3)),
+            1,
+        );
+    (animated, posed)
+}

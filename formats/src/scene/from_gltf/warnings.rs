@@ -82,16 +82,11 @@ impl Warnings {
     /// Parts of the file outside its scene's nodes that the scene leaves out.
     pub(super) fn top_level(&mut self, json: &Value, file: &GltfFile) {
         let count = |key: &str| json.get(key).and_then(Value::as_array).map_or(0, Vec::len);
-        for (key, why) in [
-            ("animations", "the scene is static"),
-            ("textures", "materials use their constant factors"),
-            ("images", "images are never read"),
-            ("skins", "meshes are drawn in their rest pose"),
-        ] {
-            let n = count(key);
-            if n > 0 {
-                self.push(format!("{n} {key} ignored ({why})"));
-            }
+        let skins = count("skins");
+        if skins > 0 {
+            self.push(format!(
+                "{skins} skins ignored (meshes are drawn in their rest pose)"
+            ));
         }
         let scenes = count("scenes");
         if scenes > 1 {
