@@ -4,7 +4,8 @@
 //! - [`builder`]: scenes built in code, checked as scene files are;
 //! - [`world`]: the scene the engine renders (from a file, [`world::Scene::load`], or a
 //!   [`builder::SceneBuilder`]); [`extract`]: its plain per-frame data; [`systems`]: what
-//!   changes it (camera, light switches, radiance-map directions, reload);
+//!   changes it (camera, light switches, radiance-map directions, reload); [`animate`]: a glTF
+//!   scene's animations played through object transforms;
 //! - [`gpu`]: the real-time renderer; [`tonemap`]: the one tone curve every image goes through;
 //!   [`convergence`]: when a progressive render's noise is low enough to stop;
 //! - [`bssrdf`]: the models and the photon simulation; [`sampling`]: the disk patterns and the
@@ -62,6 +63,7 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+pub mod animate;
 pub mod bssrdf;
 pub mod builder;
 pub mod convergence;

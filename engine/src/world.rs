@@ -31,6 +31,16 @@ pub struct Transform {
 }
 
 impl Transform {
+    /// The placement a scene file writes: Euler angles in degrees applied x, then y, then z.
+    pub fn from_file(t: &scene::Transform) -> Transform {
+        let r = t.rotation_deg.map(f32::to_radians);
+        Transform {
+            translation: Vec3::from(t.translation),
+            rotation: Quat::from_euler(EulerRot::ZYX, r[2], r[1], r[0]),
+            scale: t.scale,
+        }
+    }
+
     pub fn matrix(&self) -> Mat4 {
         Mat4::from_scale_rotation_translation(
             Vec3::splat(self.scale),
@@ -185,13 +195,7 @@ impl Scene {
         for (i, object) in s.objects.iter().enumerate() {
             let path = &file.mesh_paths[i];
             let handle = handles[i];
-            let t = &object.transform;
-            let r = t.rotation_deg.map(f32::to_radians);
-            let transform = Transform {
-                translation: Vec3::from(t.translation),
-                rotation: Quat::from_euler(EulerRot::ZYX, r[2], r[1], r[0]),
-                scale: t.scale,
-            };
+            let transform = Transform::from_file(&object.transform);
             let name = Name(file.object_name(i));
             let entity = world.spawn((name.clone(), MeshHandle(handle), transform));
             let degenerate = assets.topology[handle].degenerate_triangles;

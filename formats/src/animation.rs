@@ -211,6 +211,10 @@ pub struct Rig {
     pub fixed: Vec<Option<Mat4>>,
     /// The scene's nodes, parents before children.
     pub order: Vec<usize>,
+    /// The node of the scene's camera, if the file gives the camera.
+    pub camera_node: Option<usize>,
+    /// The nodes of the scene's lights, in the order of the scene's lights.
+    pub light_nodes: Vec<usize>,
 }
 
 impl Rig {
@@ -384,6 +388,7 @@ mod tests {
             ],
             fixed: vec![None, None],
             order: vec![0, 1],
+            ..Rig::default()
         };
         assert_eq!(rig.duration(Playing::All), 2.0);
         let worlds = rig.worlds(Playing::One(0), 1.0);

@@ -690,3 +690,95 @@ fn animations_are_listed_and_rendered_as_sequences() {
         o.stderr
     );
 }
+
+/// Playing an animation on a loaded scene moves its objects through their transforms, with the
+/// renderer kept: after the move the image is that of the scene loaded posed at the time. A
+/// motion that transforms cannot show (the gem's uneven scale) is refused, with nothing moved.
+#[test]
+fn posing_a_loaded_scene_moves_its_objects_as_loading_it_posed_does() {
+    use lucent_engine::animate::{NotRigid, pose};
+    use lucent_engine::extract::extract;
+    use lucent_engine::gpu::context::GpuContext;
+    use lucent_engine::gpu::renderer::Renderer;
+    use lucent_engine::world::Scene;
+    use lucent_formats::animation::{Playing, Pose};
+    let f = Folder::new("pose");
+    let (uneven, _) = animated_gltf("LINEAR");
+    let uneven = f.write("uneven.gltf", &uneven);
+    let mut scene = Scene::load(&uneven).unwrap();
+    let before: Vec<_> = scene
+        .objects()
+        .iter()
+        .map(|(id, _)| scene.transform(*id))
+        .collect();
+    assert_eq!(
+        pose(&mut scene, Playing::All, POSE_TIME),
+        Err(NotRigid::Uneven {
+            object: "gem".into()
+        })
+    );
+    let after: Vec<_> = scene
+        .objects()
+        .iter()
+        .map(|(id, _)| scene.transform(*id))
+        .collect();
+    assert_eq!(before, after, "a refused pose moves nothing");
+    // Without the scale channel the motion is rigid: the slab slides, the turntable turns the gem.
+    let rigid = std::fs::read_to_string(&uneven).unwrap().replacen(
+        r#", {"sampler": 2, "target": {"node": 2, "path": "scale"}}"#,
+        "",
+        1,
+    );
+    let rigid = f.write("rigid.gltf", rigid);
+    let small = |mut s: Scene| {
+        let st = &mut s.settings;
+        st.size = (48, 48);
+        st.samples = 4;
+        st.radiance_size = 32;
+        lucent_engine::systems::set_radiance_directions(&mut s, 4);
+        s
+    };
+    let ctx = GpuContext::new_headless().unwrap();
+    let render = |renderer: &mut Renderer, scene: &Scene| {
+        for _ in 0..4 {
+            renderer.render_frame(&ctx, &extract(scene)).unwrap();
+        }
+        renderer.read_hdr(&ctx)
+    };
+    let mut scene = small(Scene::load(&rigid).unwrap());
+    let mut renderer = Renderer::new(&ctx, &scene).unwrap();
+    let rest = render(&mut renderer, &scene);
+    pose(&mut scene, Playing::All, POSE_TIME).unwrap();
+    let moved = render(&mut renderer, &scene);
+    let work = renderer.last_work();
+    let seconds = POSE_TIME;
+    let posed = small(
+        Scene::load_posed(
+            &rigid,
+            Some(Pose {
+                playing: Playing::All,
+                seconds,
+            }),
+        )
+        .unwrap(),
+    );
+    let loaded = render(&mut Renderer::new(&ctx, &posed).unwrap(), &posed);
+    let tone = lucent_formats::scene::ToneMap::Srgb;
+    let flip = |a, b| {
+        lucent_engine::imagediff::flip_hdr(a, b, 1.0, tone)
+            .unwrap()
+            .mean
+    };
+    let (same, apart) = (flip(&moved, &loaded), flip(&rest, &loaded));
+    eprintln!(
+        "FLIP posed in place against loaded posed {same:.4}, rest against posed {apart:.4}; {work:?}"
+    );
+    assert!(
+        same <= 0.01,
+        "posed in place differs from loaded posed: FLIP mean {same}"
+    );
+    assert!(
+        apart > 0.03,
+        "the motion does not show: FLIP mean {apart} from the rest pose"
+    );
+}

@@ -89,7 +89,12 @@ pub fn parse_posed(bytes: &[u8], path: &Path, pose: Option<Pose>) -> Result<Scen
             scene_file.warnings.push(w);
         }
     }
-    scene_file.rig = rig;
+    scene_file.rig = Rig {
+        camera_node: converted.camera_node,
+        light_nodes: converted.light_nodes,
+        ..rig
+    };
+    scene_file.pose = pose;
     scene_file.volumes = converted.volumes;
     scene_file.textures = converted.textures;
     scene_file.object_textures = converted.object_textures;
@@ -177,6 +182,9 @@ struct ConvertedScene {
     volumes: Vec<Option<VolumeScatter>>,
     textures: Vec<Arc<Texture>>,
     object_textures: Vec<Option<TextureUse>>,
+    /// The node of the camera used and the nodes of the lights, in the lights' order.
+    camera_node: Option<usize>,
+    light_nodes: Vec<usize>,
 }
 
 /// Turns the parsed file into a scene, the list of what it leaves out and the objects'
@@ -215,6 +223,7 @@ fn convert(
     let mut hi = Vec3::splat(f32::NEG_INFINITY);
     let mut camera = None;
     let mut lights = Vec::new();
+    let mut light_nodes = Vec::new();
     let parents = parents(file);
     let light_count = json["extensions"]["KHR_lights_punctual"]["lights"]
         .as_array()
@@ -356,6 +365,7 @@ fn convert(
                     ))
                 })?;
             lights.push(converted);
+            light_nodes.push(node);
         }
     }
     let file_textures = json["textures"].as_array().map_or(0, Vec::len);
@@ -379,6 +389,7 @@ fn convert(
     if let Some(e) = extras.exposure {
         settings.exposure = e;
     }
+    let camera_node = camera.map(|(_, node, _)| node);
     let camera = match camera {
         Some((c, node, world)) => {
             let cam = &json["cameras"][c as usize]["perspective"];
@@ -425,6 +436,8 @@ fn convert(
         volumes,
         textures,
         object_textures,
+        camera_node,
+        light_nodes,
     })
 }
 

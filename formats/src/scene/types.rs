@@ -2,7 +2,7 @@
 //! [`SceneFile`], a validated scene with where it came from.
 
 use super::from_gltf::VolumeScatter;
-use crate::animation::Rig;
+use crate::animation::{Pose, Rig};
 use crate::envlights::EnvironmentLights;
 use crate::lowdiscrepancy::radical_inverse;
 use crate::material::{Material, Resolved, Rgb};
@@ -369,6 +369,9 @@ pub struct SceneFile {
     /// A glTF scene's node hierarchy and animations (empty for a RON scene and a file without
     /// animations); [`super::from_gltf::load_posed`] poses the scene with them.
     pub rig: Rig,
+    /// The time the scene is posed at (its meshes, camera and lights placed by the animations
+    /// at that time), `None` for the rest pose.
+    pub pose: Option<Pose>,
     /// The meshes are held by the caller ([`super::validate_in_memory`]), not read from files.
     pub meshes_in_memory: bool,
     /// A glTF scene's own parsed file, for [`SceneFile::mesh_loader`].

@@ -127,6 +127,7 @@ fn check(path: &Path, scene: Scene, meshes: Meshes) -> Result<SceneFile> {
         meshes_in_memory: meshes == Meshes::InMemory,
         parsed_gltf: Default::default(),
         rig: Default::default(),
+        pose: None,
     })
 }
 

@@ -52,6 +52,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     for w in &loaded.warnings {
         eprintln!("warning: {w}");
     }
+    let animations = loaded.file.rig.animations.len();
+    if animations > 0 {
+        eprintln!(
+            "warning: the file's {animations} animations are not carried into the RON scene, which is static (its objects are in the rest pose); `lucent render {} --time SECONDS` renders them",
+            args.input.display()
+        );
+    }
     info!(
         "{}: {} objects, {} lights from {}",
         args.output.display(),

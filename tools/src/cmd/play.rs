@@ -10,8 +10,9 @@ use std::path::PathBuf;
 
 #[derive(clap::Args)]
 pub struct Args {
-    /// Scene file (RON). It is watched: saving it reloads the scene; an edit that does not
-    /// load shows its error in the panel and the last good scene stays.
+    /// Scene file (RON, glTF or GLB). It is watched: saving it reloads the scene; an edit that
+    /// does not load shows its error in the panel and the last good scene stays. A glTF
+    /// scene's animations play in a loop (space or the panel pauses; the panel's slider scrubs).
     pub scene: PathBuf,
     #[command(flatten)]
     pub settings: super::SettingsArgs,

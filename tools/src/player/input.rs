@@ -19,6 +19,8 @@ pub enum Command {
     ResetCamera,
     /// Switch light `i` (counted from 0) on or off.
     ToggleLight(usize),
+    /// Play or pause the animations.
+    TogglePlay,
 }
 
 pub struct Input {
@@ -81,6 +83,7 @@ impl Input {
                 return match event.logical_key.as_ref() {
                     Key::Named(NamedKey::Escape) => Some(Command::Quit),
                     Key::Named(NamedKey::F12) => Some(Command::Screenshot),
+                    Key::Named(NamedKey::Space) => Some(Command::TogglePlay),
                     Key::Character("s" | "S") => Some(Command::Screenshot),
                     Key::Character("r" | "R") => Some(Command::ResetCamera),
                     Key::Character("q" | "Q") => Some(Command::Quit),

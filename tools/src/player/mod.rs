@@ -1,10 +1,11 @@
 //! The interactive player behind `lucent play`: a winit window with a wgpu surface
 //! ([`surface`]), the real-time renderer drawing into it through the presentation pass, an egui
 //! panel ([`gui`], [`ui`]), orbit and keys ([`input`]), screenshots and scripted runs
-//! ([`script`]).
+//! ([`script`]), and the clock of a glTF scene's animations ([`playback`]).
 //!
 //! Each frame reads top to bottom in [`Running::frame`]: run the systems (reload the scene file
-//! if it changed), lay out the panel and apply what the user asked for, extract the frame data,
+//! if it changed), lay out the panel and apply what the user asked for, pose the animations at
+//! the clock's time, extract the frame data,
 //! render one frame of accumulation, then draw the image (or a debug view) and the panel into the
 //! surface. Nothing GPU-side is created per frame; the renderer restarts accumulation by itself
 //! when what changes the result changes.
@@ -14,6 +15,7 @@
 
 mod gui;
 mod input;
+mod playback;
 mod script;
 mod surface;
 mod ui;
@@ -27,6 +29,7 @@ use lucent_engine::gpu::present::{self, Params, View};
 use lucent_engine::gpu::renderer::Renderer;
 use lucent_engine::systems::{self, FrameClock, Overrides, Reload, SceneWatcher};
 use lucent_engine::world::{Camera, Scene};
+use playback::{Followed, Playback};
 use script::Script;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -145,6 +148,8 @@ struct Running {
     overrides: Overrides,
     clock: FrameClock,
     script: Script,
+    /// The clock of the scene's animations, if it has any.
+    playback: Option<Playback>,
     /// The last render error (for example a map size over the adapter's limits).
     render_error: Option<String>,
 }
@@ -172,6 +177,7 @@ impl Running {
             model: s.model,
             view: options.view,
             timings: options.timings,
+            animation: None,
         };
         let gui = Gui::new(&surface.window, &ctx, surface.format(), widgets);
         eprintln!(
@@ -182,6 +188,7 @@ impl Running {
         for w in &scene.warnings {
             eprintln!("warning: {w}");
         }
+        let playback = Playback::new(&scene);
         let file = SceneFile {
             watcher: SceneWatcher::new(&options.scene, WATCH_INTERVAL),
             label: options.scene.display().to_string(),
@@ -198,6 +205,7 @@ impl Running {
             overrides: options.overrides.clone(),
             clock: FrameClock::default(),
             script: Script::new(options),
+            playback,
             render_error: None,
         };
         if options.timings {
@@ -218,6 +226,11 @@ impl Running {
                 Some(Command::Screenshot) => self.screenshot(),
                 Some(Command::ResetCamera) => *self.scene.camera_mut() = self.file.camera,
                 Some(Command::ToggleLight(i)) => self.toggle_light(i),
+                Some(Command::TogglePlay) => {
+                    if let Some(p) = &mut self.playback {
+                        p.set_playing(!p.playing);
+                    }
+                }
                 None => {}
             },
         }
@@ -291,6 +304,18 @@ impl Running {
                 *self.scene.camera_mut() = self.file.camera;
                 return;
             }
+            ui::Action::Play(on) => {
+                if let Some(p) = &mut self.playback {
+                    p.set_playing(on);
+                }
+                return;
+            }
+            ui::Action::Scrub(t) => {
+                if let Some(p) = &mut self.playback {
+                    p.scrub(t);
+                }
+                return;
+            }
         };
         // Only the setting that changed is written: re-applying K would rebuild nothing, but
         // there is no reason to touch the world for it.
@@ -307,11 +332,13 @@ impl Running {
     /// One frame, top to bottom. `Ok(false)` asks to quit.
     fn frame(&mut self) -> Result<bool> {
         self.reload()?;
+        self.gui.widgets.animation = self.playback.as_ref().map(Playback::widgets);
         let laid = self.layout_panel();
         self.input.panel_left = laid.panel_left;
         for a in laid.actions {
             self.apply(a);
         }
+        self.follow_animation()?;
         match self.renderer.render_frame(&self.ctx, &extract(&self.scene)) {
             Ok(()) => self.render_error = None,
             Err(e) => self.render_error = Some(e.to_string()),
@@ -338,6 +365,30 @@ impl Running {
         Ok(self.script.keep_going(&self.renderer, &self.clock))
     }
 
+    /// Moves the animation clock on and poses the scene at its time; a pose that needs the
+    /// scene loaded anew gets a fresh renderer.
+    fn follow_animation(&mut self) -> Result<()> {
+        let Some(playback) = &mut self.playback else {
+            return Ok(());
+        };
+        playback.advance(Instant::now());
+        match playback.follow(&mut self.scene, &self.file.watcher.path, &self.overrides) {
+            Ok(Followed::InPlace) => {}
+            Ok(Followed::Loaded(scene)) => {
+                self.scene = *scene;
+                self.renderer = Renderer::new(&self.ctx, &self.scene)?;
+                if self.gui.widgets.timings {
+                    self.set_timings(true);
+                }
+            }
+            Err(e) => {
+                playback.set_playing(false);
+                self.render_error = Some(format!("{e:#}"));
+            }
+        }
+        Ok(())
+    }
+
     /// Reloads the scene file if it changed; a file that does not load keeps the last good
     /// scene.
     fn reload(&mut self) -> Result<()> {
@@ -355,6 +406,13 @@ impl Running {
                     self.set_timings(true);
                 }
                 self.file.camera = file_camera(&self.scene);
+                self.playback = Playback::new(&self.scene).map(|mut fresh| {
+                    if let Some(old) = &self.playback {
+                        fresh.scrub(old.seconds);
+                        fresh.set_playing(old.playing);
+                    }
+                    fresh
+                });
                 self.render_error = None;
                 self.gui.set_status(format!("reloaded {}", self.file.label));
             }

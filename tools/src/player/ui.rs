@@ -27,6 +27,10 @@ pub enum Action {
     Timings(bool),
     Screenshot,
     ResetCamera,
+    /// Play or pause the scene's animations.
+    Play(bool),
+    /// Show the animations at this time, in seconds.
+    Scrub(f32),
 }
 
 /// The widgets' current values (kept between frames, so sliders can be dragged).
@@ -39,6 +43,16 @@ pub struct Widgets {
     pub model: BssrdfModel,
     pub view: View,
     pub timings: bool,
+    /// The animation controls, for a scene with animations.
+    pub animation: Option<AnimationWidgets>,
+}
+
+/// The animation controls: playing or paused, the time shown, and the animations' length.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AnimationWidgets {
+    pub playing: bool,
+    pub seconds: f32,
+    pub duration: f32,
 }
 
 /// What the panel displays.
@@ -187,6 +201,29 @@ fn contents(ui: &mut egui::Ui, w: &mut Widgets, info: &Info, actions: &mut Vec<A
     });
     ui.separator();
 
+    if let Some(a) = &mut w.animation {
+        ui.label("Animation");
+        ui.horizontal(|ui| {
+            let label = if a.playing {
+                "Pause (space)"
+            } else {
+                "Play (space)"
+            };
+            if ui.button(label).clicked() {
+                a.playing = !a.playing;
+                actions.push(Action::Play(a.playing));
+            }
+            ui.monospace(format!("{:7.3} / {:.3} s", a.seconds, a.duration));
+        });
+        if ui
+            .add(egui::Slider::new(&mut a.seconds, 0.0..=a.duration).text("time (s)"))
+            .changed()
+        {
+            actions.push(Action::Scrub(a.seconds));
+        }
+        ui.separator();
+    }
+
     ui.label("Lights");
     for (i, l) in info.lights.iter().enumerate() {
         let mut on = l.enabled;
@@ -249,7 +286,7 @@ fn contents(ui: &mut egui::Ui, w: &mut Widgets, info: &Info, actions: &mut Vec<A
             actions.push(Action::ResetCamera);
         }
     });
-    ui.small("Drag: orbit. Wheel: zoom. 1-9: toggle light. Esc: quit.");
+    ui.small("Drag: orbit. Wheel: zoom. 1-9: toggle light. Space: play or pause. Esc: quit.");
     if !info.warnings.is_empty() {
         ui.separator();
         ui.collapsing(format!("{} warning(s)", info.warnings.len()), |ui| {

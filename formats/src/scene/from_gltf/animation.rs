@@ -80,6 +80,7 @@ pub(super) fn read_rig(
         rest,
         fixed,
         order: file.nodes.iter().map(|(n, _)| *n).collect(),
+        ..Rig::default()
     })
 }
 
