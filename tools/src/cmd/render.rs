@@ -323,9 +323,9 @@ fn render_one(
     ]);
     if format == Kind::Png {
         let ldr = lucent_engine::tonemap::tonemap_image(&hdr, s.exposure, s.tone_map);
-        lucent_formats::image::write_png(&output, &ldr)?;
+        lucent_formats::image::write_png(output, &ldr)?;
     } else {
-        lucent_formats::image::write_exr(&output, &hdr)?;
+        lucent_formats::image::write_exr(output, &hdr)?;
     }
     let memory = renderer.memory();
     let later_wall = (frames > 1)

@@ -199,6 +199,15 @@ struct Motion {
 
 type Curve = (glam::Vec4, glam::Vec4);
 
+/// One channel of the animation: the property's glTF path, the node it drives, its motion and
+/// the number of components of its values.
+struct Track {
+    path: &'static str,
+    node: usize,
+    curve: fn(&Motion, f32) -> Curve,
+    dims: usize,
+}
+
 impl Motion {
     fn translation(&self, t: f32) -> Curve {
         if self.cubic {
@@ -264,10 +273,25 @@ pub fn animated_gltf(interpolation: &str) -> (String, String) {
     let motion = Motion {
         cubic: interpolation == "CUBICSPLINE",
     };
-    let curves: [(&str, usize, fn(&Motion, f32) -> Curve, usize); 3] = [
-        ("translation", 0, Motion::translation, 3),
-        ("rotation", 1, Motion::rotation, 4),
-        ("scale", 2, Motion::scale, 3),
+    let tracks = [
+        Track {
+            path: "translation",
+            node: 0,
+            curve: Motion::translation,
+            dims: 3,
+        },
+        Track {
+            path: "rotation",
+            node: 1,
+            curve: Motion::rotation,
+            dims: 4,
+        },
+        Track {
+            path: "scale",
+            node: 2,
+            curve: Motion::scale,
+            dims: 3,
+        },
     ];
     let mut data: Vec<u8> = KEY_TIMES.iter().flat_map(|t| t.to_le_bytes()).collect();
     let mut accessors = vec![format!(
@@ -275,7 +299,16 @@ pub fn animated_gltf(interpolation: &str) -> (String, String) {
     )];
     let mut views = vec![(0, data.len())];
     let (mut channels, mut samplers) = (Vec::new(), Vec::new());
-    for (k, (path, node, curve, dims)) in curves.iter().enumerate() {
+    for (
+        k,
+        Track {
+            path,
+            node,
+            curve,
+            dims,
+        },
+    ) in tracks.iter().enumerate()
+    {
         let start = data.len();
         let mut count = 0;
         for &t in &KEY_TIMES {
