@@ -223,7 +223,7 @@ impl Overrides {
             s.exposure = e;
         }
         if let Some(m) = self.model {
-            s.model = m;
+            s.model = Some(m);
         }
         if let Some(t) = self.tone_map {
             s.tone_map = t;
@@ -581,7 +581,7 @@ mod tests {
         assert_eq!((s.samples, s.radiance_size, s.light_size), (3, 128, 256));
         assert_eq!((s.map_budget_mib, s.map_density), (40, MapDensity::Uniform));
         assert_eq!(
-            (s.exposure, s.model, s.tone_map),
+            (s.exposure, s.model(), s.tone_map),
             (2.5, BssrdfModel::Standard, ToneMap::Srgb)
         );
         assert_eq!((s.frames, s.seed), (9, 42));
@@ -626,7 +626,7 @@ mod tests {
         };
         let e = tabulated.apply(&mut scene).unwrap_err().to_string();
         assert!(e.starts_with("--model tabulated: object \"tetra\""), "{e}");
-        assert_ne!(scene.settings.model, BssrdfModel::Tabulated);
+        assert_ne!(scene.settings.model(), BssrdfModel::Tabulated);
     }
 
     #[test]

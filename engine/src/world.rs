@@ -57,6 +57,32 @@ pub struct Translucent {
     pub medium: Medium,
     /// GGX roughness of the specular reflection.
     pub roughness: f32,
+    /// A texture that varies the colour over the surface (one of [`Assets::textures`], at the
+    /// mesh's texture coordinates): the medium's coefficients are those of the texture's mean
+    /// colour, and the light entering at a point is scaled by the texture's colour there over
+    /// that mean ([`entry_tint`]). Where the colour changes little over a scattering range, the
+    /// object shows the texture's colour; across sharper changes the scattering blurs it, as
+    /// light entering through a stained spot leaves around it.
+    pub texture: Option<TextureUse>,
+}
+
+/// The scale of the light entering a translucent object at texture coordinates `uv` of its
+/// texture: the texture's colour there over its mean colour, per channel (0 in a channel the
+/// texture leaves black everywhere). Its mean over the texture is 1, so the texture moves light
+/// from place to place without changing the coefficients' brightness on average.
+pub fn entry_tint(
+    texture: &Texture,
+    transform: &lucent_formats::texture::UvTransform,
+    uv: [f32; 2],
+) -> Vec3 {
+    let c = texture.sample(transform.apply(uv));
+    Vec3::new(c[0], c[1], c[2]) * tint_scale(texture)
+}
+
+/// Per channel, one over the texture's mean colour (0 where the mean is 0): what the texture's
+/// colour is multiplied by to give [`entry_tint`].
+pub fn tint_scale(texture: &Texture) -> Vec3 {
+    Vec3::from(texture.mean().map(|m| if m > 0.0 { 1.0 / m } else { 0.0 }))
 }
 
 /// An opaque Lambertian material: `albedo` times the colour of `texture` (one of
@@ -217,6 +243,15 @@ impl Scene {
                     name.0
                 ));
             }
+            let mut texture = file.object_textures[i];
+            if texture.is_some() && assets.meshes[handle].uvs.is_none() {
+                warnings.push(format!(
+                    "object \"{}\": texture ignored: mesh {} has no texture coordinates",
+                    name.0,
+                    path.display()
+                ));
+                texture = None;
+            }
             match file.materials[i] {
                 Resolved::Translucent { medium, roughness } => {
                     let topo = assets.topology[handle];
@@ -242,6 +277,7 @@ impl Scene {
                                 Translucent {
                                     medium: medium.scaled(s.unit_mm),
                                     roughness,
+                                    texture,
                                 },
                                 RadianceDirections(dirs),
                             ),
@@ -249,15 +285,6 @@ impl Scene {
                         .expect("entity was just spawned");
                 }
                 Resolved::Opaque { albedo } => {
-                    let mut texture = file.object_textures[i];
-                    if texture.is_some() && assets.meshes[handle].uvs.is_none() {
-                        warnings.push(format!(
-                            "object \"{}\": texture ignored: mesh {} has no texture coordinates",
-                            name.0,
-                            path.display()
-                        ));
-                        texture = None;
-                    }
                     world
                         .insert_one(
                             entity,
@@ -335,7 +362,7 @@ impl Scene {
             up: Vec3::from(c.up),
             fov_y_deg: c.fov_y_deg,
         },));
-        let scene = Scene {
+        let mut scene = Scene {
             world,
             assets,
             settings: s.settings.clone(),
@@ -343,13 +370,43 @@ impl Scene {
             file,
             warnings,
         };
-        scene.check_model(scene.settings.model).map_err(|message| {
-            lucent_formats::Error::Invalid {
+        let model = match scene.settings.model {
+            Some(chosen) => chosen,
+            None => scene.faithful_model(),
+        };
+        scene
+            .check_model(model)
+            .map_err(|message| lucent_formats::Error::Invalid {
                 path: scene.file.path.clone(),
                 message,
-            }
-        })?;
+            })?;
+        scene.settings.model = Some(model);
         Ok(scene)
+    }
+
+    /// The model of a scene that chooses none: the first of [`BssrdfModel::FAITHFUL`] that
+    /// renders every translucent object (the last is a dipole, which renders every medium),
+    /// with a warning naming what made it pass over a more faithful one.
+    fn faithful_model(&mut self) -> BssrdfModel {
+        let mut passed_over = Vec::new();
+        let chosen = BssrdfModel::FAITHFUL
+            .into_iter()
+            .find(|&model| match self.check_model(model) {
+                Ok(()) => true,
+                Err(why) => {
+                    passed_over.push(why);
+                    false
+                }
+            })
+            .unwrap_or(BssrdfModel::Standard);
+        for why in passed_over {
+            self.warnings.push(format!(
+                "settings.model: {why}; the scene, which chooses no model, is rendered with the \
+                 {} model (set settings.model to choose one)",
+                chosen.name()
+            ));
+        }
+        chosen
     }
 
     /// Whether `model` can render every translucent object (the tabulated model covers a range

@@ -49,10 +49,16 @@ pub enum Material {
     },
     /// A medium by how it looks ([`crate::look`]): the colour it shows (its diffuse albedo,
     /// linear RGB) and the mean free path `1 / sigma_t` in mm per channel; the coefficients
-    /// follow, so that the colour set is the colour rendered.
+    /// follow, so that the colour set is the colour rendered. With a `texture` (a PNG or JPEG
+    /// image, sRGB-encoded, relative to the scene file) the colour at a point is `colour` times
+    /// the texture's colour there: the coefficients are those of `colour` times the texture's
+    /// mean colour, and the light entering at a point is scaled by the texture's colour there
+    /// over that mean.
     Look {
         colour: Rgb,
         distance: Rgb,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        texture: Option<String>,
         /// Henyey-Greenstein asymmetry of every channel, in (-1, 1).
         #[serde(default)]
         g: f32,
@@ -319,8 +325,13 @@ pub enum MaterialError {
 
 impl Material {
     /// Looks up presets and checks every value; `what` names the material's owner in errors
-    /// (for example `object "bunny" material`).
-    pub fn resolve(&self, what: &str) -> Result<Resolved, MaterialError> {
+    /// (for example `object "bunny" material`). `texture_mean` is the mean colour of the
+    /// material's texture, where it has one: a `Look` resolves for its colour times it.
+    pub fn resolve(
+        &self,
+        what: &str,
+        texture_mean: Option<Rgb>,
+    ) -> Result<Resolved, MaterialError> {
         match self {
             Material::Preset {
                 name,
@@ -402,7 +413,10 @@ impl Material {
                 g,
                 eta,
                 roughness,
+                ..
             } => {
+                let mean = texture_mean.unwrap_or([1.0; 3]);
+                let colour = &std::array::from_fn(|c| colour[c] * mean[c]);
                 let owner = || what.to_string();
                 if !(1.0..=1.6).contains(eta) {
                     return Err(MaterialError::LookEta {
@@ -424,7 +438,10 @@ impl Material {
                             value,
                             max,
                         } => MaterialError::LookColour {
-                            owner: owner(),
+                            owner: match texture_mean {
+                                Some(_) => format!("{what} (its colour times its texture's mean)"),
+                                None => owner(),
+                            },
                             channel,
                             value,
                             max,
@@ -531,7 +548,7 @@ mod tests {
                 roughness: 0.3,
             };
             assert!(
-                matches!(m.resolve("t"), Ok(Resolved::Translucent { .. })),
+                matches!(m.resolve("t", None), Ok(Resolved::Translucent { .. })),
                 "{}",
                 p.name
             );
@@ -554,7 +571,7 @@ mod tests {
             roughness: 0.3,
         };
         let err = m
-            .resolve("object \"bunny\" material")
+            .resolve("object \"bunny\" material", None)
             .unwrap_err()
             .to_string();
         assert!(err.contains("object \"bunny\""), "{err}");
@@ -571,7 +588,7 @@ mod tests {
             roughness: 0.3,
         };
         assert_eq!(
-            bad.resolve("m"),
+            bad.resolve("m", None),
             Err(MaterialError::Coefficient {
                 owner: "m".into(),
                 field: "sigma_a",
@@ -587,7 +604,7 @@ mod tests {
             density: 1.0,
             roughness: 0.3,
         };
-        let e = bad.resolve("m").unwrap_err().to_string();
+        let e = bad.resolve("m", None).unwrap_err().to_string();
         assert!(e.contains("sigma_s[1] = NaN"), "{e}");
         let bad = Material::Reduced {
             sigma_s_prime: [1.0; 3],
@@ -596,7 +613,7 @@ mod tests {
             density: 1.0,
             roughness: 0.3,
         };
-        let e = bad.resolve("m").unwrap_err().to_string();
+        let e = bad.resolve("m", None).unwrap_err().to_string();
         assert!(
             e.starts_with("m: eta = 0 ") && e.contains("0.1 to 10"),
             "{e}"

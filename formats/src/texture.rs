@@ -130,6 +130,20 @@ pub struct Texture {
 const MAX_INDEX: f32 = 16_777_216.0;
 
 impl Texture {
+    /// The mean of the texels' RGB: the colour a translucent material's coefficients are
+    /// resolved for where a texture varies its colour (the texture scales the light entering
+    /// by its colour over this mean).
+    pub fn mean(&self) -> [f32; 3] {
+        let mut sum = [0.0f64; 3];
+        for t in &self.texels {
+            for c in 0..3 {
+                sum[c] += t[c] as f64;
+            }
+        }
+        let n = self.texels.len().max(1) as f64;
+        sum.map(|v| (v / n) as f32)
+    }
+
     /// The texel (x, y), indices already wrapped.
     fn texel(&self, x: i32, y: i32) -> [f32; 4] {
         self.texels[y as usize * self.width as usize + x as usize]

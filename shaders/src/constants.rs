@@ -38,6 +38,9 @@ gpu_constants! {
     MODEL_TABULATED = 2;
     /// Bit of `FrameRaw.flags`: an environment map is bound as the background.
     FRAME_BACKGROUND_MAP = 1;
+    /// Bit of `FrameRaw.flags`: the light maps hold the entry tint beside the normal (a
+    /// translucent object has a texture).
+    FRAME_ENTRY_TINT = 2;
     /// Tone curve `1 - exp(-x)` followed by `x^(1/gamma)` (`lucent_engine::tonemap`).
     TONE_MAP_EXPONENTIAL = 0;
     /// Tone curve: clamp to 1 and sRGB-encode.

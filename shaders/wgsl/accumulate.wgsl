@@ -202,7 +202,8 @@ fn light_contribution(li: u32, obj_id: u32, m: MaterialRaw, bounds: vec4<f32>, x
         if (u32(hit.pos_id.w) != obj_id) {
             continue;
         }
-        let ni = unpack_normal(textureLoad(lightmap_normal, hit.texel, hit.layer, 0).x);
+        let entry = textureLoad(lightmap_normal, hit.texel, hit.layer, 0);
+        let ni = unpack_normal(entry.x);
         let xi = entry_point(light, p, hit.pos_id.xyz, ni);
         var wl: vec3<f32>;
         var e: vec3<f32>;
@@ -221,6 +222,10 @@ fn light_contribution(li: u32, obj_id: u32, m: MaterialRaw, bounds: vec4<f32>, x
             sd = sd_standard(m, xi, xo);
         } else {
             sd = sd_tabulated(m, xi, ni, wl, xo, no);
+        }
+        // A texture scales the light entering at x_i by its colour there (lightmap.wgsl).
+        if ((frame.flags & FRAME_ENTRY_TINT) != 0u) {
+            e *= unpack_rgb9e5(entry.y);
         }
         sum += squash.factor * ds.weight * fresnel_t(max(dot(ni, wl), 0.0), eta) * sd * e;
     }

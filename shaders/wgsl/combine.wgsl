@@ -152,9 +152,7 @@ fn fs_main(in: VertexOut, @builtin(front_facing) front: bool) -> CombineOut {
     // Opaque: the albedo times the base-colour texture at the transformed coordinates.
     var albedo = object.albedo;
     if (!translucent && object.texture > 0u) {
-        let uv = vec3<f32>(in.uv, 1.0);
-        let st = vec2<f32>(dot(object.uv_u.xyz, uv), dot(object.uv_v.xyz, uv));
-        albedo *= sample_texture(textures[object.texture - 1u], st).rgb;
+        albedo *= object_texture(object, in.uv);
     }
     if (translucent) {
         let s = subsurface(x, n);

@@ -44,7 +44,7 @@ fn render(path: &Path, seed: u64) -> (Scene, HdrImage) {
     s.light_size = 256;
     s.samples = 16;
     s.seed = seed;
-    s.model = BssrdfModel::Tabulated;
+    s.model = Some(BssrdfModel::Tabulated);
     let image = render_headless(gpu(), &scene, 8, &mut |_| {}).expect("the scene renders");
     (scene, image)
 }
@@ -62,9 +62,12 @@ fn ball_mean(image: &HdrImage, mask: &[bool]) -> [f64; 3] {
     sum.map(|s| s / n)
 }
 
-/// A RON scene of the ball with `material`, the camera 14 units in front of it.
-fn ron_scene(dir: &Path, material: &str) -> PathBuf {
-    let mesh = content().join("meshes/sphere_1848.obj");
+fn ball() -> PathBuf {
+    content().join("meshes/sphere_1848.obj")
+}
+
+/// A RON scene of the ball (`mesh`) with `material`, the camera 14 units in front of it.
+fn ron_scene(dir: &Path, mesh: &Path, material: &str) -> PathBuf {
     let text = format!(
         "Scene(
     unit_mm: {UNIT_MM:?},
@@ -79,11 +82,61 @@ fn ron_scene(dir: &Path, material: &str) -> PathBuf {
     path
 }
 
+/// Texture coordinates of a point of the ball by latitude: v from 0 at the top (+y) to 1 at
+/// the bottom, u by longitude. A texture that varies along v only (horizontal stripes) has no
+/// seam where u wraps around.
+fn latitude_uv(p: [f32; 3]) -> [f32; 2] {
+    let r = glam::Vec3::from(p).length();
+    let u = 0.5 + p[2].atan2(p[0]) / std::f32::consts::TAU;
+    [u, (p[1] / r).clamp(-1.0, 1.0).acos() / std::f32::consts::PI]
+}
+
+/// The ball with latitude texture coordinates as an OBJ file in `dir` (OBJ's v points up the
+/// image).
+fn ball_with_uvs(dir: &Path) -> PathBuf {
+    let mesh = lucent_formats::mesh::load(&ball()).expect("the ball mesh loads");
+    let mut obj = String::from("# the content ball with latitude texture coordinates\n");
+    for (p, n) in mesh.positions.iter().zip(&mesh.normals) {
+        let [u, v] = latitude_uv(*p);
+        obj += &format!(
+            "v {} {} {}\nvt {u} {}\nvn {} {} {}\n",
+            p[0],
+            p[1],
+            p[2],
+            1.0 - v,
+            n[0],
+            n[1],
+            n[2]
+        );
+    }
+    for t in &mesh.indices {
+        let [a, b, c] = t.map(|i| i + 1);
+        obj += &format!("f {a}/{a}/{a} {b}/{b}/{b} {c}/{c}/{c}\n");
+    }
+    let path = dir.join("ball_uv.obj");
+    std::fs::write(&path, obj).expect("the ball is written");
+    path
+}
+
+/// Eight horizontal stripes of two colours (sRGB), 2 texels each, as `stripes.png` in `dir`.
+fn stripes(dir: &Path) -> PathBuf {
+    let colours = [[235, 70, 40], [70, 150, 225]];
+    let image = lucent_formats::image::LdrImage {
+        width: 1,
+        height: 16,
+        pixels: (0..16).map(|y| colours[(y / 2) % 2]).collect(),
+    };
+    let path = dir.join("stripes.png");
+    lucent_formats::image::write_png(&path, &image).expect("the stripes are written");
+    path
+}
+
 /// The same scene as a glTF file: the OBJ ball's vertices in a buffer beside it, a camera, a
-/// KHR_lights_punctual sun and one material (`material`, a glTF material object).
-fn gltf_scene(dir: &Path, material: &str) -> PathBuf {
-    let mesh = lucent_formats::mesh::load(&content().join("meshes/sphere_1848.obj"))
-        .expect("the ball mesh loads");
+/// KHR_lights_punctual sun and one material (`material`, a glTF material object). With
+/// `textured`, the vertices carry latitude texture coordinates and the file's one texture is
+/// `stripes.png` beside it.
+fn gltf_scene(dir: &Path, material: &str, textured: bool) -> PathBuf {
+    let mesh = lucent_formats::mesh::load(&ball()).expect("the ball mesh loads");
     let mut bin = Vec::new();
     for p in mesh.positions.iter().chain(&mesh.normals) {
         for v in p {
@@ -95,7 +148,6 @@ fn gltf_scene(dir: &Path, material: &str) -> PathBuf {
             bin.extend_from_slice(&i.to_le_bytes());
         }
     }
-    std::fs::write(dir.join("ball.bin"), &bin).expect("the buffer is written");
     let n = mesh.positions.len();
     let (lo, hi) = mesh
         .positions
@@ -157,14 +209,41 @@ fn gltf_scene(dir: &Path, material: &str) -> PathBuf {
         12 * mesh.indices.len(),
         bin.len(),
     );
+    let mut json: serde_json::Value = serde_json::from_str(&json).expect("the JSON is valid");
+    if textured {
+        let offset = bin.len();
+        for p in &mesh.positions {
+            for v in latitude_uv(*p) {
+                bin.extend_from_slice(&v.to_le_bytes());
+            }
+        }
+        json["bufferViews"]
+            .as_array_mut()
+            .expect("an array")
+            .push(serde_json::json!({"buffer": 0, "byteOffset": offset, "byteLength": 8 * n}));
+        json["accessors"].as_array_mut().expect("an array").push(
+            serde_json::json!({"bufferView": 3, "componentType": 5126, "count": n, "type": "VEC2"}),
+        );
+        json["meshes"][0]["primitives"][0]["attributes"]["TEXCOORD_0"] = 3.into();
+        json["textures"] = serde_json::json!([{"source": 0}]);
+        json["images"] = serde_json::json!([{"uri": "stripes.png"}]);
+        json["buffers"][0]["byteLength"] = bin.len().into();
+    }
+    std::fs::write(dir.join("ball.bin"), &bin).expect("the buffer is written");
     let path = dir.join("ball.gltf");
-    std::fs::write(&path, json).expect("the scene is written");
+    std::fs::write(&path, json.to_string()).expect("the scene is written");
     path
 }
 
 /// KHR_materials_volume_scatter as its specification reads: the extinction from the
-/// attenuation over a distance, the colour from multiscatterColor.
-fn volume_scatter_material() -> String {
+/// attenuation over a distance, the colour from multiscatterColor (or the file's texture 0 with
+/// `textured`).
+fn volume_scatter_material(textured: bool) -> String {
+    let texture = if textured {
+        r#", "multiscatterColorTexture": {"index": 0}"#
+    } else {
+        ""
+    };
     let distance = MEAN_FREE_PATH_MM / UNIT_MM;
     let e = (-1.0f32).exp();
     format!(
@@ -173,19 +252,23 @@ fn volume_scatter_material() -> String {
     "KHR_materials_diffuse_transmission": {{"diffuseTransmissionFactor": 1.0}},
     "KHR_materials_ior": {{"ior": 1.4}},
     "KHR_materials_volume": {{"attenuationColor": [{e}, {e}, {e}], "attenuationDistance": {distance}}},
-    "KHR_materials_volume_scatter": {{"multiscatterColor": [{}, {}, {}]}}
+    "KHR_materials_volume_scatter": {{"multiscatterColor": [{}, {}, {}]{texture}}}
   }}}}"#,
         COLOUR[0], COLOUR[1], COLOUR[2]
     )
 }
 
-/// The look form of the same material.
-fn look_material() -> String {
+/// The look form of the same material; `texture` replaces the colour, as glTF's does.
+fn look_material(texture: Option<&Path>) -> String {
+    let (colour, texture) = match texture {
+        Some(t) => ([1.0; 3], format!(", texture: {t:?}")),
+        None => (COLOUR, String::new()),
+    };
     format!(
-        "Look(colour: ({}, {}, {}), distance: ({d:?}, {d:?}, {d:?}), eta: 1.4, roughness: 0.3)",
-        COLOUR[0],
-        COLOUR[1],
-        COLOUR[2],
+        "Look(colour: ({}, {}, {}), distance: ({d:?}, {d:?}, {d:?}), eta: 1.4, roughness: 0.3{texture})",
+        colour[0],
+        colour[1],
+        colour[2],
         d = MEAN_FREE_PATH_MM
     )
 }
@@ -197,8 +280,8 @@ fn a_ball_of_colour_c_looks_like_a_lambertian_ball_of_albedo_c() {
         r#"{{"name": "clay", "pbrMetallicRoughness": {{"metallicFactor": 0.0, "baseColorFactor": [{}, {}, {}, 1.0]}}}}"#,
         COLOUR[0], COLOUR[1], COLOUR[2]
     );
-    let (_, lambert) = render(&gltf_scene(&dir, &opaque), 1);
-    let (scene, translucent) = render(&gltf_scene(&dir, &volume_scatter_material()), 1);
+    let (_, lambert) = render(&gltf_scene(&dir, &opaque, false), 1);
+    let (scene, translucent) = render(&gltf_scene(&dir, &volume_scatter_material(false), false), 1);
     let Resolved::Translucent { medium, .. } = scene.file.materials[0] else {
         panic!(
             "the volume-scatter ball is translucent: {:?}",
@@ -221,14 +304,15 @@ fn a_ball_of_colour_c_looks_like_a_lambertian_ball_of_albedo_c() {
 /// The two forms give the same coefficients, and images that differ by no more than two seeds
 /// of one of them do (the light's direction and the camera's field of view pass through a
 /// rotation and radians in the glTF file, so the maps are fitted a rounding apart and their
-/// noise differs): the same image up to noise.
-#[test]
-fn the_look_form_and_khr_volume_scatter_render_the_same_image() {
-    let dir = out_dir("same");
-    let gltf_path = gltf_scene(&dir, &volume_scatter_material());
+/// noise differs): the same image up to noise. Returns the glTF image.
+fn same_image(dir: &Path, textured: bool) -> HdrImage {
+    let texture = textured.then(|| stripes(dir));
+    let gltf_path = gltf_scene(dir, &volume_scatter_material(textured), textured);
     let (gltf, from_gltf) = render(&gltf_path, 1);
     let (_, other_seed) = render(&gltf_path, 2);
-    let (ron, from_ron) = render(&ron_scene(&dir, &look_material()), 1);
+    let mesh = if textured { ball_with_uvs(dir) } else { ball() };
+    let ron_path = ron_scene(dir, &mesh, &look_material(texture.as_deref()));
+    let (ron, from_ron) = render(&ron_path, 1);
     let (Resolved::Translucent { medium: a, .. }, Resolved::Translucent { medium: b, .. }) =
         (gltf.file.materials[0], ron.file.materials[0])
     else {
@@ -260,5 +344,49 @@ fn the_look_form_and_khr_volume_scatter_render_the_same_image() {
     assert!(
         forms <= 1.25 * seeds,
         "the two forms differ more (FLIP {forms}) than two seeds (FLIP {seeds})"
+    );
+    from_gltf
+}
+
+#[test]
+fn the_look_form_and_khr_volume_scatter_render_the_same_image() {
+    same_image(&out_dir("same"), false);
+}
+
+/// With a multiscatterColorTexture (the look form's texture), both forms render the same
+/// striped ball: the stripes' colours are seen where they are, red where the texture is red.
+#[test]
+fn a_multiscatter_texture_is_seen_and_renders_as_its_look_form_does() {
+    let image = same_image(&out_dir("textured"), true);
+    // Rows through the ball's centre column band, by latitude: the stripe of each row from the
+    // point of the ball it shows (the camera looks down -z at the ball's centre).
+    let (w, h) = (image.width, image.height);
+    let half = 0.3 / (14.0 * 15f32.to_radians().tan()) * h as f32 / 2.0;
+    let mut sums = [[0.0f64; 3]; 2];
+    for y in 0..h {
+        let sy = -((y as f32 + 0.5) - h as f32 / 2.0) / half;
+        if sy.abs() > 0.9 {
+            continue;
+        }
+        let v = sy.clamp(-1.0, 1.0).acos() / std::f32::consts::PI;
+        let texel = (v * 16.0).floor() as usize;
+        // Rows within a quarter of a stripe of its edge see both colours.
+        let inside = (v * 16.0).fract();
+        if (texel % 2 == 0 && inside < 0.5) || (texel % 2 == 1 && inside > 0.5) {
+            continue;
+        }
+        let stripe = (texel / 2) % 2;
+        let x = w / 2;
+        let p = image.pixels[y * w + x];
+        for c in 0..3 {
+            sums[stripe][c] += p[c] as f64;
+        }
+    }
+    let red = sums[0][0] / sums[0][2];
+    let blue = sums[1][0] / sums[1][2];
+    eprintln!("red / blue: {red:.3} in the red stripes, {blue:.3} in the blue ones");
+    assert!(
+        red > 4.0 * blue,
+        "the red stripes (red / blue {red}) are not seen apart from the blue ones ({blue})"
     );
 }

@@ -102,7 +102,11 @@ fn frame(
             mesh: MeshHandle(0),
             model: Mat4::IDENTITY,
             kind: ObjectKind::Translucent {
-                material: Translucent { medium, roughness },
+                material: Translucent {
+                    medium,
+                    roughness,
+                    texture: None,
+                },
                 directions: vec![Vec3::Y],
             },
         }],
@@ -196,7 +200,7 @@ fn flat_slab_matches_the_plane_integral_of_sd() {
     for model in [BssrdfModel::Directional, BssrdfModel::Standard] {
         // One pixel that covers well under a millimetre of the top face.
         let (mut frame, assets, lightings) = slab(roughness, 0.05, (1, 1));
-        frame.settings.model = model;
+        frame.settings.model = Some(model);
         let raw = MaterialRaw::new(&medium);
         let integral = plane_integral(&raw, model);
         if model == BssrdfModel::Standard {

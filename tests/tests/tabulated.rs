@@ -33,7 +33,7 @@ struct Against {
 fn against_truth(name: &str, model: BssrdfModel) -> Against {
     let root = lucent_tests::workspace_root().join("tests/truth");
     let mut scene = Scene::load(&root.join(format!("{name}.ron"))).expect("the scene loads");
-    scene.settings.model = model;
+    scene.settings.model = Some(model);
     let truth = lucent_formats::image::read_exr(&root.join(format!("{name}.exr")))
         .expect("the truth image reads");
     let frame = lucent_engine::extract::extract(&scene);
@@ -132,7 +132,7 @@ fn a_scene_file_chooses_the_model_and_out_of_range_media_are_named() {
     let good = dir.join("good.ron");
     std::fs::write(&good, &text).expect("written");
     let scene = Scene::load(&good).expect("skin1 at eta 1 is inside the table");
-    assert_eq!(scene.settings.model, BssrdfModel::Tabulated);
+    assert_eq!(scene.settings.model(), BssrdfModel::Tabulated);
     let bad = dir.join("bad.ron");
     std::fs::write(&bad, text.replace("eta: 1.0", "eta: 1.65")).expect("written");
     let err = Scene::load(&bad)

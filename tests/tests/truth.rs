@@ -70,7 +70,11 @@ fn translucent(name: &str, mesh: usize, model: Mat4, medium: Medium, roughness: 
         mesh: MeshHandle(mesh),
         model,
         kind: ObjectKind::Translucent {
-            material: Translucent { medium, roughness },
+            material: Translucent {
+                medium,
+                roughness,
+                texture: None,
+            },
             directions: vec![Vec3::Z],
         },
     }

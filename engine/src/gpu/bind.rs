@@ -159,6 +159,7 @@ pub fn mesh_pipeline(
     label: &str,
     module: &wgpu::ShaderModule,
     layout: &wgpu::PipelineLayout,
+    fragment: &str,
     targets: &[Option<wgpu::ColorTargetState>],
 ) -> wgpu::RenderPipeline {
     device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
@@ -176,7 +177,7 @@ pub fn mesh_pipeline(
         multisample: wgpu::MultisampleState::default(),
         fragment: Some(wgpu::FragmentState {
             module,
-            entry_point: Some("fs_main"),
+            entry_point: Some(fragment),
             compilation_options: Default::default(),
             targets,
         }),
@@ -284,6 +285,8 @@ pub struct Inputs<'a> {
 pub struct Groups {
     /// Group 0 of the rasterising passes over the view and object tables ([`draw_group`]).
     pub draw: wgpu::BindGroup,
+    /// Group 1 of the light-map pass: the scene's textures.
+    pub lightmap: wgpu::BindGroup,
     pub accumulate: wgpu::BindGroup,
     pub combine: wgpu::BindGroup,
     /// Over the camera's coverage target: made again when the camera targets are.

@@ -50,6 +50,7 @@ impl CombinePass {
             "combine objects",
             &module,
             &pipeline_layout,
+            "fs_main",
             &[target(format), target(COVERAGE)],
         );
         let background = bind::triangle_pipeline(

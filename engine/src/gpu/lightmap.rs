@@ -1,32 +1,66 @@
 //! The light-map pass (METHOD.md section 5, step 1): every object rendered from each light into
-//! one layer per light of world position + object id and normal. Run only when the lights or the
-//! geometry change.
+//! one layer per light of world position + object id and normal, and where a translucent
+//! object has a texture, the tint of the light entering at each texel
+//! ([`crate::world::entry_tint`]). Run only when the lights or the geometry change.
 
-use super::bind::{Inputs, clear_colour, clear_depth, mesh_pipeline, shader, slots, target};
-use super::targets::{LIGHTMAP_NORMAL, LIGHTMAP_POSITION};
+use super::bind::{self, Inputs, clear_colour, clear_depth, mesh_pipeline, shader, slots, target};
+use super::targets::{LIGHTMAP_POSITION, lightmap_normal_format};
+use super::textures::GpuTextures;
 use super::timing::Pass;
 
 pub struct LightMapPass {
-    pipeline: wgpu::RenderPipeline,
+    /// Without the entry tint (`fs_main`) and with it (`fs_tinted`), by the targets' format.
+    plain: wgpu::RenderPipeline,
+    tinted: wgpu::RenderPipeline,
+    /// Group 1: the scene's textures (`inc/texture.wgsl`), which the tint samples.
+    layout: wgpu::BindGroupLayout,
 }
 
 impl LightMapPass {
     pub fn new(device: &wgpu::Device, draw: &wgpu::BindGroupLayout) -> LightMapPass {
         let module = shader(device, lucent_shaders::Shader::Lightmap);
-        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        let f = wgpu::ShaderStages::FRAGMENT;
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("light map textures"),
+            entries: &[bind::storage(7, f, true), bind::storage(8, f, true)],
+        });
+        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("light map"),
-            bind_group_layouts: &[Some(draw)],
+            bind_group_layouts: &[Some(draw), Some(&layout)],
             immediate_size: 0,
         });
-        LightMapPass {
-            pipeline: mesh_pipeline(
+        let pipeline = |entry_tint: bool| {
+            let targets = [
+                target(LIGHTMAP_POSITION),
+                target(lightmap_normal_format(entry_tint)),
+            ];
+            let fragment = if entry_tint { "fs_tinted" } else { "fs_main" };
+            mesh_pipeline(
                 device,
                 "light map",
                 &module,
-                &layout,
-                &[target(LIGHTMAP_POSITION), target(LIGHTMAP_NORMAL)],
-            ),
+                &pipeline_layout,
+                fragment,
+                &targets,
+            )
+        };
+        LightMapPass {
+            plain: pipeline(false),
+            tinted: pipeline(true),
+            layout,
         }
+    }
+
+    /// Group 1 of the pass: the scene's textures.
+    pub fn bind_group(&self, device: &wgpu::Device, textures: &GpuTextures) -> wgpu::BindGroup {
+        device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("light map textures"),
+            layout: &self.layout,
+            entries: &[
+                bind::whole(7, &textures.table),
+                bind::whole(8, &textures.texels),
+            ],
+        })
     }
 
     pub fn encode(&self, encoder: &mut wgpu::CommandEncoder, inputs: &Inputs<'_>) {
@@ -64,7 +98,12 @@ impl LightMapPass {
                     .and_then(|t| t.render(Pass::LightMaps, li == 0, li + 1 == n)),
                 ..Default::default()
             });
-            pass.set_pipeline(&self.pipeline);
+            pass.set_pipeline(if targets.layout.entry_tint {
+                &self.tinted
+            } else {
+                &self.plain
+            });
+            pass.set_bind_group(1, &groups.lightmap, &[]);
             for (i, o) in frame.objects.iter().enumerate() {
                 pass.set_bind_group(0, &groups.draw, &slots(view, i as u32));
                 meshes[o.mesh.0].draw(&mut pass);

@@ -39,7 +39,7 @@ impl AccumKey {
         AccumKey {
             samples: s.samples,
             disk_points: s.disk_points,
-            model: s.model,
+            model: s.model(),
             seed: s.seed,
             light_size: s.light_size,
             radiance_size: s.radiance_size,
@@ -276,6 +276,7 @@ mod tests {
                     max_pages: 256,
                 },
                 light_map_bytes,
+                tint_scales: &[],
             },
         )
         .expect("the maps fit")

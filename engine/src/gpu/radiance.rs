@@ -49,6 +49,7 @@ impl GeometryPass {
                 "radiance geometry",
                 &module,
                 &layout,
+                "fs_main",
                 &[target(GEOMETRY)],
             ),
         }

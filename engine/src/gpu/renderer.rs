@@ -98,6 +98,7 @@ impl Passes {
     ) -> Groups {
         Groups {
             draw: draw_group(device, &self.draw, &b.views, &b.objects),
+            lightmap: self.lightmap.bind_group(device, textures),
             accumulate: self.accumulate.bind_group(device, t, b),
             combine: self.combine.bind_group(device, t, b, textures),
             coverage: self.coverage.bind_group(device, t, b),
@@ -420,12 +421,13 @@ impl Renderer {
                 previous,
                 limits: page_limits(&ctx.device),
                 light_map_bytes,
+                tint_scales: &self.textures.tint_scales,
             },
         )
         .map_err(GpuError::Unsupported)?;
         let layout = Layout::of(frame, &scene);
         check_limits(&ctx.device, &layout)?;
-        if frame.settings.model == BssrdfModel::Tabulated
+        if frame.settings.model() == BssrdfModel::Tabulated
             && layout.slab_materials as usize > SLAB_CAPACITY
         {
             return Err(GpuError::Unsupported(format!(

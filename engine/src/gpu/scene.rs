@@ -32,8 +32,11 @@ pub struct Shapes<'a> {
     pub previous: Option<&'a MapLayout>,
     /// The device's bounds on the atlas.
     pub limits: PageLimits,
-    /// Bytes of `layers` light maps of `size` texels a side (`super::targets::light_map_bytes`).
-    pub light_map_bytes: fn(size: u32, layers: u32) -> u64,
+    /// Bytes of `layers` light maps of `size` texels a side, with or without the entry tint
+    /// (`super::targets::light_map_bytes`).
+    pub light_map_bytes: fn(size: u32, layers: u32, entry_tint: bool) -> u64,
+    /// Per texture of the scene, one over its mean colour (`crate::world::tint_scale`).
+    pub tint_scales: &'a [Vec3],
 }
 
 /// All per-scene GPU data of one frame, before upload.
@@ -58,6 +61,9 @@ pub struct SceneRaw {
     pub first_layer_view: u32,
     /// The radiance layers' tiles and each object's texel size.
     pub maps: MapLayout,
+    /// Whether a translucent object has a texture: then the light maps store the tint of the
+    /// light entering at each texel ([`crate::world::entry_tint`]) beside its normal.
+    pub entry_tint: bool,
 }
 
 /// The rows of the affine map a texture transform is, `uv' = (u_row . (u, v, 1), v_row . (u, v,
@@ -229,13 +235,16 @@ pub fn build(frame: &FrameData, shapes: &mut Shapes<'_>) -> Result<SceneRaw, Str
         });
         outlines.push(rects);
     }
+    let entry_tint = frame.objects.iter().any(|o| {
+        matches!(&o.kind, ObjectKind::Translucent { material, .. } if material.texture.is_some())
+    });
     let maps = match s.map_density {
         MapDensity::Screen => MapLayout::new(
             MapRequest {
                 objects: requests,
                 max_side: s.radiance_size,
                 budget: u64::from(s.map_budget_mib) << 20,
-                light_map_bytes: (shapes.light_map_bytes)(s.light_size, light_layers),
+                light_map_bytes: (shapes.light_map_bytes)(s.light_size, light_layers, entry_tint),
                 limits: shapes.limits,
             },
             shapes.previous,
@@ -294,6 +303,13 @@ pub fn build(frame: &FrameData, shapes: &mut Shapes<'_>) -> Result<SceneRaw, Str
                 raw.eta = material.medium.eta;
                 raw.roughness = material.roughness;
                 raw.camera_layer = first_camera_layer + nth as u32;
+                // The light-map pass writes the entry tint: the texture's colour times the
+                // albedo field, here one over the texture's mean.
+                if let Some(t) = material.texture {
+                    raw.texture = t.texture as u32 + 1;
+                    [raw.uv_u, raw.uv_v] = uv_rows(&t.transform);
+                    raw.albedo = shapes.tint_scales[t.texture].to_array();
+                }
                 materials.push(MaterialRaw::new(&material.medium));
                 let texel = maps.texels.get(nth).copied();
                 for (j, d) in directions.iter().enumerate() {
@@ -337,5 +353,6 @@ pub fn build(frame: &FrameData, shapes: &mut Shapes<'_>) -> Result<SceneRaw, Str
         light_layers,
         first_layer_view,
         maps,
+        entry_tint,
     })
 }

@@ -11,6 +11,8 @@ use crate::extract::FrameData;
 
 pub const LIGHTMAP_POSITION: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
 pub const LIGHTMAP_NORMAL: wgpu::TextureFormat = wgpu::TextureFormat::R32Uint;
+/// [`LIGHTMAP_NORMAL`] with the entry tint in a second word ([`lightmap_normal_format`]).
+pub const LIGHTMAP_NORMAL_TINT: wgpu::TextureFormat = wgpu::TextureFormat::Rg32Uint;
 pub const GEOMETRY: wgpu::TextureFormat = wgpu::TextureFormat::R32Uint;
 pub const DEPTH: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 pub const HDR: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
@@ -24,11 +26,24 @@ pub const ACCUM: wgpu::TextureFormat = wgpu::TextureFormat::R32Uint;
 /// Layers of the accumulation array per atlas page: the two words of every texel.
 pub const ACCUM_WORDS: u32 = 2;
 
-/// Bytes of `layers` light maps of `size` texels a side and their shared depth buffer.
-pub fn light_map_bytes(size: u32, layers: u32) -> u64 {
+/// Bytes of `layers` light maps of `size` texels a side and their shared depth buffer, with the
+/// entry tint beside the normal where `entry_tint` ([`lightmap_normal_format`]).
+pub fn light_map_bytes(size: u32, layers: u32, entry_tint: bool) -> u64 {
     let texels = size as u64 * size as u64;
-    texels * layers.max(1) as u64 * (texel_bytes(LIGHTMAP_POSITION) + texel_bytes(LIGHTMAP_NORMAL))
+    let normal = texel_bytes(lightmap_normal_format(entry_tint));
+    texels * layers.max(1) as u64 * (texel_bytes(LIGHTMAP_POSITION) + normal)
         + texels * texel_bytes(DEPTH)
+}
+
+/// The light maps' normal target: the packed normal (`pack_normal`), and where a translucent
+/// object has a texture the tint of the light entering there in a second word (`pack_rgb9e5`
+/// of `inc/frame.wgsl`), which scenes without such a texture do without.
+pub fn lightmap_normal_format(entry_tint: bool) -> wgpu::TextureFormat {
+    if entry_tint {
+        LIGHTMAP_NORMAL_TINT
+    } else {
+        LIGHTMAP_NORMAL
+    }
 }
 
 /// What the size-dependent resources depend on.
@@ -52,6 +67,8 @@ pub struct Layout {
     pub slab_materials: u32,
     pub pattern_points: u32,
     pub background: (u32, u32),
+    /// Whether the light maps store the entry tint ([`SceneRaw::entry_tint`]).
+    pub entry_tint: bool,
 }
 
 impl Layout {
@@ -76,6 +93,7 @@ impl Layout {
                 .background
                 .as_ref()
                 .map_or((1, 1), |b| (b.width as u32, b.height as u32)),
+            entry_tint: scene.entry_tint,
         }
     }
 }
@@ -305,7 +323,7 @@ impl Targets {
             m,
             Category::LightMaps,
             "light map normal",
-            LIGHTMAP_NORMAL,
+            lightmap_normal_format(layout.entry_tint),
             wl,
             layout.light_layers,
             maps,

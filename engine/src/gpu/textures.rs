@@ -18,6 +18,9 @@ pub const TEXEL_BYTES: u64 = 8;
 pub struct GpuTextures {
     pub table: wgpu::Buffer,
     pub texels: wgpu::Buffer,
+    /// Per texture, one over its mean colour ([`crate::world::tint_scale`]): what a
+    /// translucent object's entry tint multiplies the texture's colour by.
+    pub tint_scales: Vec<glam::Vec3>,
 }
 
 fn wrap_code(w: Wrap) -> u32 {
@@ -93,7 +96,14 @@ impl GpuTextures {
         });
         memory.add(Category::Scene, "texture table", table.size());
         memory.add(Category::Scene, "texture texels", texels.size());
-        Ok(GpuTextures { table, texels })
+        Ok(GpuTextures {
+            table,
+            texels,
+            tint_scales: textures
+                .iter()
+                .map(|t| crate::world::tint_scale(t))
+                .collect(),
+        })
     }
 }
 

@@ -11,7 +11,7 @@ use crate::bssrdf::tabulated::shipped_gpu_slabs;
 use crate::extract::FrameData;
 use crate::sampling::pattern::{PatternKind, disk_pattern};
 use lucent_formats::image::HdrImage;
-use lucent_shaders::constants::FRAME_BACKGROUND_MAP;
+use lucent_shaders::constants::{FRAME_BACKGROUND_MAP, FRAME_ENTRY_TINT};
 
 /// Writes this frame's changes and constants into `buffers`.
 pub fn upload(
@@ -76,13 +76,17 @@ pub fn frame_constants(frame: &FrameData, scene: &SceneRaw, plan: &Plan) -> Fram
         light_size: s.light_size,
         lights: scene.lights.len() as u32,
         pattern_points: s.disk_points,
-        model: model_code(s.model),
+        model: model_code(s.model()),
         seed_low: s.seed as u32,
         seed_high: (s.seed >> 32) as u32,
         frames_before: plan.frames_before,
         camera_frames_before: plan.camera_frames_before,
         flags: if frame.background.is_some() {
             FRAME_BACKGROUND_MAP
+        } else {
+            0
+        } | if scene.entry_tint {
+            FRAME_ENTRY_TINT
         } else {
             0
         },

@@ -109,7 +109,7 @@ pub fn render_with_stats(
         seconds: start.elapsed().as_secs_f64(),
         bssrdf_evaluations: evaluations.into_inner(),
     };
-    let model = frame.settings.model.name();
+    let model = frame.settings.model().name();
     image.metadata = vec![
         ("lucent.renderer".into(), "cpu-reference".into()),
         ("lucent.spp".into(), opts.spp.to_string()),
@@ -137,6 +137,19 @@ struct Medium {
     sigma: [f32; 3],
     /// The smallest of `sigma`: the longest scattering range.
     sigma_min: f32,
+    /// The texture that tints the light entering ([`crate::world::entry_tint`]), with its
+    /// transform.
+    texture: Option<(Arc<Texture>, UvTransform)>,
+}
+
+impl Medium {
+    /// The scale of the light entering at `xi`: the texture's tint there, else 1.
+    fn entry_tint(&self, xi: &SurfacePoint) -> Vec3 {
+        match &self.texture {
+            Some((t, transform)) => crate::world::entry_tint(t, transform, xi.uv),
+            None => Vec3::ONE,
+        }
+    }
 }
 
 enum Surface {
@@ -285,11 +298,14 @@ impl<'a> Reference<'a> {
                     });
                     let sigma_min = sigma.iter().copied().fold(f32::INFINITY, f32::min);
                     Surface::Translucent(Box::new(Medium {
-                        sd: bssrdf::MaterialSd::new(frame.settings.model, raw),
+                        sd: bssrdf::MaterialSd::new(frame.settings.model(), raw),
                         eta: material.medium.eta,
                         roughness: material.roughness,
                         sigma,
                         sigma_min,
+                        texture: material
+                            .texture
+                            .map(|t| (assets.textures[t.texture].clone(), t.transform)),
                     }))
                 }
             };
@@ -678,6 +694,7 @@ mod tests {
                     material: crate::world::Translucent {
                         medium: medium.scaled(10.0),
                         roughness: 0.3,
+                        texture: None,
                     },
                     directions: vec![Vec3::Z],
                 },

@@ -106,7 +106,8 @@ struct Entry {
 }
 
 /// A light that reaches an entry point: its direction and the factors of `f` that do not depend
-/// on the exit point, `E T(eta, n_i.w_l) (n_g.w_l)`.
+/// on the exit point, `E m(x_i) T(eta, n_i.w_l) (n_g.w_l)` (`m` the entry tint of a textured
+/// medium, else 1).
 #[derive(Clone, Copy)]
 struct Lit {
     wl: Vec3,
@@ -386,6 +387,7 @@ impl Reference<'_> {
         // by that light's strategy (its visibility is looked up below, once xi is known to
         // matter).
         let mut back_faces = false;
+        let tint = medium.entry_tint(xi);
         for (l, light) in self.frame.lights.iter().enumerate() {
             let (wl, e, dist_l) = shading::incident(light, xi.x);
             // The area measure's cosine is the triangle's (like the light map's projection in
@@ -400,7 +402,7 @@ impl Reference<'_> {
                 let t_i = bssrdf::fresnel_t(xi.shading.dot(wl).clamp(0.0, 1.0), medium.eta);
                 pool.lit.push(Lit {
                     wl,
-                    weight: e * (t_i * cos),
+                    weight: e * tint * (t_i * cos),
                 });
             }
         }

@@ -34,7 +34,7 @@ use crate::files;
 use crate::mesh::{GltfFile, GltfPrimitive};
 use crate::texture::{ColourSpace, Texture};
 use glam::{Mat4, Vec3};
-use material::{Converted, convert_material};
+use material::{Converted, convert_material, multiscatter_texture};
 use serde::Deserialize;
 use serde_json::Value;
 use std::collections::BTreeMap;
@@ -265,11 +265,37 @@ fn convert(
                 hi = hi.max(Vec3::from(b));
                 let material_index = prim.get("material").and_then(Value::as_u64);
                 let material_index = material_index.map(|i| i as usize);
+                // Each texture of the file decoded once: its index in `textures`, and it.
+                let mut decode = |texture: usize| -> Result<(usize, Arc<Texture>)> {
+                    if let Some(&i) = decoded.get(&texture) {
+                        return Ok((i, textures[i].clone()));
+                    }
+                    let t = Arc::new(
+                        read_texture(file, json, folder, texture, ColourSpace::Srgb)
+                            .map_err(bad)?,
+                    );
+                    textures.push(t.clone());
+                    decoded.insert(texture, textures.len() - 1);
+                    Ok((textures.len() - 1, t))
+                };
                 let converted = match materials.get(&material_index) {
                     Some(m) => m.clone(),
                     None => {
-                        let m = convert_material(json, material_index, unit_mm, &mut warnings)
-                            .map_err(bad)?;
+                        let multiscatter =
+                            match multiscatter_texture(json, material_index, &mut warnings)
+                                .map_err(bad)?
+                            {
+                                Some(t) => Some((t, decode(t.texture)?.1.mean())),
+                                None => None,
+                            };
+                        let m = convert_material(
+                            json,
+                            material_index,
+                            unit_mm,
+                            &mut warnings,
+                            multiscatter,
+                        )
+                        .map_err(bad)?;
                         materials.insert(material_index, m.clone());
                         m
                     }
@@ -277,26 +303,13 @@ fn convert(
                 let Converted {
                     material,
                     volume,
-                    base_colour,
+                    texture,
                 } = converted;
-                let texture_use = match base_colour {
-                    Some(b) => {
-                        let index = match decoded.get(&b.texture) {
-                            Some(&i) => i,
-                            None => {
-                                let t =
-                                    read_texture(file, json, folder, b.texture, ColourSpace::Srgb)
-                                        .map_err(bad)?;
-                                textures.push(Arc::new(t));
-                                decoded.insert(b.texture, textures.len() - 1);
-                                textures.len() - 1
-                            }
-                        };
-                        Some(TextureUse {
-                            texture: index,
-                            transform: b.transform,
-                        })
-                    }
+                let texture_use = match texture {
+                    Some(t) => Some(TextureUse {
+                        texture: decode(t.texture)?.0,
+                        transform: t.transform,
+                    }),
                     None => None,
                 };
                 let name = if prims > 1 {
@@ -721,6 +734,8 @@ mod tests {
         });
         let dir = std::env::temp_dir().join(format!("lucent-volume-{}-{name}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
+        let png = image::RgbImage::from_raw(2, 1, vec![200, 120, 90, 100, 60, 40]).unwrap();
+        png.save(dir.join("skin.png")).unwrap();
         let path = dir.join(name);
         std::fs::write(&path, json.to_string()).unwrap();
         let file = load(&path);
@@ -857,14 +872,19 @@ mod tests {
             );
             assert!(s[c] > 0.0);
         }
+        // The multi-scatter colour texture is the skin's; the wall has none.
+        assert_eq!(file.object_textures[0].map(|t| t.texture), Some(0));
+        assert_eq!(file.object_textures[1], None);
         let w = &file.warnings;
-        for field in [
-            "KHR_materials_volume_scatter: multiscatterColorTexture",
-            "KHR_materials_volume: thicknessTexture",
-        ] {
-            let expect = format!("material 0 \"skin\": {field} ignored");
-            assert!(w.contains(&expect), "`{expect}` missing from {w:?}");
-        }
+        let expect = "material 0 \"skin\": KHR_materials_volume: thicknessTexture ignored";
+        assert!(
+            w.iter().any(|m| m == expect),
+            "`{expect}` missing from {w:?}"
+        );
+        assert!(
+            !w.iter().any(|m| m.contains("multiscatterColorTexture")),
+            "{w:?}"
+        );
         for used in ["multiscatterColor ignored", "scatterAnisotropy ignored"] {
             assert!(!w.iter().any(|m| m.contains(used)), "{used}: {w:?}");
         }

@@ -73,7 +73,10 @@ pub struct Settings {
     pub tone_map: ToneMap,
     /// Seed of every random choice (sample pattern rotations), for reproducible images.
     pub seed: u64,
-    pub model: BssrdfModel,
+    /// The BSSRDF model; `None` (the default) leaves the choice to the renderer, which takes
+    /// the most faithful model that renders every material of the scene ([`BssrdfModel::FAITHFUL`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub model: Option<BssrdfModel>,
     /// M: number of precomputed disk sample points.
     pub disk_points: u32,
     /// Depth bias of the radiance-map visibility test, in scene units.
@@ -95,11 +98,19 @@ impl Default for Settings {
             exposure: 1.0,
             tone_map: ToneMap::default(),
             seed: 1,
-            model: BssrdfModel::Directional,
+            model: None,
             disk_points: 1000,
             depth_bias: 0.0024,
             background: [0.0; 3],
         }
+    }
+}
+
+impl Settings {
+    /// The model the renderers use: the scene's choice, which a loaded scene always has
+    /// (`Scene::from_file` in the engine resolves `None`), else the most faithful model.
+    pub fn model(&self) -> BssrdfModel {
+        self.model.unwrap_or(BssrdfModel::FAITHFUL[0])
     }
 }
 
@@ -137,10 +148,9 @@ impl Default for ToneMap {
 }
 
 /// Which diffusion BSSRDF integrates light under the surface.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum BssrdfModel {
-    /// Frisvad et al. 2014.
-    #[default]
+    /// Frisvad et al. 2014, the seed thesis's model.
     Directional,
     /// Jensen et al. 2001, for comparison.
     Standard,
@@ -155,6 +165,14 @@ impl BssrdfModel {
         BssrdfModel::Standard,
         BssrdfModel::Tabulated,
     ];
+
+    /// The models a scene that chooses none is rendered with, most faithful first: the first
+    /// that renders every material of the scene. Measured against the volumetric path tracer
+    /// (docs/QUALITY.md, twelve scenes), the tabulated model is within 3.5 % per channel on the
+    /// spheres and 28 % on the bunny's thin parts; the standard dipole is 6 % bright to 59 %
+    /// dark and the directional dipole 19 % dark to 84x bright. The standard dipole renders the
+    /// media outside the table (albedo 1, eta above 1.6).
+    pub const FAITHFUL: [BssrdfModel; 2] = [BssrdfModel::Tabulated, BssrdfModel::Standard];
 
     /// The name the command line, file metadata and reports use.
     pub fn name(self) -> &'static str {

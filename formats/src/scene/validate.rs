@@ -67,13 +67,15 @@ fn check(path: &Path, scene: Scene, meshes: Meshes) -> Result<SceneFile> {
             limits::MAX_OBJECTS
         )));
     }
+    let (textures, object_textures) = load_textures(path, &scene)?;
     let mut materials = Vec::new();
     let mut mesh_paths = Vec::new();
     for (i, o) in scene.objects.iter().enumerate() {
         let what = format!("object \"{}\"", object_name(o, i));
+        let texture_mean = object_textures[i].map(|t| textures[t.texture].mean());
         let m = o
             .material
-            .resolve(&format!("{what} material"))
+            .resolve(&format!("{what} material"), texture_mean)
             .map_err(|e| bad(e.to_string()))?;
         if let Resolved::Translucent { medium, .. } = m {
             check_medium_in_scene_units(&what, &medium, scene.unit_mm).map_err(bad)?;
@@ -112,7 +114,6 @@ fn check(path: &Path, scene: Scene, meshes: Meshes) -> Result<SceneFile> {
     };
     // A glTF scene's loader fills in its materials' volumes and textures after this.
     let volumes = vec![None; scene.objects.len()];
-    let (textures, object_textures) = load_textures(path, &scene)?;
     Ok(SceneFile {
         path: path.to_path_buf(),
         scene,
@@ -134,16 +135,19 @@ fn check(path: &Path, scene: Scene, meshes: Meshes) -> Result<SceneFile> {
 /// The decoded textures of a scene, and each object's use of one.
 type Textures = (Vec<Arc<Texture>>, Vec<Option<TextureUse>>);
 
-/// The textures the objects' opaque materials name (each file decoded once, sRGB), resolved
-/// against the scene's folder, and each object's use of one.
+/// The textures the objects' materials name (opaque base colours and translucent looks; each
+/// file decoded once, sRGB), resolved against the scene's folder, and each object's use of one.
 fn load_textures(path: &Path, scene: &Scene) -> Result<Textures> {
     let mut files: Vec<PathBuf> = Vec::new();
     let mut textures = Vec::new();
     let mut uses = Vec::new();
     for o in &scene.objects {
-        let Material::Opaque {
+        let (Material::Opaque {
             texture: Some(t), ..
-        } = &o.material
+        }
+        | Material::Look {
+            texture: Some(t), ..
+        }) = &o.material
         else {
             uses.push(None);
             continue;

@@ -86,15 +86,16 @@ struct ObjectRaw {
     // Translucent: the first fixed radiance layer and the layer count K.
     first_layer: u32,
     layers: u32,
-    // Opaque: the albedo.
+    // Opaque: the albedo. Translucent with a texture: per channel one over its mean colour.
     albedo: vec3<f32>,
     // Translucent: the camera layer.
     camera_layer: u32,
     // Translucent: the relative index of refraction and the GGX roughness.
     eta: f32,
     roughness: f32,
-    // Opaque: its base-colour texture, index + 1 into the texture table (0: none), and the
-    // texture transform's rows: uv' = (dot(uv_u.xyz, (u, v, 1)), dot(uv_v.xyz, (u, v, 1))).
+    // Its texture, index + 1 into the texture table (0: none): an opaque object's base colour,
+    // a translucent one's entry tint (whose scale, one over the texture's mean, is `albedo`).
+    // The texture transform's rows: uv' = (dot(uv_u.xyz, (u, v, 1)), dot(uv_v.xyz, (u, v, 1))).
     texture: u32,
     pad0: f32,
     uv_u: vec4<f32>,
@@ -164,6 +165,29 @@ fn pack_normal(n: vec3<f32>) -> u32 {
 
 fn unpack_normal(t: u32) -> vec3<f32> {
     return oct_decode(unpack2x16snorm(t));
+}
+
+// Entry tint of a light-map texel (lucent_engine::world::entry_tint): three 9-bit mantissas
+// sharing a 5-bit exponent (the layout of Rgb9e5Ufloat, which cannot be rendered to), each
+// channel within half of 2^-9 of the largest, from 0 to 65408.
+fn pack_rgb9e5(c: vec3<f32>) -> u32 {
+    let v = clamp(c, vec3<f32>(0.0), vec3<f32>(65408.0));
+    let top = max(v.x, max(v.y, v.z));
+    // The shared exponent e brings the largest below 1 (at least 2^-15, the format's least);
+    // log2's rounding at a power of two is caught by the carry test.
+    var e = max(-15, i32(floor(log2(max(top, 1e-30)))) + 1);
+    var step = exp2(f32(e - 9));
+    if (round(top / step) >= 512.0) {
+        e += 1;
+        step *= 2.0;
+    }
+    let q = vec3<u32>(round(v / step));
+    return q.x | (q.y << 9u) | (q.z << 18u) | (u32(e + 15) << 27u);
+}
+
+fn unpack_rgb9e5(w: u32) -> vec3<f32> {
+    let step = exp2(f32(i32(w >> 27u) - 24));
+    return vec3<f32>(f32(w & 0x1ffu), f32((w >> 9u) & 0x1ffu), f32((w >> 18u) & 0x1ffu)) * step;
 }
 
 // Accumulated radiance texel: the running mean's three channels as 21-bit unsigned floats

@@ -3,7 +3,7 @@
 // with the wrap of each axis applied to the texel indices, exactly as
 // lucent_formats::texture::Texture::sample does on the CPU.
 
-#include "inc/constants.wgsl"
+#include "inc/frame.wgsl"
 
 // One texture: where its texels start, its size and its wrap codes (TEXTURE_WRAP_*) along u
 // and v.
@@ -55,4 +55,12 @@ fn sample_texture(t: TextureRaw, uv: vec2<f32>) -> vec4<f32> {
     let top = mix(texel_at(t, x0, y0), texel_at(t, x1, y0), f.x);
     let bottom = mix(texel_at(t, x0, y1), texel_at(t, x1, y1), f.x);
     return mix(top, bottom, f.y);
+}
+
+// The colour of object o's texture (o.texture > 0) at the mesh's texture coordinates uv, moved by
+// the object's texture transform.
+fn object_texture(o: ObjectRaw, uv: vec2<f32>) -> vec3<f32> {
+    let h = vec3<f32>(uv, 1.0);
+    let st = vec2<f32>(dot(o.uv_u.xyz, h), dot(o.uv_v.xyz, h));
+    return sample_texture(textures[o.texture - 1u], st).rgb;
 }

@@ -145,7 +145,9 @@ impl Shown {
             self.variants.entry(e).or_default().insert(v);
         };
         note("ToneMap", variant(&s.settings.tone_map));
-        note("BssrdfModel", variant(&s.settings.model));
+        if let Some(model) = &s.settings.model {
+            note("BssrdfModel", variant(model));
+        }
         for o in &s.objects {
             note("Material", variant(&o.material));
             note("Directions", variant(&o.directions));

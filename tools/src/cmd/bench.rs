@@ -65,7 +65,8 @@ pub struct Args {
     #[arg(long)]
     pub skip_scaling: bool,
     /// BSSRDF model of every table (frame time, memory, speed-up and noise): `directional`,
-    /// `standard` or `tabulated` (default: the scenes' own, the directional dipole).
+    /// `standard` or `tabulated` (default: the scenes' own: the directional dipole in the
+    /// thesis scenes).
     #[arg(long, value_parser = super::parse_model)]
     pub model: Option<BssrdfModel>,
 }

@@ -281,7 +281,7 @@ fn material(args: &Args) -> anyhow::Result<(String, Medium)> {
                 roughness: 0.3,
             };
             match m
-                .resolve("explicit coefficients")
+                .resolve("explicit coefficients", None)
                 .map_err(anyhow::Error::msg)?
             {
                 Resolved::Translucent { medium, .. } => Ok(("custom".to_string(), medium)),

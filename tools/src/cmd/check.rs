@@ -82,11 +82,12 @@ fn summarise(path: &Path) -> anyhow::Result<Summary> {
     let scene = Scene::load(path).with_context(|| format!("checking {}", path.display()))?;
     let s = &scene.file.scene;
     let st = &s.settings;
+    let model = scene.settings.model();
     let mut text = String::new();
     writeln!(text, "{}: ok", path.display())?;
     writeln!(
         text,
-        "  unit: 1 scene unit = {} mm; output {}x{}, N = {}, W_s = {} ({:?} density, maps within {} MiB), W_l = {}, {} frames, {:?} dipole",
+        "  unit: 1 scene unit = {} mm; output {}x{}, N = {}, W_s = {} ({:?} density, maps within {} MiB), W_l = {}, {} frames, model {}{}",
         s.unit_mm,
         st.size.0,
         st.size.1,
@@ -96,7 +97,12 @@ fn summarise(path: &Path) -> anyhow::Result<Summary> {
         st.map_budget_mib,
         st.light_size,
         st.frames,
-        st.model
+        model.name(),
+        if st.model.is_some() {
+            ""
+        } else {
+            " (the most faithful for its materials: the scene chooses none)"
+        }
     )?;
     let c = &s.camera;
     writeln!(
@@ -120,7 +126,7 @@ fn summarise(path: &Path) -> anyhow::Result<Summary> {
         });
         let material = match scene.file.materials[i] {
             Resolved::Translucent { medium, .. } => {
-                if let Some(w) = super::bssrdf::energy_warning(&medium, st.model) {
+                if let Some(w) = super::bssrdf::energy_warning(&medium, model) {
                     energy_warnings.push(format!("object \"{name}\": {w}"));
                 }
                 let tr = medium.sigma_tr();
@@ -138,8 +144,27 @@ fn summarise(path: &Path) -> anyhow::Result<Summary> {
                     "range_units": range.map(|r| r.is_finite().then_some(r)),
                 });
                 let show = |v: [f32; 3]| format!("({:.4}, {:.4}, {:.4})", v[0], v[1], v[2]);
+                // A texture varies the colour: the coefficients are its mean colour's.
+                let textured = match scene.file.object_textures[i] {
+                    Some(t) => {
+                        let tex = &scene.file.textures[t.texture];
+                        let mean = tex.mean();
+                        record["material"]["texture"] = json!({
+                            "index": t.texture, "width": tex.width, "height": tex.height,
+                            "mean_colour": mean,
+                        });
+                        format!(
+                            " (the mean colour {} of texture {} ({} x {}), which scales the light entering)",
+                            show(mean),
+                            t.texture,
+                            tex.width,
+                            tex.height
+                        )
+                    }
+                    None => String::new(),
+                };
                 format!(
-                    "translucent {:?}, sigma_a = {} per mm, sigma_s = {} per mm, g = {}, eta = {}, K = {}; sigma_tr = ({:.4}, {:.4}, {:.4}) per unit, range 1/sigma_tr = ({:.4}, {:.4}, {:.4}) units",
+                    "translucent {:?}, sigma_a = {} per mm, sigma_s = {} per mm{textured}, g = {}, eta = {}, K = {}; sigma_tr = ({:.4}, {:.4}, {:.4}) per unit, range 1/sigma_tr = ({:.4}, {:.4}, {:.4}) units",
                     o.material_label(),
                     show(medium.sigma_a),
                     show(medium.sigma_s),
@@ -300,7 +325,8 @@ fn summarise(path: &Path) -> anyhow::Result<Summary> {
         "map_budget_mib": st.map_budget_mib,
         "light_size": st.light_size,
         "frames": st.frames,
-        "model": format!("{:?}", st.model),
+        "model": model.name(),
+        "model_chosen": st.model.is_some(),
         "camera": json!({
             "eye": c.eye, "target": c.target, "up": c.up, "fov_y_deg": c.fov_y_deg,
         }),

@@ -150,7 +150,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         args.offline.scene.display(),
         opts.spp,
         opts.seed,
-        frame.settings.model.name(),
+        frame.settings.model().name(),
         frame.objects.len(),
         frame.lights.len(),
         std::thread::available_parallelism().map_or(1, |n| n.get())

@@ -351,7 +351,7 @@ fn render_one(
             "noise_percent": noise,
             "samples": s.samples,
             "seed": s.seed,
-            "model": format!("{:?}", s.model),
+            "model": s.model().name(),
             "seconds": elapsed,
             "ms_per_frame": 1000.0 * elapsed / frames as f64,
             "gpu_memory_bytes": memory.total(),

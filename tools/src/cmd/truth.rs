@@ -5,7 +5,7 @@
 
 use super::reference::{OfflineArgs, check_spp, progress_bar, write_outputs};
 use anyhow::bail;
-use lucent_engine::extract::FrameData;
+use lucent_engine::extract::{FrameData, ObjectKind};
 use lucent_engine::reference::{self, ReferenceOptions};
 use lucent_engine::systems::Overrides;
 use lucent_engine::truth::{self, TruthOptions, compare};
@@ -48,6 +48,18 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         seed: scene.settings.seed,
     };
     let frame = lucent_engine::extract::extract(&scene);
+    for o in &frame.objects {
+        let textured = match &o.kind {
+            ObjectKind::Translucent { material, .. } => material.texture.is_some(),
+            ObjectKind::Opaque(op) => op.texture.is_some(),
+        };
+        if textured {
+            eprintln!(
+                "warning: object \"{}\": texture ignored (the path tracer renders each object in one colour: an opaque one's albedo, a translucent one's medium, that of the texture's mean)",
+                o.name
+            );
+        }
+    }
     let (w, h) = frame.settings.size;
     info!(
         "{}: {w}x{h}, {} spp (one path per channel each), seed {}, {} objects, {} lights, {} threads",
@@ -130,7 +142,7 @@ fn compare(
             continue;
         }
         let mut settings = frame.settings.clone();
-        settings.model = model;
+        settings.model = Some(model);
         let frame = FrameData {
             settings,
             ..frame.clone()

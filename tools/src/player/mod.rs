@@ -174,7 +174,7 @@ impl Running {
                 .unwrap_or_else(|| first_direction_count(&scene)),
             radiance_size: s.radiance_size,
             exposure: s.exposure,
-            model: s.model,
+            model: s.model(),
             view: options.view,
             timings: options.timings,
             animation: None,
@@ -323,7 +323,7 @@ impl Running {
             Ok(()) => self.overrides.merge(changed),
             Err(e) => {
                 // Only a model can be refused; the panel goes back to the one in use.
-                self.gui.widgets.model = self.scene.settings.model;
+                self.gui.widgets.model = self.scene.settings.model();
                 self.gui.set_status(e.to_string());
             }
         }

@@ -52,34 +52,39 @@ impl Channels {
 }
 
 /// A glTF material as Lucent reads it: the material, its volume where it has
-/// KHR_materials_volume or KHR_materials_volume_scatter, and for an opaque material the texture
-/// its base colour is multiplied by.
+/// KHR_materials_volume or KHR_materials_volume_scatter, and the texture its colour comes from:
+/// an opaque material's base colour is multiplied by it, a translucent one's multi-scatter
+/// colour is it (`multiscatterColorTexture`).
 #[derive(Debug, Clone, PartialEq)]
 pub(super) struct Converted {
     pub material: Material,
     pub volume: Option<VolumeScatter>,
-    pub base_colour: Option<BaseColourTexture>,
+    pub texture: Option<MaterialTexture>,
 }
 
-/// `pbrMetallicRoughness.baseColorTexture`: the index of the file's texture and the transform of
-/// its texture coordinates.
+/// A texture of a material (`baseColorTexture`, `multiscatterColorTexture`): the index of the
+/// file's texture and the transform of its texture coordinates.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(super) struct BaseColourTexture {
+pub(super) struct MaterialTexture {
     pub texture: usize,
     pub transform: UvTransform,
 }
 
 /// The material of a primitive (`None`: the glTF default material, opaque white).
+/// `multiscatter` is its `multiscatterColorTexture` ([`multiscatter_texture`]) with the mean
+/// colour of the decoded image: a translucent material's coefficients are resolved for that
+/// mean, and the texture scales the light entering at each point by its colour over the mean.
 pub(super) fn convert_material(
     json: &Value,
     index: Option<usize>,
     unit_mm: f32,
     warnings: &mut Warnings,
+    multiscatter: Option<(MaterialTexture, Rgb)>,
 ) -> std::result::Result<Converted, String> {
     let plain = |material: Material, volume: Option<VolumeScatter>| Converted {
         material,
         volume,
-        base_colour: None,
+        texture: None,
     };
     let Some(index) = index else {
         return Ok(plain(
@@ -153,7 +158,11 @@ pub(super) fn convert_material(
         (
             scatter,
             "KHR_materials_volume_scatter",
-            &["multiscatterColor", "scatterAnisotropy"][..],
+            &[
+                "multiscatterColor",
+                "multiscatterColorTexture",
+                "scatterAnisotropy",
+            ][..],
         ),
         (
             transmission,
@@ -203,14 +212,15 @@ pub(super) fn convert_material(
             ));
         }
         let albedo = [base[0], base[1], base[2]];
-        let base_colour = base_colour_texture(pbr, textures, &what, warnings).map_err(err)?;
+        let base_colour =
+            material_texture(pbr, "baseColorTexture", textures, &what, warnings).map_err(err)?;
         return Ok(Converted {
             material: Material::Opaque {
                 albedo,
                 texture: None,
             },
             volume: volume_scatter,
-            base_colour,
+            texture: base_colour,
         });
     }
     if pbr.get("baseColorTexture").is_some() {
@@ -242,7 +252,11 @@ pub(super) fn convert_material(
     if extras.sigma_s.is_none()
         && let Some(v) = volume_scatter.as_ref().filter(|_| scatter.is_object())
     {
-        let (sigma_a, sigma_s) = scattering(v, eta, unit_mm, &what, warnings);
+        let colour = VolumeScatter {
+            multiscatter_color: multiscatter.map_or(v.multiscatter_color, |(_, mean)| mean),
+            ..v.clone()
+        };
+        let (sigma_a, sigma_s) = scattering(&colour, eta, unit_mm, &what, warnings);
         let material = Material::Coefficients {
             sigma_a,
             sigma_s,
@@ -251,7 +265,10 @@ pub(super) fn convert_material(
             density,
             roughness,
         };
-        return Ok(plain(material, volume_scatter));
+        return Ok(Converted {
+            texture: multiscatter.map(|(t, _)| t),
+            ..plain(material, volume_scatter)
+        });
     }
     if scatter.is_object() {
         warnings.push(format!(
@@ -279,28 +296,51 @@ pub(super) fn convert_material(
     Ok(plain(material, volume_scatter))
 }
 
-/// `baseColorTexture` of a material's `pbrMetallicRoughness`: its texture index (below the
-/// file's `textures` count) and KHR_texture_transform; a TEXCOORD set other than 0 is read as 0,
-/// with a warning.
-fn base_colour_texture(
-    pbr: &Value,
+/// `multiscatterColorTexture` of material `index`'s KHR_materials_volume_scatter, as
+/// [`material_texture`] reads it; errors name the material.
+pub(super) fn multiscatter_texture(
+    json: &Value,
+    index: Option<usize>,
+    warnings: &mut Warnings,
+) -> std::result::Result<Option<MaterialTexture>, String> {
+    let Some(index) = index else {
+        return Ok(None);
+    };
+    let scatter = &json["materials"][index]["extensions"]["KHR_materials_volume_scatter"];
+    let textures = json["textures"].as_array().map_or(0, Vec::len);
+    let what = format!("material {index}");
+    material_texture(
+        scatter,
+        "multiscatterColorTexture",
+        textures,
+        &what,
+        warnings,
+    )
+    .map_err(|e| format!("{what}: KHR_materials_volume_scatter.{e}"))
+}
+
+/// The texture `key` of a material's `obj` (`pbrMetallicRoughness`, an extension): its texture
+/// index (below the file's `textures` count) and KHR_texture_transform; a TEXCOORD set other
+/// than 0 is read as 0, with a warning.
+fn material_texture(
+    obj: &Value,
+    key: &str,
     textures: usize,
     what: &str,
     warnings: &mut Warnings,
-) -> std::result::Result<Option<BaseColourTexture>, String> {
-    let Some(info) = pbr.get("baseColorTexture") else {
+) -> std::result::Result<Option<MaterialTexture>, String> {
+    let Some(info) = obj.get(key) else {
         return Ok(None);
     };
     let index = info.get("index").and_then(Value::as_u64);
     let Some(texture) = index.filter(|&i| i < textures as u64) else {
         return Err(format!(
-            "baseColorTexture.index = {} (expected an index into the file's {textures} textures)",
+            "{key}.index = {} (expected an index into the file's {textures} textures)",
             info.get("index")
                 .map_or("missing".to_string(), Value::to_string)
         ));
     };
-    let transform =
-        super::textures::texture_transform(info).map_err(|e| format!("baseColorTexture: {e}"))?;
+    let transform = super::textures::texture_transform(info).map_err(|e| format!("{key}: {e}"))?;
     let set = transform
         .tex_coord
         .or(info
@@ -310,10 +350,10 @@ fn base_colour_texture(
         .unwrap_or(0);
     if set != 0 {
         warnings.push(format!(
-            "{what}: baseColorTexture reads TEXCOORD_{set}, which is ignored; TEXCOORD_0 is used"
+            "{what}: {key} reads TEXCOORD_{set}, which is ignored; TEXCOORD_0 is used"
         ));
     }
-    Ok(Some(BaseColourTexture {
+    Ok(Some(MaterialTexture {
         texture: texture as usize,
         transform,
     }))
@@ -411,7 +451,7 @@ mod tests {
         let mut w = Warnings::default();
         let Converted {
             material, volume, ..
-        } = convert_material(&json, Some(0), 1000.0, &mut w).unwrap();
+        } = convert_material(&json, Some(0), 1000.0, &mut w, None).unwrap();
         assert_eq!(
             material,
             Material::Opaque {
@@ -457,7 +497,7 @@ mod tests {
             }}]
         });
         let mut w = Warnings::default();
-        let material = convert_material(&json, Some(0), 1000.0, &mut w)
+        let material = convert_material(&json, Some(0), 1000.0, &mut w, None)
             .unwrap()
             .material;
         let Material::Coefficients {
@@ -484,15 +524,40 @@ mod tests {
                 "{c}: {sigma_s:?}"
             );
         }
-        for expect in [
-            "KHR_materials_volume_scatter: multiscatterColorTexture ignored",
-            "KHR_materials_volume: thicknessFactor ignored",
-        ] {
-            assert!(
-                w.list.iter().any(|m| m.contains(expect)),
-                "{expect}: {:?}",
-                w.list
-            );
+        assert!(
+            w.list
+                .iter()
+                .any(|m| m.contains("KHR_materials_volume: thicknessFactor ignored")),
+            "{:?}",
+            w.list
+        );
+        assert!(
+            !w.list
+                .iter()
+                .any(|m| m.contains("multiscatterColorTexture")),
+            "the texture is read: {:?}",
+            w.list
+        );
+
+        // With its texture decoded, the coefficients are those of the texture's mean colour
+        // (which replaces multiscatterColor) and the texture is the material's.
+        let texture = multiscatter_texture(&json, Some(0), &mut w)
+            .unwrap()
+            .expect("the material names one");
+        assert_eq!(texture.texture, 0);
+        let mean = [0.6, 0.4, 0.3];
+        let converted = convert_material(&json, Some(0), 1000.0, &mut w, Some((texture, mean)));
+        let converted = converted.unwrap();
+        assert_eq!(converted.texture, Some(texture));
+        let Material::Coefficients {
+            sigma_a, sigma_s, ..
+        } = converted.material
+        else {
+            panic!("{:?}", converted.material)
+        };
+        for c in 0..3 {
+            let albedo = look::single_scatter_albedo(look::reduced_albedo(mean[c], 1.4), 0.3);
+            assert!((sigma_s[c] / (sigma_a[c] + sigma_s[c]) - albedo).abs() < 1e-5);
         }
     }
 
