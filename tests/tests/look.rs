@@ -118,13 +118,14 @@ fn ball_with_uvs(dir: &Path) -> PathBuf {
     path
 }
 
-/// Eight horizontal stripes of two colours (sRGB), 2 texels each, as `stripes.png` in `dir`.
+/// Two horizontal stripes (sRGB): the upper half of the image red, the lower half blue, as
+/// `stripes.png` in `dir`. On the ball, the northern hemisphere is red and the southern blue.
 fn stripes(dir: &Path) -> PathBuf {
     let colours = [[235, 70, 40], [70, 150, 225]];
     let image = lucent_formats::image::LdrImage {
         width: 1,
         height: 16,
-        pixels: (0..16).map(|y| colours[(y / 2) % 2]).collect(),
+        pixels: (0..16).map(|y| colours[y / 8]).collect(),
     };
     let path = dir.join("stripes.png");
     lucent_formats::image::write_png(&path, &image).expect("the stripes are written");
@@ -354,39 +355,36 @@ fn the_look_form_and_khr_volume_scatter_render_the_same_image() {
 }
 
 /// With a multiscatterColorTexture (the look form's texture), both forms render the same
-/// striped ball: the stripes' colours are seen where they are, red where the texture is red.
+/// two-coloured ball: the hemispheres' colours are seen where they are, red above, blue below.
 #[test]
 fn a_multiscatter_texture_is_seen_and_renders_as_its_look_form_does() {
     let image = same_image(&out_dir("textured"), true);
-    // Rows through the ball's centre column band, by latitude: the stripe of each row from the
-    // point of the ball it shows (the camera looks down -z at the ball's centre).
+    // The ball's radius in pixels (0.3 units at 14, over a 30 degree field of view); pixels away
+    // from the equator by a quarter of the radius or more, inside 0.9 of the outline.
     let (w, h) = (image.width, image.height);
-    let half = 0.3 / (14.0 * 15f32.to_radians().tan()) * h as f32 / 2.0;
+    let radius = SCALE / (14.0 * 15f32.to_radians().tan()) * h as f32 / 2.0;
     let mut sums = [[0.0f64; 3]; 2];
     for y in 0..h {
-        let sy = -((y as f32 + 0.5) - h as f32 / 2.0) / half;
-        if sy.abs() > 0.9 {
-            continue;
-        }
-        let v = sy.clamp(-1.0, 1.0).acos() / std::f32::consts::PI;
-        let texel = (v * 16.0).floor() as usize;
-        // Rows within a quarter of a stripe of its edge see both colours.
-        let inside = (v * 16.0).fract();
-        if (texel % 2 == 0 && inside < 0.5) || (texel % 2 == 1 && inside > 0.5) {
-            continue;
-        }
-        let stripe = (texel / 2) % 2;
-        let x = w / 2;
-        let p = image.pixels[y * w + x];
-        for c in 0..3 {
-            sums[stripe][c] += p[c] as f64;
+        for x in 0..w {
+            let sx = ((x as f32 + 0.5) - w as f32 / 2.0) / radius;
+            let sy = -((y as f32 + 0.5) - h as f32 / 2.0) / radius;
+            if sx * sx + sy * sy > 0.81 || sy.abs() < 0.25 {
+                continue;
+            }
+            let half = usize::from(sy < 0.0);
+            let p = image.pixels[y * w + x];
+            for c in 0..3 {
+                sums[half][c] += p[c] as f64;
+            }
         }
     }
-    let red = sums[0][0] / sums[0][2];
-    let blue = sums[1][0] / sums[1][2];
-    eprintln!("red / blue: {red:.3} in the red stripes, {blue:.3} in the blue ones");
+    let (north, south) = (sums[0][0] / sums[0][2], sums[1][0] / sums[1][2]);
+    eprintln!("red / blue: {north:.3} in the northern hemisphere, {south:.3} in the southern");
+    // Untextured, both hemispheres have the medium's one colour (the white highlight, in the
+    // north, makes the north the bluer): the texture must turn that round by far. (The stripes'
+    // exact colours are held to a closed form in tests/tests/textures.rs, without a highlight.)
     assert!(
-        red > 4.0 * blue,
-        "the red stripes (red / blue {red}) are not seen apart from the blue ones ({blue})"
+        north > 2.5 * south,
+        "the red north (red / blue {north}) and the blue south ({south}) are not seen apart"
     );
 }

@@ -159,9 +159,10 @@ fn textured_box(dir: &Path) -> PathBuf {
 /// Four vertical stripes of two colours, 4 texels each (sRGB).
 const STRIPES: [[u8; 3]; 2] = [[230, 80, 40], [60, 160, 220]];
 
-/// The box facing the camera under a light from behind the camera, its material a look of
-/// colour `colour` (times the stripes where `textured`) and a mean free path far below a stripe's
-/// width, so that the light leaving a point entered within its own stripe.
+/// The box facing the camera under a light from above right of the camera, its material a look
+/// of colour `colour` (times the stripes where `textured`), index-matched (eta 1: no specular
+/// reflection, which no texture tints) and with a mean free path far below a stripe's width, so
+/// that the light leaving a point entered within its own stripe.
 fn box_scene(dir: &Path, colour: [f32; 3], textured: bool) -> Scene {
     let png = dir.join("stripes.png");
     let stripes = LdrImage {
@@ -183,9 +184,9 @@ fn box_scene(dir: &Path, colour: [f32; 3], textured: bool) -> Scene {
     objects: [(
         name: \"box\",
         mesh: {:?},
-        material: Look(colour: ({}, {}, {}), distance: (0.05, 0.05, 0.05){texture}),
+        material: Look(colour: ({}, {}, {}), distance: (0.05, 0.05, 0.05), eta: 1.0{texture}),
     )],
-    lights: [Directional(direction: (0.0, 0.0, 1.0), irradiance: 3.0)],
+    lights: [Directional(direction: (0.4, 0.3, 1.0), irradiance: 3.0)],
 )",
         textured_box(dir),
         colour[0],
@@ -250,10 +251,16 @@ fn a_translucent_texture_scales_the_light_entering_by_its_colour_over_its_mean()
             stripe_mean(&plain_rt, lo, hi, i),
             stripe_mean(&reference, lo, hi, i),
         );
+        eprintln!(
+            "stripe {i}: textured {t:.4?}, untextured {p:.4?}, reference {r:.4?}, m / mean {:.4?}",
+            [0, 1, 2].map(|c| stripe[c] / mean[c])
+        );
         for c in 0..3 {
             let want = stripe[c] as f64 / mean[c] as f64;
+            // The tint is packed with a shared exponent: each channel within 2^-9 of the
+            // largest, m / mean = 1.94 here.
             assert!(
-                (t[c] / p[c] / want - 1.0).abs() < 0.02,
+                (t[c] / p[c] - want).abs() < 0.01 * want + 1.94 / 512.0,
                 "stripe {i} channel {c}: textured / untextured = {} (expected m / mean = {want})",
                 t[c] / p[c]
             );
