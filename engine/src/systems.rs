@@ -125,6 +125,92 @@ pub fn set_light_enabled(scene: &mut Scene, index: usize, on: bool) -> bool {
     }
 }
 
+/// A change to one light's emission or placement ([`set_light`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum LightChange {
+    /// Multiplies what the light gives off, per channel (linear RGB): a directional light's
+    /// irradiance, a point light's intensity, every light of an environment. The renderer keeps
+    /// the light maps and restarts the accumulation.
+    Scale(Vec3),
+    /// A directional light's direction towards the light (any length above 0): its light map
+    /// is rendered again.
+    Direction(Vec3),
+    /// A point light's position: its light maps are rendered again.
+    Position(Vec3),
+}
+
+/// Why [`set_light`] changed nothing.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+pub enum LightChangeError {
+    #[error("the scene has no light {index} ({count} lights)")]
+    NoLight { index: usize, count: usize },
+    #[error("light {index} is not of the kind this change applies to")]
+    Kind { index: usize },
+    #[error("the change is not finite, or a scale below 0, or a direction of length 0")]
+    Value,
+}
+
+/// Changes the `index`-th light (file order); nothing changes on an error.
+pub fn set_light(
+    scene: &mut Scene,
+    index: usize,
+    change: LightChange,
+) -> Result<(), LightChangeError> {
+    let all = lights(scene);
+    let Some(light) = all.get(index).copied() else {
+        return Err(LightChangeError::NoLight {
+            index,
+            count: all.len(),
+        });
+    };
+    let valid = match change {
+        LightChange::Scale(f) => f.is_finite() && f.min_element() >= 0.0,
+        LightChange::Direction(d) => d.is_finite() && d.length_squared() > 0.0,
+        LightChange::Position(p) => p.is_finite(),
+    };
+    if !valid {
+        return Err(LightChangeError::Value);
+    }
+    let w = &mut scene.world;
+    let e = light.entity;
+    let kind = Err(LightChangeError::Kind { index });
+    match (light.kind, change) {
+        (LightKind::Directional, LightChange::Scale(f)) => {
+            w.get::<&mut DirectionalLight>(e).map_or(kind, |mut l| {
+                l.irradiance *= f;
+                Ok(())
+            })
+        }
+        (LightKind::Directional, LightChange::Direction(d)) => {
+            w.get::<&mut DirectionalLight>(e).map_or(kind, |mut l| {
+                l.direction = d.normalize();
+                Ok(())
+            })
+        }
+        (LightKind::Point, LightChange::Scale(f)) => {
+            w.get::<&mut PointLight>(e).map_or(kind, |mut l| {
+                l.intensity *= f;
+                Ok(())
+            })
+        }
+        (LightKind::Point, LightChange::Position(p)) => {
+            w.get::<&mut PointLight>(e).map_or(kind, |mut l| {
+                l.position = p;
+                Ok(())
+            })
+        }
+        (LightKind::Environment, LightChange::Scale(f)) => {
+            w.get::<&mut EnvironmentLight>(e).map_or(kind, |mut env| {
+                for l in &mut env.lights {
+                    l.irradiance *= f;
+                }
+                Ok(())
+            })
+        }
+        _ => kind,
+    }
+}
+
 /// Gives every translucent object `k` radiance-map directions on a spherical Fibonacci lattice
 /// (the scene format's default kind), replacing authored ones.
 pub fn set_radiance_directions(scene: &mut Scene, k: u32) {
@@ -627,6 +713,93 @@ mod tests {
         let e = tabulated.apply(&mut scene).unwrap_err().to_string();
         assert!(e.starts_with("--model tabulated: object \"tetra\""), "{e}");
         assert_ne!(scene.settings.model(), BssrdfModel::Tabulated);
+    }
+
+    #[test]
+    fn lights_change_by_kind_and_refuse_what_does_not_apply() {
+        let mut scene = two_light_scene(crate::builder::preset("marble"));
+        let emission = |scene: &Scene| {
+            let frame = crate::extract::extract(scene);
+            frame
+                .lights
+                .iter()
+                .map(|l| match l {
+                    crate::extract::LightData::Directional(d) => d.irradiance,
+                    crate::extract::LightData::Point(p) => p.intensity,
+                })
+                .collect::<Vec<_>>()
+        };
+        let before = emission(&scene);
+        let half_red = Vec3::new(0.5, 1.0, 1.0);
+        assert_eq!(
+            set_light(&mut scene, 0, LightChange::Scale(half_red)),
+            Ok(())
+        );
+        assert_eq!(emission(&scene), vec![before[0] * half_red, before[1]]);
+        assert_eq!(
+            set_light(
+                &mut scene,
+                1,
+                LightChange::Position(Vec3::new(0.0, 3.0, 0.0))
+            ),
+            Ok(())
+        );
+        assert_eq!(
+            set_light(
+                &mut scene,
+                0,
+                LightChange::Direction(Vec3::new(0.0, 0.0, 2.0))
+            ),
+            Ok(())
+        );
+        let frame = crate::extract::extract(&scene);
+        match (frame.lights[0], frame.lights[1]) {
+            (crate::extract::LightData::Directional(d), crate::extract::LightData::Point(p)) => {
+                assert_eq!(d.direction, Vec3::Z);
+                assert_eq!(p.position, Vec3::new(0.0, 3.0, 0.0));
+            }
+            other => panic!("{other:?}"),
+        }
+        let snapshot = crate::extract::extract(&scene).lights;
+        for (index, change, error) in [
+            (
+                2,
+                LightChange::Scale(Vec3::ONE),
+                LightChangeError::NoLight { index: 2, count: 2 },
+            ),
+            (
+                1,
+                LightChange::Direction(Vec3::X),
+                LightChangeError::Kind { index: 1 },
+            ),
+            (
+                0,
+                LightChange::Position(Vec3::X),
+                LightChangeError::Kind { index: 0 },
+            ),
+            (
+                0,
+                LightChange::Scale(Vec3::splat(-1.0)),
+                LightChangeError::Value,
+            ),
+            (
+                0,
+                LightChange::Direction(Vec3::ZERO),
+                LightChangeError::Value,
+            ),
+            (1, LightChange::Position(Vec3::NAN), LightChangeError::Value),
+        ] {
+            assert_eq!(
+                set_light(&mut scene, index, change),
+                Err(error),
+                "{change:?}"
+            );
+        }
+        assert_eq!(
+            crate::extract::extract(&scene).lights,
+            snapshot,
+            "refusals change nothing"
+        );
     }
 
     #[test]

@@ -6,7 +6,7 @@
 
 use lucent_engine::gpu::headless;
 use lucent_engine::gpu::renderer::Renderer;
-use lucent_engine::systems::Overrides;
+use lucent_engine::systems::{LightChange, Overrides, set_light};
 use lucent_engine::truth::compare::{block_error, mean_ratio};
 use lucent_engine::world::Scene;
 use lucent_formats::image::{HdrImage, read_exr};
@@ -100,7 +100,8 @@ fn sixteen_objects_match_the_reference_as_closely_as_uniform_maps() {
 
 /// A host moves one of still_life16's 16 objects through the scene's API: the next frame
 /// renders the light maps and that object's radiance maps again and no other object's; a frame
-/// after it renders no maps.
+/// after it renders no maps. Dimming the light renders no maps (only the accumulation
+/// restarts); turning it renders the light maps again, and no radiance maps.
 #[test]
 fn moving_one_of_sixteen_objects_renders_only_its_maps_again() {
     let mut scene = scene(Overrides::default());
@@ -149,4 +150,20 @@ fn moving_one_of_sixteen_objects_renders_only_its_maps_again() {
     nan.scale = f32::NAN;
     assert!(!scene.set_transform(id, nan));
     assert_eq!(scene.transform(id), Some(t));
+
+    let dim = LightChange::Scale(glam::Vec3::new(0.5, 0.6, 0.7));
+    set_light(&mut scene, 0, dim).expect("the scene's first light dims");
+    let dimmed = frame(&scene, &mut renderer);
+    assert!(
+        !dimmed.light_maps && dimmed.radiance_objects.is_empty(),
+        "{dimmed:?}"
+    );
+    assert!(dimmed.accumulated_layers > 0);
+    let turn = LightChange::Direction(glam::Vec3::new(0.3, 1.0, -0.4));
+    set_light(&mut scene, 0, turn).expect("the scene's first light turns");
+    let turned = frame(&scene, &mut renderer);
+    assert!(
+        turned.light_maps && turned.radiance_objects.is_empty(),
+        "{turned:?}"
+    );
 }
