@@ -706,6 +706,25 @@ mod tests {
             roughness: 0.3,
         };
         let mut scene = two_light_scene(lossless);
+        // Choosing no model, the scene gets the most faithful one that renders it, and says why.
+        assert_eq!(scene.settings.model(), BssrdfModel::Standard);
+        assert!(
+            scene
+                .warnings
+                .iter()
+                .any(|w| w.starts_with("settings.model: object \"tetra\"")
+                    && w.ends_with(
+                        "is rendered with the standard model (set settings.model to choose one)"
+                    )),
+            "{:?}",
+            scene.warnings
+        );
+        assert_eq!(
+            two_light_scene(crate::builder::preset("marble"))
+                .settings
+                .model(),
+            BssrdfModel::Tabulated
+        );
         let tabulated = Overrides {
             model: Some(BssrdfModel::Tabulated),
             ..Default::default()
