@@ -275,6 +275,7 @@ fn pooled_exit_points_each_match_the_plane_integral_of_sd() {
     // 3 x 3 pixels over about 9 mm of the top face.
     let size = (3u32, 3u32);
     let (mut frame, assets, lightings) = slab(roughness, 1.5, size);
+    frame.settings.model = Some(BssrdfModel::Directional);
     let integral = plane_integral(&MaterialRaw::new(&medium), BssrdfModel::Directional);
     // Each pixel's expectation: the Fresnel and specular factors of its jittered view
     // directions, averaged over a grid of points in the pixel.
