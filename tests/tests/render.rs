@@ -100,7 +100,7 @@ fn slab_case(medium: &str, half_size_mm: f32, light_size: u32) {
         r#"Scene(
     unit_mm: 1.0,
     camera: (eye: (0.0, 173.2, 100.0), target: (0.0, 0.0, 0.0), fov_y_deg: 8.0),
-    settings: (size: (48, 48), samples: 32, radiance_size: 64, light_size: {light_size}),
+    settings: (size: (48, 48), samples: 32, radiance_size: 64, light_size: {light_size}, model: Directional),
     objects: [(
         mesh: "../meshes/plane.obj",
         transform: (scale: {half_size_mm}),

@@ -262,14 +262,37 @@ fn check_names_folders_and_clear_media() {
     let e = check_fails(&f.dir);
     assert_has(&e, &["is a folder, not a scene file"]);
     assert!(!e.contains("no such"), "{e}");
+    let clear_object = r#"(name: "clear", mesh: "tri.obj", material: Coefficients(sigma_a: (1, 1, 1), sigma_s: (0, 0, 0), eta: 1.3))"#;
+    // Choosing no model, the scene gets the standard dipole, which returns no light from a
+    // medium that does not scatter, and is told why not the tabulated model.
     let clear = f.scene(
         "clear.ron",
         &Parts {
-            objects: r#"(name: "clear", mesh: "tri.obj", material: Coefficients(sigma_a: (1, 1, 1), sigma_s: (0, 0, 0), eta: 1.3))"#.into(),
+            objects: clear_object.into(),
             ..Parts::default()
         },
     );
     let o = lucent(&[&"check", &clear]);
+    assert!(o.ok, "{}", o.stderr);
+    assert_has(
+        &o.stdout,
+        &[
+            "model standard (the most faithful for its materials",
+            "the medium does not scatter",
+            "is rendered with the standard model",
+        ],
+    );
+    assert!(!o.stdout.contains("inf"), "{}", o.stdout);
+    // The directional dipole returns light from it, which the energy check names.
+    let directional = f.scene(
+        "clear_directional.ron",
+        &Parts {
+            settings: "model: Directional".into(),
+            objects: clear_object.into(),
+            ..Parts::default()
+        },
+    );
+    let o = lucent(&[&"check", &directional]);
     assert!(o.ok, "{}", o.stderr);
     assert_has(
         &o.stdout,
