@@ -60,27 +60,47 @@ pub struct Translucent {
     /// A texture that varies the colour over the surface (one of [`Assets::textures`], at the
     /// mesh's texture coordinates): the medium's coefficients are those of the texture's mean
     /// colour, and the light entering at a point is scaled by the texture's colour there over
-    /// that mean ([`entry_tint`]). Where the colour changes little over a scattering range, the
+    /// that mean ([`EntryTint`]). Where the colour changes little over a scattering range, the
     /// object shows the texture's colour; across sharper changes the scattering blurs it, as
     /// light entering through a stained spot leaves around it.
     pub texture: Option<TextureUse>,
 }
 
-/// The scale of the light entering a translucent object at texture coordinates `uv` of its
-/// texture: the texture's colour there over its mean colour, per channel (0 in a channel the
-/// texture leaves black everywhere). Its mean over the texture is 1, so the texture moves light
-/// from place to place without changing the coefficients' brightness on average.
-pub fn entry_tint(
-    texture: &Texture,
-    transform: &lucent_formats::texture::UvTransform,
-    uv: [f32; 2],
-) -> Vec3 {
-    let c = texture.sample(transform.apply(uv));
-    Vec3::new(c[0], c[1], c[2]) * tint_scale(texture)
+/// The scale of the light entering a translucent object through its texture: at texture
+/// coordinates `uv`, the texture's colour there over its mean colour, per channel (0 in a channel
+/// the texture leaves black everywhere). Its mean over the texture is 1, so the texture moves
+/// light from place to place without changing the coefficients' brightness on average. The
+/// real-time renderer computes the same in its light-map pass (`lightmap.wgsl`).
+#[derive(Debug, Clone)]
+pub struct EntryTint {
+    texture: Arc<Texture>,
+    transform: lucent_formats::texture::UvTransform,
+    /// [`tint_scale`] of the texture, taken once.
+    scale: Vec3,
+}
+
+impl EntryTint {
+    pub fn new(
+        texture: Arc<Texture>,
+        transform: lucent_formats::texture::UvTransform,
+    ) -> EntryTint {
+        let scale = tint_scale(&texture);
+        EntryTint {
+            texture,
+            transform,
+            scale,
+        }
+    }
+
+    /// The tint at the mesh's texture coordinates `uv`.
+    pub fn at(&self, uv: [f32; 2]) -> Vec3 {
+        let c = self.texture.sample(self.transform.apply(uv));
+        Vec3::new(c[0], c[1], c[2]) * self.scale
+    }
 }
 
 /// Per channel, one over the texture's mean colour (0 where the mean is 0): what the texture's
-/// colour is multiplied by to give [`entry_tint`].
+/// colour is multiplied by to give [`EntryTint`].
 pub fn tint_scale(texture: &Texture) -> Vec3 {
     Vec3::from(texture.mean().map(|m| if m > 0.0 { 1.0 / m } else { 0.0 }))
 }
@@ -398,7 +418,7 @@ impl Scene {
                     false
                 }
             })
-            .unwrap_or(BssrdfModel::Standard);
+            .unwrap_or(BssrdfModel::FAITHFUL[BssrdfModel::FAITHFUL.len() - 1]);
         for why in passed_over {
             self.warnings.push(format!(
                 "settings.model: {why}; the scene, which chooses no model, is rendered with the \

@@ -10,6 +10,8 @@
 //! geometry (hierarchy, accessors, buffers).
 
 mod gltf_file;
+#[cfg(test)]
+pub(crate) use gltf_file::tests::glb;
 mod triangles;
 
 pub use gltf_file::{ALLOW_OUTSIDE_VAR, parse_gltf};

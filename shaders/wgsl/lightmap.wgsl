@@ -1,7 +1,7 @@
 // Light-map pass (METHOD.md section 5, step 1): the scene seen from one light, storing per texel
 // the world position and object id of the first surface the light reaches, and its normal; in
 // scenes where a translucent object has a texture (fs_tinted), also the tint of the light entering
-// there: the texture's colour over its mean (lucent_engine::world::entry_tint), 1 elsewhere.
+// there: the texture's colour over its mean (lucent_engine::world::EntryTint), 1 elsewhere.
 
 #include "inc/mesh.wgsl"
 #include "inc/texture.wgsl"

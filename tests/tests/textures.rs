@@ -42,11 +42,8 @@ fn card_scene() -> PathBuf {
     path
 }
 
-/// The mean of each channel over the 4 x 4 pixels at the centre of the checker square
-/// (i, j) as it appears in the image (the card spans `lo..hi` pixels on both axes).
-fn square_mean(image: &HdrImage, lo: f32, hi: f32, i: u32, j: u32) -> [f64; 3] {
-    let cell = (hi - lo) / 8.0;
-    let (cx, cy) = (lo + (i as f32 + 0.5) * cell, lo + (j as f32 + 0.5) * cell);
+/// The mean of each channel over the 4 x 4 pixels around the point (cx, cy) of `image`.
+fn block_mean(image: &HdrImage, cx: f32, cy: f32) -> [f64; 3] {
     let mut sum = [0.0; 3];
     for y in (cy as i32 - 2)..(cy as i32 + 2) {
         for x in (cx as i32 - 2)..(cx as i32 + 2) {
@@ -57,6 +54,17 @@ fn square_mean(image: &HdrImage, lo: f32, hi: f32, i: u32, j: u32) -> [f64; 3] {
         }
     }
     sum
+}
+
+/// The mean over the centre of the checker square (i, j) as it appears in the image (the card
+/// spans `lo..hi` pixels on both axes).
+fn square_mean(image: &HdrImage, lo: f32, hi: f32, i: u32, j: u32) -> [f64; 3] {
+    let cell = (hi - lo) / 8.0;
+    block_mean(
+        image,
+        lo + (i as f32 + 0.5) * cell,
+        lo + (j as f32 + 0.5) * cell,
+    )
 }
 
 #[test]
@@ -202,21 +210,11 @@ fn box_scene(dir: &Path, colour: [f32; 3], textured: bool) -> Scene {
     Scene::load(&path).unwrap_or_else(|e| panic!("{e}"))
 }
 
-/// The mean of each channel over the 4 x 4 pixels at the centre of stripe `i` of the box's front
-/// face, which spans `lo..hi` pixels on both axes.
+/// The mean over the centre of stripe `i` of the box's front face, which spans `lo..hi` pixels
+/// on both axes.
 fn stripe_mean(image: &HdrImage, lo: f32, hi: f32, i: u32) -> [f64; 3] {
     let cell = (hi - lo) / 4.0;
-    let (cx, cy) = (lo + (i as f32 + 0.5) * cell, (lo + hi) / 2.0);
-    let mut sum = [0.0; 3];
-    for y in (cy as i32 - 2)..(cy as i32 + 2) {
-        for x in (cx as i32 - 2)..(cx as i32 + 2) {
-            let p = image.pixels[(y as u32 * image.width as u32 + x as u32) as usize];
-            for c in 0..3 {
-                sum[c] += p[c] as f64 / 16.0;
-            }
-        }
-    }
-    sum
+    block_mean(image, lo + (i as f32 + 0.5) * cell, (lo + hi) / 2.0)
 }
 
 /// Spatially varying albedo: the light entering a translucent object is scaled by the texture's

@@ -1,7 +1,7 @@
 //! The light-map pass (METHOD.md section 5, step 1): every object rendered from each light into
 //! one layer per light of world position + object id and normal, and where a translucent
 //! object has a texture, the tint of the light entering at each texel
-//! ([`crate::world::entry_tint`]). Run only when the lights or the geometry change.
+//! ([`crate::world::EntryTint`]). Run only when the lights or the geometry change.
 
 use super::bind::{self, Inputs, clear_colour, clear_depth, mesh_pipeline, shader, slots, target};
 use super::targets::{LIGHTMAP_POSITION, lightmap_normal_format};

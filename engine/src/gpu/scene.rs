@@ -62,7 +62,7 @@ pub struct SceneRaw {
     /// The radiance layers' tiles and each object's texel size.
     pub maps: MapLayout,
     /// Whether a translucent object has a texture: then the light maps store the tint of the
-    /// light entering at each texel ([`crate::world::entry_tint`]) beside its normal.
+    /// light entering at each texel ([`crate::world::EntryTint`]) beside its normal.
     pub entry_tint: bool,
 }
 

@@ -137,18 +137,14 @@ struct Medium {
     sigma: [f32; 3],
     /// The smallest of `sigma`: the longest scattering range.
     sigma_min: f32,
-    /// The texture that tints the light entering ([`crate::world::entry_tint`]), with its
-    /// transform.
-    texture: Option<(Arc<Texture>, UvTransform)>,
+    /// The texture that tints the light entering, where the medium has one.
+    tint: Option<crate::world::EntryTint>,
 }
 
 impl Medium {
     /// The scale of the light entering at `xi`: the texture's tint there, else 1.
     fn entry_tint(&self, xi: &SurfacePoint) -> Vec3 {
-        match &self.texture {
-            Some((t, transform)) => crate::world::entry_tint(t, transform, xi.uv),
-            None => Vec3::ONE,
-        }
+        self.tint.as_ref().map_or(Vec3::ONE, |t| t.at(xi.uv))
     }
 }
 
@@ -303,9 +299,12 @@ impl<'a> Reference<'a> {
                         roughness: material.roughness,
                         sigma,
                         sigma_min,
-                        texture: material
-                            .texture
-                            .map(|t| (assets.textures[t.texture].clone(), t.transform)),
+                        tint: material.texture.map(|t| {
+                            crate::world::EntryTint::new(
+                                assets.textures[t.texture].clone(),
+                                t.transform,
+                            )
+                        }),
                     }))
                 }
             };

@@ -611,7 +611,7 @@ fn check_accessor(
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
     /// One triangle in a node scaled by 2 and moved to z = 5: the loader applies node transforms.
@@ -657,7 +657,7 @@ mod tests {
 
     /// A GLB file of `json` with `bin` as its binary chunk (glTF 2.0, section 4.4: each chunk
     /// padded to 4 bytes, the JSON with spaces).
-    fn glb(json: &str, bin: &[u8]) -> Vec<u8> {
+    pub(crate) fn glb(json: &str, bin: &[u8]) -> Vec<u8> {
         let mut json = json.as_bytes().to_vec();
         json.resize(json.len().next_multiple_of(4), b' ');
         let mut bin = bin.to_vec();

@@ -167,7 +167,7 @@ fn unpack_normal(t: u32) -> vec3<f32> {
     return oct_decode(unpack2x16snorm(t));
 }
 
-// Entry tint of a light-map texel (lucent_engine::world::entry_tint): three 9-bit mantissas
+// Entry tint of a light-map texel (lucent_engine::world::EntryTint): three 9-bit mantissas
 // sharing a 5-bit exponent (the layout of Rgb9e5Ufloat, which cannot be rendered to), each
 // channel within half of 2^-9 of the largest, from 0 to 65408.
 fn pack_rgb9e5(c: vec3<f32>) -> u32 {

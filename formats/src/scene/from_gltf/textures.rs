@@ -318,25 +318,6 @@ mod tests {
         GltfFile::parse(doc.to_string().as_bytes(), folder, Path::new("t.gltf")).unwrap()
     }
 
-    /// A GLB file of `json` with `bin` as its binary chunk, each padded to 4 bytes.
-    fn glb(json: &Value, bin: &[u8]) -> Vec<u8> {
-        let mut json = json.to_string().into_bytes();
-        json.resize(json.len().next_multiple_of(4), b' ');
-        let mut bin = bin.to_vec();
-        bin.resize(bin.len().next_multiple_of(4), 0);
-        let word = |n: usize| (n as u32).to_le_bytes();
-        let mut out = b"glTF".to_vec();
-        out.extend(word(2));
-        out.extend(word(12 + 8 + json.len() + 8 + bin.len()));
-        out.extend(word(json.len()));
-        out.extend(b"JSON");
-        out.extend(json);
-        out.extend(word(bin.len()));
-        out.extend(b"BIN\0");
-        out.extend(bin);
-        out
-    }
-
     fn assert_red_grey(t: &Texture, colour: ColourSpace) {
         let grey = match colour {
             ColourSpace::Srgb => 0.2158605,
@@ -383,7 +364,7 @@ mod tests {
                 {"buffer": 0, "byteOffset": 0, "byteLength": 5}
             ]
         }));
-        let bytes = glb(&doc, &bin);
+        let bytes = crate::mesh::glb(&doc.to_string(), &bin);
         let file = GltfFile::parse(&bytes, None, Path::new("t.glb")).unwrap();
         let t = read_texture(&file, &doc, None, 0, ColourSpace::Srgb).unwrap();
         assert_red_grey(&t, ColourSpace::Srgb);
