@@ -1,9 +1,10 @@
 //! The tabulated model against physical truth: the committed `lucent truth` renders of the
-//! potato, ketchup and skin1 spheres and the back-lit potato bunny (tests/truth/, docs/TRUTH.md),
-//! index-matched (eta = 1) and behind a rough boundary (eta = 1.3, roughness 0.3), compared with
-//! `lucent reference` renders of each model at low spp. The tabulated model must be within issue
-//! 10's bounds of the truth and closer to it than both dipoles in block error and in its mean
-//! ratio. And a scene file choosing the model, refused for a medium outside the table.
+//! potato, ketchup, skin1, coffee and grapefruit spheres and the back-lit potato bunny
+//! (tests/truth/, docs/TRUTH.md), index-matched (eta = 1) and behind a rough boundary (eta = 1.3,
+//! roughness 0.3), compared with `lucent reference` renders of each model at low spp. The
+//! tabulated model must be within the bounds below of the truth and closer to it than both
+//! dipoles in block error and in its mean ratio. And a scene file choosing the model, refused
+//! for a medium outside the table.
 
 use lucent_engine::reference::{self, ReferenceOptions};
 use lucent_engine::truth::compare;
@@ -72,8 +73,11 @@ enum Closer {
 /// Each truth scene with the tabulated model's bounds (the same at both boundaries):
 /// the largest `|mean ratio - 1|` of any channel and the largest block error. The bunny is
 /// back-lit: what the camera sees has crossed thin parts from the lit side (the thin-part
-/// correction of `sd_tabulated`).
-const BOUNDS: [(&str, f64, f64, Closer); 8] = [
+/// correction of `sd_tabulated`). Coffee and grapefruit scatter forward (g 0.9 and 0.55, the
+/// table's `g` axis); index-matched coffee is not here: its light leaves after a few forward
+/// scattering events in directions away from the camera, which no `S_d` of the exit point alone
+/// can hold (1.6 to 1.7 times bright, the standard dipole 0.88 to 0.93; docs/TRUTH.md).
+const BOUNDS: [(&str, f64, f64, Closer); 11] = [
     ("sphere_potato", 0.20, 0.20, Closer::WorstChannel),
     ("sphere_ketchup", 0.10, 0.15, Closer::WorstChannel),
     ("sphere_skin1", 0.10, 0.15, Closer::WorstChannel),
@@ -82,6 +86,9 @@ const BOUNDS: [(&str, f64, f64, Closer); 8] = [
     ("sphere_ketchup_eta13", 0.10, 0.15, Closer::WorstChannel),
     ("sphere_skin1_eta13", 0.10, 0.15, Closer::WorstChannel),
     ("bunny_potato_eta13", 0.30, 0.50, Closer::Luminance),
+    ("sphere_coffee_eta13", 0.10, 0.20, Closer::WorstChannel),
+    ("sphere_grapefruit_eta13", 0.10, 0.15, Closer::WorstChannel),
+    ("sphere_grapefruit", 0.12, 0.25, Closer::WorstChannel),
 ];
 
 #[test]

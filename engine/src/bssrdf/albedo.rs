@@ -14,10 +14,10 @@
 //! Lambertian ball of albedo C does.
 
 use super::fresnel::{fresnel_t, hemispherical_transmittance};
-use super::tabulated::{Table, slice_plane_integral};
+use super::tabulated::{Node, Table, slice_plane_integral};
 
 /// The diffuse albedo at every (eta, s) node of a table (`s = sqrt(1 - alpha')`), indexed
-/// `[eta][s]`.
+/// `[eta][s]`, of isotropic scattering (`g = 0`: the look form's media).
 #[derive(Debug, Clone, PartialEq)]
 pub struct AlbedoCurve {
     pub etas: Vec<f32>,
@@ -43,7 +43,15 @@ pub fn curve(table: &Table) -> AlbedoCurve {
                     let s = table.s[a];
                     let alpha = 1.0 - (s as f64).powi(2);
                     let exitant: Vec<f64> = (0..table.cos_i.len())
-                        .map(|c| h * alpha * slice_plane_integral(table, s, table.slice(e, a, c)))
+                        .map(|cos_i| {
+                            let node = Node {
+                                eta: e,
+                                g: 0,
+                                s: a,
+                                cos_i,
+                            };
+                            h * alpha * slice_plane_integral(table, s, table.slice(node))
+                        })
                         .collect();
                     let du = 1.0 / COS_STEPS as f64;
                     (0..COS_STEPS)

@@ -222,6 +222,33 @@ mod tests {
         }
     }
 
+    /// Forward-scattering media (Narasimhan et al. 2006, g 0.55 to 0.98), where the table's `g`
+    /// axis matters: the simulation runs the medium's own coefficients and phase function (not the
+    /// reduced ones the table is indexed by), and the tabulated model returns what it returns
+    /// within 4 % (plus four standard errors) in every channel, between its `g` nodes (coffee's
+    /// 0.907 lies between 0.875 and 0.9375). Read through the similarity relation alone (a
+    /// `g = 0` table) coffee came out 2.6 times too bright.
+    #[test]
+    fn forward_scattering_media_return_the_simulated_energy() {
+        for name in ["coffee", "soymilk", "grapefruit", "beer"] {
+            let medium = preset(name).expect("a preset").medium;
+            for eta in [medium.eta, 1.0] {
+                let audit = Audit::new(&Medium { eta, ..medium }, 20_000, 7);
+                let tabulated = audit.tabulated.expect("inside the table");
+                for (c, (&got, &(mc, err))) in tabulated.iter().zip(&audit.monte_carlo).enumerate()
+                {
+                    eprintln!(
+                        "{name} eta {eta} channel {c}: tabulated {got:.5} vs {mc:.5} +- {err:.5}"
+                    );
+                    assert!(
+                        (got - mc).abs() <= 0.04 * mc + 4.0 * err,
+                        "{name} at eta {eta}, channel {c}: tabulated {got} vs simulated {mc} +- {err}"
+                    );
+                }
+            }
+        }
+    }
+
     /// Ketchup's green and blue barely scatter: the directional dipole returns far more light
     /// than the simulation, the standard dipole is within 25 %, and the tabulated model (the
     /// simulation's own table) is named closest; a medium without absorption returns everything.

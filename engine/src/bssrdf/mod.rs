@@ -71,6 +71,9 @@ pub struct MaterialRaw {
     pub slab_scale: [f32; 4],
     /// The channels' radial offsets (xyz) and the row of the material's first cell (w).
     pub slab_offset: [f32; 4],
+    /// The Henyey-Greenstein asymmetry `g` (xyz), clamped to `[-1, 1]`: the tabulated model's
+    /// slab is read at it (the dipoles see only the reduced coefficients).
+    pub g: [f32; 4],
 }
 
 impl MaterialRaw {
@@ -104,6 +107,7 @@ impl MaterialRaw {
             raw.alpha_p[c] = alpha_p;
             raw.z_r[c] = 1.0 / sigma_t_p;
             raw.z_v[c] = raw.z_r[c] + 4.0 * a_std * d;
+            raw.g[c] = medium.g[c].clamp(-1.0, 1.0);
             shortest_mfp = shortest_mfp.min(1.0 / sigma_t_p);
             longest_range_sigma = longest_range_sigma.min(sigma_tr);
             min_sigma_t_p = min_sigma_t_p.min(sigma_t_p);

@@ -222,6 +222,7 @@ fn material_matches_bssrdf_wgsl() {
             disk_mix,
             slab_scale,
             slab_offset,
+            g,
         }),
     );
 }

@@ -30,6 +30,8 @@ struct MaterialRaw {
     // its row (w).
     slab_scale: vec4<f32>,
     slab_offset: vec4<f32>,
+    // The Henyey-Greenstein asymmetry (xyz); only the slab's construction on the CPU reads it.
+    g: vec4<f32>,
 }
 
 // Constants of one colour channel.

@@ -1,9 +1,9 @@
 //! Filling the table: one photon simulation ([`crate::bssrdf::montecarlo::walk`]) per node of
-//! (eta, albedo, cos theta_i), scored into the slice's (radius, azimuth) bins, then scaled so that
-//! the plane integral of the slice's interpolant is the simulated total exitant fraction over
+//! (eta, g, albedo, cos theta_i), scored into the slice's (radius, azimuth) bins, then scaled so
+//! that the plane integral of the slice's interpolant is the simulated total exitant fraction over
 //! `H(eta)` (the module header's convention).
 
-use super::Table;
+use super::{Node, Table};
 use crate::bssrdf::hemispherical_transmittance;
 use crate::bssrdf::montecarlo::{self, McSetup};
 
@@ -11,6 +11,11 @@ use crate::bssrdf::montecarlo::{self, McSetup};
 #[derive(Debug, Clone, PartialEq)]
 pub struct BuildOptions {
     pub etas: Vec<f32>,
+    /// Henyey-Greenstein asymmetry nodes, increasing from 0, below 1.
+    pub g: Vec<f32>,
+    /// The first albedo node simulated at the nodes `g > 0`; the albedos above it read the
+    /// `g = 0` slices ([`Table::g_first_s`]).
+    pub g_first_s: usize,
     /// Albedo nodes `s = sqrt(1 - alpha')`, increasing, in (0, 1).
     pub s: Vec<f32>,
     /// `cos theta_i` nodes, increasing, in (0, 1].
@@ -26,10 +31,16 @@ impl BuildOptions {
     /// are nodes); albedo nodes from `alpha' = 1e-4` (`s = 0.99995`, beer's and merlot's red;
     /// below it the table reads the single-scattering limit `S_d` proportional to `alpha'`) to
     /// `alpha' = 0.999975` (`s = 0.005`, beyond cream's red), spaced about 1.45 times in `s`
-    /// towards albedo 1 where the profile widens fastest; `theta_i` from 0 to 84 deg.
+    /// towards albedo 1 where the profile widens fastest; `theta_i` from 0 to 84 deg. The
+    /// asymmetry `g` from 0 to 0.984 (beer's 0.982), `1 - g` halving from node to node (what
+    /// changes with `g` is the forward peak's reach, about `1 / (1 - g)` scattering lengths),
+    /// simulated for the albedos up to `alpha' = 0.96` (`s = 0.2`; above it the similarity
+    /// relation holds, [`Table::g_first_s`]).
     pub fn shipped(photons: u64) -> BuildOptions {
         BuildOptions {
             etas: vec![1.0, 1.15, 1.3, 1.4, 1.5, 1.6],
+            g: vec![0.0, 0.5, 0.75, 0.875, 0.9375, 0.96875, 0.984375],
+            g_first_s: 11,
             s: vec![
                 0.005, 0.007, 0.01, 0.014, 0.02, 0.03, 0.045, 0.065, 0.09, 0.12, 0.16, 0.2, 0.26,
                 0.33, 0.41, 0.5, 0.6, 0.7, 0.8, 0.9, 0.95, 0.995, 0.999, 0.99995,
@@ -40,6 +51,23 @@ impl BuildOptions {
             photons,
             seed: 1,
         }
+    }
+}
+
+/// The albedo nodes from this `s` (`alpha' <= 0.19`) simulate [`LOW_ALBEDO_PHOTONS`] times the
+/// photons of a slice: there a photon's walk is a few events long, and the light that comes back
+/// is a rare event (forward scattering at low albedo: beer, merlot return under 1e-4 of it), so
+/// the extra photons cost little time and remove most of the noise.
+const LOW_ALBEDO_S: f32 = 0.9;
+/// How many times the photons of a slice the low-albedo slices simulate.
+const LOW_ALBEDO_PHOTONS: u64 = 10;
+
+/// Photons simulated for a slice at albedo node `s` when a slice has `photons`.
+pub fn slice_photons(photons: u64, s: f32) -> u64 {
+    if s >= LOW_ALBEDO_S {
+        photons * LOW_ALBEDO_PHOTONS
+    } else {
+        photons
     }
 }
 
@@ -56,6 +84,8 @@ const OUTER_RANGES: f32 = 16.0;
 pub fn build(opts: &BuildOptions, progress: &dyn Fn(usize, usize)) -> Table {
     let mut table = Table {
         etas: opts.etas.clone(),
+        g: opts.g.clone(),
+        g_first_s: opts.g_first_s,
         s: opts.s.clone(),
         cos_i: opts.cos_i.clone(),
         radial: opts.radial,
@@ -65,18 +95,18 @@ pub fn build(opts: &BuildOptions, progress: &dyn Fn(usize, usize)) -> Table {
         outer_ranges: OUTER_RANGES,
         photons: opts.photons,
         values: Vec::new(),
+        anisotropic: Vec::new(),
     };
-    let total = opts.etas.len() * opts.s.len() * opts.cos_i.len();
-    let mut done = 0;
-    for e in 0..opts.etas.len() {
-        for a in 0..opts.s.len() {
-            for c in 0..opts.cos_i.len() {
-                let slice = simulate_slice(&table, opts, [e, a, c]);
-                table.values.extend(slice);
-                done += 1;
-                progress(done, total);
-            }
+    let nodes = table.nodes();
+    let total = nodes.len();
+    for (done, node) in nodes.into_iter().enumerate() {
+        let slice = simulate_slice(&table, opts, node);
+        if node.g == 0 {
+            table.values.extend(slice);
+        } else {
+            table.anisotropic.extend(slice);
         }
+        progress(done + 1, total);
     }
     table
 }
@@ -91,23 +121,32 @@ fn edges(table: &Table, s: f32) -> Vec<f64> {
     edges
 }
 
-/// The slice of node `[eta, albedo, cos_i]` of `opts` on the radial grid of `table`: bin
-/// averages of `S_d` from `opts.photons` photons, normalised (module header).
-pub fn simulate_slice(table: &Table, opts: &BuildOptions, node: [usize; 3]) -> Vec<f32> {
-    let [e, a, c] = node;
-    let (eta, s, cos_i, photons) = (opts.etas[e], opts.s[a], opts.cos_i[c], opts.photons);
+/// The slice of `node` of `opts` on the radial grid of `table`: bin averages of `S_d` from
+/// [`slice_photons`] photons, normalised (module header). In reduced mean free paths
+/// (`sigma_t' = 1`): `sigma_a = 1 - alpha'`, `sigma_s = alpha' / (1 - g)`.
+pub fn simulate_slice(table: &Table, opts: &BuildOptions, node: Node) -> Vec<f32> {
+    let Node {
+        eta: e,
+        g,
+        s: a,
+        cos_i: c,
+    } = node;
+    let (eta, s, cos_i) = (opts.etas[e], opts.s[a], opts.cos_i[c]);
+    let photons = slice_photons(opts.photons, s);
+    let g = opts.g[g] as f64;
+    // The g = 0 slices keep the streams they had before the table had a g axis.
     let seed = opts
         .seed
         .wrapping_mul(1_000_003)
-        .wrapping_add(((e * 1000 + a) * 1000 + c) as u64);
+        .wrapping_add(((e * 1000 + a) * 1000 + c) as u64 + node.g as u64 * 1_000_000_000);
     let (nr, np) = (table.radial, table.azimuth);
     let alpha = 1.0 - (s as f64).powi(2);
     let edges = edges(table, s);
     let outer = edges[nr];
     let setup = McSetup {
         sigma_a: 1.0 - alpha,
-        sigma_s: alpha,
-        g: 0.0,
+        sigma_s: alpha / (1.0 - g),
+        g,
         eta: eta as f64,
         incidence_deg: (cos_i as f64).clamp(-1.0, 1.0).acos().to_degrees(),
         photons,

@@ -4,10 +4,13 @@
 //! ```text
 //! "LUCENTSD"  magic (8 bytes)
 //! u32         format version (FORMAT_VERSION)
-//! u32 x 5     node counts: eta, s, cos_i; bins: radial, azimuth
+//! u32 x 6     node counts: eta, g, s, cos_i; bins: radial, azimuth
+//! u32         the first albedo node with slices at g > 0 (Table::g_first_s)
 //! f32 x 3     inner, outer_mfp, outer_ranges
 //! u64         photons per slice
-//! f32 ...     eta nodes, s nodes, cos_i nodes, then the values [eta][s][cos_i][radial][azimuth]
+//! f32 ...     eta nodes, g nodes, s nodes, cos_i nodes, then the values at g = 0
+//!             [eta][s][cos_i][radial][azimuth], then those at g > 0
+//!             [eta][g - 1][s - g_first_s][cos_i][radial][azimuth]
 //! u64         FNV-1a hash of every byte before it
 //! ```
 
@@ -15,7 +18,7 @@ use super::Table;
 
 const MAGIC: &[u8; 8] = b"LUCENTSD";
 /// The version this build reads and writes.
-pub const FORMAT_VERSION: u32 = 1;
+pub const FORMAT_VERSION: u32 = 2;
 /// Largest node or bin count accepted on any axis (a damaged count must not allocate gigabytes).
 const MAX_COUNT: u32 = 4096;
 
@@ -31,10 +34,12 @@ pub fn encode(table: &Table) -> Vec<u8> {
     out.extend(FORMAT_VERSION.to_le_bytes());
     for n in [
         table.etas.len(),
+        table.g.len(),
         table.s.len(),
         table.cos_i.len(),
         table.radial,
         table.azimuth,
+        table.g_first_s,
     ] {
         out.extend((n as u32).to_le_bytes());
     }
@@ -45,9 +50,11 @@ pub fn encode(table: &Table) -> Vec<u8> {
     for v in table
         .etas
         .iter()
+        .chain(&table.g)
         .chain(&table.s)
         .chain(&table.cos_i)
         .chain(&table.values)
+        .chain(&table.anisotropic)
     {
         out.extend(v.to_le_bytes());
     }
@@ -120,10 +127,10 @@ pub fn decode(bytes: &[u8]) -> Result<Table, String> {
              the table with `lucent bssrdf --tabulate`)"
         ));
     }
-    let mut counts = [0usize; 5];
+    let mut counts = [0usize; 6];
     for (n, what) in counts
         .iter_mut()
-        .zip(["eta", "albedo", "cos_i", "radial", "azimuth"])
+        .zip(["eta", "g", "albedo", "cos_i", "radial", "azimuth"])
     {
         let v = r.u32("the node counts")?;
         if !(1..=MAX_COUNT).contains(&v) {
@@ -131,7 +138,13 @@ pub fn decode(bytes: &[u8]) -> Result<Table, String> {
         }
         *n = v as usize;
     }
-    let [ne, ns, nc, radial, azimuth] = counts;
+    let [ne, ng, ns, nc, radial, azimuth] = counts;
+    let g_first_s = r.u32("the first albedo node at g > 0")? as usize;
+    if g_first_s > ns {
+        return Err(format!(
+            "the first albedo node at g > 0 is {g_first_s} (expected at most the {ns} albedo nodes)"
+        ));
+    }
     let geometry = r.f32s(3, "the radial grid")?;
     let (inner, outer_mfp, outer_ranges) = (geometry[0], geometry[1], geometry[2]);
     if !(inner > 0.0 && outer_mfp > inner && outer_ranges > 0.0 && outer_ranges.is_finite()) {
@@ -142,16 +155,30 @@ pub fn decode(bytes: &[u8]) -> Result<Table, String> {
     }
     let photons = r.u64("the photon count")?;
     let etas = r.f32s(ne, "the eta nodes")?;
+    let g = r.f32s(ng, "the g nodes")?;
     let s = r.f32s(ns, "the albedo nodes")?;
     let cos_i = r.f32s(nc, "the cos_i nodes")?;
     increasing(&etas, "eta", 1.0, 4.0)?;
+    increasing(&g, "g", 0.0, 0.999)?;
+    if g[0] != 0.0 {
+        return Err(format!("the g nodes {g:?} do not start at 0"));
+    }
     increasing(&s, "albedo (s = sqrt(1 - alpha'))", f32::MIN_POSITIVE, 1.0)?;
     increasing(&cos_i, "cos_i", 0.0, 1.0)?;
-    let values = r.f32s(ne * ns * nc * radial * azimuth, "the values")?;
-    if let Some(k) = values.iter().position(|v| !(v.is_finite() && *v >= 0.0)) {
+    let slice = radial * azimuth;
+    let values = r.f32s(ne * ns * nc * slice, "the values")?;
+    let anisotropic = r.f32s(
+        ne * (ng - 1) * (ns - g_first_s) * nc * slice,
+        "the values at g > 0",
+    )?;
+    if let Some(k) = values
+        .iter()
+        .chain(&anisotropic)
+        .position(|v| !(v.is_finite() && *v >= 0.0))
+    {
         return Err(format!(
             "value {k} is {} (expected finite, >= 0)",
-            values[k]
+            values.iter().chain(&anisotropic).nth(k).expect("found")
         ));
     }
     let hashed = r.at;
@@ -167,6 +194,8 @@ pub fn decode(bytes: &[u8]) -> Result<Table, String> {
     }
     Ok(Table {
         etas,
+        g,
+        g_first_s,
         s,
         cos_i,
         radial,
@@ -176,5 +205,6 @@ pub fn decode(bytes: &[u8]) -> Result<Table, String> {
         outer_ranges,
         photons,
         values,
+        anisotropic,
     })
 }

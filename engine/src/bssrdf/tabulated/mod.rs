@@ -6,10 +6,19 @@
 //! property both dipoles lack, docs/BSSRDF.md "Energy").
 //!
 //! **Units.** The table is dimensionless: lengths in reduced mean free paths `1 / sigma_t'` and
-//! `S_d` per squared mean free path, simulated with `sigma_t' = 1`, `sigma_s = alpha'` and
-//! `g = 0` (the presets are Jensen's reduced coefficients with g = 0). A medium with another `g`
-//! is looked up through its reduced coefficients (the similarity relation of METHOD.md
-//! section 3). `S_d(r) = sigma_t'^2 S_table(sigma_t' r)`.
+//! `S_d` per squared mean free path, simulated with `sigma_t' = 1`, `sigma_s' = alpha'` and
+//! Henyey-Greenstein asymmetry `g` (`sigma_s = alpha' / (1 - g)`), so a medium is looked up by
+//! its reduced coefficients and its `g`. `S_d(r) = sigma_t'^2 S_table(sigma_t' r)`.
+//!
+//! **Why `g` is an axis.** The similarity relation (METHOD.md section 3: a medium of asymmetry
+//! `g` scatters like one of reduced coefficients and `g = 0`) holds where light has scattered
+//! many times before it leaves; where it leaves after a few events (low albedo: coffee, beer)
+//! a forward-scattering medium sends its light deeper than the reduced isotropic one and returns
+//! less (coffee at eta 1.3: a `g = 0` table returns 2.6 times the simulated energy). So the
+//! table is simulated at `g` nodes too, for the albedos where it matters: at `alpha' >= 0.974`
+//! (`s <= 0.16`) the `g = 0` slice is read for every `g` ([`Table::g_first_s`]; a test measures
+//! the similarity there). A negative `g` reads `g = 0` (through the similarity relation); one
+//! above the last node reads the last node.
 //!
 //! **Convention** (the one the renderers use for both dipoles, `S = T(eta, w_i) S_d T(eta, w_o)`):
 //! the simulation starts photons with weight 1 after they have entered, so `T(eta, w_i)` is not
@@ -19,7 +28,8 @@
 //! integral of its interpolant equals the simulated total exitant fraction (the bins hold
 //! bin averages; the scale corrects only the piecewise-linear reading of them, by under 1 %).
 //!
-//! **Layout and reading** ([`Table::eval`]): multilinear in `eta`, `s = sqrt(1 - alpha')` (the
+//! **Layout and reading** ([`Table::eval`]): multilinear in `eta`, `-log2(1 - g)` (the nodes
+//! are evenly spaced in it), `s = sqrt(1 - alpha')` (the
 //! scattering range in mean free paths is `1 / (sqrt(3) s)`: nodes in `s` are dense where the
 //! albedo is near 1) and `cos theta_i`. Each albedo node has its own radial grid, log-spaced from
 //! [`Table::inner`] to `outer(s) = outer_mfp + outer_ranges / (sqrt(3) s)`, read linearly between
@@ -37,7 +47,7 @@ mod build;
 mod file;
 mod slab;
 
-pub use build::{BuildOptions, build, simulate_slice, slice_plane_integral};
+pub use build::{BuildOptions, build, simulate_slice, slice_photons, slice_plane_integral};
 pub use file::{FORMAT_VERSION, decode, encode};
 pub use slab::{
     CELLS_HIGH, CELLS_WIDE, GpuSlabs, MATERIAL_CELLS, SLAB_CAPACITY, SLABS_PER_ROW, Slab,
@@ -57,6 +67,11 @@ const SHIPPED: &[u8] = include_bytes!("shipped.sdtable");
 pub struct Table {
     /// Relative indices of refraction, increasing.
     pub etas: Vec<f32>,
+    /// Henyey-Greenstein asymmetry nodes, increasing from 0, below 1.
+    pub g: Vec<f32>,
+    /// The first albedo node with its own slices at the nodes `g > 0`: the albedo nodes before
+    /// it (the highest albedos) read their `g = 0` slice at every `g`.
+    pub g_first_s: usize,
     /// Albedo nodes `s = sqrt(1 - alpha')`, increasing (the albedo decreasing).
     pub s: Vec<f32>,
     /// `cos theta_i` nodes, increasing.
@@ -72,12 +87,41 @@ pub struct Table {
     /// `outer(s) = outer_mfp + outer_ranges / (sqrt(3) s)`, in mean free paths.
     pub outer_mfp: f32,
     pub outer_ranges: f32,
-    /// Photons simulated per slice.
+    /// Photons simulated per slice ([`slice_photons`]: more at the lowest albedos).
     pub photons: u64,
     /// `S_d / alpha'` per squared mean free path, indexed `[eta][s][cos_i][radial][azimuth]`.
     /// Divided by the albedo because at low albedo the profile is nearly proportional to it
     /// (single scattering dominates), so interpolating between albedo nodes stays accurate there.
+    /// These are the slices at `g = 0`.
     pub values: Vec<f32>,
+    /// The same at the nodes `g > 0` and albedo nodes from [`Table::g_first_s`], indexed
+    /// `[eta][g - 1][s - g_first_s][cos_i][radial][azimuth]`.
+    pub anisotropic: Vec<f32>,
+}
+
+/// One slice's node: indices into [`Table::etas`], [`Table::g`], [`Table::s`] and
+/// [`Table::cos_i`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Node {
+    pub eta: usize,
+    pub g: usize,
+    pub s: usize,
+    pub cos_i: usize,
+}
+
+/// What the table is read at for one channel of a medium: its relative index, reduced albedo
+/// `alpha' = sigma_s' / (sigma_a + sigma_s')` and asymmetry `g`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TableMedium {
+    pub eta: f32,
+    pub alpha: f32,
+    pub g: f32,
+}
+
+/// The table's coordinate along its `g` axis, `-log2(1 - g)`: the forward peak reaches about
+/// `1 / (1 - g)` scattering lengths, and the nodes halve `1 - g` from one to the next.
+fn g_coordinate(g: f32) -> f32 {
+    -(1.0 - g.clamp(0.0, 0.999_999)).log2()
 }
 
 /// Where a point falls between two nodes of an axis: the lower node and the weight of the upper.
@@ -100,11 +144,50 @@ impl Table {
         self.outer_mfp + self.outer_ranges / (3f32.sqrt() * s)
     }
 
-    /// The values of slice (eta node, s node, cos node).
-    pub fn slice(&self, e: usize, a: usize, c: usize) -> &[f32] {
+    /// Every node that has a slice of its own, in the order the slices are stored: the `g = 0`
+    /// slices `[eta][s][cos_i]`, then [`Table::anisotropic`]'s.
+    pub fn nodes(&self) -> Vec<Node> {
+        let (ne, ng, ns, nc) = (
+            self.etas.len(),
+            self.g.len(),
+            self.s.len(),
+            self.cos_i.len(),
+        );
+        let mut nodes = Vec::new();
+        for eta in 0..ne {
+            for s in 0..ns {
+                nodes.extend((0..nc).map(|cos_i| Node {
+                    eta,
+                    g: 0,
+                    s,
+                    cos_i,
+                }));
+            }
+        }
+        for eta in 0..ne {
+            for g in 1..ng {
+                for s in self.g_first_s.min(ns)..ns {
+                    nodes.extend((0..nc).map(|cos_i| Node { eta, g, s, cos_i }));
+                }
+            }
+        }
+        nodes
+    }
+
+    /// The values of `node`'s slice (the `g = 0` slice for an albedo node before
+    /// [`Table::g_first_s`]).
+    pub fn slice(&self, node: Node) -> &[f32] {
         let len = self.radial * self.azimuth;
-        let start = ((e * self.s.len() + a) * self.cos_i.len() + c) * len;
-        &self.values[start..start + len]
+        let Node { eta, g, s, cos_i } = node;
+        let nc = self.cos_i.len();
+        if g == 0 || s < self.g_first_s {
+            let start = ((eta * self.s.len() + s) * nc + cos_i) * len;
+            return &self.values[start..start + len];
+        }
+        let ns = self.s.len() - self.g_first_s;
+        let row = (eta * (self.g.len() - 1) + g - 1) * ns + s - self.g_first_s;
+        let start = (row * nc + cos_i) * len;
+        &self.anisotropic[start..start + len]
     }
 
     /// The radial bin position of `r` (mean free paths) on the grid of albedo node `s`, in bin
@@ -149,10 +232,11 @@ impl Table {
     }
 
     /// `S_d` per squared mean free path at distance `r` (mean free paths) and azimuth `phi`
-    /// (radians, `[0, pi]`) for light entering at `cos_i` into a medium of reduced albedo
-    /// `alpha` and index `eta`. Inputs outside the table are clamped to its edges
-    /// ([`check_medium`] refuses such media before a render).
-    pub fn eval(&self, eta: f32, alpha: f32, cos_i: f32, r: f32, phi: f32) -> f32 {
+    /// (radians, `[0, pi]`) for light entering at `cos_i` into `medium`. Inputs outside the
+    /// table are clamped to its edges ([`check_medium`] refuses such media before a render; a
+    /// negative `g` reads 0).
+    pub fn eval(&self, medium: TableMedium, cos_i: f32, r: f32, phi: f32) -> f32 {
+        let TableMedium { eta, alpha, g } = medium;
         let alpha = if alpha.is_nan() {
             0.0
         } else {
@@ -162,22 +246,29 @@ impl Table {
         let (e0, fe) = bracket(&self.etas, eta);
         let (a0, fa) = bracket(&self.s, s);
         let (c0, fc) = bracket(&self.cos_i, cos_i);
+        let g_nodes: Vec<f32> = self.g.iter().map(|&g| g_coordinate(g)).collect();
+        let (g0, fg) = bracket(&g_nodes, if g.is_nan() { 0.0 } else { g_coordinate(g) });
         let phi = if phi.is_nan() {
             0.5 * std::f32::consts::PI
         } else {
             phi
         };
         let mut sum = 0.0;
-        for (de, we) in [(0, 1.0 - fe), (1, fe)] {
-            for (da, wa) in [(0, 1.0 - fa), (1, fa)] {
-                let a = (a0 + da).min(self.s.len() - 1);
-                let u = self.radial_position(self.s[a], r);
-                for (dc, wc) in [(0, 1.0 - fc), (1, fc)] {
-                    let w = we * wa * wc;
-                    if w > 0.0 {
-                        let e = (e0 + de).min(self.etas.len() - 1);
-                        let c = (c0 + dc).min(self.cos_i.len() - 1);
-                        sum += w * self.slice_value(self.slice(e, a, c), u, phi);
+        let pairs = |f: f32| [(0, 1.0 - f), (1, f)];
+        for (de, we) in pairs(fe) {
+            let eta = (e0 + de).min(self.etas.len() - 1);
+            for (dg, wg) in pairs(fg) {
+                let g = (g0 + dg).min(self.g.len() - 1);
+                for (da, wa) in pairs(fa) {
+                    let s = (a0 + da).min(self.s.len() - 1);
+                    let u = self.radial_position(self.s[s], r);
+                    for (dc, wc) in pairs(fc) {
+                        let w = we * wg * wa * wc;
+                        if w > 0.0 {
+                            let cos_i = (c0 + dc).min(self.cos_i.len() - 1);
+                            let node = Node { eta, g, s, cos_i };
+                            sum += w * self.slice_value(self.slice(node), u, phi);
+                        }
                     }
                 }
             }
@@ -209,6 +300,8 @@ fn shipped_or_empty() -> &'static Table {
     shipped().unwrap_or_else(|_| {
         EMPTY.get_or_init(|| Table {
             etas: vec![1.0],
+            g: vec![0.0],
+            g_first_s: 1,
             s: vec![1.0],
             cos_i: vec![1.0],
             radial: 1,
@@ -218,6 +311,7 @@ fn shipped_or_empty() -> &'static Table {
             outer_ranges: 16.0,
             photons: 0,
             values: vec![0.0],
+            anisotropic: Vec::new(),
         })
     })
 }

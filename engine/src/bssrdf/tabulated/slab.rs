@@ -1,8 +1,8 @@
 //! A material's slab of the table: the shipped table read once per material at its `eta` and
-//! each channel's reduced albedo, in the material's own length unit, on a fixed grid over
-//! `(cos theta_i, r, phi)`. A render then reads one cell of 8 values per channel and sample
-//! (bilinear in `cos theta_i` and `phi`, log-linear in `r`) where the whole table needs 32
-//! (its eta and albedo axes as well) and searches of its nodes.
+//! each channel's reduced albedo and asymmetry `g`, in the material's own length unit, on a
+//! fixed grid over `(cos theta_i, r, phi)`. A render then reads one cell of 8 values per channel
+//! and sample (bilinear in `cos theta_i` and `phi`, log-linear in `r`) where the whole table
+//! needs 64 (its eta, g and albedo axes as well) and searches of its nodes.
 //!
 //! **Grid** (the counts are `lucent_shaders::constants`, shared with `inc/tabulated.wgsl`):
 //! [`SLAB_COS_NODES`] nodes evenly spaced in `cos theta_i` over `[0, 1]` (finer than the table's
@@ -35,7 +35,7 @@
 //! storage buffer cost the model half again the directional dipole's accumulation time, two
 //! texel fetches per channel about nothing.
 
-use super::{Table, bracket};
+use super::{Table, TableMedium, bracket};
 use crate::bssrdf::MaterialRaw;
 pub use lucent_shaders::constants::{SLAB_AZIMUTH, SLAB_COS_NODES, SLAB_RADIAL};
 
@@ -118,6 +118,11 @@ impl Slab {
             // the albedo node below it (the longer range of the two that Table::eval blends).
             let (a0, _) = bracket(&table.s, (1.0 - alpha).sqrt());
             let scale = NR as f32 / (table.outer(table.s[a0]) / table.inner).ln();
+            let medium = TableMedium {
+                eta: m.eta(),
+                alpha,
+                g: m.g[c],
+            };
             slab.radial_scale[c] = scale;
             slab.radial_offset[c] = (sigma_t_p / table.inner).ln() * scale;
             let area = sigma_t_p * sigma_t_p;
@@ -128,8 +133,7 @@ impl Slab {
                     // The centre of radial bin k, in mean free paths.
                     let r = table.inner * ((k as f32 + 0.5) / scale).exp();
                     for (j, &phi) in phis.iter().enumerate() {
-                        nodes[(ci * NR + k) * NA + j] =
-                            area * table.eval(m.eta(), alpha, cos_i, r, phi);
+                        nodes[(ci * NR + k) * NA + j] = area * table.eval(medium, cos_i, r, phi);
                     }
                 }
             }

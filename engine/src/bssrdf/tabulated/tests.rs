@@ -6,6 +6,8 @@ use super::*;
 fn small_options() -> BuildOptions {
     BuildOptions {
         etas: vec![1.0, 1.3],
+        g: vec![0.0, 0.75],
+        g_first_s: 1,
         s: vec![0.2, 0.5],
         cos_i: vec![0.5, 1.0],
         radial: 16,
@@ -72,15 +74,45 @@ fn the_shipped_table_is_what_the_build_writes() {
         ),
         (&opts.etas, &opts.s, &opts.cos_i, opts.radial, opts.azimuth)
     );
+    assert_eq!((&table.g, table.g_first_s), (&opts.g, opts.g_first_s));
     // Moderate albedos (few scattering events per photon), oblique and normal incidence: eta
-    // 1.3, s = 0.5, 57 deg; eta 1, s = 0.7, normal.
-    for node in [[2, 15, 2], [0, 17, 4]] {
-        let [e, a, c] = node;
+    // 1.3, s = 0.5, 57 deg; eta 1, s = 0.7, normal; eta 1.3, g = 0.875, s = 0.41, 57 deg.
+    for [eta, g, s, cos_i] in [[2, 0, 15, 2], [0, 0, 17, 4], [2, 3, 14, 2]] {
+        let node = Node { eta, g, s, cos_i };
         assert_eq!(
             simulate_slice(table, &opts, node),
-            table.slice(e, a, c),
+            table.slice(node),
             "slice {node:?}"
         );
+    }
+}
+
+/// Where the table reads its `g = 0` slices for every `g` (the albedo nodes before
+/// `g_first_s`), the similarity relation holds: the albedo node just before it (`s = 0.16`,
+/// `alpha' = 0.974`), simulated at the table's largest `g` (0.984), lets out what its `g = 0` slice
+/// does within 2.5 %, at oblique and normal incidence.
+#[test]
+fn the_similarity_relation_holds_where_the_table_has_no_g_slices() {
+    let table = shipped().expect("the shipped table decodes");
+    let opts = BuildOptions {
+        photons: 10_000,
+        ..BuildOptions::shipped(table.photons)
+    };
+    let s = table.g_first_s - 1;
+    let alpha = 1.0 - f64::from(table.s[s]).powi(2);
+    for cos_i in [2, 4] {
+        let g = Node {
+            eta: 2,
+            g: table.g.len() - 1,
+            s,
+            cos_i,
+        };
+        let forward = simulate_slice(table, &opts, g);
+        let isotropic = table.slice(Node { g: 0, ..g });
+        let [f, i] =
+            [&forward[..], isotropic].map(|v| alpha * slice_plane_integral(table, table.s[s], v));
+        eprintln!("{g:?}: g = {} lets out {f:.5}, g = 0 {i:.5}", table.g[g.g]);
+        assert!((f / i - 1.0).abs() < 0.025, "{g:?}: {f} vs {i}");
     }
 }
 
@@ -242,7 +274,7 @@ fn refusals_and_finite_lookups() {
         (1.0, 0.5, 1.0, f32::NAN, 0.0),
         (1.0, 0.5, 1.0, 1e-30, 0.0),
     ] {
-        let v = table.eval(eta, alpha, cos_i, r, phi);
+        let v = table.eval(TableMedium { eta, alpha, g: 0.0 }, cos_i, r, phi);
         assert!(
             v.is_finite() && v >= 0.0,
             "{eta} {alpha} {cos_i} {r} {phi}: {v}"
@@ -333,7 +365,18 @@ fn slabs_read_the_table() {
         for c in 0..3 {
             let sigma_t_p = 1.0 / m.z_r[c];
             let want = |cos_i: f32, r: f32, phi: f32| {
-                sigma_t_p * sigma_t_p * table.eval(m.eta(), m.alpha_p[c], cos_i, r * sigma_t_p, phi)
+                sigma_t_p
+                    * sigma_t_p
+                    * table.eval(
+                        TableMedium {
+                            eta: m.eta(),
+                            alpha: m.alpha_p[c],
+                            g: m.g[c],
+                        },
+                        cos_i,
+                        r * sigma_t_p,
+                        phi,
+                    )
             };
             let got = |cos_i: f32, r: f32, phi: f32| slab.value(c, &Slab::point(cos_i, phi, r));
             let peak = want(1.0, 0.0, 0.0).max(want(0.0, 0.0, 0.0));

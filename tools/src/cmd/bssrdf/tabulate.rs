@@ -27,7 +27,7 @@ pub fn run(out: &Path, photons: u64, seed: u64) -> anyhow::Result<()> {
     println!(
         "{}: {} slices of {} x {} bins, {} photons each, {} bytes, {:.0} s on {} threads",
         out.display(),
-        opts.etas.len() * opts.s.len() * opts.cos_i.len(),
+        table.nodes().len(),
         opts.radial,
         opts.azimuth,
         photons,
