@@ -173,6 +173,21 @@ impl Assets {
     }
 }
 
+/// Why [`Scene::set_material`] changed nothing.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum MaterialChangeError {
+    #[error("no object of this scene has that id")]
+    NoObject,
+    #[error(transparent)]
+    Material(#[from] lucent_formats::material::MaterialError),
+    #[error(
+        "object \"{name}\" is {is}; a material change keeps an object's kind (expected a {is} material)"
+    )]
+    Kind { name: String, is: &'static str },
+    #[error("{0}")]
+    Model(String),
+}
+
 /// A loaded scene: the world plus what is global to it.
 pub struct Scene {
     /// The entities; an implementation detail: the renderers read [`crate::extract::extract`],
@@ -511,6 +526,61 @@ impl Scene {
             }
             Err(_) => false,
         }
+    }
+
+    /// Gives an object another material of its kind, resolved as a scene file's is (presets,
+    /// coefficients per mm, the look form, with the object's texture kept) and checked against
+    /// the scene's BSSRDF model; nothing changes on an error. The renderers keep every map (the
+    /// light maps and the radiance maps hold where light enters and leaves, not what the medium
+    /// does with it) and restart the accumulation, the only pass that reads the material.
+    pub fn set_material(
+        &mut self,
+        id: ObjectId,
+        material: &lucent_formats::material::Material,
+    ) -> Result<(), MaterialChangeError> {
+        let name = self
+            .world
+            .get::<&Name>(id.0)
+            .ok()
+            .filter(|_| self.world.get::<&MeshHandle>(id.0).is_ok())
+            .map(|n| n.0.clone())
+            .ok_or(MaterialChangeError::NoObject)?;
+        let translucent = self.world.get::<&Translucent>(id.0).ok().map(|t| t.texture);
+        let opaque = self.world.get::<&Opaque>(id.0).ok().map(|o| o.texture);
+        let texture = translucent.or(opaque).flatten();
+        let mean = texture.map(|t| self.assets.textures[t.texture].mean());
+        let resolved = material.resolve(&format!("object \"{name}\" material"), mean)?;
+        let kind = |is: &'static str| MaterialChangeError::Kind {
+            name: name.clone(),
+            is,
+        };
+        match (resolved, translucent.is_some()) {
+            (Resolved::Translucent { medium, roughness }, true) => {
+                let medium = medium.scaled(self.unit_mm);
+                let model = self.settings.model();
+                crate::bssrdf::check_model(model, &medium).map_err(|why| {
+                    MaterialChangeError::Model(format!(
+                        "object \"{name}\" material: {why}; model {} cannot render it",
+                        model.name()
+                    ))
+                })?;
+                let mut t = self
+                    .world
+                    .get::<&mut Translucent>(id.0)
+                    .expect("the object is translucent");
+                t.medium = medium;
+                t.roughness = roughness;
+            }
+            (Resolved::Opaque { albedo }, false) => {
+                self.world
+                    .get::<&mut Opaque>(id.0)
+                    .expect("the object is opaque")
+                    .albedo = Vec3::from(albedo);
+            }
+            (Resolved::Translucent { .. }, false) => return Err(kind("opaque")),
+            (Resolved::Opaque { .. }, true) => return Err(kind("translucent")),
+        }
+        Ok(())
     }
 
     /// The camera component, to change in place (every scene has exactly one).

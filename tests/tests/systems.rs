@@ -138,3 +138,133 @@ fn reload_keeps_last_good_scene_and_user_state() {
     assert_eq!(camera(&mut scene).eye, Vec3::new(0.0, 0.0, 12.0));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// The mean colour of an image's pixels whose luminance passes `above`, and how many there are.
+fn mean_lit(image: &lucent_formats::image::HdrImage, above: f32) -> (Vec3, usize) {
+    let lit: Vec<Vec3> = image
+        .pixels
+        .iter()
+        .map(|&p| Vec3::from(p))
+        .filter(|p| p.dot(Vec3::new(0.2126, 0.7152, 0.0722)) > above)
+        .collect();
+    let n = lit.len().max(1);
+    (lit.iter().sum::<Vec3>() / n as f32, lit.len())
+}
+
+/// A host gives objects other materials through `Scene::set_material`: a translucent object's
+/// new medium renders no map again and restarts the accumulation (potato turned to marble:
+/// the sphere's blue, potato's most absorbed colour, grows), an opaque object's albedo renders
+/// no map either; a material of the other kind, an unknown preset or a medium the scene's model
+/// cannot render is refused naming the object, and changes nothing.
+#[test]
+fn a_new_material_renders_no_map_again() {
+    use lucent_engine::gpu::renderer::Renderer;
+    use lucent_formats::material::Material;
+    let text = format!(
+        r#"Scene(
+    unit_mm: 10.0,
+    camera: (eye: (0.0, 0.0, 12.0), target: (0.0, 0.0, 0.0)),
+    settings: (size: (32, 32), samples: 4, radiance_size: 32, light_size: 64, model: Tabulated),
+    objects: [
+        (name: "sphere", mesh: {mesh:?}, transform: (scale: 0.3), material: Preset(name: "potato")),
+        (name: "card", mesh: {mesh:?}, transform: (translation: (0.0, 0.0, -6.0), scale: 0.6),
+         material: Opaque(albedo: (0.8, 0.8, 0.8))),
+    ],
+    lights: [Directional(direction: (0.3, 0.4, 1.0), irradiance: 4.0)],
+)
+"#,
+        mesh = sphere_mesh().display().to_string()
+    );
+    let dir = std::env::temp_dir().join(format!("lucent-set-material-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("a scratch folder");
+    let path = dir.join("scene.ron");
+    std::fs::write(&path, text).expect("written");
+    let mut scene = Scene::load(&path).expect("the scene loads");
+    let sphere = scene.object_named("sphere").expect("the sphere");
+    let card = scene.object_named("card").expect("the card");
+    let ctx = lucent_tests::gpu();
+    let mut renderer = Renderer::new(ctx, &scene).expect("the renderer is made");
+    let frame = |scene: &Scene, renderer: &mut Renderer| {
+        renderer
+            .render_frame(ctx, &lucent_engine::extract::extract(scene))
+            .expect("the frame renders");
+        let work = renderer.last_work().cloned().expect("a frame was rendered");
+        (work, renderer.read_hdr(ctx))
+    };
+    let (first, potato) = frame(&scene, &mut renderer);
+    assert!(
+        first.light_maps && first.radiance_objects == vec![0],
+        "{first:?}"
+    );
+    frame(&scene, &mut renderer);
+    assert!(renderer.accumulated_frames() >= 2);
+
+    let marble = Material::Preset {
+        name: "marble".into(),
+        density: 1.0,
+        roughness: 0.3,
+    };
+    scene
+        .set_material(sphere, &marble)
+        .expect("marble is translucent");
+    let (changed, marble_image) = frame(&scene, &mut renderer);
+    assert!(
+        !changed.light_maps && changed.radiance_objects.is_empty(),
+        "{changed:?}"
+    );
+    assert!(changed.accumulated_layers > 0, "{changed:?}");
+    assert_eq!(
+        renderer.accumulated_frames(),
+        1,
+        "the accumulation restarts"
+    );
+    let (before, lit_before) = mean_lit(&potato, 0.05);
+    let (after, lit_after) = mean_lit(&marble_image, 0.05);
+    assert!(
+        lit_before > 20 && lit_after > 20,
+        "{lit_before} {lit_after}"
+    );
+    assert!(after.z > 1.5 * before.z, "blue {} -> {}", before.z, after.z);
+
+    let grey = Material::Opaque {
+        albedo: [0.2, 0.2, 0.2],
+        texture: None,
+    };
+    scene.set_material(card, &grey).expect("the card is opaque");
+    let (recoloured, _) = frame(&scene, &mut renderer);
+    assert!(
+        !recoloured.light_maps && recoloured.radiance_objects.is_empty(),
+        "{recoloured:?}"
+    );
+
+    let objects = lucent_engine::extract::extract(&scene).objects;
+    let refused = |scene: &mut Scene, id, m: &Material| {
+        scene.set_material(id, m).expect_err("refused").to_string()
+    };
+    let kind = refused(&mut scene, sphere, &grey);
+    assert!(
+        kind.contains("\"sphere\"") && kind.contains("translucent"),
+        "{kind}"
+    );
+    let unknown = Material::Preset {
+        name: "quartz".into(),
+        density: 1.0,
+        roughness: 0.3,
+    };
+    let unknown = refused(&mut scene, sphere, &unknown);
+    assert!(
+        unknown.contains("\"sphere\"") && unknown.contains("quartz"),
+        "{unknown}"
+    );
+    let spectralon = Material::Preset {
+        name: "spectralon".into(),
+        density: 1.0,
+        roughness: 0.3,
+    };
+    let model = refused(&mut scene, sphere, &spectralon);
+    assert!(
+        model.contains("\"sphere\"") && model.contains("tabulated"),
+        "{model}"
+    );
+    assert_eq!(lucent_engine::extract::extract(&scene).objects, objects);
+}

@@ -12,6 +12,7 @@
 //! fixed directions miss) are the exception: their geometry is made again and their
 //! accumulation restarts when the camera moves, and only theirs.
 
+use super::raw::ObjectRaw;
 use super::scene::SceneRaw;
 use crate::extract::FrameData;
 use lucent_formats::scene::BssrdfModel;
@@ -121,6 +122,11 @@ impl Plan {
         let light_views = changed(&|o| o.scene.views[1..nl] != scene.views[1..nl]);
         let lights = changed(&|o| o.scene.lights != scene.lights);
         let objects = changed(&|o| o.scene.objects != scene.objects);
+        let placed = |objects: &[ObjectRaw]| -> Vec<ObjectRaw> {
+            objects.iter().map(ObjectRaw::placement).collect()
+        };
+        let placements = placed(&scene.objects);
+        let moved = changed(&|o| placed(&o.scene.objects) != placements);
         let layers = changed(&|o| o.scene.views[nl..nc] != scene.views[nl..nc]);
         let camera_layers = changed(&|o| o.scene.views[nc..] != scene.views[nc..]);
         let materials = changed(&|o| o.scene.materials != scene.materials);
@@ -129,11 +135,12 @@ impl Plan {
         let settings = changed(&|o| o.accum != accum);
 
         // A light map holds what its view sees (positions, ids, normals), so only a moved view
-        // or object renders it again; a light's colour or sample share changes the result, so
-        // it restarts the accumulation, but the maps stay.
-        let redo_light_maps = light_views || objects;
-        let redo_geometry = objects || layers;
-        let restart = redo_light_maps || redo_geometry || lights || materials || settings;
+        // or object renders it again; a light's colour or sample share, or an object's material,
+        // changes the result, so it restarts the accumulation, but the maps stay.
+        let redo_light_maps = light_views || moved;
+        let redo_geometry = moved || layers;
+        let restart =
+            redo_light_maps || redo_geometry || objects || lights || materials || settings;
         // The camera layers hold what the fixed layers miss: they restart with them, and when
         // they move with the camera.
         let redo_camera_geometry = redo_geometry || camera_layers;
@@ -150,7 +157,7 @@ impl Plan {
                         let v = nl + l as usize;
                         let object = scene.views[v].object as usize;
                         o.scene.views[v] != scene.views[v]
-                            || o.scene.objects[object] != scene.objects[object]
+                            || o.scene.objects[object].placement() != placements[object]
                     })
                     .collect()
             }

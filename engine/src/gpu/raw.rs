@@ -6,7 +6,9 @@
 use lucent_formats::scene::BssrdfModel;
 /// The kind and flag codes the structs below carry (defined with their WGSL twins).
 pub use lucent_shaders::constants;
-use lucent_shaders::constants::{MODEL_DIRECTIONAL, MODEL_STANDARD, MODEL_TABULATED};
+use lucent_shaders::constants::{
+    MODEL_DIRECTIONAL, MODEL_STANDARD, MODEL_TABULATED, OBJECT_OPAQUE,
+};
 
 /// Global constants of one frame (see `FrameRaw` in `inc/frame.wgsl`).
 #[repr(C)]
@@ -109,6 +111,26 @@ pub struct ObjectRaw {
     pub uv_u: [f32; 4],
     pub uv_v: [f32; 4],
     pub pad: [[f32; 4]; 7],
+}
+
+impl ObjectRaw {
+    /// The fields the light maps and the radiance-map geometry read (placement, identity, layer
+    /// rows, the texture that tints the light maps), with those only the accumulation and the
+    /// combination read set to 0: the index and roughness, and an opaque object's albedo (a
+    /// textured translucent object's albedo field is its light-map tint scale, and stays). Two
+    /// rows with the same placement need no map rendered again.
+    pub fn placement(&self) -> ObjectRaw {
+        ObjectRaw {
+            eta: 0.0,
+            roughness: 0.0,
+            albedo: if self.kind == OBJECT_OPAQUE {
+                [0.0; 3]
+            } else {
+                self.albedo
+            },
+            ..*self
+        }
+    }
 }
 
 /// A texture of the scene's table (`inc/texture.wgsl`): its first texel in the texel buffer,
