@@ -1,6 +1,6 @@
 //! Systems: plain functions that change a [`Scene`]'s world between frames (the player's orbit
-//! camera, light toggles, setting overrides, reloading the scene file when it changes, the
-//! frame clock). They never touch the GPU; the renderers see their effect only through
+//! camera, light toggles, changes, additions and removals of lights, setting overrides,
+//! reloading the scene file when it changes, the frame clock). They never touch the GPU; the renderers see their effect only through
 //! [`crate::extract`].
 
 use crate::world::{
@@ -80,7 +80,7 @@ pub struct LightInfo {
     pub enabled: bool,
 }
 
-/// Every light of the scene, in file order.
+/// Every light of the scene, in file order, then those [`add_light`] added.
 pub fn lights(scene: &Scene) -> Vec<LightInfo> {
     let w = &scene.world;
     let mut out: Vec<LightInfo> = Vec::new();
@@ -148,6 +148,108 @@ pub enum LightChangeError {
     Kind { index: usize },
     #[error("the change is not finite, or a scale below 0, or a direction of length 0")]
     Value,
+    #[error(
+        "the scene's lights would need {needed} light maps (expected at most {limit}: one per \
+         directional light, six per point light, one per light of an environment)"
+    )]
+    TooManyLightMaps { needed: usize, limit: usize },
+}
+
+/// A light to add to a loaded scene ([`add_light`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum NewLight {
+    /// Towards the light (any length above 0), and the irradiance on a surface facing it
+    /// (colour times strength, linear RGB, each at least 0).
+    Directional { direction: Vec3, irradiance: Vec3 },
+    /// Where it is, and its radiant intensity per steradian (linear RGB, each at least 0).
+    Point { position: Vec3, intensity: Vec3 },
+}
+
+/// Light maps the scene's lights need, enabled or not (as a scene file's are counted).
+fn light_maps_needed(scene: &Scene) -> usize {
+    let w = &scene.world;
+    w.query::<&DirectionalLight>().iter().count()
+        + 6 * w.query::<&PointLight>().iter().count()
+        + w.query::<&EnvironmentLight>()
+            .iter()
+            .map(|env| env.lights.len())
+            .sum::<usize>()
+}
+
+/// Adds a light, on, and returns its index in [`lights`] (the last: ids grow as lights are
+/// spawned, unless a removed light's id is used again, which puts the new light in its place).
+/// The renderer renders the light maps again and restarts the accumulation; the radiance maps
+/// stay where the light-map array has room (a light removed or turned off before left its
+/// layers), else every map is rendered again in a larger array. Nothing changes on an error.
+pub fn add_light(scene: &mut Scene, light: NewLight) -> Result<usize, LightChangeError> {
+    let (valid, maps) = match light {
+        NewLight::Directional {
+            direction,
+            irradiance,
+        } => (
+            direction.is_finite()
+                && direction.length_squared() > 0.0
+                && irradiance.is_finite()
+                && irradiance.min_element() >= 0.0,
+            1,
+        ),
+        NewLight::Point {
+            position,
+            intensity,
+        } => (
+            position.is_finite() && intensity.is_finite() && intensity.min_element() >= 0.0,
+            6,
+        ),
+    };
+    if !valid {
+        return Err(LightChangeError::Value);
+    }
+    let needed = light_maps_needed(scene) + maps;
+    let limit = lucent_formats::limits::MAX_LIGHT_MAPS;
+    if needed > limit {
+        return Err(LightChangeError::TooManyLightMaps { needed, limit });
+    }
+    let entity = match light {
+        NewLight::Directional {
+            direction,
+            irradiance,
+        } => scene.world.spawn((
+            DirectionalLight {
+                direction: direction.normalize(),
+                irradiance,
+            },
+            Enabled(true),
+        )),
+        NewLight::Point {
+            position,
+            intensity,
+        } => scene.world.spawn((
+            PointLight {
+                position,
+                intensity,
+            },
+            Enabled(true),
+        )),
+    };
+    Ok(lights(scene)
+        .iter()
+        .position(|l| l.entity == entity)
+        .expect("the light was just spawned"))
+}
+
+/// Removes the `index`-th light (file order), of any kind. The renderer renders the light maps
+/// again and restarts the accumulation; the radiance maps stay.
+pub fn remove_light(scene: &mut Scene, index: usize) -> Result<(), LightChangeError> {
+    let all = lights(scene);
+    let light = all.get(index).ok_or(LightChangeError::NoLight {
+        index,
+        count: all.len(),
+    })?;
+    scene
+        .world
+        .despawn(light.entity)
+        .expect("a listed light is an entity of the world");
+    Ok(())
 }
 
 /// Changes the `index`-th light (file order); nothing changes on an error.

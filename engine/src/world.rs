@@ -173,9 +173,9 @@ impl Assets {
     }
 }
 
-/// Why [`Scene::set_material`] changed nothing.
+/// Why [`Scene::set_material`] or [`Scene::spawn_object`] changed nothing.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum MaterialChangeError {
+pub enum ObjectChangeError {
     #[error("no object of this scene has that id")]
     NoObject,
     #[error(transparent)]
@@ -186,6 +186,13 @@ pub enum MaterialChangeError {
     Kind { name: String, is: &'static str },
     #[error("{0}")]
     Model(String),
+    #[error(
+        "object \"{name}\": the transform is not a placement (expected finite values, a rotation \
+         of length above 0 and a scale above 0)"
+    )]
+    Placement { name: String },
+    #[error("the scene has {limit} objects, the most a scene may have")]
+    TooManyObjects { limit: usize },
 }
 
 /// A loaded scene: the world plus what is global to it.
@@ -471,7 +478,8 @@ impl Scene {
     }
 
     /// The scene's objects with their names, in file order (the order of
-    /// [`crate::extract::FrameData::objects`]).
+    /// [`crate::extract::FrameData::objects`]); a spawned object comes after them, or where the
+    /// id it was given (a removed light's or object's) falls.
     pub fn objects(&self) -> Vec<(ObjectId, String)> {
         let mut objects: Vec<(hecs::Entity, String)> = self
             .world
@@ -537,33 +545,24 @@ impl Scene {
         &mut self,
         id: ObjectId,
         material: &lucent_formats::material::Material,
-    ) -> Result<(), MaterialChangeError> {
+    ) -> Result<(), ObjectChangeError> {
         let name = self
             .world
             .get::<&Name>(id.0)
             .ok()
             .filter(|_| self.world.get::<&MeshHandle>(id.0).is_ok())
             .map(|n| n.0.clone())
-            .ok_or(MaterialChangeError::NoObject)?;
+            .ok_or(ObjectChangeError::NoObject)?;
         let translucent = self.world.get::<&Translucent>(id.0).ok().map(|t| t.texture);
         let opaque = self.world.get::<&Opaque>(id.0).ok().map(|o| o.texture);
         let texture = translucent.or(opaque).flatten();
-        let mean = texture.map(|t| self.assets.textures[t.texture].mean());
-        let resolved = material.resolve(&format!("object \"{name}\" material"), mean)?;
-        let kind = |is: &'static str| MaterialChangeError::Kind {
+        let resolved = self.resolve_material(&name, texture, material)?;
+        let kind = |is: &'static str| ObjectChangeError::Kind {
             name: name.clone(),
             is,
         };
         match (resolved, translucent.is_some()) {
             (Resolved::Translucent { medium, roughness }, true) => {
-                let medium = medium.scaled(self.unit_mm);
-                let model = self.settings.model();
-                crate::bssrdf::check_model(model, &medium).map_err(|why| {
-                    MaterialChangeError::Model(format!(
-                        "object \"{name}\" material: {why}; model {} cannot render it",
-                        model.name()
-                    ))
-                })?;
                 let mut t = self
                     .world
                     .get::<&mut Translucent>(id.0)
@@ -581,6 +580,106 @@ impl Scene {
             (Resolved::Opaque { .. }, true) => return Err(kind("translucent")),
         }
         Ok(())
+    }
+
+    /// `material` resolved for object `name` with its `texture` (its mean colour), a medium
+    /// scaled to scene units and checked against the scene's model.
+    fn resolve_material(
+        &self,
+        name: &str,
+        texture: Option<TextureUse>,
+        material: &lucent_formats::material::Material,
+    ) -> Result<Resolved, ObjectChangeError> {
+        let mean = texture.map(|t| self.assets.textures[t.texture].mean());
+        let resolved = material.resolve(&format!("object \"{name}\" material"), mean)?;
+        let Resolved::Translucent { medium, roughness } = resolved else {
+            return Ok(resolved);
+        };
+        let medium = medium.scaled(self.unit_mm);
+        let model = self.settings.model();
+        crate::bssrdf::check_model(model, &medium).map_err(|why| {
+            ObjectChangeError::Model(format!(
+                "object \"{name}\" material: {why}; model {} cannot render it",
+                model.name()
+            ))
+        })?;
+        Ok(Resolved::Translucent { medium, roughness })
+    }
+
+    /// Adds an object: another instance of the mesh `like` is drawn with (so no mesh is
+    /// loaded or uploaded), named `name`, placed by `transform`, of `material` (resolved and
+    /// checked as [`Scene::set_material`] does; no texture; a translucent one with the default
+    /// radiance-map directions). Refused for an id that is not an object, a transform that is not
+    /// a placement, past the scene format's limit on objects, or for a material that does not
+    /// resolve; nothing changes then. The renderer renders every map again (the atlas is packed
+    /// anew for the new object's maps) and restarts the accumulation.
+    pub fn spawn_object(
+        &mut self,
+        name: &str,
+        like: ObjectId,
+        material: &lucent_formats::material::Material,
+        transform: Transform,
+    ) -> Result<ObjectId, ObjectChangeError> {
+        let mesh = *self
+            .world
+            .get::<&MeshHandle>(like.0)
+            .map_err(|_| ObjectChangeError::NoObject)?;
+        let placement = transform.translation.is_finite()
+            && transform.rotation.is_finite()
+            && transform.rotation.length_squared() > 0.0
+            && transform.scale.is_finite()
+            && transform.scale > 0.0;
+        if !placement {
+            return Err(ObjectChangeError::Placement {
+                name: name.to_string(),
+            });
+        }
+        let limit = lucent_formats::limits::MAX_OBJECTS;
+        if self.objects().len() >= limit {
+            return Err(ObjectChangeError::TooManyObjects { limit });
+        }
+        let resolved = self.resolve_material(name, None, material)?;
+        let transform = Transform {
+            rotation: transform.rotation.normalize(),
+            ..transform
+        };
+        let entity = self.world.spawn((Name(name.to_string()), mesh, transform));
+        let inserted = match resolved {
+            Resolved::Translucent { medium, roughness } => {
+                let directions = scene::Directions::default()
+                    .vectors()
+                    .into_iter()
+                    .map(Vec3::from)
+                    .collect();
+                self.world.insert(
+                    entity,
+                    (
+                        Translucent {
+                            medium,
+                            roughness,
+                            texture: None,
+                        },
+                        RadianceDirections(directions),
+                    ),
+                )
+            }
+            Resolved::Opaque { albedo } => self.world.insert_one(
+                entity,
+                Opaque {
+                    albedo: Vec3::from(albedo),
+                    texture: None,
+                },
+            ),
+        };
+        inserted.expect("the entity was just spawned");
+        Ok(ObjectId(entity))
+    }
+
+    /// Removes an object; `false` (and nothing changed) for an id that is not an object of this
+    /// scene. Its mesh stays in the assets (other objects may draw it). The renderer renders
+    /// every map again (the atlas is packed anew) and restarts the accumulation.
+    pub fn despawn_object(&mut self, id: ObjectId) -> bool {
+        self.world.get::<&MeshHandle>(id.0).is_ok() && self.world.despawn(id.0).is_ok()
     }
 
     /// The camera component, to change in place (every scene has exactly one).

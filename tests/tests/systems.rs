@@ -268,3 +268,176 @@ fn a_new_material_renders_no_map_again() {
     );
     assert_eq!(lucent_engine::extract::extract(&scene).objects, objects);
 }
+
+/// A host adds a light to a loaded scene and removes it again (`systems::add_light`,
+/// `remove_light`): the added light brightens the image; its removal renders the light maps
+/// again and no radiance-map geometry (the light-map array keeps the removed light's layer), and
+/// the first frame after it is the scene's first frame again, bit for bit (the same maps, the
+/// same random numbers); turning a light off and on, and adding one in the removed one's place,
+/// render no radiance-map geometry either. A light that is not finite, one past the light-map
+/// limit, and a light index past the last are refused.
+#[test]
+fn an_added_light_lights_the_scene_and_its_removal_restores_it() {
+    use lucent_engine::gpu::renderer::Renderer;
+    use lucent_engine::systems::{LightChangeError, NewLight, add_light, remove_light};
+    let dir = std::env::temp_dir().join(format!("lucent-add-light-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("a scratch folder");
+    let path = dir.join("scene.ron");
+    let text = scene_text(2.0, 12.0).replace(
+        "unit_mm: 10.0,",
+        "unit_mm: 10.0,\n    settings: (size: (32, 32), samples: 4, radiance_size: 32, light_size: 64),",
+    );
+    std::fs::write(&path, text).expect("written");
+    let mut scene = Scene::load(&path).expect("the scene loads");
+    let ctx = lucent_tests::gpu();
+    let mut renderer = Renderer::new(ctx, &scene).expect("the renderer is made");
+    let frame = |scene: &Scene, renderer: &mut Renderer| {
+        renderer
+            .render_frame(ctx, &lucent_engine::extract::extract(scene))
+            .expect("the frame renders");
+        let work = renderer.last_work().cloned().expect("a frame was rendered");
+        (work, renderer.read_hdr(ctx))
+    };
+    let total = |image: &lucent_formats::image::HdrImage| -> f32 {
+        image.pixels.iter().map(|p| p[0] + p[1] + p[2]).sum()
+    };
+    let (_, original) = frame(&scene, &mut renderer);
+    let count = lights(&scene).len();
+
+    let from_the_camera = NewLight::Directional {
+        direction: Vec3::new(0.0, 0.0, 1.0),
+        irradiance: Vec3::new(3.0, 3.0, 3.0),
+    };
+    let index = add_light(&mut scene, from_the_camera).expect("a directional light is added");
+    assert_eq!((index, lights(&scene).len()), (count, count + 1));
+    let (added, lit) = frame(&scene, &mut renderer);
+    assert!(added.light_maps, "{added:?}");
+    assert!(
+        total(&lit) > 1.5 * total(&original),
+        "{} vs {}",
+        total(&lit),
+        total(&original)
+    );
+
+    remove_light(&mut scene, index).expect("the added light is removed");
+    assert_eq!(lights(&scene).len(), count);
+    let (removed, restored) = frame(&scene, &mut renderer);
+    assert!(
+        removed.light_maps && removed.radiance_objects.is_empty(),
+        "{removed:?}"
+    );
+    assert_eq!(restored.pixels, original.pixels);
+    assert!(set_light_enabled(&mut scene, 0, false));
+    let (off, _) = frame(&scene, &mut renderer);
+    assert!(set_light_enabled(&mut scene, 0, true));
+    let (on, _) = frame(&scene, &mut renderer);
+    add_light(&mut scene, from_the_camera).expect("added again");
+    let (again, _) = frame(&scene, &mut renderer);
+    for work in [off, on, again] {
+        assert!(
+            work.light_maps && work.radiance_objects.is_empty(),
+            "{work:?}"
+        );
+    }
+
+    let nan = NewLight::Point {
+        position: Vec3::NAN,
+        intensity: Vec3::ONE,
+    };
+    assert_eq!(add_light(&mut scene, nan), Err(LightChangeError::Value));
+    let point = NewLight::Point {
+        position: Vec3::new(0.0, 5.0, 0.0),
+        intensity: Vec3::ONE,
+    };
+    // The scene's lights take 1 + 6 + 1 maps; 41 point lights more take 246, one more 252.
+    for _ in 0..41 {
+        add_light(&mut scene, point).expect("within the limit");
+    }
+    let err = add_light(&mut scene, point).expect_err("past the limit");
+    assert!(err.to_string().contains("260 light maps"), "{err}");
+    assert!(matches!(
+        remove_light(&mut scene, 100),
+        Err(LightChangeError::NoLight { index: 100, .. })
+    ));
+}
+
+/// A host spawns a second sphere, an instance of the first one's mesh, and despawns it
+/// (`Scene::spawn_object`, `despawn_object`): the new sphere is drawn and gets radiance maps of
+/// its own; after its removal the first frame is the scene's first frame again, bit for bit. A
+/// transform that is not a placement and an id that is no longer an object are refused.
+#[test]
+fn a_spawned_object_is_drawn_and_its_despawning_restores_the_scene() {
+    use lucent_engine::gpu::renderer::Renderer;
+    use lucent_engine::world::{ObjectChangeError, Transform};
+    use lucent_formats::material::Material;
+    let dir = std::env::temp_dir().join(format!("lucent-spawn-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("a scratch folder");
+    let path = dir.join("scene.ron");
+    let text = scene_text(2.0, 14.0).replace(
+        "unit_mm: 10.0,",
+        "unit_mm: 10.0,\n    settings: (size: (32, 32), samples: 4, radiance_size: 32, light_size: 64),",
+    );
+    std::fs::write(&path, text).expect("written");
+    let mut scene = Scene::load(&path).expect("the scene loads");
+    let ctx = lucent_tests::gpu();
+    let mut renderer = Renderer::new(ctx, &scene).expect("the renderer is made");
+    let frame = |scene: &Scene, renderer: &mut Renderer| {
+        renderer
+            .render_frame(ctx, &lucent_engine::extract::extract(scene))
+            .expect("the frame renders");
+        let work = renderer.last_work().cloned().expect("a frame was rendered");
+        (work, renderer.read_hdr(ctx))
+    };
+    let drawn = |image: &lucent_formats::image::HdrImage| {
+        image
+            .pixels
+            .iter()
+            .filter(|p| p[0] + p[1] + p[2] > 0.0)
+            .count()
+    };
+    let (_, original) = frame(&scene, &mut renderer);
+    let (first, _) = scene.objects()[0].clone();
+    let marble = Material::Preset {
+        name: "marble".into(),
+        density: 1.0,
+        roughness: 0.3,
+    };
+    let beside = Transform {
+        translation: Vec3::new(2.2, 0.0, 0.0),
+        rotation: glam::Quat::IDENTITY,
+        scale: 0.2,
+    };
+    let second = scene
+        .spawn_object("second", first, &marble, beside)
+        .expect("a marble sphere beside the first");
+    assert_eq!(scene.objects().len(), 2);
+    assert_eq!(scene.transform(second), Some(beside));
+    let (spawned, both) = frame(&scene, &mut renderer);
+    assert_eq!(spawned.radiance_objects, vec![0, 1], "{spawned:?}");
+    assert!(
+        drawn(&both) > drawn(&original) + 10,
+        "{} vs {}",
+        drawn(&both),
+        drawn(&original)
+    );
+
+    assert!(scene.despawn_object(second));
+    assert!(!scene.despawn_object(second), "already gone");
+    assert_eq!(scene.objects().len(), 1);
+    let (_, restored) = frame(&scene, &mut renderer);
+    assert_eq!(restored.pixels, original.pixels);
+
+    let nowhere = Transform {
+        scale: 0.0,
+        ..beside
+    };
+    assert!(matches!(
+        scene.spawn_object("flat", first, &marble, nowhere),
+        Err(ObjectChangeError::Placement { .. })
+    ));
+    assert!(matches!(
+        scene.spawn_object("orphan", second, &marble, beside),
+        Err(ObjectChangeError::NoObject)
+    ));
+    assert_eq!(scene.objects().len(), 1);
+}

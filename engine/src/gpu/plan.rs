@@ -115,11 +115,20 @@ impl Plan {
     ) -> Plan {
         // Views: the camera (0), the light maps (1..nl), the fixed layers (nl..nc), the camera
         // layers (nc..).
-        let nl = scene.first_layer_view as usize;
-        let nc = nl + scene.first_camera_layer as usize;
+        // A light added, removed or turned on or off moves the radiance layers' views in the
+        // table, so the previous frame's are read at its own offsets.
+        let offsets = |s: &SceneRaw| {
+            let nl = s.first_layer_view as usize;
+            (nl, nl + s.first_camera_layer as usize)
+        };
+        let (nl, nc) = offsets(scene);
         let changed = |f: &dyn Fn(&Uploaded) -> bool| previous.is_none_or(f);
+        let moved_in_table = changed(&|o| offsets(&o.scene) != (nl, nc));
         let camera = changed(&|o| o.scene.views[0] != scene.views[0]);
-        let light_views = changed(&|o| o.scene.views[1..nl] != scene.views[1..nl]);
+        let light_views = changed(&|o| {
+            let (onl, _) = offsets(&o.scene);
+            o.scene.views[1..onl] != scene.views[1..nl]
+        });
         let lights = changed(&|o| o.scene.lights != scene.lights);
         let objects = changed(&|o| o.scene.objects != scene.objects);
         let placed = |objects: &[ObjectRaw]| -> Vec<ObjectRaw> {
@@ -127,8 +136,14 @@ impl Plan {
         };
         let placements = placed(&scene.objects);
         let moved = changed(&|o| placed(&o.scene.objects) != placements);
-        let layers = changed(&|o| o.scene.views[nl..nc] != scene.views[nl..nc]);
-        let camera_layers = changed(&|o| o.scene.views[nc..] != scene.views[nc..]);
+        let layers = changed(&|o| {
+            let (onl, onc) = offsets(&o.scene);
+            o.scene.views[onl..onc] != scene.views[nl..nc]
+        });
+        let camera_layers = changed(&|o| {
+            let (_, onc) = offsets(&o.scene);
+            o.scene.views[onc..] != scene.views[nc..]
+        });
         let materials = changed(&|o| o.scene.materials != scene.materials);
         let pattern =
             changed(&|o| (o.accum.disk_points, o.accum.seed) != (accum.disk_points, accum.seed));
@@ -148,15 +163,16 @@ impl Plan {
         // object changed is rendered again (with the same table shapes; else all are).
         let geometry_layers: Vec<u32> = match previous {
             Some(o)
-                if o.scene.views.len() == scene.views.len()
-                    && o.scene.objects.len() == scene.objects.len()
-                    && o.scene.first_layer_view == scene.first_layer_view =>
+                if o.scene.layers == scene.layers
+                    && o.scene.first_camera_layer == scene.first_camera_layer
+                    && o.scene.objects.len() == scene.objects.len() =>
             {
+                let (onl, _) = offsets(&o.scene);
                 (0..scene.layers)
                     .filter(|&l| {
-                        let v = nl + l as usize;
-                        let object = scene.views[v].object as usize;
-                        o.scene.views[v] != scene.views[v]
+                        let v = &scene.views[nl + l as usize];
+                        let object = v.object as usize;
+                        o.scene.views[onl + l as usize] != *v
                             || o.scene.objects[object].placement() != placements[object]
                     })
                     .collect()
@@ -182,8 +198,8 @@ impl Plan {
         Plan {
             uploads: Uploads {
                 camera_view: camera,
-                fixed_views: light_views || layers,
-                camera_layer_views: camera_layers,
+                fixed_views: light_views || layers || moved_in_table,
+                camera_layer_views: camera_layers || moved_in_table,
                 lights: lights && !scene.lights.is_empty(),
                 objects,
                 materials,

@@ -287,6 +287,9 @@ impl Renderer {
         let state = self.state.as_ref()?;
         let t = &state.targets;
         let l = &t.layout;
+        // The light-map array may hold more layers than the last frame used (a light turned
+        // off or removed): only those it used are shown.
+        let light_layers = state.uploaded.as_ref().map_or(0, |u| u.scene.light_layers);
         let radiance_tiles: Vec<Tile> = state.uploaded.as_ref().map_or(Vec::new(), |u| {
             let first = u.scene.first_layer_view as usize;
             u.scene.views[first..]
@@ -301,8 +304,8 @@ impl Renderer {
                 .collect()
         });
         let (view, source) = match view {
-            View::LightMap(i) if l.light_layers > 0 => (
-                View::LightMap(i.min(l.light_layers - 1)),
+            View::LightMap(i) if light_layers > 0 => (
+                View::LightMap(i.min(light_layers - 1)),
                 (l.light_size, l.light_size),
             ),
             View::RadianceMap(i) if !radiance_tiles.is_empty() => {
@@ -315,7 +318,7 @@ impl Renderer {
         Some(DebugView {
             view,
             source,
-            light_maps: l.light_layers,
+            light_maps: light_layers,
             radiance_layers: l.layers,
             inputs: present::Inputs {
                 hdr: t.hdr_view.clone(),
@@ -492,13 +495,12 @@ impl Renderer {
     /// targets (the next frame tries again).
     fn prepare(&mut self, device: &wgpu::Device, layout: Layout) -> Result<(), GpuError> {
         let resize = match &self.state {
-            Some(st) if st.targets.layout == layout => return Ok(()),
-            Some(st) => {
-                (Layout {
-                    size: layout.size,
-                    ..st.targets.layout
-                }) == layout
+            Some(st) if st.targets.layout.holds(&layout) => return Ok(()),
+            Some(st) => Layout {
+                size: layout.size,
+                ..st.targets.layout
             }
+            .holds(&layout),
             None => false,
         };
         // A texture the device could not allocate is invalid, so the views made of it fail

@@ -72,6 +72,22 @@ pub struct Layout {
 }
 
 impl Layout {
+    /// Whether targets and buffers made for `self` serve a frame that needs `needed`: the same
+    /// in everything but the counts of lights, light-map layers and views, of which `needed` may
+    /// have fewer (a light turned off or removed leaves its layers and rows unused, so turning it
+    /// on again, or adding one in its place, keeps the radiance maps).
+    pub fn holds(&self, needed: &Layout) -> bool {
+        self.lights >= needed.lights
+            && self.light_layers >= needed.light_layers
+            && self.views >= needed.views
+            && Layout {
+                lights: needed.lights,
+                light_layers: needed.light_layers,
+                views: needed.views,
+                ..*self
+            } == *needed
+    }
+
     /// The layout a frame needs: its settings' sizes and its scene tables' counts.
     pub fn of(frame: &FrameData, scene: &SceneRaw) -> Layout {
         let s = &frame.settings;
