@@ -1,5 +1,6 @@
 //! The engine's examples run as a user would run them: `headless` writes a PNG that must be a
-//! real picture (not empty, not one colour), and `embed_winit` draws a few frames into a window
+//! real picture (not empty, not one colour), `motion` moves a scene and says what each frame
+//! redid, and `embed_winit` draws a few frames into a window
 //! on a virtual display, Lucent's scene under the host's own geometry, and exits by itself (it
 //! needs Xvfb, so it is ignored by default and `cargo xtask test` includes it where Xvfb is
 //! installed).
@@ -93,6 +94,35 @@ fn headless_writes_a_picture() {
     let mut cmd = Command::new(example("headless"));
     cmd.arg(&png).env("XDG_RUNTIME_DIR", &dir);
     run_ok(cmd);
+    assert_is_a_picture(&png);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `motion` moves the demo's sphere, turns its light and spawns a second ball halfway through,
+/// through the host's own components: every frame renders the light maps (the light turns), and
+/// only the moving objects' radiance maps (the sphere, then the sphere and the ball), and the
+/// last frame is a picture.
+#[test]
+fn motion_renders_only_what_moves() {
+    let dir = folder("motion");
+    let png = dir.join("motion.png");
+    let mut cmd = Command::new(example("motion"));
+    cmd.arg(&png).env("XDG_RUNTIME_DIR", &dir);
+    let out = run(cmd, Duration::from_secs(300));
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}{stdout}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let frames: Vec<&str> = stdout.lines().filter(|l| l.starts_with("frame")).collect();
+    assert_eq!(frames.len(), 12, "{stdout}");
+    assert!(
+        frames.iter().all(|l| l.contains("light maps rendered")),
+        "{stdout}"
+    );
+    assert!(frames[1].contains("objects [0] "), "{stdout}");
+    assert!(frames[11].contains("objects [0, 2] "), "{stdout}");
     assert_is_a_picture(&png);
     let _ = std::fs::remove_dir_all(&dir);
 }
