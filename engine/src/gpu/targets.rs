@@ -411,3 +411,67 @@ impl Targets {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::Layout;
+
+    fn layout() -> Layout {
+        Layout {
+            size: (64, 48),
+            light_size: 256,
+            lights: 3,
+            light_layers: 8,
+            layers: 34,
+            pages: 1,
+            page_size: 512,
+            scratch_size: 128,
+            views: 43,
+            objects: 3,
+            slab_materials: 2,
+            pattern_points: 4096,
+            background: (1, 1),
+            entry_tint: false,
+        }
+    }
+
+    /// Targets made for a layout serve frames with fewer lights, light-map layers and views
+    /// (a light turned off or removed), not with more, and not with any other difference.
+    #[test]
+    fn a_layout_holds_fewer_lights_and_nothing_else() {
+        let made = layout();
+        assert!(made.holds(&made));
+        let fewer = Layout {
+            lights: 2,
+            light_layers: 2,
+            views: 37,
+            ..made
+        };
+        assert!(made.holds(&fewer));
+        assert!(!fewer.holds(&made));
+        for other in [
+            Layout {
+                size: (64, 64),
+                ..fewer
+            },
+            Layout {
+                layers: 35,
+                ..fewer
+            },
+            Layout {
+                objects: 4,
+                ..fewer
+            },
+            Layout {
+                light_size: 512,
+                ..fewer
+            },
+            Layout {
+                entry_tint: true,
+                ..fewer
+            },
+        ] {
+            assert!(!made.holds(&other), "{other:?}");
+        }
+    }
+}
