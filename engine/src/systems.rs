@@ -1,7 +1,7 @@
 //! Systems: plain functions that change a [`Scene`]'s world between frames (the player's orbit
 //! camera, light toggles, changes, additions and removals of lights, setting overrides,
-//! reloading the scene file when it changes, the frame clock). They never touch the GPU; the renderers see their effect only through
-//! [`crate::extract`].
+//! reloading the scene file when it changes, the frame clock). They never touch the GPU; the
+//! renderers see their effect only through [`crate::extract`].
 
 use crate::world::{
     Camera, DirectionalLight, Enabled, EnvironmentLight, PointLight, RadianceDirections, Scene,
@@ -168,12 +168,14 @@ pub enum NewLight {
 /// Light maps the scene's lights need, enabled or not (as a scene file's are counted).
 fn light_maps_needed(scene: &Scene) -> usize {
     let w = &scene.world;
-    w.query::<&DirectionalLight>().iter().count()
-        + 6 * w.query::<&PointLight>().iter().count()
-        + w.query::<&EnvironmentLight>()
+    lucent_formats::limits::light_maps(
+        w.query::<&DirectionalLight>().iter().count(),
+        w.query::<&PointLight>().iter().count(),
+        w.query::<&EnvironmentLight>()
             .iter()
             .map(|env| env.lights.len())
-            .sum::<usize>()
+            .sum(),
+    )
 }
 
 /// Adds a light, on, and returns its index in [`lights`] (the last: ids grow as lights are
@@ -191,14 +193,14 @@ pub fn add_light(scene: &mut Scene, light: NewLight) -> Result<usize, LightChang
                 && direction.length_squared() > 0.0
                 && irradiance.is_finite()
                 && irradiance.min_element() >= 0.0,
-            1,
+            lucent_formats::limits::light_maps(1, 0, 0),
         ),
         NewLight::Point {
             position,
             intensity,
         } => (
             position.is_finite() && intensity.is_finite() && intensity.min_element() >= 0.0,
-            6,
+            lucent_formats::limits::light_maps(0, 1, 0),
         ),
     };
     if !valid {

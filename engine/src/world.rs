@@ -31,6 +31,16 @@ pub struct Transform {
 }
 
 impl Transform {
+    /// Whether the transform places an object: finite, a rotation that normalises (of length
+    /// above 0) and a scale above 0.
+    pub fn is_placement(&self) -> bool {
+        self.translation.is_finite()
+            && self.rotation.is_finite()
+            && self.rotation.length_squared() > 0.0
+            && self.scale.is_finite()
+            && self.scale > 0.0
+    }
+
     /// The placement a scene file writes: Euler angles in degrees applied x, then y, then z.
     pub fn from_file(t: &scene::Transform) -> Transform {
         let r = t.rotation_deg.map(f32::to_radians);
@@ -517,11 +527,7 @@ impl Scene {
     /// objects keep their maps (their accumulation restarts, since the light reaching them may
     /// have changed).
     pub fn set_transform(&mut self, id: ObjectId, transform: Transform) -> bool {
-        let finite = transform.translation.is_finite()
-            && transform.rotation.is_finite()
-            && transform.scale.is_finite()
-            && transform.scale > 0.0;
-        if !finite || self.world.get::<&MeshHandle>(id.0).is_err() {
+        if !transform.is_placement() || self.world.get::<&MeshHandle>(id.0).is_err() {
             return false;
         }
         match self.world.get::<&mut Transform>(id.0) {
@@ -624,12 +630,7 @@ impl Scene {
             .world
             .get::<&MeshHandle>(like.0)
             .map_err(|_| ObjectChangeError::NoObject)?;
-        let placement = transform.translation.is_finite()
-            && transform.rotation.is_finite()
-            && transform.rotation.length_squared() > 0.0
-            && transform.scale.is_finite()
-            && transform.scale > 0.0;
-        if !placement {
+        if !transform.is_placement() {
             return Err(ObjectChangeError::Placement {
                 name: name.to_string(),
             });

@@ -58,6 +58,12 @@ pub const GAMMA: (f32, f32) = (0.01, 100.0);
 /// adapter supports.
 pub const MAX_LIGHT_MAPS: usize = 256;
 
+/// Light maps that `directional` directional lights, `point` point lights and `environment`
+/// lights of environment maps need (what [`MAX_LIGHT_MAPS`] bounds).
+pub fn light_maps(directional: usize, point: usize, environment: usize) -> usize {
+    directional + 6 * point + environment
+}
+
 /// Most objects in a scene.
 pub const MAX_OBJECTS: usize = 4096;
 

@@ -3,6 +3,7 @@
 //! watcher notices edits only when it looks (at most once per interval).
 
 use glam::Vec3;
+use lucent_engine::gpu::renderer::{FrameWork, Renderer};
 use lucent_engine::systems::{
     Overrides, Reload, SceneWatcher, lights, orbit_camera, reload_if_changed, set_light_enabled,
 };
@@ -151,6 +152,33 @@ fn mean_lit(image: &lucent_formats::image::HdrImage, above: f32) -> (Vec3, usize
     (lit.iter().sum::<Vec3>() / n as f32, lit.len())
 }
 
+/// `scene_text` at the size and map sizes of the tests that render frames.
+fn small_scene_text(irradiance: f32, camera_z: f32) -> String {
+    scene_text(irradiance, camera_z).replace(
+        "unit_mm: 10.0,",
+        "unit_mm: 10.0,\n    settings: (size: (32, 32), samples: 4, radiance_size: 32, light_size: 64),",
+    )
+}
+
+/// Writes `text` as the scene file of a scratch folder named after `test` and loads it.
+fn load_scratch(test: &str, text: &str) -> Scene {
+    let dir = std::env::temp_dir().join(format!("lucent-{test}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("a scratch folder");
+    let path = dir.join("scene.ron");
+    std::fs::write(&path, text).expect("written");
+    Scene::load(&path).expect("the scene loads")
+}
+
+/// Renders one frame of `scene`: what the renderer redid, and the image.
+fn render(renderer: &mut Renderer, scene: &Scene) -> (FrameWork, lucent_formats::image::HdrImage) {
+    let ctx = lucent_tests::gpu();
+    renderer
+        .render_frame(ctx, &lucent_engine::extract::extract(scene))
+        .expect("the frame renders");
+    let work = renderer.last_work().cloned().expect("a frame was rendered");
+    (work, renderer.read_hdr(ctx))
+}
+
 /// A host gives objects other materials through `Scene::set_material`: a translucent object's
 /// new medium renders no map again and restarts the accumulation (potato turned to marble:
 /// the sphere's blue, potato's most absorbed colour, grows), an opaque object's albedo renders
@@ -158,7 +186,6 @@ fn mean_lit(image: &lucent_formats::image::HdrImage, above: f32) -> (Vec3, usize
 /// cannot render is refused naming the object, and changes nothing.
 #[test]
 fn a_new_material_renders_no_map_again() {
-    use lucent_engine::gpu::renderer::Renderer;
     use lucent_formats::material::Material;
     let text = format!(
         r#"Scene(
@@ -175,28 +202,16 @@ fn a_new_material_renders_no_map_again() {
 "#,
         mesh = sphere_mesh().display().to_string()
     );
-    let dir = std::env::temp_dir().join(format!("lucent-set-material-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("a scratch folder");
-    let path = dir.join("scene.ron");
-    std::fs::write(&path, text).expect("written");
-    let mut scene = Scene::load(&path).expect("the scene loads");
+    let mut scene = load_scratch("set-material", &text);
     let sphere = scene.object_named("sphere").expect("the sphere");
     let card = scene.object_named("card").expect("the card");
-    let ctx = lucent_tests::gpu();
-    let mut renderer = Renderer::new(ctx, &scene).expect("the renderer is made");
-    let frame = |scene: &Scene, renderer: &mut Renderer| {
-        renderer
-            .render_frame(ctx, &lucent_engine::extract::extract(scene))
-            .expect("the frame renders");
-        let work = renderer.last_work().cloned().expect("a frame was rendered");
-        (work, renderer.read_hdr(ctx))
-    };
-    let (first, potato) = frame(&scene, &mut renderer);
+    let mut renderer = Renderer::new(lucent_tests::gpu(), &scene).expect("the renderer is made");
+    let (first, potato) = render(&mut renderer, &scene);
     assert!(
         first.light_maps && first.radiance_objects == vec![0],
         "{first:?}"
     );
-    frame(&scene, &mut renderer);
+    render(&mut renderer, &scene);
     assert!(renderer.accumulated_frames() >= 2);
 
     let marble = Material::Preset {
@@ -207,7 +222,7 @@ fn a_new_material_renders_no_map_again() {
     scene
         .set_material(sphere, &marble)
         .expect("marble is translucent");
-    let (changed, marble_image) = frame(&scene, &mut renderer);
+    let (changed, marble_image) = render(&mut renderer, &scene);
     assert!(
         !changed.light_maps && changed.radiance_objects.is_empty(),
         "{changed:?}"
@@ -231,7 +246,7 @@ fn a_new_material_renders_no_map_again() {
         texture: None,
     };
     scene.set_material(card, &grey).expect("the card is opaque");
-    let (recoloured, _) = frame(&scene, &mut renderer);
+    let (recoloured, _) = render(&mut renderer, &scene);
     assert!(
         !recoloured.light_maps && recoloured.radiance_objects.is_empty(),
         "{recoloured:?}"
@@ -278,30 +293,13 @@ fn a_new_material_renders_no_map_again() {
 /// limit, and a light index past the last are refused.
 #[test]
 fn an_added_light_lights_the_scene_and_its_removal_restores_it() {
-    use lucent_engine::gpu::renderer::Renderer;
     use lucent_engine::systems::{LightChangeError, NewLight, add_light, remove_light};
-    let dir = std::env::temp_dir().join(format!("lucent-add-light-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("a scratch folder");
-    let path = dir.join("scene.ron");
-    let text = scene_text(2.0, 12.0).replace(
-        "unit_mm: 10.0,",
-        "unit_mm: 10.0,\n    settings: (size: (32, 32), samples: 4, radiance_size: 32, light_size: 64),",
-    );
-    std::fs::write(&path, text).expect("written");
-    let mut scene = Scene::load(&path).expect("the scene loads");
-    let ctx = lucent_tests::gpu();
-    let mut renderer = Renderer::new(ctx, &scene).expect("the renderer is made");
-    let frame = |scene: &Scene, renderer: &mut Renderer| {
-        renderer
-            .render_frame(ctx, &lucent_engine::extract::extract(scene))
-            .expect("the frame renders");
-        let work = renderer.last_work().cloned().expect("a frame was rendered");
-        (work, renderer.read_hdr(ctx))
-    };
+    let mut scene = load_scratch("add-light", &small_scene_text(2.0, 12.0));
+    let mut renderer = Renderer::new(lucent_tests::gpu(), &scene).expect("the renderer is made");
     let total = |image: &lucent_formats::image::HdrImage| -> f32 {
         image.pixels.iter().map(|p| p[0] + p[1] + p[2]).sum()
     };
-    let (_, original) = frame(&scene, &mut renderer);
+    let (_, original) = render(&mut renderer, &scene);
     let count = lights(&scene).len();
 
     let from_the_camera = NewLight::Directional {
@@ -310,7 +308,7 @@ fn an_added_light_lights_the_scene_and_its_removal_restores_it() {
     };
     let index = add_light(&mut scene, from_the_camera).expect("a directional light is added");
     assert_eq!((index, lights(&scene).len()), (count, count + 1));
-    let (added, lit) = frame(&scene, &mut renderer);
+    let (added, lit) = render(&mut renderer, &scene);
     assert!(added.light_maps, "{added:?}");
     assert!(
         total(&lit) > 1.5 * total(&original),
@@ -321,18 +319,18 @@ fn an_added_light_lights_the_scene_and_its_removal_restores_it() {
 
     remove_light(&mut scene, index).expect("the added light is removed");
     assert_eq!(lights(&scene).len(), count);
-    let (removed, restored) = frame(&scene, &mut renderer);
+    let (removed, restored) = render(&mut renderer, &scene);
     assert!(
         removed.light_maps && removed.radiance_objects.is_empty(),
         "{removed:?}"
     );
     assert_eq!(restored.pixels, original.pixels);
     assert!(set_light_enabled(&mut scene, 0, false));
-    let (off, _) = frame(&scene, &mut renderer);
+    let (off, _) = render(&mut renderer, &scene);
     assert!(set_light_enabled(&mut scene, 0, true));
-    let (on, _) = frame(&scene, &mut renderer);
+    let (on, _) = render(&mut renderer, &scene);
     add_light(&mut scene, from_the_camera).expect("added again");
-    let (again, _) = frame(&scene, &mut renderer);
+    let (again, _) = render(&mut renderer, &scene);
     for work in [off, on, again] {
         assert!(
             work.light_maps && work.radiance_objects.is_empty(),
@@ -367,27 +365,10 @@ fn an_added_light_lights_the_scene_and_its_removal_restores_it() {
 /// transform that is not a placement and an id that is no longer an object are refused.
 #[test]
 fn a_spawned_object_is_drawn_and_its_despawning_restores_the_scene() {
-    use lucent_engine::gpu::renderer::Renderer;
     use lucent_engine::world::{ObjectChangeError, Transform};
     use lucent_formats::material::Material;
-    let dir = std::env::temp_dir().join(format!("lucent-spawn-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("a scratch folder");
-    let path = dir.join("scene.ron");
-    let text = scene_text(2.0, 14.0).replace(
-        "unit_mm: 10.0,",
-        "unit_mm: 10.0,\n    settings: (size: (32, 32), samples: 4, radiance_size: 32, light_size: 64),",
-    );
-    std::fs::write(&path, text).expect("written");
-    let mut scene = Scene::load(&path).expect("the scene loads");
-    let ctx = lucent_tests::gpu();
-    let mut renderer = Renderer::new(ctx, &scene).expect("the renderer is made");
-    let frame = |scene: &Scene, renderer: &mut Renderer| {
-        renderer
-            .render_frame(ctx, &lucent_engine::extract::extract(scene))
-            .expect("the frame renders");
-        let work = renderer.last_work().cloned().expect("a frame was rendered");
-        (work, renderer.read_hdr(ctx))
-    };
+    let mut scene = load_scratch("spawn", &small_scene_text(2.0, 14.0));
+    let mut renderer = Renderer::new(lucent_tests::gpu(), &scene).expect("the renderer is made");
     let drawn = |image: &lucent_formats::image::HdrImage| {
         image
             .pixels
@@ -395,7 +376,7 @@ fn a_spawned_object_is_drawn_and_its_despawning_restores_the_scene() {
             .filter(|p| p[0] + p[1] + p[2] > 0.0)
             .count()
     };
-    let (_, original) = frame(&scene, &mut renderer);
+    let (_, original) = render(&mut renderer, &scene);
     let (first, _) = scene.objects()[0].clone();
     let marble = Material::Preset {
         name: "marble".into(),
@@ -412,7 +393,7 @@ fn a_spawned_object_is_drawn_and_its_despawning_restores_the_scene() {
         .expect("a marble sphere beside the first");
     assert_eq!(scene.objects().len(), 2);
     assert_eq!(scene.transform(second), Some(beside));
-    let (spawned, both) = frame(&scene, &mut renderer);
+    let (spawned, both) = render(&mut renderer, &scene);
     assert_eq!(spawned.radiance_objects, vec![0, 1], "{spawned:?}");
     assert!(
         drawn(&both) > drawn(&original) + 10,
@@ -424,7 +405,7 @@ fn a_spawned_object_is_drawn_and_its_despawning_restores_the_scene() {
     assert!(scene.despawn_object(second));
     assert!(!scene.despawn_object(second), "already gone");
     assert_eq!(scene.objects().len(), 1);
-    let (_, restored) = frame(&scene, &mut renderer);
+    let (_, restored) = render(&mut renderer, &scene);
     assert_eq!(restored.pixels, original.pixels);
 
     let nowhere = Transform {

@@ -131,11 +131,13 @@ impl Plan {
         });
         let lights = changed(&|o| o.scene.lights != scene.lights);
         let objects = changed(&|o| o.scene.objects != scene.objects);
-        let placed = |objects: &[ObjectRaw]| -> Vec<ObjectRaw> {
-            objects.iter().map(ObjectRaw::placement).collect()
-        };
-        let placements = placed(&scene.objects);
-        let moved = changed(&|o| placed(&o.scene.objects) != placements);
+        let moved = changed(&|o| {
+            !o.scene
+                .objects
+                .iter()
+                .map(ObjectRaw::placement)
+                .eq(scene.objects.iter().map(ObjectRaw::placement))
+        });
         let layers = changed(&|o| {
             let (onl, onc) = offsets(&o.scene);
             o.scene.views[onl..onc] != scene.views[nl..nc]
@@ -173,7 +175,8 @@ impl Plan {
                         let v = &scene.views[nl + l as usize];
                         let object = v.object as usize;
                         o.scene.views[onl + l as usize] != *v
-                            || o.scene.objects[object].placement() != placements[object]
+                            || o.scene.objects[object].placement()
+                                != scene.objects[object].placement()
                     })
                     .collect()
             }

@@ -309,7 +309,7 @@ fn check_light_maps(
             }
         }
     }
-    let maps = directional + 6 * point + from_env;
+    let maps = limits::light_maps(directional, point, from_env);
     if maps > limits::MAX_LIGHT_MAPS {
         let mut parts = Vec::new();
         if directional > 0 {

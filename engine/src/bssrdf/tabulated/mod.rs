@@ -231,6 +231,18 @@ impl Table {
         }
     }
 
+    /// The `g` node below `g` and the upper node's weight, linear in [`g_coordinate`] (a NaN or
+    /// negative `g` reads node 0, one above the last node the last).
+    fn g_bracket(&self, g: f32) -> (usize, f32) {
+        let g = if g.is_nan() { 0.0 } else { g };
+        let (k, f) = bracket(&self.g, g);
+        if f <= 0.0 || f >= 1.0 {
+            return (k, f);
+        }
+        let (lo, hi) = (g_coordinate(self.g[k]), g_coordinate(self.g[k + 1]));
+        (k, ((g_coordinate(g) - lo) / (hi - lo)).clamp(0.0, 1.0))
+    }
+
     /// `S_d` per squared mean free path at distance `r` (mean free paths) and azimuth `phi`
     /// (radians, `[0, pi]`) for light entering at `cos_i` into `medium`. Inputs outside the
     /// table are clamped to its edges ([`check_medium`] refuses such media before a render; a
@@ -246,8 +258,7 @@ impl Table {
         let (e0, fe) = bracket(&self.etas, eta);
         let (a0, fa) = bracket(&self.s, s);
         let (c0, fc) = bracket(&self.cos_i, cos_i);
-        let g_nodes: Vec<f32> = self.g.iter().map(|&g| g_coordinate(g)).collect();
-        let (g0, fg) = bracket(&g_nodes, if g.is_nan() { 0.0 } else { g_coordinate(g) });
+        let (g0, fg) = self.g_bracket(g);
         let phi = if phi.is_nan() {
             0.5 * std::f32::consts::PI
         } else {
