@@ -21,6 +21,10 @@ pub const MAX_SAMPLES: u32 = 4096;
 /// K: most radiance-map directions of one translucent object.
 pub const MAX_DIRECTIONS: u32 = 64;
 
+/// The most frames of history the temporal reuse keeps (`settings.history`), and of the
+/// spatial filter (`settings.filter_frames`): the frames after which the accumulation stops.
+pub const MAX_HISTORY: u32 = 1024;
+
 /// Smallest side of a radiance or light map, and the largest of each (W_s, W_l), in texels.
 pub const MIN_MAP_SIZE: u32 = 8;
 pub const MAX_RADIANCE_SIZE: u32 = 4096;

@@ -41,6 +41,11 @@ gpu_constants! {
     /// Bit of `FrameRaw.flags`: the light maps hold the entry tint beside the normal (a
     /// translucent object has a texture).
     FRAME_ENTRY_TINT = 2;
+    /// Bit of `FrameRaw.flags`: the fixed radiance layers hold few frames, and the combination
+    /// reads them through the spatial filter (`combine.wgsl`).
+    FRAME_FILTER = 4;
+    /// Bit of `FrameRaw.flags`: the same for the camera layers.
+    FRAME_FILTER_CAMERA = 8;
     /// Tone curve `1 - exp(-x)` followed by `x^(1/gamma)` (`lucent_engine::tonemap`).
     TONE_MAP_EXPONENTIAL = 0;
     /// Tone curve: clamp to 1 and sRGB-encode.

@@ -20,7 +20,9 @@
 // Camera layers (one per translucent object, seen from the camera) accumulate only the texels
 // that no fixed layer fully sees, where the combination pass may need them; the others are
 // marked not in use. Their running mean restarts whenever the camera moves
-// (FrameRaw.camera_frames_before frames before this one).
+// (FrameRaw.camera_frames_before frames before this one). After a small motion of lights or
+// objects the running means go on from a part of their history instead of restarting
+// (lucent_engine::gpu::reuse).
 //
 // Each radiance layer is a tile of the atlas pages (ViewRaw.tile and page). The running mean of
 // page p's texels is kept in layers 2p and 2p + 1 of `accum`, its two words (pack_radiance).
@@ -292,20 +294,24 @@ fn fs_main(in: TileOut) -> @location(0) u32 {
     var words = vec2<u32>(0u);
     if (!(camera && fixed_layers_see(view.object_first_layer, view.object_layers, xo, no))) {
         let before = select(frame.frames_before, frame.camera_frames_before, camera);
+        let sequence = select(frame.sequence, frame.camera_sequence, camera);
         // One key per texel and frame, from the seed: rotations differ per texel and per frame.
         let index = (layer << 24u) ^ (u32(local.y) << 12u) ^ u32(local.x);
-        let key = pcg(index ^ pcg(frame.seed_low ^ pcg(frame.seed_high ^ pcg(before))));
+        let key = pcg(index ^ pcg(frame.seed_low ^ pcg(frame.seed_high ^ pcg(sequence))));
         var l = vec3<f32>(0.0);
         for (var li = 0u; li < frame.lights; li += 1u) {
             l += light_contribution(li, obj + 1u, m, view.bounds, xo, no, key);
         }
         var mean = l / frame.accumulation_scale;
+        // A texel that held no radiance (one a motion uncovered) starts afresh.
         if (before > 0u) {
             let old = unpack_radiance(vec2<u32>(
                 textureLoad(accum, at, 2 * page).x,
                 textureLoad(accum, at, 2 * page + 1).x,
-            )).xyz;
-            mean = old + (mean - old) / f32(before + 1u);
+            ));
+            if (old.w > 0.5) {
+                mean = old.xyz + (mean - old.xyz) / f32(before + 1u);
+            }
         }
         words = pack_radiance(mean, true);
     }

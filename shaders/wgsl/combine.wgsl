@@ -65,8 +65,13 @@ fn tap_radiance(v: ViewRaw, t: vec2<i32>, w: f32) -> vec4<f32> {
 }
 
 // The bilinearly interpolated accumulated radiance of layer v at x (rgb) and the weight of the
-// taps that hold x's surface (a), with a depth tolerance of `texels` texels (layer_taps).
+// taps that hold x's surface (a), with a depth tolerance of `texels` texels (layer_taps). While
+// the layer holds few frames (FRAME_FILTER, FRAME_FILTER_CAMERA), the spatial filter instead.
 fn layer_radiance(v: ViewRaw, x: vec3<f32>, texels: f32) -> vec4<f32> {
+    let bit = select(FRAME_FILTER, FRAME_FILTER_CAMERA, v.layer_kind == LAYER_CAMERA);
+    if ((frame.flags & bit) != 0u) {
+        return filtered_radiance(v, x, texels);
+    }
     let taps = layer_taps(geometry, v, x, frame.depth_bias, texels);
     if (all(taps.weight == vec4<f32>(0.0))) {
         return vec4<f32>(0.0);
@@ -75,6 +80,31 @@ fn layer_radiance(v: ViewRaw, x: vec3<f32>, texels: f32) -> vec4<f32> {
         + tap_radiance(v, taps.base + vec2<i32>(1, 0), taps.weight.y)
         + tap_radiance(v, taps.base + vec2<i32>(0, 1), taps.weight.z)
         + tap_radiance(v, taps.base + vec2<i32>(1, 1), taps.weight.w);
+}
+
+// The spatial filter for maps with little history (the seed's "blurring" of noise): a tent of
+// radius two texels over the 4 x 4 texels around x's projection, each tap kept only where it
+// holds x's surface (tap_valid, as layer_taps). Against the bilinear taps it averages about
+// four times as many texels' independent estimates (their sample rotations differ), for a
+// blur of about one texel more; the combination reads the maps this way only during the first
+// frames after a restart (lucent_engine::gpu::plan), so a converged image is unchanged.
+fn filtered_radiance(v: ViewRaw, x: vec3<f32>, texels: f32) -> vec4<f32> {
+    let q = project(v.view_proj, x);
+    if (q.w <= 0.0) {
+        return vec4<f32>(0.0);
+    }
+    let depth = layer_depth(v, x);
+    let bias = (frame.depth_bias + texels * v.texel) / v.depth_range;
+    let f = vec2<f32>(q.x * 0.5 + 0.5, 0.5 - q.y * 0.5) * vec2<f32>(v.tile.zw) - vec2<f32>(0.5);
+    let base = vec2<i32>(floor(f)) - vec2<i32>(1);
+    var sum = vec4<f32>(0.0);
+    for (var c = 0u; c < 16u; c += 1u) {
+        let t = base + vec2<i32>(i32(c % 4u), i32(c / 4u));
+        let d = abs(vec2<f32>(t) - f);
+        let tent = max(vec2<f32>(1.0) - 0.5 * d, vec2<f32>(0.0));
+        sum += tap_radiance(v, t, tent.x * tent.y * tap_valid(geometry, v, t, depth, bias));
+    }
+    return sum;
 }
 
 struct Subsurface {

@@ -331,7 +331,8 @@ fn turning_a_light_off_removes_its_contribution() {
     );
 }
 
-/// Progressive refinement: the per-pixel variance across seeds falls as 1 / frames.
+/// Progressive refinement: the per-pixel variance across seeds falls as 1 / frames (the maps
+/// read without the spatial filter, which smooths the first frames).
 #[test]
 fn variance_across_seeds_falls_as_one_over_frames() {
     let path = content().join("scenes/sphere_potato.ron");
@@ -341,6 +342,7 @@ fn variance_across_seeds_falls_as_one_over_frames() {
                 let mut scene = Scene::load(&path).expect("sphere scene loads");
                 small(&mut scene);
                 scene.settings.samples = 2;
+                scene.settings.filter_frames = 0;
                 scene.settings.seed = 100 + seed;
                 render(&scene, frames)
             })

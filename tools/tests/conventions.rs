@@ -252,8 +252,9 @@ fn render_is_quiet_headless_and_takes_the_player_settings() {
 }
 
 /// `--noise` stops the accumulation at the first checkpoint whose estimated noise is below it
-/// (the first estimate comes at 4 frames, from the images at 2 and 4); 0 renders every frame;
-/// a log (stderr not a terminal) gets a line per checkpoint.
+/// (the first estimate comes at 8 frames, from the images at 4 and 8: those of the first 4
+/// frames are read through the spatial filter, smoother than their running mean); 0 renders
+/// every frame; a log (stderr not a terminal) gets a line per checkpoint.
 #[test]
 fn render_stops_when_the_noise_is_below_the_target() {
     let dir = temp_dir("noise");
@@ -272,7 +273,7 @@ fn render_stops_when_the_noise_is_below_the_target() {
             "--light-size",
             "64",
             "--frames",
-            "6",
+            "10",
             "--noise",
             noise,
             "--json",
@@ -281,13 +282,13 @@ fn render_stops_when_the_noise_is_below_the_target() {
         (json_line(&out), text(&out.stderr))
     };
     let (stopped, log) = run("100", "stopped.png");
-    assert_eq!(stopped["frames"], 4, "{stopped}");
-    assert_eq!(stopped["max_frames"], 6);
+    assert_eq!(stopped["frames"], 8, "{stopped}");
+    assert_eq!(stopped["max_frames"], 10);
     let noise = stopped["noise_percent"].as_f64().expect("a noise estimate");
     assert!(noise > 0.0 && noise < 100.0, "{noise}");
-    assert!(log.contains("frame 4/6") && log.contains("noise"), "{log}");
+    assert!(log.contains("frame 8/10") && log.contains("noise"), "{log}");
     let (every, _) = run("0", "every.png");
-    assert_eq!(every["frames"], 6, "{every}");
+    assert_eq!(every["frames"], 10, "{every}");
     assert!(every["noise_percent"].is_null());
     let out = lucent(&["render", scene, "-o", "x.png", "--noise", "150"]);
     assert_eq!(out.status.code(), Some(2));

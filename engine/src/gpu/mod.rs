@@ -3,7 +3,8 @@
 //! camera into linear HDR.
 //!
 //! - [`context`]: the device; [`renderer::Renderer`]: the passes and their state, and a frame
-//!   in three steps: [`plan`] (what changed, what to redo), upload (the changes), encode (the
+//!   in three steps: [`plan`] (what changed, what to redo, how much of the running mean a
+//!   motion keeps: `reuse`), upload (the changes), encode (the
 //!   passes, one module each: light maps, radiance geometry and accumulation, combination,
 //!   coverage);
 //! - [`headless`]: the one off-screen frame loop, with a per-frame callback (progress,
@@ -36,6 +37,7 @@ pub mod present;
 mod radiance;
 pub mod raw;
 mod readback;
+mod reuse;
 pub mod renderer;
 mod scene;
 pub mod targets;

@@ -6,14 +6,17 @@
 //! layer when the atlas is packed anew); the accumulation restarts whenever anything that
 //! changes its result changes (lights, their colours too, objects, materials, N, M, model,
 //! seed, map sizes). The camera (but for the map density it sets), the output size, the
-//! exposure and the depth bias never restart it. Unchanged data is never uploaded again.
+//! exposure and the depth bias never restart it. Where the change is a small motion of lights
+//! or objects, the running mean keeps part of its history instead of restarting (`reuse`).
+//! Unchanged data is never uploaded again.
 //!
 //! The camera layers (one per translucent object, seen from the camera: they fill what the K
 //! fixed directions miss) are the exception: their geometry is made again and their
 //! accumulation restarts when the camera moves, and only theirs.
 
 use super::raw::ObjectRaw;
-use super::scene::SceneRaw;
+use super::reuse::{kept_history, motion};
+use super::scene::{SceneRaw, accumulation_scale};
 use crate::extract::FrameData;
 use lucent_formats::scene::BssrdfModel;
 use std::ops::Range;
@@ -32,6 +35,8 @@ pub struct AccumKey {
     pub seed: u64,
     pub light_size: u32,
     pub radiance_size: u32,
+    /// The most frames of history a motion keeps (`settings.history`).
+    pub history: u32,
 }
 
 impl AccumKey {
@@ -44,6 +49,7 @@ impl AccumKey {
             seed: s.seed,
             light_size: s.light_size,
             radiance_size: s.radiance_size,
+            history: s.history,
         }
     }
 }
@@ -62,6 +68,14 @@ pub struct Uploaded {
     pub accumulated: u32,
     /// Frames summed into the camera layers since the camera last moved.
     pub camera_accumulated: u32,
+    /// Frames rendered into the fixed and the camera layers since their last restart (more
+    /// than the frames summed where a motion kept only part of the history): the index of
+    /// each frame's sample rotations.
+    pub sequence: u32,
+    pub camera_sequence: u32,
+    /// The scale the radiance maps hold their mean in ([`accumulation_scale`]), kept while the
+    /// mean goes on.
+    pub scale: f32,
 }
 
 /// Which of the scene's tables the upload step writes.
@@ -83,7 +97,7 @@ pub struct Uploads {
 }
 
 /// What one frame does, in the order the encode step records it.
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Plan {
     pub uploads: Uploads,
     /// Every light map is rendered again.
@@ -101,6 +115,13 @@ pub struct Plan {
     /// The same counts after this frame.
     pub frames_after: u32,
     pub camera_frames_after: u32,
+    /// The frames of history a motion kept (`frames_before` then, else 0).
+    pub kept: u32,
+    /// The index of this frame's sample rotations in the fixed and the camera layers.
+    pub sequence: u32,
+    pub camera_sequence: u32,
+    /// The scale of the radiance maps' mean: the previous frame's while it goes on.
+    pub accumulation_scale: f32,
 }
 
 impl Plan {
@@ -182,6 +203,13 @@ impl Plan {
             }
             _ => (0..scene.layers).collect(),
         };
+        // A motion of lights or objects keeps part of the history (`reuse`); the camera layers
+        // keep theirs only while the camera stands still.
+        let kept = match previous {
+            Some(o) if restart && !settings => motion(&o.scene, scene)
+                .map_or(0, |rate| kept_history(rate, accum.history, o.accumulated)),
+            _ => 0,
+        };
         let (before, camera_before) = match previous {
             Some(o) if !restart => (
                 o.accumulated,
@@ -191,7 +219,25 @@ impl Plan {
                     o.camera_accumulated
                 },
             ),
+            Some(o) if kept > 0 => (
+                kept,
+                if camera {
+                    0
+                } else {
+                    kept.min(o.camera_accumulated)
+                },
+            ),
             _ => (0, 0),
+        };
+        let go_on = |frames: u32, sequence: fn(&Uploaded) -> u32| match previous {
+            Some(o) if frames > 0 => sequence(o),
+            _ => 0,
+        };
+        let sequence = go_on(before, |o| o.sequence);
+        let camera_sequence = go_on(camera_before, |o| o.camera_sequence);
+        let scale = match previous {
+            Some(o) if before > 0 || camera_before > 0 => o.scale,
+            _ => accumulation_scale(scene),
         };
         let fixed_refine = before < MAX_ACCUMULATED_FRAMES;
         let camera_refine = camera_before < MAX_ACCUMULATED_FRAMES;
@@ -220,6 +266,10 @@ impl Plan {
             camera_frames_before: camera_before,
             frames_after: before + u32::from(fixed_refine),
             camera_frames_after: camera_before + u32::from(camera_refine && has_camera_layers),
+            kept,
+            sequence,
+            camera_sequence,
+            accumulation_scale: scale,
         }
     }
 
@@ -231,6 +281,10 @@ impl Plan {
             background,
             accumulated: self.frames_after,
             camera_accumulated: self.camera_frames_after,
+            sequence: self.sequence + (self.frames_after - self.frames_before),
+            camera_sequence: self.camera_sequence
+                + (self.camera_frames_after - self.camera_frames_before),
+            scale: self.accumulation_scale,
         }
     }
 }
@@ -239,6 +293,7 @@ impl Plan {
 mod tests {
     use super::*;
     use crate::builder::{SceneBuilder, camera, icosphere, preset};
+    use crate::gpu::reuse::{REUSE_LAG, TURN_WEIGHT};
     use crate::extract::{LightData, extract};
     use crate::gpu::atlas::PageLimits;
     use crate::gpu::mesh::MeshBounds;
@@ -405,7 +460,8 @@ mod tests {
     /// The plan after 5 frames of the scene and one with its directional light changed by
     /// `change`.
     fn after_light_change(change: impl Fn(&mut DirectionalLight)) -> Plan {
-        let first = extract(&scene());
+        let mut first = extract(&scene());
+        first.settings.history = 16;
         let mut changed = first.clone();
         let LightData::Directional(d) = &mut changed.lights[0] else {
             panic!("the scene's light is directional");
@@ -428,6 +484,64 @@ mod tests {
         assert!(plan.light_maps && plan.uploads.fixed_views && plan.uploads.lights);
         assert!(plan.geometry_layers.is_empty());
         assert_eq!(plan.frames_before, 0);
+    }
+
+    /// The direction of the scene's light turned by `degrees` about the vertical.
+    fn turned(degrees: f32) -> impl Fn(&mut DirectionalLight) {
+        move |d| d.direction = glam::Quat::from_rotation_y(degrees.to_radians()) * d.direction
+    }
+
+    #[test]
+    fn a_small_turn_of_the_light_keeps_part_of_the_history() {
+        // A tenth of a degree a frame about the vertical turns the light's direction by
+        // 0.0017 rad times its horizontal part, weighed as a turn: 2 of the 5 frames summed
+        // trail by the lag allowed.
+        let plan = after_light_change(turned(0.1));
+        assert!(plan.light_maps);
+        let d = Vec3::new(0.3, 1.0, 0.5).normalize();
+        let turn = (d.x * d.x + d.z * d.z).sqrt() * 0.1f32.to_radians();
+        let expected = (REUSE_LAG / (TURN_WEIGHT * turn)).floor() as u32;
+        assert_eq!(expected, 2, "the scene's geometry as the test assumes");
+        assert_eq!((plan.kept, plan.frames_before, plan.frames_after), (2, 2, 3));
+        // The sample rotations go on from the frames rendered, not from the history kept.
+        assert_eq!((plan.sequence, plan.camera_sequence), (5, 5));
+        let quick = after_light_change(turned(1.0));
+        assert_eq!((quick.kept, quick.frames_before, quick.sequence), (0, 0, 0));
+    }
+
+    #[test]
+    fn a_small_move_of_an_object_keeps_part_of_the_history() {
+        let mut first = extract(&scene_with(preset("marble")));
+        first.settings.history = 16;
+        let mut moved = first.clone();
+        let floor = moved.objects[1].model;
+        moved.objects[1].model = glam::Mat4::from_translation(Vec3::new(0.01, 0.0, 0.0)) * floor;
+        let plan = after(20, &first, &moved);
+        let t = tables(&first);
+        // The floor's sphere (the unit box's around its centre) moves by 0.01 over its radius.
+        let expected = (REUSE_LAG * t.bounds[1][3] / 0.01).floor() as u32;
+        assert!(expected < 20);
+        assert_eq!((plan.kept, plan.frames_before), (expected, expected));
+        assert_eq!(plan.sequence, 20);
+        assert!(plan.light_maps && !plan.geometry_layers.is_empty());
+        // A scene that keeps no history restarts.
+        let mut none = moved.clone();
+        none.settings.history = 0;
+        let mut first_none = first.clone();
+        first_none.settings.history = 0;
+        let plan = after(20, &first_none, &none);
+        assert_eq!((plan.kept, plan.frames_before, plan.sequence), (0, 0, 0));
+    }
+
+    #[test]
+    fn a_change_of_material_is_no_motion_and_restarts() {
+        let mut s = scene_with(preset("marble"));
+        s.settings.history = 16;
+        let first = extract(&s);
+        let floor = s.object_named("floor").expect("the floor");
+        s.set_material(floor, &preset("skin1")).expect("a translucent material");
+        let plan = after(20, &first, &extract(&s));
+        assert_eq!((plan.kept, plan.frames_before), (0, 0));
     }
 
     #[test]

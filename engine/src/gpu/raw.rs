@@ -41,8 +41,11 @@ pub struct FrameRaw {
     /// The radiance maps hold radiance / scale (see
     /// [`super::scene::accumulation_scale`]).
     pub accumulation_scale: f32,
-    pub pad0: f32,
-    pub pad1: f32,
+    /// The index of this frame's sample rotations in the fixed and the camera layers: their
+    /// frames since the last restart (more than `frames_before` after a motion kept part of
+    /// the history).
+    pub sequence: u32,
+    pub camera_sequence: u32,
     pub pad2: f32,
     pub pad3: f32,
     pub pad4: f32,

@@ -50,6 +50,10 @@ pub struct SceneRaw {
     /// are zero here: the renderer fills them when it places the materials' slabs
     /// (`bssrdf::tabulated::shipped_gpu_slabs`), only when the materials change.
     pub materials: Vec<MaterialRaw>,
+    /// Each object's bounding sphere in world coordinates (centre, radius), indexed like
+    /// `objects`: the radiance layers' `ViewRaw::bounds`, and the plan's measure of how far an
+    /// object moved.
+    pub bounds: Vec<[f32; 4]>,
     /// Total radiance layers over all translucent objects: the fixed ones (the sum of K), then
     /// one camera layer per translucent object.
     pub layers: u32,
@@ -348,6 +352,7 @@ pub fn build(frame: &FrameData, shapes: &mut Shapes<'_>) -> Result<SceneRaw, Str
         objects,
         lights,
         materials,
+        bounds: tight,
         layers,
         first_camera_layer,
         light_layers,

@@ -6,12 +6,14 @@
 use super::buffers::{SceneBuffers, write_slabs};
 use super::plan::Plan;
 use super::raw::{DISK_RADIUS_SIGMAS, FrameRaw, SLOT, model_code};
-use super::scene::{SceneRaw, accumulation_scale};
+use super::scene::SceneRaw;
 use crate::bssrdf::tabulated::shipped_gpu_slabs;
 use crate::extract::FrameData;
 use crate::sampling::pattern::{PatternKind, disk_pattern};
 use lucent_formats::image::HdrImage;
-use lucent_shaders::constants::{FRAME_BACKGROUND_MAP, FRAME_ENTRY_TINT};
+use lucent_shaders::constants::{
+    FRAME_BACKGROUND_MAP, FRAME_ENTRY_TINT, FRAME_FILTER, FRAME_FILTER_CAMERA,
+};
 
 /// Writes this frame's changes and constants into `buffers`.
 pub fn upload(
@@ -89,13 +91,21 @@ pub fn frame_constants(frame: &FrameData, scene: &SceneRaw, plan: &Plan) -> Fram
             FRAME_ENTRY_TINT
         } else {
             0
+        } | if plan.frames_after < s.filter_frames {
+            FRAME_FILTER
+        } else {
+            0
+        } | if plan.camera_frames_after < s.filter_frames {
+            FRAME_FILTER_CAMERA
+        } else {
+            0
         },
         first_layer_view: scene.first_layer_view,
         depth_bias: s.depth_bias,
         disk_radius: DISK_RADIUS_SIGMAS,
-        accumulation_scale: accumulation_scale(scene),
-        pad0: 0.0,
-        pad1: 0.0,
+        accumulation_scale: plan.accumulation_scale,
+        sequence: plan.sequence,
+        camera_sequence: plan.camera_sequence,
         pad2: 0.0,
         pad3: 0.0,
         pad4: 0.0,

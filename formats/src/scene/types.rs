@@ -81,6 +81,17 @@ pub struct Settings {
     pub disk_points: u32,
     /// Depth bias of the radiance-map visibility test, in scene units.
     pub depth_bias: f32,
+    /// Temporal reuse: after a small move of a light or an object, the radiance maps' running
+    /// mean keeps up to this many frames of its history (each new frame weighs at least
+    /// 1 / (history + 1)) instead of restarting; fewer the faster the change, none after a turn
+    /// of more than a fraction of a degree a frame (a kept history trails moving shadows). 0
+    /// restarts on every change.
+    pub history: u32,
+    /// The spatial filter: while the radiance maps hold fewer frames than this (after a
+    /// restart), the combination reads them through a wider filter (a tent over 4 x 4 texels
+    /// instead of the bilinear 2 x 2), trading about a texel of blur for a quarter of the noise;
+    /// 0 never filters. A converged image is unchanged.
+    pub filter_frames: u32,
     /// Background colour (linear RGB) where no object or environment is seen.
     pub background: Rgb,
 }
@@ -101,6 +112,8 @@ impl Default for Settings {
             model: None,
             disk_points: 1000,
             depth_bias: 0.0024,
+            history: DEFAULT_HISTORY,
+            filter_frames: DEFAULT_FILTER_FRAMES,
             background: [0.0; 3],
         }
     }
@@ -113,6 +126,12 @@ impl Settings {
         self.model.unwrap_or(BssrdfModel::FAITHFUL[0])
     }
 }
+
+/// The default of [`Settings::history`].
+pub const DEFAULT_HISTORY: u32 = 16;
+
+/// The default of [`Settings::filter_frames`].
+pub const DEFAULT_FILTER_FRAMES: u32 = 4;
 
 /// The default of [`Settings::map_budget_mib`]: room for a few dozen translucent objects at
 /// the seed's settings, small beside a mid-range GPU's memory and a software adapter's.

@@ -492,6 +492,14 @@ fn check_settings(s: &Settings) -> std::result::Result<(), String> {
             s.disk_points
         ));
     }
+    for (name, v) in [("history", s.history), ("filter_frames", s.filter_frames)] {
+        if v > limits::MAX_HISTORY {
+            return Err(format!(
+                "settings: {name} = {v} (expected 0 to {} frames)",
+                limits::MAX_HISTORY
+            ));
+        }
+    }
     limits::check_exposure(s.exposure)
         .map_err(|e| format!("settings: exposure = {} ({e})", show(s.exposure)))?;
     if !(s.depth_bias >= 0.0 && s.depth_bias <= limits::MAX_COORDINATE) {

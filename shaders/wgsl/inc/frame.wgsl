@@ -34,8 +34,11 @@ struct FrameRaw {
     // The radiance maps hold radiance / accumulation_scale, which keeps them near 1 (far from
     // the ends of pack_radiance's range) for any light strength.
     accumulation_scale: f32,
-    pad0: f32,
-    pad1: f32,
+    // The index of this frame's sample rotations in the fixed and the camera layers: their
+    // frames since the last restart (more than frames_before after a motion kept part of the
+    // history, lucent_engine::gpu::reuse).
+    sequence: u32,
+    camera_sequence: u32,
     pad2: f32,
     pad3: f32,
     pad4: f32,

@@ -38,7 +38,8 @@ pub struct Args {
     pub frames: Option<u32>,
     /// Stop once the image's estimated noise is below this, in per cent: the relative RMS of its
     /// luminance, estimated at every power-of-two frame count from the image at half as many
-    /// frames. 0 renders every frame.
+    /// frames (from `filter_frames` frames on, whose images the spatial filter no longer
+    /// smooths). 0 renders every frame.
     #[arg(long, value_name = "PERCENT", default_value_t = DEFAULT_NOISE_PERCENT, value_parser = parse_noise)]
     pub noise: f64,
     /// W_l: light-map size in texels (default: the scene's).
@@ -283,7 +284,10 @@ fn render_one(
             later.add(&t);
         }
         bar.inc(1);
-        if args.noise > 0.0 && Convergence::is_checkpoint(done.count) {
+        // The images the spatial filter reads (the first `filter_frames`) are smoother than
+        // their running mean: the estimate compares unfiltered ones only.
+        let unfiltered = done.count >= scene.settings.filter_frames;
+        if args.noise > 0.0 && unfiltered && Convergence::is_checkpoint(done.count) {
             noise = convergence
                 .observe(done.count, renderer.read_hdr(ctx))
                 .map(|n| 100.0 * n);
