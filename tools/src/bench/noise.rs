@@ -127,6 +127,8 @@ pub fn measure(
         ..Default::default()
     };
     overrides.apply(&mut scene)?;
+    // The sampler's own noise: the first frames are not read through the spatial filter.
+    scene.settings.filter_frames = 0;
     let display =
         |hdr: &HdrImage| tonemap_image(hdr, scene.settings.exposure, scene.settings.tone_map);
     let second = render(ctx, &scene, 2, 1)?.read_hdr(ctx);

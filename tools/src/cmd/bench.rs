@@ -5,7 +5,7 @@
 
 use crate::bench::measure::{self, Frames, Measurement, Model, Setup, Sweep};
 use crate::bench::report::{self, Results};
-use crate::bench::{noise, plot, scaling, speedup};
+use crate::bench::{motion, noise, plot, scaling, speedup};
 use anyhow::{Context, bail};
 use clap::ValueEnum;
 use indicatif::ProgressStyle;
@@ -64,12 +64,29 @@ pub struct Args {
     /// time and FLIP against the reference).
     #[arg(long)]
     pub skip_scaling: bool,
+    /// Leave out the motion table (a light orbiting and an object sliding at three speeds:
+    /// FLIP against the converged state and frame time, restarting against reusing the
+    /// history).
+    #[arg(long)]
+    pub skip_motion: bool,
     /// BSSRDF model of every table (frame time, memory, speed-up and noise): `directional`,
     /// `standard` or `tabulated` (default: the scenes' own: the directional dipole in the
     /// thesis scenes).
     #[arg(long, value_parser = super::parse_model)]
     pub model: Option<BssrdfModel>,
 }
+
+/// The motion table's settings (both presets, for the same reason as [`NOISE`]).
+const MOTION: motion::Plan = motion::Plan {
+    size: (128, 128),
+    samples: 8,
+    radiance_size: 256,
+    light_size: 512,
+    still_frames: 8,
+    moving_frames: 12,
+    compare_every: 4,
+    converged_frames: 32,
+};
 
 /// What one preset runs.
 struct Grid {
@@ -90,6 +107,7 @@ struct Grid {
     speedup: speedup::Plan,
     noise: noise::Plan,
     scaling: scaling::Plan,
+    motion: motion::Plan,
 }
 
 const MODELS: [Model; 3] = [
@@ -153,6 +171,10 @@ fn grid(preset: Preset) -> Grid {
                 max_frames: 256,
                 ..NOISE
             },
+            motion: motion::Plan {
+                converged_frames: 256,
+                ..MOTION
+            },
             scaling: scaling::Plan {
                 size: (512, 512),
                 samples: 32,
@@ -191,6 +213,7 @@ fn grid(preset: Preset) -> Grid {
                 max_spp: 512,
             },
             noise: NOISE,
+            motion: MOTION,
             scaling: scaling::Plan {
                 size: (128, 128),
                 samples: 32,
@@ -297,7 +320,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             + 1
             + u64::from(!args.skip_speedup)
             + noise_jobs as u64
-            + scaling_jobs as u64,
+            + scaling_jobs as u64
+            + u64::from(!args.skip_motion),
     );
     bar.set_style(
         ProgressStyle::with_template("{msg} [{bar:30}] {pos}/{len} ({elapsed})")
@@ -389,6 +413,16 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         scaling_rows.push(row);
         bar.inc(1);
     }
+    let motion_rows = if args.skip_motion {
+        Vec::new()
+    } else {
+        let rows = motion::measure(&ctx, &args.content, &g.motion, &|stage| {
+            bar.set_message(format!("motion, {stage}"))
+        })
+        .context("the motion table")?;
+        bar.inc(1);
+        rows
+    };
     bar.finish_and_clear();
 
     let results = Results {
@@ -411,6 +445,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     if !scaling_rows.is_empty() {
         print!("{}", scaling::markdown(&g.scaling, &scaling_rows));
+    }
+    if !motion_rows.is_empty() {
+        print!("{}", motion::markdown(&g.motion, &motion_rows));
     }
     isolated_evaluations()?;
     let text = Kind::Text;
