@@ -15,7 +15,8 @@ mod validate;
 
 pub use read::{load, load_posed, parse, to_ron};
 pub use types::{
-    BssrdfModel, Camera, DEFAULT_FILTER_FRAMES, DEFAULT_HISTORY, DEFAULT_MAP_BUDGET_MIB, Directions, Light, MapDensity, Object, Scene,
-    SceneFile, Settings, TextureUse, ToneMap, Transform,
+    BssrdfModel, Camera, DEFAULT_FILTER_FRAMES, DEFAULT_HISTORY, DEFAULT_MAP_BUDGET_MIB,
+    Directions, Light, MapDensity, Object, Scene, SceneFile, Settings, TextureUse, ToneMap,
+    Transform,
 };
 pub use validate::{validate, validate_in_memory};

@@ -105,7 +105,9 @@ fn the_filter_lowers_the_first_frames_noise_and_leaves_later_frames_alone() {
     let (plain, _) = compare(&one(1, 0), &one(2, 0));
     let (filtered, _) = compare(&one(1, 4), &one(2, 4));
     let (_, brightness) = compare(&one(1, 4), &render(&scene(settings(3, 0, 0)), 32));
-    eprintln!("one-frame noise {plain:.4} plain, {filtered:.4} filtered; brightness {brightness:.4}");
+    eprintln!(
+        "one-frame noise {plain:.4} plain, {filtered:.4} filtered; brightness {brightness:.4}"
+    );
     assert!(filtered < 0.7 * plain, "{filtered} against {plain}");
     assert!((brightness - 1.0).abs() < 0.03, "{brightness}");
     let four = |filter| render(&scene(settings(1, 0, filter)), 4);
@@ -134,12 +136,19 @@ fn a_kept_history_lowers_the_noise_after_a_small_move() {
         let image = frames(&mut renderer, &s, 1);
         let kept = renderer.accumulated_frames();
         let later = frames(&mut renderer, &s, 32);
-        (compare(&image, &converged).0, kept, compare(&later, &converged))
+        (
+            compare(&image, &converged).0,
+            kept,
+            compare(&later, &converged),
+        )
     };
     let (restart, restart_frames, _) = after_move(0);
     let (reuse, reuse_frames, (later, brightness)) = after_move(16);
     eprintln!("after the move: {restart:.4} restarted, {reuse:.4} with the history kept");
     assert_eq!((restart_frames, reuse_frames), (1, 9));
     assert!(reuse < 0.6 * restart, "{reuse} against {restart}");
-    assert!(later < restart && (brightness - 1.0).abs() < 0.01, "{later}, {brightness}");
+    assert!(
+        later < restart && (brightness - 1.0).abs() < 0.01,
+        "{later}, {brightness}"
+    );
 }

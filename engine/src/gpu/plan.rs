@@ -293,11 +293,11 @@ impl Plan {
 mod tests {
     use super::*;
     use crate::builder::{SceneBuilder, camera, icosphere, preset};
-    use crate::gpu::reuse::{REUSE_LAG, TURN_WEIGHT};
     use crate::extract::{LightData, extract};
     use crate::gpu::atlas::PageLimits;
     use crate::gpu::mesh::MeshBounds;
     use crate::gpu::outline::Outlines;
+    use crate::gpu::reuse::{REUSE_LAG, TURN_WEIGHT};
     use crate::gpu::scene::Shapes;
     use crate::gpu::targets::light_map_bytes;
     use crate::world::DirectionalLight;
@@ -502,7 +502,10 @@ mod tests {
         let turn = (d.x * d.x + d.z * d.z).sqrt() * 0.1f32.to_radians();
         let expected = (REUSE_LAG / (TURN_WEIGHT * turn)).floor() as u32;
         assert_eq!(expected, 2, "the scene's geometry as the test assumes");
-        assert_eq!((plan.kept, plan.frames_before, plan.frames_after), (2, 2, 3));
+        assert_eq!(
+            (plan.kept, plan.frames_before, plan.frames_after),
+            (2, 2, 3)
+        );
         // The sample rotations go on from the frames rendered, not from the history kept.
         assert_eq!((plan.sequence, plan.camera_sequence), (5, 5));
         let quick = after_light_change(turned(1.0));
@@ -539,7 +542,8 @@ mod tests {
         s.settings.history = 16;
         let first = extract(&s);
         let floor = s.object_named("floor").expect("the floor");
-        s.set_material(floor, &preset("skin1")).expect("a translucent material");
+        s.set_material(floor, &preset("skin1"))
+            .expect("a translucent material");
         let plan = after(20, &first, &extract(&s));
         assert_eq!((plan.kept, plan.frames_before), (0, 0));
     }

@@ -70,7 +70,12 @@ pub fn motion(old: &SceneRaw, new: &SceneRaw) -> Option<f32> {
     }
     let first = old.first_layer_view as usize;
     for (a, b) in old.views[first..].iter().zip(&new.views[first..]) {
-        rate = rate.max(layer_change(a, b, moves[a.object as usize], old.bounds[a.object as usize])?);
+        rate = rate.max(layer_change(
+            a,
+            b,
+            moves[a.object as usize],
+            old.bounds[a.object as usize],
+        )?);
     }
     Some(rate)
 }
@@ -125,7 +130,10 @@ fn object_change(a: &ObjectRaw, b: &ObjectRaw, bounds: [f32; 4]) -> Option<(f32,
         return None;
     }
     let moved = mb * ma.inverse();
-    let (c, radius) = (Vec3::from_slice(&bounds[..3]), bounds[3].max(f32::MIN_POSITIVE));
+    let (c, radius) = (
+        Vec3::from_slice(&bounds[..3]),
+        bounds[3].max(f32::MIN_POSITIVE),
+    );
     let shift = moved.transform_point3(c) - c;
     let turn = [Vec3::X, Vec3::Y, Vec3::Z, -Vec3::X, -Vec3::Y, -Vec3::Z]
         .map(|d| c + radius * d)
@@ -159,13 +167,19 @@ fn layer_change(a: &ViewRaw, b: &ViewRaw, moved: Mat4, bounds: [f32; 4]) -> Opti
         let p = m * glam::Vec4::new(x, y, depth, 1.0);
         p.xyz() / p.w
     };
-    let change = [(-1.0, -1.0), (1.0, -1.0), (-1.0, 1.0), (1.0, 1.0), (0.0, 0.0)]
-        .iter()
-        .map(|&(x, y)| {
-            let expected = moved.transform_point3(at(ia, x, y));
-            at(ib, x, y).distance(expected) / radius
-        })
-        .fold(0.0, f32::max);
+    let change = [
+        (-1.0, -1.0),
+        (1.0, -1.0),
+        (-1.0, 1.0),
+        (1.0, 1.0),
+        (0.0, 0.0),
+    ]
+    .iter()
+    .map(|&(x, y)| {
+        let expected = moved.transform_point3(at(ia, x, y));
+        at(ib, x, y).distance(expected) / radius
+    })
+    .fold(0.0, f32::max);
     change.is_finite().then_some(change)
 }
 

@@ -110,7 +110,8 @@ struct Stage {
 impl Stage {
     fn load(content: &Path, plan: &Plan) -> anyhow::Result<Stage> {
         let path = content.join("scenes").join(format!("{SCENE}.ron"));
-        let mut scene = Scene::load(&path).with_context(|| format!("loading {}", path.display()))?;
+        let mut scene =
+            Scene::load(&path).with_context(|| format!("loading {}", path.display()))?;
         Overrides {
             size: Some(plan.size),
             samples: Some(plan.samples),
