@@ -203,8 +203,8 @@ impl Plan {
             }
             _ => (0..scene.layers).collect(),
         };
-        // A motion of lights or objects keeps part of the history (`reuse`); the camera layers
-        // keep theirs only while the camera stands still.
+        // A motion of lights or objects keeps part of the fixed layers' history (`reuse`); the
+        // camera layers keep theirs only while their views stand still.
         let kept = match previous {
             Some(o) if restart && !settings => motion(&o.scene, scene)
                 .map_or(0, |rate| kept_history(rate, accum.history, o.accumulated)),
@@ -221,7 +221,7 @@ impl Plan {
             ),
             Some(o) if kept > 0 => (
                 kept,
-                if camera {
+                if camera || camera_layers {
                     0
                 } else {
                     kept.min(o.camera_accumulated)
@@ -493,23 +493,29 @@ mod tests {
 
     #[test]
     fn a_small_turn_of_the_light_keeps_part_of_the_history() {
-        // A tenth of a degree a frame about the vertical turns the light's direction by
-        // 0.0017 rad times its horizontal part, weighed as a turn: 2 of the 5 frames summed
-        // trail by the lag allowed.
-        let plan = after_light_change(turned(0.1));
+        // A twentieth of a degree a frame about the vertical turns the light's direction by
+        // 0.00087 rad times its horizontal part, weighed as a turn: 5 frames trail by the lag
+        // allowed, all 5 summed are kept.
+        let plan = after_light_change(turned(0.05));
         assert!(plan.light_maps);
         let d = Vec3::new(0.3, 1.0, 0.5).normalize();
-        let turn = (d.x * d.x + d.z * d.z).sqrt() * 0.1f32.to_radians();
-        let expected = (REUSE_LAG / (TURN_WEIGHT * turn)).floor() as u32;
-        assert_eq!(expected, 2, "the scene's geometry as the test assumes");
+        let by_lag = |degrees: f32| {
+            let turn = (d.x * d.x + d.z * d.z).sqrt() * degrees.to_radians();
+            (REUSE_LAG / (TURN_WEIGHT * turn)).floor() as u32
+        };
+        assert_eq!(by_lag(0.05), 5, "the scene's geometry as the test assumes");
         assert_eq!(
             (plan.kept, plan.frames_before, plan.frames_after),
-            (2, 2, 3)
+            (5, 5, 6)
         );
         // The sample rotations go on from the frames rendered, not from the history kept.
         assert_eq!((plan.sequence, plan.camera_sequence), (5, 5));
-        let quick = after_light_change(turned(1.0));
-        assert_eq!((quick.kept, quick.frames_before, quick.sequence), (0, 0, 0));
+        // A tenth of a degree allows 2 frames, too few to keep; a degree none.
+        assert_eq!(by_lag(0.1), 2);
+        for quick in [0.1, 1.0] {
+            let plan = after_light_change(turned(quick));
+            assert_eq!((plan.kept, plan.frames_before, plan.sequence), (0, 0, 0));
+        }
     }
 
     #[test]

@@ -28,25 +28,36 @@ pub const REUSE_LAG: f32 = 0.05;
 /// its angle says: it moves shadows and the lit side across the surfaces (a shadow by the
 /// occluder's distance times the angle), which a kept history trails. Measured with the motion
 /// table of `lucent bench` (a light orbiting the `shadow` scene at 0.5 degrees a frame, N = 8):
-/// even one kept frame costs more than its noise saves there, so a turn of a tenth of a degree a
-/// frame already keeps at most a frame or two.
+/// even one kept frame costs more than its noise saves there, so with [`MIN_KEPT`] a turn of
+/// more than about 0.04 degrees a frame keeps nothing.
 pub const TURN_WEIGHT: f32 = 20.0;
 
+/// The fewest frames worth keeping: a history of `h` frames leaves the moving mean
+/// `1 / (2 h + 1)` of a frame's variance for a lag of `h` frames, and below 4 frames the lag
+/// costs more than the noise saved (measured with the motion table: the ball sliding by 2 % of
+/// its radius a frame kept 2 frames and was 0.95x a restart's error against 0.85x without them).
+pub const MIN_KEPT: u32 = 4;
+
 /// The frames of history kept after a change of relative size `rate` per frame (at most
-/// `history`, and never more than the `accumulated` frames there are).
+/// `history`, and never more than the `accumulated` frames there are; 0 where the lag allows
+/// fewer than [`MIN_KEPT`]).
 pub fn kept_history(rate: f32, history: u32, accumulated: u32) -> u32 {
     let by_lag = if rate > 0.0 {
         (REUSE_LAG / rate).floor().min(u32::MAX as f32) as u32
     } else {
         u32::MAX
     };
+    if by_lag < MIN_KEPT {
+        return 0;
+    }
     by_lag.min(history).min(accumulated)
 }
 
 /// The largest relative change of radiance a texel may see between the tables `old` and `new`
 /// (radians of a light's or an object's turn, an object's move over its radius, a light's
-/// relative change of strength), or `None` where the change is not a motion: the tables'
-/// shapes, an object's kind, material, texture or tiles, a light's kind or map layers.
+/// relative change of strength, how far the fixed layers' texels moved on the surface), or
+/// `None` where the change is not a motion: the tables' shapes, an object's kind, material,
+/// texture or fixed layers' tiles, a light's kind or map layers.
 pub fn motion(old: &SceneRaw, new: &SceneRaw) -> Option<f32> {
     let same_shape = old.objects.len() == new.objects.len()
         && old.lights.len() == new.lights.len()
@@ -68,8 +79,11 @@ pub fn motion(old: &SceneRaw, new: &SceneRaw) -> Option<f32> {
         rate = rate.max(change);
         moves.push(moved);
     }
+    // The fixed layers only: a camera layer, fitted to its object from the camera, changes its
+    // texels as the object moves nearer or further, and restarts (`Plan::new`).
     let first = old.first_layer_view as usize;
-    for (a, b) in old.views[first..].iter().zip(&new.views[first..]) {
+    let fixed = first..first + old.first_camera_layer as usize;
+    for (a, b) in old.views[fixed.clone()].iter().zip(&new.views[fixed]) {
         rate = rate.max(layer_change(
             a,
             b,
